@@ -1,0 +1,181 @@
+"""Reader for an eb_hum_bench / EUROBENCH trial folder: `pos/vel/acc/trq/ftl/ftr.csv` (`;`-separated).
+
+`pos.csv` (required) holds `time`, the RBDL base coordinates `base_link_tx..rx` and one column per joint;
+`vel/acc/trq.csv` (optional) their derivatives and generalized forces; `ftl/ftr.csv` (required) the foot
+wrenches `force_x..torque_z`. Files may also carry the EUROBENCH prefix (`cond_1_run_2_pos.csv`). The base
+is converted to a Pinocchio free-flyer (indicators.md §1), joints are picked by name into the model's order
+(a `_link` column stands for the `_joint` of the same name, as in eb_hum_bench). All files are put on the
+`pos.csv` time base: rows are taken as they are when the files have the same length and their stamps agree
+to a quarter sample (the reference's logger writes one row per cycle in every file), otherwise linearly
+interpolated. A `gaitEvents.yaml` next to the files is read into `TrialData.gait_events`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from analysis import base_coordinates as bc
+from analysis.gait_events import read_gait_events
+from analysis.sources.errors import SourceError
+from analysis.trial_data import TrialData, Wrench
+
+WRENCH_COLUMNS = ("force_x", "force_y", "force_z", "torque_x", "torque_y", "torque_z")
+
+
+def find_file(folder: Path, kind: str, required: bool = True) -> Path | None:
+    """`<kind>.csv` in `folder`, or the single `*_<kind>.csv` (EUROBENCH prefixed name)."""
+    exact = folder / f"{kind}.csv"
+    if exact.is_file():
+        return exact
+    matches = sorted(folder.glob(f"*_{kind}.csv"))
+    if len(matches) == 1:
+        return matches[0]
+    if len(matches) > 1:
+        raise SourceError(folder, f"several {kind} files: {', '.join(m.name for m in matches)}")
+    if required:
+        raise SourceError(folder, f"missing {kind}.csv")
+    return None
+
+
+def read_table(path: Path) -> tuple[list[str], np.ndarray]:
+    """Header and (rows, columns) float array of a `;`-separated CSV; checks shape, NaNs and the time column."""
+    try:
+        lines = path.read_text().splitlines()
+    except OSError as exc:
+        raise SourceError(path, f"cannot read: {exc}") from exc
+    lines = [line for line in lines if line.strip()]
+    if not lines:
+        raise SourceError(path, "empty file")
+    header = [name.strip() for name in lines[0].split(";")]
+    if "time" not in header:
+        raise SourceError(path, "missing column 'time'")
+    if len(lines) < 2:
+        raise SourceError(path, "no data rows")
+    rows = []
+    for number, line in enumerate(lines[1:], start=2):
+        cells = line.split(";")
+        if len(cells) != len(header):
+            raise SourceError(path, f"line {number} has {len(cells)} fields, the header has {len(header)} (truncated file?)")
+        try:
+            rows.append([float(c) for c in cells])
+        except ValueError as exc:
+            raise SourceError(path, f"line {number}: {exc}") from exc
+    data = np.asarray(rows, dtype=float)
+    bad = np.argwhere(~np.isfinite(data))
+    if bad.size:
+        row, col = bad[0]
+        raise SourceError(path, f"non-finite value in column '{header[col]}' at line {row + 2}")
+    t = data[:, header.index("time")]
+    steps = np.diff(t)
+    if np.any(steps <= 0):
+        k = int(np.flatnonzero(steps <= 0)[0])
+        kind = "duplicate" if steps[k] == 0 else "non-monotonic"
+        raise SourceError(path, f"{kind} time at line {k + 3} ({t[k + 1]!r} after {t[k]!r})")
+    return header, data
+
+
+def columns(path: Path, header: list[str], data: np.ndarray, names: Sequence[str]) -> np.ndarray:
+    """(rows, len(names)) block of the named columns; a `_joint` name falls back to its `_link` twin."""
+    index = {name: i for i, name in enumerate(header)}
+    picked = []
+    for name in names:
+        alias = name[: -len("_joint")] + "_link" if name.endswith("_joint") else None
+        if name in index:
+            picked.append(index[name])
+        elif alias in index:
+            picked.append(index[alias])
+        else:
+            raise SourceError(path, f"missing column '{name}'")
+    return data[:, picked]
+
+
+def on_time_base(t: np.ndarray, t_file: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """`values` sampled at `t_file`, expressed on `t` (row-aligned if the stamps agree, else interpolated)."""
+    if t_file.shape == t.shape:
+        dt = float(np.median(np.diff(t))) if t.size > 1 else np.inf
+        if np.max(np.abs(t_file - t)) <= 0.25 * dt:
+            return values
+    return np.column_stack([np.interp(t, t_file, values[:, i]) for i in range(values.shape[1])])
+
+
+def joint_columns(header: list[str]) -> list[str]:
+    """The joint columns of a pos/vel/acc/trq header, in file order."""
+    return [name for name in header if name != "time" and name not in bc.BASE_COLUMNS]
+
+
+def read_csv_folder(folder: str | Path, joint_names: Sequence[str] | None = None) -> TrialData:
+    """Read a trial folder into `TrialData`; `joint_names` is the model's joint order (default: pos.csv order)."""
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise SourceError(folder, "not a directory")
+    pos_path = find_file(folder, "pos")
+    header, pos = read_table(pos_path)
+    t = pos[:, header.index("time")]
+    names = tuple(joint_names) if joint_names is not None else tuple(joint_columns(header))
+    present = [c for c in bc.BASE_COLUMNS if c in header]
+    if present and len(present) != len(bc.BASE_COLUMNS):
+        missing = [c for c in bc.BASE_COLUMNS if c not in header]
+        raise SourceError(pos_path, f"missing column '{missing[0]}' (base needs all of {', '.join(bc.BASE_COLUMNS)})")
+    has_base = bool(present)
+    n = t.shape[0]
+    coords = columns(pos_path, header, pos, bc.BASE_COLUMNS) if has_base else np.full((n, 6), np.nan)
+    q = np.hstack([bc.base_configuration(coords) if has_base else np.full((n, 7), np.nan),
+                   columns(pos_path, header, pos, names)])
+
+    def derivative_file(kind: str) -> np.ndarray | None:
+        path = find_file(folder, kind, required=False)
+        if path is None:
+            return None
+        h, d = read_table(path)
+        block = on_time_base(t, d[:, h.index("time")], columns(path, h, d, (*bc.BASE_COLUMNS, *names)))
+        return block
+
+    rates = derivative_file("vel")
+    accels = derivative_file("acc")
+    forces = derivative_file("trq")
+    v = a = tau = None
+    if rates is not None:
+        base_v = bc.base_velocity(coords, rates[:, :6]) if has_base else np.full((n, 6), np.nan)
+        v = np.hstack([base_v, rates[:, 6:]])
+        if accels is not None:
+            base_a = bc.base_acceleration(coords, rates[:, :6], accels[:, :6]) if has_base else np.full((n, 6), np.nan)
+            a = np.hstack([base_a, accels[:, 6:]])
+    if forces is not None:
+        base_f = bc.base_generalized_force(coords, forces[:, :6]) if has_base else np.full((n, 6), np.nan)
+        tau = np.hstack([base_f, forces[:, 6:]])
+
+    def wrench(kind: str) -> Wrench:
+        path = find_file(folder, kind)
+        h, d = read_table(path)
+        w = on_time_base(t, d[:, h.index("time")], columns(path, h, d, WRENCH_COLUMNS))
+        return Wrench(force=w[:, :3].copy(), torque=w[:, 3:].copy())
+
+    left, right = wrench("ftl"), wrench("ftr")
+    events_path = find_file_yaml(folder)
+    return TrialData(
+        source=str(folder),
+        t=t.copy(),
+        joint_names=names,
+        q=q,
+        v=v,
+        a=a,
+        tau=tau,
+        left=left,
+        right=right,
+        imu=None,
+        has_base_pose=has_base,
+        meta={"format": "eurobench_csv"},
+        gait_events=read_gait_events(events_path) if events_path is not None else None,
+    )
+
+
+def find_file_yaml(folder: Path) -> Path | None:
+    """`gaitEvents.yaml` or a single `*_gaitEvents.yaml` in the folder, if any."""
+    exact = folder / "gaitEvents.yaml"
+    if exact.is_file():
+        return exact
+    matches = sorted(folder.glob("*_gaitEvents.yaml"))
+    return matches[0] if len(matches) == 1 else None
