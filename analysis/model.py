@@ -1,0 +1,141 @@
+"""A robot's dynamics model for the analysis: Pinocchio free-flyer model + sole frames + sole polygons.
+
+Loads URDF (Pinocchio's parser, free-flyer root) or an RBDL Lua model (`analysis.lua_model`), then adds one
+sole frame per foot (`left_sole_link`, `right_sole_link`): origin at the sole centre, z along the sole normal
+pointing into the foot (world-up when the foot is flat), x forward. Downstream code only uses `RobotModel`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from analysis.lua_model import load_lua_model
+
+SOLE_FRAME_NAMES = ("left_sole_link", "right_sole_link")
+
+
+class ModelError(ValueError):
+    """A robot model or sole description that cannot be used; the message names the file/frame at fault."""
+
+
+@dataclass(frozen=True)
+class SoleSpec:
+    """A foot's sole in its foot-link frame: centre point, corner points, and the sole's up/forward axes.
+
+    REEM-C (eb_hum_bench robot.yaml): foot `leg_left_6_link`, point (0.12, 0, 0), up (-1, 0, 0) (the link x axis
+    points down through the sole), forward (0, 0, 1).
+    """
+
+    foot_frame: str
+    point: tuple[float, float, float]
+    corners: tuple[tuple[float, float, float], ...]
+    up: tuple[float, float, float] = (0.0, 0.0, 1.0)
+    forward: tuple[float, float, float] = (1.0, 0.0, 0.0)
+
+    def rotation(self) -> np.ndarray:
+        """Rotation of the sole frame in the foot frame (columns: forward, left, up)."""
+        z = np.asarray(self.up, dtype=float)
+        x = np.asarray(self.forward, dtype=float)
+        if np.linalg.norm(z) == 0 or np.linalg.norm(x) == 0:
+            raise ModelError(f"sole of '{self.foot_frame}': up/forward axes must be non-zero")
+        z = z / np.linalg.norm(z)
+        x = x - (x @ z) * z
+        if np.linalg.norm(x) < 1e-9:
+            raise ModelError(f"sole of '{self.foot_frame}': forward axis is parallel to the up axis")
+        x = x / np.linalg.norm(x)
+        return np.column_stack([x, np.cross(z, x), z])
+
+
+@dataclass(frozen=True, eq=False)
+class RobotModel:
+    """The analysis view of a robot: Pinocchio model with a free-flyer root, named frames and sole polygons.
+
+    `joint_names` lists the actuated joints in q order (after the 7 free-flyer coordinates). Polygons are (k, 2)
+    counter-clockwise corner coordinates in the sole frames' xy plane.
+    """
+
+    model: pin.Model
+    joint_names: tuple[str, ...]
+    left_foot: int
+    right_foot: int
+    left_sole: int
+    right_sole: int
+    mass: float
+    left_polygon: np.ndarray
+    right_polygon: np.ndarray
+    source: str = ""
+
+    def create_data(self) -> pin.Data:
+        """A fresh Pinocchio data object (one per thread / worker)."""
+        return self.model.createData()
+
+    @property
+    def sole_frames(self) -> tuple[int, int]:
+        return self.left_sole, self.right_sole
+
+    @property
+    def polygons(self) -> tuple[np.ndarray, np.ndarray]:
+        return self.left_polygon, self.right_polygon
+
+
+def load_pinocchio_model(path: str | Path) -> pin.Model:
+    """Load `path` (.urdf or .lua) as a Pinocchio model with a free-flyer root."""
+    path = Path(path)
+    if not path.is_file():
+        raise ModelError(f"{path}: model file not found")
+    suffix = path.suffix.lower()
+    if suffix == ".urdf":
+        try:
+            return pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer())
+        except (RuntimeError, ValueError) as exc:
+            raise ModelError(f"{path}: cannot parse URDF ({exc})") from exc
+    if suffix == ".lua":
+        model = load_lua_model(path)
+        if model.njoints < 2 or model.joints[1].shortname() != "JointModelFreeFlyer":
+            raise ModelError(f"{path}: the Lua model has no floating base (6-row emulated base or JointTypeFloatingBase)")
+        return model
+    raise ModelError(f"{path}: unknown model format '{suffix}' (expected .urdf or .lua)")
+
+
+def _polygon(spec: SoleSpec, rot: np.ndarray) -> np.ndarray:
+    """Sole corners in the sole frame's xy plane, counter-clockwise; checks they lie on the sole plane."""
+    corners = np.asarray(spec.corners, dtype=float)
+    if corners.ndim != 2 or corners.shape[1] != 3 or corners.shape[0] < 3:
+        raise ModelError(f"sole of '{spec.foot_frame}': need >= 3 corners of 3 coordinates, got {corners.shape}")
+    local = (corners - np.asarray(spec.point, dtype=float)) @ rot
+    if np.max(np.abs(local[:, 2])) > 1e-6:
+        raise ModelError(f"sole of '{spec.foot_frame}': corners are not in the sole plane through the sole point")
+    xy = local[:, :2]
+    centre = xy.mean(axis=0)
+    order = np.argsort(np.arctan2(xy[:, 1] - centre[1], xy[:, 0] - centre[0]))
+    return xy[order]
+
+
+def _add_sole_frame(model: pin.Model, name: str, spec: SoleSpec, path: Path) -> tuple[int, int, np.ndarray]:
+    if not model.existFrame(spec.foot_frame):
+        raise ModelError(f"{path}: foot frame '{spec.foot_frame}' not in the model")
+    foot = model.getFrameId(spec.foot_frame)
+    rot = spec.rotation()
+    if model.existFrame(name):
+        raise ModelError(f"{path}: the model already has a frame '{name}'")
+    foot_frame = model.frames[foot]
+    placement = foot_frame.placement * pin.SE3(rot, np.asarray(spec.point, dtype=float))
+    sole = model.addFrame(pin.Frame(name, foot_frame.parentJoint, foot, placement, pin.FrameType.OP_FRAME))
+    return foot, sole, _polygon(spec, rot)
+
+
+def load_robot_model(path: str | Path, left: SoleSpec, right: SoleSpec) -> RobotModel:
+    """Load a URDF or RBDL Lua model and add the two sole frames; see `RobotModel`."""
+    path = Path(path)
+    model = load_pinocchio_model(path)
+    lf, ls, lpoly = _add_sole_frame(model, SOLE_FRAME_NAMES[0], left, path)
+    rf, rs, rpoly = _add_sole_frame(model, SOLE_FRAME_NAMES[1], right, path)
+    names = tuple(model.names[j] for j in range(2, model.njoints))
+    if any(model.joints[j].nq != 1 for j in range(2, model.njoints)):
+        raise ModelError(f"{path}: only single-DoF joints are supported below the free-flyer")
+    mass = float(sum(model.inertias[j].mass for j in range(model.njoints)))
+    return RobotModel(model, names, lf, rf, ls, rs, mass, lpoly, rpoly, str(path))
