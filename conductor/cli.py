@@ -1,0 +1,58 @@
+"""The `i3sa` command line: a thin dispatcher over the subcommand modules in conductor/commands/."""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from collections.abc import Sequence
+
+from robot_config import ConfigError
+
+COMMANDS = (
+    "conductor.commands.run",
+    "conductor.commands.robots",
+    "conductor.commands.schedule",
+    "conductor.commands.db",
+    "conductor.commands.sim",
+    "analysis.cli",
+)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The parser with every subcommand whose module is importable."""
+    parser = argparse.ArgumentParser(
+        prog="i3sa",
+        description="Run the I3SA (Increased Step Size Stability Assessment) protocol on a humanoid robot, "
+        "record every trial, analyse the recordings and compare robots.",
+    )
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for name in COMMANDS:
+        try:
+            module = importlib.import_module(name)
+        except ModuleNotFoundError as exc:
+            if exc.name and name.startswith(exc.name):
+                continue
+            raise
+        module.add_parser(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the console script; returns the exit status (2 for bad input)."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not getattr(args, "func", None):
+        parser.print_help()
+        return 2
+    try:
+        return int(args.func(args) or 0)
+    except ConfigError as exc:
+        print(f"i3sa: bad robot config\n{exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

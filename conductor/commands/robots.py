@@ -1,0 +1,51 @@
+"""`i3sa robots` lists the robot configs; `i3sa robots check FILE` validates one."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+from robot_config import ConfigError, list_configs, load_robot_config
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    parser = sub.add_parser("robots", help="list the robot configs, or check one",
+                            description="List the robot configs found in the config directories "
+                            "($I3SA_CONFIG_DIR, then configs/robots/), or validate one file.")
+    parser.add_argument("--json", action="store_true", help="print JSON")
+    parser.set_defaults(func=run_list)
+    actions = parser.add_subparsers(dest="action", metavar="ACTION")
+    check = actions.add_parser("check", help="validate a robot config file (exit status 2 if it is bad)")
+    check.add_argument("file", help="robot config YAML, or a robot name")
+    check.set_defaults(func=run_check)
+
+
+def run_list(args: argparse.Namespace) -> int:
+    rows = []
+    for path in list_configs():
+        try:
+            cfg = load_robot_config(path).config
+            rows.append({"name": cfg.name, "path": str(path), "leg_length": cfg.leg_length, "mass": cfg.mass,
+                         "controller": cfg.controller.kind, "simulated": cfg.sim is not None,
+                         "description": cfg.description, "error": None})
+        except ConfigError as exc:
+            rows.append({"name": path.stem, "path": str(path), "error": str(exc)})
+    if args.json:
+        print(json.dumps(rows, indent=2))
+        return 0
+    for row in rows:
+        if row["error"]:
+            print(f"{row['name']:<14} INVALID  {row['path']}")
+        else:
+            kind = "sim" if row["simulated"] else "robot"
+            print(f"{row['name']:<14} {kind:<5} leg {row['leg_length']:.4f} m  mass {row['mass']:.1f} kg  "
+                  f"{row['controller']:<10} {row['description']}")
+    return 0
+
+
+def run_check(args: argparse.Namespace) -> int:
+    loaded = load_robot_config(args.file)
+    cfg = loaded.config
+    print(f"{loaded.path}: ok ({cfg.name}, {len(cfg.topics.all())} topics, controller {cfg.controller.kind}, "
+          f"model {loaded.model_path.name})")
+    return 0

@@ -1,0 +1,30 @@
+# PAL Robotics REEM-C as run in the I3SA paper (Aller et al., IROS 2021).
+# The model here is this project's REEM-C-sized stand-in; a lab analyses with its robot's own model:
+#   i3sa analyze BAG --robot reemc --model /path/to/reemc.lua
+name: reemc
+description: PAL Robotics REEM-C (real robot), PAL walking controller (WalkSteps)
+model:
+  file: models/sim_biped.urdf
+  base_frame: base_link
+  left_sole_frame: left_sole_link
+  right_sole_frame: right_sole_link
+leg_length: 0.8585
+mass: 77.5
+sole:
+  left: [[-0.09, -0.06], [0.12, -0.06], [0.12, 0.08], [-0.09, 0.08]]
+  right: [[-0.09, -0.08], [0.12, -0.08], [0.12, 0.06], [-0.09, 0.06]]
+topics:
+  joint_states: {name: /joint_states}
+  left_wrench: {name: /left_ankle_ft, sensor_frame: left_sole_link}
+  right_wrench: {name: /right_ankle_ft, sensor_frame: right_sole_link}
+  imu: {name: /base_imu, frame: base_link}
+controller:
+  kind: walk_steps
+step_times:        # Table I of the paper
+  0.20: 1.00
+  0.25: 1.00
+  0.30: 1.00
+  0.35: 1.04
+  0.40: 1.15
+protocol:
+  max_ratio: 0.60

@@ -1,0 +1,216 @@
+"""The store: the one way the app reads and writes records. Each write is its own committed transaction.
+
+Opening a store migrates the database to the newest schema first, so every part of the app sees the same
+tables. Objects returned are detached snapshots (no lazy loading after the call returns).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import secrets
+from collections.abc import Iterator
+from contextlib import contextmanager
+from datetime import datetime
+from typing import Any
+
+from sqlalchemy import Engine, select
+from sqlalchemy.orm import Session as OrmSession
+from sqlalchemy.orm import selectinload, sessionmaker
+
+from db import migrate
+from db.engine import make_engine
+from db.models import AnalysisResult, AnalysisRun, Event, Robot, Session, Trial, utcnow
+from robot_config.paths import database_url
+
+TRIAL_STATES = ("ready", "recording", "ended", "outcome", "reset")
+SESSION_STATES = ("active", "concluded", "abandoned")
+
+
+def new_session_id(now: datetime | None = None) -> str:
+    """A sortable, readable session id such as `20261213-204512-3fa9`."""
+    now = now or utcnow()
+    return f"{now:%Y%m%d-%H%M%S}-{secrets.token_hex(2)}"
+
+
+def config_hash(text: str) -> str:
+    """SHA-256 of a config file's text: two sessions share a robot row only when the config is identical."""
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+class Store:
+    """Records of robots, sessions, trials, events and analyses in one database."""
+
+    def __init__(self, engine: Engine) -> None:
+        self.engine = engine
+        self._sessions = sessionmaker(engine, expire_on_commit=False)
+
+    @classmethod
+    def open(cls, url: str | None = None, *, migrate_to_head: bool = True) -> Store:
+        """Open the database at `url` (default: `$I3SA_DATABASE_URL` or the data dir's SQLite) and migrate it."""
+        engine = make_engine(url or database_url())
+        if migrate_to_head:
+            migrate.upgrade(engine)
+        return cls(engine)
+
+    def close(self) -> None:
+        self.engine.dispose()
+
+    @contextmanager
+    def unit(self) -> Iterator[OrmSession]:
+        """One transaction, committed on success and rolled back on error."""
+        with self._sessions.begin() as orm:
+            yield orm
+
+    # robots
+
+    def robot_for_config(self, name: str, text: str, path: str, leg_length: float, mass: float) -> Robot:
+        """The robot row for this exact config text, created on first use."""
+        digest = config_hash(text)
+        with self.unit() as orm:
+            robot = orm.scalar(select(Robot).where(Robot.name == name, Robot.config_hash == digest))
+            if robot is None:
+                robot = Robot(
+                    name=name, config_hash=digest, config_snapshot=text, config_path=path,
+                    leg_length=leg_length, mass=mass,
+                )
+                orm.add(robot)
+                orm.flush()
+            return robot
+
+    # sessions
+
+    def create_session(
+        self, robot_id: int, operator: str, *, controller_name: str = "", controller_version: str = "",
+        notes: str = "", protocol: dict[str, Any] | None = None, session_id: str | None = None,
+    ) -> Session:
+        """A new active session."""
+        with self.unit() as orm:
+            session = Session(
+                id=session_id or new_session_id(), robot_id=robot_id, operator=operator,
+                controller_name=controller_name, controller_version=controller_version, notes=notes,
+                protocol=json.dumps(protocol or {}), state="active",
+            )
+            orm.add(session)
+            orm.flush()
+            return session
+
+    def get_session(self, session_id: str) -> Session | None:
+        """A session with its robot and trials loaded, or None."""
+        with self.unit() as orm:
+            return orm.scalar(
+                select(Session).where(Session.id == session_id).options(
+                    selectinload(Session.robot), selectinload(Session.trials)
+                )
+            )
+
+    def list_sessions(self, *, state: str | None = None, robot: str | None = None) -> list[Session]:
+        """Sessions, newest first, with robots and trials loaded."""
+        query = select(Session).options(selectinload(Session.robot), selectinload(Session.trials))
+        if state:
+            query = query.where(Session.state == state)
+        if robot:
+            query = query.join(Robot).where(Robot.name == robot)
+        with self.unit() as orm:
+            return list(orm.scalars(query.order_by(Session.started_at.desc(), Session.id.desc())))
+
+    def update_session(self, session_id: str, **changes: Any) -> Session:
+        """Change fields of a session and commit at once."""
+        if "state" in changes and changes["state"] not in SESSION_STATES:
+            raise ValueError(f"unknown session state {changes['state']!r}; expected one of {SESSION_STATES}")
+        with self.unit() as orm:
+            session = orm.get(Session, session_id)
+            if session is None:
+                raise KeyError(f"no session {session_id}")
+            for key, value in changes.items():
+                setattr(session, key, value)
+            return session
+
+    # trials
+
+    def create_trial(self, session_id: str, **fields: Any) -> Trial:
+        """A new trial in state `ready`."""
+        with self.unit() as orm:
+            trial = Trial(session_id=session_id, state="ready", **fields)
+            orm.add(trial)
+            orm.flush()
+            return trial
+
+    def update_trial(self, trial_id: int, **changes: Any) -> Trial:
+        """Change fields of a trial (its state, outcome, times, bag...) and commit at once."""
+        if "state" in changes and changes["state"] not in TRIAL_STATES:
+            raise ValueError(f"unknown trial state {changes['state']!r}; expected one of {TRIAL_STATES}")
+        with self.unit() as orm:
+            trial = orm.get(Trial, trial_id)
+            if trial is None:
+                raise KeyError(f"no trial {trial_id}")
+            for key, value in changes.items():
+                setattr(trial, key, value)
+            return trial
+
+    def get_trial(self, trial_id: int) -> Trial | None:
+        with self.unit() as orm:
+            return orm.scalar(select(Trial).where(Trial.id == trial_id).options(selectinload(Trial.events)))
+
+    def trials(self, session_id: str) -> list[Trial]:
+        """A session's trials in the order they were created."""
+        with self.unit() as orm:
+            return list(orm.scalars(select(Trial).where(Trial.session_id == session_id).order_by(Trial.id)))
+
+    def find_trial_by_bag(self, bag_path: str) -> Trial | None:
+        with self.unit() as orm:
+            return orm.scalar(select(Trial).where(Trial.bag_path == bag_path))
+
+    # events
+
+    def add_event(self, session_id: str, kind: str, payload: dict[str, Any] | None = None,
+                  trial_id: int | None = None) -> Event:
+        """Record an annotation and commit it."""
+        with self.unit() as orm:
+            event = Event(session_id=session_id, trial_id=trial_id, kind=kind, payload=json.dumps(payload or {}))
+            orm.add(event)
+            orm.flush()
+            return event
+
+    def events(self, session_id: str, trial_id: int | None = None) -> list[Event]:
+        query = select(Event).where(Event.session_id == session_id)
+        if trial_id is not None:
+            query = query.where(Event.trial_id == trial_id)
+        with self.unit() as orm:
+            return list(orm.scalars(query.order_by(Event.id)))
+
+    # analysis
+
+    def create_analysis_run(self, session_id: str, version: str) -> AnalysisRun:
+        with self.unit() as orm:
+            run = AnalysisRun(session_id=session_id, version=version, status="running")
+            orm.add(run)
+            orm.flush()
+            return run
+
+    def add_results(self, run_id: int, results: list[dict[str, Any]]) -> None:
+        """Store result rows (`scope`, `key`, optional `trial_id`, `ratio`, `value`, `data`) of one run."""
+        with self.unit() as orm:
+            for row in results:
+                data = row.get("data", "")
+                orm.add(AnalysisResult(
+                    run_id=run_id, scope=row["scope"], key=row["key"], trial_id=row.get("trial_id"),
+                    ratio=row.get("ratio"), value=row.get("value"),
+                    data=data if isinstance(data, str) else json.dumps(data),
+                ))
+
+    def finish_analysis_run(self, run_id: int, status: str, message: str = "") -> AnalysisRun:
+        with self.unit() as orm:
+            run = orm.get(AnalysisRun, run_id)
+            if run is None:
+                raise KeyError(f"no analysis run {run_id}")
+            run.status, run.message, run.finished_at = status, message, utcnow()
+            return run
+
+    def analysis_runs(self, session_id: str) -> list[AnalysisRun]:
+        """A session's analysis runs with their results, oldest first."""
+        with self.unit() as orm:
+            return list(orm.scalars(
+                select(AnalysisRun).where(AnalysisRun.session_id == session_id)
+                .options(selectinload(AnalysisRun.results)).order_by(AnalysisRun.id)
+            ))

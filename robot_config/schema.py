@@ -1,0 +1,295 @@
+"""The robot config schema (configs/robots/NAME.yaml): one validated description of a robot for every part.
+
+It names the model and its sole frames, the normalisation constants, the sole polygons, the ROS topics to
+record, the walking-controller interface, step times per level, protocol overrides, fall detection and, for
+simulated robots, the simulator's settings. Unknown keys are refused so that a typo never goes unnoticed.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Annotated, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+
+from robot_config.message_types import is_known_type, normalise_type
+
+Positive = Annotated[float, Field(gt=0)]
+Point2 = tuple[float, float]
+
+
+class Strict(BaseModel):
+    """Base of every config section: unknown keys are errors, instances are immutable."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class ModelSpec(Strict):
+    """The robot's kinematic/dynamic model file and the frames the analysis needs."""
+
+    file: str = Field(description="URDF or RBDL Lua model, relative to the YAML file")
+    format: Literal["urdf", "lua"] | None = None
+    base_frame: str = "base_link"
+    left_sole_frame: str = "left_sole_link"
+    right_sole_frame: str = "right_sole_link"
+
+    @property
+    def resolved_format(self) -> str:
+        """The explicit format, or the one implied by the file suffix."""
+        return self.format or ("lua" if self.file.endswith(".lua") else "urdf")
+
+
+def _polygon_problem(points: list[Point2]) -> str | None:
+    """Why `points` is not a convex polygon with at least 3 corners, or None when it is one."""
+    if len(points) < 3:
+        return f"a polygon of at least 3 corners, got {len(points)}"
+    signs = set()
+    n = len(points)
+    for i in range(n):
+        (ax, ay), (bx, by), (cx, cy) = points[i], points[(i + 1) % n], points[(i + 2) % n]
+        cross = (bx - ax) * (cy - by) - (by - ay) * (cx - bx)
+        if abs(cross) > 1e-12:
+            signs.add(cross > 0)
+    area2 = sum(points[i][0] * points[(i + 1) % n][1] - points[(i + 1) % n][0] * points[i][1] for i in range(n))
+    if abs(area2) < 1e-9:
+        return "a polygon with a non-zero area, got collinear corners"
+    if len(signs) > 1:
+        return "a convex polygon with corners in order, got a non-convex one"
+    return None
+
+
+class SoleSpec(Strict):
+    """Sole polygons (x forward, y left, metres) of each foot in its sole frame."""
+
+    left: list[Point2]
+    right: list[Point2]
+
+    @field_validator("left", "right")
+    @classmethod
+    def _convex(cls, points: list[Point2]) -> list[Point2]:
+        problem = _polygon_problem(points)
+        if problem:
+            raise ValueError(f"expected {problem}")
+        return points
+
+
+class TopicSpec(Strict):
+    """One ROS topic to record: its name, its message type and how long it may stay silent."""
+
+    name: str
+    type: str
+    required: bool = True
+    max_silence: Positive = Field(0.5, description="seconds without a message before the link counts as lost")
+
+    @field_validator("name")
+    @classmethod
+    def _absolute(cls, name: str) -> str:
+        if not name.startswith("/") or " " in name:
+            raise ValueError(f"expected an absolute ROS topic name such as /joint_states, got {name!r}")
+        return name
+
+    @field_validator("type")
+    @classmethod
+    def _known(cls, msgtype: str) -> str:
+        full = normalise_type(msgtype)
+        if not is_known_type(full):
+            raise ValueError(
+                f"expected a ROS 2 Jazzy message type such as sensor_msgs/msg/Imu, got unknown type {msgtype!r}"
+            )
+        return full
+
+
+class JointStatesTopic(TopicSpec):
+    """sensor_msgs/msg/JointState with positions (and velocities if available) of the joints."""
+
+    type: str = "sensor_msgs/msg/JointState"
+
+    @model_validator(mode="after")
+    def _role_type(self) -> JointStatesTopic:
+        return _check_role(self, "sensor_msgs/msg/JointState")
+
+
+class WrenchTopic(TopicSpec):
+    """A foot's geometry_msgs/msg/WrenchStamped, in `sensor_frame`, located at `sole_offset` in the sole frame."""
+
+    type: str = "geometry_msgs/msg/WrenchStamped"
+    sensor_frame: str
+    sole_offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+    @model_validator(mode="after")
+    def _role_type(self) -> WrenchTopic:
+        return _check_role(self, "geometry_msgs/msg/WrenchStamped")
+
+
+class ImuTopic(TopicSpec):
+    """The base sensor_msgs/msg/Imu."""
+
+    type: str = "sensor_msgs/msg/Imu"
+    frame: str = "base_link"
+
+    @model_validator(mode="after")
+    def _role_type(self) -> ImuTopic:
+        return _check_role(self, "sensor_msgs/msg/Imu")
+
+
+class OdometryTopic(TopicSpec):
+    """An optional nav_msgs/msg/Odometry of the base (world pose and twist)."""
+
+    type: str = "nav_msgs/msg/Odometry"
+
+    @model_validator(mode="after")
+    def _role_type(self) -> OdometryTopic:
+        return _check_role(self, "nav_msgs/msg/Odometry")
+
+
+def _check_role(topic: TopicSpec, expected: str) -> TopicSpec:
+    if topic.type != expected:
+        raise ValueError(f"expected message type {expected} for this topic, got {topic.type}")
+    return topic
+
+
+class TopicsSpec(Strict):
+    """Every topic the conductor records and the analysis reads."""
+
+    joint_states: JointStatesTopic
+    left_wrench: WrenchTopic
+    right_wrench: WrenchTopic
+    imu: ImuTopic
+    odometry: OdometryTopic | None = None
+    extra: list[TopicSpec] = Field(default_factory=list)
+
+    def all(self) -> list[TopicSpec]:
+        """All configured topics, the fixed roles first."""
+        fixed = [self.joint_states, self.left_wrench, self.right_wrench, self.imu]
+        return fixed + ([self.odometry] if self.odometry else []) + list(self.extra)
+
+    @model_validator(mode="after")
+    def _unique(self) -> TopicsSpec:
+        seen: set[str] = set()
+        for topic in self.all():
+            if topic.name in seen:
+                raise ValueError(f"expected every topic once, got {topic.name} twice")
+            seen.add(topic.name)
+        return self
+
+
+class ControllerSpec(Strict):
+    """How the conductor commands the walking controller (DESIGN section 4)."""
+
+    kind: Literal["walk_steps", "footsteps", "manual"]
+    node: str = "/walking_controller"
+    start_service: str = "/walking_controller/start"
+    stop_service: str = "/walking_controller/stop"
+    reset_service: str | None = "/walking_controller/reset"
+    footsteps_topic: str = "/walking_controller/footsteps"
+    status_topic: str | None = "/walking_controller/status"
+    step_width: Positive = Field(0.15, description="lateral distance between the feet of a footstep plan, m")
+
+
+class ProtocolSpec(Strict):
+    """The I3SA protocol parameters; the defaults are the paper's."""
+
+    distance: Positive = 4.0
+    start_ratio: Positive = 0.20
+    ratio_increment: Positive = 0.05
+    max_ratio: Positive = 1.00
+    successes_to_advance: Annotated[int, Field(ge=1)] = 3
+    attempts_per_level: Annotated[int, Field(ge=1)] = 3
+
+    @model_validator(mode="after")
+    def _range(self) -> ProtocolSpec:
+        if self.max_ratio < self.start_ratio:
+            raise ValueError(f"expected max_ratio >= start_ratio ({self.start_ratio}), got {self.max_ratio}")
+        if self.successes_to_advance > self.attempts_per_level:
+            raise ValueError(
+                f"expected successes_to_advance <= attempts_per_level ({self.attempts_per_level}), "
+                f"got {self.successes_to_advance}"
+            )
+        return self
+
+
+class FallDetectionSpec(Strict):
+    """Thresholds the trial monitor uses when the controller reports no status."""
+
+    tilt_threshold_deg: Annotated[float, Field(gt=0, lt=90)] = 45.0
+    rest_speed: Positive = Field(0.02, description="base speed (m/s) below which the robot is at rest")
+    rest_time: Positive = Field(0.5, description="seconds at rest after the last touch-down to call a trial done")
+
+
+class SimRates(Strict):
+    """Publication rates of the simulated sensors, Hz."""
+
+    joint_states: Positive = 500.0
+    wrench: Positive = 1000.0
+    imu: Positive = 500.0
+
+
+class SimNoise(Strict):
+    """Standard deviations of the simulated sensor noise (seeded Gaussian)."""
+
+    joint_position: Annotated[float, Field(ge=0)] = 1e-4
+    joint_velocity: Annotated[float, Field(ge=0)] = 1e-3
+    force: Annotated[float, Field(ge=0)] = 0.5
+    torque: Annotated[float, Field(ge=0)] = 0.05
+    gyro: Annotated[float, Field(ge=0)] = 1e-3
+    accel: Annotated[float, Field(ge=0)] = 1e-2
+
+
+class SimSettings(Strict):
+    """Settings of `i3sa sim` for a simulated robot: capability, rates, noise, ground truth."""
+
+    capability: Positive = Field(description="step-length ratio around which falls become likely")
+    fall_steepness: Positive = Field(60.0, description="slope of the logistic fall probability, 1/ratio")
+    seed: int = 0
+    rates: SimRates = Field(default_factory=SimRates)
+    noise: SimNoise = Field(default_factory=SimNoise)
+    ground_truth: bool = True
+    wrench_sensor_height: Annotated[float, Field(ge=0)] = 0.04
+
+
+class RobotConfig(Strict):
+    """A whole robot config file."""
+
+    name: str
+    description: str = ""
+    model: ModelSpec
+    leg_length: Positive = Field(description="sole to base link in the null pose, m")
+    mass: Positive = Field(description="normalisation mass for the angular momentum, kg")
+    gravity: Positive = 9.81
+    sole: SoleSpec
+    topics: TopicsSpec
+    controller: ControllerSpec
+    step_times: dict[float, Annotated[float, Field(gt=0, le=10)]] = Field(
+        description="step time (s) per step-length ratio; a level uses the entry of the largest ratio <= its own"
+    )
+    protocol: ProtocolSpec = Field(default_factory=ProtocolSpec)
+    fall_detection: FallDetectionSpec = Field(default_factory=FallDetectionSpec)
+    sim: SimSettings | None = None
+
+    @field_validator("step_times")
+    @classmethod
+    def _step_times(cls, table: dict[float, float]) -> dict[float, float]:
+        if not table:
+            raise ValueError("expected at least one ratio: step_time entry")
+        for ratio in table:
+            if not 0 < ratio <= 2 or math.isnan(ratio):
+                raise ValueError(f"expected step-length ratios in (0, 2], got {ratio}")
+        return dict(sorted(table.items()))
+
+    @model_validator(mode="after")
+    def _step_times_cover_start(self) -> RobotConfig:
+        first = min(self.step_times)
+        if first > self.protocol.start_ratio + 1e-9:
+            raise ValueError(
+                f"expected step_times to start at or below the start ratio {self.protocol.start_ratio}, "
+                f"got the first entry at {first}"
+            )
+        return self
+
+    def step_time(self, ratio: float) -> float:
+        """The step time for a level: the table entry of the largest ratio not above `ratio`."""
+        chosen = next(iter(self.step_times.values()))
+        for table_ratio, seconds in self.step_times.items():
+            if table_ratio <= ratio + 1e-9:
+                chosen = seconds
+        return chosen

@@ -1,0 +1,44 @@
+"""Shared fixtures: an isolated data directory and database per test, and a private ROS 2 domain per run."""
+
+from __future__ import annotations
+
+import os
+import random
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parent.parent
+SHARED_DATA = REPO.parent / "shared" / "data" / "eb_hum_bench"
+
+# One DDS domain per test run, localhost only, so parallel runs and other machines never cross-talk.
+os.environ.setdefault("ROS_DOMAIN_ID", str(random.Random(os.getpid()).randint(1, 100)))
+os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+os.environ.setdefault("ROS_STATIC_PEERS", "127.0.0.1")
+os.environ.pop("ROS_LOCALHOST_ONLY", None)
+
+
+@pytest.fixture
+def data_dir(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
+    """A fresh I3SA_DATA_DIR (and so a fresh SQLite database) for one test."""
+    path = tmp_path / "i3sa-data"
+    path.mkdir()
+    monkeypatch.setenv("I3SA_DATA_DIR", str(path))
+    monkeypatch.delenv("I3SA_DATABASE_URL", raising=False)
+    return path
+
+
+@pytest.fixture
+def ros_env() -> dict[str, str]:
+    """Environment for child processes that must share this run's ROS 2 domain."""
+    env = dict(os.environ)
+    env["PYTHONUNBUFFERED"] = "1"
+    return env
+
+
+@pytest.fixture
+def shared_data() -> Path:
+    """The real REEM-C recordings of ../shared; the test is skipped where they are absent."""
+    if not SHARED_DATA.is_dir():
+        pytest.skip(f"shared REEM-C data not found at {SHARED_DATA}")
+    return SHARED_DATA
