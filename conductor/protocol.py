@@ -58,6 +58,11 @@ class Level:
         return round(self.ratio * 100)
 
     @property
+    def step_length_cm(self) -> float:
+        """Step length in cm truncated to two decimals, as the paper's Table I prints it (30.0475 -> 30.04)."""
+        return math.floor(self.step_length * 1e4 + 1e-6) / 100
+
+    @property
     def covered(self) -> float:
         """Distance the steps cover, m (at least the protocol distance)."""
         return self.step_count * self.step_length

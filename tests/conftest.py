@@ -42,3 +42,15 @@ def shared_data() -> Path:
     if not SHARED_DATA.is_dir():
         pytest.skip(f"shared REEM-C data not found at {SHARED_DATA}")
     return SHARED_DATA
+
+
+@pytest.fixture(params=["sqlite", "postgresql"])
+def db_url(request, tmp_path: Path):
+    """Each store test runs on SQLite and, where a server answers, on PostgreSQL."""
+    if request.param == "sqlite":
+        yield f"sqlite:///{tmp_path / 'store.db'}"
+        return
+    from db_urls import postgres_database
+
+    with postgres_database() as url:
+        yield url

@@ -25,13 +25,14 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps({"robot": cfg.name, "leg_length": cfg.leg_length, "distance": cfg.protocol.distance,
                           "levels": [{"percent": lv.percent, "ratio": lv.ratio,
-                                      "step_length_cm": round(lv.step_length * 100, 2),
+                                      "step_length_cm": lv.step_length_cm,
+                                      "step_length_m": lv.step_length,
                                       "step_count": lv.step_count, "step_time": lv.step_time,
                                       "covered_m": round(lv.covered, 2)} for lv in levels]}, indent=2))
         return 0
     print(f"{cfg.name}: leg length {cfg.leg_length} m, distance {cfg.protocol.distance} m")
     print(f"{'% leg':>5}  {'step length':>11}  {'steps':>5}  {'step time':>9}  {'covered':>7}")
     for lv in levels:
-        print(f"{lv.percent:>5}  {lv.step_length * 100:>8.2f} cm  {lv.step_count:>5}  {lv.step_time:>7.2f} s  "
+        print(f"{lv.percent:>5}  {lv.step_length_cm:>8.2f} cm  {lv.step_count:>5}  {lv.step_time:>7.2f} s  "
               f"{lv.covered:>5.2f} m")
     return 0
