@@ -10,8 +10,18 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+import pinocchio as pin
 
+from analysis import capture_point as cpm
+from analysis.angular_momentum import normalised_angular_momentum
+from analysis.cop import combined_cop, foot_cop
+from analysis.foot_velocity import stance_angular_velocity
+from analysis.fpe import foot_placement_estimator
 from analysis.model import RobotModel
+from analysis.orbital_energy import orbital_energy
+from analysis.phases import Phase, phases_from_contacts, stance_foot
+from analysis.smoothing import piecewise_derivative
+from analysis.support import signed_distance
 from analysis.trial_data import TrialData
 
 
@@ -76,6 +86,84 @@ class Indicators:
     orbital_energy: np.ndarray
 
 
+@dataclass(frozen=True)
+class KinematicSamples:
+    """Pinocchio quantities per sample: CoM state, centroidal momentum/inertia, sole and wrench-frame poses, sole ω."""
+
+    com: np.ndarray
+    vcom: np.ndarray
+    h_com: np.ndarray
+    inertia_com: np.ndarray
+    sole_rotation: np.ndarray  # (2, n, 3, 3) left, right
+    sole_position: np.ndarray  # (2, n, 3)
+    sole_angular_velocity: np.ndarray  # (2, n, 3) world axes
+    wrench_rotation: np.ndarray  # (2, n, 3, 3)
+    wrench_position: np.ndarray  # (2, n, 3)
+
+
+def kinematic_samples(robot: RobotModel, q: np.ndarray, v: np.ndarray, wrench: WrenchConvention) -> KinematicSamples:
+    """Run Pinocchio once per sample (forward kinematics with v, frame placements/velocities, ccrba)."""
+    model = robot.model
+    data = robot.create_data()
+    for name in (wrench.left_frame, wrench.right_frame):
+        if not model.existFrame(name):
+            raise ValueError(f"wrench frame '{name}' is not a frame of the model {robot.source}")
+    soles = robot.sole_frames
+    wframes = (model.getFrameId(wrench.left_frame), model.getFrameId(wrench.right_frame))
+    frames = tuple(dict.fromkeys((*soles, *wframes)))
+    n = q.shape[0]
+    com, vcom, h_com = np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 3))
+    inertia = np.empty((n, 3, 3))
+    rot = {f: np.empty((n, 3, 3)) for f in frames}
+    pos = {f: np.empty((n, 3)) for f in frames}
+    omega = {f: np.empty((n, 3)) for f in soles}
+    lwa = pin.LOCAL_WORLD_ALIGNED
+    for i in range(n):
+        qi, vi = q[i], v[i]
+        pin.forwardKinematics(model, data, qi, vi)
+        for f in frames:
+            oMf = pin.updateFramePlacement(model, data, f)
+            rot[f][i] = oMf.rotation
+            pos[f][i] = oMf.translation
+        for f in soles:
+            omega[f][i] = pin.getFrameVelocity(model, data, f, lwa).angular
+        pin.ccrba(model, data, qi, vi)
+        com[i] = data.com[0]
+        h_com[i] = data.hg.angular
+        vcom[i] = data.hg.linear
+        inertia[i] = data.Ig.inertia
+    vcom /= robot.mass
+    offsets = (np.asarray(wrench.left_offset, dtype=float), np.asarray(wrench.right_offset, dtype=float))
+    w_rot = np.stack([rot[f] if not wrench.world_aligned else np.broadcast_to(np.eye(3), (n, 3, 3)) for f in wframes])
+    w_pos = np.stack([pos[f] + np.einsum("nij,j->ni", rot[f], off) for f, off in zip(wframes, offsets)])
+    return KinematicSamples(
+        com, vcom, h_com, inertia,
+        np.stack([rot[f] for f in soles]), np.stack([pos[f] for f in soles]),
+        np.stack([omega[f] for f in soles]), w_rot, w_pos,
+    )
+
+
+def support_distances(
+    robot: RobotModel, kin: KinematicSamples, phase: np.ndarray, points: np.ndarray
+) -> np.ndarray:
+    """(n, m) signed distances of points (n, m, 3) to the base of support of each sample's phase (NaN in flight)."""
+    n = phase.shape[0]
+    corners = []
+    for foot, poly in enumerate(robot.polygons):
+        local = np.column_stack([poly, np.zeros(len(poly))])
+        corners.append(np.einsum("nij,kj->nki", kin.sole_rotation[foot], local)[..., :2] + kin.sole_position[foot][:, None, :2])
+    out = np.full((n, points.shape[1]), np.nan)
+    groups = (
+        (phase == Phase.SS_L, corners[0]),
+        (phase == Phase.SS_R, corners[1]),
+        (np.isin(phase, (Phase.DS, Phase.DS_FL, Phase.DS_FR)), np.concatenate(corners, axis=1)),
+    )
+    for mask, verts in groups:
+        if mask.any():
+            out[mask] = signed_distance(points[mask][..., :2], verts[mask])
+    return out
+
+
 def compute_indicators(
     robot: RobotModel,
     trial: TrialData,
@@ -84,4 +172,57 @@ def compute_indicators(
     config: IndicatorConfig,
 ) -> Indicators:
     """Compute every per-sample indicator of `trial` (q and v required) given per-sample contact masks."""
-    raise NotImplementedError("analysis.indicators.compute_indicators: implementation in progress")
+    if trial.v is None:
+        raise ValueError(f"{trial.source}: no velocities (run preprocessing first)")
+    if tuple(trial.joint_names) != robot.joint_names:
+        raise ValueError(f"{trial.source}: joint order does not match the model {robot.source}")
+    if not np.all(np.isfinite(trial.q)) or not np.all(np.isfinite(trial.v)):
+        raise ValueError(f"{trial.source}: q/v contain NaN (base pose missing? run preprocessing first)")
+    contact_left = np.asarray(contact_left, dtype=bool)
+    contact_right = np.asarray(contact_right, dtype=bool)
+    if contact_left.shape != (trial.n,) or contact_right.shape != (trial.n,):
+        raise ValueError(f"{trial.source}: contact masks must have shape ({trial.n},)")
+    g = float(np.linalg.norm(robot.model.gravity.linear))
+    kin = kinematic_samples(robot, trial.q, trial.v, config.wrench)
+    phase = phases_from_contacts(contact_left, contact_right)
+    stance = stance_foot(phase)
+    both = contact_left & contact_right
+    r_s = cpm.support_point(stance, kin.sole_position[0], kin.sole_position[1], both)
+
+    wrenches = (trial.left, trial.right)
+    cops = np.stack([
+        foot_cop(w.force, w.torque, kin.wrench_rotation[j], kin.wrench_position[j], kin.sole_rotation[j], kin.sole_position[j])
+        for j, w in enumerate(wrenches)
+    ])
+    fz = np.stack([np.einsum("nij,nj->ni", kin.wrench_rotation[j], w.force)[:, 2] for j, w in enumerate(wrenches)])
+    cop = combined_cop(cops, fz, np.stack([contact_left, contact_right]))
+
+    valid = np.isfinite(r_s).all(axis=1)
+    fpe_pt = np.full((trial.n, 3), np.nan)
+    u = np.full((trial.n, 3), np.nan)
+    eps = np.full(trial.n, np.nan)
+    if valid.any():
+        res = foot_placement_estimator(
+            robot.mass, kin.com[valid], kin.vcom[valid], kin.inertia_com[valid], kin.h_com[valid], r_s[valid],
+            gravity=robot.model.gravity.linear, omega_small=config.omega_small, solver=config.fpe_solver,
+        )
+        fpe_pt[valid], u[valid], eps[valid] = res.r_f, res.u, res.projection_error
+    if config.cp_variant == "V1":
+        cp = cpm.capture_point_v1(kin.com, kin.vcom, r_s, g)
+    elif config.cp_variant == "V2":
+        cp = cpm.capture_point_v2(kin.com, kin.vcom, r_s, u, g)
+    else:
+        raise ValueError(f"unknown capture-point variant '{config.cp_variant}' (expected V1 or V2)")
+
+    dist = support_distances(robot, kin, phase, np.stack([cop, cp, fpe_pt], axis=1))
+    d_bf = dist[:, 2]
+    dd_bf = piecewise_derivative(trial.t, d_bf, phase, lam=config.smoothing_lam, min_samples=config.min_phase_samples)
+    norm_mass = robot.mass if config.norm_mass is None else config.norm_mass
+    h = (kin.com - r_s)[:, 2]
+    return Indicators(
+        t=trial.t, phase=phase, stance=stance, com=kin.com, vcom=kin.vcom,
+        cop=cop, d_bp=dist[:, 0], cp=cp, d_bc=dist[:, 1], fpe=fpe_pt, d_bf=d_bf, fpe_projection_error=eps,
+        dd_bf=dd_bf, am=normalised_angular_momentum(kin.h_com, norm_mass, config.leg_length),
+        foot_angular_velocity=stance_angular_velocity(kin.sole_angular_velocity[0], kin.sole_angular_velocity[1], stance),
+        orbital_energy=orbital_energy(kin.com, kin.vcom, r_s, h, g),
+    )
