@@ -53,6 +53,7 @@ class TrialData:
     has_base_pose: bool = True
     meta: dict[str, str] = field(default_factory=dict)
     gait_events: GaitEvents | None = None  # events shipped with the recording (e.g. gaitEvents.yaml)
+    extras: dict[str, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)  # topic -> (t, values), as recorded
 
     @property
     def n(self) -> int:

@@ -1,0 +1,399 @@
+"""Reader for robot recordings: rosbag2 directories (MCAP or sqlite3), bare .mcap/.db3 files and ROS 1 bags.
+
+Opened through `rosbags.highlevel.AnyReader` (Jazzy typestore for bags without definitions). The topics are
+named by the robot config (`BagTopics.from_config`): joint states, left/right foot wrenches, the base IMU, an
+optional base odometry, extras. Each message is timed by its `header.stamp` (the bag's receive time only when the
+stamp is zero, i.e. never set). Every stream is resampled onto one time base - the left wrench stream's stamps
+within the span all required streams cover, or a uniform `rate` - by linear interpolation, quaternions by slerp.
+The bag's custom data (session, robot, level, ratio, attempt, step parameters, outcome) goes into `meta`.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from rosbags.highlevel import AnyReader, AnyReaderError
+from rosbags.typesys import Stores, get_typestore
+from scipy.spatial.transform import Rotation, Slerp
+
+from analysis.base_coordinates import continuous_quaternions
+from analysis.sources import cdr_arrays as cdr
+from analysis.sources.errors import SourceError
+from analysis.trial_data import Imu, TrialData, Wrench
+
+JOINT_STATE = "sensor_msgs/msg/JointState"
+WRENCH = "geometry_msgs/msg/WrenchStamped"
+IMU = "sensor_msgs/msg/Imu"
+ODOMETRY = "nav_msgs/msg/Odometry"
+STRING = "std_msgs/msg/String"
+
+
+@dataclass(frozen=True)
+class BagTopics:
+    """Topic names the reader looks for; `imu`/`odometry` may be absent (None), `extras` are read when present."""
+
+    joint_states: str = "/joint_states"
+    left_wrench: str = "/left_ankle_ft"
+    right_wrench: str = "/right_ankle_ft"
+    imu: str | None = "/base_imu"
+    odometry: str | None = None
+    extras: tuple[str, ...] = ()
+    imu_required: bool = False
+
+    @classmethod
+    def from_config(cls, config) -> BagTopics:
+        """The topics of a `robot_config.RobotConfig`."""
+        topics = config.topics
+        return cls(
+            joint_states=topics.joint_states.name,
+            left_wrench=topics.left_wrench.name,
+            right_wrench=topics.right_wrench.name,
+            imu=topics.imu.name,
+            odometry=topics.odometry.name if topics.odometry else None,
+            extras=tuple(t.name for t in topics.extra),
+            imu_required=False,
+        )
+
+
+@dataclass(frozen=True)
+class Stream:
+    """One topic's decoded samples: stamps (ns) and named (n, k) value blocks."""
+
+    topic: str
+    stamps: np.ndarray
+    values: dict[str, np.ndarray]
+
+
+def _stamp(msg, log_time: int) -> int:
+    header = getattr(msg, "header", None)
+    if header is None:
+        return log_time
+    ns = int(header.stamp.sec) * 1_000_000_000 + int(header.stamp.nanosec)
+    return ns if ns > 0 else log_time
+
+
+def _vec3(v) -> list[float]:
+    return [v.x, v.y, v.z]
+
+
+def _quat(q) -> list[float]:
+    return [q.x, q.y, q.z, q.w]
+
+
+def _decode_wrench(msgs) -> dict[str, np.ndarray]:
+    return {
+        "force": np.array([_vec3(m.wrench.force) for m in msgs], dtype=float).reshape(-1, 3),
+        "torque": np.array([_vec3(m.wrench.torque) for m in msgs], dtype=float).reshape(-1, 3),
+    }
+
+
+def _decode_imu(msgs) -> dict[str, np.ndarray]:
+    return {
+        "orientation": np.array([_quat(m.orientation) for m in msgs], dtype=float).reshape(-1, 4),
+        "angular_velocity": np.array([_vec3(m.angular_velocity) for m in msgs], dtype=float).reshape(-1, 3),
+        "linear_acceleration": np.array([_vec3(m.linear_acceleration) for m in msgs], dtype=float).reshape(-1, 3),
+    }
+
+
+def _decode_odometry(msgs) -> dict[str, np.ndarray]:
+    return {
+        "position": np.array([_vec3(m.pose.pose.position) for m in msgs], dtype=float).reshape(-1, 3),
+        "orientation": np.array([_quat(m.pose.pose.orientation) for m in msgs], dtype=float).reshape(-1, 4),
+        "linear": np.array([_vec3(m.twist.twist.linear) for m in msgs], dtype=float).reshape(-1, 3),
+        "angular": np.array([_vec3(m.twist.twist.angular) for m in msgs], dtype=float).reshape(-1, 3),
+    }
+
+
+def _decode_generic(msgs) -> dict[str, np.ndarray]:
+    """Numeric content of a common extra type (points, vectors, poses, odometry, scalars)."""
+    first = msgs[0]
+    if hasattr(first, "point"):
+        return {"point": np.array([_vec3(m.point) for m in msgs], dtype=float)}
+    if hasattr(first, "vector"):
+        return {"vector": np.array([_vec3(m.vector) for m in msgs], dtype=float)}
+    if hasattr(first, "twist") and hasattr(first, "pose"):
+        return _decode_odometry(msgs)
+    if hasattr(first, "pose"):
+        return {"position": np.array([_vec3(m.pose.position) for m in msgs], dtype=float),
+                "orientation": np.array([_quat(m.pose.orientation) for m in msgs], dtype=float)}
+    if isinstance(getattr(first, "data", None), (int, float)):
+        return {"data": np.array([[m.data] for m in msgs], dtype=float)}
+    return {}
+
+
+def _decode_joint_states(topic: str, msgs, joint_names: Sequence[str] | None) -> tuple[tuple[str, ...], dict]:
+    """Positions (and velocities/efforts when every message has them) in `joint_names` order."""
+    first_names = tuple(msgs[0].name)
+    names = tuple(joint_names) if joint_names is not None else first_names
+    missing = [j for j in names if j not in first_names]
+    if missing:
+        raise SourceError(topic, f"joint states lack joint(s) {', '.join(missing[:5])}" + (" ..." if len(missing) > 5 else ""))
+    order = np.array([first_names.index(j) for j in names], dtype=int)
+    n, nj = len(msgs), len(first_names)
+    blocks = {key: np.full((n, len(names)), np.nan) for key in ("position", "velocity", "effort")}
+    has = {"position": True, "velocity": True, "effort": True}
+    for k, m in enumerate(msgs):
+        idx = order
+        if tuple(m.name) != first_names:
+            current = list(m.name)
+            try:
+                idx = np.array([current.index(j) for j in names], dtype=int)
+            except ValueError as exc:
+                raise SourceError(topic, f"message {k} lacks a joint: {exc}") from None
+            nj_k = len(current)
+        else:
+            nj_k = nj
+        for key in blocks:
+            arr = np.asarray(getattr(m, key), dtype=float)
+            if arr.shape[0] == nj_k:
+                blocks[key][k] = arr[idx]
+            elif key == "position":
+                raise SourceError(topic, f"message {k} has {arr.shape[0]} positions for {nj_k} names")
+            else:
+                has[key] = False
+    out = {"position": blocks["position"]}
+    for key in ("velocity", "effort"):
+        block = blocks[key]
+        if has[key] and not np.all(np.isnan(block)):
+            out[key] = block
+    return names, out
+
+
+def _check_stream(stream: Stream, where: str) -> None:
+    """Stamps strictly increasing, values finite."""
+    steps = np.diff(stream.stamps)
+    if np.any(steps <= 0):
+        k = int(np.flatnonzero(steps <= 0)[0])
+        kind = "duplicate" if steps[k] == 0 else "non-monotonic"
+        raise SourceError(f"{where} topic {stream.topic}", f"{kind} header.stamp at message {k + 1} "
+                          f"({stream.stamps[k + 1]} ns after {stream.stamps[k]} ns)")
+    for key, block in stream.values.items():
+        bad = np.argwhere(~np.isfinite(block))
+        if bad.size:
+            raise SourceError(f"{where} topic {stream.topic}", f"non-finite {key} at message {bad[0][0]}")
+
+
+def read_streams(path: Path, topics: BagTopics, joint_names: Sequence[str] | None = None):
+    """Decode the configured topics of the bag at `path`: (streams by role, joint names, custom data, string topics)."""
+    typestore = get_typestore(Stores.ROS2_JAZZY)
+    if not path.exists():
+        raise SourceError(path, "no such file or directory")
+    expected = {"joint_states": (topics.joint_states, JOINT_STATE), "left": (topics.left_wrench, WRENCH),
+                "right": (topics.right_wrench, WRENCH)}
+    optional = {}
+    if topics.imu:
+        (expected if topics.imu_required else optional)["imu"] = (topics.imu, IMU)
+    if topics.odometry:
+        optional["odometry"] = (topics.odometry, ODOMETRY)
+    try:
+        reader = AnyReader([path], default_typestore=typestore)
+        reader.open()
+    except Exception as exc:  # rosbags raises reader-specific errors (and struct/OS errors on damaged files)
+        raise SourceError(path, f"cannot open bag ({exc}); truncated or not a rosbag?") from exc
+    try:
+        custom = {}
+        for sub in reader.readers:
+            extra = getattr(getattr(getattr(sub, "storage", None), "metadata", None), "custom", None)
+            if isinstance(extra, dict):
+                custom.update({str(k): str(v) for k, v in extra.items()})
+        by_topic: dict[str, list] = {}
+        for conn in reader.connections:
+            by_topic.setdefault(conn.topic, []).append(conn)
+        wanted = {}
+        for role, (name, msgtype) in {**expected, **optional}.items():
+            conns = by_topic.get(name)
+            if not conns:
+                if role in expected:
+                    raise SourceError(path, f"missing topic {name} (bag has: {', '.join(sorted(by_topic)) or 'none'})")
+                continue
+            if conns[0].msgtype != msgtype:
+                raise SourceError(path, f"topic {name} has type {conns[0].msgtype}, expected {msgtype}")
+            wanted[role] = name
+        extras = [name for name in topics.extras if name in by_topic]
+        selected = [c for name in (*wanted.values(), *extras) for c in by_topic[name]]
+        raw: dict[str, list[bytes]] = {}
+        log: dict[str, list[int]] = {}
+        try:
+            for conn, log_time, data in reader.messages(connections=selected):
+                raw.setdefault(conn.topic, []).append(bytes(data))
+                log.setdefault(conn.topic, []).append(log_time)
+        except Exception as exc:  # as above: any storage-level failure while reading chunks
+            raise SourceError(path, f"cannot read messages ({exc}); truncated file?") from exc
+        types = {name: by_topic[name][0].msgtype for name in (*wanted.values(), *extras)}
+        fast = reader.is2
+
+        def objects(name: str) -> list:
+            try:
+                return [reader.deserialize(d, types[name]) for d in raw[name]]
+            except AnyReaderError as exc:
+                raise SourceError(f"{path} topic {name}", f"cannot deserialise: {exc}") from exc
+
+        streams: dict[str, Stream] = {}
+        names: tuple[str, ...] = ()
+        for role, name in wanted.items():
+            items = raw.get(name, [])
+            if len(items) < 2:
+                if role in expected:
+                    raise SourceError(path, f"topic {name} has {len(items)} message(s), need at least 2")
+                continue
+            log_times = np.asarray(log[name], dtype=np.int64)
+            decoded = _fast_decode(role, items) if fast else None
+            if decoded is not None and role == "joint_states":
+                stamps, file_names, blocks = decoded
+                names, values = _select_joints(f"{path} topic {name}", file_names, blocks, joint_names)
+            elif decoded is not None:
+                stamps, values = decoded
+            else:
+                msgs = objects(name)
+                stamps = np.array([_stamp(m, 0) for m in msgs], dtype=np.int64)
+                if role == "joint_states":
+                    names, values = _decode_joint_states(f"{path} topic {name}", msgs, joint_names)
+                elif role in ("left", "right"):
+                    values = _decode_wrench(msgs)
+                elif role == "imu":
+                    values = _decode_imu(msgs)
+                else:
+                    values = _decode_odometry(msgs)
+            stamps = np.where(stamps > 0, stamps, log_times)
+            stream = Stream(name, stamps, values)
+            _check_stream(stream, str(path))
+            streams[role] = stream
+        numeric_extras: dict[str, Stream] = {}
+        strings: dict[str, list[tuple[int, str]]] = {}
+        for name in extras:
+            if not raw.get(name):
+                continue
+            msgs = objects(name)
+            stamps = [_stamp(m, t) for m, t in zip(msgs, log[name])]
+            if types[name] == STRING:
+                strings[name] = [(s, m.data) for s, m in zip(stamps, msgs)]
+                continue
+            values = _decode_generic(msgs)
+            if values:
+                numeric_extras[name] = Stream(name, np.array(stamps, dtype=np.int64), values)
+    finally:
+        reader.close()
+    return streams, names, custom, numeric_extras, strings
+
+
+def _fast_decode(role: str, raws: list[bytes]):
+    """The vectorised CDR decoding of one role's messages, or None when the layout is not fixed."""
+    if role == "joint_states":
+        return cdr.decode_joint_states(raws)
+    if role in ("left", "right"):
+        return cdr.decode_wrench(raws)
+    if role == "imu":
+        return cdr.decode_imu(raws)
+    return cdr.decode_odometry(raws)
+
+
+def _select_joints(where: str, file_names: tuple[str, ...], blocks: dict, joint_names: Sequence[str] | None):
+    """Columns of the fast-decoded joint blocks in `joint_names` order; velocity/effort only when complete."""
+    names = tuple(joint_names) if joint_names is not None else file_names
+    missing = [j for j in names if j not in file_names]
+    if missing:
+        raise SourceError(where, f"joint states lack joint(s) {', '.join(missing[:5])}" + (" ..." if len(missing) > 5 else ""))
+    if "position" not in blocks or blocks["position"].shape[1] != len(file_names):
+        raise SourceError(where, f"positions do not match the {len(file_names)} joint names")
+    order = np.array([file_names.index(j) for j in names], dtype=int)
+    out = {}
+    for key, block in blocks.items():
+        if block.shape[1] == len(file_names):
+            out[key] = block[:, order]
+    return names, out
+
+
+def _interp(t: np.ndarray, ts: np.ndarray, block: np.ndarray) -> np.ndarray:
+    return np.column_stack([np.interp(t, ts, block[:, i]) for i in range(block.shape[1])])
+
+
+def _slerp(t: np.ndarray, ts: np.ndarray, quat: np.ndarray) -> np.ndarray:
+    norms = np.linalg.norm(quat, axis=1)
+    if np.any(norms < 1e-9):
+        raise ValueError("zero quaternion")
+    rot = Rotation.from_quat(quat / norms[:, None])
+    out = Slerp(ts, rot)(np.clip(t, ts[0], ts[-1])).as_quat()
+    return continuous_quaternions(out)
+
+
+def read_bag(
+    path: str | Path,
+    topics: BagTopics | None = None,
+    joint_names: Sequence[str] | None = None,
+    rate: float | None = None,
+) -> TrialData:
+    """Read a bag into `TrialData` on the left-wrench time base (or a uniform `rate` in Hz)."""
+    path = Path(path)
+    topics = topics or BagTopics()
+    streams, names, custom, extras, strings = read_streams(path, topics, joint_names)
+    required = ["joint_states", "left", "right"]
+    start = max(int(streams[r].stamps[0]) for r in required)
+    stop = min(int(streams[r].stamps[-1]) for r in required)
+    if stop <= start:
+        raise SourceError(path, "the joint-state and wrench streams do not overlap in time")
+    t0 = start
+    if rate is None:
+        base = streams["left"].stamps
+        base = base[(base >= start) & (base <= stop)]
+        t = (base - t0) * 1e-9
+    else:
+        if rate <= 0:
+            raise SourceError(path, f"resampling rate must be positive, got {rate}")
+        t = np.arange(0.0, (stop - start) * 1e-9 + 1e-12, 1.0 / rate)
+    if t.size < 2:
+        raise SourceError(path, "fewer than 2 samples in the common time span")
+
+    def rel(stream: Stream) -> np.ndarray:
+        return (stream.stamps - t0) * 1e-9
+
+    js = streams["joint_states"]
+    ts = rel(js)
+    joints = _interp(t, ts, js.values["position"])
+    n = t.size
+    odom = streams.get("odometry")
+    if odom is not None:
+        to = rel(odom)
+        try:
+            base_q = np.hstack([_interp(t, to, odom.values["position"]), _slerp(t, to, odom.values["orientation"])])
+        except ValueError as exc:
+            raise SourceError(f"{path} topic {odom.topic}", f"bad orientation: {exc}") from None
+        base_v = np.hstack([_interp(t, to, odom.values["linear"]), _interp(t, to, odom.values["angular"])])
+    else:
+        base_q = np.full((n, 7), np.nan)
+        base_v = np.full((n, 6), np.nan)
+    q = np.hstack([base_q, joints])
+    v = np.hstack([base_v, _interp(t, ts, js.values["velocity"])]) if "velocity" in js.values else None
+    tau = np.hstack([np.full((n, 6), np.nan), _interp(t, ts, js.values["effort"])]) if "effort" in js.values else None
+
+    def wrench(role: str) -> Wrench:
+        s = streams[role]
+        tr = rel(s)
+        return Wrench(force=_interp(t, tr, s.values["force"]), torque=_interp(t, tr, s.values["torque"]))
+
+    imu = None
+    if "imu" in streams:
+        s = streams["imu"]
+        ti = rel(s)
+        try:
+            orientation = _slerp(t, ti, s.values["orientation"])
+        except ValueError as exc:
+            raise SourceError(f"{path} topic {s.topic}", f"bad orientation: {exc}") from None
+        imu = Imu(orientation=orientation, angular_velocity=_interp(t, ti, s.values["angular_velocity"]),
+                  linear_acceleration=_interp(t, ti, s.values["linear_acceleration"]))
+    meta = dict(custom)
+    meta.update({"format": "rosbag", "t0_ns": str(t0)})
+    for name, items in strings.items():
+        meta[name] = json.dumps([[(s - t0) * 1e-9, text] for s, text in items])
+    extra_series = {}
+    for name, stream in extras.items():
+        for key, block in stream.values.items():
+            extra_series[f"{name}#{key}" if len(stream.values) > 1 else name] = ((stream.stamps - t0) * 1e-9, block)
+    return TrialData(
+        source=str(path), t=t, joint_names=names, q=q, v=v, a=None, tau=tau,
+        left=wrench("left"), right=wrench("right"), imu=imu, has_base_pose=odom is not None, meta=meta,
+        extras=extra_series,
+    )

@@ -1,0 +1,229 @@
+"""A synthetic walking recording with analytically known contacts and CoP, written as a real bag.
+
+Used by tests and benchmarks: a small 12-joint biped (URDF generated here), standing still on both soles while
+the vertical load moves between the feet on a step schedule (DS, right swing, DS, left swing, ...). Each
+foot's CoP travels linearly from 5 cm behind to 5 cm ahead of its sole centre during its contact; the wrench
+is measured by a sensor `sensor_height` above the sole centre, axes aligned with the (flat, unrotated) sole.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from rosbags.typesys import Stores, get_typestore
+
+LEG_JOINTS = ("hip_yaw", "hip_roll", "hip_pitch", "knee", "ankle_pitch", "ankle_roll")
+AXES = ("0 0 1", "1 0 0", "0 1 0", "0 1 0", "0 1 0", "1 0 0")
+THIGH = SHANK = 0.35
+ANKLE_HEIGHT = 0.06
+HIP_WIDTH = 0.09
+
+
+def joint_names() -> tuple[str, ...]:
+    """The biped's joints in URDF (= Pinocchio) order."""
+    return tuple(f"{side}_{j}" for side in ("left", "right") for j in LEG_JOINTS)
+
+
+def biped_urdf() -> str:
+    """URDF text of the synthetic biped: a 30 kg trunk and two 6-DoF legs ending in `<side>_sole_link` frames."""
+
+    def link(name, mass, com, inertia=0.02):
+        return (f'<link name="{name}"><inertial><origin xyz="{com}"/><mass value="{mass}"/>'
+                f'<inertia ixx="{inertia}" iyy="{inertia}" izz="{inertia}" ixy="0" ixz="0" iyz="0"/></inertial></link>')
+
+    parts = ['<?xml version="1.0"?>', '<robot name="synthetic_biped">', link("base_link", 30.0, "0 0 0.2", 0.8)]
+    for side, sign in (("left", 1), ("right", -1)):
+        parent = "base_link"
+        offsets = (f"0 {sign * HIP_WIDTH} 0", "0 0 0", "0 0 0", f"0 0 {-THIGH}", f"0 0 {-SHANK}", "0 0 0")
+        masses = (0.5, 0.5, 5.0, 3.0, 0.5, 1.5)
+        coms = ("0 0 0", "0 0 0", f"0 0 {-THIGH / 2}", f"0 0 {-SHANK / 2}", "0 0 0", f"0.02 0 {-ANKLE_HEIGHT / 2}")
+        for j, axis, off, mass, com in zip(LEG_JOINTS, AXES, offsets, masses, coms):
+            child = f"{side}_{j}_link" if j != "ankle_roll" else f"{side}_foot"
+            parts.append(link(child, mass, com))
+            parts.append(f'<joint name="{side}_{j}" type="revolute"><parent link="{parent}"/><child link="{child}"/>'
+                         f'<origin xyz="{off}"/><axis xyz="{axis}"/><limit lower="-3" upper="3" effort="200" velocity="10"/></joint>')
+            parent = child
+        parts.append(f'<link name="{side}_sole_link"/>')
+        parts.append(f'<joint name="{side}_sole_joint" type="fixed"><parent link="{side}_foot"/><child link="{side}_sole_link"/>'
+                     f'<origin xyz="0 0 {-ANKLE_HEIGHT}"/></joint>')
+    parts.append("</robot>")
+    return "\n".join(parts)
+
+
+def write_biped(folder: Path) -> Path:
+    """Write the URDF into `folder` and return its path."""
+    path = Path(folder) / "synthetic_biped.urdf"
+    path.write_text(biped_urdf())
+    return path
+
+
+@dataclass(frozen=True)
+class Schedule:
+    """Contact intervals per foot (seconds), and the step parameters that produced them."""
+
+    left: tuple[tuple[float, float], ...]
+    right: tuple[tuple[float, float], ...]
+    duration: float
+    single: float
+    double: float
+
+
+def schedule(duration: float = 25.0, single: float = 0.7, double: float = 0.3, settle: float = 1.5) -> Schedule:
+    """Both feet down for `settle` s, then alternate right swing / left swing with DS between, both down at the end."""
+    left, right = [[0.0, None]], [[0.0, None]]
+    t = settle
+    swing_right = True
+    while t + single + double + settle <= duration:
+        foot = right if swing_right else left
+        foot[-1][1] = t  # toe-off
+        foot.append([t + single, None])  # touch-down
+        t += single + double
+        swing_right = not swing_right
+    left[-1][1] = right[-1][1] = duration
+    return Schedule(tuple(map(tuple, left)), tuple(map(tuple, right)), duration, single, double)
+
+
+def vertical_loads(sched: Schedule, t: np.ndarray, weight: float) -> tuple[np.ndarray, np.ndarray]:
+    """Per-foot F_z: all on the stance foot in SS, linear hand-over during each DS, split evenly while settling."""
+    def down(intervals):
+        m = np.zeros(t.shape, dtype=bool)
+        for a, b in intervals:
+            m |= (t >= a) & (t < b)
+        return m
+
+    l_down, r_down = down(sched.left), down(sched.right)
+    share_left = np.where(l_down & ~r_down, 1.0, 0.0)
+    both = l_down & r_down
+    # in DS the share moves linearly from the trailing foot (the one that touched down earlier) to the leading one
+    last_td_l = np.array([max([a for a, _ in sched.left if a <= x] or [0.0]) for x in t])
+    last_td_r = np.array([max([a for a, _ in sched.right if a <= x] or [0.0]) for x in t])
+    progress = np.clip((t - np.maximum(last_td_l, last_td_r)) / sched.double, 0.0, 1.0)
+    leading_left = last_td_l > last_td_r
+    first = both & (last_td_l == 0.0) & (last_td_r == 0.0)
+    last = both & (t >= sched.duration - 1.0) & ~first
+    ds = both & ~first
+    share_left[ds] = np.where(leading_left[ds], progress[ds], 1.0 - progress[ds])
+    end_share = np.where(leading_left, 1.0, 0.0)
+    blend = np.clip((t - (sched.duration - 1.0)) / 0.5, 0.0, 1.0)
+    share_left[last] = (end_share + (0.5 - end_share) * blend)[last] if False else share_left[last]
+    share_left[first] = 0.5
+    return weight * share_left * l_down, weight * (1.0 - share_left) * r_down
+
+
+def cop_offsets(intervals, t: np.ndarray, reach: float = 0.05) -> np.ndarray:
+    """Per-sample CoP x offset (m) from the sole centre: linear from -reach to +reach over each contact."""
+    x = np.zeros(t.shape)
+    for a, b in intervals:
+        m = (t >= a) & (t < b)
+        x[m] = -reach + 2 * reach * (t[m] - a) / max(b - a, 1e-9)
+    return x
+
+
+@dataclass(frozen=True)
+class SyntheticTrial:
+    """The signals written into the bag, at their own rates, with the analytic truth."""
+
+    sched: Schedule
+    weight: float
+    sensor_height: float
+    stance_q: np.ndarray  # joint angles (constant)
+    base_height: float
+    sole_y: tuple[float, float]
+
+
+def standing_pose() -> tuple[np.ndarray, float]:
+    """Joint angles of a slightly crouched stance (hip -0.2, knee 0.4, ankle -0.2) and the base height it gives."""
+    leg = np.array([0.0, 0.0, -0.2, 0.4, -0.2, 0.0])
+    height = (THIGH + SHANK) * np.cos(0.2) + ANKLE_HEIGHT
+    return np.concatenate([leg, leg]), float(height)
+
+
+def write_bag(path: Path, duration: float = 25.0, storage: str = "mcap", rates=(500.0, 1000.0, 500.0),
+              mass: float = 48.0, sensor_height: float = 0.04, custom: dict[str, str] | None = None,
+              topics=("/joint_states", "/left_ankle_ft", "/right_ankle_ft", "/base_imu"),
+              mutate=None) -> SyntheticTrial:
+    """Write a synthetic trial as a rosbag2 (`storage` "mcap"/"sqlite3") or ROS 1 (`storage` "ros1") bag.
+
+    `mutate(topic, stamps_ns, rows)` may edit the per-topic header stamps / values before writing (malformed
+    fixtures); messages keep their original log times.
+    """
+    sched = schedule(duration)
+    weight = mass * 9.81
+    q_joints, height = standing_pose()
+    js_rate, ft_rate, imu_rate = rates
+    ros1 = storage == "ros1"
+    store = get_typestore(Stores.ROS1_NOETIC if ros1 else Stores.ROS2_JAZZY)
+    T = store.types
+    t_start_ns = 1_700_000_000 * 10**9
+
+    def stamp(ns):
+        return T["builtin_interfaces/msg/Time"](sec=int(ns // 10**9), nanosec=int(ns % 10**9))
+
+    def header(ns, frame):
+        if ros1:
+            return T["std_msgs/msg/Header"](seq=0, stamp=stamp(ns), frame_id=frame)
+        return T["std_msgs/msg/Header"](stamp=stamp(ns), frame_id=frame)
+
+    series = {}
+    t_js = np.arange(0, duration, 1 / js_rate)
+    series[topics[0]] = (t_js, np.tile(q_joints, (t_js.size, 1)))
+    t_ft = np.arange(0, duration, 1 / ft_rate)
+    fl, fr = vertical_loads(sched, t_ft, weight)
+    for name, fz, intervals in ((topics[1], fl, sched.left), (topics[2], fr, sched.right)):
+        cx = cop_offsets(intervals, t_ft)
+        # point load (0, 0, fz) at (cx, 0, 0) seen from a sensor at (0, 0, h): m = (c - p_s) x f
+        rows = np.column_stack([0 * fz, 0 * fz, fz, 0 * fz, -cx * fz, 0 * fz])
+        series[name] = (t_ft, rows)
+    t_imu = np.arange(0, duration, 1 / imu_rate)
+    series[topics[3]] = (t_imu, np.tile([0, 0, 0, 1.0, 0, 0, 0, 0, 0, 9.81], (t_imu.size, 1)))
+    stamps = {name: np.round(ts * 1e9).astype(np.int64) + t_start_ns for name, (ts, _) in series.items()}
+    rows = {name: r for name, (_, r) in series.items()}
+    log_stamps = dict(stamps)
+    if mutate is not None:
+        for name in list(rows):
+            stamps[name], rows[name] = mutate(name, stamps[name], rows[name])
+    names = list(joint_names())
+
+    def message(name, ns, row):
+        if name == topics[0]:
+            return T["sensor_msgs/msg/JointState"](header=header(ns, ""), name=names, position=np.asarray(row, float),
+                                                   velocity=np.zeros(len(names)), effort=np.array([], float))
+        if name in topics[1:3]:
+            W, V = T["geometry_msgs/msg/Wrench"], T["geometry_msgs/msg/Vector3"]
+            return T["geometry_msgs/msg/WrenchStamped"](header=header(ns, name.strip("/") + "_link"),
+                                                        wrench=W(force=V(x=row[0], y=row[1], z=row[2]),
+                                                                 torque=V(x=row[3], y=row[4], z=row[5])))
+        V, Q = T["geometry_msgs/msg/Vector3"], T["geometry_msgs/msg/Quaternion"]
+        return T["sensor_msgs/msg/Imu"](header=header(ns, "base_link"), orientation=Q(x=row[0], y=row[1], z=row[2], w=row[3]),
+                                        orientation_covariance=np.zeros(9), angular_velocity=V(x=row[4], y=row[5], z=row[6]),
+                                        angular_velocity_covariance=np.zeros(9),
+                                        linear_acceleration=V(x=row[7], y=row[8], z=row[9]),
+                                        linear_acceleration_covariance=np.zeros(9))
+
+    types = {topics[0]: "sensor_msgs/msg/JointState", topics[1]: "geometry_msgs/msg/WrenchStamped",
+             topics[2]: "geometry_msgs/msg/WrenchStamped", topics[3]: "sensor_msgs/msg/Imu"}
+    order = sorted(((int(ns), name, k) for name in rows for k, ns in enumerate(log_stamps[name])), key=lambda x: x[0])
+    if ros1:
+        from rosbags.rosbag1 import Writer as Writer1
+
+        writer = Writer1(path)
+        writer.open()
+        conns = {name: writer.add_connection(name, types[name], typestore=store) for name in rows}
+        serialize = store.serialize_ros1
+    else:
+        from rosbags.rosbag2 import StoragePlugin, Writer
+
+        plugin = StoragePlugin.MCAP if storage == "mcap" else StoragePlugin.SQLITE3
+        writer = Writer(path, version=Writer.VERSION_LATEST, storage_plugin=plugin)
+        for key, value in (custom or {}).items():
+            writer.set_custom_data(key, value)
+        writer.open()
+        conns = {name: writer.add_connection(name, types[name], typestore=store) for name in rows}
+        serialize = store.serialize_cdr
+    for ns, name, k in order:
+        msg = message(name, int(stamps[name][k]), rows[name][k])
+        writer.write(conns[name], ns, serialize(msg, types[name]))
+    writer.close()
+    return SyntheticTrial(sched, weight, sensor_height, q_joints, height, (HIP_WIDTH, -HIP_WIDTH))

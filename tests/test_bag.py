@@ -1,0 +1,130 @@
+"""Bag reader: rosbag2 MCAP / sqlite3 and ROS 1 bags written from synthetic signals, and every error message."""
+
+import numpy as np
+import pytest
+
+from analysis import synthetic_trial as st
+from analysis.sources.bag import BagTopics, read_bag
+from analysis.sources.errors import SourceError
+
+
+def check_signals(trial, truth):
+    t = trial.t
+    # wrench time base: 1 kHz stamps from 0
+    np.testing.assert_allclose(np.diff(t), 1e-3, atol=1e-9)
+    fl, fr = st.vertical_loads(truth.sched, t, truth.weight)
+    np.testing.assert_allclose(trial.left.force[:, 2], fl, atol=1e-9)
+    np.testing.assert_allclose(trial.right.force[:, 2], fr, atol=1e-9)
+    cx = st.cop_offsets(truth.sched.left, t)
+    np.testing.assert_allclose(trial.left.torque[:, 1], -cx * fl, atol=1e-9)
+    np.testing.assert_allclose(trial.q[:, 7:], np.tile(truth.stance_q, (t.size, 1)))
+    assert trial.joint_names == st.joint_names()
+    np.testing.assert_allclose(trial.imu.orientation, np.tile([0, 0, 0, 1.0], (t.size, 1)))
+    np.testing.assert_allclose(trial.imu.linear_acceleration[:, 2], 9.81)
+    assert not trial.has_base_pose and np.all(np.isnan(trial.q[:, :7]))
+
+
+@pytest.mark.parametrize("storage", ["mcap", "sqlite3"])
+def test_rosbag2_round_trip(tmp_path, storage):
+    custom = {"session": "s1", "ratio": "0.25", "attempt": "2", "outcome": "success"}
+    truth = st.write_bag(tmp_path / "bag", duration=4.0, storage=storage, custom=custom)
+    trial = read_bag(tmp_path / "bag")
+    check_signals(trial, truth)
+    assert {k: trial.meta[k] for k in custom} == custom
+    assert trial.v is not None and np.all(trial.v[:, 6:] == 0)
+
+
+def test_ros1_bag(tmp_path):
+    truth = st.write_bag(tmp_path / "trial.bag", duration=3.0, storage="ros1")
+    check_signals(read_bag(tmp_path / "trial.bag"), truth)
+
+
+def test_bare_mcap_file_and_uniform_rate(tmp_path):
+    st.write_bag(tmp_path / "bag", duration=3.0)
+    mcap = next((tmp_path / "bag").glob("*.mcap"))
+    trial = read_bag(mcap, rate=200.0)
+    np.testing.assert_allclose(np.diff(trial.t), 0.005, atol=1e-12)
+
+
+def test_joint_order_follows_model(tmp_path):
+    st.write_bag(tmp_path / "bag", duration=2.0)
+    order = ("right_knee", "left_hip_pitch")
+    trial = read_bag(tmp_path / "bag", joint_names=order)
+    np.testing.assert_allclose(trial.q[0, 7:], [0.4, -0.2])
+
+
+def test_missing_topic(tmp_path):
+    st.write_bag(tmp_path / "bag", duration=2.0)
+    with pytest.raises(SourceError, match="missing topic /left_foot_ft"):
+        read_bag(tmp_path / "bag", BagTopics(left_wrench="/left_foot_ft"))
+
+
+def test_wrong_type(tmp_path):
+    st.write_bag(tmp_path / "bag", duration=2.0)
+    with pytest.raises(SourceError, match="topic /base_imu has type sensor_msgs/msg/Imu, expected geometry_msgs/msg/WrenchStamped"):
+        read_bag(tmp_path / "bag", BagTopics(left_wrench="/base_imu", imu=None))
+
+
+def test_missing_joint(tmp_path):
+    st.write_bag(tmp_path / "bag", duration=2.0)
+    with pytest.raises(SourceError, match="lack joint.*neck"):
+        read_bag(tmp_path / "bag", joint_names=("left_knee", "neck"))
+
+
+def mutator(topic, kind):
+    def mutate(name, stamps, rows):
+        if name != topic:
+            return stamps, rows
+        stamps, rows = stamps.copy(), rows.copy()
+        if kind == "duplicate":
+            stamps[10] = stamps[9]
+        elif kind == "backwards":
+            stamps[10] = stamps[8]
+        elif kind == "nan":
+            rows[20, 2] = np.nan
+        return stamps, rows
+    return mutate
+
+
+@pytest.mark.parametrize("storage", ["mcap", "ros1"])
+@pytest.mark.parametrize(
+    "topic, kind, match",
+    [
+        ("/right_ankle_ft", "duplicate", r"/right_ankle_ft.*duplicate header.stamp at message 10"),
+        ("/joint_states", "backwards", r"/joint_states.*non-monotonic header.stamp at message 10"),
+        ("/left_ankle_ft", "nan", r"/left_ankle_ft.*non-finite force at message 20"),
+    ],
+)
+def test_malformed_streams(tmp_path, storage, topic, kind, match):
+    path = tmp_path / ("trial.bag" if storage == "ros1" else "bag")
+    st.write_bag(path, duration=1.0, storage=storage, mutate=mutator(topic, kind))
+    with pytest.raises(SourceError, match=match):
+        read_bag(path)
+
+
+def test_truncated_mcap(tmp_path):
+    st.write_bag(tmp_path / "bag", duration=3.0)
+    mcap = next((tmp_path / "bag").glob("*.mcap"))
+    data = mcap.read_bytes()
+    mcap.write_bytes(data[: len(data) // 2])
+    with pytest.raises(SourceError, match="truncated"):
+        read_bag(tmp_path / "bag")
+
+
+def test_not_a_bag(tmp_path):
+    with pytest.raises(SourceError, match="no such file"):
+        read_bag(tmp_path / "nothing")
+    (tmp_path / "junk.bag").write_bytes(b"not a bag at all")
+    with pytest.raises(SourceError, match="cannot open bag"):
+        read_bag(tmp_path / "junk.bag")
+
+
+def test_topics_from_config():
+    robot_config = pytest.importorskip("robot_config")
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "configs" / "robots" / "sim-reemc.yaml"
+    if not path.is_file():
+        pytest.skip("sim-reemc config not present")
+    topics = BagTopics.from_config(robot_config.load_robot_config(path).config)
+    assert topics.left_wrench == "/left_ankle_ft" and "/sim/ground_truth/cop" in topics.extras
