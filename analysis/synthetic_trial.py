@@ -86,7 +86,9 @@ def schedule(duration: float = 25.0, single: float = 0.7, double: float = 0.3, s
 
 
 def vertical_loads(sched: Schedule, t: np.ndarray, weight: float) -> tuple[np.ndarray, np.ndarray]:
-    """Per-foot F_z: all on the stance foot in SS, linear hand-over during each DS, split evenly while settling."""
+    """Per-foot F_z: split evenly while settling, all on the stance foot in SS, a linear hand-over from the
+    trailing to the leading foot during each DS (to an even split in the final DS, where both stay down)."""
+
     def down(intervals):
         m = np.zeros(t.shape, dtype=bool)
         for a, b in intervals:
@@ -95,20 +97,13 @@ def vertical_loads(sched: Schedule, t: np.ndarray, weight: float) -> tuple[np.nd
 
     l_down, r_down = down(sched.left), down(sched.right)
     share_left = np.where(l_down & ~r_down, 1.0, 0.0)
+    tds = sorted([(a, "l") for a, _ in sched.left[1:]] + [(a, "r") for a, _ in sched.right[1:]])
     both = l_down & r_down
-    # in DS the share moves linearly from the trailing foot (the one that touched down earlier) to the leading one
-    last_td_l = np.array([max([a for a, _ in sched.left if a <= x] or [0.0]) for x in t])
-    last_td_r = np.array([max([a for a, _ in sched.right if a <= x] or [0.0]) for x in t])
-    progress = np.clip((t - np.maximum(last_td_l, last_td_r)) / sched.double, 0.0, 1.0)
-    leading_left = last_td_l > last_td_r
-    first = both & (last_td_l == 0.0) & (last_td_r == 0.0)
-    last = both & (t >= sched.duration - 1.0) & ~first
-    ds = both & ~first
-    share_left[ds] = np.where(leading_left[ds], progress[ds], 1.0 - progress[ds])
-    end_share = np.where(leading_left, 1.0, 0.0)
-    blend = np.clip((t - (sched.duration - 1.0)) / 0.5, 0.0, 1.0)
-    share_left[last] = (end_share + (0.5 - end_share) * blend)[last] if False else share_left[last]
-    share_left[first] = 0.5
+    share_left[both] = 0.5
+    for k, (a, foot) in enumerate(tds):
+        m = both & (t >= a) & (t < a + sched.double + 1e-12) if k < len(tds) - 1 else both & (t >= a)
+        progress = np.clip((t[m] - a) / sched.double, 0.0, 1.0) * (0.5 if k == len(tds) - 1 else 1.0)
+        share_left[m] = progress if foot == "l" else 1.0 - progress
     return weight * share_left * l_down, weight * (1.0 - share_left) * r_down
 
 
