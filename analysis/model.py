@@ -24,7 +24,7 @@ class ModelError(ValueError):
 
 @dataclass(frozen=True)
 class SoleSpec:
-    """A foot's sole in its foot-link frame: centre point, corner points, and the sole's up/forward axes.
+    """A sole to add to a model lacking one: its centre, corners and up/forward axes in the foot-link frame.
 
     REEM-C (eb_hum_bench robot.yaml): foot `leg_left_6_link`, point (0.12, 0, 0), up (-1, 0, 0) (the link x axis
     points down through the sole), forward (0, 0, 1).
@@ -48,6 +48,14 @@ class SoleSpec:
             raise ModelError(f"sole of '{self.foot_frame}': forward axis is parallel to the up axis")
         x = x / np.linalg.norm(x)
         return np.column_stack([x, np.cross(z, x), z])
+
+
+@dataclass(frozen=True)
+class SoleFrame:
+    """A sole frame the model already has (URDF convention: x forward, z up) and its polygon (k, 2) in that frame."""
+
+    frame: str
+    polygon: tuple[tuple[float, float], ...]
 
 
 @dataclass(frozen=True, eq=False)
@@ -109,13 +117,30 @@ def _polygon(spec: SoleSpec, rot: np.ndarray) -> np.ndarray:
     local = (corners - np.asarray(spec.point, dtype=float)) @ rot
     if np.max(np.abs(local[:, 2])) > 1e-6:
         raise ModelError(f"sole of '{spec.foot_frame}': corners are not in the sole plane through the sole point")
-    xy = local[:, :2]
+    return _ccw(local[:, :2])
+
+
+def _ccw(xy: np.ndarray) -> np.ndarray:
     centre = xy.mean(axis=0)
-    order = np.argsort(np.arctan2(xy[:, 1] - centre[1], xy[:, 0] - centre[0]))
-    return xy[order]
+    return xy[np.argsort(np.arctan2(xy[:, 1] - centre[1], xy[:, 0] - centre[0]))]
 
 
-def _add_sole_frame(model: pin.Model, name: str, spec: SoleSpec, path: Path) -> tuple[int, int, np.ndarray]:
+def _existing_sole(model: pin.Model, spec: SoleFrame, path: Path) -> tuple[int, int, np.ndarray]:
+    if not model.existFrame(spec.frame):
+        raise ModelError(f"{path}: sole frame '{spec.frame}' not in the model")
+    sole = model.getFrameId(spec.frame)
+    poly = np.asarray(spec.polygon, dtype=float)
+    if poly.ndim != 2 or poly.shape[1] != 2 or poly.shape[0] < 3:
+        raise ModelError(f"{path}: polygon of '{spec.frame}' must be >= 3 (x, y) corners, got shape {poly.shape}")
+    foot = int(model.frames[sole].parentFrame)
+    while foot > 0 and model.frames[foot].type != pin.FrameType.BODY:
+        foot = int(model.frames[foot].parentFrame)
+    return foot, sole, _ccw(poly)
+
+
+def _add_sole_frame(model: pin.Model, name: str, spec: SoleSpec | SoleFrame, path: Path) -> tuple[int, int, np.ndarray]:
+    if isinstance(spec, SoleFrame):
+        return _existing_sole(model, spec, path)
     if not model.existFrame(spec.foot_frame):
         raise ModelError(f"{path}: foot frame '{spec.foot_frame}' not in the model")
     foot = model.getFrameId(spec.foot_frame)
@@ -128,10 +153,12 @@ def _add_sole_frame(model: pin.Model, name: str, spec: SoleSpec, path: Path) -> 
     return foot, sole, _polygon(spec, rot)
 
 
-def load_robot_model(path: str | Path, left: SoleSpec, right: SoleSpec) -> RobotModel:
-    """Load a URDF or RBDL Lua model and add the two sole frames; see `RobotModel`."""
+def load_robot_model(path: str | Path, left: SoleSpec | SoleFrame, right: SoleSpec | SoleFrame) -> RobotModel:
+    """Load a URDF or RBDL Lua model; use its sole frames (`SoleFrame`) or add them (`SoleSpec`); see `RobotModel`."""
     path = Path(path)
     model = load_pinocchio_model(path)
+    if isinstance(left, SoleFrame) != isinstance(right, SoleFrame):
+        raise ModelError(f"{path}: give both soles as existing frames or both as sole specs")
     lf, ls, lpoly = _add_sole_frame(model, SOLE_FRAME_NAMES[0], left, path)
     rf, rs, rpoly = _add_sole_frame(model, SOLE_FRAME_NAMES[1], right, path)
     names = tuple(model.names[j] for j in range(2, model.njoints))
@@ -139,3 +166,47 @@ def load_robot_model(path: str | Path, left: SoleSpec, right: SoleSpec) -> Robot
         raise ModelError(f"{path}: only single-DoF joints are supported below the free-flyer")
     mass = float(sum(model.inertias[j].mass for j in range(model.njoints)))
     return RobotModel(model, names, lf, rf, ls, rs, mass, lpoly, rpoly, str(path))
+
+
+def eb_hum_bench_soles(robot_yaml: str | Path) -> tuple[SoleSpec, SoleSpec]:
+    """The sole specs of an eb_hum_bench `robot.yaml` (`foot_l/r`, `sole_pos`, `sole_shape_l/r`; link x = sole normal).
+
+    eb_hum_bench foot links have x pointing down through the sole and z forward (REEM-C `leg_*_6_link`).
+    """
+    import yaml
+
+    path = Path(robot_yaml)
+    try:
+        conf = yaml.safe_load(path.read_text())
+    except (OSError, yaml.YAMLError) as exc:
+        raise ModelError(f"{path}: cannot read ({exc})") from exc
+    specs = []
+    for side in ("l", "r"):
+        for key in (f"foot_{side}", f"sole_shape_{side}", "sole_pos"):
+            if key not in conf:
+                raise ModelError(f"{path}: missing key '{key}'")
+        foot = str(conf[f"foot_{side}"])
+        foot = foot[: -len("_joint")] + "_link" if foot.endswith("_joint") else foot
+        corners = tuple(tuple(float(x) for x in c) for c in conf[f"sole_shape_{side}"])
+        specs.append(SoleSpec(foot, tuple(float(x) for x in conf["sole_pos"]), corners, up=(-1.0, 0.0, 0.0), forward=(0.0, 0.0, 1.0)))
+    return specs[0], specs[1]
+
+
+def robot_model_from_config(
+    loaded, model_path: str | Path | None = None, soles: tuple[SoleSpec, SoleSpec] | None = None
+) -> RobotModel:
+    """`RobotModel` of a `robot_config.LoadedConfig`: its model file (or `model_path`), sole frames and polygons.
+
+    If the model lacks the configured sole frames (e.g. an RBDL Lua model), `soles` must say where to add them.
+    """
+    config = loaded.config
+    path = Path(model_path) if model_path is not None else Path(loaded.model_path)
+    names = (config.model.left_sole_frame, config.model.right_sole_frame)
+    if soles is not None:
+        return load_robot_model(path, *soles)
+    model = load_pinocchio_model(path)
+    missing = [n for n in names if not model.existFrame(n)]
+    if missing:
+        raise ModelError(f"{path}: no sole frame '{missing[0]}' in the model; pass SoleSpecs (e.g. eb_hum_bench_soles())")
+    polys = (config.sole.left, config.sole.right)
+    return load_robot_model(path, *(SoleFrame(n, tuple(map(tuple, p))) for n, p in zip(names, polys)))

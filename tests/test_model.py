@@ -1,0 +1,79 @@
+"""RobotModel: sole frames added to a Lua model or taken from a URDF, sole polygons, errors naming the culprit."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from analysis.model import (
+    ModelError,
+    SoleFrame,
+    SoleSpec,
+    eb_hum_bench_soles,
+    load_robot_model,
+    robot_model_from_config,
+)
+
+CONF = Path(__file__).resolve().parents[1] / "../shared/data/eb_hum_bench/tests/reemc_conf"
+FIXTURES = Path(__file__).parent / "fixtures"
+needs_data = pytest.mark.skipif(not (CONF / "reemc.lua").is_file(), reason="eb_hum_bench data not present")
+
+
+@needs_data
+def test_reemc_sole_frames_are_level_and_a_leg_length_below_the_base():
+    robot = load_robot_model(CONF / "reemc.lua", *eb_hum_bench_soles(CONF / "robot.yaml"))
+    data = robot.create_data()
+    pin.framesForwardKinematics(robot.model, data, pin.neutral(robot.model))
+    for sole, y in ((robot.left_sole, 0.075), (robot.right_sole, -0.075)):
+        np.testing.assert_allclose(data.oMf[sole].rotation, np.eye(3), atol=1e-12)
+        np.testing.assert_allclose(data.oMf[sole].translation, [0.0, y, -0.74353 - 0.12], atol=1e-12)
+    np.testing.assert_allclose(robot.left_polygon, [[-0.09, -0.06], [0.12, -0.06], [0.12, 0.08], [-0.09, 0.08]])
+    np.testing.assert_allclose(robot.right_polygon, [[-0.09, -0.08], [0.12, -0.08], [0.12, 0.06], [-0.09, 0.06]])
+    assert robot.mass == pytest.approx(68.61622, abs=1e-6)
+    assert robot.model.frames[robot.left_foot].name == "leg_left_6_link"
+    assert len(robot.joint_names) == 102 and robot.joint_names[0] == "leg_left_1_joint"
+
+
+@needs_data
+def test_sole_corners_map_to_their_world_positions():
+    left, right = eb_hum_bench_soles(CONF / "robot.yaml")
+    robot = load_robot_model(CONF / "reemc.lua", left, right)
+    data = robot.create_data()
+    q = pin.neutral(robot.model)
+    q[7:] = np.random.default_rng(3).uniform(-0.4, 0.4, robot.model.nq - 7)
+    pin.framesForwardKinematics(robot.model, data, q)
+    foot, sole = data.oMf[robot.left_foot], data.oMf[robot.left_sole]
+    world_from_foot = np.array([foot.act(np.asarray(c)) for c in left.corners])
+    world_from_sole = np.array([sole.act(np.array([x, y, 0.0])) for x, y in robot.left_polygon])
+    dist = np.linalg.norm(world_from_foot[:, None] - world_from_sole[None], axis=2)
+    assert np.all(dist.min(axis=1) < 1e-12)
+
+
+def test_urdf_robot_from_config_uses_its_sole_frames():
+    from robot_config import load_robot_config
+
+    loaded = load_robot_config("sim-reemc")
+    robot = robot_model_from_config(loaded)
+    assert robot.model.frames[robot.left_sole].name == "left_sole_link"
+    assert robot.model.frames[robot.left_foot].type == pin.FrameType.BODY
+    assert robot.mass == pytest.approx(sum(i.mass for i in robot.model.inertias))
+    np.testing.assert_allclose(robot.left_polygon, np.asarray(loaded.config.sole.left))
+
+
+def test_lua_without_soles_needs_sole_specs(tmp_path):
+    spec = SoleSpec("leg_left_foot_link", (0.0, 0.0, 0.0), ((0.1, 0.05, 0.0), (-0.1, 0.05, 0.0), (-0.1, -0.05, 0.0)))
+    with pytest.raises(ModelError, match="foot frame 'nope' not in the model"):
+        load_robot_model(FIXTURES / "two_link_biped.lua", SoleSpec("nope", (0, 0, 0), spec.corners), spec)
+    with pytest.raises(ModelError, match="not in the sole plane"):
+        bent = SoleSpec("leg_right_foot_link", (0, 0, 0), ((0.1, 0, 0.0), (0, 0.1, 0.0), (0, 0, 0.1)))
+        load_robot_model(FIXTURES / "two_link_biped.lua", spec, bent)
+    with pytest.raises(ModelError, match="both soles as existing frames or both"):
+        load_robot_model(FIXTURES / "two_link_biped.lua", spec, SoleFrame("x", ((0, 0), (1, 0), (0, 1))))
+    with pytest.raises(ModelError, match="model file not found"):
+        load_robot_model(tmp_path / "missing.urdf", spec, spec)
+    (tmp_path / "m.sdf").write_text("")
+    with pytest.raises(ModelError, match="unknown model format"):
+        load_robot_model(tmp_path / "m.sdf", spec, spec)
