@@ -15,6 +15,7 @@ COMMANDS = (
     "conductor.commands.schedule",
     "conductor.commands.db",
     "conductor.commands.sim",
+    "conductor.commands.sessions",
     "analysis.cli",
 )
 

@@ -1,0 +1,118 @@
+"""`i3sa sessions`, `i3sa show SESSION` and `i3sa trials [--robot R] [--ratio X] [--outcome O]`, each with `--json`."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+from conductor import queries
+from db.store import Store
+
+
+def _ratio(text: str) -> float:
+    try:
+        return queries.parse_ratio(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    sessions = sub.add_parser("sessions", help="list the recorded sessions, newest first",
+                              description="List the sessions in the database with their robot, operator, state, "
+                              "trial counts and I3SA score.")
+    sessions.add_argument("--robot", help="only this robot's sessions")
+    sessions.add_argument("--state", choices=("active", "concluded", "abandoned"), help="only sessions in this state")
+    sessions.add_argument("--json", action="store_true", help="print JSON")
+    sessions.set_defaults(func=run_sessions)
+
+    show = sub.add_parser("show", help="one session in detail: levels, trials, analysis runs",
+                          description="Show one session: its score, the levels as run, every trial and the "
+                          "analysis runs. SESSION is an id, a unique prefix of one, or `latest`.")
+    show.add_argument("session", help="session id, unique prefix, or `latest`")
+    show.add_argument("--json", action="store_true", help="print JSON")
+    show.set_defaults(func=run_show)
+
+    trials = sub.add_parser("trials", help="trials across all sessions, filtered",
+                            description="List trials across all sessions (oldest first).")
+    trials.add_argument("--robot", help="only this robot's trials")
+    trials.add_argument("--ratio", type=_ratio, help="only this step-length ratio (0.35, or 35 for percent)")
+    trials.add_argument("--outcome", choices=(*queries.OUTCOMES, "none"), help="only this outcome (none: not entered)")
+    trials.add_argument("--json", action="store_true", help="print JSON")
+    trials.set_defaults(func=run_trials)
+
+
+def _pct(ratio: float | None) -> str:
+    return "-" if ratio is None else f"{ratio * 100:.0f} %"
+
+
+def run_sessions(args: argparse.Namespace) -> int:
+    store = Store.open()
+    try:
+        rows = queries.list_sessions(store, robot=args.robot, state=args.state)
+    finally:
+        store.close()
+    if args.json:
+        print(json.dumps(queries.as_json(rows), indent=2))
+        return 0
+    if not rows:
+        print("no sessions")
+        return 0
+    print(f"{'session':<22} {'robot':<12} {'operator':<10} {'state':<10} {'trials':>6} {'ok':>3} {'fall':>4}  "
+          f"{'highest':>7}  {'ended':>9}")
+    for r in rows:
+        ended = "-" if r.ended_ratio is None else f"{_pct(r.ended_ratio)} #{r.ended_attempt}"
+        print(f"{r.id:<22} {r.robot:<12} {r.operator:<10} {r.state:<10} {r.trials:>6} {r.successes:>3} {r.falls:>4}  "
+              f"{_pct(r.highest_ratio):>7}  {ended:>9}")
+    return 0
+
+
+def run_show(args: argparse.Namespace) -> int:
+    store = Store.open()
+    try:
+        detail = queries.show_session(store, args.session)
+    except LookupError as exc:
+        print(f"i3sa show: {exc.args[0]}", file=sys.stderr)
+        return 2
+    finally:
+        store.close()
+    if args.json:
+        print(json.dumps(queries.as_json(detail), indent=2))
+        return 0
+    s = detail.summary
+    print(f"session {s.id}: robot {s.robot} (leg {s.leg_length} m), operator {s.operator}, {s.state}")
+    print(f"  started {s.started_at}, ended {s.ended_at or '-'}; controller {detail.controller or '-'}")
+    print(f"  score: highest ratio completed {_pct(s.highest_ratio)}; ended at {_pct(s.ended_ratio)}"
+          f"{'' if s.ended_attempt is None else f' attempt {s.ended_attempt}'}")
+    if detail.operator_notes:
+        print(f"  notes: {detail.operator_notes}")
+    print(f"\n{'% leg':>5}  {'step length':>11}  {'steps':>5}  {'step time':>9}  {'ok':>3} {'fall':>4} {'other':>5}")
+    for lv in detail.levels:
+        print(f"{lv.ratio * 100:>5.0f}  {lv.step_length * 100:>8.2f} cm  {lv.step_count:>5}  {lv.step_time:>7.2f} s  "
+              f"{lv.successes:>3} {lv.falls:>4} {lv.uncounted:>5}")
+    print(f"\n{'trial':>6}  {'% leg':>5}  {'try':>3}  {'#':>2}  {'state':<9} {'outcome':<11} bag")
+    for t in detail.trials:
+        print(f"{t.id:>6}  {t.ratio * 100:>5.0f}  {t.attempt:>3}  {t.trial_number:>2}  {t.state:<9} "
+              f"{t.outcome or '-':<11} {t.bag_path or '-'}")
+    print(f"\n{detail.events} events; analysis runs: "
+          + (", ".join(f"#{r.id} v{r.version} {r.status} ({r.results} results)" for r in detail.analysis_runs) or "none"))
+    return 0
+
+
+def run_trials(args: argparse.Namespace) -> int:
+    store = Store.open()
+    try:
+        rows = queries.find_trials(store, robot=args.robot, ratio=args.ratio, outcome=args.outcome)
+    finally:
+        store.close()
+    if args.json:
+        print(json.dumps(queries.as_json(rows), indent=2))
+        return 0
+    if not rows:
+        print("no trials")
+        return 0
+    print(f"{'trial':>6}  {'session':<22} {'robot':<12} {'% leg':>5}  {'try':>3}  {'outcome':<11} bag")
+    for t in rows:
+        print(f"{t.id:>6}  {t.session_id:<22} {t.robot:<12} {t.ratio * 100:>5.0f}  {t.attempt:>3}  "
+              f"{t.outcome or '-':<11} {t.bag_path or '-'}")
+    return 0

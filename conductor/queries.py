@@ -1,0 +1,262 @@
+"""The lab lead's queries over the store: session summaries, one session in detail, trials across sessions.
+
+API for the CLI (`i3sa sessions/show/trials`) and the TUI results browser: `list_sessions(store, ...)`,
+`show_session(store, id)` and `find_trials(store, ...)` load rows; everything else here is pure over the
+loaded rows and returns frozen dataclasses that `as_json()` turns into plain JSON-able dicts.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, fields, is_dataclass
+from datetime import datetime
+from typing import Any
+
+from db.models import AnalysisRun, Event, Session, Trial
+from db.store import Store
+
+RATIO_TOLERANCE = 1e-6
+OUTCOMES = ("success", "fall", "invalid", "interrupted", "aborted")
+
+
+@dataclass(frozen=True)
+class TrialRow:
+    """One trial as the lab lead sees it (times ISO 8601 UTC, lengths m, times s)."""
+
+    id: int
+    session_id: str
+    robot: str
+    level_index: int
+    ratio: float
+    step_length: float
+    step_count: int
+    step_time: float
+    attempt: int
+    trial_number: int
+    state: str
+    outcome: str | None
+    detected_outcome: str | None
+    invalid_reason: str
+    notes: str
+    bag_path: str
+    started_at: str | None
+    ended_at: str | None
+
+
+@dataclass(frozen=True)
+class LevelRow:
+    """What happened at one level of a session: counts of each outcome."""
+
+    ratio: float
+    step_length: float
+    step_count: int
+    step_time: float
+    successes: int
+    falls: int
+    uncounted: int
+
+
+@dataclass(frozen=True)
+class SessionSummary:
+    """One session in a line: robot, operator, state, trial counts and the I3SA score fields."""
+
+    id: str
+    robot: str
+    leg_length: float
+    operator: str
+    state: str
+    started_at: str | None
+    ended_at: str | None
+    trials: int
+    successes: int
+    falls: int
+    highest_ratio: float | None
+    ended_ratio: float | None
+    ended_attempt: int | None
+
+
+@dataclass(frozen=True)
+class AnalysisRunRow:
+    """One analysis run of a session: its version, status and how many results it stored."""
+
+    id: int
+    version: str
+    status: str
+    message: str
+    started_at: str | None
+    finished_at: str | None
+    results: int
+
+
+@dataclass(frozen=True)
+class SessionDetail:
+    """Everything `i3sa show` prints: the summary, the per-level table, the trials, events and analysis runs."""
+
+    summary: SessionSummary
+    operator_notes: str
+    controller: str
+    protocol: dict[str, Any]
+    levels: tuple[LevelRow, ...]
+    trials: tuple[TrialRow, ...]
+    events: int
+    analysis_runs: tuple[AnalysisRunRow, ...]
+
+
+def iso(value: datetime | None) -> str | None:
+    """A datetime as ISO 8601 text, None kept."""
+    return value.isoformat() if value is not None else None
+
+
+def same_ratio(a: float, b: float) -> bool:
+    """Ratios are floats computed by the protocol; compare them with a tolerance."""
+    return math.isclose(a, b, abs_tol=RATIO_TOLERANCE)
+
+
+def parse_ratio(text: str) -> float:
+    """`0.35`, `35` or `35%` -> 0.35; a clear error otherwise."""
+    raw = text.strip().rstrip("%")
+    try:
+        value = float(raw)
+    except ValueError:
+        raise ValueError(f"--ratio {text!r}: expected a ratio such as 0.35 or a percent such as 35") from None
+    if value > 1.0 or text.strip().endswith("%"):
+        value /= 100.0
+    if not 0.0 < value <= 1.0:
+        raise ValueError(f"--ratio {text!r}: a step-length ratio lies in (0, 1] (or (0, 100] percent)")
+    return value
+
+
+def trial_row(trial: Trial, robot: str) -> TrialRow:
+    """The row of one trial."""
+    return TrialRow(
+        id=trial.id, session_id=trial.session_id, robot=robot, level_index=trial.level_index, ratio=trial.ratio,
+        step_length=trial.step_length, step_count=trial.step_count, step_time=trial.step_time,
+        attempt=trial.attempt, trial_number=trial.trial_number, state=trial.state, outcome=trial.outcome,
+        detected_outcome=trial.detected_outcome, invalid_reason=trial.invalid_reason, notes=trial.notes,
+        bag_path=trial.bag_path, started_at=iso(trial.started_at), ended_at=iso(trial.ended_at),
+    )
+
+
+def level_rows(trials: Iterable[TrialRow]) -> tuple[LevelRow, ...]:
+    """Per-level outcome counts, in ascending ratio (Table I as run)."""
+    levels: dict[int, list[TrialRow]] = {}
+    for row in trials:
+        levels.setdefault(row.level_index, []).append(row)
+    out = []
+    for index in sorted(levels):
+        rows = levels[index]
+        first = rows[0]
+        out.append(LevelRow(
+            ratio=first.ratio, step_length=first.step_length, step_count=first.step_count, step_time=first.step_time,
+            successes=sum(r.outcome == "success" for r in rows), falls=sum(r.outcome == "fall" for r in rows),
+            uncounted=sum(r.outcome not in ("success", "fall") for r in rows),
+        ))
+    return tuple(out)
+
+
+def session_summary(session: Session) -> SessionSummary:
+    """The summary of a session loaded with its robot and trials."""
+    trials = session.trials
+    return SessionSummary(
+        id=session.id, robot=session.robot.name, leg_length=session.robot.leg_length, operator=session.operator,
+        state=session.state, started_at=iso(session.started_at), ended_at=iso(session.ended_at), trials=len(trials),
+        successes=sum(t.outcome == "success" for t in trials), falls=sum(t.outcome == "fall" for t in trials),
+        highest_ratio=session.highest_ratio, ended_ratio=session.ended_ratio, ended_attempt=session.ended_attempt,
+    )
+
+
+def run_row(run: AnalysisRun) -> AnalysisRunRow:
+    """The row of one analysis run (loaded with its results)."""
+    return AnalysisRunRow(
+        id=run.id, version=run.version, status=run.status, message=run.message, started_at=iso(run.started_at),
+        finished_at=iso(run.finished_at), results=len(run.results),
+    )
+
+
+def session_detail(session: Session, events: Sequence[Event], runs: Sequence[AnalysisRun]) -> SessionDetail:
+    """The detail of a session loaded with its robot and trials, given its events and analysis runs."""
+    trials = tuple(trial_row(t, session.robot.name) for t in session.trials)
+    try:
+        protocol = json.loads(session.protocol or "{}")
+    except json.JSONDecodeError:
+        protocol = {"unreadable": session.protocol}
+    controller = " ".join(p for p in (session.controller_name, session.controller_version) if p)
+    return SessionDetail(
+        summary=session_summary(session), operator_notes=session.notes, controller=controller, protocol=protocol,
+        levels=level_rows(trials), trials=trials, events=len(events), analysis_runs=tuple(run_row(r) for r in runs),
+    )
+
+
+def filter_trials(rows: Iterable[TrialRow], *, ratio: float | None = None, outcome: str | None = None) -> list[TrialRow]:
+    """The rows at `ratio` (tolerant) and with `outcome` (`none` = no outcome yet); None means any."""
+    if outcome is not None and outcome not in (*OUTCOMES, "none"):
+        raise ValueError(f"--outcome {outcome!r}: expected one of {', '.join((*OUTCOMES, 'none'))}")
+    out = []
+    for row in rows:
+        if ratio is not None and not same_ratio(row.ratio, ratio):
+            continue
+        if outcome is not None and (row.outcome or "none") != outcome:
+            continue
+        out.append(row)
+    return out
+
+
+def resolve_session_id(ids: Iterable[str], text: str) -> str:
+    """The one session id equal to `text` or starting with it; `latest` is the newest (ids sort by time)."""
+    ids = list(ids)
+    if text == "latest":
+        if not ids:
+            raise LookupError("no sessions in the database")
+        return max(ids)
+    if text in ids:
+        return text
+    matches = [i for i in ids if i.startswith(text)]
+    if len(matches) == 1:
+        return matches[0]
+    if not matches:
+        raise LookupError(f"no session {text!r} (see `i3sa sessions`)")
+    raise LookupError(f"session {text!r} is ambiguous: {', '.join(sorted(matches))}")
+
+
+def as_json(value: Any) -> Any:
+    """Dataclasses (nested, in tuples/lists) as plain dicts and lists, ready for `json.dumps`."""
+    if is_dataclass(value) and not isinstance(value, type):
+        return {f.name: as_json(getattr(value, f.name)) for f in fields(value)}
+    if isinstance(value, (list, tuple)):
+        return [as_json(v) for v in value]
+    if isinstance(value, dict):
+        return {k: as_json(v) for k, v in value.items()}
+    return value
+
+
+def list_sessions(store: Store, *, robot: str | None = None, state: str | None = None) -> list[SessionSummary]:
+    """Summaries of the stored sessions, newest first."""
+    return [session_summary(s) for s in store.list_sessions(robot=robot, state=state)]
+
+
+def load_session(store: Store, text: str) -> Session:
+    """The session whose id is `text`, a unique prefix of it, or `latest`."""
+    session = store.get_session(text)
+    if session is None:
+        session = store.get_session(resolve_session_id((s.id for s in store.list_sessions()), text))
+    if session is None:
+        raise LookupError(f"no session {text!r} (see `i3sa sessions`)")
+    return session
+
+
+def show_session(store: Store, text: str) -> SessionDetail:
+    """The detail of the session `text` (id, unique prefix or `latest`)."""
+    session = load_session(store, text)
+    return session_detail(session, store.events(session.id), store.analysis_runs(session.id))
+
+
+def find_trials(store: Store, *, robot: str | None = None, ratio: float | None = None,
+                outcome: str | None = None) -> list[TrialRow]:
+    """Trials across all sessions (oldest session first, then in creation order), filtered."""
+    rows = []
+    for session in reversed(store.list_sessions(robot=robot)):
+        rows.extend(trial_row(t, session.robot.name) for t in session.trials)
+    return filter_trials(rows, ratio=ratio, outcome=outcome)
+
