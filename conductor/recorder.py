@@ -1,0 +1,152 @@
+"""The trial recorder: one MCAP rosbag2 per trial attempt, written from raw CDR bytes by one writer thread.
+
+Producers (the rclpy callbacks) only `put()` `(topic, receive time ns, bytes)` on an unbounded queue; the writer
+thread owns the rosbags writer from open to close, writes in arrival order, and closes the pending MCAP chunk
+every `flush_period` seconds so that a crash of the process loses at most about that much. The conductor's
+annotations (`annotate()`) go into the bag on `/i3sa/events` (std_msgs/String, one JSON object each); the
+first one, `recording_started`, repeats the bag's custom data so that a crashed bag can be rebuilt with it.
+"""
+
+from __future__ import annotations
+
+import json
+import queue
+import threading
+import time
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from conductor.bag_writer import FlushingWriter, rosbags_qos, typestore
+
+EVENTS_TOPIC = "/i3sa/events"
+EVENTS_TYPE = "std_msgs/msg/String"
+FLUSH_PERIOD_S = 0.25
+_STOP = object()
+
+
+@dataclass(frozen=True)
+class RecordedTopic:
+    """A topic to record: name, full message type, and the QoS its publishers offered (rosbags `Qos` list)."""
+
+    name: str
+    type: str
+    qos: tuple = ()
+
+
+@dataclass(frozen=True)
+class RecordingSummary:
+    """What a closed recording holds: messages per topic, and the writer's error if it failed."""
+
+    path: Path
+    counts: Mapping[str, int] = field(default_factory=dict)
+    error: str | None = None
+
+
+def trial_bag_path(data_dir: Path, session_id: str, ratio: float, trial_number: int) -> Path:
+    """`<data dir>/sessions/<session>/<ratio, 2 decimals>/<trial number>` (DESIGN section 5)."""
+    return Path(data_dir) / "sessions" / session_id / f"{ratio:.2f}" / str(trial_number)
+
+
+def qos_from_plain(profiles: Iterable) -> tuple:
+    """rosbags `Qos` tuples from `ros_link.PublisherQos`-like objects (attributes of the same names)."""
+    return tuple(rosbags_qos(p.history, p.depth, p.reliability, p.durability, p.deadline_ns, p.lifespan_ns,
+                             p.liveliness, p.liveliness_lease_ns, p.avoid_ros_namespace_conventions)
+                 for p in profiles)
+
+
+def encode_string(text: str) -> bytes:
+    """CDR bytes of a std_msgs/String holding `text`."""
+    store = typestore()
+    return bytes(store.serialize_cdr(store.types[EVENTS_TYPE](data=text), EVENTS_TYPE))
+
+
+class TrialRecorder:
+    """Records one trial attempt into a new bag directory (see the module docstring)."""
+
+    def __init__(self, path: Path, topics: Iterable[RecordedTopic], custom_data: Mapping[str, object],
+                 *, flush_period: float = FLUSH_PERIOD_S) -> None:
+        self.path = Path(path)
+        self.topics = [t for t in topics if t.name != EVENTS_TOPIC]
+        self.custom_data = {k: str(v) for k, v in custom_data.items()}
+        self.flush_period = flush_period
+        self._queue: queue.SimpleQueue = queue.SimpleQueue()
+        self._counts: dict[str, int] = {}
+        self._error: str | None = None
+        self._opened = threading.Event()
+        self._thread: threading.Thread | None = None
+        self._summary: RecordingSummary | None = None
+
+    def open(self, timeout: float = 5.0) -> None:
+        """Create the bag and start the writer thread; raises RuntimeError if the bag cannot be created."""
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self._thread = threading.Thread(target=self._run, name=f"recorder-{self.path.name}", daemon=True)
+        self._thread.start()
+        if not self._opened.wait(timeout) or self._error:
+            raise RuntimeError(f"cannot record into {self.path}: {self._error or 'writer did not start'}")
+        self.annotate({"kind": "recording_started", "custom_data": self.custom_data})
+
+    def put(self, topic: str, t_ns: int, data: bytes) -> None:
+        """Queue one raw message (thread-safe, never blocks)."""
+        self._queue.put((topic, t_ns, data))
+
+    def annotate(self, payload: Mapping[str, object], t_ns: int | None = None) -> str:
+        """Queue an annotation on /i3sa/events; returns its JSON text (for publishing it on the graph too)."""
+        text = json.dumps(dict(payload), sort_keys=True, default=str)
+        self._queue.put((EVENTS_TOPIC, t_ns or time.time_ns(), encode_string(text)))
+        return text
+
+    @property
+    def error(self) -> str | None:
+        """Why the writer thread failed, None while it is fine."""
+        return self._error
+
+    def close(self, timeout: float = 30.0) -> RecordingSummary:
+        """Write what is queued, close the bag (metadata.yaml, MCAP summary) and return its summary."""
+        if self._summary is not None:
+            return self._summary
+        if self._thread is not None:
+            self._queue.put(_STOP)
+            self._thread.join(timeout)
+        self._summary = RecordingSummary(self.path, dict(self._counts), self._error)
+        return self._summary
+
+    def _run(self) -> None:
+        try:
+            writer = FlushingWriter(self.path)
+            for key, value in self.custom_data.items():
+                writer.set_custom_data(key, value)
+            writer.open()
+            store = typestore()
+            connections = {
+                t.name: writer.add_connection(t.name, t.type, typestore=store, offered_qos_profiles=list(t.qos))
+                for t in self.topics
+            }
+            connections[EVENTS_TOPIC] = writer.add_connection(EVENTS_TOPIC, EVENTS_TYPE, typestore=store)
+        except Exception as exc:  # noqa: BLE001 - reported to the caller of open()
+            self._error = f"{type(exc).__name__}: {exc}"
+            self._opened.set()
+            return
+        self._counts = {name: 0 for name in connections}
+        self._opened.set()
+        last_flush = time.monotonic()
+        try:
+            while True:
+                try:
+                    item = self._queue.get(timeout=self.flush_period)
+                except queue.Empty:
+                    item = None
+                if item is _STOP:
+                    break
+                if item is not None:
+                    topic, t_ns, data = item
+                    connection = connections.get(topic)
+                    if connection is not None:
+                        writer.write(connection, t_ns, data)
+                        self._counts[topic] += 1
+                if time.monotonic() - last_flush >= self.flush_period:
+                    writer.flush_chunk()
+                    last_flush = time.monotonic()
+            writer.close()
+        except Exception as exc:  # noqa: BLE001 - the trial must learn its recording failed
+            self._error = f"{type(exc).__name__}: {exc}"

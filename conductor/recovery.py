@@ -1,0 +1,169 @@
+"""Crash recovery of trial bags: find bags never closed, rebuild them from their complete MCAP chunks.
+
+A bag the conductor did not close has no metadata.yaml and an MCAP file without summary and footer. The
+original directory is renamed `<bag>.broken` (kept as evidence) and a proper bag is written in its place from
+every record the `mcap` stream reader can read before the cut (only whole chunks, so at most the last flush
+period is lost). Its custom data comes back from the `recording_started` annotation at the start of the bag.
+The bag's trial, if the database knows it and it has no outcome yet, is marked `interrupted`.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+import struct
+from dataclasses import dataclass
+from pathlib import Path
+
+from mcap.exceptions import McapError
+from mcap.records import Channel, Footer, Message, Schema
+from mcap.stream_reader import StreamReader
+from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.rosbag2.metadata import parse_qos
+
+from conductor.bag_writer import typestore
+from conductor.recorder import EVENTS_TOPIC
+
+MCAP_MAGIC = b"\x89MCAP0\r\n"
+BROKEN_SUFFIX = ".broken"
+
+
+@dataclass(frozen=True)
+class RecoveredBag:
+    """One rebuilt bag: where it is, where the original went, and what it holds."""
+
+    path: Path
+    broken_path: Path
+    counts: dict[str, int]
+    end_ns: int
+    truncated: bool
+    trial_id: int | None = None
+
+
+def _mcap_file(bag: Path) -> Path | None:
+    files = sorted(bag.glob("*.mcap"))
+    return files[0] if files else None
+
+
+def is_unclosed(bag: Path) -> bool:
+    """A bag directory without metadata.yaml, or whose MCAP file does not end with the MCAP magic."""
+    if not (bag / "metadata.yaml").is_file():
+        return True
+    mcap_file = _mcap_file(bag)
+    if mcap_file is None:
+        return False
+    with mcap_file.open("rb") as fh:
+        fh.seek(0, 2)
+        if fh.tell() < len(MCAP_MAGIC) * 2:
+            return True
+        fh.seek(-len(MCAP_MAGIC), 2)
+        return fh.read() != MCAP_MAGIC
+
+
+def find_unclosed_bags(data_dir: Path) -> list[Path]:
+    """Trial bag directories (`sessions/*/*/*`) left unclosed, plus half-done recoveries, oldest path first."""
+    root = Path(data_dir) / "sessions"
+    found = []
+    for bag in sorted(root.glob("*/*/*")):
+        if not bag.is_dir():
+            continue
+        if bag.name.endswith(BROKEN_SUFFIX):
+            target = bag.with_name(bag.name.removesuffix(BROKEN_SUFFIX))
+            if not (target / "metadata.yaml").is_file() and target not in found:
+                found.append(target)
+        elif _mcap_file(bag) is not None and is_unclosed(bag) and bag not in found:
+            found.append(bag)
+    return sorted(found)
+
+
+def read_complete_records(mcap_file: Path) -> tuple[dict[int, Schema], dict[int, Channel], list[Message], bool]:
+    """Schemas, channels and messages of every complete record; the flag says whether the file was cut short."""
+    schemas: dict[int, Schema] = {}
+    channels: dict[int, Channel] = {}
+    messages: list[Message] = []
+    truncated = True
+    with mcap_file.open("rb") as fh:
+        try:
+            for record in StreamReader(fh, validate_crcs=False).records:
+                if isinstance(record, Schema):
+                    schemas[record.id] = record
+                elif isinstance(record, Channel):
+                    channels[record.id] = record
+                elif isinstance(record, Message):
+                    messages.append(record)
+                elif isinstance(record, Footer):
+                    truncated = False
+        except (McapError, EOFError, struct.error, ValueError):
+            truncated = True
+    return schemas, channels, messages, truncated
+
+
+def _custom_data(channels: dict[int, Channel], messages: list[Message]) -> dict[str, str]:
+    """The custom data saved in the bag's first `recording_started` annotation."""
+    events = {cid for cid, ch in channels.items() if ch.topic == EVENTS_TOPIC}
+    store = typestore()
+    for message in messages:
+        if message.channel_id in events:
+            text = store.deserialize_cdr(message.data, "std_msgs/msg/String").data
+            payload = json.loads(text)
+            if payload.get("kind") == "recording_started":
+                return {str(k): str(v) for k, v in payload.get("custom_data", {}).items()}
+    return {}
+
+
+def recover_bag(bag: Path) -> RecoveredBag:
+    """Rebuild one unclosed bag in place (the original is kept as `<bag>.broken`)."""
+    bag = Path(bag)
+    broken = bag.with_name(bag.name + BROKEN_SUFFIX)
+    if broken.exists():
+        if bag.exists():
+            shutil.rmtree(bag)
+    else:
+        bag.rename(broken)
+    mcap_file = _mcap_file(broken)
+    if mcap_file is None:
+        raise FileNotFoundError(f"{broken}: no .mcap file to recover")
+    schemas, channels, messages, truncated = read_complete_records(mcap_file)
+    store = typestore()
+    writer = Writer(bag, version=Writer.VERSION_LATEST, storage_plugin=StoragePlugin.MCAP)
+    for key, value in _custom_data(channels, messages).items():
+        writer.set_custom_data(key, value)
+    writer.set_custom_data("recovered_from", str(broken))
+    writer.open()
+    connections = {}
+    for cid, channel in sorted(channels.items()):
+        msgtype = schemas[channel.schema_id].name if channel.schema_id in schemas else ""
+        if msgtype not in store.types:
+            continue
+        qos = parse_qos(channel.metadata.get("offered_qos_profiles", "")) if channel.metadata.get(
+            "offered_qos_profiles") else []
+        connections[cid] = writer.add_connection(channel.topic, msgtype, typestore=store, offered_qos_profiles=qos)
+    counts: dict[str, int] = {ch.topic: 0 for ch in channels.values()}
+    end_ns = 0
+    for message in messages:
+        connection = connections.get(message.channel_id)
+        if connection is not None:
+            writer.write(connection, message.log_time, message.data)
+            counts[connection.topic] += 1
+            end_ns = max(end_ns, message.log_time)
+    writer.close()
+    return RecoveredBag(bag, broken, counts, end_ns, truncated)
+
+
+def recover_all(data_dir: Path, store=None) -> list[RecoveredBag]:
+    """Recover every unclosed bag under `data_dir`; with a `db.store.Store`, mark their trials interrupted."""
+    results = []
+    for bag in find_unclosed_bags(data_dir):
+        result = recover_bag(bag)
+        if store is not None:
+            trial = store.find_trial_by_bag(str(bag))
+            if trial is not None:
+                result = RecoveredBag(**{**result.__dict__, "trial_id": trial.id})
+                if trial.outcome is None:
+                    store.update_trial(trial.id, state="outcome", outcome="interrupted",
+                                       detected_outcome=trial.detected_outcome or "interrupted")
+                store.add_event(trial.session_id, "bag_recovered", {
+                    "bag": str(bag), "broken": str(result.broken_path), "counts": result.counts,
+                    "truncated": result.truncated}, trial_id=trial.id)
+        results.append(result)
+    return results

@@ -1,0 +1,384 @@
+"""The robot link: rclpy in a background thread with its own context, raw subscriptions, services, health.
+
+This is the only conductor module that imports rclpy. Everything it hands out is plain Python data: raw CDR
+bytes with their receive time (ns, system clock) to registered sinks, the controller status string, topic
+health snapshots, and the results of service calls. Every call that waits on the robot takes a timeout and can
+be made from any thread; no rclpy object escapes this module.
+
+Subscriptions start reliable with a deep queue; if a publisher turns out to offer best-effort only, the
+subscription is re-created best-effort so that it receives anything at all (checked once a second).
+"""
+
+from __future__ import annotations
+
+import importlib
+import os
+import threading
+import time
+from collections import deque
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import rclpy
+from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.signals import SignalHandlerOptions
+
+from robot_config.schema import RobotConfig, TopicSpec
+
+Sink = Callable[[str, int, bytes], None]
+"""Receives (topic, receive time ns, raw CDR bytes) on the executor thread; must only enqueue."""
+
+SUBSCRIPTION_DEPTH = 5000
+HEALTH_WINDOW_S = 1.0
+EVENTS_TOPIC = "/i3sa/events"
+
+
+@dataclass(frozen=True)
+class PublisherQos:
+    """The QoS a publisher offers, as plain values (names of the rclpy enums, durations in ns)."""
+
+    history: str
+    depth: int
+    reliability: str
+    durability: str
+    deadline_ns: int
+    lifespan_ns: int
+    liveliness: str
+    liveliness_lease_ns: int
+    avoid_ros_namespace_conventions: bool
+
+
+@dataclass(frozen=True)
+class TopicHealth:
+    """How one configured topic is doing: rate over the last second, age of its last message, type check."""
+
+    name: str
+    type: str
+    required: bool
+    max_silence: float
+    count: int
+    rate_hz: float
+    age_s: float | None
+    publishers: int
+    published_types: tuple[str, ...]
+
+    @property
+    def type_mismatch(self) -> bool:
+        """A publisher offers the topic with another message type than the config names."""
+        return any(t != self.type for t in self.published_types)
+
+    @property
+    def silent(self) -> bool:
+        """No message yet, or none for longer than the topic's `max_silence`."""
+        return self.age_s is None or self.age_s > self.max_silence
+
+    @property
+    def ok(self) -> bool:
+        return not self.type_mismatch and not self.silent
+
+
+@dataclass(frozen=True)
+class CallResult:
+    """The result of a service call: whether it succeeded and the robot's (or our) message."""
+
+    success: bool
+    message: str
+
+
+def message_class(msgtype: str) -> type:
+    """The rclpy message class of a full type name such as `sensor_msgs/msg/Imu`."""
+    pkg, kind, name = msgtype.split("/")
+    return getattr(importlib.import_module(f"{pkg}.{kind}"), name)
+
+
+class _TopicState:
+    """Counters of one subscription, written by its callback on the executor thread."""
+
+    __slots__ = ("spec", "count", "last_ns", "subscription", "reliable", "history", "publishers")
+
+    def __init__(self, spec: TopicSpec) -> None:
+        self.spec = spec
+        self.count = 0
+        self.last_ns = 0
+        self.subscription = None
+        self.reliable = True
+        self.history: deque[tuple[float, int]] = deque()
+        self.publishers: list = []
+
+
+class RosLink:
+    """A conductor's connection to one robot over ROS 2 (see the module docstring)."""
+
+    def __init__(self, config: RobotConfig, *, node_name: str = "i3sa_conductor",
+                 domain_id: int | None = None) -> None:
+        self.config = config
+        self.node_name = node_name
+        self.domain_id = domain_id if domain_id is not None else _env_domain_id()
+        self._topics = {spec.name: _TopicState(spec) for spec in config.topics.all()}
+        self._sinks: tuple[Sink, ...] = ()
+        self._status_listeners: tuple[Callable[[str], None], ...] = ()
+        self._status: str | None = None
+        self._status_ns = 0
+        self._lock = threading.Lock()
+        self._context: Context | None = None
+        self._node: Node | None = None
+        self._executor: SingleThreadedExecutor | None = None
+        self._thread: threading.Thread | None = None
+        self._running = threading.Event()
+        self._clients: dict[tuple[str, str], object] = {}
+        self._publishers: dict[str, object] = {}
+        self._events_pub = None
+
+    # lifecycle
+
+    def start(self) -> None:
+        """Initialise the context, node, subscriptions and the executor thread."""
+        if self._node is not None:
+            return
+        self._context = Context()
+        rclpy.init(context=self._context, domain_id=self.domain_id, signal_handler_options=SignalHandlerOptions.NO)
+        self._node = Node(self.node_name, context=self._context)
+        from std_msgs.msg import String
+
+        for state in self._topics.values():
+            self._subscribe(state)
+        ctrl = self.config.controller
+        if ctrl.status_topic:
+            self._node.create_subscription(String, ctrl.status_topic, self._on_status, _reliable(10))
+        self._events_pub = self._node.create_publisher(String, EVENTS_TOPIC, _reliable(100))
+        self._node.create_timer(1.0, self._refresh_graph)
+        self._executor = SingleThreadedExecutor(context=self._context)
+        self._executor.add_node(self._node)
+        self._running.set()
+        self._thread = threading.Thread(target=self._spin, name="ros-link", daemon=True)
+        self._thread.start()
+
+    def close(self) -> None:
+        """Stop the executor thread and shut the context down (idempotent)."""
+        if self._node is None:
+            return
+        self._running.clear()
+        if self._thread:
+            self._thread.join(timeout=2.0)
+        try:
+            self._executor.shutdown(timeout_sec=1.0)
+            self._node.destroy_node()
+        finally:
+            self._context.try_shutdown()
+            self._node = None
+
+    def __enter__(self) -> RosLink:
+        self.start()
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def _spin(self) -> None:
+        while self._running.is_set() and self._context.ok():
+            try:
+                self._executor.spin_once(timeout_sec=0.1)
+            except Exception:  # noqa: BLE001 - a failing callback must not kill the link thread
+                if not self._running.is_set():
+                    break
+
+    # data
+
+    def add_sink(self, sink: Sink) -> None:
+        """Receive every raw message of every configured topic (on the executor thread)."""
+        with self._lock:
+            self._sinks = self._sinks + (sink,)
+
+    def remove_sink(self, sink: Sink) -> None:
+        with self._lock:
+            self._sinks = tuple(s for s in self._sinks if s is not sink)
+
+    def add_status_listener(self, listener: Callable[[str], None]) -> None:
+        """Be told every controller status string (on the executor thread)."""
+        with self._lock:
+            self._status_listeners = self._status_listeners + (listener,)
+
+    @property
+    def controller_status(self) -> str | None:
+        """The last status the controller published, None before the first."""
+        return self._status
+
+    def _subscribe(self, state: _TopicState) -> None:
+        name = state.spec.name
+
+        def on_message(raw: bytes, info: dict, _state: _TopicState = state) -> None:
+            t = info.get("received_timestamp") or time.time_ns()
+            _state.count += 1
+            _state.last_ns = t
+            for sink in self._sinks:
+                sink(name, t, raw)
+
+        qos = _reliable(SUBSCRIPTION_DEPTH) if state.reliable else _best_effort(SUBSCRIPTION_DEPTH)
+        state.subscription = self._node.create_subscription(
+            message_class(state.spec.type), name, on_message, qos, raw=True)
+
+    def _on_status(self, msg) -> None:
+        self._status = msg.data
+        self._status_ns = time.time_ns()
+        for listener in self._status_listeners:
+            listener(msg.data)
+
+    def _refresh_graph(self) -> None:
+        """Once a second on the executor thread: publisher infos, and best-effort fallback."""
+        for state in self._topics.values():
+            infos = self._node.get_publishers_info_by_topic(state.spec.name)
+            state.publishers = infos
+            offers_best_effort = any(i.qos_profile.reliability == ReliabilityPolicy.BEST_EFFORT for i in infos)
+            if state.reliable and offers_best_effort:
+                self._node.destroy_subscription(state.subscription)
+                state.reliable = False
+                self._subscribe(state)
+
+    # health
+
+    def health(self) -> list[TopicHealth]:
+        """A snapshot per configured topic; the rate is over the last second of calls to this method."""
+        now = time.monotonic()
+        now_ns = time.time_ns()
+        out = []
+        for state in self._topics.values():
+            count = state.count
+            state.history.append((now, count))
+            while len(state.history) > 2 and now - state.history[1][0] >= HEALTH_WINDOW_S:
+                state.history.popleft()
+            t0, c0 = state.history[0]
+            rate = (count - c0) / (now - t0) if now - t0 > 0.05 else 0.0
+            age = (now_ns - state.last_ns) / 1e9 if state.last_ns else None
+            infos = list(state.publishers)
+            out.append(TopicHealth(
+                name=state.spec.name, type=state.spec.type, required=state.spec.required,
+                max_silence=state.spec.max_silence, count=count, rate_hz=rate, age_s=age,
+                publishers=len(infos), published_types=tuple(sorted({i.topic_type for i in infos})),
+            ))
+        return out
+
+    def last_message_ns(self) -> dict[str, int]:
+        """Receive time (ns) of the last message per topic, 0 for none yet (cheap; for the link-loss check)."""
+        return {name: state.last_ns for name, state in self._topics.items()}
+
+    def publisher_qos(self, topic: str) -> list[PublisherQos]:
+        """The QoS offered by the topic's current publishers (for the bag's offered_qos_profiles)."""
+        infos = self._node.get_publishers_info_by_topic(topic) if self._node else []
+        return [_plain_qos(i.qos_profile) for i in infos]
+
+    def wait_for_publishers(self, timeout: float) -> bool:
+        """Wait until every required topic has a publisher; True when they all do."""
+        deadline = time.monotonic() + timeout
+        required = [s.spec.name for s in self._topics.values() if s.spec.required]
+        while True:
+            if all(self._node.get_publishers_info_by_topic(t) for t in required):
+                return True
+            if time.monotonic() >= deadline:
+                return False
+            time.sleep(0.05)
+
+    # commands
+
+    def publish_event(self, text: str) -> None:
+        """Publish one annotation (JSON text) on /i3sa/events."""
+        from std_msgs.msg import String
+
+        if self._events_pub is not None:
+            self._events_pub.publish(String(data=text))
+
+    def call_trigger(self, service: str, timeout: float) -> CallResult:
+        """Call a std_srvs/Trigger service; never blocks longer than `timeout` seconds."""
+        from std_srvs.srv import Trigger
+
+        return self._call(Trigger, service, Trigger.Request(), timeout,
+                          lambda r: CallResult(bool(r.success), r.message))
+
+    def set_parameters(self, node: str, values: dict[str, int | float], timeout: float) -> CallResult:
+        """Set parameters on a node through its `<node>/set_parameters` service."""
+        from rcl_interfaces.srv import SetParameters
+
+        request = SetParameters.Request(
+            parameters=[Parameter(k, value=v).to_parameter_msg() for k, v in values.items()])
+
+        def summary(response) -> CallResult:
+            failed = [f"{k}: {r.reason}" for k, r in zip(values, response.results) if not r.successful]
+            return CallResult(not failed, "; ".join(failed) or "parameters set")
+
+        return self._call(SetParameters, f"{node.rstrip('/')}/set_parameters", request, timeout, summary)
+
+    def publish_path(self, topic: str, frame_id: str, poses: Sequence[tuple[float, float, float, str]]) -> None:
+        """Publish a nav_msgs/Path whose poses are (x, y, yaw, frame_id) footsteps."""
+        import math
+
+        from geometry_msgs.msg import PoseStamped
+        from nav_msgs.msg import Path
+
+        with self._lock:
+            pub = self._publishers.get(topic)
+            if pub is None:
+                qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                                 durability=DurabilityPolicy.TRANSIENT_LOCAL)
+                pub = self._publishers[topic] = self._node.create_publisher(Path, topic, qos)
+        path = Path()
+        path.header.frame_id = frame_id
+        path.header.stamp = self._node.get_clock().now().to_msg()
+        for x, y, yaw, side in poses:
+            pose = PoseStamped()
+            pose.header.frame_id = side
+            pose.header.stamp = path.header.stamp
+            pose.pose.position.x, pose.pose.position.y = float(x), float(y)
+            pose.pose.orientation.z, pose.pose.orientation.w = math.sin(yaw / 2), math.cos(yaw / 2)
+            path.poses.append(pose)
+        pub.publish(path)
+
+    def _call(self, srv_type, name: str, request, timeout: float, convert) -> CallResult:
+        if self._node is None:
+            return CallResult(False, "link not started")
+        deadline = time.monotonic() + timeout
+        with self._lock:
+            client = self._clients.get((name, srv_type.__name__))
+            if client is None:
+                client = self._clients[(name, srv_type.__name__)] = self._node.create_client(srv_type, name)
+        while not client.service_is_ready():
+            if time.monotonic() >= deadline:
+                return CallResult(False, f"service {name} not available")
+            time.sleep(0.02)
+        done = threading.Event()
+        future = client.call_async(request)
+        future.add_done_callback(lambda _f: done.set())
+        if not done.wait(max(0.0, deadline - time.monotonic())):
+            future.cancel()
+            client.remove_pending_request(future)
+            return CallResult(False, f"service {name} did not answer within {timeout:g} s")
+        if future.exception() is not None:
+            return CallResult(False, f"service {name} failed: {future.exception()}")
+        return convert(future.result())
+
+
+def _reliable(depth: int) -> QoSProfile:
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth, reliability=ReliabilityPolicy.RELIABLE,
+                      durability=DurabilityPolicy.VOLATILE)
+
+
+def _best_effort(depth: int) -> QoSProfile:
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth, reliability=ReliabilityPolicy.BEST_EFFORT,
+                      durability=DurabilityPolicy.VOLATILE)
+
+
+def _plain_qos(qos: QoSProfile) -> PublisherQos:
+    return PublisherQos(
+        history=qos.history.name, depth=int(qos.depth), reliability=qos.reliability.name,
+        durability=qos.durability.name, deadline_ns=int(qos.deadline.nanoseconds),
+        lifespan_ns=int(qos.lifespan.nanoseconds), liveliness=qos.liveliness.name,
+        liveliness_lease_ns=int(qos.liveliness_lease_duration.nanoseconds),
+        avoid_ros_namespace_conventions=bool(qos.avoid_ros_namespace_conventions),
+    )
+
+
+def _env_domain_id() -> int | None:
+    value = os.environ.get("ROS_DOMAIN_ID", "").strip()
+    return int(value) if value.isdigit() else None

@@ -1,0 +1,94 @@
+"""The trial recorder: bags rosbags can read, every message kept, annotations inside, chunks flushed on time."""
+
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+
+import pytest
+from rosbags.highlevel import AnyReader
+from rosbags.interfaces import QosReliability
+
+from conductor.bag_writer import typestore
+from conductor.recorder import EVENTS_TOPIC, RecordedTopic, TrialRecorder, qos_from_plain, trial_bag_path
+from conductor.ros_link import PublisherQos
+
+WRENCH = "geometry_msgs/msg/WrenchStamped"
+
+
+def wrench_bytes(fz: float, stamp_ns: int) -> bytes:
+    """CDR of a WrenchStamped with force z = fz and the given stamp."""
+    store = typestore()
+    t = store.types
+    header = t["std_msgs/msg/Header"](stamp=t["builtin_interfaces/msg/Time"](sec=stamp_ns // 10**9,
+                                                                           nanosec=stamp_ns % 10**9),
+                                      frame_id="l_ft")
+    vec = t["geometry_msgs/msg/Vector3"]
+    msg = t[WRENCH](header=header, wrench=t["geometry_msgs/msg/Wrench"](force=vec(x=0.0, y=0.0, z=fz),
+                                                                       torque=vec(x=0.0, y=0.0, z=0.0)))
+    return bytes(store.serialize_cdr(msg, WRENCH))
+
+
+def test_bag_path_layout(tmp_path: Path) -> None:
+    assert trial_bag_path(tmp_path, "s1", 0.2, 3) == tmp_path / "sessions" / "s1" / "0.20" / "3"
+    assert trial_bag_path(tmp_path, "s1", 0.35000000001, 1).parent.name == "0.35"
+
+
+def test_records_every_message_with_custom_data_and_annotations(tmp_path: Path) -> None:
+    qos = qos_from_plain([PublisherQos("KEEP_LAST", 10, "BEST_EFFORT", "VOLATILE", 2**63 - 1, 2**63 - 1,
+                                       "AUTOMATIC", 2**63 - 1, False)])
+    bag = tmp_path / "bag"
+    recorder = TrialRecorder(bag, [RecordedTopic("/left_ankle_ft", WRENCH, qos),
+                                   RecordedTopic("/right_ankle_ft", WRENCH)],
+                             {"session": "s1", "ratio": 0.25, "attempt": 2})
+    recorder.open()
+    t0 = time.time_ns()
+    for i in range(5000):
+        recorder.put("/left_ankle_ft", t0 + i * 1_000_000, wrench_bytes(float(i), t0 + i * 1_000_000))
+        if i % 2 == 0:
+            recorder.put("/right_ankle_ft", t0 + i * 1_000_000, wrench_bytes(-float(i), t0 + i * 1_000_000))
+    recorder.annotate({"kind": "command_sent", "steps": 7}, t0 + 10)
+    summary = recorder.close()
+    assert summary.error is None
+    assert summary.counts == {"/left_ankle_ft": 5000, "/right_ankle_ft": 2500, EVENTS_TOPIC: 2}
+
+    with AnyReader([bag], default_typestore=typestore()) as reader:
+        counts: dict[str, int] = {}
+        forces = []
+        events = []
+        for conn, _t, raw in reader.messages():
+            counts[conn.topic] = counts.get(conn.topic, 0) + 1
+            msg = reader.deserialize(raw, conn.msgtype)
+            if conn.topic == "/left_ankle_ft":
+                forces.append(msg.wrench.force.z)
+            elif conn.topic == EVENTS_TOPIC:
+                events.append(json.loads(msg.data))
+        left = next(c for c in reader.connections if c.topic == "/left_ankle_ft")
+        assert left.ext.offered_qos_profiles[0].reliability == QosReliability.BEST_EFFORT
+    assert counts == {"/left_ankle_ft": 5000, "/right_ankle_ft": 2500, EVENTS_TOPIC: 2}
+    assert forces == [float(i) for i in range(5000)]
+    assert [e["kind"] for e in events] == ["recording_started", "command_sent"]
+    assert events[0]["custom_data"]["ratio"] == "0.25"
+    meta = (bag / "metadata.yaml").read_text()
+    assert "session: s1" in meta and "attempt: '2'" in meta
+
+
+def test_pending_chunk_reaches_the_file_within_the_flush_period(tmp_path: Path) -> None:
+    bag = tmp_path / "bag"
+    recorder = TrialRecorder(bag, [RecordedTopic("/left_ankle_ft", WRENCH)], {}, flush_period=0.05)
+    recorder.open()
+    mcap = bag / "bag.mcap"
+    size_before = mcap.stat().st_size
+    recorder.put("/left_ankle_ft", 1, wrench_bytes(1.0, 1))
+    deadline = time.monotonic() + 10
+    while mcap.stat().st_size == size_before and time.monotonic() < deadline:
+        time.sleep(0.01)
+    assert mcap.stat().st_size > size_before
+    recorder.close()
+
+
+def test_refuses_an_existing_bag(tmp_path: Path) -> None:
+    (tmp_path / "bag").mkdir()
+    with pytest.raises(RuntimeError, match="exists already"):
+        TrialRecorder(tmp_path / "bag", [], {}).open()
