@@ -16,6 +16,7 @@ COMMANDS = (
     "conductor.commands.db",
     "conductor.commands.sim",
     "conductor.commands.sessions",
+    "conductor.commands.rank",
     "analysis.cli",
 )
 

@@ -1,0 +1,49 @@
+"""`i3sa rank [--json]`: robots ranked across all their sessions (the rule is in conductor/ranking.py and the README)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+from conductor.queries import as_json
+from conductor.ranking import rank_store
+from db.store import Store
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    parser = sub.add_parser("rank", help="rank robots across sessions (I3SA score, then normalised margins)",
+                            description="Rank robots over all their concluded sessions: highest ratio completed, "
+                            "then successes at the level where the best session ended, then min d_BC, d_BF, d_BP "
+                            "divided by leg length at the highest level every robot has analysed.")
+    parser.add_argument("--robot", action="append", help="rank only these robots (repeatable)")
+    parser.add_argument("--include-active", action="store_true", help="count sessions still active too")
+    parser.add_argument("--json", action="store_true", help="print JSON")
+    parser.set_defaults(func=run)
+
+
+def _fmt(value: float | None, scale: float = 1.0, unit: str = "") -> str:
+    return "-" if value is None else f"{value * scale:.3f}{unit}"
+
+
+def run(args: argparse.Namespace) -> int:
+    store = Store.open()
+    try:
+        ranking = rank_store(store, robots=args.robot, include_active=args.include_active)
+    finally:
+        store.close()
+    if args.json:
+        print(json.dumps(as_json(ranking), indent=2))
+        return 0
+    if not ranking.robots:
+        print("no concluded sessions to rank")
+        return 0
+    common = "none" if ranking.common_ratio is None else f"{ranking.common_ratio * 100:.0f} %"
+    print(f"margins at the common level: {common} of leg length (margin / leg length)")
+    print(f"{'#':>2}  {'robot':<14} {'sessions':>8}  {'highest':>7}  {'ended':>5}  {'ok@end':>6}  "
+          f"{'dBC/l':>7}  {'dBF/l':>7}  {'dBP/l':>7}")
+    for r in ranking.robots:
+        m = r.margins
+        print(f"{r.rank:>2}  {r.robot:<14} {r.sessions:>8}  {_fmt(r.highest_ratio, 100, ''):>7}  "
+              f"{_fmt(r.ended_ratio, 100, ''):>5}  {r.successes_at_end:>6}  {_fmt(m.get('min_d_bc_per_leg')):>7}  "
+              f"{_fmt(m.get('min_d_bf_per_leg')):>7}  {_fmt(m.get('min_d_bp_per_leg')):>7}")
+    return 0
