@@ -222,3 +222,14 @@ def write_bag(path: Path, duration: float = 25.0, storage: str = "mcap", rates=(
         writer.write(conns[name], ns, serialize(msg, types[name]))
     writer.close()
     return SyntheticTrial(sched, weight, sensor_height, q_joints, height, (HIP_WIDTH, -HIP_WIDTH))
+
+
+SOLE_POLYGON = ((-0.09, -0.07), (0.12, -0.07), (0.12, 0.07), (-0.09, 0.07))
+
+
+def load_biped(folder: Path):
+    """The synthetic biped as a `RobotModel` (URDF written into `folder`, soles 0.21 x 0.14 m)."""
+    from analysis.model import SoleFrame, load_robot_model
+
+    path = write_biped(folder)
+    return load_robot_model(path, SoleFrame("left_sole_link", SOLE_POLYGON), SoleFrame("right_sole_link", SOLE_POLYGON))
