@@ -18,6 +18,7 @@ COMMANDS = (
     "conductor.commands.sessions",
     "conductor.commands.rank",
     "analysis.cli",
+    "conductor.commands.analyze_session",
 )
 
 

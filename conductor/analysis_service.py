@@ -1,0 +1,129 @@
+"""Analyses a stored session's recordings and keeps the results in the database, one run per analysis version.
+
+`analyze_session(store, id)` runs the analyzer over the session's successful and fall trials and stores
+per-trial and per-level rows (`conductor.session_analysis`); a failure is kept as a failed run with its message.
+`start_background_analysis(id)` is what the runner/TUI call when a protocol concludes: it starts
+`i3sa analyze --session ID` as a separate process (the analysis is CPU-bound; the TUI stays responsive).
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from importlib import metadata
+from pathlib import Path
+
+from conductor.result_keys import RUN_FAILED, RUN_OK
+from conductor.session_analysis import SessionAnalysis, result_rows
+from db.models import AnalysisRun, Session
+from db.store import Store
+from robot_config.paths import data_dir
+
+ANALYSED_OUTCOMES = ("success", "fall")
+
+
+class AnalysisError(RuntimeError):
+    """The session cannot be analysed (unknown session, nothing recorded, analysis unavailable)."""
+
+
+@dataclass(frozen=True)
+class TrialInput:
+    """One recorded trial handed to the analyzer: where its bag is and what the protocol knew about it."""
+
+    trial_id: int
+    ratio: float
+    step_length: float
+    step_count: int
+    step_time: float
+    outcome: str
+    bag_path: Path
+
+
+Analyzer = Callable[[str, Sequence[TrialInput]], SessionAnalysis]
+
+
+def analysis_version() -> str:
+    """The analysis code's version: `analysis.__version__` if it declares one, else the i3sa distribution's."""
+    import analysis
+
+    version = getattr(analysis, "__version__", None)
+    if version:
+        return str(version)
+    try:
+        return metadata.version("i3sa")
+    except metadata.PackageNotFoundError:
+        return "0"
+
+
+def trial_inputs(session: Session) -> list[TrialInput]:
+    """The session's trials that have an outcome the analysis uses and a recording."""
+    return [
+        TrialInput(t.id, t.ratio, t.step_length, t.step_count, t.step_time, t.outcome, Path(t.bag_path))
+        for t in session.trials if t.outcome in ANALYSED_OUTCOMES and t.bag_path
+    ]
+
+
+def robot_config_ref(session: Session) -> str:
+    """The robot config the session ran with: its file if still there, else the robot's name."""
+    path = session.robot.config_path
+    return path if path and Path(path).is_file() else session.robot.name
+
+
+def pipeline_analyzer(config: str, trials: Sequence[TrialInput]) -> SessionAnalysis:
+    """The default analyzer: `analysis.pipeline` over the trials' bags (imported lazily: it loads Pinocchio)."""
+    try:
+        from conductor.pipeline_adapter import analyze_trials
+    except ImportError as exc:
+        raise AnalysisError(f"the analysis pipeline is not available ({exc})") from exc
+    return analyze_trials(config, trials)
+
+
+def analyze_session(store: Store, session_id: str, *, analyzer: Analyzer | None = None,
+                    version: str | None = None) -> AnalysisRun:
+    """Analyse one session and store the results as a new run of `version`; returns the finished run.
+
+    Raises AnalysisError when there is nothing to analyse; any analyzer error is stored as a failed run and
+    re-raised.
+    """
+    session = store.get_session(session_id)
+    if session is None:
+        raise AnalysisError(f"no session {session_id!r} (see `i3sa sessions`)")
+    trials = trial_inputs(session)
+    if not trials:
+        raise AnalysisError(f"session {session_id} has no successful or fall trial with a recording to analyse")
+    missing = [str(t.bag_path) for t in trials if not t.bag_path.exists()]
+    run = store.create_analysis_run(session_id, version or analysis_version())
+    try:
+        if missing:
+            raise AnalysisError(f"session {session_id}: recordings missing: {', '.join(missing)}")
+        result = (analyzer or pipeline_analyzer)(robot_config_ref(session), trials)
+        store.add_results(run.id, result_rows(result))
+    except Exception as exc:
+        store.finish_analysis_run(run.id, RUN_FAILED, f"{type(exc).__name__}: {exc}")
+        raise
+    n_trials, n_levels = len(result.trials), len(result.levels)
+    return store.finish_analysis_run(run.id, RUN_OK, f"{n_trials} trials, {n_levels} levels")
+
+
+def analysis_log_path(session_id: str) -> Path:
+    """Where the background analysis of a session writes its output."""
+    return data_dir() / "sessions" / session_id / "analysis.log"
+
+
+def start_background_analysis(session_id: str, *, env: dict[str, str] | None = None) -> subprocess.Popen:
+    """Start `i3sa analyze --session ID` in its own process (same database and data dir); returns the process.
+
+    Call it when a protocol concludes (runner, TUI). Its output goes to `analysis_log_path(session_id)`; the
+    outcome is visible as the session's analysis run (`i3sa show`).
+    """
+    log_path = analysis_log_path(session_id)
+    log_path.parent.mkdir(parents=True, exist_ok=True)
+    with open(log_path, "ab") as log:
+        return subprocess.Popen(
+            [sys.executable, "-m", "conductor.cli", "analyze", "--session", session_id],
+            stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, env=env or dict(os.environ),
+            start_new_session=True,
+        )

@@ -1,0 +1,55 @@
+"""`i3sa analyze --session ID`: analyse a stored session's recordings and keep the results in the database.
+
+Registered after `analysis.cli`: it adds `--session` to that `analyze` command (whose PATH arguments then become
+optional) and handles it, so that `analysis` itself never imports the conductor; alone it is the whole command.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from conductor.analysis_service import AnalysisError, analyze_session
+from conductor.queries import resolve_session_id
+from db.store import Store
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    parser = sub.choices.get("analyze")
+    other = None
+    if parser is None:
+        parser = sub.add_parser("analyze", help="analyse a stored session and keep the results in the database",
+                                description="Analyse a stored session's recordings and store per-trial and "
+                                "per-level results with the analysis version.")
+    else:
+        other = parser.get_default("func")
+        for action in parser._actions:  # PATH... and --robot are not needed with --session
+            if action.required and action.dest not in ("help",):
+                action.required = False
+            if action.nargs == "+" and not action.option_strings:
+                action.nargs = "*"
+    parser.add_argument("--session", metavar="ID",
+                        help="analyse this stored session (id, unique prefix or `latest`) into the database")
+    parser.set_defaults(func=lambda args: run(args, other))
+
+
+def run(args: argparse.Namespace, other=None) -> int:
+    if not getattr(args, "session", None):
+        if other is None:
+            print("i3sa analyze: give --session ID", file=sys.stderr)
+            return 2
+        return other(args)
+    store = Store.open()
+    try:
+        session_id = resolve_session_id((s.id for s in store.list_sessions()), args.session)
+        run_ = analyze_session(store, session_id)
+    except (AnalysisError, LookupError) as exc:
+        print(f"i3sa analyze: {exc}", file=sys.stderr)
+        return 2
+    except Exception as exc:  # the analyzer failed: the failed run and its message are in the database
+        print(f"i3sa analyze: analysis of {args.session} failed: {type(exc).__name__}: {exc}", file=sys.stderr)
+        return 1
+    finally:
+        store.close()
+    print(f"session {session_id}: analysis run #{run_.id} (version {run_.version}) {run_.status}: {run_.message}")
+    return 0

@@ -1,0 +1,201 @@
+"""What the analysis of one session yields, as the store keeps it: per-trial and per-level results -> result rows.
+
+The analyzer (`conductor.analysis_service`) produces a `SessionAnalysis`; `result_rows()` turns it into the rows
+of `Store.add_results` (keys in `conductor.result_keys`), and `stored_levels()` / `stored_trials()` read them back
+for reports, ranking and the TUI results browser. Pure: no I/O.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
+
+from conductor.result_keys import (
+    CURVES_KEY, CYCLES_KEY, FALL_CURVES_KEY, SCOPE_LEVEL, SCOPE_TRIAL, TABLE2_KEYS,
+)
+
+Curve = tuple[float, ...]
+
+
+@dataclass(frozen=True)
+class TrialAnalysis:
+    """One trial's results: Table II statistics per gait cycle (SI units) and, for a fall, its tipping time (s)."""
+
+    trial_id: int
+    ratio: float
+    outcome: str
+    per_cycle: Mapping[str, Sequence[float]]
+    tipping_time: float | None = None
+    gait_events: Mapping[str, Sequence[float]] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Band:
+    """A normalised gait-cycle curve (101 samples over s = 0..1): the mean and its 95 % band."""
+
+    mean: Curve
+    lo: Curve
+    hi: Curve
+
+
+@dataclass(frozen=True)
+class FallCurve:
+    """The fall trial's indicators over its last cycle up to the tipping point, on s = 0..tipping (cycle fraction)."""
+
+    trial_id: int
+    tipping: float
+    s: Curve
+    indicators: Mapping[str, Curve]
+
+
+@dataclass(frozen=True)
+class LevelAnalysis:
+    """One level (step size): its Table II (mean, SD over the cycles of the successful trials) and its curves.
+
+    `curves` maps an indicator name (see `conductor.reports.INDICATORS`) to its band; `double_support` lists the
+    double-support windows of the normalised cycle as (start, end) fractions.
+    """
+
+    ratio: float
+    step_length: float
+    cycles: int
+    table2: Mapping[str, tuple[float, float]]
+    curves: Mapping[str, Band] = field(default_factory=dict)
+    double_support: tuple[tuple[float, float], ...] = ()
+    fall: FallCurve | None = None
+
+
+@dataclass(frozen=True)
+class SessionAnalysis:
+    """Everything the analysis of one session produced."""
+
+    trials: tuple[TrialAnalysis, ...]
+    levels: tuple[LevelAnalysis, ...]
+
+
+def _finite(values: Iterable[float]) -> list[float]:
+    return [float(v) for v in values if v is not None and math.isfinite(float(v))]
+
+
+def mean_sd(values: Sequence[float]) -> tuple[float | None, float | None]:
+    """Mean and SD (ddof = 1; None with fewer than two values) of the finite values."""
+    vals = _finite(values)
+    if not vals:
+        return None, None
+    mean = sum(vals) / len(vals)
+    if len(vals) < 2:
+        return mean, None
+    return mean, math.sqrt(sum((v - mean) ** 2 for v in vals) / (len(vals) - 1))
+
+
+def _num(value: float | None) -> float | None:
+    return None if value is None or not math.isfinite(value) else float(value)
+
+
+def result_rows(analysis: SessionAnalysis) -> list[dict]:
+    """The store rows of a session analysis (scope trial: per-cycle stats; scope level: Table II and curves)."""
+    rows: list[dict] = []
+    for trial in analysis.trials:
+        n = max((len(v) for v in trial.per_cycle.values()), default=0)
+        rows.append({"scope": SCOPE_TRIAL, "trial_id": trial.trial_id, "ratio": trial.ratio, "key": CYCLES_KEY,
+                     "value": float(n), "data": {"outcome": trial.outcome, "tipping_time": trial.tipping_time,
+                                                 "gait_events": {k: list(v) for k, v in trial.gait_events.items()}}})
+        for key in TABLE2_KEYS:
+            values = list(trial.per_cycle.get(key, ()))
+            mean, sd = mean_sd(values)
+            rows.append({"scope": SCOPE_TRIAL, "trial_id": trial.trial_id, "ratio": trial.ratio, "key": key,
+                         "value": mean, "data": {"sd": sd, "n": len(_finite(values)),
+                                                 "per_cycle": [_num(v) for v in values]}})
+    for level in analysis.levels:
+        rows.append({"scope": SCOPE_LEVEL, "ratio": level.ratio, "key": CYCLES_KEY, "value": float(level.cycles),
+                     "data": {"step_length": level.step_length}})
+        for key in TABLE2_KEYS:
+            if key not in level.table2:
+                continue
+            mean, sd = level.table2[key]
+            rows.append({"scope": SCOPE_LEVEL, "ratio": level.ratio, "key": key, "value": _num(mean),
+                         "data": {"sd": _num(sd), "n": level.cycles}})
+        if level.curves:
+            rows.append({"scope": SCOPE_LEVEL, "ratio": level.ratio, "key": CURVES_KEY, "data": {
+                "double_support": [list(w) for w in level.double_support],
+                "indicators": {name: {"mean": list(b.mean), "lo": list(b.lo), "hi": list(b.hi)}
+                               for name, b in level.curves.items()},
+            }})
+        if level.fall is not None:
+            f = level.fall
+            rows.append({"scope": SCOPE_LEVEL, "ratio": level.ratio, "trial_id": f.trial_id, "key": FALL_CURVES_KEY,
+                         "value": f.tipping, "data": {"s": list(f.s),
+                                                      "indicators": {k: list(v) for k, v in f.indicators.items()}}})
+    return [_json_safe(r) for r in rows]
+
+
+def _json_safe(value):
+    """NaN/inf -> None everywhere, so the JSON is standard and PostgreSQL/SQLite store the same text."""
+    if isinstance(value, float):
+        return _num(value)
+    if isinstance(value, dict):
+        return {k: _json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_json_safe(v) for v in value]
+    return value
+
+
+def _curve(values) -> Curve:
+    return tuple(float("nan") if v is None else float(v) for v in values)
+
+
+def stored_levels(results: Iterable) -> list[LevelAnalysis]:
+    """The levels of one analysis run's result rows (`AnalysisResult`s), in ascending ratio."""
+    by_ratio: dict[float, dict[str, object]] = {}
+    for row in results:
+        if row.scope != SCOPE_LEVEL or row.ratio is None:
+            continue
+        key = next((r for r in by_ratio if math.isclose(r, row.ratio, abs_tol=1e-6)), row.ratio)
+        by_ratio.setdefault(key, {})[row.key] = row
+    levels = []
+    for ratio in sorted(by_ratio):
+        rows = by_ratio[ratio]
+        cyc = rows.get(CYCLES_KEY)
+        meta = json.loads(cyc.data or "{}") if cyc is not None else {}
+        table2 = {}
+        for key in TABLE2_KEYS:
+            if key in rows:
+                sd = json.loads(rows[key].data or "{}").get("sd")
+                table2[key] = (rows[key].value, sd)
+        curves, ds, fall = {}, (), None
+        if CURVES_KEY in rows:
+            doc = json.loads(rows[CURVES_KEY].data)
+            ds = tuple((float(a), float(b)) for a, b in doc.get("double_support", []))
+            curves = {name: Band(_curve(b["mean"]), _curve(b["lo"]), _curve(b["hi"]))
+                      for name, b in doc.get("indicators", {}).items()}
+        if FALL_CURVES_KEY in rows:
+            row = rows[FALL_CURVES_KEY]
+            doc = json.loads(row.data)
+            fall = FallCurve(row.trial_id, row.value, _curve(doc["s"]),
+                             {k: _curve(v) for k, v in doc.get("indicators", {}).items()})
+        levels.append(LevelAnalysis(
+            ratio=ratio, step_length=float(meta.get("step_length", float("nan"))),
+            cycles=int(cyc.value) if cyc is not None and cyc.value is not None else 0,
+            table2=table2, curves=curves, double_support=ds, fall=fall,
+        ))
+    return levels
+
+
+def stored_trials(results: Iterable) -> list[TrialAnalysis]:
+    """The trials of one analysis run's result rows, in trial id order."""
+    by_trial: dict[int, dict[str, object]] = {}
+    for row in results:
+        if row.scope == SCOPE_TRIAL and row.trial_id is not None:
+            by_trial.setdefault(row.trial_id, {})[row.key] = row
+    out = []
+    for trial_id in sorted(by_trial):
+        rows = by_trial[trial_id]
+        meta = json.loads(rows[CYCLES_KEY].data or "{}") if CYCLES_KEY in rows else {}
+        per_cycle = {k: tuple(float("nan") if v is None else v for v in json.loads(rows[k].data).get("per_cycle", []))
+                     for k in TABLE2_KEYS if k in rows}
+        ratio = next(iter(rows.values())).ratio
+        out.append(TrialAnalysis(trial_id, ratio, meta.get("outcome", ""), per_cycle, meta.get("tipping_time"),
+                                 meta.get("gait_events", {})))
+    return out
