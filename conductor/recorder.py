@@ -97,6 +97,11 @@ class TrialRecorder:
         return text
 
     @property
+    def counts(self) -> dict[str, int]:
+        """Messages written so far per topic (a copy)."""
+        return dict(self._counts)
+
+    @property
     def error(self) -> str | None:
         """Why the writer thread failed, None while it is fine."""
         return self._error

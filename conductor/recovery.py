@@ -4,7 +4,8 @@ A bag the conductor did not close has no metadata.yaml and an MCAP file without 
 original directory is renamed `<bag>.broken` (kept as evidence) and a proper bag is written in its place from
 every record the `mcap` stream reader can read before the cut (only whole chunks, so at most the last flush
 period is lost). Its custom data comes back from the `recording_started` annotation at the start of the bag.
-The bag's trial, if the database knows it and it has no outcome yet, is marked `interrupted`.
+The bag's trial, if the database knows it and it was still recording, is marked `interrupted` (a trial that had
+ended keeps its detected outcome for the operator to confirm).
 """
 
 from __future__ import annotations
@@ -159,7 +160,7 @@ def recover_all(data_dir: Path, store=None) -> list[RecoveredBag]:
             trial = store.find_trial_by_bag(str(bag))
             if trial is not None:
                 result = RecoveredBag(**{**result.__dict__, "trial_id": trial.id})
-                if trial.outcome is None:
+                if trial.outcome is None and trial.state == "recording":
                     store.update_trial(trial.id, state="outcome", outcome="interrupted",
                                        detected_outcome=trial.detected_outcome or "interrupted")
                 store.add_event(trial.session_id, "bag_recovered", {

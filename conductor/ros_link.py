@@ -27,6 +27,7 @@ from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 
+from conductor.walking import CallResult
 from robot_config.schema import RobotConfig, TopicSpec
 
 Sink = Callable[[str, int, bytes], None]
@@ -79,14 +80,6 @@ class TopicHealth:
     @property
     def ok(self) -> bool:
         return not self.type_mismatch and not self.silent
-
-
-@dataclass(frozen=True)
-class CallResult:
-    """The result of a service call: whether it succeeded and the robot's (or our) message."""
-
-    success: bool
-    message: str
 
 
 def message_class(msgtype: str) -> type:
@@ -282,6 +275,12 @@ class RosLink:
             time.sleep(0.05)
 
     # commands
+
+    def has_service(self, name: str) -> bool:
+        """Whether a server for `name` is on the graph now."""
+        if self._node is None:
+            return False
+        return any(n == name for n, _types in self._node.get_service_names_and_types())
 
     def publish_event(self, text: str) -> None:
         """Publish one annotation (JSON text) on /i3sa/events."""

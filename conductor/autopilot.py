@@ -1,0 +1,107 @@
+"""The unattended operator of `i3sa run --headless --auto`: accepts each detected outcome, confirms each reset.
+
+It waits for the robot to be ready before every trial (a robot that vanished is waited for, not failed),
+prints one line per trial and, at the end, the score and the trials per level.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from collections import Counter
+from collections.abc import Callable
+
+from conductor.protocol import Outcome
+from conductor.session import Phase, RunnerError, SessionRunner
+from conductor.session_events import Fault, OutcomeRecorded, SessionEvent, SessionOpened, StopSent
+
+Print = Callable[[str], None]
+
+
+def trial_line(event: OutcomeRecorded, detected: Outcome | None) -> str:
+    """One line per trial: level, attempt, trial number, outcome (and what was detected), the bag."""
+    t = event.trial
+    seen = f" (detected {detected.value})" if detected and detected is not event.outcome else ""
+    reason = f" - {event.reason}" if event.reason else ""
+    return (f"trial {t.trial_id}: level {t.level.index} ({t.level.percent} %) attempt {t.attempt} "
+            f"#{t.trial_number}: {event.outcome.value}{seen}{reason}  [{t.bag_path}]")
+
+
+class Autopilot:
+    """Drives a `SessionRunner` to the end of the protocol without an operator."""
+
+    def __init__(self, runner: SessionRunner, out: Print = print, stop: threading.Event | None = None,
+                 poll: float = 0.05) -> None:
+        self.runner = runner
+        self.out = out
+        self.stop = stop or threading.Event()
+        self.poll = poll
+        runner.subscribe(self._on_event)
+
+    def _on_event(self, event: SessionEvent) -> None:
+        if isinstance(event, OutcomeRecorded):
+            self.out(trial_line(event, self.runner.detected))
+        elif isinstance(event, Fault):
+            self.out(f"fault {event.fault}: {event.message}")
+        elif isinstance(event, StopSent):
+            self.out(f"stop sent ({event.reason}): {'ok' if event.success else 'FAILED'} {event.message}")
+        elif isinstance(event, SessionOpened):
+            self.out(f"session {event.session_id} robot {event.robot} operator {event.operator}"
+                     f"{' (resumed)' if event.resumed else ''}; recovered bags: {len(event.recovered)}")
+
+    def run(self) -> bool:
+        """Run trials until the protocol concludes (True) or `stop` is set (False)."""
+        runner = self.runner
+        waiting_since: float | None = None
+        while not self.stop.is_set():
+            phase = runner.phase
+            if phase is Phase.CONCLUDED:
+                return True
+            try:
+                if phase is Phase.READY:
+                    report = runner.preflight()
+                    if not report.ok:
+                        if waiting_since is None:
+                            waiting_since = time.monotonic()
+                            self.out("waiting for the robot: " + "; ".join(report.problems))
+                        self.stop.wait(0.2)
+                        continue
+                    waiting_since = None
+                    self._wait(runner.start_trial())
+                elif phase is Phase.RECORDING:
+                    self.stop.wait(self.poll)
+                elif phase is Phase.ENDED:
+                    self._wait(runner.enter_outcome(runner.detected or Outcome.ABORTED,
+                                                    reason="accepted by --auto"))
+                elif phase is Phase.AWAITING_RESET:
+                    self._wait(runner.confirm_reset())
+                else:
+                    return False
+            except RunnerError as exc:
+                self.out(f"cannot go on yet: {exc}")
+                self.stop.wait(0.5)
+        return False
+
+    def _wait(self, future) -> object:
+        while not self.stop.is_set():
+            try:
+                return future.result(timeout=0.2)
+            except TimeoutError:
+                continue
+        return None
+
+
+def summary_lines(runner: SessionRunner) -> list[str]:
+    """The final summary: score and the outcomes per level."""
+    score = runner.score()
+    highest = f"{score.highest_ratio:.2f}" if score.highest_ratio is not None else "none"
+    lines = [f"session {runner.session_id}: {'concluded' if score.concluded else 'not concluded'}"
+             f"{' (' + score.reason + ')' if score.reason else ''}",
+             f"score: highest ratio completed {highest}; ended at ratio {score.ended_ratio:.2f} "
+             f"attempt {score.ended_attempt} with {score.successes_at_end} successes"]
+    per_level: dict[float, Counter] = {}
+    for trial in runner.store.trials(runner.session_id):
+        per_level.setdefault(trial.ratio, Counter())[trial.outcome or trial.state] += 1
+    for ratio, counts in sorted(per_level.items()):
+        lines.append(f"  ratio {ratio:.2f}: " + ", ".join(f"{k} {v}" for k, v in sorted(counts.items())))
+    return lines

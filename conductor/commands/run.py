@@ -1,0 +1,97 @@
+"""`i3sa run`: conduct the protocol on whatever robot answers on the ROS graph (the TUI, or --headless --auto)."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import signal
+import sys
+import threading
+
+from robot_config.paths import DEFAULT_ROBOT, data_dir
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    parser = sub.add_parser("run", help="conduct an I3SA session (operator UI, or headless)",
+                            description="Conduct an I3SA session: record every trial, keep the records.")
+    parser.add_argument("--robot", default=DEFAULT_ROBOT, help="robot config name or path (default %(default)s)")
+    parser.add_argument("--operator", default=os.environ.get("USER", ""), help="who runs the session")
+    parser.add_argument("--with-sim", action="store_true", help="start `i3sa sim` for this robot as a child")
+    parser.add_argument("--sim-speed", type=float, default=1.0, help="speed factor of the simulator")
+    parser.add_argument("--headless", action="store_true", help="no UI (needs --auto)")
+    parser.add_argument("--auto", action="store_true", help="accept detected outcomes and confirm resets")
+    parser.add_argument("--session", default=None, help="resume this session id")
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from robot_config import load_robot_config
+
+    loaded = load_robot_config(args.robot)
+    if not args.headless:
+        return _run_tui(args, loaded)
+    if not args.auto:
+        print("i3sa run: --headless needs --auto (there is no other operator without the UI)", file=sys.stderr)
+        return 2
+    if not args.operator:
+        print("i3sa run: give --operator", file=sys.stderr)
+        return 2
+    return _run_headless(args, loaded)
+
+
+def _sim(args, loaded):
+    from conductor.sim_process import SimProcess
+
+    log = data_dir() / "logs" / "sim.log"
+    log.parent.mkdir(parents=True, exist_ok=True)
+    return SimProcess(loaded.path, args.sim_speed, log_path=log)
+
+
+def _run_tui(args: argparse.Namespace, loaded) -> int:
+    try:
+        from conductor.tui.app import run_app
+    except ModuleNotFoundError as exc:
+        if exc.name and exc.name.startswith("conductor.tui"):
+            print("i3sa run: the operator UI (conductor/tui) is not installed yet; use --headless --auto",
+                  file=sys.stderr)
+            return 2
+        raise
+    sim = _sim(args, loaded).start() if args.with_sim else None
+    try:
+        return run_app(args)
+    finally:
+        if sim:
+            sim.stop()
+
+
+def _run_headless(args: argparse.Namespace, loaded) -> int:
+    from conductor.autopilot import Autopilot, summary_lines
+    from conductor.session import SessionRunner
+
+    stop = threading.Event()
+    runner = SessionRunner(loaded, args.operator, session_id=args.session)
+
+    def on_signal(signum, _frame) -> None:
+        if not stop.is_set():
+            print(f"signal {signal.Signals(signum).name}: stopping", flush=True)
+            stop.set()
+            runner.stop("signal")
+
+    previous = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+    sim = _sim(args, loaded).start() if args.with_sim else None
+    concluded = False
+    try:
+        pilot = Autopilot(runner, out=lambda line: print(line, flush=True), stop=stop)
+        runner.open()
+        concluded = pilot.run()
+        for line in summary_lines(runner):
+            print(line, flush=True)
+    finally:
+        runner.close()
+        if sim:
+            sim.stop()
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+    if concluded:
+        return 0
+    return 130 if stop.is_set() else 1

@@ -1,0 +1,114 @@
+"""The trial monitor, pure: decides from decoded samples when a trial completed, fell or lost its link.
+
+Fed with foot F_z, base orientation/rate, controller status and per-topic last-receive times, it counts
+touch-downs (F_z rising through 10 N, with hysteresis) and emits each finding once as a `MonitorEvent`:
+- `completed`: status `done` after `walking` was seen, or, without a status, both feet loaded and no contact
+  change for `rest_time` with a still base after at least the expected number of touch-downs;
+- `fall`: status `fallen`, or base tilt past `tilt_threshold_deg`;
+- `link_lost`: a required topic silent for longer than its `max_silence`.
+The first of these ends the trial (`finished`); the caller sends stop on `fall` and `link_lost`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+from robot_config.schema import FallDetectionSpec
+
+CONTACT_N = 10.0
+HYSTERESIS_N = 2.0
+STILL_RATE = 0.2
+
+
+@dataclass(frozen=True)
+class MonitorEvent:
+    """A finding: `touch_down`, `completed`, `fall` or `link_lost`, at time `t` (s), with details."""
+
+    kind: str
+    t: float
+    detail: Mapping[str, object] = field(default_factory=dict)
+
+    @property
+    def terminal(self) -> bool:
+        return self.kind in ("completed", "fall", "link_lost")
+
+
+class TrialMonitor:
+    """Watches one trial (see the module docstring). Times are seconds on one clock per input kind."""
+
+    def __init__(self, expected_touchdowns: int, fall: FallDetectionSpec, max_silence: Mapping[str, float],
+                 *, use_status: bool = True, contact_n: float = CONTACT_N) -> None:
+        self.expected = expected_touchdowns
+        self.fall_spec = fall
+        self.max_silence = dict(max_silence)
+        self.use_status = use_status
+        self.contact_n = contact_n
+        self.in_contact = {"left": True, "right": True}
+        self.force = {"left": 0.0, "right": 0.0}
+        self.touchdowns = 0
+        self.tilt = 0.0
+        self.rate = 0.0
+        self.status: str | None = None
+        self.seen_walking = False
+        self.last_change: float | None = None
+        self.finished: MonitorEvent | None = None
+
+    def _finish(self, event: MonitorEvent) -> list[MonitorEvent]:
+        if self.finished is not None:
+            return []
+        self.finished = event
+        return [event]
+
+    def wrench(self, side: str, t: float, fz: float) -> list[MonitorEvent]:
+        """One foot's vertical force sample."""
+        self.force[side] = fz
+        events: list[MonitorEvent] = []
+        if self.in_contact[side] and fz < self.contact_n - HYSTERESIS_N:
+            self.in_contact[side] = False
+            self.last_change = t
+        elif not self.in_contact[side] and fz > self.contact_n + HYSTERESIS_N:
+            self.in_contact[side] = True
+            self.last_change = t
+            self.touchdowns += 1
+            events.append(MonitorEvent("touch_down", t, {"side": side, "count": self.touchdowns}))
+        return events + self._check_rest(t)
+
+    def imu(self, t: float, tilt_deg: float, rate: float) -> list[MonitorEvent]:
+        """One base IMU sample: tilt from vertical (degrees) and angular rate norm (rad/s)."""
+        self.tilt, self.rate = tilt_deg, rate
+        if tilt_deg > self.fall_spec.tilt_threshold_deg:
+            return self._finish(MonitorEvent("fall", t, {"by": "tilt", "tilt_deg": round(tilt_deg, 2)}))
+        return self._check_rest(t)
+
+    def controller_status(self, t: float, status: str) -> list[MonitorEvent]:
+        """A controller status string (`idle`, `walking`, `done`, `fallen`)."""
+        self.status = status
+        if not self.use_status:
+            return []
+        if status == "walking":
+            self.seen_walking = True
+        elif status == "fallen":
+            return self._finish(MonitorEvent("fall", t, {"by": "status"}))
+        elif status == "done" and self.seen_walking:
+            return self._finish(MonitorEvent("completed", t, {"by": "status", "touchdowns": self.touchdowns}))
+        return []
+
+    def check_link(self, now: float, last_seen: Mapping[str, float | None], since: float) -> list[MonitorEvent]:
+        """Link loss: a watched topic's last message (or `since`, if none yet) is older than its max silence."""
+        for topic, limit in self.max_silence.items():
+            seen = last_seen.get(topic)
+            reference = seen if seen is not None and seen > 0 else since
+            if now - reference > limit:
+                silence = now - reference
+                return self._finish(MonitorEvent("link_lost", now, {"topic": topic,
+                                                                    "silent_s": round(silence, 3)}))
+        return []
+
+    def _check_rest(self, t: float) -> list[MonitorEvent]:
+        if self.use_status or self.touchdowns < self.expected or self.last_change is None:
+            return []
+        both_loaded = self.in_contact["left"] and self.in_contact["right"]
+        if both_loaded and self.rate < STILL_RATE and t - self.last_change >= self.fall_spec.rest_time:
+            return self._finish(MonitorEvent("completed", t, {"by": "rest", "touchdowns": self.touchdowns}))
+        return []

@@ -1,0 +1,580 @@
+"""The session runner: drives the protocol rules, the robot link, the recorder and the store through each trial.
+
+UI-agnostic; a Textual app, `i3sa run --headless` and tests all drive it the same way::
+
+    runner = SessionRunner(load_robot_config("sim-reemc"), operator="ana")   # or session_id=... to resume
+    runner.subscribe(callback)          # or q = runner.event_queue(); events of conductor.session_events
+    runner.open()                       # recovers crashed bags, creates/resumes the session, starts the link
+    runner.preflight()                  # -> PreflightReport(ok, problems): can a trial start now?
+    runner.start_trial()                # READY -> RECORDING: bag opened, walk command sent, monitor armed
+    runner.stop()                       # stop now (any thread, never blocks); a recording trial ends
+    runner.enter_outcome(Outcome.SUCCESS, reason="", note="")   # ENDED -> AWAITING_RESET (or CONCLUDED)
+    runner.confirm_reset()              # AWAITING_RESET -> READY: lift reset confirmed, next trial set up
+    runner.note("tether touched the left arm")
+    runner.close()                      # stops a running trial (aborted), closes bag, link and store
+
+Every method returns at once. `start_trial`, `enter_outcome`, `confirm_reset` and `note` run on the runner's
+actor thread, in order, and return a `concurrent.futures.Future` (its result is the event emitted, or it raises
+`RunnerError` for a call that does not fit the phase). `stop` sends the stop service call from its own thread
+at once and returns a Future of the `CallResult`. Each trial state change is committed to the store before the
+runner acts on the robot. The monitor ends a trial by itself: `completed` (detected success), `fall` (stop sent,
+detected fall), `link_lost` (stop sent, outcome `aborted` recorded at once). A trial cut by a crash is recovered
+and marked `interrupted` at the next `open()`, and the resumed session continues at the same level and attempt.
+
+Phases: READY -> RECORDING -> ENDED -> AWAITING_RESET -> READY ..., and CONCLUDED at the end.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import queue
+import threading
+import time
+from collections.abc import Callable
+from concurrent.futures import Future
+from dataclasses import dataclass
+from enum import Enum
+from pathlib import Path
+
+from conductor import protocol
+from conductor.bag_writer import typestore
+from conductor.live_metrics import foot_cop, support_margin, tilt_deg
+from conductor.monitor import MonitorEvent, TrialMonitor
+from conductor.protocol import Level, Outcome
+from conductor.recorder import RecordedTopic, TrialRecorder, qos_from_plain, trial_bag_path
+from conductor.recovery import recover_all
+from conductor.session_events import (
+    Fault, Live, NoteAdded, OutcomeRecorded, PreflightReport, ProtocolConcluded, ResetConfirmed, SessionEvent,
+    SessionOpened, StopSent, TopicHealth, TopicStatus, TrialEnded, TrialInfo, TrialReady, TrialStarted,
+)
+from conductor.walking import CallResult, WalkCommand, send_reset, send_stop, send_walk
+from db.models import utcnow
+from db.store import Store
+from robot_config.loader import LoadedConfig
+from robot_config.paths import data_dir as default_data_dir
+
+
+class Phase(str, Enum):
+    """Where the runner is in the trial lifecycle."""
+
+    READY = "ready"
+    RECORDING = "recording"
+    ENDED = "ended"
+    AWAITING_RESET = "awaiting_reset"
+    CONCLUDED = "concluded"
+    CLOSED = "closed"
+
+
+class RunnerError(RuntimeError):
+    """A runner call that does not fit the current phase, or a trial that cannot start."""
+
+
+@dataclass(frozen=True)
+class Timeouts:
+    """How long the runner waits for the robot, seconds."""
+
+    command: float = 3.0
+    stop: float = 1.0
+    reset: float = 3.0
+    watch_period: float = 0.05
+    live_period: float = 0.1
+    health_period: float = 1.0
+
+
+@dataclass
+class _Running:
+    """The bookkeeping of the trial being recorded."""
+
+    info: TrialInfo
+    recorder: TrialRecorder
+    monitor: TrialMonitor
+    started: float
+    since_ns: int
+    ended: bool = False
+
+
+class SessionRunner:
+    """Runs one I3SA session (see the module docstring for the API)."""
+
+    def __init__(self, loaded: LoadedConfig, operator: str, *, session_id: str | None = None,
+                 store: Store | None = None, link=None, data_dir: Path | None = None,
+                 timeouts: Timeouts = Timeouts()) -> None:
+        self.loaded = loaded
+        self.config = loaded.config
+        self.operator = operator
+        self.session_id = session_id
+        self.data_dir = Path(data_dir) if data_dir else default_data_dir()
+        self.timeouts = timeouts
+        self.rules = protocol.rules_from_config(self.config)
+        self.levels: list[Level] = protocol.schedule_for(self.config)
+        self._own_store = store is None
+        self.store = store
+        self._own_link = link is None
+        self.link = link
+        self.state = protocol.start(self.rules, len(self.levels))
+        self.phase = Phase.READY
+        self.current: TrialInfo | None = None
+        self.detected: Outcome | None = None
+        self._running: _Running | None = None
+        self._subscribers: list[Callable[[SessionEvent], None]] = []
+        self._actions: queue.SimpleQueue = queue.SimpleQueue()
+        self._tap: queue.SimpleQueue = queue.SimpleQueue()
+        self._closing = threading.Event()
+        self._threads: list[threading.Thread] = []
+        self._lock = threading.RLock()
+        topics = self.config.topics
+        self._wrench_topics = {topics.left_wrench.name: "left", topics.right_wrench.name: "right"}
+        self._imu_topic = topics.imu.name
+        self._side_specs = {"left": topics.left_wrench, "right": topics.right_wrench}
+        self._last_wrench: dict[str, tuple[float, tuple[float, float] | None]] = {"left": (0.0, None),
+                                                                                   "right": (0.0, None)}
+
+    # events
+
+    def subscribe(self, callback: Callable[[SessionEvent], None]) -> None:
+        """Call `callback(event)` for every event from now on (from the runner's threads)."""
+        self._subscribers.append(callback)
+
+    def unsubscribe(self, callback: Callable[[SessionEvent], None]) -> None:
+        self._subscribers = [c for c in self._subscribers if c is not callback]
+
+    def event_queue(self) -> queue.Queue:
+        """A queue that receives every event from now on (for scripts and tests)."""
+        q: queue.Queue = queue.Queue()
+        self.subscribe(q.put)
+        return q
+
+    def _emit(self, event: SessionEvent) -> SessionEvent:
+        for callback in list(self._subscribers):
+            try:
+                callback(event)
+            except Exception:  # noqa: BLE001 - a broken subscriber must not stop the session
+                pass
+        return event
+
+    # lifecycle
+
+    def open(self) -> SessionOpened:
+        """Recover crashed bags, create or resume the session, start the link and the runner threads."""
+        if self.store is None:
+            self.store = Store.open()
+        recovered = recover_all(self.data_dir, self.store)
+        resumed = self.session_id is not None
+        if resumed:
+            self._resume()
+        else:
+            self._create()
+        if self.link is None:
+            from conductor.ros_link import RosLink
+
+            self.link = RosLink(self.config)
+        self.link.start()
+        self.link.add_status_listener(self._on_status)
+        for target, name in ((self._act, "runner-actor"), (self._watch, "runner-watch")):
+            thread = threading.Thread(target=target, name=name, daemon=True)
+            thread.start()
+            self._threads.append(thread)
+        event = self._emit(SessionOpened(self.session_id, self.config.name, self.operator, resumed,
+                                         self.phase.value, tuple(str(r.path) for r in recovered)))
+        if self.phase is Phase.READY and self.current is not None:
+            self._emit(TrialReady(self.current))
+        return event
+
+    def _create(self) -> None:
+        robot = self.store.robot_for_config(self.config.name, self.loaded.text, str(self.loaded.path),
+                                            self.config.leg_length, self.config.mass)
+        session = self.store.create_session(robot.id, self.operator, controller_name=self.config.controller.kind,
+                                            protocol=dataclasses.asdict(self.rules))
+        self.session_id = session.id
+        self.store.add_event(self.session_id, "session_opened", {"operator": self.operator})
+        self._prepare_trial()
+
+    def _resume(self) -> None:
+        session = self.store.get_session(self.session_id)
+        if session is None:
+            raise RunnerError(f"no session {self.session_id} in the database")
+        if session.robot.name != self.config.name:
+            raise RunnerError(f"session {self.session_id} ran robot {session.robot.name!r}, "
+                              f"not {self.config.name!r}")
+        trials = self.store.trials(self.session_id)
+        for trial in trials:
+            if trial.state == "recording" and trial.outcome is None:
+                self.store.update_trial(trial.id, state="outcome", outcome=Outcome.INTERRUPTED.value,
+                                        detected_outcome=Outcome.INTERRUPTED.value, ended_at=utcnow())
+        trials = self.store.trials(self.session_id)
+        self.state = protocol.replay(self.rules, len(self.levels),
+                                     [Outcome(t.outcome) for t in trials if t.outcome])
+        self.store.add_event(self.session_id, "session_resumed", {"operator": self.operator,
+                                                                  "trials": len(trials)})
+        last = trials[-1] if trials else None
+        if self.state.concluded:
+            self.phase = Phase.CONCLUDED
+            self.current = self._info(last) if last else None
+        elif last is None or last.state == "reset":
+            self._prepare_trial()
+        else:
+            self.current = self._info(last)
+            if last.state == "ready":
+                self.phase = Phase.READY
+            elif last.state == "ended":
+                self.phase = Phase.ENDED
+                self.detected = Outcome(last.detected_outcome) if last.detected_outcome else None
+            else:
+                self.phase = Phase.AWAITING_RESET
+
+    def _info(self, trial) -> TrialInfo:
+        return TrialInfo(trial.id, self.levels[trial.level_index], trial.attempt, trial.trial_number,
+                         Path(trial.bag_path))
+
+    def _prepare_trial(self) -> None:
+        """Create the next trial row (state `ready`) from the protocol state."""
+        level = self.levels[self.state.level_index]
+        bag = trial_bag_path(self.data_dir, self.session_id, level.ratio, self.state.trial_number)
+        suffix = 1
+        while bag.exists() or bag.with_name(bag.name + ".broken").exists():
+            suffix += 1
+            bag = bag.with_name(f"{self.state.trial_number}-{suffix}")
+        trial = self.store.create_trial(
+            self.session_id, level_index=level.index, ratio=level.ratio, step_length=level.step_length,
+            step_count=level.step_count, step_time=level.step_time, attempt=self.state.attempt,
+            trial_number=self.state.trial_number, bag_path=str(bag))
+        self.current = self._info(trial)
+        self.phase = Phase.READY
+
+    def close(self, timeout: float = 10.0) -> None:
+        """End a running trial as aborted, close the bag, stop the threads, the link and the store."""
+        if self.phase is Phase.CLOSED:
+            return
+        if self.phase is Phase.RECORDING:
+            self._send_stop("conductor closed").result(timeout=self.timeouts.stop + 1)
+            done = self._submit(lambda: self._end_trial(Outcome.ABORTED, "conductor closed during the trial",
+                                                        record=True))
+            try:
+                done.result(timeout=timeout)
+            except Exception:  # noqa: BLE001 - closing goes on regardless
+                pass
+        elif self._running is not None:
+            self._submit(self._close_recorder).result(timeout=timeout)
+        self._closing.set()
+        self._actions.put(None)
+        for thread in self._threads:
+            thread.join(timeout=timeout)
+        self.phase = Phase.CLOSED
+        if self._own_link and self.link is not None:
+            self.link.close()
+        if self._own_store and self.store is not None:
+            self.store.close()
+
+    # public commands
+
+    def preflight(self) -> PreflightReport:
+        """Check that a trial can start: the phase, every required topic alive with the right type, services."""
+        problems = []
+        if self.phase is not Phase.READY:
+            problems.append(f"the runner is {self.phase.value}, not ready for a trial")
+        for h in self.link.health():
+            if h.type_mismatch:
+                problems.append(f"{h.name} is published as {', '.join(h.published_types)}, expected {h.type}")
+            elif h.required and h.silent:
+                problems.append(f"{h.name} is silent" + ("" if h.age_s is None else f" for {h.age_s:.1f} s"))
+        ctrl = self.config.controller
+        if ctrl.kind == "walk_steps" and not self.link.has_service(ctrl.start_service):
+            problems.append(f"the start service {ctrl.start_service} is not available")
+        return self._emit(PreflightReport(not problems, tuple(problems)))
+
+    def wait_until_ready(self, timeout: float, poll: float = 0.2) -> PreflightReport:
+        """Poll `preflight()` until it passes or `timeout` seconds pass (for scripts)."""
+        deadline = time.monotonic() + timeout
+        report = self.preflight()
+        while not report.ok and time.monotonic() < deadline and not self._closing.is_set():
+            time.sleep(poll)
+            report = self.preflight()
+        return report
+
+    def start_trial(self) -> Future:
+        """Open the bag, send the walk command and arm the monitor; Future of `TrialStarted`."""
+        return self._submit(self._start_trial)
+
+    def stop(self, reason: str = "operator") -> Future:
+        """Send stop now from another thread; a recording trial then ends (detected `aborted`)."""
+        future = self._send_stop(reason)
+        if self.phase is Phase.RECORDING:
+            self._submit(lambda: self._end_trial(Outcome.ABORTED, f"stopped ({reason})"))
+        return future
+
+    def enter_outcome(self, outcome: Outcome | str, reason: str = "", note: str = "") -> Future:
+        """Store the operator's outcome of the ended trial; Future of `OutcomeRecorded`."""
+        return self._submit(lambda: self._enter_outcome(Outcome(outcome), reason, note))
+
+    def confirm_reset(self) -> Future:
+        """The robot is back at the start: call the reset service, set up the next trial; Future of `ResetConfirmed`."""
+        return self._submit(self._confirm_reset)
+
+    def note(self, text: str) -> Future:
+        """Store an operator note (in the bag too while recording); Future of `NoteAdded`."""
+        return self._submit(lambda: self._note(text))
+
+    def score(self) -> protocol.Score:
+        return protocol.score(self.state)
+
+    # actor
+
+    def _submit(self, fn: Callable[[], object]) -> Future:
+        future: Future = Future()
+        if self._closing.is_set():
+            future.set_exception(RunnerError("the runner is closed"))
+        else:
+            self._actions.put((fn, future))
+        return future
+
+    def _act(self) -> None:
+        while True:
+            item = self._actions.get()
+            if item is None:
+                return
+            fn, future = item
+            if not future.set_running_or_notify_cancel():
+                continue
+            try:
+                future.set_result(fn())
+            except BaseException as exc:  # noqa: BLE001 - handed to the caller through the future
+                future.set_exception(exc)
+
+    def _require(self, phase: Phase, action: str) -> None:
+        if self.phase is not phase:
+            raise RunnerError(f"cannot {action}: the runner is {self.phase.value}, expected {phase.value}")
+
+    def _annotate(self, kind: str, **payload) -> None:
+        """One annotation: into the database, into the open bag and onto /i3sa/events."""
+        trial_id = self.current.trial_id if self.current else None
+        body = {"kind": kind, "session": self.session_id, "trial_id": trial_id,
+                "wall_time": time.time(), **payload}
+        self.store.add_event(self.session_id, kind, payload, trial_id=trial_id)
+        running = self._running
+        text = running.recorder.annotate(body) if running else None
+        try:
+            self.link.publish_event(text or _json(body))
+        except Exception:  # noqa: BLE001 - a publishing hiccup must not break the trial
+            pass
+
+    def _start_trial(self) -> TrialStarted:
+        self._require(Phase.READY, "start a trial")
+        report = self.preflight()
+        if not report.ok:
+            raise RunnerError("preflight failed: " + "; ".join(report.problems))
+        info = self.current
+        level = info.level
+        self.store.update_trial(info.trial_id, state="recording", started_at=utcnow())
+        topics = [RecordedTopic(s.name, s.type, qos_from_plain(self.link.publisher_qos(s.name)))
+                  for s in self.config.topics.all()]
+        custom = {"session": self.session_id, "robot": self.config.name, "operator": self.operator,
+                  "level": level.index, "ratio": f"{level.ratio:.2f}", "attempt": info.attempt,
+                  "trial_number": info.trial_number, "trial_id": info.trial_id,
+                  "step_length": f"{level.step_length:.6f}", "step_count": level.step_count,
+                  "step_time": f"{level.step_time:.3f}", "controller": self.config.controller.kind}
+        recorder = TrialRecorder(info.bag_path, topics, custom)
+        recorder.open()
+        required = {s.name: s.max_silence for s in self.config.topics.all() if s.required}
+        monitor = TrialMonitor(level.step_count, self.config.fall_detection, required,
+                               use_status=bool(self.config.controller.status_topic))
+        self.detected = None
+        self._running = _Running(info, recorder, monitor, time.monotonic(), time.time_ns())
+        self.link.add_sink(self._on_message)
+        self.phase = Phase.RECORDING
+        self._annotate("trial_started", level=level.index, ratio=level.ratio, attempt=info.attempt,
+                       trial_number=info.trial_number, bag=str(info.bag_path))
+        command = WalkCommand(level.step_count, level.step_length, level.step_time)
+        result = send_walk(self.link, self.config.controller, command, self.timeouts.command)
+        self._annotate("command_sent", controller=self.config.controller.kind, nsteps=command.nsteps,
+                       step_length=command.step_length, step_time=command.step_time,
+                       success=result.success, message=result.message)
+        event = self._emit(TrialStarted(info, result.message))
+        if not result.success:
+            self._emit(Fault("command_failed", result.message, info.trial_id))
+            self._send_stop("command failed")
+            self._end_trial(Outcome.ABORTED, f"walk command failed: {result.message}", record=True)
+        return event
+
+    def _end_trial(self, detected: Outcome, reason: str, *, record: bool = False) -> TrialEnded | None:
+        """RECORDING -> ENDED: committed, annotated; the bag stays open until the outcome is entered."""
+        running = self._running
+        if self.phase is not Phase.RECORDING or running is None or running.ended:
+            return None
+        running.ended = True
+        duration = time.monotonic() - running.started
+        self.store.update_trial(running.info.trial_id, state="ended", detected_outcome=detected.value,
+                                ended_at=utcnow())
+        self.detected = detected
+        self.phase = Phase.ENDED
+        self._annotate("trial_ended", detected=detected.value, reason=reason, duration_s=round(duration, 3),
+                       touchdowns=running.monitor.touchdowns)
+        event = self._emit(TrialEnded(running.info, detected, reason, duration, running.recorder.counts))
+        if record:
+            self._enter_outcome(detected, reason, "")
+        return event
+
+    def _close_recorder(self) -> None:
+        running, self._running = self._running, None
+        if running is None:
+            return
+        self.link.remove_sink(self._on_message)
+        summary = running.recorder.close()
+        if summary.error:
+            self._emit(Fault("recorder", summary.error, running.info.trial_id))
+
+    def _enter_outcome(self, outcome: Outcome, reason: str, note: str) -> OutcomeRecorded:
+        self._require(Phase.ENDED, "enter an outcome")
+        info = self.current
+        self.store.update_trial(info.trial_id, state="outcome", outcome=outcome.value,
+                                invalid_reason=reason if outcome is Outcome.INVALID else "", notes=note)
+        self._annotate("outcome", outcome=outcome.value, detected=self.detected.value if self.detected else None,
+                       reason=reason, note=note)
+        self._close_recorder()
+        self.state = protocol.record(self.state, outcome)
+        event = self._emit(OutcomeRecorded(info, outcome, reason, note, self.state.level_index,
+                                           self.state.attempt, self.state.concluded))
+        if self.state.concluded:
+            score = protocol.score(self.state)
+            self.store.update_session(self.session_id, state="concluded", ended_at=utcnow(),
+                                      highest_ratio=score.highest_ratio, ended_ratio=score.ended_ratio,
+                                      ended_attempt=score.ended_attempt)
+            self.store.add_event(self.session_id, "protocol_concluded", dataclasses.asdict(score))
+            self.phase = Phase.CONCLUDED
+            self._emit(ProtocolConcluded(score, self.state.reason))
+        else:
+            self.phase = Phase.AWAITING_RESET
+        return event
+
+    def _confirm_reset(self) -> ResetConfirmed:
+        self._require(Phase.AWAITING_RESET, "confirm the reset")
+        info = self.current
+        self.store.update_trial(info.trial_id, state="reset", reset_at=utcnow())
+        result = send_reset(self.link, self.config.controller, self.timeouts.reset)
+        self.store.add_event(self.session_id, "reset_confirmed", {"success": result.success,
+                                                                  "message": result.message}, trial_id=info.trial_id)
+        if not result.success:
+            self._emit(Fault("reset_failed", result.message, info.trial_id))
+        event = self._emit(ResetConfirmed(info.trial_id, result.success, result.message))
+        self._prepare_trial()
+        self._emit(TrialReady(self.current))
+        return event
+
+    def _note(self, text: str) -> NoteAdded:
+        self._annotate("note", text=text)
+        return self._emit(NoteAdded(text, self.current.trial_id if self.current else None))
+
+    # stop
+
+    def _send_stop(self, reason: str) -> Future:
+        future: Future = Future()
+
+        def send() -> None:
+            try:
+                result = send_stop(self.link, self.config.controller, self.timeouts.stop)
+            except Exception as exc:  # noqa: BLE001 - reported as a failed stop
+                result = CallResult(False, f"{type(exc).__name__}: {exc}")
+            self._emit(StopSent(reason, result.success, result.message))
+            if not result.success:
+                self._emit(Fault("stop_failed", result.message, self.current.trial_id if self.current else None))
+            future.set_result(result)
+
+        threading.Thread(target=send, name="runner-stop", daemon=True).start()
+        return future
+
+    # link callbacks and the watch thread
+
+    def _on_message(self, topic: str, t_ns: int, raw: bytes) -> None:
+        running = self._running
+        if running is not None:
+            running.recorder.put(topic, t_ns, raw)
+            if topic in self._wrench_topics or topic == self._imu_topic:
+                self._tap.put((topic, t_ns, raw))
+
+    def _on_status(self, status: str) -> None:
+        self._tap.put(("status", time.time_ns(), status))
+
+    def _watch(self) -> None:
+        """Decode the monitored samples, check the link, emit live and health events."""
+        store = typestore()
+        last_live = last_health = 0.0
+        while not self._closing.is_set():
+            try:
+                item = self._tap.get(timeout=self.timeouts.watch_period)
+            except queue.Empty:
+                item = None
+            running = self._running
+            findings: list[MonitorEvent] = []
+            while item is not None:
+                if running is not None and not running.ended:
+                    findings += self._feed(running, store, *item)
+                try:
+                    item = self._tap.get_nowait()
+                except queue.Empty:
+                    item = None
+            now = time.monotonic()
+            if running is not None and not running.ended:
+                last_seen = {k: v / 1e9 for k, v in self.link.last_message_ns().items()}
+                findings += running.monitor.check_link(time.time_ns() / 1e9, last_seen, running.since_ns / 1e9)
+                for finding in findings:
+                    if finding.terminal:
+                        self._on_finding(running, finding)
+                if now - last_live >= self.timeouts.live_period:
+                    last_live = now
+                    self._emit_live(running)
+            if now - last_health >= self.timeouts.health_period:
+                last_health = now
+                self._emit(TopicHealth(tuple(TopicStatus(h.name, h.required, h.rate_hz, h.age_s, h.type_mismatch,
+                                                         h.ok) for h in self.link.health())))
+
+    def _feed(self, running: _Running, store, topic: str, t_ns: int, data) -> list[MonitorEvent]:
+        t = t_ns / 1e9
+        monitor = running.monitor
+        if topic == "status":
+            return monitor.controller_status(t, data)
+        if topic == self._imu_topic:
+            msg = store.deserialize_cdr(data, "sensor_msgs/msg/Imu")
+            q, w = msg.orientation, msg.angular_velocity
+            return monitor.imu(t, tilt_deg(q.x, q.y, q.z, q.w) if (q.x or q.y or q.z or q.w) else 0.0,
+                               math.sqrt(w.x * w.x + w.y * w.y + w.z * w.z))
+        side = self._wrench_topics[topic]
+        msg = store.deserialize_cdr(data, "geometry_msgs/msg/WrenchStamped")
+        f, tq = msg.wrench.force, msg.wrench.torque
+        cop = foot_cop((f.x, f.y, f.z), (tq.x, tq.y, tq.z), self._side_specs[side].sole_offset)
+        self._last_wrench[side] = (f.z, cop)
+        return monitor.wrench(side, t, f.z)
+
+    def _emit_live(self, running: _Running) -> None:
+        margin = support_margin(self._last_wrench["left"], self._last_wrench["right"], self.config.sole.left,
+                                self.config.sole.right)
+        monitor = running.monitor
+        self._emit(Live(running.info.trial_id, time.monotonic() - running.started, monitor.touchdowns,
+                        monitor.expected, monitor.tilt, margin, monitor.status))
+
+    def _on_finding(self, running: _Running, finding: MonitorEvent) -> None:
+        """A terminal finding of the monitor (watch thread): stop at once on a fall or link loss, then end."""
+        trial_id = running.info.trial_id
+        if finding.kind == "completed":
+            self._submit(lambda: self._finding_ends(running, Outcome.SUCCESS, finding))
+        elif finding.kind == "fall":
+            self._send_stop("fall detected")
+            self._emit(Fault("fall", f"fall detected ({finding.detail.get('by')})", trial_id))
+            self._submit(lambda: self._finding_ends(running, Outcome.FALL, finding))
+        elif finding.kind == "link_lost":
+            self._send_stop("link lost")
+            self._emit(Fault("link_lost", f"{finding.detail.get('topic')} silent for "
+                                          f"{finding.detail.get('silent_s')} s", trial_id))
+            self._submit(lambda: self._finding_ends(running, Outcome.ABORTED, finding, record=True))
+
+    def _finding_ends(self, running: _Running, detected: Outcome, finding: MonitorEvent,
+                      record: bool = False) -> TrialEnded | None:
+        if self._running is not running:
+            return None
+        self._annotate(f"{finding.kind}_detected", **{k: v for k, v in finding.detail.items()})
+        return self._end_trial(detected, f"{finding.kind} ({', '.join(f'{k}={v}' for k, v in finding.detail.items())})",
+                               record=record)
+
+
+def _json(body: dict) -> str:
+    return json.dumps(body, sort_keys=True, default=str)

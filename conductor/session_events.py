@@ -1,0 +1,166 @@
+"""The typed events a session runner emits to its subscribers (a UI, a headless script, a test).
+
+All are frozen dataclasses; `kind` names each for logs and JSON. Events are emitted from the runner's own
+threads: a subscriber must be quick and thread-safe (a Textual app posts a message, a script uses a queue).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from conductor.protocol import Level, Outcome, Score
+
+
+@dataclass(frozen=True)
+class TrialInfo:
+    """The trial the runner is on: its database id, level, counted attempt, trial number and bag."""
+
+    trial_id: int
+    level: Level
+    attempt: int
+    trial_number: int
+    bag_path: Path
+
+
+@dataclass(frozen=True)
+class SessionEvent:
+    """Base of every runner event."""
+
+    @property
+    def kind(self) -> str:
+        return type(self).__name__
+
+
+@dataclass(frozen=True)
+class SessionOpened(SessionEvent):
+    """The session is open (new or resumed); `recovered` lists bags rebuilt at start-up."""
+
+    session_id: str
+    robot: str
+    operator: str
+    resumed: bool
+    phase: str
+    recovered: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class TopicStatus:
+    """One topic's health as the UI shows it."""
+
+    name: str
+    required: bool
+    rate_hz: float
+    age_s: float | None
+    type_mismatch: bool
+    ok: bool
+
+
+@dataclass(frozen=True)
+class TopicHealth(SessionEvent):
+    """Health of every configured topic (about once a second)."""
+
+    topics: tuple[TopicStatus, ...]
+
+
+@dataclass(frozen=True)
+class PreflightReport(SessionEvent):
+    """Whether a trial can start now, and if not, why."""
+
+    ok: bool
+    problems: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class TrialReady(SessionEvent):
+    """The next trial is set up and waits for `start_trial()`."""
+
+    trial: TrialInfo
+
+
+@dataclass(frozen=True)
+class TrialStarted(SessionEvent):
+    """Recording runs and the walk command was sent."""
+
+    trial: TrialInfo
+    command: str
+
+
+@dataclass(frozen=True)
+class Live(SessionEvent):
+    """A live sample of the running trial (about 10 Hz)."""
+
+    trial_id: int
+    elapsed_s: float
+    touchdowns: int
+    expected_touchdowns: int
+    tilt_deg: float
+    cop_margin_m: float | None
+    controller_status: str | None
+
+
+@dataclass(frozen=True)
+class Fault(SessionEvent):
+    """Something went wrong: `link_lost`, `fall`, `command_failed`, `stop_failed`, `reset_failed`, `recorder`."""
+
+    fault: str
+    message: str
+    trial_id: int | None = None
+
+
+@dataclass(frozen=True)
+class StopSent(SessionEvent):
+    """The stop command went out (or could not), and why it was sent."""
+
+    reason: str
+    success: bool
+    message: str
+
+
+@dataclass(frozen=True)
+class TrialEnded(SessionEvent):
+    """The trial ended; `detected` is the conductor's proposal for the operator's outcome."""
+
+    trial: TrialInfo
+    detected: Outcome
+    reason: str
+    duration_s: float
+    counts: dict[str, int] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class OutcomeRecorded(SessionEvent):
+    """The trial's outcome is stored; the protocol state moved on."""
+
+    trial: TrialInfo
+    outcome: Outcome
+    reason: str
+    note: str
+    next_level_index: int
+    next_attempt: int
+    concluded: bool
+
+
+@dataclass(frozen=True)
+class ResetConfirmed(SessionEvent):
+    """The operator confirmed the lift reset (and the robot's reset service answered)."""
+
+    trial_id: int
+    success: bool
+    message: str
+
+
+@dataclass(frozen=True)
+class NoteAdded(SessionEvent):
+    """An operator note was stored (and published on /i3sa/events)."""
+
+    text: str
+    trial_id: int | None
+
+
+@dataclass(frozen=True)
+class ProtocolConcluded(SessionEvent):
+    """The protocol is over; `score` is the I3SA score."""
+
+    score: Score
+    reason: str

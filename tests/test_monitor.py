@@ -1,0 +1,74 @@
+"""The trial monitor on synthetic walks: touch-downs counted, completion, falls and link loss each found once."""
+
+from __future__ import annotations
+
+from conductor.monitor import TrialMonitor
+from robot_config.schema import FallDetectionSpec
+
+FALL = FallDetectionSpec(tilt_threshold_deg=45, rest_time=0.5)
+
+
+def walk(monitor: TrialMonitor, steps: int, step_time: float = 0.4, dt: float = 0.01, tail: float = 1.0):
+    """Feed a walk of alternating swings (one foot unloaded in each step's first half), then standing."""
+    events = []
+    t = 0.0
+    while t < steps * step_time + tail:
+        k, phase = divmod(t / step_time, 1.0)
+        left = right = 300.0
+        if k < steps and phase < 0.5:
+            if int(k) % 2 == 0:
+                right = 0.0
+            else:
+                left = 0.0
+        events += monitor.wrench("left", t, left)
+        events += monitor.wrench("right", t, right)
+        events += monitor.imu(t, 1.0, 0.05)
+        t += dt
+    return events
+
+
+def test_counts_touch_downs_and_completes_at_rest_without_status() -> None:
+    monitor = TrialMonitor(6, FALL, {}, use_status=False)
+    events = walk(monitor, 6)
+    assert [e.kind for e in events].count("touch_down") == 6
+    done = [e for e in events if e.kind == "completed"]
+    assert len(done) == 1 and done[0].detail["by"] == "rest"
+    # last touch-down at 5 * 0.4 + 0.2 = 2.2 s; rest 0.5 s later
+    assert abs(done[0].t - 2.7) < 0.02
+    assert monitor.finished is done[0]
+
+
+def test_no_completion_before_the_expected_touch_downs() -> None:
+    monitor = TrialMonitor(8, FALL, {}, use_status=False)
+    events = walk(monitor, 6, tail=3.0)
+    assert not [e for e in events if e.kind == "completed"]
+    assert monitor.touchdowns == 6
+
+
+def test_status_done_counts_only_after_walking_was_seen() -> None:
+    monitor = TrialMonitor(6, FALL, {})
+    assert monitor.controller_status(0.0, "done") == []
+    assert monitor.controller_status(0.1, "walking") == []
+    [event] = monitor.controller_status(3.0, "done")
+    assert event.kind == "completed" and event.detail["by"] == "status"
+    assert monitor.controller_status(3.1, "fallen") == []
+
+
+def test_fall_from_tilt_and_from_status() -> None:
+    monitor = TrialMonitor(6, FALL, {})
+    assert monitor.imu(0.0, 44.9, 0.5) == []
+    [event] = monitor.imu(0.1, 45.1, 2.0)
+    assert event.kind == "fall" and event.detail["by"] == "tilt"
+    other = TrialMonitor(6, FALL, {})
+    [event] = other.controller_status(1.0, "fallen")
+    assert event.kind == "fall" and event.detail["by"] == "status"
+
+
+def test_link_loss_after_max_silence_of_a_watched_topic() -> None:
+    monitor = TrialMonitor(6, FALL, {"/a": 0.5, "/b": 0.2})
+    assert monitor.check_link(10.0, {"/a": 9.6, "/b": 9.9}, since=9.0) == []
+    [event] = monitor.check_link(10.25, {"/a": 9.8, "/b": 10.0}, since=9.0)
+    assert event.kind == "link_lost" and event.detail["topic"] == "/b"
+    fresh = TrialMonitor(6, FALL, {"/a": 0.5})
+    assert fresh.check_link(10.4, {"/a": None}, since=10.0) == []
+    assert fresh.check_link(10.6, {"/a": None}, since=10.0)[0].kind == "link_lost"
