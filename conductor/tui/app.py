@@ -1,0 +1,340 @@
+"""The i3sa operator app (Textual): start -> pre-flight -> trials -> summary, plus the results browser.
+
+Entry point for `i3sa run` without `--headless`: `run_app(args) -> int`, where `args` carries `robot`
+(name or path, preselected on the start screen) and `operator` (prefilled). The app drives the session
+through a `SessionAdapter` (conductor/tui/services/session_adapter.py) that a `session_factory` opens for a
+`SessionRequest`; all calls into it run in thread workers, and its events arrive as Textual messages.
+
+One key is always active and shown in the footer: ctrl+s sends the robot's stop command at any moment
+(during a trial this ends the recording and asks for the outcome). ctrl+q during a trial stops it first.
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Callable
+from typing import Any
+
+from textual import work
+from textual.app import App
+from textual.binding import Binding
+
+from conductor.tui.screens.help import HelpScreen
+from conductor.tui.screens.modals import FaultModal, NoteModal, OutcomeEntry, OutcomeModal, ResetModal
+from conductor.tui.screens.preflight import PreflightScreen
+from conductor.tui.screens.results import ResultsScreen
+from conductor.tui.screens.start import StartScreen
+from conductor.tui.screens.summary import SummaryScreen
+from conductor.tui.screens.trial import TrialScreen
+from conductor.tui.services import messages
+from conductor.tui.services.records import Progress
+from conductor.tui.services.session_request import SessionRequest
+from db.store import Store
+
+SessionFactory = Callable[[SessionRequest, Store, Callable[[Any], None]], Any]
+"""Opens a session for a request: (request, store, post) -> adapter; `post` is the app's thread-safe
+`post_message`, through which the adapter delivers `conductor.tui.services.messages`."""
+
+LIVE_PUMP_S = 0.1
+HEALTH_EVERY = 10
+
+
+class I3saApp(App):
+    """The operator terminal UI (see the module docstring)."""
+
+    CSS_PATH = "i3sa.tcss"
+    TITLE = "i3sa"
+    SUB_TITLE = "I3SA stability assessment"
+    ENABLE_COMMAND_PALETTE = False
+    BINDINGS = [
+        Binding("ctrl+s", "stop", "STOP", priority=True),
+        Binding("question_mark", "help", "Help"),
+        Binding("f1", "help", "Help", show=False, priority=True),
+        Binding("ctrl+q", "quit", "Quit", priority=True),
+    ]
+
+    def __init__(self, *, store: Store, session_factory: SessionFactory | None = None, robot: str | None = None,
+                 operator: str = "") -> None:
+        super().__init__()
+        self.store = store
+        self.session_factory = session_factory or _default_factory
+        self.robot = robot
+        self.operator = operator
+        self.session = None
+        self.trial_screen: TrialScreen | None = None
+        self.progress: Progress | None = None
+        self.stops_sent = 0
+        self._quit_pending = False
+        self._fault_open = False
+        self._pending_outcome: messages.TrialEnded | None = None
+        self._ticks = 0
+
+    def on_mount(self) -> None:
+        self.push_screen(StartScreen(robot=self.robot, operator=self.operator))
+        self.set_interval(LIVE_PUMP_S, self._pump)
+
+    # session lifecycle
+
+    def begin_session(self, request: SessionRequest) -> None:
+        """Open the session the start screen asked for, then show its pre-flight."""
+        self.notify("connecting to the robot…", timeout=3)
+        self._open_session(request)
+
+    @work(thread=True, exclusive=True, group="session-open")
+    def _open_session(self, request: SessionRequest) -> None:
+        try:
+            session = self.session_factory(request, self.store, self.post_message)
+        except Exception as exc:  # noqa: BLE001 - shown to the operator, who can fix the input and retry
+            self.call_from_thread(self.notify, f"cannot start the session: {exc}", severity="error", timeout=10)
+            return
+        self.call_from_thread(self._session_opened, session)
+
+    def _session_opened(self, session) -> None:
+        self.session = session
+        self.switch_screen(PreflightScreen(robot_name=session.robot_name, levels=session.levels))
+
+    def abandon_setup(self) -> None:
+        """Back from the pre-flight to the start screen (the session stays resumable)."""
+        self._close_session()
+        self.switch_screen(StartScreen(robot=self.robot, operator=self.operator))
+
+    def preflight_passed(self, override: list[str] | None) -> None:
+        """Go to the trial screen; an override is logged with what was wrong."""
+        if override is not None:
+            self._log_override(override)
+        self.trial_screen = TrialScreen(robot_name=self.session.robot_name,
+                                        successes_needed=self.session.successes_needed)
+        self.switch_screen(self.trial_screen)
+        self._refresh_progress()
+
+    @work(thread=True, group="session-call")
+    def _log_override(self, problems: list[str]) -> None:
+        self.session.log_override(problems)
+
+    @work(thread=True, exclusive=True, group="progress")
+    def _refresh_progress(self) -> None:
+        progress = self.session.progress()
+        self.call_from_thread(self._show_progress, progress)
+
+    def _show_progress(self, progress: Progress) -> None:
+        self.progress = progress
+        if progress.concluded:
+            self._show_summary(progress)
+            return
+        if self.trial_screen is None or self.session is None:
+            return
+        self.trial_screen.show_progress(progress.rows, progress.current, progress.heading, progress.expected_steps)
+        phase = getattr(self.session, "phase", None)
+        phase = getattr(phase, "value", phase)
+        if phase == "ended":
+            self.trial_screen.set_phase("ended")
+            self._ask_outcome(messages.TrialEnded(self.session.detected,
+                                                  "resumed: the trial ended before the restart"))
+        elif phase == "awaiting_reset":
+            self.trial_screen.set_phase("ended")
+            self.push_screen(ResetModal(progress.heading.replace("\n", ", ")), self._reset_confirmed)
+        else:
+            self.trial_screen.set_phase("ready")
+
+    def _show_summary(self, progress: Progress) -> None:
+        self.trial_screen = None
+        while len(self.screen_stack) > 2:
+            self.pop_screen()
+        self.switch_screen(SummaryScreen(session_id=self.session.session_id, robot_name=self.session.robot_name,
+                                         score=progress.score, rows=progress.rows,
+                                         successes_needed=progress.successes_needed))
+
+    def new_session(self) -> None:
+        """From the summary back to the start screen."""
+        self._close_session()
+        self.switch_screen(StartScreen(robot=self.robot, operator=self.operator))
+
+    def open_results(self) -> None:
+        self.push_screen(ResultsScreen())
+
+    # the trial
+
+    def start_trial(self) -> None:
+        """Start recording and send the walking command (the checklist was ticked)."""
+        self.trial_screen.set_phase("starting")
+        self._start_trial()
+
+    @work(thread=True, exclusive=True, group="session-call")
+    def _start_trial(self) -> None:
+        try:
+            self.session.start_trial()
+        except Exception as exc:  # noqa: BLE001 - the robot refused or did not answer: tell the operator
+            self.call_from_thread(self._start_failed, str(exc))
+
+    def _start_failed(self, message: str) -> None:
+        self.notify(f"trial not started: {message}", severity="error", timeout=10)
+        if self.trial_screen is not None:
+            self.trial_screen.set_phase("ready")
+
+    def on_trial_started(self, _message: messages.TrialStarted) -> None:
+        if self.trial_screen is not None:
+            self.trial_screen.set_phase("recording")
+
+    def on_trial_ended(self, message: messages.TrialEnded) -> None:
+        if self.trial_screen is not None:
+            self.trial_screen.set_phase("ended")
+        if self._fault_open:
+            self._pending_outcome = message
+            return
+        self._ask_outcome(message)
+
+    def _ask_outcome(self, message: messages.TrialEnded) -> None:
+        if any(isinstance(s, OutcomeModal) for s in self.screen_stack):
+            return
+        self.push_screen(OutcomeModal(detected=message.detected, detail=message.detail), self._outcome_entered)
+
+    def on_fault(self, message: messages.Fault) -> None:
+        self._fault_open = True
+        self.bell()
+        self.push_screen(FaultModal(message.kind, message.message), self._fault_acknowledged)
+
+    def _fault_acknowledged(self, _result: None) -> None:
+        self._fault_open = False
+        if self._pending_outcome is not None:
+            pending, self._pending_outcome = self._pending_outcome, None
+            self._ask_outcome(pending)
+
+    def on_health_update(self, message: messages.HealthUpdate) -> None:
+        if self.trial_screen is not None:
+            self.trial_screen.update_health(message.topics)
+
+    def on_protocol_concluded(self, _message: messages.ProtocolConcluded) -> None:
+        """The runner says the protocol ended; the summary follows once the outcome is in the store."""
+
+    def on_outcome_recorded_by_runner(self, message: messages.OutcomeRecordedByRunner) -> None:
+        """The runner recorded the outcome itself (link loss): no entry, straight on to the reset."""
+        self._pending_outcome = None
+        for screen in self.screen_stack:
+            if isinstance(screen, OutcomeModal):
+                screen.dismiss(None)
+        self.notify(f"trial recorded as {message.outcome}: {message.reason}", severity="warning", timeout=8)
+        self._progress_after_outcome()
+
+    @work(thread=True, exclusive=True, group="progress")
+    def _progress_after_outcome(self) -> None:
+        progress = self.session.progress()
+        self.call_from_thread(self._after_outcome, progress)
+
+    def _outcome_entered(self, entry: OutcomeEntry | None) -> None:
+        if entry is not None:
+            self._record_outcome(entry)
+
+    @work(thread=True, exclusive=True, group="session-call")
+    def _record_outcome(self, entry: OutcomeEntry) -> None:
+        try:
+            self.session.enter_outcome(entry.outcome, entry.reason, entry.note)
+        except Exception as exc:  # noqa: BLE001 - keep the app alive; the operator can retry
+            self.call_from_thread(self.notify, f"outcome not recorded: {exc}", severity="error", timeout=10)
+            return
+        progress = self.session.progress()
+        self.call_from_thread(self._after_outcome, progress)
+
+    def _after_outcome(self, progress: Progress) -> None:
+        self.progress = progress
+        if self._quit_pending:
+            self._close_and_exit()
+            return
+        if progress.concluded:
+            self._show_summary(progress)
+            return
+        self.push_screen(ResetModal(progress.heading.replace("\n", ", ")), self._reset_confirmed)
+
+    def _reset_confirmed(self, _ok: bool | None) -> None:
+        self._confirm_reset()
+
+    @work(thread=True, exclusive=True, group="session-call")
+    def _confirm_reset(self) -> None:
+        try:
+            self.session.confirm_reset()
+        except Exception as exc:  # noqa: BLE001
+            self.call_from_thread(self.notify, f"lift reset: {exc}", severity="warning", timeout=10)
+        progress = self.session.progress()
+        self.call_from_thread(self._show_progress, progress)
+
+    def add_note(self) -> None:
+        self.push_screen(NoteModal(), self._note_entered)
+
+    def _note_entered(self, text: str | None) -> None:
+        if text:
+            self._save_note(text)
+
+    @work(thread=True, group="session-call")
+    def _save_note(self, text: str) -> None:
+        self.session.note(text)
+        self.call_from_thread(self.notify, "note saved")
+
+    # live data
+
+    def _pump(self) -> None:
+        """10 Hz: move the buffered live readings (and once a second the topic health) to the trial screen."""
+        if self.session is None or self.trial_screen is None:
+            return
+        readings = self.session.drain_live()
+        if readings:
+            self.trial_screen.live.add_readings(readings)
+        self._ticks += 1
+        if self._ticks % HEALTH_EVERY == 0:
+            self.trial_screen.update_health(self.session.health())
+
+    # global keys
+
+    def action_stop(self) -> None:
+        """The stop key: the robot's stop command now, from any screen."""
+        if self.session is None:
+            self.notify("STOP: no robot connected", severity="warning")
+            return
+        self.stops_sent += 1
+        self.notify("STOP sent to the robot", severity="error", timeout=3)
+        self._send_stop("operator stop key")
+
+    @work(thread=True, group="stop")
+    def _send_stop(self, reason: str) -> None:
+        self.session.stop(reason)
+
+    def action_help(self) -> None:
+        if not isinstance(self.screen, HelpScreen):
+            self.push_screen(HelpScreen())
+
+    async def action_quit(self) -> None:
+        """Quit; during a trial the robot is stopped and the outcome asked for first."""
+        if self.session is not None and self.session.trial_running:
+            self._quit_pending = True
+            self.notify("stopping the trial: enter its outcome, then the app quits", severity="warning")
+            self._send_stop("quit during trial")
+            return
+        self._close_and_exit()
+
+    def _close_and_exit(self) -> None:
+        self._close_session()
+        self.exit(0)
+
+    def _close_session(self) -> None:
+        session, self.session = self.session, None
+        self.trial_screen = None
+        if session is not None:
+            session.close()
+
+    def on_unmount(self) -> None:
+        self._close_session()
+
+
+def _default_factory(request: SessionRequest, store: Store, post: Callable[[Any], None]):
+    from conductor.tui.services.session_adapter import open_session
+
+    return open_session(request, store, post)
+
+
+def run_app(args: argparse.Namespace) -> int:
+    """Run the operator UI for `i3sa run` (robot preselected, operator prefilled); returns the exit status."""
+    store = Store.open()
+    try:
+        app = I3saApp(store=store, robot=getattr(args, "robot", None), operator=getattr(args, "operator", "") or "")
+        result = app.run()
+    finally:
+        store.close()
+    return int(result or 0)

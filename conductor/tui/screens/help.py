@@ -1,0 +1,40 @@
+"""The help screen (`?`): every key of the app and what it does."""
+
+from __future__ import annotations
+
+from textual.app import ComposeResult
+from textual.binding import Binding
+from textual.containers import VerticalScroll
+from textual.screen import ModalScreen
+from textual.widgets import Footer, Static
+
+HELP_TEXT = """\
+[b]Everywhere[/b]
+  ctrl+s   STOP: send the robot's stop command now; during a trial this ends the recording
+           and asks for the outcome
+  ? / f1   this help          ctrl+q  quit (stops a running trial first)
+
+[b]Start[/b]      ctrl+n new session   ctrl+r resume highlighted   f2 results browser
+           tab moves between the robot list, the fields and the unfinished sessions
+[b]Pre-flight[/b] enter start protocol (all required topics ok)   o override (logged)
+           r re-check   escape back
+[b]Trial[/b]      1 2 3 tick the checklist   enter start the trial   n add a note
+[b]Outcome[/b]    s success  f fall  i invalid (reason)  a aborted  enter confirm
+[b]Reset[/b]      enter when the robot is back at the start line
+[b]Summary[/b]    a run the analysis   f2 results browser   ctrl+n new session
+[b]Results[/b]    enter drill into a session / trial   escape back up
+"""
+
+
+class HelpScreen(ModalScreen[None]):
+    """Key reference; escape or ? closes it."""
+
+    BINDINGS = [Binding("escape,question_mark,f1", "close", "Close")]
+
+    def compose(self) -> ComposeResult:
+        with VerticalScroll(id="help-dialog", classes="dialog"):
+            yield Static(HELP_TEXT)
+        yield Footer()
+
+    def action_close(self) -> None:
+        self.dismiss(None)

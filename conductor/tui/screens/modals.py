@@ -1,0 +1,149 @@
+"""The trial modals: outcome entry (prefilled with the detection), lift-reset confirmation, faults, notes."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from textual import on
+from textual.app import ComposeResult
+from textual.binding import Binding
+from textual.containers import Vertical
+from textual.screen import ModalScreen
+from textual.widgets import Footer, Input, Label, OptionList, Static
+from textual.widgets.option_list import Option
+
+OUTCOME_CHOICES = (("success", "s  success"), ("fall", "f  fall"), ("invalid", "i  invalid (give a reason)"),
+                   ("aborted", "a  aborted (stopped; repeated, not counted)"))
+
+
+@dataclass(frozen=True)
+class OutcomeEntry:
+    """What the operator entered for a trial."""
+
+    outcome: str
+    reason: str
+    note: str
+
+
+class OutcomeModal(ModalScreen[OutcomeEntry]):
+    """Choose success / fall / invalid (prefilled with the monitor's detection), a reason, an optional note."""
+
+    BINDINGS = [
+        Binding("s", "choose('success')", "Success"),
+        Binding("f", "choose('fall')", "Fall"),
+        Binding("i", "choose('invalid')", "Invalid"),
+        Binding("a", "choose('aborted')", "Aborted", show=False),
+        Binding("enter", "confirm", "Confirm", priority=False),
+    ]
+
+    def __init__(self, *, detected: str | None, detail: str = "", title: str = "Trial ended") -> None:
+        super().__init__()
+        self.detected = detected if detected in dict(OUTCOME_CHOICES) else None
+        self.detail = detail
+        self.title_text = title
+
+    def compose(self) -> ComposeResult:
+        with Vertical(id="outcome-dialog", classes="dialog"):
+            yield Label(self.title_text, classes="dialog-title")
+            detected = f"monitor detected: {self.detected or 'nothing conclusive'}"
+            yield Static(f"{detected}{'  (' + self.detail + ')' if self.detail else ''}", id="detected")
+            yield OptionList(*[Option(label, id=key) for key, label in OUTCOME_CHOICES], id="outcome-choice")
+            yield Input(placeholder="reason (required for invalid)", id="reason")
+            yield Input(placeholder="note (optional)", id="note")
+        yield Footer()
+
+    def on_mount(self) -> None:
+        choice = self.query_one("#outcome-choice", OptionList)
+        keys = [k for k, _ in OUTCOME_CHOICES]
+        choice.highlighted = keys.index(self.detected) if self.detected else None
+        choice.focus()
+
+    @property
+    def chosen(self) -> str | None:
+        index = self.query_one("#outcome-choice", OptionList).highlighted
+        return OUTCOME_CHOICES[index][0] if index is not None else None
+
+    def action_choose(self, outcome: str) -> None:
+        self.query_one("#outcome-choice", OptionList).highlighted = [k for k, _ in OUTCOME_CHOICES].index(outcome)
+        if outcome == "invalid":
+            self.query_one("#reason", Input).focus()
+
+    @on(OptionList.OptionSelected, "#outcome-choice")
+    def _selected(self, _event: OptionList.OptionSelected) -> None:
+        self.action_confirm()
+
+    @on(Input.Submitted)
+    def _submitted(self, _event: Input.Submitted) -> None:
+        self.action_confirm()
+
+    def action_confirm(self) -> None:
+        outcome = self.chosen
+        reason = self.query_one("#reason", Input).value.strip()
+        if outcome is None:
+            self.notify("choose an outcome: s, f, i or a", severity="warning")
+            return
+        if outcome == "invalid" and not reason:
+            self.notify("an invalid trial needs a reason", severity="warning")
+            self.query_one("#reason", Input).focus()
+            return
+        self.dismiss(OutcomeEntry(outcome, reason, self.query_one("#note", Input).value.strip()))
+
+
+class ResetModal(ModalScreen[bool]):
+    """The lift reset: the operator confirms the robot is back at the start line before the next trial."""
+
+    BINDINGS = [Binding("enter", "confirm", "Reset done")]
+
+    def __init__(self, next_trial: str) -> None:
+        super().__init__()
+        self.next_trial = next_trial
+
+    def compose(self) -> ComposeResult:
+        with Vertical(id="reset-dialog", classes="dialog"):
+            yield Label("Lift reset", classes="dialog-title")
+            yield Static("Return the robot to the start line with the lift, then press enter.\n"
+                         f"Next: {self.next_trial}")
+        yield Footer()
+
+    def action_confirm(self) -> None:
+        self.dismiss(True)
+
+
+class FaultModal(ModalScreen[None]):
+    """A fault (link loss, fall) shown at once; the trial has been stopped by the runner."""
+
+    BINDINGS = [Binding("enter,escape", "close", "Acknowledge")]
+
+    def __init__(self, kind: str, message: str) -> None:
+        super().__init__()
+        self.kind = kind
+        self.message = message
+
+    def compose(self) -> ComposeResult:
+        with Vertical(id="fault-dialog", classes="dialog"):
+            yield Label(f"FAULT: {self.kind}", classes="dialog-title")
+            yield Static(self.message, id="fault-message")
+            yield Static("The robot was sent its stop command. Press enter.")
+        yield Footer()
+
+    def action_close(self) -> None:
+        self.dismiss(None)
+
+
+class NoteModal(ModalScreen[str]):
+    """A free-text operator note, stored as an event of the session (and of the current trial)."""
+
+    BINDINGS = [Binding("escape", "cancel", "Cancel")]
+
+    def compose(self) -> ComposeResult:
+        with Vertical(id="note-dialog", classes="dialog"):
+            yield Label("Note", classes="dialog-title")
+            yield Input(placeholder="type the note, enter to save", id="note-text")
+        yield Footer()
+
+    @on(Input.Submitted)
+    def _save(self, event: Input.Submitted) -> None:
+        self.dismiss(event.value.strip())
+
+    def action_cancel(self) -> None:
+        self.dismiss("")

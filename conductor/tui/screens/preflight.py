@@ -1,0 +1,111 @@
+"""The pre-flight screen: topic health, controller reachability, free disk, and the schedule preview.
+
+Start is allowed when every required topic is healthy and the controller answers; otherwise `o` overrides,
+and the override (with what was wrong) is logged as an event of the session.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from rich.text import Text
+from textual import work
+from textual.app import ComposeResult
+from textual.binding import Binding
+from textual.containers import Horizontal, Vertical
+from textual.screen import Screen
+from textual.widgets import Footer, Header, Static
+
+from conductor.protocol import Level
+from conductor.tui.services.views import PreflightView, format_bytes
+from conductor.tui.widgets.schedule_table import ScheduleTable
+from conductor.tui.widgets.topic_health import TopicHealthTable, health_state
+
+REFRESH_S = 1.0
+
+
+def problems(view: PreflightView) -> list[str]:
+    """What keeps the pre-flight from passing, in words (logged with an override)."""
+    out = [f"{t.name}: {health_state(t).word}" for t in view.topics if t.required and health_state(t).word != "ok"]
+    if not view.topics:
+        out.append("no topic health yet")
+    if not view.controller_ok:
+        out.append(f"controller: {view.controller_detail}")
+    return out
+
+
+class PreflightScreen(Screen):
+    """Checks the robot link once a second until the operator starts (enter) or overrides (o)."""
+
+    BINDINGS = [
+        Binding("enter", "start", "Start protocol"),
+        Binding("o", "override", "Override"),
+        Binding("r", "recheck", "Re-check"),
+        Binding("escape", "back", "Back"),
+    ]
+
+    def __init__(self, *, robot_name: str, levels: Sequence[Level], poll: bool = True) -> None:
+        super().__init__()
+        self.robot_name = robot_name
+        self.levels = list(levels)
+        self.poll = poll
+        self.view = PreflightView()
+
+    def compose(self) -> ComposeResult:
+        yield Header()
+        with Vertical(id="topics-box", classes="box"):
+            yield TopicHealthTable(id="preflight-topics")
+        with Horizontal(id="preflight-bottom"):
+            with Vertical(id="checks-box", classes="box"):
+                yield Static(id="checks")
+            with Vertical(id="schedule-box", classes="box"):
+                yield ScheduleTable(id="schedule")
+        yield Footer()
+
+    def on_mount(self) -> None:
+        self.query_one("#topics-box").border_title = f"Topics of {self.robot_name}"
+        self.query_one("#checks-box").border_title = "Checks"
+        self.query_one("#schedule-box").border_title = "Schedule"
+        self.query_one("#schedule", ScheduleTable).set_levels(self.levels)
+        self.show(self.view)
+        if self.poll:
+            self.action_recheck()
+            self.set_interval(REFRESH_S, self.action_recheck)
+
+    def show(self, view: PreflightView) -> None:
+        """Display a pre-flight result."""
+        self.view = view
+        self.query_one("#preflight-topics", TopicHealthTable).update_health(view.topics)
+        text = Text()
+        text.append("topics      ")
+        text.append("ok\n" if view.topics_ok else "NOT READY\n", style="green" if view.topics_ok else "bold red")
+        text.append("controller  ")
+        text.append(f"{'ok' if view.controller_ok else 'unreachable'}\n",
+                    style="green" if view.controller_ok else "bold red")
+        text.append(f"  {view.controller_detail}\n", style="dim")
+        text.append(f"disk free   {format_bytes(view.disk_free_bytes)}\n")
+        text.append("\n")
+        text.append("enter: start" if view.ready else "o: override (logged)",
+                    style="bold green" if view.ready else "bold yellow")
+        self.query_one("#checks", Static).update(text)
+
+    @work(thread=True, exclusive=True, group="preflight")
+    def action_recheck(self) -> None:
+        """Run the runner's pre-flight off the UI thread and show it."""
+        session = self.app.session
+        if session is None:
+            return
+        view = session.preflight()
+        self.app.call_from_thread(self.show, view)
+
+    def action_start(self) -> None:
+        if not self.view.ready:
+            self.notify("pre-flight not passed: press o to override (it is logged)", severity="warning")
+            return
+        self.app.preflight_passed(override=None)
+
+    def action_override(self) -> None:
+        self.app.preflight_passed(override=problems(self.view) or ["operator override"])
+
+    def action_back(self) -> None:
+        self.app.abandon_setup()

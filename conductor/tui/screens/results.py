@@ -1,0 +1,124 @@
+"""The results browser: past sessions (robot, date, operator, score); enter drills into a session's levels
+and trials, and into one trial's notes and events; escape goes back up. Uses the lab-lead queries."""
+
+from __future__ import annotations
+
+from rich.text import Text
+from textual import on, work
+from textual.app import ComposeResult
+from textual.binding import Binding
+from textual.containers import Vertical, VerticalScroll
+from textual.screen import Screen
+from textual.widgets import DataTable, Footer, Header, Static
+
+from conductor import queries
+from conductor.tui.services.records import OUTCOME_MARKS, trial_events
+
+
+def score_cell(s: queries.SessionSummary) -> str:
+    """`35 %, ended 40 %/3` from the stored score fields."""
+    best = f"{round(s.highest_ratio * 100)} %" if s.highest_ratio is not None else "–"
+    end = f", ended {round(s.ended_ratio * 100)} %/{s.ended_attempt}" if s.ended_ratio is not None else ""
+    return best + end
+
+
+class ResultsScreen(Screen):
+    """Sessions -> trials -> one trial's detail, in three stacked panes."""
+
+    BINDINGS = [
+        Binding("escape", "up", "Back"),
+        Binding("f5", "reload", "Reload"),
+    ]
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.summaries: list[queries.SessionSummary] = []
+        self.detail: queries.SessionDetail | None = None
+
+    def compose(self) -> ComposeResult:
+        yield Header()
+        with Vertical(id="sessions-box", classes="box"):
+            yield DataTable(id="sessions", cursor_type="row")
+        with Vertical(id="trials-box", classes="box"):
+            yield DataTable(id="trials", cursor_type="row")
+        with VerticalScroll(id="detail-box", classes="box"):
+            yield Static("enter on a trial shows its notes and events", id="trial-detail")
+        yield Footer()
+
+    def on_mount(self) -> None:
+        self.query_one("#sessions-box").border_title = "Sessions"
+        self.query_one("#trials-box").border_title = "Levels and trials"
+        self.query_one("#detail-box").border_title = "Trial"
+        self.query_one("#sessions", DataTable).add_columns("date", "robot", "operator", "state", "trials", "score")
+        self.query_one("#trials", DataTable).add_columns("% leg", "#", "att", "outcome", "detected", "notes")
+        self.action_reload()
+        self.query_one("#sessions", DataTable).focus()
+
+    @work(thread=True, exclusive=True, group="results")
+    def action_reload(self) -> None:
+        rows = queries.list_sessions(self.app.store)
+        self.app.call_from_thread(self._show_sessions, rows)
+
+    def _show_sessions(self, rows: list[queries.SessionSummary]) -> None:
+        self.summaries = rows
+        table = self.query_one("#sessions", DataTable)
+        table.clear()
+        for s in rows:
+            date = (s.started_at or "")[:16].replace("T", " ")
+            table.add_row(date, s.robot, s.operator, s.state, str(s.trials), score_cell(s), key=s.id)
+        self.query_one("#sessions-box").border_subtitle = f"{len(rows)} session(s)"
+
+    @on(DataTable.RowSelected, "#sessions")
+    def _open_session(self, event: DataTable.RowSelected) -> None:
+        self.load_session(str(event.row_key.value))
+
+    @work(thread=True, exclusive=True, group="results")
+    def load_session(self, session_id: str) -> None:
+        detail = queries.show_session(self.app.store, session_id)
+        self.app.call_from_thread(self._show_session, detail)
+
+    def _show_session(self, detail: queries.SessionDetail) -> None:
+        self.detail = detail
+        table = self.query_one("#trials", DataTable)
+        table.clear()
+        for t in detail.trials:
+            table.add_row(f"{round(t.ratio * 100)}", str(t.trial_number), str(t.attempt),
+                          f"{OUTCOME_MARKS.get(t.outcome, '?')} {t.outcome or t.state}", t.detected_outcome or "",
+                          (t.invalid_reason + " " + t.notes).strip()[:24], key=str(t.id))
+        levels = ", ".join(f"{round(lv.ratio * 100)} %: {lv.successes}✓ {lv.falls}✗" for lv in detail.levels)
+        self.query_one("#trials-box").border_subtitle = levels or "no trials"
+        self.query_one("#trial-detail", Static).update(Text(
+            f"session {detail.summary.id}  controller {detail.controller or '–'}\n"
+            f"notes: {detail.operator_notes or '–'}\n{len(detail.analysis_runs)} analysis run(s)"))
+        table.focus()
+
+    @on(DataTable.RowSelected, "#trials")
+    def _open_trial(self, event: DataTable.RowSelected) -> None:
+        self.load_trial(int(event.row_key.value))
+
+    @work(thread=True, exclusive=True, group="results")
+    def load_trial(self, trial_id: int) -> None:
+        if self.detail is None:
+            return
+        trial = next(t for t in self.detail.trials if t.id == trial_id)
+        events = trial_events(self.app.store, self.detail.summary.id, trial_id)
+        lines = [f"trial {trial.trial_number} at {round(trial.ratio * 100)} % (attempt {trial.attempt}): "
+                 f"{trial.outcome or trial.state}",
+                 f"step {trial.step_length * 100:.2f} cm × {trial.step_count}, {trial.step_time:.2f} s",
+                 f"reason: {trial.invalid_reason or '–'}   notes: {trial.notes or '–'}",
+                 f"bag: {trial.bag_path or '–'}", "events:"]
+        lines += [f"  {e.at:%H:%M:%S} {e.kind} {e.payload}" for e in events] or ["  none"]
+        self.app.call_from_thread(self._show_trial, "\n".join(lines))
+
+    def _show_trial(self, text: str) -> None:
+        self.query_one("#trial-detail", Static).update(Text(text))
+        self.query_one("#detail-box").focus()
+
+    def action_up(self) -> None:
+        focused = self.focused
+        if focused is not None and focused.id == "detail-box":
+            self.query_one("#trials", DataTable).focus()
+        elif focused is not None and focused.id == "trials":
+            self.query_one("#sessions", DataTable).focus()
+        else:
+            self.app.pop_screen()

@@ -1,0 +1,148 @@
+"""The start screen: pick a robot config and enter operator, controller and notes, or resume a session."""
+
+from __future__ import annotations
+
+from textual import on, work
+from textual.app import ComposeResult
+from textual.binding import Binding
+from textual.containers import Horizontal, Vertical
+from textual.screen import Screen
+from textual.widgets import DataTable, Footer, Header, Input, Label, OptionList, Static
+from textual.widgets.option_list import Option
+
+from conductor.tui.services.records import RobotChoice, SessionRow, resumable_sessions, robot_choices
+from conductor.tui.services.session_request import SessionRequest
+
+
+class StartScreen(Screen):
+    """Session set-up; ctrl+n starts a new session, ctrl+r resumes the highlighted unfinished one."""
+
+    BINDINGS = [
+        Binding("ctrl+n", "new_session", "New session"),
+        Binding("ctrl+r", "resume", "Resume"),
+        Binding("f2", "results", "Results"),
+    ]
+
+    def __init__(self, *, robot: str | None = None, operator: str = "") -> None:
+        super().__init__()
+        self.preselect = robot
+        self.operator = operator
+        self.choices: list[RobotChoice] = []
+        self.resumable: list[SessionRow] = []
+
+    def compose(self) -> ComposeResult:
+        yield Header()
+        with Horizontal(id="start-top"):
+            with Vertical(id="robot-box", classes="box"):
+                yield OptionList(id="robots")
+            with Vertical(id="form-box", classes="box"):
+                yield Label("Operator")
+                yield Input(value=self.operator, placeholder="who runs the session", id="operator")
+                yield Label("Controller and version")
+                with Horizontal(classes="pair"):
+                    yield Input(placeholder="controller name", id="controller-name")
+                    yield Input(placeholder="version", id="controller-version")
+                yield Label("Notes")
+                yield Input(placeholder="optional", id="notes")
+        yield Static(id="robot-description")
+        with Vertical(id="resume-box", classes="box"):
+            yield DataTable(id="resumable", cursor_type="row")
+        yield Footer()
+
+    def on_mount(self) -> None:
+        self.query_one("#robot-box").border_title = "Robot"
+        self.query_one("#form-box").border_title = "Session"
+        self.query_one("#resume-box").border_title = "Unfinished sessions (ctrl+r resumes)"
+        table = self.query_one("#resumable", DataTable)
+        table.add_columns("session", "robot", "operator", "level", "attempt", "trials")
+        self.load_choices()
+        self.load_resumable()
+
+    def load_choices(self) -> None:
+        """Fill the robot list from the config directories."""
+        self.choices = robot_choices()
+        robots = self.query_one("#robots", OptionList)
+        robots.clear_options()
+        for c in self.choices:
+            tag = "invalid" if c.error else ("sim" if c.simulated else "robot")
+            robots.add_option(Option(f"{c.name:<14} {tag}", id=c.name, disabled=bool(c.error)))
+        names = [c.name for c in self.choices]
+        wanted = self.preselect if self.preselect in names else next((c.name for c in self.choices if not c.error), None)
+        if wanted is not None:
+            robots.highlighted = names.index(wanted)
+        robots.focus()
+
+    @work(thread=True, exclusive=True, group="start-resumable")
+    def load_resumable(self) -> None:
+        """Read the unfinished sessions from the store off the UI thread."""
+        rows = resumable_sessions(self.app.store)
+        self.app.call_from_thread(self._show_resumable, rows)
+
+    def _show_resumable(self, rows: list[SessionRow]) -> None:
+        self.resumable = rows
+        table = self.query_one("#resumable", DataTable)
+        table.clear()
+        for r in rows:
+            level = f"{r.level_percent} %" if r.level_percent is not None else "?"
+            table.add_row(r.id, r.robot, r.operator, level, str(r.attempt), str(r.n_trials), key=r.id)
+        if not rows:
+            self.query_one("#resume-box").border_subtitle = "none"
+
+    @on(OptionList.OptionHighlighted, "#robots")
+    def _describe(self, event: OptionList.OptionHighlighted) -> None:
+        choice = next((c for c in self.choices if c.name == event.option_id), None)
+        if choice is not None:
+            self.query_one("#robot-description", Static).update(choice.error or choice.description)
+
+    @on(OptionList.OptionSelected, "#robots")
+    def _robot_chosen(self, _event: OptionList.OptionSelected) -> None:
+        self.query_one("#operator", Input).focus()
+
+    @on(Input.Submitted)
+    def _submitted(self, event: Input.Submitted) -> None:
+        if event.input.id == "notes":
+            self.action_new_session()
+        else:
+            self.focus_next()
+
+    @on(DataTable.RowSelected, "#resumable")
+    def _resume_selected(self, _event: DataTable.RowSelected) -> None:
+        self.action_resume()
+
+    def selected_robot(self) -> RobotChoice | None:
+        robots = self.query_one("#robots", OptionList)
+        index = robots.highlighted
+        if index is None or index >= len(self.choices):
+            return None
+        return self.choices[index]
+
+    def request(self) -> SessionRequest:
+        """The new-session request the form describes."""
+        choice = self.selected_robot()
+        value = lambda wid: self.query_one(wid, Input).value.strip()  # noqa: E731
+        return SessionRequest(
+            robot_path=choice.path if choice and not choice.error else None, operator=value("#operator"),
+            controller_name=value("#controller-name"), controller_version=value("#controller-version"),
+            notes=value("#notes"),
+        )
+
+    def action_new_session(self) -> None:
+        request = self.request()
+        problem = request.problem()
+        if problem:
+            self.notify(problem, severity="warning")
+            if request.robot_path is not None:
+                self.query_one("#operator", Input).focus()
+            return
+        self.app.begin_session(request)
+
+    def action_resume(self) -> None:
+        table = self.query_one("#resumable", DataTable)
+        if not self.resumable or table.cursor_row is None:
+            self.notify("no unfinished session to resume", severity="warning")
+            return
+        row = self.resumable[table.cursor_row]
+        self.app.begin_session(SessionRequest(robot_path=None, operator=row.operator, resume_id=row.id))
+
+    def action_results(self) -> None:
+        self.app.open_results()

@@ -1,0 +1,108 @@
+"""The trial screen: protocol progress, the next trial with its checklist, the live panel and topic health.
+
+The screen only displays and forwards keys; the app drives the trial lifecycle (start, end, outcome, reset)
+through the session adapter and tells the screen what to show.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from textual.app import ComposeResult
+from textual.binding import Binding
+from textual.containers import Horizontal, Vertical
+from textual.screen import Screen
+from textual.widgets import Footer, Header, Static
+
+from conductor.tui.services.records import LevelRow
+from conductor.tui.widgets.checklist import Checklist
+from conductor.tui.widgets.live_panel import LivePanel
+from conductor.tui.widgets.progress_table import ProgressTable
+from conductor.tui.widgets.topic_health import HealthLike, TopicHealthTable
+
+PHASES = ("ready", "starting", "recording", "ended")
+
+
+class TrialScreen(Screen):
+    """One screen for the whole series of trials; `phase` says where the current trial is."""
+
+    BINDINGS = [
+        Binding("1", "check(1)", "Start line", show=False),
+        Binding("2", "check(2)", "Lift slack", show=False),
+        Binding("3", "check(3)", "Area clear", show=False),
+        Binding("enter", "start_trial", "Start trial"),
+        Binding("n", "note", "Note"),
+    ]
+
+    def __init__(self, *, robot_name: str, successes_needed: int = 3) -> None:
+        super().__init__()
+        self.robot_name = robot_name
+        self.successes_needed = successes_needed
+        self.phase = "ready"
+
+    def compose(self) -> ComposeResult:
+        yield Header()
+        with Horizontal(id="trial-main"):
+            with Vertical(id="trial-left"):
+                with Vertical(id="progress-box", classes="box"):
+                    yield ProgressTable(id="progress")
+                with Vertical(id="next-box", classes="box"):
+                    yield Static(id="next-trial")
+                    yield Checklist(id="checklist")
+            with Vertical(id="trial-right"):
+                with Vertical(id="live-box", classes="box"):
+                    yield LivePanel(id="live")
+                with Vertical(id="health-box", classes="box"):
+                    yield TopicHealthTable(compact=True, id="trial-topics")
+        yield Footer()
+
+    def on_mount(self) -> None:
+        self.query_one("#progress-box").border_title = f"Protocol — {self.robot_name}"
+        self.query_one("#next-box").border_title = "Next trial"
+        self.query_one("#live-box").border_title = "Live"
+        self.query_one("#health-box").border_title = "Topics"
+
+    # what the app tells the screen
+
+    def show_progress(self, rows: Sequence[LevelRow], current: int | None, heading: str,
+                      expected_steps: int) -> None:
+        """The progress table, the next trial's heading, and a fresh live panel for it."""
+        self.query_one("#progress", ProgressTable).set_rows(rows, current, self.successes_needed)
+        self.query_one("#next-trial", Static).update(heading)
+        self.query_one("#live", LivePanel).reset(expected_steps, status="ready")
+
+    def set_phase(self, phase: str) -> None:
+        """ready -> starting -> recording -> ended; the checklist is cleared for every new trial."""
+        self.phase = phase
+        self.query_one("#live", LivePanel).set_status(phase)
+        checklist = self.query_one("#checklist", Checklist)
+        checklist.disabled = phase != "ready"
+        if phase == "ready":
+            checklist.clear()
+        self.refresh_bindings()
+
+    def update_health(self, health: Sequence[HealthLike]) -> None:
+        self.query_one("#trial-topics", TopicHealthTable).update_health(health)
+
+    @property
+    def live(self) -> LivePanel:
+        return self.query_one("#live", LivePanel)
+
+    # keys
+
+    def check_action(self, action: str, parameters: tuple) -> bool | None:
+        if action in ("start_trial", "check"):
+            return self.phase == "ready"
+        return True
+
+    def action_check(self, number: int) -> None:
+        self.query_one("#checklist", Checklist).toggle(number)
+
+    def action_start_trial(self) -> None:
+        if not self.query_one("#checklist", Checklist).complete:
+            self.notify("tick the checklist first: 1 start line, 2 lift slack, 3 area clear", severity="warning")
+            return
+        self.app.start_trial()
+
+    def action_note(self) -> None:
+        self.app.add_note()

@@ -1,0 +1,1 @@
+"""Non-visual services of the TUI: store read models, the runner-to-UI event bridge, the analysis job."""

@@ -1,0 +1,109 @@
+"""The summary screen's analysis job: run `i3sa analyze --session ID` in its own process (CPU-bound work must
+not starve the UI), wait for it from a worker thread, then read the Table II figures and the ranking place
+from the store. Shows what exists: without results it says so instead of inventing figures.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from conductor.result_keys import RUN_FAILED, SCOPE_LEVEL, TABLE2_KEYS
+from db.store import Store
+
+TO_DISPLAY = (100.0, 100.0, 100.0, 100.0, 1.0, 1.0, 1.0)
+"""Table II prints distances in cm, speeds in cm/s and normalised momenta in 1/s; the store holds SI."""
+
+POLL_S = 0.2
+
+Progress = Callable[[float], None]
+"""Told the elapsed seconds while the analysis process runs."""
+
+
+@dataclass(frozen=True)
+class Table2Row:
+    """One level of Table II in display units (None where the analysis has no figure)."""
+
+    percent: int
+    values: tuple[float | None, ...]
+
+
+@dataclass(frozen=True)
+class AnalysisOutcome:
+    """What the analysis job produced."""
+
+    ok: bool
+    message: str
+    table2: tuple[Table2Row, ...] = ()
+    ranking: str = ""
+
+
+def table2_rows(store: Store, session_id: str) -> tuple[Table2Row, ...]:
+    """Table II of the session's latest successful analysis run, from its stored level results."""
+    from conductor.ranking import latest_run
+
+    run = latest_run(store.analysis_runs(session_id))
+    if run is None:
+        return ()
+    by_ratio: dict[float, dict[str, float | None]] = {}
+    for res in run.results:
+        if res.scope == SCOPE_LEVEL and res.ratio is not None and res.key in TABLE2_KEYS:
+            by_ratio.setdefault(round(res.ratio, 6), {})[res.key] = res.value
+    return tuple(
+        Table2Row(round(ratio * 100), tuple(None if figures.get(k) is None else figures[k] * f
+                                            for k, f in zip(TABLE2_KEYS, TO_DISPLAY)))
+        for ratio, figures in sorted(by_ratio.items())
+    )
+
+
+def ranking_place(store: Store, robot: str) -> str:
+    """`1 of 2 robots (ranked over concluded sessions)`, or '' when the robot is not ranked yet."""
+    from conductor.ranking import rank_store
+
+    ranking = rank_store(store)
+    for entry in ranking.robots:
+        if entry.robot == robot:
+            return f"{entry.rank} of {len(ranking.robots)} robots"
+    return ""
+
+
+def last_run_message(store: Store, session_id: str) -> str:
+    runs = store.analysis_runs(session_id)
+    if not runs:
+        return "analysis not available: no analysis run was stored"
+    run = runs[-1]
+    return f"analysis {run.status}: {run.message}" if run.status == RUN_FAILED else f"analysis {run.status}"
+
+
+def run_analysis(store: Store, session_id: str, robot: str, progress: Progress,
+                 is_cancelled: Callable[[], bool] = lambda: False) -> AnalysisOutcome:
+    """Analyse the session in a child process and collect what it stored (blocking: call from a worker)."""
+    try:
+        from conductor.analysis_service import analysis_log_path, start_background_analysis
+    except ImportError as exc:
+        return AnalysisOutcome(False, f"analysis not available ({exc})")
+    started = time.monotonic()
+    process = start_background_analysis(session_id)
+    while process.poll() is None:
+        if is_cancelled():
+            process.terminate()
+            return AnalysisOutcome(False, "analysis cancelled")
+        progress(time.monotonic() - started)
+        time.sleep(POLL_S)
+    table = table2_rows(store, session_id)
+    place = ranking_place(store, robot)
+    if process.returncode != 0:
+        tail = _log_tail(analysis_log_path(session_id))
+        return AnalysisOutcome(False, f"analysis not available: {tail or last_run_message(store, session_id)}",
+                               table, place)
+    return AnalysisOutcome(True, f"analysis done: {len(table)} level(s) in {time.monotonic() - started:.1f} s",
+                           table, place)
+
+
+def _log_tail(path) -> str:
+    try:
+        lines = [ln.strip() for ln in path.read_text(errors="replace").splitlines() if ln.strip()]
+    except OSError:
+        return ""
+    return lines[-1][:120] if lines else ""

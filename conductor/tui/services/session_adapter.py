@@ -1,0 +1,180 @@
+"""The bridge between `conductor.session.SessionRunner` and the app: runner events (emitted on the runner's
+and the ROS link's threads) become Textual messages posted with the thread-safe `post_message`; live samples
+(about 10 Hz) are buffered in a deque that the app drains on its own timer, so the UI loop is never flooded.
+
+The app calls the blocking methods here only from thread workers.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+import threading
+from collections import deque
+from collections.abc import Callable, Sequence
+from typing import Any
+
+from conductor import session_events as ev
+from conductor.session import Phase, SessionRunner
+from conductor.tui.services import messages
+from conductor.tui.services.records import Progress, session_progress
+from conductor.tui.services.session_request import SessionRequest
+from conductor.tui.services.views import PreflightView, TopicView
+from conductor.tui.widgets.live_panel import LiveReading
+from db.store import Store
+from robot_config import load_robot_config
+
+CALL_TIMEOUT_S = 15.0
+LIVE_BUFFER = 600
+
+
+def live_reading(event: ev.Live) -> LiveReading:
+    """The panel's reading of one runner Live event."""
+    return LiveReading(event.elapsed_s, event.touchdowns, event.tilt_deg, event.cop_margin_m)
+
+
+def topic_views(event: ev.TopicHealth, types: dict[str, str]) -> tuple[TopicView, ...]:
+    """The runner's topic statuses with the configured message types."""
+    return tuple(
+        TopicView(t.name, types.get(t.name, "?"), t.required, t.rate_hz,
+                  silent=not t.ok and not t.type_mismatch, type_mismatch=t.type_mismatch)
+        for t in event.topics
+    )
+
+
+class SessionAdapter:
+    """One open session as the app drives it (see the module docstring)."""
+
+    def __init__(self, runner: SessionRunner, store: Store, post: Callable[[Any], None]) -> None:
+        self.runner = runner
+        self.store = store
+        self.post = post
+        self.robot_name = runner.config.name
+        self.levels = runner.levels
+        self.successes_needed = runner.rules.successes_to_advance
+        self._types = {t.name: t.type for t in runner.config.topics.all()}
+        self._live: deque[LiveReading] = deque(maxlen=LIVE_BUFFER)
+        self._health: tuple[TopicView, ...] = ()
+        self._lock = threading.Lock()
+        self._operator_outcome = threading.Event()
+        runner.subscribe(self._on_event)
+
+    @property
+    def session_id(self) -> str:
+        return self.runner.session_id
+
+    @property
+    def phase(self) -> Phase:
+        return self.runner.phase
+
+    @property
+    def detected(self) -> str | None:
+        """The monitor's outcome of the trial that ended last (None before any)."""
+        return self.runner.detected.value if self.runner.detected else None
+
+    @property
+    def trial_running(self) -> bool:
+        return self.runner.phase is Phase.RECORDING
+
+    # runner events -> messages (runner threads)
+
+    def _on_event(self, event: ev.SessionEvent) -> None:
+        if isinstance(event, ev.Live):
+            self._live.append(live_reading(event))
+        elif isinstance(event, ev.TopicHealth):
+            self._health = topic_views(event, self._types)
+            self.post(messages.HealthUpdate(self._health))
+        elif isinstance(event, ev.TrialStarted):
+            self.post(messages.TrialStarted(event.command))
+        elif isinstance(event, ev.TrialEnded):
+            self.post(messages.TrialEnded(event.detected.value, event.reason))
+        elif isinstance(event, ev.Fault):
+            self.post(messages.Fault(event.fault, event.message))
+        elif isinstance(event, ev.OutcomeRecorded):
+            if not self._operator_outcome.is_set():
+                self.post(messages.OutcomeRecordedByRunner(event.outcome.value, event.reason))
+        elif isinstance(event, ev.ProtocolConcluded):
+            self.post(messages.ProtocolConcluded(event.reason))
+
+    # what the app calls (worker threads, except drain_live/health)
+
+    def preflight(self) -> PreflightView:
+        """Topic health (from the runner's last health event), controller services, free disk."""
+        ctrl = self.runner.config.controller
+        link = self.runner.link
+        if ctrl.kind == "manual":
+            controller_ok, detail = True, "manual controller: the operator starts the walk"
+        else:
+            names = [ctrl.start_service, ctrl.stop_service] if ctrl.kind == "walk_steps" else [ctrl.stop_service]
+            missing = [n for n in names if not link.has_service(n)]
+            controller_ok = not missing
+            detail = "missing " + ", ".join(missing) if missing else f"{ctrl.kind} at {ctrl.node}"
+        disk = shutil.disk_usage(self.runner.data_dir if self.runner.data_dir.exists() else "/")
+        return PreflightView(self._health, controller_ok, detail, disk.free, str(self.runner.data_dir))
+
+    def log_override(self, problems: Sequence[str]) -> None:
+        """Store (and publish on /i3sa/events) that the operator overrode a failed pre-flight."""
+        self.store.add_event(self.session_id, "preflight_override", {"problems": list(problems)})
+        self.runner.link.publish_event(json.dumps({"kind": "preflight_override", "session": self.session_id,
+                                                   "problems": list(problems)}))
+
+    def progress(self) -> Progress:
+        return session_progress(self.store, self.session_id)
+
+    def start_trial(self) -> None:
+        self.runner.start_trial().result(timeout=CALL_TIMEOUT_S)
+
+    def stop(self, reason: str) -> None:
+        """Send the stop command now (returns at once; the runner ends a recording trial)."""
+        self.runner.stop(reason)
+
+    def enter_outcome(self, outcome: str, reason: str, note: str) -> None:
+        self._operator_outcome.set()
+        try:
+            self.runner.enter_outcome(outcome, reason, note).result(timeout=CALL_TIMEOUT_S)
+        finally:
+            self._operator_outcome.clear()
+
+    def confirm_reset(self) -> None:
+        self.runner.confirm_reset().result(timeout=CALL_TIMEOUT_S)
+
+    def note(self, text: str) -> None:
+        self.runner.note(text).result(timeout=CALL_TIMEOUT_S)
+
+    def health(self) -> tuple[TopicView, ...]:
+        return self._health
+
+    def drain_live(self) -> list[LiveReading]:
+        """The live readings received since the last call, oldest first."""
+        out = []
+        while self._live:
+            out.append(self._live.popleft())
+        return out
+
+    def close(self) -> None:
+        self.runner.unsubscribe(self._on_event)
+        self.runner.close()
+
+
+def open_session(request: SessionRequest, store: Store, post: Callable[[Any], None]) -> SessionAdapter:
+    """Create (or resume) the session of `request` and open its runner (starts the ROS link)."""
+    if request.resume_id:
+        session = store.get_session(request.resume_id)
+        if session is None:
+            raise KeyError(f"no session {request.resume_id}")
+        path = session.robot.config_path or session.robot.name
+        loaded = load_robot_config(path)
+        runner = SessionRunner(loaded, request.operator or session.operator, session_id=request.resume_id,
+                               store=store)
+    else:
+        loaded = load_robot_config(request.robot_path)
+        runner = SessionRunner(loaded, request.operator, store=store)
+    adapter = SessionAdapter(runner, store, post)
+    runner.open()
+    if not request.resume_id:
+        changes = {k: v for k, v in (("controller_name", request.controller_name),
+                                     ("controller_version", request.controller_version),
+                                     ("notes", request.notes)) if v}
+        if changes:
+            store.update_session(runner.session_id, **changes)
+    return adapter

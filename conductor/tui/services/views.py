@@ -1,0 +1,52 @@
+"""Plain view types the screens show, independent of the runner's own classes (the adapter converts)."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+from conductor.tui.widgets.topic_health import HealthLike, required_healthy
+
+
+@dataclass(frozen=True)
+class TopicView:
+    """One topic's health as the pre-flight and trial screens show it."""
+
+    name: str
+    type: str
+    required: bool
+    rate_hz: float
+    silent: bool
+    type_mismatch: bool
+
+
+@dataclass(frozen=True)
+class PreflightView:
+    """The pre-flight check: topics, controller reachability, free disk space."""
+
+    topics: Sequence[HealthLike] = field(default_factory=tuple)
+    controller_ok: bool = False
+    controller_detail: str = "not checked yet"
+    disk_free_bytes: int | None = None
+    disk_path: str = ""
+
+    @property
+    def topics_ok(self) -> bool:
+        return required_healthy(self.topics)
+
+    @property
+    def ready(self) -> bool:
+        """Every required topic healthy and the controller reachable."""
+        return self.topics_ok and self.controller_ok
+
+
+def format_bytes(n: int | None) -> str:
+    """`12.3 GB`-style text."""
+    if n is None:
+        return "unknown"
+    value = float(n)
+    for unit in ("B", "kB", "MB", "GB", "TB"):
+        if value < 1000 or unit == "TB":
+            return f"{value:.1f} {unit}"
+        value /= 1000
+    return f"{value:.1f} TB"

@@ -1,0 +1,30 @@
+"""The pre-trial checklist: the operator ticks each item (keys 1-3) before the trial can start."""
+
+from __future__ import annotations
+
+from textual.app import ComposeResult
+from textual.containers import Vertical
+from textual.widgets import Checkbox
+
+CHECKLIST_ITEMS = ("robot at the start line", "lift slack", "area clear")
+
+
+class Checklist(Vertical):
+    """Three checkboxes; `complete` once all are ticked, `clear()` before every trial."""
+
+    def compose(self) -> ComposeResult:
+        for i, item in enumerate(CHECKLIST_ITEMS, 1):
+            yield Checkbox(f"{i} {item}", id=f"check-{i}")
+
+    @property
+    def complete(self) -> bool:
+        return all(box.value for box in self.query(Checkbox))
+
+    def toggle(self, number: int) -> None:
+        """Tick or untick item `number` (1-based)."""
+        box = self.query_one(f"#check-{number}", Checkbox)
+        box.value = not box.value
+
+    def clear(self) -> None:
+        for box in self.query(Checkbox):
+            box.value = False
