@@ -1,11 +1,12 @@
 """Contact detection from the feet's normal forces, and touch-down / toe-off events (indicators.md §2).
 
 A foot is in contact while F_z >= 10 N (the I3SA paper's threshold). Debounce: contact and no-contact runs
-shorter than `min_duration` (default 40 ms, never fewer than 2 samples) are merged into their neighbours, blips
-first, then drop-outs. Why 40 ms: impact ringing and noise near the threshold flip the mask for a few ms to
-~20 ms after a touch-down, while the shortest genuine phases of walking (double support at the largest steps,
-~0.1 s; swing, >= 0.3 s) are far longer; at the 50 Hz of the REEM-C data it is 2 samples, which the spec's
-3-sample example (60 ms) brackets. The first and last runs are kept whatever their length (they are cut by the
+shorter than `min_duration` (default 60 ms, never fewer than 2 samples) are merged into their neighbours, blips
+first, then drop-outs. Why 60 ms: impact ringing and noise near the threshold flip the mask for a few ms to
+tens of ms around a touch-down, and the REEM-C logs show 40 ms (2-sample) lift-off blips of a loaded foot
+mid-stance (run 14/1, t = 8.5 s) that 40 ms would keep; the shortest genuine phases of walking (double support
+at the largest steps, >= 0.1 s; swing, >= 0.3 s) are well above 60 ms. At the 50 Hz of the REEM-C data it is
+the spec's 3-sample example. The first and last runs are kept whatever their length (they are cut by the
 recording, not by the gait). Event times are refined to the linear 10 N crossing between the two samples.
 """
 
@@ -18,7 +19,7 @@ import numpy as np
 from analysis.gait_events import GaitEvents
 
 CONTACT_THRESHOLD = 10.0  # N
-MIN_DURATION = 0.04  # s
+MIN_DURATION = 0.06  # s
 
 
 @dataclass(frozen=True)

@@ -136,7 +136,7 @@ def standing_pose() -> tuple[np.ndarray, float]:
 
 
 def write_bag(path: Path, duration: float = 25.0, storage: str = "mcap", rates=(500.0, 1000.0, 500.0),
-              mass: float = 48.0, sensor_height: float = 0.04, custom: dict[str, str] | None = None,
+              mass: float = 52.0, sensor_height: float = 0.04, custom: dict[str, str] | None = None,
               topics=("/joint_states", "/left_ankle_ft", "/right_ankle_ft", "/base_imu"),
               mutate=None) -> SyntheticTrial:
     """Write a synthetic trial as a rosbag2 (`storage` "mcap"/"sqlite3") or ROS 1 (`storage` "ros1") bag.
@@ -233,3 +233,27 @@ def load_biped(folder: Path):
 
     path = write_biped(folder)
     return load_robot_model(path, SoleFrame("left_sole_link", SOLE_POLYGON), SoleFrame("right_sole_link", SOLE_POLYGON))
+
+
+def write_config(folder: Path, name: str = "synthetic-biped") -> Path:
+    """A robot config YAML for the synthetic biped (URDF beside it); the wrench sensors sit 4 cm above the soles."""
+    folder = Path(folder)
+    write_biped(folder)
+    poly = [list(p) for p in SOLE_POLYGON]
+    path = folder / f"{name}.yaml"
+    path.write_text(
+        f"name: {name}\n"
+        "description: synthetic biped of the analysis tests\n"
+        "model: {file: synthetic_biped.urdf}\n"
+        f"leg_length: {THIGH + SHANK + ANKLE_HEIGHT}\n"
+        "mass: 52.0\n"
+        f"sole: {{left: {poly}, right: {poly}}}\n"
+        "topics:\n"
+        "  joint_states: {name: /joint_states}\n"
+        "  left_wrench: {name: /left_ankle_ft, sensor_frame: left_ft_sensor, sole_offset: [0.0, 0.0, 0.04]}\n"
+        "  right_wrench: {name: /right_ankle_ft, sensor_frame: right_ft_sensor, sole_offset: [0.0, 0.0, 0.04]}\n"
+        "  imu: {name: /base_imu, frame: base_link}\n"
+        "controller: {kind: manual}\n"
+        "step_times: {0.20: 1.0}\n"
+    )
+    return path

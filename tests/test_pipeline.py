@@ -1,0 +1,100 @@
+"""End to end: a synthetic bag through `analyze_trial` / `analyze_paths`, checked against the analytic schedule and
+CoP; the real REEM-C CSV runs through the same pipeline (skipped without the data)."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from analysis import synthetic_trial as st
+from analysis.events import detect_contacts
+from analysis.indicators import IndicatorConfig, compute_indicators
+from analysis.pipeline import (AnalysisSettings, analyze_paths, analyze_trial, load_model, wrench_convention)
+from analysis.preprocess import preprocess
+from analysis.sources.bag import BagTopics, read_bag
+from robot_config import load_robot_config
+
+DATA = Path(__file__).resolve().parents[1] / ".." / "shared" / "data" / "eb_hum_bench" / "tests"
+
+
+@pytest.fixture(scope="module")
+def setup(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("synthetic")
+    config = st.write_config(folder)
+    loaded = load_robot_config(config)
+    truth = st.write_bag(folder / "bag", duration=12.0, custom={"ratio": "0.25", "outcome": "success"})
+    return folder, loaded, load_model(loaded), truth
+
+
+def test_cop_and_events_match_the_analytic_signals(setup):
+    folder, loaded, model, truth = setup
+    trial = read_bag(folder / "bag", BagTopics.from_config(loaded.config), model.joint_names, rate=200.0)
+    ev = detect_contacts(trial.t, trial.left.force[:, 2], trial.right.force[:, 2])
+    full = preprocess(model, trial, ev.left, ev.right, torques=False)
+    cfg = IndicatorConfig(leg_length=loaded.config.leg_length, wrench=wrench_convention(loaded, model, csv=False))
+    ind = compute_indicators(model, full, ev.left, ev.right, cfg)
+    t = trial.t
+    fl, fr = st.vertical_loads(truth.sched, t, truth.weight)
+    cl, cr = st.cop_offsets(truth.sched.left, t), st.cop_offsets(truth.sched.right, t)
+    down = ev.left | ev.right
+    wl = np.where(ev.left, fl, 0.0)
+    wr = np.where(ev.right, fr, 0.0)
+    expected_x = (wl * cl + wr * cr) / (wl + wr)
+    expected_y = (wl * st.HIP_WIDTH - wr * st.HIP_WIDTH) / (wl + wr)
+    np.testing.assert_allclose(ind.cop[down, 0], expected_x[down], atol=1e-6)
+    np.testing.assert_allclose(ind.cop[down, 1], expected_y[down], atol=1e-6)
+    ss_l = ev.left & ~ev.right
+    d_expected = np.minimum.reduce([0.07 + 0 * cl, 0.12 - cl, cl + 0.09])
+    np.testing.assert_allclose(ind.d_bp[ss_l], d_expected[ss_l], atol=1e-6)
+
+
+def test_analyze_trial_cycles_and_table2(setup):
+    folder, loaded, model, truth = setup
+    result = analyze_trial(folder / "bag", loaded, model)
+    assert result.ratio == 0.25 and result.outcome == "success"
+    assert np.isclose(result.step_length, 0.25 * loaded.config.leg_length)
+    period = 2 * (truth.sched.single + truth.sched.double)
+    # right toe-offs at 1.5 + 2k; the first cycle starts after the first half-step (TD_R at 2.2) and ends by the last TO
+    assert result.cycles == 3
+    for (a, b), row in zip(result.cycle_times, result.table2):
+        assert abs((b - a) - period) < 0.011
+        assert 0.0 < row["min_d_bp"] <= 0.07 + 1e-9
+    assert result.curves["d_bp"].shape == (3, 101)
+    ge = result.gait_events
+    assert len(ge.r_heel_strike) == len(truth.sched.right)  # incl. the initial stance at t = 0
+
+
+def test_analyze_paths_groups_levels_in_parallel(setup, tmp_path):
+    folder, loaded, model, truth = setup
+    st.write_bag(tmp_path / "fall", duration=12.0, custom={"ratio": "0.25", "outcome": "fall"})
+    st.write_bag(tmp_path / "other", duration=12.0, custom={"ratio": "0.30", "outcome": "success"})
+    trials, levels = analyze_paths([folder / "bag", tmp_path / "fall", tmp_path / "other"], str(loaded.path), workers=2)
+    assert [t.outcome for t in trials] == ["success", "fall", "success"]
+    assert [lv.ratio for lv in levels] == [0.25, 0.30]
+    level = levels[0]
+    assert level.cycles == 3 and level.fall is not None and level.fall.source.endswith("fall")
+    np.testing.assert_allclose(level.bands["d_bp"].mean, trials[0].curves["d_bp"].mean(axis=0))
+
+
+@pytest.mark.parametrize("run", ["14/1", "24/1"])
+def test_reemc_csv_through_the_pipeline(run):
+    folder = DATA / "input" / "2021_02_19" / run
+    lua = DATA / "reemc_conf" / "reemc.lua"
+    if not folder.is_dir() or not lua.is_file():
+        pytest.skip("eb_hum_bench data not present")
+    loaded = load_robot_config("reemc")
+    model = load_model(loaded, lua)
+    result = analyze_trial(folder, loaded, model, AnalysisSettings(ratio=0.35 if run == "14/1" else 0.20))
+    assert result.cycles >= 5
+    touchdowns = len(result.gait_events.l_heel_strike) + len(result.gait_events.r_heel_strike)
+    assert touchdowns >= {"14/1": 14, "24/1": 24}[run]  # at least the commanded steps
+    if run == "14/1":  # the reference's own events: the right foot's (which define the cycles) agree within 4 samples
+        from analysis.gait_events import read_gait_events
+
+        ref = read_gait_events(folder / "gaitEvents.yaml")
+        for key in ("r_heel_strike", "r_toe_off"):
+            ours = np.array(getattr(result.gait_events, key))
+            for x in getattr(ref, key):
+                assert np.min(np.abs(ours - x)) < 0.08, (key, x)
+    mean_cycle = np.mean([b - a for a, b in result.cycle_times])
+    assert 1.5 < mean_cycle < 2.5  # two ~1 s steps per cycle (Table I)
