@@ -17,6 +17,7 @@ COMMANDS = (
     "conductor.commands.sim",
     "conductor.commands.sessions",
     "conductor.commands.rank",
+    "conductor.commands.report",
     "analysis.cli",
     "conductor.commands.analyze_session",
 )

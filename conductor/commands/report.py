@@ -1,0 +1,36 @@
+"""`i3sa report SESSION --out DIR`: the paper's figures (PNG + PDF) and Tables I and II (Markdown + CSV)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from db.store import Store
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    parser = sub.add_parser("report", help="figures and tables of a session (PNG, PDF, Markdown, CSV)",
+                            description="Write a session's report from its latest analysis: per indicator the "
+                            "normalised gait cycle per step size with its 95 %% band (PNG + PDF), Table I as run "
+                            "and Table II as measured (Markdown + CSV).")
+    parser.add_argument("session", help="session id, unique prefix, or `latest`")
+    parser.add_argument("--out", required=True, type=Path, help="output directory")
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from conductor.reports.report import ReportError, write_report  # matplotlib: loaded only for this command
+
+    store = Store.open()
+    try:
+        report = write_report(store, args.session, args.out)
+    except ReportError as exc:
+        print(f"i3sa report: {exc}", file=sys.stderr)
+        return 2
+    finally:
+        store.close()
+    print(f"session {report.session_id} (analysis {report.analysis_version}): {len(report.files)} files in {args.out}")
+    for path in report.files:
+        print(f"  {path}")
+    return 0

@@ -1,0 +1,1 @@
+"""Session reports: the paper's figures (normalised gait cycles with 95 % bands) and Tables I and II."""

@@ -1,0 +1,52 @@
+"""`write_report(store, session, out_dir)`: a session's figures and Tables I and II from its latest analysis."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from conductor.queries import load_session, session_detail
+from conductor.ranking import latest_run
+from conductor.reports.figures import write_figures
+from conductor.reports.tables import table1_csv, table1_markdown, table2_csv, table2_markdown
+from conductor.session_analysis import stored_levels
+
+
+class ReportError(RuntimeError):
+    """The report cannot be made (unknown session, no successful analysis)."""
+
+
+@dataclass(frozen=True)
+class Report:
+    """What was written: the session, the analysis version used and the files."""
+
+    session_id: str
+    analysis_version: str
+    files: tuple[Path, ...]
+
+
+def write_report(store, session_text: str, out_dir: Path) -> Report:
+    """Write Table I/II (Markdown + CSV) and the figures (PNG + PDF) of a session into `out_dir`."""
+    try:
+        session = load_session(store, session_text)
+    except LookupError as exc:
+        raise ReportError(str(exc.args[0])) from None
+    runs = store.analysis_runs(session.id)
+    run = latest_run(runs)
+    if run is None:
+        raise ReportError(f"session {session.id} has no successful analysis; run `i3sa analyze --session {session.id}`")
+    detail = session_detail(session, (), runs)
+    levels = stored_levels(run.results)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    texts = {
+        "table1.md": table1_markdown(detail.levels, session.robot.leg_length),
+        "table1.csv": table1_csv(detail.levels),
+        "table2.md": table2_markdown(levels),
+        "table2.csv": table2_csv(levels),
+    }
+    files = []
+    for name, text in texts.items():
+        (out_dir / name).write_text(text, encoding="utf-8")
+        files.append(out_dir / name)
+    files += write_figures(levels, out_dir)
+    return Report(session.id, run.version, tuple(files))

@@ -1,0 +1,91 @@
+"""Table I (the protocol as run) and Table II (the stability figures as measured), as Markdown and CSV text.
+
+Pure: built from `conductor.queries.LevelRow`s and `conductor.session_analysis.LevelAnalysis`es. Markdown uses
+the paper's units (cm, cm/s, 1/s); CSV keeps SI units (m, m/s, 1/s), `,`-separated, one row per level.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+from collections.abc import Sequence
+
+from conductor.queries import LevelRow
+from conductor.result_keys import TABLE2_KEYS, TABLE2_LABELS
+from conductor.session_analysis import LevelAnalysis
+
+PAPER_SCALE = {"m": (100.0, "cm"), "m/s": (100.0, "cm/s"), "1/s": (1.0, "1/s")}
+
+
+def _cell(value: float | None, digits: int) -> str:
+    return "-" if value is None or not math.isfinite(value) else f"{value:.{digits}f}"
+
+
+def step_cm(step_length: float) -> str:
+    """Step length in cm truncated to two decimals, as the paper prints it (30.0475 -> 30.04)."""
+    return f"{math.floor(step_length * 1e4 + 1e-6) / 100:.2f}"
+
+
+def _si(value: float | None) -> str:
+    return "" if value is None or not math.isfinite(value) else repr(float(value))
+
+
+def table1_markdown(levels: Sequence[LevelRow], leg_length: float) -> str:
+    """Table I as run: per level the step size (% leg, cm), steps, step time, distance covered and outcomes."""
+    lines = [
+        f"Table I (as run; leg length {leg_length:.4f} m)", "",
+        "| % leg | step length (cm) | steps | step time (s) | covered (m) | successes | falls | other |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for lv in levels:
+        lines.append(f"| {lv.ratio * 100:.0f} | {step_cm(lv.step_length)} | {lv.step_count} | {lv.step_time:.2f} | "
+                     f"{lv.step_count * lv.step_length:.2f} | {lv.successes} | {lv.falls} | {lv.uncounted} |")
+    return "\n".join(lines) + "\n"
+
+
+def table1_csv(levels: Sequence[LevelRow]) -> str:
+    """Table I as CSV (SI units)."""
+    out = io.StringIO()
+    writer = csv.writer(out, lineterminator="\n")
+    writer.writerow(["ratio", "step_length_m", "step_count", "step_time_s", "covered_m", "successes", "falls", "other"])
+    for lv in levels:
+        writer.writerow([f"{lv.ratio:.4f}", f"{lv.step_length:.6f}", lv.step_count, f"{lv.step_time:.4f}",
+                         f"{lv.step_count * lv.step_length:.4f}", lv.successes, lv.falls, lv.uncounted])
+    return out.getvalue()
+
+
+def table2_markdown(levels: Sequence[LevelAnalysis]) -> str:
+    """Table II as measured: mean ± SD over the gait cycles of each level's successful trials, paper units."""
+    heads = []
+    for key in TABLE2_KEYS:
+        label, unit = TABLE2_LABELS[key]
+        heads.append(f"{label} ({PAPER_SCALE[unit][1]})")
+    lines = ["Table II (as measured: mean ± SD over gait cycles)", "",
+             "| step length (cm) | cycles | " + " | ".join(heads) + " |", "|---|---|" + "---|" * len(heads)]
+    for lv in levels:
+        cells = []
+        for key in TABLE2_KEYS:
+            scale = PAPER_SCALE[TABLE2_LABELS[key][1]][0]
+            digits = 3 if TABLE2_LABELS[key][1] == "1/s" else 2
+            mean, sd = lv.table2.get(key, (None, None))
+            text = _cell(None if mean is None else mean * scale, digits)
+            if sd is not None and math.isfinite(sd) and text != "-":
+                text += f" ± {sd * scale:.{digits}f}"
+            cells.append(text)
+        lines.append(f"| {step_cm(lv.step_length)} ({lv.ratio * 100:.0f} %) | {lv.cycles} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def table2_csv(levels: Sequence[LevelAnalysis]) -> str:
+    """Table II as CSV: per level ratio, step length, cycles and `<key>_mean`/`<key>_sd` in SI units."""
+    out = io.StringIO()
+    writer = csv.writer(out, lineterminator="\n")
+    writer.writerow(["ratio", "step_length_m", "cycles", *[f"{k}_{s}" for k in TABLE2_KEYS for s in ("mean", "sd")]])
+    for lv in levels:
+        row = [f"{lv.ratio:.4f}", f"{lv.step_length:.6f}", lv.cycles]
+        for key in TABLE2_KEYS:
+            mean, sd = lv.table2.get(key, (None, None))
+            row += [_si(mean), _si(sd)]
+        writer.writerow(row)
+    return out.getvalue()
