@@ -1,0 +1,148 @@
+"""An in-process stand-in for `conductor.ros_link.RosLink`: scripted walks, no ROS, for session-runner tests.
+
+Each start call pops the next scripted result: `success` (status walking, then done), `fall` (walking, then
+fallen) or `silent` (every sensor stops: link loss). Sensors are published at `rate` Hz to the sinks.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from types import SimpleNamespace
+
+from conductor.bag_writer import typestore
+from conductor.walking import CallResult
+
+WALK_S = 0.15
+
+
+def sample_bytes(msgtype: str) -> bytes:
+    """CDR bytes of a default message of `msgtype`, with F_z = 200 N for wrenches and an upright IMU."""
+    store = typestore()
+    msg = _default(store, msgtype)
+    if msgtype == "geometry_msgs/msg/WrenchStamped":
+        msg.wrench.force.z = 200.0
+    if msgtype == "sensor_msgs/msg/Imu":
+        msg.orientation.w = 1.0
+    return bytes(store.serialize_cdr(msg, msgtype))
+
+
+def _default(store, msgtype: str):
+    """A message with every field at its zero value (rosbags classes need every field)."""
+    import numpy as np
+
+    cls = store.types[msgtype]
+    _consts, fields = store.fielddefs[msgtype]
+    values = {}
+    for name, desc in fields:
+        kind, spec = desc
+        if kind == 1:  # base type
+            base = spec[0] if isinstance(spec, tuple) else spec
+            values[name] = "" if base == "string" else (False if base == "bool" else 0)
+        elif kind == 2:  # nested message
+            values[name] = _default(store, spec)
+        elif kind == 3:  # fixed array
+            sub, length = spec
+            values[name] = np.zeros(length) if sub[0] == 1 else [_default(store, sub[1]) for _ in range(length)]
+        else:  # sequence
+            sub, _bound = spec
+            values[name] = np.zeros(0) if sub[0] == 1 and sub[1] not in ("string",) else []
+    return cls(**values)
+
+
+class FakeLink:
+    """Duck-typed RosLink (see the module docstring)."""
+
+    def __init__(self, config, plan: list[str], rate: float = 200.0) -> None:
+        self.config = config
+        self.plan = list(plan)
+        self.rate = rate
+        self.topics = {t.name: t for t in config.topics.all()}
+        self.payload = {t.name: sample_bytes(t.type) for t in config.topics.all() if t.required}
+        self.last = {name: 0 for name in self.topics}
+        self.sinks: list = []
+        self.status_listeners: list = []
+        self.calls: list[str] = []
+        self.published: list[str] = []
+        self.silent = False
+        self.closed = threading.Event()
+        self.thread: threading.Thread | None = None
+
+    def start(self) -> None:
+        self.thread = threading.Thread(target=self._publish, daemon=True)
+        self.thread.start()
+
+    def close(self) -> None:
+        self.closed.set()
+
+    def _publish(self) -> None:
+        while not self.closed.is_set():
+            if not self.silent:
+                for name, data in self.payload.items():
+                    t = time.time_ns()
+                    self.last[name] = t
+                    for sink in list(self.sinks):
+                        sink(name, t, data)
+            time.sleep(1.0 / self.rate)
+
+    def add_sink(self, sink) -> None:
+        self.sinks.append(sink)
+
+    def remove_sink(self, sink) -> None:
+        self.sinks = [s for s in self.sinks if s is not sink]
+
+    def add_status_listener(self, listener) -> None:
+        self.status_listeners.append(listener)
+
+    def _status(self, text: str) -> None:
+        for listener in self.status_listeners:
+            listener(text)
+
+    def health(self):
+        now = time.time_ns()
+        out = []
+        for name, spec in self.topics.items():
+            age = (now - self.last[name]) / 1e9 if self.last[name] else None
+            silent = age is None or age > spec.max_silence
+            out.append(SimpleNamespace(name=name, type=spec.type, required=spec.required, rate_hz=self.rate,
+                                       age_s=age, silent=silent, type_mismatch=False, published_types=(),
+                                       ok=not silent))
+        return out
+
+    def last_message_ns(self):
+        return dict(self.last)
+
+    def publisher_qos(self, topic):
+        return []
+
+    def has_service(self, name: str) -> bool:
+        return not self.silent
+
+    def publish_event(self, text: str) -> None:
+        self.published.append(text)
+
+    def set_parameters(self, node, values, timeout):
+        self.calls.append("params")
+        return CallResult(True, "set")
+
+    def publish_path(self, topic, frame_id, poses):
+        self.calls.append("path")
+
+    def call_trigger(self, service: str, timeout: float) -> CallResult:
+        action = service.rsplit("/", 1)[-1]
+        self.calls.append(action)
+        if self.silent:
+            time.sleep(min(timeout, 0.05))
+            return CallResult(False, f"service {service} not available")
+        if action == "start":
+            result = self.plan.pop(0)
+            threading.Thread(target=self._walk, args=(result,), daemon=True).start()
+        return CallResult(True, action)
+
+    def _walk(self, result: str) -> None:
+        self._status("walking")
+        time.sleep(WALK_S)
+        if result == "silent":
+            self.silent = True
+        else:
+            self._status("done" if result == "success" else "fallen")

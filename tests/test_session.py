@@ -1,0 +1,184 @@
+"""The session runner driven end to end on an in-process fake link: lifecycle, records, faults and resume."""
+
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+
+import pytest
+from rosbags.highlevel import AnyReader
+
+from conductor.autopilot import Autopilot
+from conductor.bag_writer import typestore
+from conductor.protocol import Outcome
+from conductor.recorder import EVENTS_TOPIC, RecordedTopic, TrialRecorder
+from conductor.session import Phase, RunnerError, SessionRunner
+from conductor.session_events import Fault, StopSent, TrialEnded
+from db.store import Store
+from robot_config.loader import parse_robot_config
+from tests.fake_link import FakeLink
+
+REPO = Path(__file__).resolve().parent.parent
+
+
+def short_config(tmp_path: Path, max_ratio: float = 0.30):
+    """sim-reemc with a 0.6 m walk and three levels (0.20, 0.25, 0.30), written to tmp_path."""
+    text = (REPO / "configs" / "robots" / "sim-reemc.yaml").read_text()
+    text = text.replace("file: models/sim_biped.urdf", f"file: {REPO / 'configs/robots/models/sim_biped.urdf'}")
+    text = text.replace("  max_ratio: 0.60", f"  max_ratio: {max_ratio}\n  distance: 0.6")
+    path = tmp_path / "short.yaml"
+    path.write_text(text)
+    return parse_robot_config(text, path)
+
+
+def wait_for(predicate, timeout: float = 10.0) -> None:
+    deadline = time.monotonic() + timeout
+    while not predicate():
+        if time.monotonic() > deadline:
+            raise AssertionError("condition not reached")
+        time.sleep(0.01)
+
+
+def bag_events(bag: Path) -> list[dict]:
+    with AnyReader([bag], default_typestore=typestore()) as reader:
+        return [json.loads(reader.deserialize(raw, c.msgtype).data)
+                for c, _t, raw in reader.messages() if c.topic == EVENTS_TOPIC]
+
+
+def test_autopilot_runs_the_protocol_to_the_first_failed_level(tmp_path: Path, data_dir: Path) -> None:
+    loaded = short_config(tmp_path)
+    link = FakeLink(loaded.config, ["success"] * 4 + ["fall"])
+    runner = SessionRunner(loaded, "op", link=link)
+    pilot = Autopilot(runner, out=lambda _line: None)
+    runner.open()
+    assert pilot.run()
+    store = Store.open()
+    trials = store.trials(runner.session_id)
+    runner.close()
+    assert [(t.ratio, t.attempt, t.trial_number, t.outcome) for t in trials] == [
+        (0.2, 1, 1, "success"), (0.2, 2, 2, "success"), (0.2, 3, 3, "success"),
+        (0.25, 1, 1, "success"), (0.25, 2, 2, "fall")]
+    session = store.get_session(runner.session_id)
+    assert session.state == "concluded" and session.highest_ratio == 0.2 and session.ended_ratio == 0.25
+    assert link.calls.count("start") == 5 and "stop" in link.calls
+    assert [t.state for t in trials] == ["reset"] * 4 + ["outcome"]
+    for trial in trials:
+        assert trial.detected_outcome == trial.outcome
+        kinds = [e["kind"] for e in bag_events(Path(trial.bag_path))]
+        assert kinds[:3] == ["recording_started", "trial_started", "command_sent"]
+        assert kinds[-2:] == ["trial_ended", "outcome"]
+    assert "fall_detected" in [e["kind"] for e in bag_events(Path(trials[-1].bag_path))]
+    store.close()
+
+
+def test_calls_that_do_not_fit_the_phase_are_refused(tmp_path: Path, data_dir: Path) -> None:
+    loaded = short_config(tmp_path)
+    runner = SessionRunner(loaded, "op", link=FakeLink(loaded.config, ["success"]))
+    runner.open()
+    try:
+        with pytest.raises(RunnerError, match="expected ended"):
+            runner.enter_outcome(Outcome.SUCCESS).result(5)
+        with pytest.raises(RunnerError, match="expected awaiting_reset"):
+            runner.confirm_reset().result(5)
+    finally:
+        runner.close()
+
+
+def test_operator_stop_ends_the_trial_and_invalid_is_repeated(tmp_path: Path, data_dir: Path) -> None:
+    loaded = short_config(tmp_path)
+    link = FakeLink(loaded.config, ["success", "success"])
+    link._walk = lambda result: None  # the robot walks forever until stopped
+    runner = SessionRunner(loaded, "op", link=link)
+    events = runner.event_queue()
+    runner.open()
+    try:
+        assert runner.wait_until_ready(5).ok
+        runner.start_trial().result(5)
+        runner.stop("operator key").result(5)
+        wait_for(lambda: runner.phase is Phase.ENDED)
+        assert runner.detected is Outcome.ABORTED
+        runner.enter_outcome(Outcome.INVALID, reason="tether caught", note="retry").result(5)
+        runner.confirm_reset().result(5)
+        assert runner.phase is Phase.READY
+        assert (runner.current.attempt, runner.current.trial_number) == (1, 2)
+        seen = []
+        while not events.empty():
+            seen.append(events.get())
+        assert any(isinstance(e, StopSent) and e.reason == "operator key" for e in seen)
+        assert any(isinstance(e, TrialEnded) and e.detected is Outcome.ABORTED for e in seen)
+    finally:
+        runner.close()
+    store = Store.open()
+    [first, second] = store.trials(runner.session_id)
+    assert (first.outcome, first.invalid_reason, first.notes, first.state) == ("invalid", "tether caught",
+                                                                               "retry", "reset")
+    assert second.state == "ready"
+    store.close()
+
+
+def test_link_loss_sends_stop_and_records_aborted(tmp_path: Path, data_dir: Path) -> None:
+    loaded = short_config(tmp_path)
+    link = FakeLink(loaded.config, ["silent"])
+    runner = SessionRunner(loaded, "op", link=link)
+    events = runner.event_queue()
+    runner.open()
+    try:
+        assert runner.wait_until_ready(5).ok
+        runner.start_trial().result(5)
+        wait_for(lambda: runner.phase is Phase.AWAITING_RESET)
+        seen = []
+        while not events.empty():
+            seen.append(events.get())
+        faults = [e for e in seen if isinstance(e, Fault)]
+        assert faults and faults[0].fault == "link_lost"
+        assert "stop" in link.calls
+        assert runner.state.attempt == 1
+    finally:
+        runner.close()
+    store = Store.open()
+    [trial] = store.trials(runner.session_id)
+    assert trial.outcome == "aborted" and trial.detected_outcome == "aborted"
+    assert "link_lost_detected" in [e.kind for e in store.events(runner.session_id, trial.id)]
+    store.close()
+
+
+def test_resume_after_a_crash_continues_at_the_same_level_and_attempt(tmp_path: Path, data_dir: Path) -> None:
+    loaded = short_config(tmp_path)
+    runner = SessionRunner(loaded, "op", link=FakeLink(loaded.config, ["success"] * 4))
+    pilot = Autopilot(runner, out=lambda _line: None)
+    runner.open()
+    for _ in range(4):
+        runner.wait_until_ready(5)
+        runner.start_trial().result(5)
+        wait_for(lambda: runner.phase is Phase.ENDED)
+        pilot.runner.enter_outcome(runner.detected).result(5)
+        runner.confirm_reset().result(5)
+    session_id = runner.session_id
+    crashed = runner.current
+    runner.close()
+    # what a crash in the middle of trial 5 leaves: the trial recording, its bag open and unclosed
+    store = Store.open()
+    store.update_trial(crashed.trial_id, state="recording")
+    recorder = TrialRecorder(crashed.bag_path, [RecordedTopic("/base_imu", "sensor_msgs/msg/Imu")],
+                             {"session": session_id}, flush_period=0.05)
+    recorder.open()
+    time.sleep(0.3)
+    recorder.flush_period = 3600
+    store.close()
+
+    resumed = SessionRunner(loaded, "op", session_id=session_id, link=FakeLink(loaded.config, ["success"]))
+    opened = resumed.open()
+    try:
+        assert opened.resumed and opened.recovered == (str(crashed.bag_path),)
+        assert resumed.phase is Phase.AWAITING_RESET
+        resumed.confirm_reset().result(5)
+        assert resumed.current.level == crashed.level
+        assert resumed.current.attempt == crashed.attempt == 2
+        assert resumed.current.trial_number == crashed.trial_number + 1
+    finally:
+        resumed.close()
+    store = Store.open()
+    assert store.get_trial(crashed.trial_id).outcome == "interrupted"
+    assert (Path(str(crashed.bag_path) + ".broken")).is_dir()
+    store.close()
