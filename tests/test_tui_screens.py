@@ -1,0 +1,136 @@
+"""The TUI's store-backed screens and modals, driven with Textual's pilot (no robot needed)."""
+
+from __future__ import annotations
+
+import pytest
+from textual.widgets import DataTable, Input, OptionList
+
+from conductor.tui.app import I3saApp
+from conductor.tui.screens.help import HelpScreen
+from conductor.tui.screens.modals import OutcomeEntry, OutcomeModal
+from conductor.tui.screens.results import ResultsScreen
+from conductor.tui.screens.start import StartScreen
+from conductor.tui.services.records import session_progress
+from db.store import Store
+from robot_config import list_configs
+from tui_helpers import stored_session, wait_for
+
+
+@pytest.fixture
+def store(data_dir):
+    s = Store.open()
+    yield s
+    s.close()
+
+
+async def test_start_screen_lists_every_robot_config_and_preselects(store):
+    app = I3saApp(store=store, robot="sim-small", operator="ana")
+    async with app.run_test() as pilot:
+        await wait_for(pilot, lambda: isinstance(app.screen, StartScreen), what="start screen")
+        robots = app.screen.query_one("#robots", OptionList)
+        names = [robots.get_option_at_index(i).id for i in range(robots.option_count)]
+        assert names == sorted(p.stem for p in list_configs())
+        assert names[robots.highlighted] == "sim-small"
+        assert app.screen.query_one("#operator", Input).value == "ana"
+
+
+async def test_resumable_sessions_show_robot_level_and_attempt(store):
+    # 3 successes pass 20 %; a success and an invalid (not counted) at 25 % leave its attempt 2 next.
+    resumable = stored_session(store, "sim-reemc", ["success", "success", "success", "success", "invalid"])
+    stored_session(store, "sim-small", ["success", "fall"], state="concluded")
+    app = I3saApp(store=store)
+    async with app.run_test() as pilot:
+        await wait_for(pilot, lambda: isinstance(app.screen, StartScreen), what="start screen")
+        await app.workers.wait_for_complete()
+        table = app.screen.query_one("#resumable", DataTable)
+        await wait_for(pilot, lambda: table.row_count == 1, what="one resumable session")
+        assert table.get_row_at(0) == [resumable, "sim-reemc", "ana", "25 %", "2", "5"]
+
+
+async def test_new_session_needs_an_operator(store):
+    app = I3saApp(store=store, robot="sim-reemc", operator="")
+    opened = []
+    app.begin_session = opened.append
+    async with app.run_test(notifications=True) as pilot:
+        await wait_for(pilot, lambda: isinstance(app.screen, StartScreen), what="start screen")
+        await pilot.press("ctrl+n")
+        assert opened == []
+        assert app.screen.query_one("#operator", Input).has_focus
+        await pilot.press(*"bea", "tab", *"wpg", "tab", *"2.0", "tab", *"dry run", "enter")
+        assert len(opened) == 1
+        request = opened[0]
+        assert (request.operator, request.controller_name, request.controller_version, request.notes) == (
+            "bea", "wpg", "2.0", "dry run")
+        assert request.robot_path.stem == "sim-reemc"
+
+
+async def test_results_browser_drills_into_session_trials_and_events(store):
+    sid = stored_session(store, "sim-reemc", ["success", "invalid", "fall"], state="concluded")
+    app = I3saApp(store=store)
+    async with app.run_test() as pilot:
+        await wait_for(pilot, lambda: isinstance(app.screen, StartScreen), what="start screen")
+        await pilot.press("f2")
+        await wait_for(pilot, lambda: isinstance(app.screen, ResultsScreen), what="results screen")
+        sessions = app.screen.query_one("#sessions", DataTable)
+        await wait_for(pilot, lambda: sessions.row_count == 1, what="the stored session")
+        assert sessions.get_row_at(0)[1:5] == ["sim-reemc", "ana", "concluded", "3"]
+        await pilot.press("enter")
+        trials = app.screen.query_one("#trials", DataTable)
+        await wait_for(pilot, lambda: trials.row_count == 3, what="the session's trials")
+        assert [trials.get_row_at(i)[3] for i in range(3)] == ["✓ success", "∅ invalid", "✗ fall"]
+        await pilot.press("down", "enter")
+        detail = app.screen.query_one("#trial-detail")
+        await wait_for(pilot, lambda: "events:" in str(detail.render()), what="the trial detail")
+        text = str(detail.render())
+        second = store.trials(sid)[1]
+        assert f"note {second.id}" in text and "outcome" in text and "trial_started" in text
+        await pilot.press("escape", "escape", "escape")
+        await wait_for(pilot, lambda: isinstance(app.screen, StartScreen), what="back at the start")
+
+
+async def test_help_opens_from_every_main_screen(store):
+    app = I3saApp(store=store)
+    async with app.run_test() as pilot:
+        await wait_for(pilot, lambda: isinstance(app.screen, StartScreen), what="start screen")
+        await pilot.press("f1")
+        await wait_for(pilot, lambda: isinstance(app.screen, HelpScreen), what="help")
+        await pilot.press("escape")
+        await pilot.press("f2")
+        await wait_for(pilot, lambda: isinstance(app.screen, ResultsScreen), what="results")
+        await pilot.press("question_mark")
+        await wait_for(pilot, lambda: isinstance(app.screen, HelpScreen), what="help over results")
+
+
+@pytest.mark.parametrize("detected, keys, expected", [
+    ("success", ["enter"], OutcomeEntry("success", "", "")),
+    ("fall", ["s", "enter"], OutcomeEntry("success", "", "")),
+    ("aborted", ["enter"], OutcomeEntry("aborted", "", "")),
+    (None, ["i", *"tether", "tab", *"caught", "enter"], OutcomeEntry("invalid", "tether", "caught")),
+])
+async def test_outcome_modal_is_prefilled_and_invalid_needs_a_reason(store, detected, keys, expected):
+    app = I3saApp(store=store)
+    results = []
+    async with app.run_test() as pilot:
+        await wait_for(pilot, lambda: isinstance(app.screen, StartScreen), what="start screen")
+        app.push_screen(OutcomeModal(detected=detected), results.append)
+        await wait_for(pilot, lambda: isinstance(app.screen, OutcomeModal), what="outcome modal")
+        if detected is None:
+            await pilot.press("i", "enter")
+            assert results == [] and isinstance(app.screen, OutcomeModal)
+            await pilot.press("shift+tab")
+        await pilot.press(*keys)
+        await wait_for(pilot, lambda: bool(results), what="the entry")
+    assert results == [expected]
+
+
+def test_progress_of_a_stored_session_follows_the_protocol_rules(store):
+    sid = stored_session(store, "sim-reemc", ["success", "invalid", "success", "success", "success"])
+    progress = session_progress(store, sid)
+    assert progress.current == 1 and not progress.concluded
+    assert [r.marks for r in progress.rows] == ["✓ ∅ ✓ ✓", "✓"]
+    assert progress.expected_steps == 19  # 25 % of 0.86 m: ceil(4 / 0.215)
+    assert "attempt 2 (trial 2)" in progress.heading
+    assert progress.score == "best 20 %; running at 25 %"
+    ended = session_progress(store, stored_session(store, "sim-reemc", ["success"] * 3 + ["success", "fall"]))
+    assert ended.concluded and ended.current is None
+    assert ended.score == "best 20 %; ended 25 % attempt 2"

@@ -1,0 +1,49 @@
+"""Helpers shared by the TUI tests: waiting on conditions (never on pause counts) and stored sessions."""
+
+from __future__ import annotations
+
+import asyncio
+import time
+from collections.abc import Callable, Sequence
+
+from conductor.protocol import schedule_for
+from db.store import Store
+from robot_config import load_robot_config
+
+
+async def wait_for(pilot, condition: Callable[[], bool], timeout: float = 20.0, what: str = "") -> None:
+    """Let the app run until `condition()` holds; fail with `what` after `timeout` seconds."""
+    deadline = time.monotonic() + timeout
+    while not condition():
+        if time.monotonic() > deadline:
+            raise AssertionError(f"timed out after {timeout} s waiting for {what or condition}")
+        await pilot.pause(0.02)
+        await asyncio.sleep(0)
+
+
+def stored_session(store: Store, robot: str, outcomes: Sequence[str | None], *, operator: str = "ana",
+                   state: str = "active") -> str:
+    """A session of `robot` with one trial per outcome, at the levels the protocol rules put them."""
+    from conductor.protocol import Outcome, record, rules_from_config, start
+
+    loaded = load_robot_config(robot)
+    cfg = loaded.config
+    levels = schedule_for(cfg)
+    row = store.robot_for_config(cfg.name, loaded.text, str(loaded.path), cfg.leg_length, cfg.mass)
+    session = store.create_session(row.id, operator, controller_name="walk_steps", controller_version="1.2")
+    proto = start(rules_from_config(cfg), len(levels))
+    for outcome in outcomes:
+        level = levels[proto.level_index]
+        trial = store.create_trial(session.id, level_index=level.index, ratio=level.ratio,
+                                   step_length=level.step_length, step_count=level.step_count,
+                                   step_time=level.step_time, attempt=proto.attempt,
+                                   trial_number=proto.trial_number)
+        store.add_event(session.id, "trial_started", {"level": level.index}, trial_id=trial.id)
+        if outcome is not None:
+            store.update_trial(trial.id, state="reset", outcome=outcome, detected_outcome=outcome,
+                               notes=f"note {trial.id}")
+            store.add_event(session.id, "outcome", {"outcome": outcome}, trial_id=trial.id)
+            proto = record(proto, Outcome(outcome))
+    if state != "active":
+        store.update_session(session.id, state=state)
+    return session.id
