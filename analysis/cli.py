@@ -1,0 +1,162 @@
+"""`i3sa analyze PATH... --robot CONFIG [--model FILE] [--json] [--out DIR]`: per-trial and per-level results.
+
+Recordings from the recorder carry their level and outcome (bag custom data); CSV folders given in one call form
+one level of successful trials (`--ratio` names it). `--json` prints one object with `trials` and `levels`;
+`--out` writes EUROBENCH PI YAML files and the normalised curves (`analysis.pi_export`). A progress bar goes to
+stderr when it is a terminal.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+from analysis.aggregate import TABLE2_KEYS
+
+TABLE2_UNITS = {"min_d_bp": ("cm", 100), "min_d_bc": ("cm", 100), "min_d_bf": ("cm", 100), "max_dd_bf": ("cm/s", 100),
+                "max_abs_am_x": ("1/s", 1), "max_abs_am_y": ("1/s", 1), "max_abs_am_z": ("1/s", 1)}
+
+
+def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
+    """Register the `analyze` subcommand."""
+    parser = sub.add_parser("analyze", help="analyse recordings (bags or EUROBENCH CSV folders) with the I3SA indicators",
+                            description=__doc__.split("\n\n")[1] if __doc__ else None)
+    parser.add_argument("paths", nargs="+", metavar="PATH", help="rosbag2 directory, .mcap/.db3/.bag file or CSV trial folder")
+    parser.add_argument("--robot", required=True, metavar="CONFIG", help="robot config name or YAML path")
+    parser.add_argument("--model", metavar="FILE", help="model file (URDF or RBDL Lua) overriding the config's")
+    parser.add_argument("--json", action="store_true", help="print one JSON object with `trials` and `levels`")
+    parser.add_argument("--out", metavar="DIR", help="write EUROBENCH PI YAML files and curves CSV here")
+    parser.add_argument("--ratio", type=float, help="level ratio of sources that do not carry one (CSV folders)")
+    parser.add_argument("--rate", type=float, default=200.0,
+                        help="resample bags to this rate in Hz (default 200; 0 keeps the wrench stamps)")
+    parser.add_argument("--recorded-events", action="store_true",
+                        help="use the recording's gaitEvents.yaml instead of detecting contacts at 10 N")
+    parser.add_argument("--cp-variant", choices=("V1", "V2"), default="V2", help="capture point: textbook (V1) or I3SA's (V2)")
+    parser.add_argument("--workers", type=int, help="parallel processes (default: all usable cores)")
+    parser.set_defaults(func=run)
+    return parser
+
+
+def _num(value: float | None) -> float | None:
+    return None if value is None or not math.isfinite(float(value)) else float(value)
+
+
+def trial_json(result) -> dict:
+    """The JSON form of a `TrialResult`."""
+    return {
+        "source": result.source,
+        "outcome": result.outcome,
+        "ratio": _num(result.ratio),
+        "step_length": _num(result.step_length),
+        "duration": result.duration,
+        "events": result.gait_events.as_dict(),
+        "cycles": result.cycles,
+        "cycle_times": [list(c) for c in result.cycle_times],
+        "per_cycle": {key: [_num(row[key]) for row in result.table2] for key in TABLE2_KEYS},
+        "tipping_time": _num(result.tipping_time),
+    }
+
+
+def level_json(level) -> dict:
+    """The JSON form of a `LevelResult` (Table II in SI units: m, m/s, 1/s)."""
+    return {
+        "ratio": _num(level.ratio),
+        "step_length": _num(level.step_length),
+        "cycles": level.cycles,
+        "trials": list(level.trials),
+        "table2": {key: {"mean": _num(v["mean"]), "sd": _num(v["sd"]), "n": v["n"]} for key, v in level.table2.items()},
+        "fall": None if level.fall is None else {"source": level.fall.source, "tipping_time": _num(level.fall.tipping_time)},
+    }
+
+
+def text_report(trials, levels) -> str:
+    """A human-readable summary in the paper's units (cm, cm/s, 1/s)."""
+    lines = []
+    for r in trials:
+        lines.append(f"{r.source}: {r.outcome}, {r.duration:.1f} s, {r.cycles} cycles"
+                     + (f", tipping at {r.tipping_time:.2f} s" if r.tipping_time is not None else ""))
+    header = ["step", "cycles"] + [f"{k} [{TABLE2_UNITS[k][0]}]" for k in TABLE2_KEYS]
+    lines.append("")
+    lines.append(" | ".join(header))
+    for lv in levels:
+        step = "?" if lv.step_length is None else f"{lv.step_length * 100:.2f} cm"
+        cells = [step, str(lv.cycles)]
+        for key in TABLE2_KEYS:
+            unit, scale = TABLE2_UNITS[key]
+            m, s = lv.table2[key]["mean"], lv.table2[key]["sd"]
+            digits = 2 if scale == 100 else 3
+            cells.append("-" if not math.isfinite(m) else f"{m * scale:.{digits}f} ± {s * scale:.{digits}f}"
+                         if math.isfinite(s) else f"{m * scale:.{digits}f}")
+        lines.append(" | ".join(cells))
+    return "\n".join(lines)
+
+
+class Progress:
+    """A one-line progress bar on stderr, drawn only when stderr is a terminal."""
+
+    def __init__(self, stream=None) -> None:
+        self.stream = stream or sys.stderr
+        self.enabled = bool(getattr(self.stream, "isatty", lambda: False)())
+
+    def __call__(self, done: int, total: int) -> None:
+        if not self.enabled:
+            return
+        width = 30
+        filled = int(width * done / max(total, 1))
+        self.stream.write(f"\ranalysing [{'#' * filled}{'.' * (width - filled)}] {done}/{total}")
+        if done == total:
+            self.stream.write("\n")
+        self.stream.flush()
+
+
+def run(args: argparse.Namespace) -> int:
+    """Handle `i3sa analyze PATH...`; exit status 2 for unreadable input."""
+    from analysis.model import ModelError
+    from analysis.pipeline import AnalysisSettings, analyze_paths
+    from analysis.pi_export import export
+    from analysis.preprocess import PreprocessError
+    from analysis.sources.errors import SourceError
+    from robot_config import find_config
+
+    paths = list(getattr(args, "paths", None) or [])
+    if not paths or not getattr(args, "robot", None):
+        print("i3sa analyze: give PATH... and --robot CONFIG", file=sys.stderr)
+        return 2
+    missing = [p for p in paths if not Path(p).exists()]
+    if missing:
+        print(f"i3sa analyze: no such recording: {', '.join(missing)}", file=sys.stderr)
+        return 2
+    settings = AnalysisSettings(rate=args.rate or None, recorded_events=args.recorded_events, cp_variant=args.cp_variant,
+                                ratio=args.ratio)
+    try:
+        config_path = find_config(args.robot)
+        trials, levels = analyze_paths(paths, str(config_path), args.model, settings, workers=args.workers,
+                                       progress=Progress())
+    except (SourceError, ModelError, PreprocessError, ValueError, FileNotFoundError) as exc:
+        print(f"i3sa analyze: {exc}", file=sys.stderr)
+        return 2
+    if args.out:
+        export(args.out, trials, levels)
+    if args.json:
+        print(json.dumps({"trials": [trial_json(r) for r in trials], "levels": [level_json(lv) for lv in levels]}))
+    else:
+        print(text_report(trials, levels))
+        if args.out:
+            print(f"\nEUROBENCH files written to {args.out}")
+    return 0
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run `analyze` on its own (without the `i3sa` dispatcher)."""
+    parser = argparse.ArgumentParser(prog="i3sa")
+    add_parser(parser.add_subparsers(dest="command"))
+    args = parser.parse_args(["analyze", *(argv or [])])
+    return int(args.func(args))
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))

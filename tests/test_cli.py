@@ -1,0 +1,82 @@
+"""`i3sa analyze` through `analysis.cli.main`: JSON shape and values, EUROBENCH files, errors, no bar off a tty."""
+
+import json
+
+import numpy as np
+import pytest
+import yaml
+
+from analysis import synthetic_trial as st
+from analysis.aggregate import TABLE2_KEYS
+from analysis.cli import Progress, main
+
+
+@pytest.fixture(scope="module")
+def recordings(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("cli")
+    config = st.write_config(folder)
+    st.write_bag(folder / "a", duration=12.0, custom={"ratio": "0.25", "outcome": "success"})
+    st.write_bag(folder / "b", duration=12.0, storage="sqlite3", custom={"ratio": "0.25", "outcome": "success"})
+    return folder, config
+
+
+def test_json_output(recordings, capsys):
+    folder, config = recordings
+    assert main([str(folder / "a"), str(folder / "b"), "--robot", str(config), "--json", "--workers", "1"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert set(doc) == {"trials", "levels"}
+    assert [t["cycles"] for t in doc["trials"]] == [3, 3]
+    assert set(doc["trials"][0]["events"]) == {"l_heel_strike", "l_toe_off", "r_heel_strike", "r_toe_off"}
+    (level,) = doc["levels"]
+    assert level["ratio"] == 0.25 and level["cycles"] == 6
+    assert np.isclose(level["step_length"], 0.25 * (st.THIGH + st.SHANK + st.ANKLE_HEIGHT))
+    assert set(level["table2"]) == set(TABLE2_KEYS)
+    # the CoP of the synthetic walk never leaves the soles, and stays < 7 cm (half sole width) from the edge
+    assert 0.0 < level["table2"]["min_d_bp"]["mean"] <= 0.07
+    per_cycle = doc["trials"][0]["per_cycle"]["min_d_bp"] + doc["trials"][1]["per_cycle"]["min_d_bp"]
+    assert np.isclose(level["table2"]["min_d_bp"]["mean"], np.mean(per_cycle))
+
+
+def test_out_writes_eurobench_files(recordings, tmp_path, capsys):
+    folder, config = recordings
+    out = tmp_path / "out"
+    assert main([str(folder / "a"), "--robot", str(config), "--out", str(out)]) == 0
+    assert "min_d_bp" in capsys.readouterr().out
+    level = out / "levels" / "ratio_0.25"
+    doc = yaml.safe_load((level / "min_d_bf.yaml").read_text())
+    assert doc["type"] == "vector" and doc["label"] == ["mean", "sd"] and len(doc["value"]) == 2
+    trial = next((out / "trials").iterdir())
+    per_cycle = yaml.safe_load((trial / "max_abs_am_y.yaml").read_text())
+    assert per_cycle["label"] == ["cycle_1", "cycle_2", "cycle_3"]
+    header = (level / "curves.csv").read_text().splitlines()[0].split(";")
+    assert header[:3] == ["s", "d_bp_mean", "d_bp_sd"] and len((level / "curves.csv").read_text().splitlines()) == 102
+    assert set(yaml.safe_load((trial / "gaitEvents.yaml").read_text())) == {"l_heel_strike", "l_toe_off", "r_heel_strike", "r_toe_off"}
+
+
+def test_bad_input_exit_codes(recordings, tmp_path, capsys):
+    folder, config = recordings
+    assert main([str(tmp_path / "missing"), "--robot", str(config)]) == 2
+    assert "no such recording" in capsys.readouterr().err
+    (tmp_path / "junk.bag").write_bytes(b"junk")
+    assert main([str(tmp_path / "junk.bag"), "--robot", str(config)]) == 2
+    assert "junk.bag" in capsys.readouterr().err
+
+
+def test_progress_bar_only_on_a_terminal():
+    class Stream:
+        def __init__(self, tty):
+            self.tty, self.text = tty, ""
+
+        def isatty(self):
+            return self.tty
+
+        def write(self, s):
+            self.text += s
+
+        def flush(self):
+            pass
+
+    off, on = Stream(False), Stream(True)
+    Progress(off)(1, 2)
+    Progress(on)(2, 2)
+    assert off.text == "" and "2/2" in on.text
