@@ -2,7 +2,13 @@
 
 `compute_indicators(robot, trial, contact_left, contact_right, config)` is the single entry point used by the
 pipeline: it runs the Pinocchio quantities once per sample (CoM, centroidal momentum and inertia, foot poses
-and velocities), then evaluates every indicator vectorised over the samples.
+and velocities), then evaluates every indicator vectorised over the samples. Decisions (details in each module):
+CoP from steps 1–4 with a configurable wrench frame (`cop`); BoS = hull of the sole corners of the feet in
+contact, world xy (`support`); center of support r_S = stance sole centre in SS, midpoint of the sole centres in
+DS, used by CP, FPE and orbital energy; CP V2 by default (`capture_point`); FPE by grid + bracketed refinement
+(`fpe`); d/dt d_BF piecewise per support phase (`smoothing`); stance foot in DS = the trailing foot (`phases`);
+flight samples get NaN CoP, distances and stance-foot velocity. The model mass is used for all dynamics;
+`norm_mass` (77.5 kg for REEM-C) only for the AM normalisation (indicators.md §1).
 """
 
 from __future__ import annotations
@@ -16,7 +22,7 @@ from analysis import capture_point as cpm
 from analysis.angular_momentum import normalised_angular_momentum
 from analysis.cop import combined_cop, foot_cop
 from analysis.foot_velocity import stance_angular_velocity
-from analysis.fpe import foot_placement_estimator
+from analysis.fpe import SOLVERS, foot_placement_estimator
 from analysis.model import RobotModel
 from analysis.orbital_energy import orbital_energy
 from analysis.phases import Phase, phases_from_contacts, stance_foot
@@ -172,6 +178,10 @@ def compute_indicators(
     config: IndicatorConfig,
 ) -> Indicators:
     """Compute every per-sample indicator of `trial` (q and v required) given per-sample contact masks."""
+    if config.cp_variant not in ("V1", "V2"):
+        raise ValueError(f"unknown capture-point variant '{config.cp_variant}' (expected V1 or V2)")
+    if config.fpe_solver not in SOLVERS:
+        raise ValueError(f"unknown FPE solver '{config.fpe_solver}' (expected one of {', '.join(SOLVERS)})")
     if trial.v is None:
         raise ValueError(f"{trial.source}: no velocities (run preprocessing first)")
     if tuple(trial.joint_names) != robot.joint_names:
@@ -209,10 +219,8 @@ def compute_indicators(
         fpe_pt[valid], u[valid], eps[valid] = res.r_f, res.u, res.projection_error
     if config.cp_variant == "V1":
         cp = cpm.capture_point_v1(kin.com, kin.vcom, r_s, g)
-    elif config.cp_variant == "V2":
-        cp = cpm.capture_point_v2(kin.com, kin.vcom, r_s, u, g)
     else:
-        raise ValueError(f"unknown capture-point variant '{config.cp_variant}' (expected V1 or V2)")
+        cp = cpm.capture_point_v2(kin.com, kin.vcom, r_s, u, g)
 
     dist = support_distances(robot, kin, phase, np.stack([cop, cp, fpe_pt], axis=1))
     d_bf = dist[:, 2]
