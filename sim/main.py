@@ -1,0 +1,90 @@
+"""`i3sa sim` / `python -m sim`: run the simulated biped as the ROS 2 node `walking_controller`.
+
+Loads the robot config (a path or a name such as sim-reemc), builds the model and serves until SIGINT or
+SIGTERM, then shuts its own rclpy context down cleanly and returns 0.
+"""
+
+from __future__ import annotations
+
+import argparse
+import signal
+import sys
+import threading
+
+from robot_config.loader import ConfigError, load_robot_config
+from robot_config.paths import DEFAULT_ROBOT
+from sim.model import SimModelError, load_sim_model
+from sim.params import SimConfigError, SimParams, params_from_config
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The command line of `i3sa sim`."""
+    p = argparse.ArgumentParser(prog="i3sa sim", description="Run the simulated biped (ROS 2 node walking_controller).")
+    p.add_argument("--robot", default=DEFAULT_ROBOT, help="robot config file or name (default %(default)s)")
+    p.add_argument("--speed", type=float, default=1.0, help="sim seconds per wall-clock second (default 1)")
+    p.add_argument("--seed", type=int, default=None, help="random seed (default: the config's sim.seed)")
+    return p
+
+
+def load(robot: str) -> tuple[object, SimParams]:
+    """The sim model and parameters of a robot config; raises ConfigError/SimConfigError/SimModelError."""
+    loaded = load_robot_config(robot)
+    params = params_from_config(loaded)
+    sm = load_sim_model(loaded.model_path)
+    if abs(sm.sensor_height - params.wrench_sensor_height) > 1e-6:
+        raise SimConfigError(
+            f"{loaded.path}: sim.wrench_sensor_height = {params.wrench_sensor_height} m, but the model"
+            f" {loaded.model_path} has its ankle F/T frames {sm.sensor_height:.4f} m above the soles"
+        )
+    for key, frame in (("topics.left_wrench.sensor_frame", params.topics.left_sensor_frame),
+                       ("topics.right_wrench.sensor_frame", params.topics.right_sensor_frame)):
+        if not sm.model.existFrame(frame):
+            raise SimConfigError(f"{loaded.path}: {key}: frame {frame!r} is not in the model {loaded.model_path}")
+    if abs(sm.leg_length - params.leg_length) > 0.01:
+        raise SimConfigError(
+            f"{loaded.path}: leg_length = {params.leg_length} m, but the model {loaded.model_path} has"
+            f" {sm.leg_length:.4f} m from sole to base_link"
+        )
+    return sm, params
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the sim until SIGINT/SIGTERM; 0 on a clean stop, 2 on a bad config or argument."""
+    args = build_parser().parse_args(argv)
+    if args.speed <= 0:
+        print("i3sa sim: --speed must be positive", file=sys.stderr)
+        return 2
+    try:
+        sm, params = load(args.robot)
+    except (ConfigError, SimConfigError, SimModelError) as exc:
+        print(f"i3sa sim: {exc}", file=sys.stderr)
+        return 2
+    import rclpy
+    from rclpy.context import Context
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.signals import SignalHandlerOptions
+
+    from sim.node import WalkingController
+
+    seed = params.seed if args.seed is None else args.seed
+    stop = threading.Event()
+    previous = {s: signal.signal(s, lambda *_: stop.set()) for s in (signal.SIGINT, signal.SIGTERM)}
+    context = Context()
+    rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
+    executor = SingleThreadedExecutor(context=context)
+    controller = WalkingController(context, sm, params, args.speed, seed)
+    executor.add_node(controller.node)
+    print(f"i3sa sim: walking_controller ready ({args.robot}, {params.base_rate:g} Hz grid, speed {args.speed:g},"
+          f" seed {seed})", flush=True)
+    try:
+        while not stop.is_set():
+            executor.spin_once(timeout_sec=0.05)
+    finally:
+        executor.remove_node(controller.node)
+        controller.destroy()
+        executor.shutdown()
+        context.try_shutdown()
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+    print("i3sa sim: stopped", flush=True)
+    return 0
