@@ -61,7 +61,7 @@ class SummaryScreen(Screen):
         self.query_one("#summary-levels", ProgressTable).set_rows(self.rows, None, self.successes_needed)
         table = self.query_one("#table2", DataTable)
         table.add_columns("% leg", "d_BP", "d_BC", "d_BF", "dd_BF", "|AMx|", "|AMy|", "|AMz|")
-        table.add_row("–", "analysis results appear here when available", *[""] * 6)
+        self.query_one("#table2-box").border_subtitle = "not analysed yet: press a"
         self.load_stored()
 
     @work(thread=True, exclusive=True, group="summary-stored")
@@ -111,6 +111,7 @@ class SummaryScreen(Screen):
     def show_table2(self, rows: Sequence[Table2Row]) -> None:
         table = self.query_one("#table2", DataTable)
         table.clear()
+        self.query_one("#table2-box").border_subtitle = f"{len(rows)} level(s)"
         for r in rows:
             table.add_row(f"{r.percent}", *[("–" if v is None else f"{v:.2f}") for v in r.values])
 

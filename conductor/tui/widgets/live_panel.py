@@ -75,7 +75,7 @@ class LivePanel(Vertical):
                     f"tilt     –\nCoP–BoS  –")
         else:
             margin = "–" if r.cop_margin is None else f"{r.cop_margin * 100:+.1f} cm"
-            low = f"  (min {min(self._margins):+.1f} cm)" if self._margins else ""
+            low = f" (min {min(self._margins):+.1f})" if self._margins else ""
             text = (f"status   {self.status}\nelapsed  {r.elapsed:6.2f} s\n"
                     f"touch-downs  {r.touchdowns} / {self.expected_steps}\n"
                     f"tilt     {r.tilt_deg:5.1f}°\nCoP–BoS  {margin}{low}")

@@ -39,18 +39,23 @@ class ProgressTable(DataTable):
     def __init__(self, **kwargs) -> None:
         super().__init__(cursor_type="row", zebra_stripes=False, **kwargs)
 
+    def _ensure_columns(self) -> None:
+        if not self.columns:
+            self.add_columns("% leg", "step cm", "trials", "✓", "✗", "status")
+
     def on_mount(self) -> None:
-        self.add_columns("% leg", "step", "steps", "trials", "✓", "✗", "status")
+        self._ensure_columns()
 
     def set_rows(self, rows: Sequence[LevelRow], current: int | None, successes_needed: int = 3) -> None:
         """Show the level rows; `current` is the level index of the next trial (None once concluded)."""
+        self._ensure_columns()
         self.clear()
         for row in rows:
             status = level_status(row, current, successes_needed)
             style = {"passed": "green", "failed": "red", "current": "bold reverse"}.get(status, "")
             self.add_row(
                 Text(f"{row.level.percent}", style=style), f"{row.level.step_length_cm:.2f}",
-                f"{row.level.step_count}", marks_text(row), f"{row.successes}", f"{row.falls}",
+                marks_text(row), f"{row.successes}", f"{row.falls}",
                 Text(status, style=style), key=str(row.level.index),
             )
         if current is not None and any(r.level.index == current for r in rows):

@@ -15,11 +15,16 @@ class ScheduleTable(DataTable):
     def __init__(self, **kwargs) -> None:
         super().__init__(cursor_type="none", zebra_stripes=True, **kwargs)
 
+    def _ensure_columns(self) -> None:
+        if not self.columns:
+            self.add_columns("% leg", "step", "steps", "time", "covered")
+
     def on_mount(self) -> None:
-        self.add_columns("% leg", "step", "steps", "step time", "covered")
+        self._ensure_columns()
 
     def set_levels(self, levels: Sequence[Level]) -> None:
         """Show `levels` (replaces the rows)."""
+        self._ensure_columns()
         self.clear()
         for lv in levels:
             self.add_row(f"{lv.percent}", f"{lv.step_length_cm:.2f} cm", f"{lv.step_count}",

@@ -47,6 +47,11 @@ def required_healthy(health: Sequence[HealthLike]) -> bool:
     return bool(health) and all(health_state(h).word == "ok" for h in health if h.required)
 
 
+def short_name(topic: str) -> str:
+    """The last two segments of a topic name, without the leading slash (fits the trial screen)."""
+    return "/".join(topic.strip("/").split("/")[-2:])
+
+
 def short_type(msgtype: str) -> str:
     """`sensor_msgs/msg/Imu` -> `sensor_msgs/Imu` (fits 80 columns)."""
     return msgtype.replace("/msg/", "/")
@@ -59,26 +64,40 @@ class TopicHealthTable(DataTable):
         super().__init__(cursor_type="none", **kwargs)
         self.compact = compact
 
-    def on_mount(self) -> None:
+    def _ensure_columns(self) -> None:
+        if self.columns:
+            return
+        self.add_column("topic", key="topic")
         if self.compact:
-            self.add_column("topic", key="topic")
-        else:
-            self.add_column("topic", key="topic")
-            self.add_column("type", key="type")
-            self.add_column("req", key="req")
+            self.add_column("state", key="state")
+            return
+        self.add_column("type", key="type")
         self.add_column("rate", key="rate")
         self.add_column("state", key="state")
 
+    def on_mount(self) -> None:
+        self._ensure_columns()
+
     def update_health(self, health: Sequence[HealthLike]) -> None:
-        """Show the latest snapshot (rows are updated in place, so the table does not flicker)."""
+        """Show the latest snapshot (rows are updated in place, so the table does not flicker).
+
+        Optional topics are dimmed; the compact form (trial screen) shows the rate when ok, else the state.
+        """
+        self._ensure_columns()
         for h in health:
             state = health_state(h)
-            rate = Text(f"{h.rate_hz:7.1f} Hz", justify="right")
-            word = Text(state.word, style=state.style)
+            word = Text(state.word if not self.compact else state.word.replace("wrong", "bad"), style=state.style)
+            name = Text(short_name(h.name) if self.compact else h.name, style="" if h.required else "dim")
+            if self.compact:
+                cell = Text(f"{h.rate_hz:.0f} Hz", style=state.style) if state.word == "ok" else word
+                if h.name in self.rows:
+                    self.update_cell(h.name, "state", cell)
+                else:
+                    self.add_row(name, cell, key=h.name)
+                continue
+            rate = Text(f"{h.rate_hz:.1f} Hz", justify="right")
             if h.name in self.rows:
                 self.update_cell(h.name, "rate", rate)
                 self.update_cell(h.name, "state", word)
-            elif self.compact:
-                self.add_row(h.name, rate, word, key=h.name)
             else:
-                self.add_row(h.name, short_type(h.type), "yes" if h.required else "no", rate, word, key=h.name)
+                self.add_row(name, short_type(h.type), rate, word, key=h.name)
