@@ -22,6 +22,7 @@ import dataclasses
 
 import numpy as np
 import pinocchio as pin
+from scipy.interpolate import make_smoothing_spline
 from scipy.spatial.transform import Rotation
 
 from analysis.base_coordinates import continuous_quaternions
@@ -103,9 +104,27 @@ def reconstruct_base(robot: RobotModel, trial: TrialData, contact_left: np.ndarr
     return np.hstack([pos, quat])
 
 
+def spline(t: np.ndarray, y: np.ndarray, lam: float | None):
+    """One cubic smoothing spline through every column of y (n, k) at once (a fixed λ shares the fit's
+    system across columns; GCV needs one fit per column and goes through `analysis.smoothing`)."""
+    if lam is None:
+        return None
+    return make_smoothing_spline(t, y, lam=lam, axis=0)
+
+
+def derivatives(t: np.ndarray, y: np.ndarray, lam: float | None, orders: tuple[int, ...]) -> list[np.ndarray]:
+    """The requested derivatives of the smoothing spline(s) of y (n, k), evaluated at t."""
+    if y.shape[1] == 0:
+        return [np.zeros_like(y) for _ in orders]
+    fit = spline(t, y, lam)
+    if fit is None:
+        return [smoothed_derivative(t, y, lam=None, order=o) for o in orders]
+    return [fit(t, nu=o) for o in orders]
+
+
 def quaternion_body_rate(t: np.ndarray, quat: np.ndarray, lam: float | None) -> np.ndarray:
     """(n, 3) body-frame angular velocity from a quaternion (x, y, z, w) trajectory: 2 conj(q) dq/dt."""
-    dq = smoothed_derivative(t, quat, lam=lam)
+    (dq,) = derivatives(t, quat, lam, (1,))
     x, y, z, w = quat.T
     dx, dy, dz, dw = dq.T
     return 2 * np.column_stack([w * dx - x * dw - y * dz + z * dy,
@@ -113,18 +132,30 @@ def quaternion_body_rate(t: np.ndarray, quat: np.ndarray, lam: float | None) -> 
                                 w * dz - x * dy + y * dx - z * dw])
 
 
-def rates(t: np.ndarray, q: np.ndarray, gyro: np.ndarray | None, lam: float | None) -> tuple[np.ndarray, np.ndarray]:
-    """(v, a) of a configuration trajectory by smoothing splines; base rates in body axes."""
+def rates(t: np.ndarray, q: np.ndarray, gyro: np.ndarray | None, lam: float | None,
+          accelerations: bool = True, joints: bool = True) -> tuple[np.ndarray, np.ndarray | None]:
+    """(v, a) of a configuration trajectory by smoothing splines; base rates in body axes.
+
+    `joints=False` leaves the joint columns of v NaN (recorded ones are kept by the caller); `accelerations=False`
+    returns a = None.
+    """
     rot = Rotation.from_quat(q[:, 3:7]).as_matrix()
-    dp = smoothed_derivative(t, q[:, :3], lam=lam)
-    ddp = smoothed_derivative(t, q[:, :3], lam=lam, order=2)
+    orders = (1, 2) if accelerations else (1,)
+    cols = q[:, :3] if not joints else np.hstack([q[:, :3], q[:, 7:]])
+    fits = derivatives(t, cols, lam, orders)
+    dp = fits[0][:, :3]
     w = gyro if gyro is not None else quaternion_body_rate(t, q[:, 3:7], lam)
-    dw = smoothed_derivative(t, w, lam=lam)
     v_lin = np.einsum("nji,nj->ni", rot, dp)
+    nj = q.shape[1] - 7
+    dj = fits[0][:, 3:] if joints else np.full((t.size, nj), np.nan)
+    v = np.hstack([v_lin, w, dj])
+    if not accelerations:
+        return v, None
+    ddp = fits[1][:, :3]
+    (dw,) = derivatives(t, w, lam, (1,))
     a_lin = np.einsum("nji,nj->ni", rot, ddp) - np.cross(w, v_lin)
-    dj = smoothed_derivative(t, q[:, 7:], lam=lam) if q.shape[1] > 7 else np.zeros((t.size, 0))
-    ddj = smoothed_derivative(t, q[:, 7:], lam=lam, order=2) if q.shape[1] > 7 else np.zeros((t.size, 0))
-    return np.hstack([v_lin, w, dj]), np.hstack([a_lin, dw, ddj])
+    ddj = fits[1][:, 3:] if joints else np.full((t.size, nj), np.nan)
+    return v, np.hstack([a_lin, dw, ddj])
 
 
 def inverse_dynamics(robot: RobotModel, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> np.ndarray:
@@ -158,9 +189,10 @@ def preprocess(robot: RobotModel, trial: TrialData, contact_left: np.ndarray, co
     need_a = torques and (a is None or not np.all(np.isfinite(a)))
     if need_v or need_a:
         gyro = trial.imu.angular_velocity if (trial.imu is not None and imu_is_base) else None
-        v_fit, a_fit = rates(trial.t, q, gyro, lam_value)
+        joints_needed = need_a or v is None or not np.all(np.isfinite(v[:, 6:]))
+        v_fit, a_fit = rates(trial.t, q, gyro, lam_value, accelerations=need_a, joints=joints_needed)
         v = v_fit if v is None else np.where(np.isfinite(v), v, v_fit)
-        if torques:
+        if need_a:
             a = a_fit if a is None else np.where(np.isfinite(a), a, a_fit)
     tau = trial.tau
     if torques and (tau is None or not np.all(np.isfinite(tau))):
