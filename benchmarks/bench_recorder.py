@@ -1,0 +1,186 @@
+"""Recorder throughput: highest rate over 4 topics recorded with zero loss, next to a bare counting subscriber.
+
+For a ladder of per-topic rates, a publisher process sends exactly N messages on each of 4 sensor topics
+(JointState, 2 x WrenchStamped, Imu; reliable). The same run measures two receivers in turn: a bare rclpy raw
+subscriber that only counts (the ceiling), and the conductor's `RosLink` + `TrialRecorder` writing an MCAP bag
+(counted from what the recorder wrote). A rate passes when every message arrived. Reports the highest passing
+rate of each and their ratio. Run: `python -m benchmarks bench_recorder` (or `make bench`).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import random
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from pathlib import Path
+
+RATES_HZ = (1000, 2000, 3000, 4000, 6000, 8000)
+DURATION_S = 2.0
+TOPICS = {
+    "/joint_states": "sensor_msgs/msg/JointState",
+    "/left_ankle_ft": "geometry_msgs/msg/WrenchStamped",
+    "/right_ankle_ft": "geometry_msgs/msg/WrenchStamped",
+    "/base_imu": "sensor_msgs/msg/Imu",
+}
+
+
+def _isolate() -> None:
+    os.environ.setdefault("ROS_DOMAIN_ID", str(random.randint(1, 100)))
+    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    os.environ.setdefault("ROS_STATIC_PEERS", "127.0.0.1")
+    os.environ.pop("ROS_LOCALHOST_ONLY", None)
+
+
+def publish(rate: float, count: int) -> None:
+    """The publisher process: `count` messages per topic at `rate` Hz each, then a JSON line of what it sent."""
+    import rclpy
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    from rclpy.serialization import serialize_message
+
+    from conductor.ros_link import message_class
+
+    rclpy.init()
+    node = rclpy.create_node("bench_publisher")
+    qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+    pubs, payloads = [], []
+    for name, msgtype in TOPICS.items():
+        cls = message_class(msgtype)
+        msg = cls()
+        if msgtype.endswith("JointState"):
+            msg.name = [f"joint_{i}" for i in range(12)]
+            msg.position = msg.velocity = msg.effort = [0.1] * 12
+        pubs.append(node.create_publisher(cls, name, qos))
+        payloads.append(serialize_message(msg))
+    deadline = time.monotonic() + 20
+    while any(p.get_subscription_count() == 0 for p in pubs) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    time.sleep(1.0)
+    start = time.monotonic()
+    sent = 0
+    while sent < count:
+        due = min(count, int((time.monotonic() - start) * rate) + 1)
+        while sent < due:
+            for pub, payload in zip(pubs, payloads):
+                pub.publish(payload)
+            sent += 1
+        time.sleep(0.0005)
+    elapsed = time.monotonic() - start
+    print(json.dumps({"per_topic": sent, "seconds": elapsed}), flush=True)
+    time.sleep(1.5)
+    node.destroy_node()
+    rclpy.try_shutdown()
+
+
+class BareCounter:
+    """The ceiling: rclpy raw subscriptions whose callbacks only count."""
+
+    def __init__(self) -> None:
+        import rclpy
+        from rclpy.context import Context
+        from rclpy.executors import SingleThreadedExecutor
+
+        from conductor.ros_link import SUBSCRIPTION_DEPTH, _reliable, message_class
+
+        self.context = Context()
+        rclpy.init(context=self.context)
+        self.node = rclpy.create_node("bench_bare", context=self.context)
+        self.counts = {name: 0 for name in TOPICS}
+        for name, msgtype in TOPICS.items():
+            self.node.create_subscription(message_class(msgtype), name, self._counter(name),
+                                          _reliable(SUBSCRIPTION_DEPTH), raw=True)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self.running = True
+        self.thread = threading.Thread(target=self._spin, daemon=True)
+        self.thread.start()
+
+    def _counter(self, name: str):
+        def count(_raw: bytes) -> None:
+            self.counts[name] += 1
+        return count
+
+    def _spin(self) -> None:
+        while self.running:
+            self.executor.spin_once(timeout_sec=0.05)
+
+    def finish(self) -> dict[str, int]:
+        self.running = False
+        self.thread.join()
+        self.executor.shutdown()
+        self.node.destroy_node()
+        self.context.try_shutdown()
+        return dict(self.counts)
+
+
+class RecorderReceiver:
+    """What the conductor runs: the robot link feeding a trial recorder (counts = messages written)."""
+
+    def __init__(self, bag: Path) -> None:
+        from conductor.recorder import RecordedTopic, TrialRecorder
+        from conductor.ros_link import RosLink
+        from robot_config import load_robot_config
+
+        self.link = RosLink(load_robot_config("sim-reemc").config, node_name="bench_recorder")
+        self.link.start()
+        self.recorder = TrialRecorder(bag, [RecordedTopic(n, t) for n, t in TOPICS.items()], {"bench": "1"})
+        self.recorder.open()
+        self.link.add_sink(self.recorder.put)
+
+    def finish(self) -> dict[str, int]:
+        self.link.remove_sink(self.recorder.put)
+        summary = self.recorder.close()
+        self.link.close()
+        return {name: summary.counts.get(name, 0) for name in TOPICS}
+
+
+def trial(make_receiver, rate: int) -> tuple[bool, float, dict[str, int], int]:
+    """One rate against one receiver: (no loss, achieved rate per topic, received counts, sent per topic)."""
+    count = int(rate * DURATION_S)
+    receiver = make_receiver()
+    proc = subprocess.Popen([sys.executable, "-m", "benchmarks.bench_recorder", "--publish", str(rate), str(count)],
+                            stdout=subprocess.PIPE, text=True, cwd=Path(__file__).resolve().parent.parent)
+    out, _ = proc.communicate(timeout=120)
+    time.sleep(0.5)
+    received = receiver.finish()
+    report = json.loads(out.strip().splitlines()[-1])
+    sent = report["per_topic"]
+    return all(v == sent for v in received.values()), sent / report["seconds"], received, sent
+
+
+def ladder(name: str, make_receiver) -> int:
+    """Climb the rate ladder until a rate loses messages; returns the highest lossless rate per topic."""
+    best = 0
+    for rate in RATES_HZ:
+        ok, achieved, received, sent = trial(make_receiver, rate)
+        lost = sum(sent - v for v in received.values())
+        print(f"  {name:9s} {rate:5d} Hz/topic (published at {achieved:7.0f} Hz): "
+              f"{'no loss' if ok else f'lost {lost} of {4 * sent}'}", flush=True)
+        if not ok:
+            break
+        best = rate
+    return best
+
+
+def main() -> int:
+    """Run the benchmark; returns 0 (it measures, it does not judge), 1 if the recorder cannot do 1 kHz."""
+    _isolate()
+    with tempfile.TemporaryDirectory() as tmp:
+        bags = iter(Path(tmp) / f"bag{i}" for i in range(100))
+        bare = ladder("bare", BareCounter)
+        recorder = ladder("recorder", lambda: RecorderReceiver(next(bags)))
+    ratio = recorder / bare if bare else float("nan")
+    print(f"highest lossless rate over 4 topics: bare subscriber {bare} Hz/topic ({4 * bare} msg/s), "
+          f"recorder {recorder} Hz/topic ({4 * recorder} msg/s), ratio {ratio:.2f}", flush=True)
+    return 0 if recorder >= 1000 else 1
+
+
+if __name__ == "__main__":
+    if len(sys.argv) == 4 and sys.argv[1] == "--publish":
+        publish(float(sys.argv[2]), int(sys.argv[3]))
+    else:
+        sys.exit(main())
