@@ -38,11 +38,16 @@ def foot_cop(
     return sole_position + np.einsum("nij,nj->ni", sole_rotation, p_sole)
 
 
-def combined_cop(cops: np.ndarray, normal_forces: np.ndarray, in_contact: np.ndarray) -> np.ndarray:
-    """(n, 3) CoP of all feet in contact: Σ F_z,j p_j / Σ F_z,j.
+def combined_cop(
+    cops: np.ndarray, normal_forces: np.ndarray, in_contact: np.ndarray, min_force: float = 10.0
+) -> np.ndarray:
+    """(n, 3) CoP of the loaded feet in contact: Σ F_z,j p_j / Σ F_z,j over feet with F_z,j ≥ min_force.
 
-    cops (f, n, 3) per-foot CoPs, normal_forces (f, n) world F_z, in_contact (f, n) bool. NaN with no contact.
+    cops (f, n, 3) per-foot CoPs, normal_forces (f, n) world F_z, in_contact (f, n) bool (the debounced contact).
+    A foot counted in contact by the debounce but reading less than `min_force` in this sample (impact ringing
+    can briefly read negative) carries no load and is left out (§3 step 4). NaN where no foot qualifies.
     """
+    in_contact = np.asarray(in_contact, dtype=bool) & (normal_forces >= min_force)
     w = np.where(in_contact, normal_forces, 0.0)
     p = np.where(in_contact[..., None], np.nan_to_num(cops), 0.0)
     total = w.sum(axis=0)

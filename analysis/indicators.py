@@ -53,7 +53,9 @@ class IndicatorConfig:
     `leg_length` (m) and `norm_mass` (kg, None = model mass) normalise the angular momentum (§8).
     `cp_variant` "V1" textbook ICP or "V2" I3SA's FPE-direction CP (§5). `fpe_solver` "bracketed" (grid scan +
     bracketed refinement), "brentq" (scipy per sample) or "pattern15" (RBDL's 15-step search, to reproduce I3SA).
-    `smoothing_lam` is the smoothing-spline λ for d/dt d_BF (None = GCV).
+    `smoothing_lam` is the smoothing-spline λ for d/dt d_BF, in the data's time base (None = GCV, ~0.5 ms per
+    sample: pass a fixed λ for long recordings). `cop_min_force` (N): a foot enters the combined CoP in a sample
+    only if it reads at least this normal force.
     """
 
     leg_length: float
@@ -64,6 +66,7 @@ class IndicatorConfig:
     wrench: WrenchConvention = field(default_factory=WrenchConvention)
     smoothing_lam: float | None = None
     min_phase_samples: int = 5
+    cop_min_force: float = 10.0
 
 
 @dataclass(frozen=True)
@@ -205,7 +208,7 @@ def compute_indicators(
         for j, w in enumerate(wrenches)
     ])
     fz = np.stack([np.einsum("nij,nj->ni", kin.wrench_rotation[j], w.force)[:, 2] for j, w in enumerate(wrenches)])
-    cop = combined_cop(cops, fz, np.stack([contact_left, contact_right]))
+    cop = combined_cop(cops, fz, np.stack([contact_left, contact_right]), config.cop_min_force)
 
     valid = np.isfinite(r_s).all(axis=1)
     fpe_pt = np.full((trial.n, 3), np.nan)

@@ -84,3 +84,11 @@ def test_static_robot_support_wrench_cop_is_com_projection():
     mass = sum(i.mass for i in model.inertias)
     np.testing.assert_allclose(wrench_cop(one(f_w), one(m_o), one(np.zeros(3)))[0], com[:2], atol=1e-10)
     np.testing.assert_allclose(f_w[2], mass * 9.81, rtol=1e-12)
+
+
+def test_unloaded_foot_is_left_out_of_the_combined_cop():
+    cops = np.array([[[0.1, 0.0, 0.0]], [[0.3, 0.2, 0.0]]])
+    contact = np.ones((2, 1), bool)
+    np.testing.assert_allclose(combined_cop(cops, np.array([[400.0], [-60.0]]), contact)[0], [0.1, 0.0, 0.0])
+    np.testing.assert_allclose(combined_cop(cops, np.array([[400.0], [5.0]]), contact, min_force=10.0)[0], [0.1, 0.0, 0.0])
+    np.testing.assert_allclose(combined_cop(cops, np.array([[100.0], [100.0]]), contact)[0], [0.2, 0.1, 0.0])
