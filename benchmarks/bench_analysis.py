@@ -1,0 +1,97 @@
+"""Analysis speed: one 25 s trial (synthetic bag at default rates, REEM-C CSV) vs merely reading it; a 20-trial session.
+
+Targets (issue 6): < 2 s per 25 s trial on one core, < 20 s for a 20-trial session on both cores. The bag is
+the synthetic 12-joint biped (`analysis.synthetic_trial`: joint states 500 Hz, wrenches 1 kHz, IMU 500 Hz,
+no base pose, so the base is reconstructed from IMU + stance kinematics).
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import tempfile
+import time
+from pathlib import Path
+
+from rosbags.highlevel import AnyReader
+from rosbags.typesys import Stores, get_typestore
+
+from analysis import synthetic_trial as st
+from analysis.pipeline import AnalysisSettings, analyze_paths, analyze_trial, load_model
+from analysis.sources.csv_folder import read_csv_folder
+from robot_config import load_robot_config
+
+ROOT = Path(__file__).resolve().parents[1]
+REEMC = ROOT / ".." / "shared" / "data" / "eb_hum_bench" / "tests"
+
+
+def best_of(fn, repeat: int = 3) -> float:
+    """The fastest of `repeat` wall-clock timings of fn() (s)."""
+    times = []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - start)
+    return min(times)
+
+
+def read_raw(path: Path) -> int:
+    """Iterate every message of a bag without deserialising (the floor of any bag analysis)."""
+    count = 0
+    with AnyReader([path], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as reader:
+        for _ in reader.messages():
+            count += 1
+    return count
+
+
+def main() -> int:
+    work = Path(tempfile.mkdtemp(prefix="i3sa-bench-"))
+    try:
+        config = st.write_config(work)
+        loaded = load_robot_config(config)
+        t0 = time.perf_counter()
+        model = load_model(loaded)
+        print(f"model load (synthetic biped URDF): {time.perf_counter() - t0:.3f} s")
+        bag = work / "trial"
+        t0 = time.perf_counter()
+        st.write_bag(bag, duration=25.0, custom={"ratio": "0.25", "outcome": "success"})
+        print(f"writing the 25 s synthetic bag: {time.perf_counter() - t0:.2f} s")
+        raw = best_of(lambda: read_raw(bag))
+        print(f"synthetic 25 s bag: read raw messages {raw:.3f} s")
+        for label, settings in (("200 Hz analysis rate (default)", AnalysisSettings()),
+                                ("1 kHz wrench time base", AnalysisSettings(rate=None))):
+            t = best_of(lambda: analyze_trial(bag, loaded, model, settings), repeat=2)
+            print(f"synthetic 25 s bag: analyse, {label}: {t:.3f} s ({t / raw:.1f}x raw read; target < 2 s)")
+
+        folder = REEMC / "input" / "2021_02_19" / "14" / "1"
+        lua = REEMC / "reemc_conf" / "reemc.lua"
+        if folder.is_dir() and lua.is_file():
+            reemc = load_robot_config("reemc")
+            t0 = time.perf_counter()
+            reemc_model = load_model(reemc, lua)
+            print(f"model load (REEM-C reemc.lua): {time.perf_counter() - t0:.3f} s")
+            raw_csv = best_of(lambda: read_csv_folder(folder, reemc_model.joint_names))
+            t = best_of(lambda: analyze_trial(folder, reemc, reemc_model, AnalysisSettings(ratio=0.35)))
+            print(f"REEM-C CSV 14/1 (17.6 s, 50 Hz, 102 joints): read {raw_csv:.3f} s, analyse {t:.3f} s "
+                  f"({t / raw_csv:.1f}x read)")
+        else:
+            print("REEM-C CSV: data not present, skipped")
+
+        paths = [bag]
+        for k in range(1, 20):
+            copy = work / f"trial_{k:02d}"
+            shutil.copytree(bag, copy)
+            paths.append(copy)
+        cores = len(os.sched_getaffinity(0))
+        start = time.perf_counter()
+        trials, levels = analyze_paths(paths, str(config), workers=cores)
+        session = time.perf_counter() - start
+        print(f"20-trial session (25 s bags) on {cores} cores: {session:.2f} s "
+              f"({session / 20:.2f} s per trial; target < 20 s), {sum(t.cycles for t in trials)} cycles")
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
