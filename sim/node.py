@@ -193,13 +193,15 @@ class WalkingController:
             return response
         seg = self.segment
         t_now = (self.g_last + 1 - seg.g0) / self.params.base_rate
+        stamp = int(self.clock.stamp_ns(self.g_last + 1))
         new = stop_walk(self.sm, self.params, seg.trial, t_now)
         if new is not None:
             self.segment = _Segment(new, seg.g0)
             n = len(new.plan.steps) if new.plan else 0
-            response.success, response.message = True, f"stopping: {n} steps in all, then at rest"
+            response.message = f"stopping at stamp {stamp}: {n} steps in all, then at rest"
         else:
-            response.success, response.message = True, "stopping: already on the last step"
+            response.message = f"stopping at stamp {stamp}: already on the last step"
+        response.success = True
         return response
 
     def _on_reset(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:

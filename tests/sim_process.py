@@ -1,0 +1,273 @@
+"""Test helpers for the simulated robot: run `python -m sim` as a child process and listen to it over DDS.
+
+`sim_config` writes a variant of a shipped robot config (other rates, capability, seed) to a temp dir;
+`SimProcess` starts/stops the sim; `SimListener` records every sensor and ground-truth topic with its
+header stamp, calls the Trigger services and sets the walking parameters.
+"""
+
+from __future__ import annotations
+
+import os
+import random
+import signal
+import subprocess
+import sys
+import threading
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+REPO = Path(__file__).resolve().parent.parent
+CONFIGS = REPO / "configs" / "robots"
+
+
+def sim_config(tmp: Path, base: str = "sim-reemc", **sim: object) -> Path:
+    """A copy of `configs/robots/<base>.yaml` with the `sim:` keys in `sim` replaced; returns its path."""
+    data = yaml.safe_load((CONFIGS / f"{base}.yaml").read_text())
+    data["model"]["file"] = str((CONFIGS / data["model"]["file"]).resolve())
+    data["sim"].update(sim)
+    path = tmp / f"{base}-test.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+def private_domain() -> int:
+    """A ROS domain id for one sim and its listener, away from the run's shared one (other tests' sims)."""
+    shared = int(os.environ.get("ROS_DOMAIN_ID", "0") or 0)
+    rng = random.Random(time.time_ns() ^ os.getpid())
+    while True:
+        domain = rng.randint(1, 101)
+        if domain != shared:
+            return domain
+
+
+class SimProcess:
+    """`python -m sim --robot CONFIG --speed F` in its own process, on ROS domain `domain`."""
+
+    def __init__(self, config: Path, env: dict[str, str], speed: float = 4.0, seed: int | None = None,
+                 domain: int | None = None) -> None:
+        args = [sys.executable, "-m", "sim", "--robot", str(config), "--speed", str(speed)]
+        if seed is not None:
+            args += ["--seed", str(seed)]
+        env = dict(env)
+        self.domain = private_domain() if domain is None else domain
+        env["ROS_DOMAIN_ID"] = str(self.domain)
+        self.proc = subprocess.Popen(args, cwd=REPO, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                                     text=True)
+        self.lines: list[str] = []
+        self.ready = threading.Event()
+        self._reader = threading.Thread(target=self._read, daemon=True)
+        self._reader.start()
+
+    def _read(self) -> None:
+        assert self.proc.stdout is not None
+        for line in self.proc.stdout:
+            self.lines.append(line.rstrip())
+            if "ready" in line:
+                self.ready.set()
+
+    def wait_ready(self, timeout: float = 60.0) -> None:
+        if not self.ready.wait(timeout):
+            self.stop()
+            raise RuntimeError("sim did not start:\n" + "\n".join(self.lines))
+
+    def stop(self, timeout: float = 20.0) -> int:
+        """SIGINT, then wait; returns the exit code."""
+        if self.proc.poll() is None:
+            self.proc.send_signal(signal.SIGINT)
+            try:
+                self.proc.wait(timeout)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait()
+        self._reader.join(timeout=5)
+        return self.proc.returncode
+
+    def cpu_seconds(self) -> float:
+        """User + system CPU time of the child so far, from /proc/<pid>/stat."""
+        fields = Path(f"/proc/{self.proc.pid}/stat").read_text().rsplit(")", 1)[1].split()
+        return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+@dataclass
+class Recording:
+    """Messages of one topic: header stamps (ns) and one row of numbers per message."""
+
+    stamps: list[int] = field(default_factory=list)
+    rows: list[list[float]] = field(default_factory=list)
+
+    def arrays(self) -> tuple[np.ndarray, np.ndarray]:
+        return np.asarray(self.stamps, dtype=np.int64), np.asarray(self.rows, dtype=float)
+
+
+def _ns(header) -> int:
+    return header.stamp.sec * 1_000_000_000 + header.stamp.nanosec
+
+
+class SimListener:
+    """An rclpy node in the test process with its own context on `domain`, spun by a background thread."""
+
+    def __init__(self, domain: int) -> None:
+        import rclpy
+        from geometry_msgs.msg import PointStamped, WrenchStamped
+        from nav_msgs.msg import Odometry
+        from rclpy.context import Context
+        from rclpy.executors import SingleThreadedExecutor
+        from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+        from rclpy.signals import SignalHandlerOptions
+        from sensor_msgs.msg import Imu, JointState
+        from std_msgs.msg import String
+
+        self.context = Context()
+        rclpy.init(context=self.context, domain_id=domain, signal_handler_options=SignalHandlerOptions.NO)
+        self.node = rclpy.create_node("sim_test_listener", context=self.context)
+        self.lock = threading.Lock()
+        self.rec: dict[str, Recording] = {}
+        self.joint_names: list[str] = []
+        self.statuses: list[tuple[float, str]] = []
+        qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+        latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+        def keep(topic: str, row_of):
+            self.rec[topic] = Recording()
+
+            def cb(msg) -> None:
+                with self.lock:
+                    r = self.rec[topic]
+                    r.stamps.append(_ns(msg.header))
+                    r.rows.append(row_of(msg))
+            return cb
+
+        def js_row(m) -> list[float]:
+            if not self.joint_names:
+                self.joint_names = list(m.name)
+            return list(m.position) + list(m.velocity)
+
+        def wrench_row(m) -> list[float]:
+            f, t = m.wrench.force, m.wrench.torque
+            return [f.x, f.y, f.z, t.x, t.y, t.z]
+
+        def imu_row(m) -> list[float]:
+            o, w, a = m.orientation, m.angular_velocity, m.linear_acceleration
+            return [o.x, o.y, o.z, o.w, w.x, w.y, w.z, a.x, a.y, a.z]
+
+        def point_row(m) -> list[float]:
+            return [m.point.x, m.point.y, m.point.z]
+
+        def odom_row(m) -> list[float]:
+            p, o = m.pose.pose.position, m.pose.pose.orientation
+            v, w = m.twist.twist.linear, m.twist.twist.angular
+            return [p.x, p.y, p.z, o.x, o.y, o.z, o.w, v.x, v.y, v.z, w.x, w.y, w.z]
+
+        self.frames: dict[str, str] = {}
+
+        def framed(topic: str, row_of):
+            inner = keep(topic, row_of)
+
+            def cb(msg) -> None:
+                self.frames[topic] = msg.header.frame_id
+                inner(msg)
+            return cb
+
+        n = self.node
+        n.create_subscription(JointState, "/joint_states", keep("/joint_states", js_row), qos)
+        n.create_subscription(WrenchStamped, "/left_ankle_ft", framed("/left_ankle_ft", wrench_row), qos)
+        n.create_subscription(WrenchStamped, "/right_ankle_ft", framed("/right_ankle_ft", wrench_row), qos)
+        n.create_subscription(Imu, "/base_imu", framed("/base_imu", imu_row), qos)
+        n.create_subscription(PointStamped, "/sim/ground_truth/com", keep("/sim/ground_truth/com", point_row), qos)
+        n.create_subscription(PointStamped, "/sim/ground_truth/cop", keep("/sim/ground_truth/cop", point_row), qos)
+        n.create_subscription(Odometry, "/sim/ground_truth/base", keep("/sim/ground_truth/base", odom_row), qos)
+        n.create_subscription(String, "/walking_controller/status", self._on_status, latched)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(n)
+        self._running = True
+        self._spinner = threading.Thread(target=self._spin, daemon=True)
+        self._spinner.start()
+
+    def _spin(self) -> None:
+        while self._running:
+            self.executor.spin_once(timeout_sec=0.02)
+
+    def _on_status(self, msg) -> None:
+        with self.lock:
+            if not self.statuses or self.statuses[-1][1] != msg.data:
+                self.statuses.append((time.monotonic(), msg.data))
+
+    @property
+    def status(self) -> str | None:
+        with self.lock:
+            return self.statuses[-1][1] if self.statuses else None
+
+    def wait_for(self, predicate, timeout: float, what: str) -> None:
+        """Poll `predicate()` until true; fail with `what` after `timeout` s."""
+        end = time.monotonic() + timeout
+        while time.monotonic() < end:
+            if predicate():
+                return
+            time.sleep(0.02)
+        raise AssertionError(f"timed out after {timeout} s waiting for {what} (status {self.status})")
+
+    def wait_status(self, status: str, timeout: float = 60.0) -> None:
+        self.wait_for(lambda: self.status == status, timeout, f"status {status!r}")
+
+    def latest_stamp(self, topic: str) -> int:
+        with self.lock:
+            r = self.rec[topic]
+            return r.stamps[-1] if r.stamps else 0
+
+    def trigger(self, service: str, timeout: float = 30.0):
+        """Call a std_srvs/Trigger service; returns the response."""
+        from std_srvs.srv import Trigger
+
+        client = self.node.create_client(Trigger, service)
+        try:
+            if not client.wait_for_service(timeout_sec=timeout):
+                raise AssertionError(f"service {service} not available")
+            future = client.call_async(Trigger.Request())
+            self.wait_for(future.done, timeout, f"the reply of {service}")
+            return future.result()
+        finally:
+            self.node.destroy_client(client)
+
+    def set_walk(self, nsteps: int, step_length: float, step_time: float, timeout: float = 30.0) -> None:
+        """Set nsteps/step_length/step_time on /walking_controller through rcl_interfaces SetParameters."""
+        from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+        from rcl_interfaces.srv import SetParameters
+
+        client = self.node.create_client(SetParameters, "/walking_controller/set_parameters")
+        try:
+            if not client.wait_for_service(timeout_sec=timeout):
+                raise AssertionError("/walking_controller/set_parameters not available")
+            req = SetParameters.Request()
+            req.parameters = [
+                Parameter(name="nsteps", value=ParameterValue(type=ParameterType.PARAMETER_INTEGER,
+                                                              integer_value=nsteps)),
+                Parameter(name="step_length", value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE,
+                                                                   double_value=step_length)),
+                Parameter(name="step_time", value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE,
+                                                                 double_value=step_time)),
+            ]
+            future = client.call_async(req)
+            self.wait_for(future.done, timeout, "set_parameters")
+            results = future.result().results
+            assert all(r.successful for r in results), [r.reason for r in results]
+        finally:
+            self.node.destroy_client(client)
+
+    def snapshot(self, topic: str, since: int = 0) -> tuple[np.ndarray, np.ndarray]:
+        """(stamps, rows) of a topic, from stamp `since` on."""
+        with self.lock:
+            stamps, rows = self.rec[topic].arrays()
+        keep = stamps >= since
+        return stamps[keep], rows[keep]
+
+    def close(self) -> None:
+        self._running = False
+        self._spinner.join(timeout=5)
+        self.executor.shutdown()
+        self.node.destroy_node()
+        self.context.try_shutdown()

@@ -1,0 +1,211 @@
+"""The simulated robot end to end: `python -m sim` in its own process, commanded and heard over real DDS.
+
+Checks the done-when criteria of the sim issue on the recorded topics: distance walked, touch-downs by the
+10 N rule, weight at rest, CoP and CoM from the sensor data against the ground truth, stop, reset, refusals
+and an end-to-end fall. Runs at reduced rates and several times real time.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from tests.sim_process import CONFIGS, SimListener, SimProcess, sim_config
+
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
+
+RATES = {"joint_states": 100.0, "wrench": 200.0, "imu": 100.0}
+SPEED = 4.0
+MODEL = CONFIGS / "models" / "sim_biped.urdf"
+SENSOR_HEIGHT = 0.04
+
+
+@pytest.fixture(scope="module")
+def sim(tmp_path_factory, request):
+    """One sim process (sim-reemc at reduced rates) and one listener for the module."""
+    env = request.getfixturevalue("ros_env_module")
+    config = sim_config(tmp_path_factory.mktemp("sim"), rates=RATES, seed=3)
+    proc = SimProcess(config, env, speed=SPEED)
+    proc.wait_ready()
+    listener = SimListener(proc.domain)
+    listener.wait_status("idle", 30.0)
+    yield proc, listener
+    listener.close()
+    assert proc.stop() == 0, "\n".join(proc.lines)
+
+
+@pytest.fixture(scope="module")
+def ros_env_module():
+    import os
+
+    env = dict(os.environ)
+    env["PYTHONUNBUFFERED"] = "1"
+    return env
+
+
+def touch_downs(fz: np.ndarray) -> int:
+    """Touch-downs by the 10 N rule: samples where F_z reaches 10 N after a sample below."""
+    c = fz >= 10.0
+    return int(np.sum(c[1:] & ~c[:-1]))
+
+
+def walk(listener: SimListener, nsteps: int, step_length: float, step_time: float) -> int:
+    """Command a walk; returns the stamp (ns) of the last joint state before the command."""
+    listener.set_walk(nsteps, step_length, step_time)
+    listener.wait_for(lambda: listener.latest_stamp("/joint_states") > 0, 30.0, "joint states")
+    before = listener.latest_stamp("/joint_states")
+    reply = listener.trigger("/walking_controller/start")
+    assert reply.success, reply.message
+    return before
+
+
+def common(a_stamps: np.ndarray, b_stamps: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Indices into a and b of the stamps both have."""
+    _, ia, ib = np.intersect1d(a_stamps, b_stamps, return_indices=True)
+    return ia, ib
+
+
+def test_walk_distance_touchdowns_weight_cop_com(sim):
+    proc, listener = sim
+    since = walk(listener, 10, 0.20, 1.0)
+    listener.wait_status("walking", 10.0)
+    refused = listener.trigger("/walking_controller/start")
+    assert not refused.success and "walking" in refused.message
+    listener.wait_status("done", 60.0)
+    end = listener.latest_stamp("/joint_states")
+    listener.wait_for(lambda: listener.latest_stamp("/joint_states") > end + int(0.6e9), 10.0, "rest after done")
+
+    # Ten steps of 0.20 m (ankles 0.20 m apart in every double support) from feet side by side end with the
+    # feet 0.20 m apart and the base between them: (10 - 1/2) x 0.20 m = 1.90 m, the -5 % edge of 2.0 m.
+    bs, base = listener.snapshot("/sim/ground_truth/base", since)
+    moved = base[-1, 0] - base[0, 0]
+    assert abs(moved - 9.5 * 0.20) < 0.01, moved
+    assert abs(base[-1, 1] - base[0, 1]) < 0.01
+
+    ls, left = listener.snapshot("/left_ankle_ft", since)
+    rs, right = listener.snapshot("/right_ankle_ft", since)
+    n = min(len(ls), len(rs))
+    assert np.array_equal(ls[:n], rs[:n])
+    assert touch_downs(left[:n, 2]) + touch_downs(right[:n, 2]) == 10
+
+    model = pin.buildModelFromUrdf(str(MODEL), pin.JointModelFreeFlyer())
+    data = model.createData()
+    weight = sum(i.mass for i in model.inertias) * 9.81
+    rest = slice(n - 100, n)
+    total = left[rest, 2] + right[rest, 2]
+    assert abs(np.mean(total) - weight) <= 0.02 * weight
+
+    js, jrows = listener.snapshot("/joint_states", since)
+    assert listener.joint_names == list(model.names)[2:]
+    nj = model.nq - 7
+    ia, ib = common(js, bs)
+    q = np.hstack([base[ib, :7], jrows[ia, :nj]])
+    com_s, com = listener.snapshot("/sim/ground_truth/com", since)
+    _, ic = common(js[ia], com_s)
+    ia, ib = ia[: len(ic)], ib[: len(ic)]
+    errors = []
+    for k in range(0, len(ic)):
+        c = pin.centerOfMass(model, data, q[k])
+        errors.append(np.linalg.norm(c - com[ic[k]]))
+    assert max(errors) < 0.005, max(errors)
+
+    # CoP from the two wrenches: sensor poses from the recorded kinematics, moments moved to the ground.
+    lf, rf = model.getFrameId("left_ankle_ft_link"), model.getFrameId("right_ankle_ft_link")
+    cop_s, cop = listener.snapshot("/sim/ground_truth/cop", since)
+    iq, iw = common(js[ia], ls[:n])
+    _, ig = common(ls[:n][iw], cop_s)
+    cop_err = []
+    for k in range(len(ig)):
+        pin.framesForwardKinematics(model, data, q[iq[k]])
+        f_tot, m_tot = np.zeros(3), np.zeros(3)
+        for fid, w in ((lf, left[iw[k]]), (rf, right[iw[k]])):
+            pose = data.oMf[fid]
+            f = pose.rotation @ w[:3]
+            m = pose.rotation @ w[3:]
+            f_tot += f
+            m_tot += m + np.cross(pose.translation, f)
+        measured = np.array([-m_tot[1] / f_tot[2], m_tot[0] / f_tot[2]])
+        cop_err.append(np.linalg.norm(measured - cop[ig[k], :2]))
+    assert len(cop_err) > 100
+    assert max(cop_err) < 0.005, max(cop_err)
+    assert listener.frames["/left_ankle_ft"] == "left_ankle_ft_link"
+    assert listener.frames["/right_ankle_ft"] == "right_ankle_ft_link"
+    assert listener.frames["/base_imu"] == "base_link"
+
+
+def test_stop_halts_within_one_step_and_reset_returns_to_start(sim):
+    proc, listener = sim
+    reset = listener.trigger("/walking_controller/reset")
+    assert reset.success, reset.message
+    listener.wait_status("idle", 10.0)
+    since = walk(listener, 10, 0.20, 1.0)
+    listener.wait_status("walking", 10.0)
+    listener.wait_for(lambda: listener.latest_stamp("/joint_states") > since + int(3.0e9), 30.0, "3 s of walking")
+    reply = listener.trigger("/walking_controller/stop")
+    assert reply.success, reply.message
+    stop_at = int(reply.message.split("stamp ")[1].split(":")[0])
+    listener.wait_status("done", 30.0)
+    listener.wait_for(lambda: listener.latest_stamp("/left_ankle_ft") > stop_at + int(4e9), 30.0, "the stop")
+    ls, left = listener.snapshot("/left_ankle_ft", since)
+    rs, right = listener.snapshot("/right_ankle_ft", since)
+    n = min(len(ls), len(rs))
+    after = ls[:n] >= stop_at
+    k = int(np.argmax(after))
+    before = touch_downs(left[:k, 2]) + touch_downs(right[:k, 2])
+    late = touch_downs(left[k - 1:n, 2]) + touch_downs(right[k - 1:n, 2])
+    assert 1 <= late <= 2, reply.message
+    assert before + late < 10
+    bs, base = listener.snapshot("/sim/ground_truth/base", stop_at + int(3e9))
+    assert np.all(np.linalg.norm(base[:, 7:10], axis=1) < 0.01), "the base still moves 3 s after the stop"
+
+    _, base = listener.snapshot("/sim/ground_truth/base", since)
+    start_x = base[0, 0]
+    reply = listener.trigger("/walking_controller/reset")
+    assert reply.success, reply.message
+    listener.wait_status("idle", 10.0)
+
+    def back_at_start() -> bool:
+        _, b = listener.snapshot("/sim/ground_truth/base", since)
+        return abs(b[-1, 0] - start_x) < 1e-6
+    listener.wait_for(back_at_start, 30.0, "the base back at the start")
+    t_reset = listener.latest_stamp("/sim/ground_truth/base")
+    listener.wait_for(lambda: listener.latest_stamp("/sim/ground_truth/base") > t_reset + int(0.5e9), 10.0, "rest")
+    _, after_reset = listener.snapshot("/sim/ground_truth/base", t_reset)
+    assert np.all(np.abs(after_reset[:, 0] - start_x) < 1e-6)
+    assert np.all(np.linalg.norm(after_reset[:, 7:10], axis=1) < 1e-9)
+
+
+def test_stop_and_reset_when_idle_are_harmless(sim):
+    proc, listener = sim
+    assert listener.trigger("/walking_controller/reset").success
+    listener.wait_status("idle", 10.0)
+    reply = listener.trigger("/walking_controller/stop")
+    assert reply.success and "not walking" in reply.message
+
+
+def test_fall_end_to_end(tmp_path, ros_env):
+    config = sim_config(tmp_path, rates=RATES, capability=0.2, seed=1)
+    proc = SimProcess(config, ros_env, speed=SPEED)
+    listener = None
+    try:
+        proc.wait_ready()
+        listener = SimListener(proc.domain)
+        listener.wait_status("idle", 30.0)
+        since = walk(listener, 6, 0.40, 1.0)
+        listener.wait_status("fallen", 60.0)
+        refused = listener.trigger("/walking_controller/start")
+        assert not refused.success and "fallen" in refused.message
+        stamps, imu = listener.snapshot("/base_imu", since)
+        rot = np.array([pin.Quaternion(np.array(r[:4])).toRotationMatrix() for r in imu])
+        tilt = np.degrees(np.arccos(np.clip(rot[:, 2, 2], -1.0, 1.0)))
+        start = int(np.argmax(tilt > 3.0))
+        assert tilt[start] > 3.0
+        past = np.nonzero(tilt > 45.0)[0]
+        assert len(past) and (stamps[past[0]] - stamps[start]) / 1e9 < 2.0
+        assert listener.trigger("/walking_controller/reset").success
+        listener.wait_status("idle", 10.0)
+    finally:
+        if listener is not None:
+            listener.close()
+        assert proc.stop() == 0, "\n".join(proc.lines)
