@@ -138,8 +138,11 @@ def standing_pose() -> tuple[np.ndarray, float]:
 def write_bag(path: Path, duration: float = 25.0, storage: str = "mcap", rates=(500.0, 1000.0, 500.0),
               mass: float = 52.0, sensor_height: float = 0.04, custom: dict[str, str] | None = None,
               topics=("/joint_states", "/left_ankle_ft", "/right_ankle_ft", "/base_imu"),
-              mutate=None) -> SyntheticTrial:
+              mutate=None, extras: bool = False) -> SyntheticTrial:
     """Write a synthetic trial as a rosbag2 (`storage` "mcap"/"sqlite3") or ROS 1 (`storage` "ros1") bag.
+
+    `extras` adds a base odometry `/odom` (200 Hz), the ground-truth CoP `/sim/ground_truth/cop`
+    (geometry_msgs/PointStamped, 100 Hz, world frame with the base over the origin) and one `/i3sa/events` String.
 
     `mutate(topic, stamps_ns, rows)` may edit the per-topic header stamps / values before writing (malformed
     fixtures); messages keep their original log times.
@@ -173,6 +176,15 @@ def write_bag(path: Path, duration: float = 25.0, storage: str = "mcap", rates=(
         series[name] = (t_ft, rows)
     t_imu = np.arange(0, duration, 1 / imu_rate)
     series[topics[3]] = (t_imu, np.tile([0, 0, 0, 1.0, 0, 0, 0, 0, 0, 9.81], (t_imu.size, 1)))
+    if extras:
+        t_odom = np.arange(0, duration, 1 / 200.0)
+        series["/odom"] = (t_odom, np.tile([0, 0, height, 0, 0, 0, 1.0], (t_odom.size, 1)))
+        t_gt = np.arange(0, duration, 1 / 100.0)
+        fl_gt, fr_gt = vertical_loads(sched, t_gt, weight)
+        cx = (fl_gt * cop_offsets(sched.left, t_gt) + fr_gt * cop_offsets(sched.right, t_gt)) / (fl_gt + fr_gt)
+        cy = (fl_gt - fr_gt) * HIP_WIDTH / (fl_gt + fr_gt)
+        series["/sim/ground_truth/cop"] = (t_gt, np.column_stack([cx, cy, 0 * cx]))
+        series["/i3sa/events"] = (np.array([0.5]), np.array([[0.0]]))
     stamps = {name: np.round(ts * 1e9).astype(np.int64) + t_start_ns for name, (ts, _) in series.items()}
     rows = {name: r for name, (_, r) in series.items()}
     log_stamps = dict(stamps)
@@ -191,6 +203,19 @@ def write_bag(path: Path, duration: float = 25.0, storage: str = "mcap", rates=(
                                                         wrench=W(force=V(x=row[0], y=row[1], z=row[2]),
                                                                  torque=V(x=row[3], y=row[4], z=row[5])))
         V, Q = T["geometry_msgs/msg/Vector3"], T["geometry_msgs/msg/Quaternion"]
+        if name == "/odom":
+            P = T["geometry_msgs/msg/Point"]
+            pose = T["geometry_msgs/msg/Pose"](position=P(x=row[0], y=row[1], z=row[2]),
+                                               orientation=Q(x=row[3], y=row[4], z=row[5], w=row[6]))
+            twist = T["geometry_msgs/msg/Twist"](linear=V(x=0.0, y=0.0, z=0.0), angular=V(x=0.0, y=0.0, z=0.0))
+            return T["nav_msgs/msg/Odometry"](header=header(ns, "odom"), child_frame_id="base_link",
+                                              pose=T["geometry_msgs/msg/PoseWithCovariance"](pose=pose, covariance=np.zeros(36)),
+                                              twist=T["geometry_msgs/msg/TwistWithCovariance"](twist=twist, covariance=np.zeros(36)))
+        if name == "/sim/ground_truth/cop":
+            return T["geometry_msgs/msg/PointStamped"](header=header(ns, "world"),
+                                                       point=T["geometry_msgs/msg/Point"](x=row[0], y=row[1], z=row[2]))
+        if name == "/i3sa/events":
+            return T["std_msgs/msg/String"](data='{"kind": "command_sent"}')
         return T["sensor_msgs/msg/Imu"](header=header(ns, "base_link"), orientation=Q(x=row[0], y=row[1], z=row[2], w=row[3]),
                                         orientation_covariance=np.zeros(9), angular_velocity=V(x=row[4], y=row[5], z=row[6]),
                                         angular_velocity_covariance=np.zeros(9),
@@ -198,7 +223,9 @@ def write_bag(path: Path, duration: float = 25.0, storage: str = "mcap", rates=(
                                         linear_acceleration_covariance=np.zeros(9))
 
     types = {topics[0]: "sensor_msgs/msg/JointState", topics[1]: "geometry_msgs/msg/WrenchStamped",
-             topics[2]: "geometry_msgs/msg/WrenchStamped", topics[3]: "sensor_msgs/msg/Imu"}
+             topics[2]: "geometry_msgs/msg/WrenchStamped", topics[3]: "sensor_msgs/msg/Imu",
+             "/odom": "nav_msgs/msg/Odometry", "/sim/ground_truth/cop": "geometry_msgs/msg/PointStamped",
+             "/i3sa/events": "std_msgs/msg/String"}
     order = sorted(((int(ns), name, k) for name in rows for k, ns in enumerate(log_stamps[name])), key=lambda x: x[0])
     if ros1:
         from rosbags.rosbag1 import Writer as Writer1

@@ -1,5 +1,7 @@
 """Bag reader: rosbag2 MCAP / sqlite3 and ROS 1 bags written from synthetic signals, and every error message."""
 
+import json
+
 import numpy as np
 import pytest
 
@@ -128,3 +130,31 @@ def test_topics_from_config():
         pytest.skip("sim-reemc config not present")
     topics = BagTopics.from_config(robot_config.load_robot_config(path).config)
     assert topics.left_wrench == "/left_ankle_ft" and "/sim/ground_truth/cop" in topics.extras
+
+
+def test_odometry_extras_and_strings(tmp_path):
+    truth = st.write_bag(tmp_path / "bag", duration=3.0, extras=True)
+    topics = BagTopics(odometry="/odom", extras=("/sim/ground_truth/cop", "/i3sa/events"))
+    trial = read_bag(tmp_path / "bag", topics)
+    assert trial.has_base_pose
+    np.testing.assert_allclose(trial.q[:, :7], np.tile([0, 0, truth.base_height, 0, 0, 0, 1], (trial.n, 1)))
+    np.testing.assert_allclose(trial.v[:, :6], 0.0)
+    t_gt, cop = trial.extras["/sim/ground_truth/cop"]
+    assert cop.shape == (t_gt.size, 3) and np.isclose(t_gt[1] - t_gt[0], 0.01)
+    ((t_event, text),) = json.loads(trial.meta["/i3sa/events"])
+    assert np.isclose(t_event, 0.5) and json.loads(text) == {"kind": "command_sent"}
+
+
+def test_quaternions_are_slerped(tmp_path):
+    def spin(name, stamps, rows):
+        if name != "/base_imu":
+            return stamps, rows
+        rows = rows.copy()
+        yaw = 0.8 * (stamps - stamps[0]) * 1e-9  # constant rate about z: slerp is exact
+        rows[:, 2], rows[:, 3] = np.sin(yaw / 2), np.cos(yaw / 2)
+        return stamps, rows
+
+    st.write_bag(tmp_path / "bag", duration=2.0, mutate=spin)
+    trial = read_bag(tmp_path / "bag", rate=333.0)
+    yaw = 0.8 * trial.t
+    np.testing.assert_allclose(trial.imu.orientation, np.column_stack([0 * yaw, 0 * yaw, np.sin(yaw / 2), np.cos(yaw / 2)]), atol=1e-9)

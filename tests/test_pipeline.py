@@ -98,3 +98,23 @@ def test_reemc_csv_through_the_pipeline(run):
                 assert np.min(np.abs(ours - x)) < 0.08, (key, x)
     mean_cycle = np.mean([b - a for a, b in result.cycle_times])
     assert 1.5 < mean_cycle < 2.5  # two ~1 s steps per cycle (Table I)
+
+
+def test_cop_against_ground_truth_topic(tmp_path, setup):
+    """The acceptance check of the simulated robot, on the synthetic bag's analytic ground-truth CoP topic."""
+    from analysis.ground_truth import COP_TOPIC, horizontal_error, truth_on
+
+    folder, loaded, model, truth = setup
+    truth = st.write_bag(tmp_path / "gt", duration=8.0, extras=True)
+    topics = BagTopics(extras=(COP_TOPIC,))
+    trial = read_bag(tmp_path / "gt", topics, model.joint_names, rate=200.0)
+    ev = detect_contacts(trial.t, trial.left.force[:, 2], trial.right.force[:, 2])
+    full = preprocess(model, trial, ev.left, ev.right, torques=False)
+    cfg = IndicatorConfig(leg_length=loaded.config.leg_length, wrench=wrench_convention(loaded, model, csv=False))
+    ind = compute_indicators(model, full, ev.left, ev.right, cfg)
+    gt = truth_on(trial, COP_TOPIC, trial.t)
+    # the truth is sampled at 100 Hz and linearly interpolated: the CoP moves <= 0.1 m/s, so errors stay < 1 mm
+    # except where the load jumps between feet (toe-off / touch-down)
+    assert horizontal_error(ind.cop, gt, ev.left | ev.right) < 0.005
+    n_td = ev.left_events.td_index.size + ev.right_events.td_index.size
+    assert n_td == len(truth.sched.left) + len(truth.sched.right) - 2  # one touch-down per commanded step
