@@ -33,6 +33,11 @@ class FallDecision:
     probability: float
 
 
+def trial_rng(seed: int, trial: int) -> np.random.Generator:
+    """The random generator of the `trial`-th command (1-based) of a sim started with `seed`."""
+    return np.random.default_rng([seed, trial])
+
+
 def decide_fall(ratio: float, capability: float, steepness: float, nsteps: int,
                 rng: np.random.Generator) -> FallDecision:
     """Draw the outcome of one trial from `rng`; a fall happens in one of the first three steps."""

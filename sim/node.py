@@ -21,7 +21,7 @@ from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
-from sim.fall import decide_fall
+from sim.fall import decide_fall, trial_rng
 from sim.footsteps import LEFT, RIGHT, FootPose, Footstep, FootstepError, Stance, plan_walk_steps, standing_stance
 from sim.ik import IKError
 from sim.model import SimModel
@@ -174,7 +174,7 @@ class WalkingController:
         if not 0.1 <= step_time <= 10.0:
             return False, f"refused: step_time must be in [0.1, 10] s, got {step_time}"
         self.trials += 1
-        rng = np.random.default_rng([self.seed, self.trials])
+        rng = trial_rng(self.seed, self.trials)
         ratio = step_length / self.params.leg_length
         fall = decide_fall(ratio, self.params.capability, self.params.fall_steepness, len(steps), rng)
         start_q = self.segment.trial.q[-1]

@@ -196,9 +196,14 @@ def test_fall_end_to_end(tmp_path, ros_env):
         listener.wait_status("fallen", 60.0)
         refused = listener.trigger("/walking_controller/start")
         assert not refused.success and "fallen" in refused.message
-        stamps, imu = listener.snapshot("/base_imu", since)
-        rot = np.array([pin.Quaternion(np.array(r[:4])).toRotationMatrix() for r in imu])
-        tilt = np.degrees(np.arccos(np.clip(rot[:, 2, 2], -1.0, 1.0)))
+
+        def tilts() -> tuple[np.ndarray, np.ndarray]:
+            stamps, imu = listener.snapshot("/base_imu", since)
+            rot = np.array([pin.Quaternion(np.array(r[:4])).toRotationMatrix() for r in imu])
+            return stamps, np.degrees(np.arccos(np.clip(rot[:, 2, 2], -1.0, 1.0)))
+
+        listener.wait_for(lambda: tilts()[1][-1] > 45.0, 30.0, "the IMU lying down")
+        stamps, tilt = tilts()
         start = int(np.argmax(tilt > 3.0))
         assert tilt[start] > 3.0
         past = np.nonzero(tilt > 45.0)[0]
