@@ -4,7 +4,8 @@
   orientation and stance-leg kinematics: the stance sole is flat and fixed on the ground (z = 0) during its
   contact; at every touch-down the landing sole is anchored where the current estimate puts it; the stance
   foot is the one `phases.stance_foot` names (in double support the trailing foot, until it lifts), so the
-  anchors chain across steps. The world origin is the base's ground projection at the first sample.
+  anchors chain across steps. The world origin is the midpoint of the two soles at the first sample (the start
+  line, as the simulated robot's world), on the ground.
 - Velocities / accelerations: derivatives of cubic smoothing splines (`analysis.smoothing`) of q where not
   recorded; the base angular velocity comes from the IMU gyro when the IMU is the base frame, else from the
   quaternion spline (w = 2 conj(q) dq/dt). Free-flyer rates are body-frame (Pinocchio).
@@ -83,7 +84,8 @@ def reconstruct_base(robot: RobotModel, trial: TrialData, contact_left: np.ndarr
             stance[k] = stance[k - 1] if k else 0
     contacts = (np.asarray(contact_left, bool), np.asarray(contact_right, bool))
     pos = np.empty((trial.n, 3))
-    p0 = np.array([0.0, 0.0, -min(r[0, 0, 2], r[1, 0, 2])])
+    mid = 0.5 * (r[0, 0] + r[1, 0])
+    p0 = np.array([-mid[0], -mid[1], -min(r[0, 0, 2], r[1, 0, 2])])
     anchors = [p0 + r[0, 0], p0 + r[1, 0]]
     for j in (0, 1):
         anchors[j][2] = 0.0
