@@ -51,7 +51,7 @@ def _omega_plus(phi, j, w, m, h, v_u, v_k):
     return (j * w * c * c + m * h * c * (v_u * c + v_k * s)) / (j * c * c + m * h * h)
 
 
-def solve_bracketed(j, w, m, h, v_u, v_k, g, grid: int = 257, chunk: int = 4096) -> np.ndarray:
+def solve_bracketed(j, w, m, h, v_u, v_k, g, grid: int = 129, chunk: int = 4096) -> np.ndarray:
     """First root of f in (0, π/2): grid scan then vectorised bisection; 0 where f(0) ≤ 0, NaN if no bracket."""
     n = j.shape[0]
     phi = np.full(n, np.nan)

@@ -48,3 +48,18 @@ def test_short_or_nan_runs_give_nan():
 def test_too_few_samples():
     with pytest.raises(ValueError, match="at least 5 samples"):
         smoothed_derivative(np.arange(4.0), np.arange(4.0))
+
+
+@pytest.mark.parametrize("lam", [1e-5, 1e-3, 0.0101, 1.0])
+def test_banded_fit_equals_scipy_smoothing_spline(lam):
+    from scipy.interpolate import make_smoothing_spline
+
+    rng = np.random.default_rng(1)
+    t = np.cumsum(rng.uniform(0.01, 0.03, 300))
+    y = np.column_stack([np.sin(3 * t) + rng.normal(0, 0.01, 300), np.cos(t)])
+    for order in (0, 1, 2):
+        ours = smoothed_derivative(t, y, lam=lam, order=order)
+        ref = np.column_stack([make_smoothing_spline(t, y[:, i], lam=lam)(t, nu=order) for i in range(2)])
+        np.testing.assert_allclose(ours, ref, atol=1e-9 * max(1.0, np.abs(ref).max()))
+    np.testing.assert_allclose(smoothed_derivative(t, y[:, 0], lam=lam), make_smoothing_spline(t, y[:, 0], lam=lam)(t, nu=1),
+                               atol=1e-9)
