@@ -46,7 +46,7 @@ class LuaFrame:
     mass: float
     com: np.ndarray
     inertia: np.ndarray
-    rows: np.ndarray  # (k, 6); k = 0 fixed; FREE_FLYER as a marker with k = -1 is not used
+    rows: np.ndarray  # (k, 6) spatial axes (w, v); k = 0 for a fixed body
     free_flyer: bool
     E: np.ndarray
     r: np.ndarray

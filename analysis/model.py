@@ -83,10 +83,12 @@ class RobotModel:
 
     @property
     def sole_frames(self) -> tuple[int, int]:
+        """(left, right) sole frame ids."""
         return self.left_sole, self.right_sole
 
     @property
     def polygons(self) -> tuple[np.ndarray, np.ndarray]:
+        """(left, right) sole polygons, (k, 2) counter-clockwise in their sole frames."""
         return self.left_polygon, self.right_polygon
 
 
