@@ -1,0 +1,72 @@
+"""`i3sa analyze --session`: real bags through `analysis.pipeline` into the database, figures equal to the pipeline's."""
+
+from __future__ import annotations
+
+import math
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from analysis import synthetic_trial as st
+from analysis.pipeline import analyze_level, analyze_trial, load_model
+from conductor.ranking import latest_run
+from conductor.result_keys import TABLE2_KEYS
+from conductor.session_analysis import stored_levels, stored_trials
+from db.store import Store
+from robot_config import load_robot_config
+
+
+@pytest.fixture(scope="module")
+def bags(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("synthetic-session")
+    config = st.write_config(folder)
+    paths = []
+    for k in range(3):  # the bags claim 0.20/success; the database says 0.25 and, for the last, fall
+        st.write_bag(folder / f"bag{k}", duration=12.0, custom={"ratio": "0.20", "outcome": "success"})
+        paths.append(folder / f"bag{k}")
+    return config, paths
+
+
+def stored_session(store, config, paths):
+    loaded = load_robot_config(config)
+    text = config.read_text()
+    robot = store.robot_for_config(loaded.config.name, text, str(config), loaded.config.leg_length, loaded.config.mass)
+    session = store.create_session(robot.id, "ada")
+    for k, (path, outcome) in enumerate(zip(paths, ["success", "success", "fall"])):
+        trial = store.create_trial(session.id, level_index=1, ratio=0.25, step_length=0.25 * loaded.config.leg_length,
+                                   step_count=10, step_time=1.0, attempt=k + 1, trial_number=k + 1)
+        store.update_trial(trial.id, state="reset", outcome=outcome, bag_path=str(path))
+    store.update_session(session.id, state="concluded", highest_ratio=0.2, ended_ratio=0.25, ended_attempt=3)
+    return session
+
+
+def test_analyze_session_cli_stores_the_pipeline_figures(db_url, bags):
+    config, paths = bags
+    store = Store.open(db_url)
+    session = stored_session(store, config, paths)
+    env = dict(os.environ, I3SA_DATABASE_URL=db_url)
+    out = subprocess.run([sys.executable, "-m", "conductor.cli", "analyze", "--session", session.id],
+                         capture_output=True, text=True, env=env, timeout=600)
+    assert out.returncode == 0, out.stderr
+    run = latest_run(store.analysis_runs(session.id))
+    assert run.message == "3 trials, 1 levels"
+    trials = stored_trials(run.results)
+    assert [t.outcome for t in trials] == ["success", "success", "fall"]  # the database's outcomes, not the bags'
+    assert all(math.isclose(t.ratio, 0.25) for t in trials)
+    (level,) = stored_levels(run.results)
+    assert math.isclose(level.ratio, 0.25) and level.cycles == 6  # 3 cycles in each successful 12 s bag
+
+    loaded = load_robot_config(config)
+    model = load_model(loaded)
+    direct = [analyze_trial(p, loaded, model) for p in paths[:2]]
+    expected = analyze_level(direct)
+    for key in TABLE2_KEYS:
+        mean, sd = level.table2[key]
+        assert mean == pytest.approx(expected.table2[key]["mean"], rel=1e-9, abs=1e-12)
+        assert sd == pytest.approx(expected.table2[key]["sd"], rel=1e-9, abs=1e-12)
+    np.testing.assert_allclose(level.curves["d_bp"].mean, expected.bands["d_bp"].mean, rtol=1e-9)
+    np.testing.assert_allclose(trials[0].per_cycle["min_d_bp"], [row["min_d_bp"] for row in direct[0].table2])
+    store.close()
