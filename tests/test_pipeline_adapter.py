@@ -70,3 +70,14 @@ def test_analyze_session_cli_stores_the_pipeline_figures(db_url, bags):
     np.testing.assert_allclose(level.curves["d_bp"].mean, expected.bands["d_bp"].mean, rtol=1e-9)
     np.testing.assert_allclose(trials[0].per_cycle["min_d_bp"], [row["min_d_bp"] for row in direct[0].table2])
     store.close()
+
+
+def test_analyze_keeps_its_path_mode_and_refuses_neither(bags, data_dir):
+    config, paths = bags
+    run = [sys.executable, "-m", "conductor.cli", "analyze"]
+    out = subprocess.run([*run, str(paths[0]), "--robot", str(config), "--json"], capture_output=True, text=True,
+                         timeout=600)
+    assert out.returncode == 0, out.stderr
+    assert '"levels"' in out.stdout
+    neither = subprocess.run(run, capture_output=True, text=True)
+    assert neither.returncode == 2 and "give PATH... and --robot CONFIG, or --session ID" in neither.stderr

@@ -38,6 +38,9 @@ def run(args: argparse.Namespace, other=None) -> int:
         if other is None:
             print("i3sa analyze: give --session ID", file=sys.stderr)
             return 2
+        if not getattr(args, "paths", None) or not getattr(args, "robot", None):
+            print("i3sa analyze: give PATH... and --robot CONFIG, or --session ID", file=sys.stderr)
+            return 2
         return other(args)
     store = Store.open()
     try:
