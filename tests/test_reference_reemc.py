@@ -1,4 +1,5 @@
-"""The indicators reproduce eb_hum_bench's own outputs for REEM-C run 14/1 (its conventions, its bugs shown apart).
+"""The indicators reproduce eb_hum_bench's own outputs for REEM-C run 14/1 (its conventions, its bugs shown apart):
+CP, FPE and CoP BoS distances, centroidal angular momentum, stance-foot angular velocity, CoM speed.
 
 Reference conventions: its `gaitEvents.yaml` turned into per-frame phases with `searchsorted`, its cropping
 (`truncate_gait(remove_ds=True, remove_hs=True)`) and per-phase step lists, its capture-point variant (V2), its
@@ -144,3 +145,37 @@ def test_cop_distances_single_support_match_and_double_support_shows_the_referen
         assert mn_bug == pytest.approx(ref[0][0], abs=2e-3) and mx_bug == pytest.approx(ref[1][0], abs=TOL)
         (mn, _), _, _ = step_stats(ind.d_bp, steps[phase])
         assert mn > 0.0 > ref[0][0]  # ours: the CoP stays inside the DS hull; the reference's leaves it
+
+
+def reference_vector(name: str) -> np.ndarray:
+    return np.asarray(yaml.safe_load((OUT / f"{name}.yaml").read_text())["value"], dtype=float)
+
+
+@pytest.mark.parametrize("phase", list(PHASES))
+def test_centroidal_angular_momentum_matches_rbdl(run, phase):
+    """The reference exports per-step means of |H_C| (RBDL CalcCenterOfMass, not normalised despite its name)."""
+    _, _, ind, steps = run
+    h = np.abs(ind.am * 77.5 * 0.85853**2)
+    per_step = np.array([h[s].mean(axis=0) for s in steps[phase]])
+    ref = reference_vector(f"center_of_mass_average_normalized_ang_mom_{phase}")  # rows x, y, z: [mean, SD]
+    np.testing.assert_allclose(per_step.mean(axis=0), ref[:, 0], rtol=1e-5, atol=1e-6)
+    np.testing.assert_allclose(per_step.std(axis=0, ddof=1), ref[:, 1], rtol=1e-4, atol=1e-6)
+
+
+@pytest.mark.parametrize("phase", list(PHASES))
+def test_stance_foot_angular_velocity_matches_rbdl(run, phase):
+    _, _, ind, steps = run
+    speed = np.linalg.norm(ind.foot_angular_velocity, axis=1)
+    per_step = np.array([speed[s].mean() for s in steps[phase]])
+    ref = reference_vector(f"foot_contact_velocity_aggregated_angular_velocity_{phase}")
+    assert per_step.mean() == pytest.approx(ref[0], abs=1e-6)
+    assert per_step.std(ddof=1) == pytest.approx(ref[1], abs=1e-6)
+
+
+def test_com_speed_matches_rbdl(run):
+    _, _, ind, steps = run
+    every = np.concatenate([np.concatenate(v) for v in steps.values()])
+    speed = np.linalg.norm(ind.vcom[every.min(): every.max() + 1], axis=1)  # the reference's cropped range
+    ref = reference_vector("center_of_mass_avg_velocity_")
+    assert speed.mean() == pytest.approx(ref[0], abs=1e-7)
+    assert speed.std(ddof=1) == pytest.approx(ref[1], abs=1e-7)
