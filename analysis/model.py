@@ -208,7 +208,24 @@ def robot_model_from_config(
         return load_robot_model(path, *soles)
     model = load_pinocchio_model(path)
     missing = [n for n in names if not model.existFrame(n)]
+    if missing and config.model.sole_mount is not None:
+        return load_robot_model(path, *mounted_soles(config))
     if missing:
-        raise ModelError(f"{path}: no sole frame '{missing[0]}' in the model; pass SoleSpecs (e.g. eb_hum_bench_soles())")
+        raise ModelError(
+            f"{path}: no sole frame '{missing[0]}' in the model; add `model.sole_mount` to the robot config "
+            "(foot links, sole point, up/forward axes) or pass SoleSpecs (e.g. eb_hum_bench_soles())"
+        )
     polys = (config.sole.left, config.sole.right)
     return load_robot_model(path, *(SoleFrame(n, tuple(map(tuple, p))) for n, p in zip(names, polys)))
+
+
+def mounted_soles(config) -> tuple[SoleSpec, SoleSpec]:
+    """Sole specs from a robot config's `model.sole_mount` and its sole polygons (sole-frame xy corners)."""
+    mount = config.model.sole_mount
+    specs = []
+    for foot, polygon in ((mount.left_foot, config.sole.left), (mount.right_foot, config.sole.right)):
+        probe = SoleSpec(foot, mount.point, (), up=mount.up, forward=mount.forward)
+        rot, origin = probe.rotation(), np.asarray(mount.point, dtype=float)
+        corners = tuple(tuple(float(c) for c in origin + rot @ np.array([x, y, 0.0])) for x, y in polygon)
+        specs.append(SoleSpec(foot, mount.point, corners, up=mount.up, forward=mount.forward))
+    return specs[0], specs[1]

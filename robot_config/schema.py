@@ -24,6 +24,20 @@ class Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
 
+class SoleMount(Strict):
+    """Where the sole frames sit on the foot links, for models that lack them (e.g. RBDL Lua models).
+
+    `point` is the sole centre in the foot-link frame; `up` (the sole normal, into the foot) and `forward` are
+    foot-link axes. REEM-C's `leg_*_6_link`: point (0.12, 0, 0), up (-1, 0, 0), forward (0, 0, 1).
+    """
+
+    left_foot: str
+    right_foot: str
+    point: tuple[float, float, float]
+    up: tuple[float, float, float] = (0.0, 0.0, 1.0)
+    forward: tuple[float, float, float] = (1.0, 0.0, 0.0)
+
+
 class ModelSpec(Strict):
     """The robot's kinematic/dynamic model file and the frames the analysis needs."""
 
@@ -32,6 +46,7 @@ class ModelSpec(Strict):
     base_frame: str = "base_link"
     left_sole_frame: str = "left_sole_link"
     right_sole_frame: str = "right_sole_link"
+    sole_mount: SoleMount | None = None
 
     @property
     def resolved_format(self) -> str:

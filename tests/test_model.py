@@ -77,3 +77,24 @@ def test_lua_without_soles_needs_sole_specs(tmp_path):
     (tmp_path / "m.sdf").write_text("")
     with pytest.raises(ModelError, match="unknown model format"):
         load_robot_model(tmp_path / "m.sdf", spec, spec)
+
+
+def test_sole_mount_of_the_reemc_config_matches_eb_hum_bench_soles(shared_data):
+    """`reemc.yaml`'s `model.sole_mount` puts the soles where eb_hum_bench's robot.yaml does, on PAL's Lua model."""
+    from analysis.model import eb_hum_bench_soles, robot_model_from_config
+    from robot_config import load_robot_config
+
+    conf = shared_data / "tests" / "reemc_conf"
+    loaded = load_robot_config("reemc")
+    mounted = robot_model_from_config(loaded, model_path=conf / "reemc.lua")
+    reference = robot_model_from_config(loaded, model_path=conf / "reemc.lua", soles=eb_hum_bench_soles(conf / "robot.yaml"))
+    q = pin.neutral(mounted.model)
+    placements = []
+    for model in (mounted, reference):
+        data = model.create_data()
+        pin.framesForwardKinematics(model.model, data, q)
+        placements.append([data.oMf[f].homogeneous.copy() for f in model.sole_frames()])
+    for a, b in zip(*placements):
+        np.testing.assert_allclose(a, b, atol=1e-12)
+    np.testing.assert_allclose(mounted.left_polygon, reference.left_polygon, atol=1e-12)
+    np.testing.assert_allclose(mounted.right_polygon, reference.right_polygon, atol=1e-12)

@@ -8,6 +8,12 @@ model:
   base_frame: base_link
   left_sole_frame: left_sole_link
   right_sole_frame: right_sole_link
+  sole_mount:          # used when a model lacks the sole frames, e.g. PAL's RBDL Lua model (eb_hum_bench)
+    left_foot: leg_left_6_link
+    right_foot: leg_right_6_link
+    point: [0.12, 0.0, 0.0]
+    up: [-1.0, 0.0, 0.0]
+    forward: [0.0, 0.0, 1.0]
 leg_length: 0.8585
 mass: 77.5
 sole:
