@@ -93,7 +93,7 @@ def test_sole_mount_of_the_reemc_config_matches_eb_hum_bench_soles(shared_data):
     for model in (mounted, reference):
         data = model.create_data()
         pin.framesForwardKinematics(model.model, data, q)
-        placements.append([data.oMf[f].homogeneous.copy() for f in model.sole_frames()])
+        placements.append([data.oMf[f].homogeneous.copy() for f in model.sole_frames])
     for a, b in zip(*placements):
         np.testing.assert_allclose(a, b, atol=1e-12)
     np.testing.assert_allclose(mounted.left_polygon, reference.left_polygon, atol=1e-12)
