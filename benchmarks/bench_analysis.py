@@ -1,8 +1,9 @@
-"""Analysis speed: one 25 s trial (synthetic bag at default rates, REEM-C CSV) vs merely reading it; a 20-trial session.
+"""Analysis speed: one 25 s trial (sim and synthetic bags at default rates, REEM-C CSV) vs merely reading it; a 20-trial session.
 
-Targets (issue 6): < 2 s per 25 s trial on one core, < 20 s for a 20-trial session on both cores. The bag is
-the synthetic 12-joint biped (`analysis.synthetic_trial`: joint states 500 Hz, wrenches 1 kHz, IMU 500 Hz,
-no base pose, so the base is reconstructed from IMU + stance kinematics).
+Targets (issue 6): < 2 s per 25 s trial on one core, < 20 s for a 20-trial session on both cores. Bags: a
+`sim-reemc` walk recorded offline as `sim.node` publishes it (`benchmarks.sim_recording`, 22 joints), and the
+synthetic 12-joint biped (`analysis.synthetic_trial`); both at joint states 500 Hz, wrenches 1 kHz, IMU 500 Hz,
+without a base pose (reconstructed from IMU + stance kinematics). The session is 20 copies of the sim trial.
 """
 
 from __future__ import annotations
@@ -44,24 +45,42 @@ def read_raw(path: Path) -> int:
     return count
 
 
+def bag_figures(label: str, bag: Path, loaded, model) -> None:
+    """Print raw-read and analysis times of one bag at the default 200 Hz and at the 1 kHz wrench time base."""
+    raw = best_of(lambda: read_raw(bag))
+    print(f"{label}: read raw messages {raw:.3f} s")
+    for name, settings in (("200 Hz analysis rate (default)", AnalysisSettings()),
+                           ("1 kHz wrench time base", AnalysisSettings(rate=None))):
+        t = best_of(lambda: analyze_trial(bag, loaded, model, settings), repeat=2)
+        print(f"{label}: analyse, {name}: {t:.3f} s ({t / raw:.1f}x raw read; target < 2 s)")
+
+
 def main() -> int:
     work = Path(tempfile.mkdtemp(prefix="i3sa-bench-"))
     try:
         config = st.write_config(work)
         loaded = load_robot_config(config)
-        t0 = time.perf_counter()
         model = load_model(loaded)
-        print(f"model load (synthetic biped URDF): {time.perf_counter() - t0:.3f} s")
-        bag = work / "trial"
-        t0 = time.perf_counter()
+        bag = work / "synthetic"
         st.write_bag(bag, duration=25.0, custom={"ratio": "0.25", "outcome": "success"})
-        print(f"writing the 25 s synthetic bag: {time.perf_counter() - t0:.2f} s")
-        raw = best_of(lambda: read_raw(bag))
-        print(f"synthetic 25 s bag: read raw messages {raw:.3f} s")
-        for label, settings in (("200 Hz analysis rate (default)", AnalysisSettings()),
-                                ("1 kHz wrench time base", AnalysisSettings(rate=None))):
-            t = best_of(lambda: analyze_trial(bag, loaded, model, settings), repeat=2)
-            print(f"synthetic 25 s bag: analyse, {label}: {t:.3f} s ({t / raw:.1f}x raw read; target < 2 s)")
+        bag_figures("synthetic 25 s bag (12 joints)", bag, loaded, model)
+
+        session_bag, session_config = bag, config
+        try:
+            from benchmarks.sim_recording import write_sim_bag
+        except ImportError:
+            print("sim bag: sim package not importable, skipped (the session uses the synthetic bag)")
+        else:
+            sim_loaded = load_robot_config("sim-reemc")
+            t0 = time.perf_counter()
+            sim_bag = work / "sim"
+            duration = write_sim_bag(sim_bag, sim_loaded, nsteps=21)
+            print(f"sim-reemc walk, 21 steps ({duration:.1f} s): generated and recorded in {time.perf_counter() - t0:.1f} s")
+            t0 = time.perf_counter()
+            sim_model = load_model(sim_loaded)
+            print(f"model load (sim_biped.urdf): {time.perf_counter() - t0:.3f} s")
+            bag_figures(f"sim {duration:.1f} s bag (22 joints)", sim_bag, sim_loaded, sim_model)
+            session_bag, session_config = sim_bag, sim_loaded.path
 
         folder = REEMC / "input" / "2021_02_19" / "14" / "1"
         lua = REEMC / "reemc_conf" / "reemc.lua"
@@ -77,16 +96,16 @@ def main() -> int:
         else:
             print("REEM-C CSV: data not present, skipped")
 
-        paths = [bag]
+        paths = [session_bag]
         for k in range(1, 20):
             copy = work / f"trial_{k:02d}"
-            shutil.copytree(bag, copy)
+            shutil.copytree(session_bag, copy)
             paths.append(copy)
         cores = len(os.sched_getaffinity(0))
         start = time.perf_counter()
-        trials, levels = analyze_paths(paths, str(config), workers=cores)
+        trials, levels = analyze_paths(paths, str(session_config), workers=cores)
         session = time.perf_counter() - start
-        print(f"20-trial session (25 s bags) on {cores} cores: {session:.2f} s "
+        print(f"20-trial session ({session_bag.name} bags) on {cores} cores: {session:.2f} s "
               f"({session / 20:.2f} s per trial; target < 20 s), {sum(t.cycles for t in trials)} cycles")
     finally:
         shutil.rmtree(work, ignore_errors=True)

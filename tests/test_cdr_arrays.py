@@ -60,3 +60,12 @@ def test_joint_states_fast_path_and_fallbacks():
     assert cdr.decode_joint_states([joint_state(1, names, [0, 0, 0]), joint_state(2, ("a", "bb", "ccd"), [0, 0, 0])]) is None
     # different lengths -> fall back
     assert cdr.decode_joint_states([joint_state(1, names, [0, 0, 0]), joint_state(2, names, [0, 0, 0], [1, 1, 1])]) is None
+
+
+def test_point_stamped():
+    raws = [bytes(STORE.serialize_cdr(T["geometry_msgs/msg/PointStamped"](
+        header=header(k, 5, "world"), point=T["geometry_msgs/msg/Point"](x=k, y=-k, z=0.5)), "geometry_msgs/msg/PointStamped"))
+        for k in range(4)]
+    stamps, values = cdr.decode_stamped_vector(raws)
+    np.testing.assert_array_equal(values[3], [3, -3, 0.5])
+    assert stamps[2] == 2 * 10**9 + 5

@@ -30,6 +30,7 @@ WRENCH = "geometry_msgs/msg/WrenchStamped"
 IMU = "sensor_msgs/msg/Imu"
 ODOMETRY = "nav_msgs/msg/Odometry"
 STRING = "std_msgs/msg/String"
+POINT_TYPES = {"geometry_msgs/msg/PointStamped": "point", "geometry_msgs/msg/Vector3Stamped": "vector"}
 
 
 @dataclass(frozen=True)
@@ -267,6 +268,12 @@ def read_streams(path: Path, topics: BagTopics, joint_names: Sequence[str] | Non
         for name in extras:
             if not raw.get(name):
                 continue
+            if fast and types[name] in POINT_TYPES:
+                decoded = cdr.decode_stamped_vector(raw[name])
+                if decoded is not None:
+                    stamps = np.where(decoded[0] > 0, decoded[0], np.asarray(log[name], dtype=np.int64))
+                    numeric_extras[name] = Stream(name, stamps, {POINT_TYPES[types[name]]: decoded[1]})
+                    continue
             msgs = objects(name)
             stamps = [_stamp(m, t) for m, t in zip(msgs, log[name])]
             if types[name] == STRING:

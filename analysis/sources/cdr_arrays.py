@@ -148,3 +148,16 @@ def decode_joint_states(raws: list[bytes]):
     if HEADER_BYTES + cursor != mat.shape[1]:
         return None
     return stamps, tuple(names), blocks
+
+
+def decode_stamped_vector(raws: list[bytes], count: int = 3):
+    """PointStamped / Vector3Stamped (a Header and `count` float64) -> (stamps, (n, count)) or None."""
+    mat = _matrix(raws)
+    head = _header(mat) if mat is not None else None
+    if head is None:
+        return None
+    stamps, pos = head
+    pos = _align(pos, 8)
+    if HEADER_BYTES + pos + 8 * count != mat.shape[1]:
+        return None
+    return stamps, _f64(mat, pos, count)
