@@ -61,7 +61,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     import rclpy
     from rclpy.context import Context
-    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.executors import MultiThreadedExecutor
     from rclpy.signals import SignalHandlerOptions
 
     from sim.node import WalkingController
@@ -71,7 +71,7 @@ def main(argv: list[str] | None = None) -> int:
     previous = {s: signal.signal(s, lambda *_: stop.set()) for s in (signal.SIGINT, signal.SIGTERM)}
     context = Context()
     rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
-    executor = SingleThreadedExecutor(context=context)
+    executor = MultiThreadedExecutor(num_threads=2, context=context)
     controller = WalkingController(context, sm, params, args.speed, seed)
     executor.add_node(controller.node)
     print(f"i3sa sim: walking_controller ready ({args.robot}, {params.base_rate:g} Hz grid, speed {args.speed:g},"

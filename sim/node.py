@@ -8,12 +8,14 @@ ankle wrenches, base IMU, optional ground truth, and the status string. Between 
 from __future__ import annotations
 
 import math
+import threading
 from dataclasses import dataclass
 
 import numpy as np
 from geometry_msgs.msg import PointStamped, WrenchStamped
 from nav_msgs.msg import Odometry, Path
 from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.context import Context
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
@@ -30,6 +32,7 @@ from sim.stream import SimClock, due, take
 from sim.trajectory import Trial, generate_walk, held, standing, stop_walk
 
 TICK = 0.02
+STOP_MARGIN = 0.1
 STATUS_PERIOD = 1.0
 SENSOR_QOS = QoSProfile(depth=200, reliability=ReliabilityPolicy.RELIABLE)
 STATUS_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
@@ -95,10 +98,12 @@ class WalkingController:
             self.pub_com = n.create_publisher(PointStamped, "/sim/ground_truth/com", SENSOR_QOS)
             self.pub_cop = n.create_publisher(PointStamped, "/sim/ground_truth/cop", SENSOR_QOS)
             self.pub_base = n.create_publisher(Odometry, "/sim/ground_truth/base", SENSOR_QOS)
-        n.create_service(Trigger, t.start, self._on_start)
-        n.create_service(Trigger, t.stop, self._on_stop)
-        n.create_service(Trigger, t.reset, self._on_reset)
-        n.create_subscription(Path, t.footsteps, self._on_footsteps, 10)
+        commands = MutuallyExclusiveCallbackGroup()
+        n.create_service(Trigger, t.start, self._on_start, callback_group=commands)
+        n.create_service(Trigger, t.stop, self._on_stop, callback_group=commands)
+        n.create_service(Trigger, t.reset, self._on_reset, callback_group=commands)
+        n.create_subscription(Path, t.footsteps, self._on_footsteps, 10, callback_group=commands)
+        self.lock = threading.Lock()
         self.clock = SimClock(params.base_rate, speed)
         self.noise_rng = np.random.default_rng([seed, 0x5EED])
         self.trials = 0
@@ -109,8 +114,9 @@ class WalkingController:
         self.status = "idle"
         self._msgs()
         self._publish_status()
-        self.timer = n.create_timer(TICK, self._tick)
-        self.status_timer = n.create_timer(STATUS_PERIOD, self._publish_status)
+        streaming = MutuallyExclusiveCallbackGroup()
+        self.timer = n.create_timer(TICK, self._tick, callback_group=streaming)
+        self.status_timer = n.create_timer(STATUS_PERIOD, self._publish_status, callback_group=streaming)
 
     def _msgs(self) -> None:
         t = self.params.topics
@@ -182,9 +188,11 @@ class WalkingController:
             trial = generate_walk(self.sm, self.params, self.stance, steps, step_time, fall, start_q)
         except (IKError, FootstepError, ValueError) as exc:
             return False, f"refused: cannot walk this plan ({exc})"
-        self.segment = _Segment(trial, self.g_last + 1)
-        self._set_status("walking")
-        return True, (f"walking {len(steps)} steps of {step_length:.3f} m at {step_time:.2f} s"
+        with self.lock:
+            self.segment = _Segment(trial, self.g_last + 1)
+            stamp = int(self.clock.stamp_ns(self.segment.g0))
+            self._set_status("walking")
+        return True, (f"walking from stamp {stamp}: {len(steps)} steps of {step_length:.3f} m at {step_time:.2f} s"
                       f" (ratio {ratio:.3f}, trial {self.trials})")
 
     def _on_stop(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
@@ -194,9 +202,13 @@ class WalkingController:
         seg = self.segment
         t_now = (self.g_last + 1 - seg.g0) / self.params.base_rate
         stamp = int(self.clock.stamp_ns(self.g_last + 1))
-        new = stop_walk(self.sm, self.params, seg.trial, t_now)
+        new = stop_walk(self.sm, self.params, seg.trial, t_now + STOP_MARGIN * self.clock.speed)
+        with self.lock:
+            if new is not None and self.segment is seg and self.status == "walking":
+                self.segment = _Segment(new, seg.g0)
+            else:
+                new = None
         if new is not None:
-            self.segment = _Segment(new, seg.g0)
             n = len(new.plan.steps) if new.plan else 0
             response.message = f"stopping at stamp {stamp}: {n} steps in all, then at rest"
         else:
@@ -208,9 +220,11 @@ class WalkingController:
         if self.status == "walking":
             response.success, response.message = False, "refused: the robot is walking (call stop first)"
             return response
-        self.stance = self.start_stance
-        self.segment = _Segment(standing(self.sm, self.params, self.stance), self.g_last + 1)
-        self._set_status("idle")
+        rest = standing(self.sm, self.params, self.start_stance)
+        with self.lock:
+            self.stance = self.start_stance
+            self.segment = _Segment(rest, self.g_last + 1)
+            self._set_status("idle")
         response.success, response.message = True, "lifted back to the start, standing"
         return response
 
@@ -225,7 +239,10 @@ class WalkingController:
         self.pub_status.publish(String(data=self.status))
 
     def _tick(self) -> None:
-        g_now = self.clock.now_index()
+        with self.lock:
+            self._stream(self.clock.now_index())
+
+    def _stream(self, g_now: int) -> None:
         while self.g_last < g_now:
             seg = self.segment
             end = seg.g0 + len(seg.trial) - 1

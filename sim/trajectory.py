@@ -193,7 +193,7 @@ def stop_walk(sm: SimModel, params: SimParams, trial: Trial, t_now: float) -> Tr
     swings = plan.schedule.swings
     started = sum(1 for s in swings if s.t_lift < t_s)
     in_swing = any(s.t_lift < t_s < s.t_land - LATE_SWING * plan.step_time for s in swings)
-    n_keep = started if in_swing or t_s <= REST_BEFORE else started + 1
+    n_keep = started if in_swing or t_s <= REST_BEFORE / 2 else started + 1
     kept = tuple(s.step for s in swings[:n_keep])
     if len(kept) == len(plan.steps):
         return None
@@ -211,7 +211,10 @@ def stop_walk(sm: SimModel, params: SimParams, trial: Trial, t_now: float) -> Tr
     v0 = (plan.knot_com[i_s + 1, :2] - plan.knot_com[i_s, :2]) / dt
     tail, _ = com_from_state(zmp[i_s:], dt, omega2, x0, v0, STOP_BUMP)
     com_xy = np.vstack([plan.knot_com[:i_s, :2], tail])
-    com = np.column_stack([com_xy, np.full(len(tk), plan.com_height)])
+    com_z = np.full(len(tk), plan.com_height)
+    m = min(len(tk), len(plan.knot_t))
+    com_z[:m] = plan.knot_com[:m, 2]
+    com = np.column_stack([com_xy, com_z])
     feet = foot_trajectories(schedule, tk, params.swing_height_ratio * sm.leg_length)
     knots = np.vstack([plan.knot_q[:i_s], ik.solve_sequence(plan.knot_q[i_s - 1] if i_s else plan.knot_q[0],
                                                              feet[:, i_s:], com[i_s:])])

@@ -108,9 +108,12 @@ def _ns(header) -> int:
 
 
 class SimListener:
-    """An rclpy node in the test process with its own context on `domain`, spun by a background thread."""
+    """An rclpy node in the test process with its own context on `domain`, spun by a background thread.
 
-    def __init__(self, domain: int) -> None:
+    With `sensors=False` it only follows the status (for CPU measurements of the sim alone).
+    """
+
+    def __init__(self, domain: int, sensors: bool = True) -> None:
         import rclpy
         from geometry_msgs.msg import PointStamped, WrenchStamped
         from nav_msgs.msg import Odometry
@@ -174,13 +177,17 @@ class SimListener:
             return cb
 
         n = self.node
-        n.create_subscription(JointState, "/joint_states", keep("/joint_states", js_row), qos)
-        n.create_subscription(WrenchStamped, "/left_ankle_ft", framed("/left_ankle_ft", wrench_row), qos)
-        n.create_subscription(WrenchStamped, "/right_ankle_ft", framed("/right_ankle_ft", wrench_row), qos)
-        n.create_subscription(Imu, "/base_imu", framed("/base_imu", imu_row), qos)
-        n.create_subscription(PointStamped, "/sim/ground_truth/com", keep("/sim/ground_truth/com", point_row), qos)
-        n.create_subscription(PointStamped, "/sim/ground_truth/cop", keep("/sim/ground_truth/cop", point_row), qos)
-        n.create_subscription(Odometry, "/sim/ground_truth/base", keep("/sim/ground_truth/base", odom_row), qos)
+        topics = [
+            (JointState, "/joint_states", keep("/joint_states", js_row)),
+            (WrenchStamped, "/left_ankle_ft", framed("/left_ankle_ft", wrench_row)),
+            (WrenchStamped, "/right_ankle_ft", framed("/right_ankle_ft", wrench_row)),
+            (Imu, "/base_imu", framed("/base_imu", imu_row)),
+            (PointStamped, "/sim/ground_truth/com", keep("/sim/ground_truth/com", point_row)),
+            (PointStamped, "/sim/ground_truth/cop", keep("/sim/ground_truth/cop", point_row)),
+            (Odometry, "/sim/ground_truth/base", keep("/sim/ground_truth/base", odom_row)),
+        ]
+        for msg_type, topic, cb in topics if sensors else []:
+            n.create_subscription(msg_type, topic, cb, qos)
         n.create_subscription(String, "/walking_controller/status", self._on_status, latched)
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(n)

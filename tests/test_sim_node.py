@@ -7,6 +7,8 @@ and an end-to-end fall. Runs at reduced rates and several times real time.
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -15,8 +17,8 @@ from tests.sim_process import CONFIGS, SimListener, SimProcess, sim_config
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
-RATES = {"joint_states": 100.0, "wrench": 200.0, "imu": 100.0}
-SPEED = 4.0
+RATES = {"joint_states": 50.0, "wrench": 100.0, "imu": 50.0}
+SPEED = 3.0
 MODEL = CONFIGS / "models" / "sim_biped.urdf"
 SENSOR_HEIGHT = 0.04
 
@@ -50,14 +52,25 @@ def touch_downs(fz: np.ndarray) -> int:
     return int(np.sum(c[1:] & ~c[:-1]))
 
 
+def stamp_in(message: str) -> int:
+    """The sim stamp (ns) a command reply names ("... stamp N: ...")."""
+    return int(message.split("stamp ")[1].split(":")[0])
+
+
 def walk(listener: SimListener, nsteps: int, step_length: float, step_time: float) -> int:
-    """Command a walk; returns the stamp (ns) of the last joint state before the command."""
+    """Command a walk; returns the stamp (ns) of its first sample."""
     listener.set_walk(nsteps, step_length, step_time)
-    listener.wait_for(lambda: listener.latest_stamp("/joint_states") > 0, 30.0, "joint states")
-    before = listener.latest_stamp("/joint_states")
     reply = listener.trigger("/walking_controller/start")
     assert reply.success, reply.message
-    return before
+    return stamp_in(reply.message)
+
+
+def wait_held(listener: SimListener, after: int) -> None:
+    """Wait until the listener has heard the robot held still (exactly zero base twist) after stamp `after`."""
+    def held() -> bool:
+        stamps, base = listener.snapshot("/sim/ground_truth/base", after)
+        return len(stamps) > 0 and not np.any(base[-1, 7:13])
+    listener.wait_for(held, 60.0, "the robot held still")
 
 
 def common(a_stamps: np.ndarray, b_stamps: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -73,8 +86,9 @@ def test_walk_distance_touchdowns_weight_cop_com(sim):
     refused = listener.trigger("/walking_controller/start")
     assert not refused.success and "walking" in refused.message
     listener.wait_status("done", 60.0)
+    wait_held(listener, since + int(1e9))
     end = listener.latest_stamp("/joint_states")
-    listener.wait_for(lambda: listener.latest_stamp("/joint_states") > end + int(0.6e9), 10.0, "rest after done")
+    listener.wait_for(lambda: listener.latest_stamp("/left_ankle_ft") > end + int(0.6e9), 10.0, "rest after done")
 
     # Ten steps of 0.20 m (ankles 0.20 m apart in every double support) from feet side by side end with the
     # feet 0.20 m apart and the base between them: (10 - 1/2) x 0.20 m = 1.90 m, the -5 % edge of 2.0 m.
@@ -92,7 +106,7 @@ def test_walk_distance_touchdowns_weight_cop_com(sim):
     model = pin.buildModelFromUrdf(str(MODEL), pin.JointModelFreeFlyer())
     data = model.createData()
     weight = sum(i.mass for i in model.inertias) * 9.81
-    rest = slice(n - 100, n)
+    rest = slice(n - 50, n)
     total = left[rest, 2] + right[rest, 2]
     assert abs(np.mean(total) - weight) <= 0.02 * weight
 
@@ -127,7 +141,7 @@ def test_walk_distance_touchdowns_weight_cop_com(sim):
             m_tot += m + np.cross(pose.translation, f)
         measured = np.array([-m_tot[1] / f_tot[2], m_tot[0] / f_tot[2]])
         cop_err.append(np.linalg.norm(measured - cop[ig[k], :2]))
-    assert len(cop_err) > 100
+    assert len(cop_err) > 500
     assert max(cop_err) < 0.005, max(cop_err)
     assert listener.frames["/left_ankle_ft"] == "left_ankle_ft_link"
     assert listener.frames["/right_ankle_ft"] == "right_ankle_ft_link"
@@ -141,12 +155,12 @@ def test_stop_halts_within_one_step_and_reset_returns_to_start(sim):
     listener.wait_status("idle", 10.0)
     since = walk(listener, 10, 0.20, 1.0)
     listener.wait_status("walking", 10.0)
-    listener.wait_for(lambda: listener.latest_stamp("/joint_states") > since + int(3.0e9), 30.0, "3 s of walking")
+    time.sleep(3.0 / SPEED)
     reply = listener.trigger("/walking_controller/stop")
     assert reply.success, reply.message
-    stop_at = int(reply.message.split("stamp ")[1].split(":")[0])
+    stop_at = stamp_in(reply.message)
     listener.wait_status("done", 30.0)
-    listener.wait_for(lambda: listener.latest_stamp("/left_ankle_ft") > stop_at + int(4e9), 30.0, "the stop")
+    wait_held(listener, stop_at)
     ls, left = listener.snapshot("/left_ankle_ft", since)
     rs, right = listener.snapshot("/right_ankle_ft", since)
     n = min(len(ls), len(rs))
@@ -156,8 +170,9 @@ def test_stop_halts_within_one_step_and_reset_returns_to_start(sim):
     late = touch_downs(left[k - 1:n, 2]) + touch_downs(right[k - 1:n, 2])
     assert 1 <= late <= 2, reply.message
     assert before + late < 10
-    bs, base = listener.snapshot("/sim/ground_truth/base", stop_at + int(3e9))
-    assert np.all(np.linalg.norm(base[:, 7:10], axis=1) < 0.01), "the base still moves 3 s after the stop"
+    bs, base = listener.snapshot("/sim/ground_truth/base", stop_at)
+    still = np.nonzero(np.all(base[:, 7:13] == 0.0, axis=1))[0]
+    assert (bs[still[0]] - stop_at) / 1e9 < 2 * 1.0 + 3.0, "not at rest within the step and the final settling"
 
     _, base = listener.snapshot("/sim/ground_truth/base", since)
     start_x = base[0, 0]
