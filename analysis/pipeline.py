@@ -44,6 +44,9 @@ class AnalysisSettings:
     `rate` resamples bags to a uniform rate (Hz; None keeps the left wrench's own stamps): 200 Hz is far above
     the gait's content and keeps a 25 s trial well inside the time budget. `recorded_events` uses the
     recording's gaitEvents.yaml (as the reference does) instead of detecting contacts at `threshold`.
+    `derive_velocities` ignores recorded velocities and differentiates the positions (smoothing splines): the
+    REEM-C `vel.csv` lags the derivative of `pos.csv` by ~3.5 samples (70 ms) and is 15-25 % smaller at the
+    knee/hip pitch joints, which lowers the angular momentum; the default keeps what was recorded, as I3SA did.
     """
 
     rate: float | None = 200.0
@@ -53,6 +56,7 @@ class AnalysisSettings:
     cp_variant: str = "V2"
     fpe_solver: str = "bracketed"
     tilt_threshold_deg: float = 10.0
+    derive_velocities: bool = False
     ratio: float | None = None  # level ratio for sources that do not carry one (CSV folders)
 
 
@@ -163,6 +167,8 @@ def analyze_trial(source: str | Path | TrialData, robot_config, model: RobotMode
     else:
         csv = is_csv_folder(source)
         trial = read_source(source, model.joint_names, BagTopics.from_config(config), settings.rate)
+    if settings.derive_velocities:
+        trial = dataclasses.replace(trial, v=None, a=None)
     events = _contacts(trial, settings)
     full = preprocess(model, trial, events.left, events.right, torques=False)
     ind_config = IndicatorConfig(
@@ -272,8 +278,3 @@ def analyze_paths(paths: Sequence[str | Path], config_ref: str, model_path: str 
         groups.setdefault(level_key(r), []).append(r)
     levels = [analyze_level(groups[k]) for k in sorted(groups, key=lambda k: (k is None, k or 0.0))]
     return trials, levels
-
-
-def with_settings(settings: AnalysisSettings, **changes) -> AnalysisSettings:
-    """A copy of `settings` with `changes` (CLI helper)."""
-    return dataclasses.replace(settings, **changes)

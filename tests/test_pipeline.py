@@ -118,3 +118,15 @@ def test_cop_against_ground_truth_topic(tmp_path, setup):
     assert horizontal_error(ind.cop, gt, ev.left | ev.right) < 0.005
     n_td = ev.left_events.td_index.size + ev.right_events.td_index.size
     assert n_td == len(truth.sched.left) + len(truth.sched.right) - 2  # one touch-down per commanded step
+
+
+def test_derive_velocities_ignores_recorded_ones(setup):
+    import dataclasses
+
+    folder, loaded, model, truth = setup
+    trial = read_bag(folder / "bag", BagTopics.from_config(loaded.config), model.joint_names, rate=200.0)
+    bogus = dataclasses.replace(trial, v=np.where(np.isnan(trial.v), np.nan, 3.0))  # the robot is in fact still
+    kept = analyze_trial(bogus, loaded, model)
+    derived = analyze_trial(bogus, loaded, model, AnalysisSettings(derive_velocities=True))
+    assert max(row["max_abs_am_y"] for row in kept.table2) > 0.1
+    assert max(row["max_abs_am_y"] for row in derived.table2) < 1e-6
