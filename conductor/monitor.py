@@ -95,10 +95,14 @@ class TrialMonitor:
         return []
 
     def check_link(self, now: float, last_seen: Mapping[str, float | None], since: float) -> list[MonitorEvent]:
-        """Link loss: a watched topic's last message (or `since`, if none yet) is older than its max silence."""
+        """Link loss: a watched topic silent for longer than its max silence, counted from `since` at the earliest.
+
+        `since` is when the watch began (the walk command acknowledged: a controller may stall its sensors
+        while it answers), so silence before it does not count.
+        """
         for topic, limit in self.max_silence.items():
-            seen = last_seen.get(topic)
-            reference = seen if seen is not None and seen > 0 else since
+            seen = last_seen.get(topic) or 0.0
+            reference = max(seen, since)
             if now - reference > limit:
                 silence = now - reference
                 return self._finish(MonitorEvent("link_lost", now, {"topic": topic,

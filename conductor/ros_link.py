@@ -1,7 +1,7 @@
 """The robot link: rclpy in a background thread with its own context, raw subscriptions, services, health.
 
 This is the only conductor module that imports rclpy. Everything it hands out is plain Python data: raw CDR
-bytes with their receive time (ns, system clock) to registered sinks, the controller status string, topic
+bytes with the middleware's receive time (ns, system clock; the bag timestamp) to registered sinks, the controller status string, topic
 health snapshots, and the results of service calls. Every call that waits on the robot takes a timeout and can
 be made from any thread; no rclpy object escapes this module.
 
@@ -188,7 +188,7 @@ class RosLink:
 
     def remove_sink(self, sink: Sink) -> None:
         with self._lock:
-            self._sinks = tuple(s for s in self._sinks if s is not sink)
+            self._sinks = tuple(s for s in self._sinks if s != sink)
 
     def add_status_listener(self, listener: Callable[[str], None]) -> None:
         """Be told every controller status string (on the executor thread)."""
@@ -204,9 +204,10 @@ class RosLink:
         name = state.spec.name
 
         def on_message(raw: bytes, info: dict, _state: _TopicState = state) -> None:
-            t = info.get("received_timestamp") or time.time_ns()
+            now = time.time_ns()
             _state.count += 1
-            _state.last_ns = t
+            _state.last_ns = now
+            t = info.get("received_timestamp") or now
             for sink in self._sinks:
                 sink(name, t, raw)
 
@@ -255,7 +256,11 @@ class RosLink:
         return out
 
     def last_message_ns(self) -> dict[str, int]:
-        """Receive time (ns) of the last message per topic, 0 for none yet (cheap; for the link-loss check)."""
+        """When (ns, system clock) the link last handled a message per topic, 0 for none yet.
+
+        The time the callback ran, not the middleware's receive stamp: when the conductor itself falls behind,
+        it is still handling messages, and that must not look like a silent robot.
+        """
         return {name: state.last_ns for name, state in self._topics.items()}
 
     def publisher_qos(self, topic: str) -> list[PublisherQos]:

@@ -18,7 +18,8 @@ actor thread, in order, and return a `concurrent.futures.Future` (its result is 
 `RunnerError` for a call that does not fit the phase). `stop` sends the stop service call from its own thread
 at once and returns a Future of the `CallResult`. Each trial state change is committed to the store before the
 runner acts on the robot. The monitor ends a trial by itself: `completed` (detected success), `fall` (stop sent,
-detected fall), `link_lost` (stop sent, outcome `aborted` recorded at once). A trial cut by a crash is recovered
+detected fall), `link_lost` (stop sent, outcome `aborted` recorded at once; watched from the moment the walk
+command is acknowledged). A trial cut by a crash is recovered
 and marked `interrupted` at the next `open()`, and the resumed session continues at the same level and attempt.
 
 Phases: READY -> RECORDING -> ENDED -> AWAITING_RESET -> READY ..., and CONCLUDED at the end.
@@ -91,7 +92,7 @@ class _Running:
     recorder: TrialRecorder
     monitor: TrialMonitor
     started: float
-    since_ns: int
+    since_ns: int | None = None
     ended: bool = False
 
 
@@ -138,7 +139,7 @@ class SessionRunner:
         self._subscribers.append(callback)
 
     def unsubscribe(self, callback: Callable[[SessionEvent], None]) -> None:
-        self._subscribers = [c for c in self._subscribers if c is not callback]
+        self._subscribers = [c for c in self._subscribers if c != callback]
 
     def event_queue(self) -> queue.Queue:
         """A queue that receives every event from now on (for scripts and tests)."""
@@ -380,7 +381,7 @@ class SessionRunner:
         monitor = TrialMonitor(level.step_count, self.config.fall_detection, required,
                                use_status=bool(self.config.controller.status_topic))
         self.detected = None
-        self._running = _Running(info, recorder, monitor, time.monotonic(), time.time_ns())
+        self._running = _Running(info, recorder, monitor, time.monotonic())
         self.link.add_sink(self._on_message)
         self.phase = Phase.RECORDING
         self._annotate("trial_started", level=level.index, ratio=level.ratio, attempt=info.attempt,
@@ -390,6 +391,7 @@ class SessionRunner:
         self._annotate("command_sent", controller=self.config.controller.kind, nsteps=command.nsteps,
                        step_length=command.step_length, step_time=command.step_time,
                        success=result.success, message=result.message)
+        self._running.since_ns = time.time_ns()
         event = self._emit(TrialStarted(info, result.message))
         if not result.success:
             self._emit(Fault("command_failed", result.message, info.trial_id))
@@ -515,8 +517,9 @@ class SessionRunner:
                     item = None
             now = time.monotonic()
             if running is not None and not running.ended:
-                last_seen = {k: v / 1e9 for k, v in self.link.last_message_ns().items()}
-                findings += running.monitor.check_link(time.time_ns() / 1e9, last_seen, running.since_ns / 1e9)
+                if running.since_ns is not None:
+                    last_seen = {k: v / 1e9 for k, v in self.link.last_message_ns().items()}
+                    findings += running.monitor.check_link(time.time_ns() / 1e9, last_seen, running.since_ns / 1e9)
                 for finding in findings:
                     if finding.terminal:
                         self._on_finding(running, finding)

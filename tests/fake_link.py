@@ -89,7 +89,7 @@ class FakeLink:
         self.sinks.append(sink)
 
     def remove_sink(self, sink) -> None:
-        self.sinks = [s for s in self.sinks if s is not sink]
+        self.sinks = [s for s in self.sinks if s != sink]
 
     def add_status_listener(self, listener) -> None:
         self.status_listeners.append(listener)

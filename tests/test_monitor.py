@@ -72,3 +72,9 @@ def test_link_loss_after_max_silence_of_a_watched_topic() -> None:
     fresh = TrialMonitor(6, FALL, {"/a": 0.5})
     assert fresh.check_link(10.4, {"/a": None}, since=10.0) == []
     assert fresh.check_link(10.6, {"/a": None}, since=10.0)[0].kind == "link_lost"
+
+
+def test_silence_before_the_watch_began_does_not_count() -> None:
+    monitor = TrialMonitor(6, FALL, {"/a": 0.5})
+    assert monitor.check_link(10.4, {"/a": 8.0}, since=10.0) == []
+    assert monitor.check_link(10.6, {"/a": 8.0}, since=10.0)[0].detail["topic"] == "/a"

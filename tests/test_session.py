@@ -53,6 +53,7 @@ def test_autopilot_runs_the_protocol_to_the_first_failed_level(tmp_path: Path, d
     pilot = Autopilot(runner, out=lambda _line: None)
     runner.open()
     assert pilot.run()
+    assert link.sinks == []  # every trial's recorder sink was removed (else later bags hold repeats)
     store = Store.open()
     trials = store.trials(runner.session_id)
     runner.close()
