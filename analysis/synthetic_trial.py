@@ -191,6 +191,8 @@ def write_bag(path: Path, duration: float = 25.0, storage: str = "mcap", rates=(
     if mutate is not None:
         for name in list(rows):
             stamps[name], rows[name] = mutate(name, stamps[name], rows[name])
+            if len(stamps[name]) != len(log_stamps[name]):  # messages dropped or added: log at the new stamps
+                log_stamps[name] = stamps[name]
     names = list(joint_names())
 
     def message(name, ns, row):

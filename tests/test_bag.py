@@ -158,3 +158,21 @@ def test_quaternions_are_slerped(tmp_path):
     trial = read_bag(tmp_path / "bag", rate=333.0)
     yaw = 0.8 * trial.t
     np.testing.assert_allclose(trial.imu.orientation, np.column_stack([0 * yaw, 0 * yaw, np.sin(yaw / 2), np.cos(yaw / 2)]), atol=1e-9)
+
+
+def test_truncated_sqlite3(tmp_path):
+    st.write_bag(tmp_path / "bag", duration=2.0, storage="sqlite3")
+    db3 = next((tmp_path / "bag").glob("*.db3"))
+    data = db3.read_bytes()
+    db3.write_bytes(data[: len(data) // 3])
+    with pytest.raises(SourceError, match=r"bag.*(truncated|cannot)"):
+        read_bag(tmp_path / "bag")
+
+
+def test_empty_topic_is_named(tmp_path):
+    def drop(name, stamps, rows):
+        return (stamps[:1], rows[:1]) if name == "/right_ankle_ft" else (stamps, rows)
+
+    st.write_bag(tmp_path / "bag", duration=1.0, mutate=drop)
+    with pytest.raises(SourceError, match="/right_ankle_ft has 1 message"):
+        read_bag(tmp_path / "bag")

@@ -130,3 +130,28 @@ def test_derive_velocities_ignores_recorded_ones(setup):
     derived = analyze_trial(bogus, loaded, model, AnalysisSettings(derive_velocities=True))
     assert max(row["max_abs_am_y"] for row in kept.table2) > 0.1
     assert max(row["max_abs_am_y"] for row in derived.table2) < 1e-6
+
+
+def test_fall_trial_is_cut_at_the_tipping_time(setup, tmp_path):
+    folder, loaded, model, truth = setup
+    t_tilt = 8.0
+
+    def tip(name, stamps, rows):
+        if name != "/base_imu":
+            return stamps, rows
+        rows = rows.copy()
+        t = (stamps - stamps[0]) * 1e-9
+        angle = np.clip(t - t_tilt, 0.0, None) * 0.5  # pitching forward at 0.5 rad/s from 8 s
+        rows[:, 1], rows[:, 3] = np.sin(angle / 2), np.cos(angle / 2)
+        return stamps, rows
+
+    st.write_bag(tmp_path / "fall", duration=12.0, custom={"ratio": "0.25", "outcome": "fall"}, mutate=tip)
+    result = analyze_trial(tmp_path / "fall", loaded, model)
+    expected = t_tilt + np.radians(10.0) / 0.5  # tilt passes 10 degrees
+    assert abs(result.tipping_time - expected) < 0.011
+    curve = result.fall_curves["d_bp"]
+    assert curve.shape == (101,) and np.isfinite(curve[0]) and np.isnan(curve[-1])
+    # the fall cycle starts at the last right toe-off before tipping (7.5 s) and is normalised by the cycle period
+    period = 2 * (truth.sched.single + truth.sched.double)
+    last_finite = np.flatnonzero(np.isfinite(curve))[-1]
+    assert abs(last_finite / 100 - (result.tipping_time - 7.5) / period) <= 0.02
