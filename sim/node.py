@@ -23,7 +23,7 @@ from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
-from sim.fall import decide_fall, trial_rng
+from sim.fall import FallDecision, decide_fall, trial_rng
 from sim.footsteps import LEFT, RIGHT, FootPose, Footstep, FootstepError, Stance, plan_walk_steps, standing_stance
 from sim.ik import IKError
 from sim.model import SimModel
@@ -185,7 +185,11 @@ class WalkingController:
         fall = decide_fall(ratio, self.params.capability, self.params.fall_steepness, len(steps), rng)
         start_q = self.segment.trial.q[-1]
         try:
-            trial = generate_walk(self.sm, self.params, self.stance, steps, step_time, fall, start_q)
+            try:
+                trial = generate_walk(self.sm, self.params, self.stance, steps, step_time, fall, start_q)
+            except IKError:
+                fall = FallDecision(True, 0, 1.0)
+                trial = generate_walk(self.sm, self.params, self.stance, steps, step_time, fall, start_q)
         except (IKError, FootstepError, ValueError) as exc:
             return False, f"refused: cannot walk this plan ({exc})"
         with self.lock:

@@ -265,6 +265,23 @@ class SimListener:
         finally:
             self.node.destroy_client(client)
 
+    def publish_footsteps(self, steps: list[tuple[str, float, float]]) -> None:
+        """Publish a nav_msgs/Path footstep plan: (side, x, y) per step, side `left`/`right`."""
+        from geometry_msgs.msg import PoseStamped
+        from nav_msgs.msg import Path as PathMsg
+
+        pub = self.node.create_publisher(PathMsg, "/walking_controller/footsteps", 10)
+        self.wait_for(lambda: pub.get_subscription_count() > 0, 30.0, "the footsteps subscriber")
+        msg = PathMsg()
+        msg.header.frame_id = "world"
+        for side, x, y in steps:
+            pose = PoseStamped()
+            pose.header.frame_id = side
+            pose.pose.position.x, pose.pose.position.y = x, y
+            pose.pose.orientation.w = 1.0
+            msg.poses.append(pose)
+        pub.publish(msg)
+
     def snapshot(self, topic: str, since: int = 0) -> tuple[np.ndarray, np.ndarray]:
         """(stamps, rows) of a topic, from stamp `since` on."""
         with self.lock:

@@ -229,3 +229,33 @@ def test_fall_end_to_end(tmp_path, ros_env):
         if listener is not None:
             listener.close()
         assert proc.stop() == 0, "\n".join(proc.lines)
+
+
+def test_small_robot_walks_a_footstep_path(tmp_path, ros_env):
+    config = sim_config(tmp_path, base="sim-small", rates=RATES)
+    proc = SimProcess(config, ros_env, speed=SPEED)
+    listener = None
+    try:
+        proc.wait_ready()
+        listener = SimListener(proc.domain)
+        listener.wait_status("idle", 30.0)
+        listener.wait_for(lambda: listener.latest_stamp("/sim/ground_truth/base") > 0, 30.0, "the base")
+        start = listener.latest_stamp("/sim/ground_truth/base")
+        _, base0 = listener.snapshot("/sim/ground_truth/base", start)
+        plan = [("left", 0.11, 0.05), ("right", 0.22, -0.05), ("left", 0.33, 0.05), ("right", 0.44, -0.05)]
+        listener.publish_footsteps(plan)
+        listener.wait_status("walking", 30.0)
+        listener.wait_status("done", 60.0)
+        wait_held(listener, start + int(1e9))
+        ls, left = listener.snapshot("/left_ankle_ft", start)
+        rs, right = listener.snapshot("/right_ankle_ft", start)
+        n = min(len(ls), len(rs))
+        assert touch_downs(left[:n, 2]) == 2 and touch_downs(right[:n, 2]) == 2
+        _, base = listener.snapshot("/sim/ground_truth/base", start)
+        assert base[-1, 0] - base0[0, 0] == pytest.approx((0.33 + 0.44) / 2, abs=0.01)
+        weight = 30.0 * 9.81
+        assert np.mean(left[n - 20:n, 2] + right[n - 20:n, 2]) == pytest.approx(weight, rel=0.02)
+    finally:
+        if listener is not None:
+            listener.close()
+        assert proc.stop() == 0, "\n".join(proc.lines)
