@@ -18,6 +18,7 @@ COMMANDS = (
     "conductor.commands.sessions",
     "conductor.commands.rank",
     "conductor.commands.report",
+    "conductor.commands.export",
     "analysis.cli",
     "conductor.commands.analyze_session",
 )

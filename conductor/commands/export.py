@@ -1,0 +1,39 @@
+"""`i3sa export SESSION --out DIR`: the session as an EUROBENCH dataset, with the reference PI's input layout."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from db.store import Store
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    parser = sub.add_parser("export", help="write a session as an EUROBENCH dataset (CSV ;, YAML, PI files)",
+                            description="Write a session's successful and fall trials as an EUROBENCH dataset: "
+                            "cond_Y_run_Z_<type>.csv, gait events, condition_Y.yaml, robot_info.yaml and the model, "
+                            "one PI YAML per indicator and trial, and eb_hum_bench/ (pos/vel/acc/trq/ftl/ftr.csv, "
+                            "robot.yaml, gaitEvents.yaml) for the EUROBENCH reference code.")
+    parser.add_argument("session", help="session id, unique prefix, or `latest`")
+    parser.add_argument("--out", required=True, type=Path, help="output directory")
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from conductor.eurobench.dataset import ExportError, export_session  # loads Pinocchio: only for this command
+
+    store = Store.open()
+    try:
+        result = export_session(store, args.session, args.out)
+    except ExportError as exc:
+        print(f"i3sa export: {exc}", file=sys.stderr)
+        return 2
+    finally:
+        store.close()
+    version = result.analysis_version or "none stored (no PI files; run `i3sa analyze --session` first)"
+    print(f"session {result.session_id}: {len(result.runs)} runs, {result.files} files in {result.out}; "
+          f"analysis {version}")
+    for r in result.runs:
+        print(f"  cond_{r.condition}_run_{r.run}: trial {r.trial_id}, {r.ratio * 100:.0f} %, {r.outcome}")
+    return 0

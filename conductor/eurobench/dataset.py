@@ -1,0 +1,203 @@
+"""`export_session(store, session, out)`: a stored session as an EUROBENCH dataset plus the reference PI's inputs.
+
+Layout under `out` (conditions Y = the session's levels in ascending step size, runs Z = the level's analysed
+trials in order; fall trials included, see `index.yaml`):
+- `cond_Y_run_Z_jointStates.csv`, `cond_Y_run_Z_wrench_left.csv`, `cond_Y_run_Z_wrench_right.csv`,
+  `cond_Y_run_Z_com.csv`, `cond_Y_run_Z_angularMomentum.csv`, `cond_Y_run_Z_gaitEvents.yaml`;
+- `condition_Y.yaml` (step_length, step_duration, step_amount/step_count, ...), `robot_info.yaml` + the model
+  (`robot_info.urdf` or `.lua`), `index.yaml` (which trial each run is, its outcome and bag);
+- `pi/cond_Y_run_Z/<indicator>.yaml` (per gait cycle) and `pi/cond_Y/<indicator>.yaml` ([mean, sd]) from the
+  session's latest analysis;
+- `eb_hum_bench/robot.yaml`, the model, and `eb_hum_bench/cond_Y_run_Z/{pos,vel,acc,trq,ftl,ftr}.csv` +
+  `gaitEvents.yaml`: the input layout of the EUROBENCH reference code (and of `i3sa analyze`).
+"""
+
+from __future__ import annotations
+
+import shutil
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import yaml
+
+from analysis.gait_events import write_gait_events
+from analysis.pi_export import pi_vector, write_pi
+from analysis.pipeline import AnalysisSettings, load_model
+from conductor.analysis_service import robot_config_ref, trial_inputs
+from conductor.eurobench.csv_files import eurobench_tables, reference_tables
+from conductor.eurobench.lua_writer import lua_model_text
+from conductor.eurobench.robot_files import reference_robot_yaml, robot_info_yaml
+from conductor.eurobench.trial_series import trial_series
+from conductor.queries import load_session
+from conductor.ranking import latest_run
+from conductor.result_keys import TABLE2_KEYS
+from conductor.session_analysis import stored_levels, stored_trials
+from robot_config import load_robot_config
+
+REFERENCE_DIR = "eb_hum_bench"
+
+
+class ExportError(RuntimeError):
+    """The session cannot be exported (unknown, nothing recorded, recordings missing)."""
+
+
+@dataclass(frozen=True)
+class ExportedRun:
+    """One exported trial: its condition and run numbers and where its files went."""
+
+    condition: int
+    run: int
+    trial_id: int
+    ratio: float
+    outcome: str
+    reference_folder: Path
+
+
+@dataclass(frozen=True)
+class Export:
+    """What `export_session` wrote."""
+
+    session_id: str
+    out: Path
+    runs: tuple[ExportedRun, ...]
+    analysis_version: str | None
+    files: int
+
+
+def _yaml(path: Path, doc) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(yaml.safe_dump(doc, default_flow_style=None, sort_keys=False))
+
+
+def _write(path: Path, text: str) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(text)
+
+
+def condition_doc(trial, leg_length: float, distance: float | None) -> dict:
+    """`condition_Y.yaml`: the controlled variables of a level (m, s, count)."""
+    doc = {"step_length": float(trial.step_length), "step_duration": float(trial.step_time),
+           "step_amount": int(trial.step_count), "step_count": int(trial.step_count),
+           "step_length_ratio": float(trial.ratio), "leg_length": float(leg_length)}
+    if distance is not None:
+        doc["distance"] = float(distance)
+    return doc
+
+
+def _model_files(loaded, robot) -> dict[str, str | Path]:
+    """Model files to ship: the config's own model, plus an RBDL Lua twin for the reference when it is a URDF."""
+    path = Path(loaded.model_path)
+    files: dict[str, str | Path] = {f"robot_info{path.suffix}": path}
+    if path.suffix == ".lua":
+        files["reference"] = path
+    else:
+        text = lua_model_text(robot)
+        if text is not None:
+            files["reference_lua"] = text
+    return files
+
+
+def export_session(store, session_text: str, out: Path, *, settings: AnalysisSettings = AnalysisSettings(),
+                   progress: Callable[[int, int], None] | None = None) -> Export:
+    """Write the dataset of a session (module docstring) into `out`; returns what was written."""
+    try:
+        session = load_session(store, session_text)
+    except LookupError as exc:
+        raise ExportError(str(exc.args[0])) from None
+    trials = trial_inputs(session)
+    if not trials:
+        raise ExportError(f"session {session.id} has no successful or fall trial with a recording to export")
+    missing = [str(t.bag_path) for t in trials if not t.bag_path.exists()]
+    if missing:
+        raise ExportError(f"session {session.id}: recordings missing: {', '.join(missing)}")
+    loaded = load_robot_config(robot_config_ref(session))
+    config = loaded.config
+    robot = load_model(loaded)
+    out = Path(out)
+    ref = out / REFERENCE_DIR
+    ref.mkdir(parents=True, exist_ok=True)
+    files = 0
+
+    models = _model_files(loaded, robot)
+    for name, source in models.items():
+        if name.startswith("robot_info"):
+            shutil.copyfile(source, out / name)
+            files += 1
+    if "reference" in models:
+        ref_model = Path(models["reference"]).name
+        shutil.copyfile(models["reference"], ref / ref_model)
+    elif "reference_lua" in models:
+        ref_model = f"{config.name}.lua"
+        _write(ref / ref_model, str(models["reference_lua"]))
+    else:
+        ref_model = Path(loaded.model_path).name
+        shutil.copyfile(loaded.model_path, ref / ref_model)
+    _yaml(ref / "robot.yaml", reference_robot_yaml(config.name, robot, config.leg_length, config.mass, ref_model))
+    _yaml(out / "robot_info.yaml", robot_info_yaml(config.name, robot, config.leg_length, config.mass,
+                                                   f"robot_info{Path(loaded.model_path).suffix}"))
+    files += 3
+
+    ratios = sorted({round(t.ratio, 6) for t in trials})
+    condition_of = {r: i + 1 for i, r in enumerate(ratios)}
+    runs: list[ExportedRun] = []
+    run_counter: dict[int, int] = {}
+    for done, trial in enumerate(trials, start=1):
+        cond = condition_of[round(trial.ratio, 6)]
+        run = run_counter[cond] = run_counter.get(cond, 0) + 1
+        prefix = f"cond_{cond}_run_{run}"
+        series = trial_series(loaded, robot, trial.bag_path, settings)
+        for name, text in eurobench_tables(prefix, series).items():
+            _write(out / name, text)
+            files += 1
+        write_gait_events(series.gait_events, out / f"{prefix}_gaitEvents.yaml")
+        folder = ref / prefix
+        for name, text in reference_tables(series).items():
+            _write(folder / name, text)
+            files += 1
+        write_gait_events(series.gait_events, folder / "gaitEvents.yaml")
+        files += 2
+        if run == 1:
+            _yaml(out / f"condition_{cond}.yaml", condition_doc(trial, config.leg_length, config.protocol.distance))
+            files += 1
+        runs.append(ExportedRun(cond, run, trial.trial_id, trial.ratio, trial.outcome, folder))
+        if progress:
+            progress(done, len(trials))
+
+    version = None
+    run_row = latest_run(store.analysis_runs(session.id))
+    if run_row is not None:
+        version = run_row.version
+        files += _write_pis(out, runs, run_row.results, condition_of)
+    _yaml(out / "index.yaml", {
+        "session": session.id, "robot": config.name, "operator": session.operator, "analysis_version": version,
+        "runs": [{"condition": r.condition, "run": r.run, "trial_id": r.trial_id, "ratio": r.ratio,
+                  "outcome": r.outcome, "bag": str(next(t.bag_path for t in trials if t.trial_id == r.trial_id))}
+                 for r in runs],
+    })
+    return Export(session.id, out, tuple(runs), version, files + 1)
+
+
+def _write_pis(out: Path, runs: list[ExportedRun], results, condition_of: dict[float, int]) -> int:
+    """One PI YAML per Table II indicator and trial (per-cycle vector) and per condition ([mean, sd])."""
+    count = 0
+    by_trial = {t.trial_id: t for t in stored_trials(results)}
+    for r in runs:
+        stored = by_trial.get(r.trial_id)
+        if stored is None:
+            continue
+        for key in TABLE2_KEYS:
+            values = stored.per_cycle.get(key, ())
+            write_pi(out / "pi" / f"cond_{r.condition}_run_{r.run}" / f"{key}.yaml",
+                     pi_vector(values, [f"cycle_{k + 1}" for k in range(len(values))]))
+            count += 1
+    for level in stored_levels(results):
+        cond = condition_of.get(round(level.ratio, 6))
+        if cond is None:
+            continue
+        for key, (mean, sd) in level.table2.items():
+            write_pi(out / "pi" / f"cond_{cond}" / f"{key}.yaml",
+                     pi_vector([float("nan") if mean is None else mean, float("nan") if sd is None else sd],
+                               ["mean", "sd"]))
+            count += 1
+    return count

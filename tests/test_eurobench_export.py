@@ -1,0 +1,171 @@
+"""`i3sa export`: EUROBENCH naming, separator and header rules, and the round trip export -> `i3sa analyze` (CSV)."""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import yaml
+
+from analysis import synthetic_trial as st
+from analysis.base_coordinates import BASE_COLUMNS
+from analysis.gait_events import KEYS as GAIT_KEYS
+from analysis.pipeline import load_model
+from conductor.analysis_service import analyze_session
+from conductor.eurobench.csv_files import table
+from conductor.eurobench.dataset import ExportError, export_session
+from conductor.ranking import latest_run
+from conductor.result_keys import TABLE2_KEYS
+from conductor.session_analysis import stored_levels
+from db.store import Store
+from robot_config import load_robot_config
+
+EUROBENCH_CSV = re.compile(r"^cond_(\d+)_run_(\d+)_(jointStates|wrench_left|wrench_right|com|angularMomentum)\.csv$")
+PLAN = [(0.25, "success"), (0.25, "success"), (0.30, "success"), (0.30, "fall")]
+
+
+@pytest.fixture(scope="module")
+def exported(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("export")
+    config = st.write_config(folder)
+    loaded = load_robot_config(config)
+    store = Store.open(f"sqlite:///{folder / 'store.db'}")
+    robot = store.robot_for_config(loaded.config.name, config.read_text(), str(config), loaded.config.leg_length,
+                                   loaded.config.mass)
+    session = store.create_session(robot.id, "ada")
+    for k, (ratio, outcome) in enumerate(PLAN):
+        bag = folder / f"bag{k}"
+        st.write_bag(bag, duration=12.0 + k, custom={"ratio": str(ratio), "outcome": outcome})
+        trial = store.create_trial(session.id, level_index=round((ratio - 0.2) / 0.05), ratio=ratio,
+                                   step_length=ratio * loaded.config.leg_length, step_count=12, step_time=1.0,
+                                   attempt=k % 2 + 1, trial_number=k % 2 + 1)
+        store.update_trial(trial.id, state="reset", outcome=outcome, bag_path=str(bag))
+    analyze_session(store, session.id)
+    out = folder / "dataset"
+    result = export_session(store, session.id, out)
+    levels = stored_levels(latest_run(store.analysis_runs(session.id)).results)
+    store.close()
+    return folder, config, loaded, out, result, levels
+
+
+def read_csv(path):
+    text = path.read_text()
+    lines = text.splitlines()
+    return text, lines[0].split(";"), [line.split(";") for line in lines[1:]]
+
+
+def test_eurobench_names_separator_and_headers(exported):
+    _folder, _config, loaded, out, result, _levels = exported
+    joints = load_model(loaded).joint_names
+    assert [(r.condition, r.run, r.outcome) for r in result.runs] == [(1, 1, "success"), (1, 2, "success"),
+                                                                      (2, 1, "success"), (2, 2, "fall")]
+    csvs = sorted(p.name for p in out.glob("*.csv"))
+    assert len(csvs) == 5 * len(PLAN) and all(EUROBENCH_CSV.match(name) for name in csvs)
+    for cond, run in [(r.condition, r.run) for r in result.runs]:
+        times = []
+        for kind in ("jointStates", "wrench_left", "wrench_right", "com", "angularMomentum"):
+            text, header, rows = read_csv(out / f"cond_{cond}_run_{run}_{kind}.csv")
+            assert "," not in text  # `;` separates, and `repr` floats never hold a comma
+            assert header[0] == "time" and all(h and h == h.strip() for h in header)
+            assert all(len(row) == len(header) for row in rows) and all(cell != "" for row in rows for cell in row)
+            times.append(np.array([float(row[0]) for row in rows]))
+        assert all(np.array_equal(times[0], t) for t in times[1:])  # one time reference per run
+        assert np.all(np.diff(times[0]) > 0)
+        _text, header, _rows = read_csv(out / f"cond_{cond}_run_{run}_jointStates.csv")
+        assert header[1:] == [f"{j}_{k}" for j in joints for k in ("pos", "vel", "acc")]
+        assert read_csv(out / f"cond_{cond}_run_{run}_wrench_left.csv")[1][1:] == [
+            "force_x", "force_y", "force_z", "torque_x", "torque_y", "torque_z"]
+        assert read_csv(out / f"cond_{cond}_run_{run}_com.csv")[1][1:] == ["x", "y", "z", "vel_x", "vel_y", "vel_z"]
+        assert read_csv(out / f"cond_{cond}_run_{run}_angularMomentum.csv")[1][1:] == ["x", "y", "z"]
+        events = yaml.safe_load((out / f"cond_{cond}_run_{run}_gaitEvents.yaml").read_text())
+        assert list(events) == list(GAIT_KEYS) and all(isinstance(x, float) for v in events.values() for x in v)
+        ref = out / "eb_hum_bench" / f"cond_{cond}_run_{run}"
+        for name in ("pos", "vel", "acc", "trq"):
+            assert read_csv(ref / f"{name}.csv")[1] == ["time", *BASE_COLUMNS, *joints]
+        assert (ref / "gaitEvents.yaml").is_file() and (ref / "ftl.csv").is_file() and (ref / "ftr.csv").is_file()
+    condition = yaml.safe_load((out / "condition_2.yaml").read_text())
+    assert condition["step_length"] == pytest.approx(0.30 * loaded.config.leg_length)
+    assert (condition["step_duration"], condition["step_amount"]) == (1.0, 12)
+    assert all(re.fullmatch(r"[a-z]+(_[a-z]+)*", key) for key in condition)
+    info = yaml.safe_load((out / "robot_info.yaml").read_text())
+    assert info["leg_length"] == loaded.config.leg_length and (out / "robot_info.urdf").is_file()
+    robot_yaml = yaml.safe_load((out / "eb_hum_bench" / "robot.yaml").read_text())
+    assert robot_yaml["base_link"] == list(BASE_COLUMNS) and robot_yaml["foot_l"] in joints
+    assert (out / "eb_hum_bench" / robot_yaml["robotmodel"]).is_file()
+    pi = yaml.safe_load((out / "pi" / "cond_1_run_2" / "min_d_bc.yaml").read_text())
+    assert pi["type"] == "vector" and len(pi["label"]) == len(pi["value"]) == 3
+    assert {p.stem for p in (out / "pi" / "cond_1").glob("*.yaml")} == set(TABLE2_KEYS)
+
+
+def test_round_trip_csv_analysis_gives_the_same_table2(exported):
+    _folder, config, loaded, out, result, levels = exported
+    for level, cond in zip(levels, (1, 2)):
+        folders = [str(out / "eb_hum_bench" / f"cond_{r.condition}_run_{r.run}")
+                   for r in result.runs if r.condition == cond and r.outcome == "success"]
+        cli = subprocess.run([sys.executable, "-m", "conductor.cli", "analyze", *folders, "--robot", str(config),
+                              "--ratio", repr(level.ratio), "--json", "--workers", "1"],
+                             capture_output=True, text=True, timeout=600)
+        assert cli.returncode == 0, cli.stderr
+        (csv_level,) = json.loads(cli.stdout)["levels"]
+        assert csv_level["cycles"] == level.cycles
+        for key in TABLE2_KEYS:
+            bag_mean, _sd = level.table2[key]
+            assert math.isclose(csv_level["table2"][key]["mean"], bag_mean, rel_tol=1e-6, abs_tol=1e-12), key
+
+
+def test_empty_columns_are_refused():
+    t = np.array([0.0, 0.1])
+    with pytest.raises(ValueError, match="must be dropped"):
+        table(("a", "b"), t, np.array([[1.0, np.nan], [2.0, np.nan]]))
+
+
+def test_unknown_session_is_a_clear_error(tmp_path):
+    store = Store.open(f"sqlite:///{tmp_path / 's.db'}")
+    with pytest.raises(ExportError, match="no session"):
+        export_session(store, "nope", tmp_path / "out")
+    store.close()
+
+
+@pytest.fixture(scope="module")
+def sim_exported(tmp_path_factory):
+    """Two walking trials of sim-reemc (the simulator's own walk, recorded offline the way its node publishes)."""
+    recording = pytest.importorskip("benchmarks.sim_recording")
+    pytest.importorskip("sim.trajectory")
+    folder = tmp_path_factory.mktemp("sim-export")
+    loaded = load_robot_config("sim-reemc")
+    store = Store.open(f"sqlite:///{folder / 'store.db'}")
+    robot = store.robot_for_config("sim-reemc", loaded.path.read_text(), str(loaded.path), loaded.config.leg_length,
+                                   loaded.config.mass)
+    session = store.create_session(robot.id, "ada")
+    for k, ratio in enumerate((0.20, 0.25)):
+        bag = folder / f"bag{k}"
+        recording.write_sim_bag(bag, loaded, 6, ratio=ratio)
+        trial = store.create_trial(session.id, level_index=k, ratio=ratio, step_length=ratio * loaded.config.leg_length,
+                                   step_count=6, step_time=1.0, attempt=1, trial_number=1)
+        store.update_trial(trial.id, state="reset", outcome="success", bag_path=str(bag))
+    analyze_session(store, session.id)
+    result = export_session(store, session.id, folder / "dataset")
+    levels = stored_levels(latest_run(store.analysis_runs(session.id)).results)
+    store.close()
+    return loaded, folder / "dataset", result, levels
+
+
+def test_round_trip_of_a_walking_robot(sim_exported):
+    """Reconstructed base, wrenches moved from the ankle sensors to the soles: the CSV analysis agrees to 1e-6."""
+    loaded, out, result, levels = sim_exported
+    assert all(lv.cycles >= 1 for lv in levels)
+    from analysis.pipeline import AnalysisSettings, analyze_paths
+
+    for level, run in zip(levels, result.runs):
+        _trials, (csv_level,) = analyze_paths([run.reference_folder], str(loaded.path),
+                                              settings=AnalysisSettings(ratio=level.ratio), workers=1)
+        assert csv_level.cycles == level.cycles
+        for key in TABLE2_KEYS:
+            bag_mean, _sd = level.table2[key]
+            assert math.isclose(csv_level.table2[key]["mean"], bag_mean, rel_tol=1e-6, abs_tol=1e-12), key
+        assert abs(level.table2["max_abs_am_y"][0]) > 1e-4  # the robot really moves
