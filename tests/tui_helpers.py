@@ -16,7 +16,11 @@ async def wait_for(pilot, condition: Callable[[], bool], timeout: float = 20.0, 
     deadline = time.monotonic() + timeout
     while not condition():
         if time.monotonic() > deadline:
-            raise AssertionError(f"timed out after {timeout} s waiting for {what or condition}")
+            app = pilot.app
+            notes = [n.message for n in app._notifications]
+            notes += [f"{s.kind}: {s.message}" for s in app.screen_stack if hasattr(s, "kind")]
+            raise AssertionError(f"timed out after {timeout} s waiting for {what or condition}; "
+                                 f"screens {[type(s).__name__ for s in app.screen_stack]}, notifications {notes}")
         await pilot.pause(0.02)
         await asyncio.sleep(0)
 

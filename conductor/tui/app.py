@@ -67,6 +67,7 @@ class I3saApp(App):
         self._quit_pending = False
         self._fault_open = False
         self._pending_outcome: messages.TrialEnded | None = None
+        self._pending_reset: Progress | None = None
         self._ticks = 0
 
     def on_mount(self) -> None:
@@ -132,7 +133,7 @@ class I3saApp(App):
                                                   "resumed: the trial ended before the restart"))
         elif phase == "awaiting_reset":
             self.trial_screen.set_phase("ended")
-            self.push_screen(ResetModal(progress.heading.replace("\n", ", ")), self._reset_confirmed)
+            self._ask_reset(progress)
         else:
             self.trial_screen.set_phase("ready")
 
@@ -194,10 +195,15 @@ class I3saApp(App):
         self.push_screen(FaultModal(message.kind, message.message), self._fault_acknowledged)
 
     def _fault_acknowledged(self, _result: None) -> None:
-        self._fault_open = False
+        self._fault_open = any(isinstance(s, FaultModal) for s in self.screen_stack[:-1])
+        if self._fault_open:
+            return
         if self._pending_outcome is not None:
             pending, self._pending_outcome = self._pending_outcome, None
             self._ask_outcome(pending)
+        elif self._pending_reset is not None:
+            progress, self._pending_reset = self._pending_reset, None
+            self._ask_reset(progress)
 
     def on_health_update(self, message: messages.HealthUpdate) -> None:
         if self.trial_screen is not None:
@@ -242,7 +248,14 @@ class I3saApp(App):
         if progress.concluded:
             self._show_summary(progress)
             return
-        self.push_screen(ResetModal(progress.heading.replace("\n", ", ")), self._reset_confirmed)
+        if self._fault_open:
+            self._pending_reset = progress
+            return
+        self._ask_reset(progress)
+
+    def _ask_reset(self, progress: Progress) -> None:
+        if not any(isinstance(s, ResetModal) for s in self.screen_stack):
+            self.push_screen(ResetModal(progress.heading.replace("\n", ", ")), self._reset_confirmed)
 
     def _reset_confirmed(self, _ok: bool | None) -> None:
         self._confirm_reset()

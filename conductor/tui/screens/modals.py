@@ -41,6 +41,7 @@ class OutcomeModal(ModalScreen[OutcomeEntry]):
         self.detected = detected if detected in dict(OUTCOME_CHOICES) else None
         self.detail = detail
         self.title_text = title
+        self.prefilled = False
 
     def compose(self) -> ComposeResult:
         with Vertical(id="outcome-dialog", classes="dialog"):
@@ -57,6 +58,7 @@ class OutcomeModal(ModalScreen[OutcomeEntry]):
         keys = [k for k, _ in OUTCOME_CHOICES]
         choice.highlighted = keys.index(self.detected) if self.detected else None
         choice.focus()
+        self.prefilled = True
 
     @property
     def chosen(self) -> str | None:

@@ -14,7 +14,9 @@ class Checklist(Vertical):
 
     def compose(self) -> ComposeResult:
         for i, item in enumerate(CHECKLIST_ITEMS, 1):
-            yield Checkbox(f"{i} {item}", id=f"check-{i}")
+            box = Checkbox(f"{i} {item}", id=f"check-{i}")
+            box.can_focus = False
+            yield box
 
     @property
     def complete(self) -> bool:

@@ -33,7 +33,7 @@ def marks_text(row: LevelRow) -> Text:
     return text
 
 
-class ProgressTable(DataTable):
+class ProgressTable(DataTable, can_focus=False):
     """Levels run so far (and the current one) with attempts and outcomes; the current level highlighted."""
 
     def __init__(self, **kwargs) -> None:

@@ -9,7 +9,7 @@ from textual.widgets import DataTable
 from conductor.protocol import Level
 
 
-class ScheduleTable(DataTable):
+class ScheduleTable(DataTable, can_focus=False):
     """Table I of the paper for the chosen robot (read-only)."""
 
     def __init__(self, **kwargs) -> None:

@@ -57,7 +57,7 @@ def short_type(msgtype: str) -> str:
     return msgtype.replace("/msg/", "/")
 
 
-class TopicHealthTable(DataTable):
+class TopicHealthTable(DataTable, can_focus=False):
     """One row per configured topic; refreshed in place with `update_health`."""
 
     def __init__(self, *, compact: bool = False, **kwargs) -> None:
