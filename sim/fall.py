@@ -97,6 +97,7 @@ def tip_over(com: np.ndarray, com_vel: np.ndarray, inertia: np.ndarray, mass: fl
     rate = max(rate0, KICK * rate_min, MIN_TIP_RATE)
 
     def accel(theta: float) -> float:
+        """Angular acceleration from gravity's moment about the edge at rotation theta."""
         r = rotation(axis, np.array([theta]))[0] @ r_perp
         return float(axis @ np.cross(r, mass * gvec)) / i_axis
 

@@ -270,6 +270,7 @@ class WalkingController:
         clamp = len(trial) - 1
 
         def rows(idx: np.ndarray) -> np.ndarray:
+            """Trial rows of grid indices (past its end: its last sample)."""
             return np.minimum(idx - seg.g0, clamp)
 
         idx = due(first, last, p.decimation(p.rate_joint_states))

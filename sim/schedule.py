@@ -27,6 +27,7 @@ class Swing:
 
     @property
     def side(self) -> int:
+        """The swinging foot (LEFT/RIGHT)."""
         return self.step.side
 
 

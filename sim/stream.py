@@ -32,6 +32,7 @@ class SimClock:
         return int(np.floor((wall - self.wall0) * self.speed * self.base_rate))
 
     def now_index(self) -> int:
+        """The last grid index reached now."""
         return self.index_at(time.monotonic())
 
     def stamp_ns(self, index: np.ndarray | int) -> np.ndarray:

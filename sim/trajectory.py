@@ -71,9 +71,11 @@ class Trial:
 
     @property
     def duration(self) -> float:
+        """Time of the last sample, s."""
         return float(self.t[-1])
 
     def __len__(self) -> int:
+        """Number of grid samples."""
         return len(self.t)
 
 

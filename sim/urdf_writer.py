@@ -55,9 +55,11 @@ class _Writer:
         self.lines: list[str] = []
 
     def s(self, x: float) -> float:
+        """A length scaled to this design."""
         return x * self.d.length_scale
 
     def sv(self, v: tuple[float, float, float]) -> tuple[float, float, float]:
+        """A position scaled to this design."""
         return (self.s(v[0]), self.s(v[1]), self.s(v[2]))
 
     def link(self, name: str, mass: float, shape: tuple, com: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> None:
@@ -90,11 +92,13 @@ class _Writer:
         ]
 
     def frame_link(self, name: str) -> None:
+        """A massless link that only names a frame (soles, sensors)."""
         self.lines.append(f'  <link name="{name}"/>')
 
     def joint(self, name: str, kind: str, parent: str, child: str, xyz: tuple[float, float, float],
               axis: tuple[float, float, float] | None = None, limit: tuple[float, float] = (-2.0, 2.0),
               scaled: bool = True) -> None:
+        """A joint; revolute ones get an axis and limits, `xyz` is scaled unless `scaled` is False."""
         origin = self.sv(xyz) if scaled else xyz
         self.lines += [
             f'  <joint name="{name}" type="{kind}">',
@@ -111,6 +115,7 @@ class _Writer:
         self.lines.append("  </joint>")
 
     def leg(self, side: str, sign: float) -> None:
+        """One 6-joint leg (hip yaw/roll/pitch, knee, ankle pitch/roll) with its sole and F/T frames."""
         p = f"leg_{side}"
         y_lo, y_hi = SOLE_Y_LEFT if sign > 0 else (-SOLE_Y_LEFT[1], -SOLE_Y_LEFT[0])
         foot_centre = ((SOLE_X[0] + SOLE_X[1]) / 2, (y_lo + y_hi) / 2, -ANKLE_HEIGHT + 0.025)
@@ -138,6 +143,7 @@ class _Writer:
         self.frame_link(f"{side}_ankle_ft_link")
 
     def arm(self, side: str, sign: float) -> None:
+        """One 3-joint arm (shoulder pitch/roll, elbow)."""
         p = f"arm_{side}"
         self.joint(f"{p}_1_joint", "revolute", "torso_2_link", f"{p}_1_link", (0.0, sign * 0.22, 0.40), (0, 1, 0),
                    (-3.0, 1.5))
@@ -150,6 +156,7 @@ class _Writer:
         self.link(f"{p}_3_link", 2.5, ("cyl", 0.04, 0.26), (0.0, 0.0, -0.13))
 
     def build(self) -> str:
+        """The whole URDF text."""
         d = self.d
         self.lines += [
             '<?xml version="1.0"?>',

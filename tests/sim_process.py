@@ -70,6 +70,7 @@ class SimProcess:
                 self.ready.set()
 
     def wait_ready(self, timeout: float = 60.0) -> None:
+        """Wait for the sim's ready line; fail with its output."""
         if not self.ready.wait(timeout):
             self.stop()
             raise RuntimeError("sim did not start:\n" + "\n".join(self.lines))
@@ -100,6 +101,7 @@ class Recording:
     rows: list[list[float]] = field(default_factory=list)
 
     def arrays(self) -> tuple[np.ndarray, np.ndarray]:
+        """(stamps, rows) as arrays."""
         return np.asarray(self.stamps, dtype=np.int64), np.asarray(self.rows, dtype=float)
 
 
@@ -206,6 +208,7 @@ class SimListener:
 
     @property
     def status(self) -> str | None:
+        """The last status heard."""
         with self.lock:
             return self.statuses[-1][1] if self.statuses else None
 
@@ -219,9 +222,11 @@ class SimListener:
         raise AssertionError(f"timed out after {timeout} s waiting for {what} (status {self.status})")
 
     def wait_status(self, status: str, timeout: float = 60.0) -> None:
+        """Wait until the last status heard is `status`."""
         self.wait_for(lambda: self.status == status, timeout, f"status {status!r}")
 
     def latest_stamp(self, topic: str) -> int:
+        """Stamp (ns) of the last message heard on `topic`, 0 before any."""
         with self.lock:
             r = self.rec[topic]
             return r.stamps[-1] if r.stamps else 0
@@ -290,6 +295,7 @@ class SimListener:
         return stamps[keep], rows[keep]
 
     def close(self) -> None:
+        """Stop spinning and shut the listener's context down."""
         self._running = False
         self._spinner.join(timeout=5)
         self.executor.shutdown()
