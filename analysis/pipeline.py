@@ -28,7 +28,7 @@ from analysis.gait_events import GaitEvents, events_to_contacts
 from analysis.indicators import IndicatorConfig, WrenchConvention, compute_indicators
 from analysis.model import ModelError, RobotModel, eb_hum_bench_soles, robot_model_from_config
 from analysis.phases import Phase
-from analysis.preprocess import preprocess, reference_lambda
+from analysis.preprocess import imu_mounting, preprocess, reference_lambda
 from analysis.sources import is_csv_folder, read_source
 from analysis.sources.bag import BagTopics
 from analysis.trial_data import TrialData
@@ -170,7 +170,10 @@ def analyze_trial(source: str | Path | TrialData, robot_config, model: RobotMode
     if settings.derive_velocities:
         trial = dataclasses.replace(trial, v=None, a=None)
     events = _contacts(trial, settings)
-    full = preprocess(model, trial, events.left, events.right, torques=False)
+    mounting = None
+    if trial.imu is not None and not trial.has_base_pose:
+        mounting = imu_mounting(model, config.topics.imu.frame, config.model.base_frame)
+    full = preprocess(model, trial, events.left, events.right, torques=False, imu_mounting=mounting)
     ind_config = IndicatorConfig(
         leg_length=config.leg_length, norm_mass=config.mass, cp_variant=settings.cp_variant,
         fpe_solver=settings.fpe_solver, wrench=wrench_convention(robot_config, model, csv),

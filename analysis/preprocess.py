@@ -7,8 +7,8 @@
   anchors chain across steps. The world origin is the midpoint of the two soles at the first sample (the start
   line, as the simulated robot's world), on the ground.
 - Velocities / accelerations: derivatives of cubic smoothing splines (`analysis.smoothing`) of q where not
-  recorded; the base angular velocity comes from the IMU gyro when the IMU is the base frame, else from the
-  quaternion spline (w = 2 conj(q) dq/dt). Free-flyer rates are body-frame (Pinocchio).
+  recorded; the base angular velocity is the IMU gyro rotated into the base frame (the IMU's mounting comes from
+  the model), or without an IMU the quaternion spline's (w = 2 conj(q) dq/dt). Free-flyer rates are body-frame (Pinocchio).
 - [DECISION] smoothing λ: the data term sums over samples, so λ = f_s · λ' keeps the filter independent of
   the rate; the spline then acts like a low-pass 1 / (1 + λ' ω⁴). By default λ' = (2π · 6 Hz)^-4, a 6 Hz
   cut-off (the usual one for gait kinematics; walking content is below ~5 Hz). GCV (`lam=None`) is available
@@ -69,11 +69,35 @@ def sole_offsets(robot: RobotModel, q: np.ndarray) -> np.ndarray:
     return out
 
 
-def reconstruct_base(robot: RobotModel, trial: TrialData, contact_left: np.ndarray, contact_right: np.ndarray) -> np.ndarray:
+def imu_mounting(robot: RobotModel, imu_frame: str, base_frame: str) -> np.ndarray | None:
+    """Rotation of the IMU frame in the base frame (None when the IMU is the base frame); the IMU must be rigidly
+    attached to the base link."""
+    if imu_frame == base_frame:
+        return None
+    model = robot.model
+    for name in (imu_frame, base_frame):
+        if not model.existFrame(name):
+            raise PreprocessError(f"{robot.source}: IMU/base frame '{name}' is not in the model")
+    fi, fb = model.getFrameId(imu_frame), model.getFrameId(base_frame)
+    if model.frames[fi].parentJoint != model.frames[fb].parentJoint:
+        raise PreprocessError(f"{robot.source}: IMU frame '{imu_frame}' is not rigidly attached to '{base_frame}'")
+    return model.frames[fb].placement.rotation.T @ model.frames[fi].placement.rotation
+
+
+def base_orientation(imu_quat: np.ndarray, mounting: np.ndarray | None) -> np.ndarray:
+    """(n, 4) base quaternions from IMU quaternions: R_world_base = R_world_imu R_base_imu^T."""
+    quat = imu_quat / np.linalg.norm(imu_quat, axis=1)[:, None]
+    if mounting is not None:
+        quat = (Rotation.from_quat(quat) * Rotation.from_matrix(mounting).inv()).as_quat()
+    return continuous_quaternions(quat)
+
+
+def reconstruct_base(robot: RobotModel, trial: TrialData, contact_left: np.ndarray, contact_right: np.ndarray,
+                     mounting: np.ndarray | None = None) -> np.ndarray:
     """(n, 7) base configuration from IMU orientation + stance-leg kinematics (module docstring)."""
     if trial.imu is None:
         raise PreprocessError(f"{trial.source}: no base pose, no odometry and no IMU: cannot reconstruct the base")
-    quat = continuous_quaternions(trial.imu.orientation / np.linalg.norm(trial.imu.orientation, axis=1)[:, None])
+    quat = base_orientation(trial.imu.orientation, mounting)
     rot = Rotation.from_quat(quat).as_matrix()
     local = sole_offsets(robot, trial.q)
     r = np.einsum("nij,fnj->fni", rot, local)  # sole offsets in world axes
@@ -167,11 +191,12 @@ def inverse_dynamics(robot: RobotModel, q: np.ndarray, v: np.ndarray, a: np.ndar
 
 
 def preprocess(robot: RobotModel, trial: TrialData, contact_left: np.ndarray, contact_right: np.ndarray,
-               lam: float | str | None = "default", torques: bool = True, imu_is_base: bool = True) -> TrialData:
+               lam: float | str | None = "default", torques: bool = True,
+               imu_mounting: np.ndarray | None = None) -> TrialData:
     """A copy of `trial` with a finite base pose, v and a (and tau when `torques`) filled in where missing.
 
-    `lam` "default" uses `default_lambda`, None GCV, a number that λ. `imu_is_base` says the IMU frame is the
-    base frame (its gyro is then the base angular velocity).
+    `lam` "default" uses `default_lambda`, None GCV, a number that λ. `imu_mounting` is the IMU's rotation in
+    the base frame (`imu_mounting()`; None: the IMU frame is the base frame).
     """
     if tuple(trial.joint_names) != robot.joint_names:
         raise PreprocessError(f"{trial.source}: joint order does not match the model {robot.source}")
@@ -181,7 +206,7 @@ def preprocess(robot: RobotModel, trial: TrialData, contact_left: np.ndarray, co
     q = np.array(trial.q, dtype=float, copy=True)
     base_recorded = trial.has_base_pose and np.all(np.isfinite(q[:, :7]))
     if not base_recorded:
-        q[:, :7] = reconstruct_base(robot, trial, contact_left, contact_right)
+        q[:, :7] = reconstruct_base(robot, trial, contact_left, contact_right, imu_mounting)
     if not np.all(np.isfinite(q)):
         raise PreprocessError(f"{trial.source}: joint positions contain NaN")
     q[:, 3:7] /= np.linalg.norm(q[:, 3:7], axis=1)[:, None]
@@ -190,7 +215,9 @@ def preprocess(robot: RobotModel, trial: TrialData, contact_left: np.ndarray, co
     need_v = v is None or not np.all(np.isfinite(v))
     need_a = torques and (a is None or not np.all(np.isfinite(a)))
     if need_v or need_a:
-        gyro = trial.imu.angular_velocity if (trial.imu is not None and imu_is_base) else None
+        gyro = None
+        if trial.imu is not None:
+            gyro = trial.imu.angular_velocity if imu_mounting is None else trial.imu.angular_velocity @ imu_mounting.T
         joints_needed = need_a or v is None or not np.all(np.isfinite(v[:, 6:]))
         v_fit, a_fit = rates(trial.t, q, gyro, lam_value, accelerations=need_a, joints=joints_needed)
         v = v_fit if v is None else np.where(np.isfinite(v), v, v_fit)

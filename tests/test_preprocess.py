@@ -5,6 +5,7 @@ import dataclasses
 import numpy as np
 import pinocchio as pin
 import pytest
+from scipy.spatial.transform import Rotation
 
 from analysis import synthetic_trial as st
 from analysis.preprocess import PreprocessError, default_lambda, inverse_dynamics, preprocess, rates
@@ -106,3 +107,26 @@ def test_recorded_values_are_kept(robot):
     again = preprocess(robot, filled, left, right, torques=True)
     np.testing.assert_array_equal(again.q, filled.q)
     np.testing.assert_array_equal(again.tau, filled.tau)
+
+
+def test_imu_mounted_upside_down(tmp_path):
+    """REEM-C's imu_link is rotated 180° about x on base_link: the base orientation and gyro must be un-rotated."""
+    robot = st.load_biped(tmp_path)
+    base = robot.model.getFrameId("base_link")
+    mount = pin.rpy.rpyToMatrix(np.pi, 0.0, 0.0)
+    robot.model.addFrame(pin.Frame("imu_link", robot.model.frames[base].parentJoint, base,
+                                   pin.SE3(mount, np.zeros(3)), pin.FrameType.OP_FRAME))
+    from analysis.preprocess import imu_mounting
+
+    r_bi = imu_mounting(robot, "imu_link", "base_link")
+    np.testing.assert_allclose(r_bi, mount, atol=1e-12)
+    trial, left, right = stepping_trial(robot)
+    yaw = 0.3 * trial.t
+    r_wb = Rotation.from_euler("z", yaw[:, None])
+    imu_quat = (r_wb * Rotation.from_matrix(mount)).as_quat()
+    gyro = np.tile(mount.T @ [0.0, 0.0, 0.3], (trial.n, 1))
+    trial = dataclasses.replace(trial, imu=Imu(imu_quat, gyro, trial.imu.linear_acceleration))
+    out = preprocess(robot, trial, left, right, torques=False, imu_mounting=r_bi)
+    angle = (Rotation.from_quat(out.q[:, 3:7]) * r_wb.inv()).magnitude()
+    assert np.max(angle) < 1e-9
+    np.testing.assert_allclose(out.v[:, 3:6], np.tile([0, 0, 0.3], (trial.n, 1)), atol=1e-12)
