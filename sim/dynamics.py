@@ -40,11 +40,9 @@ def centroidal(sm: SimModel, q: np.ndarray, v: np.ndarray, a: np.ndarray, gravit
     s0, s1 = sm.sensor_ids
     for k in range(n):
         pin.computeCentroidalMomentumTimeVariation(model, data, q[k], v[k], a[k])
-        pin.centerOfMass(model, data, q[k], False)
-        pin.updateFramePlacements(model, data)
         com[k] = data.com[0]
         dh[k] = data.dhg.vector
-        m0, m1 = data.oMf[s0], data.oMf[s1]
+        m0, m1 = pin.updateFramePlacement(model, data, s0), pin.updateFramePlacement(model, data, s1)
         spos[0, k], srot[0, k] = m0.translation, m0.rotation
         spos[1, k], srot[1, k] = m1.translation, m1.rotation
     force = dh[:, :3] + np.array([0.0, 0.0, sm.mass * gravity])

@@ -1,8 +1,8 @@
 """Whole-body inverse kinematics on the Pinocchio model: both sole poses, the CoM, an upright torso.
 
 The unknowns are the base position and the twelve leg joints; base orientation, torso, arms and head stay
-as given. Newton steps on the 15 x 15 task Jacobian (two 6-D sole poses, the 3-D CoM), warm-started from the
-previous sample, converge in two or three iterations along a trajectory.
+as given. Newton steps on the 15 x 15 task Jacobian (two 6-D sole poses, the 3-D CoM), started from the
+extrapolation of the two previous samples, converge in one or two iterations along a trajectory.
 """
 
 from __future__ import annotations
@@ -44,7 +44,7 @@ def bent_knees(sm: SimModel, base_height: float) -> np.ndarray:
 class WholeBodyIK:
     """Solves the sole/CoM tasks for one model; holds its own Pinocchio data (one per thread)."""
 
-    def __init__(self, sm: SimModel, tol: float = 1e-9, max_iter: int = 30) -> None:
+    def __init__(self, sm: SimModel, tol: float = 1e-7, max_iter: int = 30) -> None:
         self.sm = sm
         self.data = sm.model.createData()
         self.cols = np.concatenate([np.arange(3), sm.leg_v])
@@ -75,7 +75,10 @@ class WholeBodyIK:
             if float(np.max(np.abs(err))) < self.tol:
                 return q
             dv[:] = 0.0
-            dv[self.cols] = np.linalg.solve(jac.T @ jac + 1e-12 * np.eye(len(self.cols)), jac.T @ err)
+            try:
+                dv[self.cols] = np.linalg.solve(jac, err)
+            except np.linalg.LinAlgError:
+                dv[self.cols] = np.linalg.lstsq(jac, err, rcond=1e-9)[0]
             q = pin.integrate(model, q, dv)
         raise IKError(f"IK did not converge (residual {float(np.max(np.abs(err))):.2e}): targets out of reach")
 
@@ -84,6 +87,7 @@ class WholeBodyIK:
         out = np.empty((com.shape[0], self.sm.model.nq))
         q = q0
         for k in range(com.shape[0]):
-            q = self.solve(q, feet[:, k], com[k])
+            guess = q if k < 2 else pin.integrate(self.sm.model, q, pin.difference(self.sm.model, out[k - 2], q))
+            q = self.solve(guess, feet[:, k], com[k])
             out[k] = q
         return out

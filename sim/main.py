@@ -67,6 +67,7 @@ def main(argv: list[str] | None = None) -> int:
     from sim.node import WalkingController
 
     seed = params.seed if args.seed is None else args.seed
+    sys.setswitchinterval(0.001)  # let the streaming thread in while a trial is being generated
     stop = threading.Event()
     previous = {s: signal.signal(s, lambda *_: stop.set()) for s in (signal.SIGINT, signal.SIGTERM)}
     context = Context()
