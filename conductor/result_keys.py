@@ -19,8 +19,8 @@ RUN_FAILED = "failed"
 TABLE2_KEYS = ("min_d_bp", "min_d_bc", "min_d_bf", "max_dd_bf", "max_abs_am_x", "max_abs_am_y", "max_abs_am_z")
 TABLE2_LABELS = {
     "min_d_bp": ("min d_BP", "m"), "min_d_bc": ("min d_BC", "m"), "min_d_bf": ("min d_BF", "m"),
-    "max_dd_bf": ("max d/dt d_BF", "m/s"), "max_abs_am_x": ("max |AM_x|", "1/s"), "max_abs_am_y": ("max |AM_y|", "1/s"),
-    "max_abs_am_z": ("max |AM_z|", "1/s"),
+    "max_dd_bf": ("max d/dt d_BF", "m/s"), "max_abs_am_x": ("max abs AM_x", "1/s"),
+    "max_abs_am_y": ("max abs AM_y", "1/s"), "max_abs_am_z": ("max abs AM_z", "1/s"),
 }
 MARGIN_KEYS = ("min_d_bc", "min_d_bf", "min_d_bp")  # margins (m) that ranking normalises by leg length, in order
 CYCLES_KEY = "cycles"

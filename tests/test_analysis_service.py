@@ -121,3 +121,26 @@ def test_cli_session_without_recordings_exits_2(db_url):
     out = subprocess.run([sys.executable, "-m", "conductor.cli", "analyze", "--session", session.id],
                          capture_output=True, text=True, env=env)
     assert out.returncode == 2 and "no successful or fall trial" in out.stderr
+
+
+def test_a_concluded_protocol_starts_the_analysis_of_its_session():
+    from conductor.protocol import Rules, score, start
+    from conductor.session_events import ProtocolConcluded, SessionEvent
+
+    class Runner:
+        session_id = "s-1"
+
+        def __init__(self):
+            self.callbacks = []
+
+        def subscribe(self, callback):
+            self.callbacks.append(callback)
+
+    runner, started = Runner(), []
+    from conductor.analysis_service import analyze_when_concluded
+
+    analyze_when_concluded(runner, start=started.append)
+    runner.callbacks[0](SessionEvent())
+    assert started == []
+    runner.callbacks[0](ProtocolConcluded(score(start(Rules(), 3)), "level failed"))
+    assert started == ["s-1"]

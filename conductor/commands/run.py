@@ -21,6 +21,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--headless", action="store_true", help="no UI (needs --auto)")
     parser.add_argument("--auto", action="store_true", help="accept detected outcomes and confirm resets")
     parser.add_argument("--session", default=None, help="resume this session id")
+    parser.add_argument("--no-analysis", action="store_true",
+                        help="do not start `i3sa analyze --session` when the protocol concludes")
     parser.set_defaults(func=run)
 
 
@@ -70,6 +72,10 @@ def _run_headless(args: argparse.Namespace, loaded) -> int:
 
     stop = threading.Event()
     runner = SessionRunner(loaded, args.operator, session_id=args.session)
+    if not args.no_analysis:
+        from conductor.analysis_service import analyze_when_concluded
+
+        analyze_when_concluded(runner)
 
     def on_signal(signum, _frame) -> None:
         if not stop.is_set():
