@@ -81,9 +81,9 @@ def main(argv: list[str] | None = None) -> int:
         while not stop.is_set():
             executor.spin_once(timeout_sec=0.05)
     finally:
-        executor.remove_node(controller.node)
+        controller.quiesce()
+        executor.shutdown(timeout_sec=5.0)
         controller.destroy()
-        executor.shutdown()
         context.try_shutdown()
         for s, handler in previous.items():
             signal.signal(s, handler)

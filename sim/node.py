@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 import threading
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -104,6 +105,7 @@ class WalkingController:
         n.create_service(Trigger, t.reset, self._on_reset, callback_group=commands)
         n.create_subscription(Path, t.footsteps, self._on_footsteps, 10, callback_group=commands)
         self.lock = threading.Lock()
+        self.closing = False
         self.clock = SimClock(params.base_rate, speed)
         self.noise_rng = np.random.default_rng([seed, 0x5EED])
         self.trials = 0
@@ -240,11 +242,13 @@ class WalkingController:
             self._publish_status()
 
     def _publish_status(self) -> None:
-        self.pub_status.publish(String(data=self.status))
+        if not self.closing:
+            self.pub_status.publish(String(data=self.status))
 
     def _tick(self) -> None:
         with self.lock:
-            self._stream(self.clock.now_index())
+            if not self.closing:
+                self._stream(self.clock.now_index())
 
     def _stream(self, g_now: int) -> None:
         while self.g_last < g_now:
@@ -337,6 +341,14 @@ class WalkingController:
         ta.x, ta.y, ta.z = float(w[0]), float(w[1]), float(w[2])
         self.pub_base.publish(b)
 
+    def quiesce(self) -> None:
+        """Stop streaming and let callbacks already handed to the executor's threads run out."""
+        self.closing = True
+        time.sleep(2 * TICK)
+        with self.lock:
+            pass
+
     def destroy(self) -> None:
-        """Release the node's ROS resources."""
+        """Release the node's ROS resources (after `quiesce` and the executor's shutdown)."""
+        self.closing = True
         self.node.destroy_node()
