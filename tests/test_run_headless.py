@@ -1,0 +1,249 @@
+"""`i3sa run --headless --auto` against `i3sa sim` in separate processes: a whole protocol, crashes, link loss.
+
+The sim runs at 5x with reduced sensor rates and a short walk (a test-only config in tmp_path). The sim
+publishes every sample of its sensor grid (sim/stream.py), so the messages it published between two stamps
+of a topic are (last - first) * rate + 1: that is what each bag is checked against.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from datetime import timezone
+from pathlib import Path
+
+import pytest
+from rosbags.highlevel import AnyReader
+
+from conductor import protocol
+from conductor.bag_writer import typestore
+from conductor.live_metrics import tilt_deg
+from conductor.protocol import Outcome
+from conductor.recorder import EVENTS_TOPIC
+from conductor.sim_process import SimProcess
+from db.store import Store
+from robot_config.loader import parse_robot_config
+
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
+REPO = Path(__file__).resolve().parent.parent
+SPEED = 5.0
+RATES = {"joint_states": 50, "wrench": 100, "imu": 50}
+
+
+def sim_config(tmp_path: Path, distance: float, max_ratio: float = 0.60):
+    """sim-reemc (capability 0.38) with a short walk and reduced rates, written to tmp_path."""
+    text = (REPO / "configs" / "robots" / "sim-reemc.yaml").read_text()
+    text = text.replace("file: models/sim_biped.urdf", f"file: {REPO / 'configs/robots/models/sim_biped.urdf'}")
+    text = text.replace("  max_ratio: 0.60", f"  max_ratio: {max_ratio}\n  distance: {distance}")
+    rates = ", ".join(f"{k}: {v}" for k, v in RATES.items())
+    text = text.replace("  wrench_sensor_height: 0.04", f"  wrench_sensor_height: 0.04\n  rates: {{{rates}}}")
+    path = tmp_path / "sim-test.yaml"
+    path.write_text(text)
+    return parse_robot_config(text, path)
+
+
+def env_for(ros_env: dict, data_dir: Path) -> dict:
+    return {**ros_env, "I3SA_DATA_DIR": str(data_dir)}
+
+
+def conductor(env: dict, config: Path, *extra: str, log: Path) -> subprocess.Popen:
+    return subprocess.Popen([sys.executable, "-m", "conductor.cli", "run", "--robot", str(config), "--operator",
+                             "pytest", "--headless", "--auto", *extra], env=env, stdout=log.open("w"),
+                            stderr=subprocess.STDOUT)
+
+
+def topic_period_s(topic: str) -> float | None:
+    """Sim-time period of a topic the sim publishes, from the test config's rates."""
+    if topic in ("/left_ankle_ft", "/right_ankle_ft", "/sim/ground_truth/cop"):
+        return 1.0 / RATES["wrench"]
+    if topic in ("/joint_states", "/sim/ground_truth/com", "/sim/ground_truth/base"):
+        return 1.0 / RATES["joint_states"]
+    if topic == "/base_imu":
+        return 1.0 / RATES["imu"]
+    return None
+
+
+def read_bag(bag: Path) -> tuple[dict[str, list[int]], list[dict], float, list[int]]:
+    """Header stamps per topic, the /i3sa/events payloads, the largest base tilt, and all receive times."""
+    stamps: dict[str, list[int]] = {}
+    events, receive = [], []
+    max_tilt = 0.0
+    with AnyReader([bag], default_typestore=typestore()) as reader:
+        for conn, t, raw in reader.messages():
+            receive.append(t)
+            msg = reader.deserialize(raw, conn.msgtype)
+            if conn.topic == EVENTS_TOPIC:
+                events.append(json.loads(msg.data))
+                continue
+            stamps.setdefault(conn.topic, []).append(msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec)
+            if conn.topic == "/base_imu":
+                o = msg.orientation
+                max_tilt = max(max_tilt, tilt_deg(o.x, o.y, o.z, o.w))
+    return stamps, events, max_tilt, receive
+
+
+def completeness(stamps: list[int], period_s: float) -> float:
+    """Share of the messages published between the first and the last stamp that the bag holds (no repeats)."""
+    assert len(set(stamps)) == len(stamps), "a message was recorded twice"
+    ordered = sorted(stamps)
+    expected = round((ordered[-1] - ordered[0]) / (period_s * 1e9)) + 1
+    return len(ordered) / expected
+
+
+def wait_for(predicate, timeout: float, what: str, proc: subprocess.Popen | None = None):
+    deadline = time.monotonic() + timeout
+    while True:
+        value = predicate()
+        if value:
+            return value
+        if proc is not None and proc.poll() is not None:
+            raise AssertionError(f"conductor exited ({proc.returncode}) before: {what}")
+        if time.monotonic() > deadline:
+            raise AssertionError(f"timed out waiting for: {what}")
+        time.sleep(0.05)
+
+
+def only_trials(data_dir: Path):
+    store = Store.open(f"sqlite:///{data_dir / 'i3sa.db'}")
+    try:
+        sessions = store.list_sessions()
+        return (sessions[0].id, store.trials(sessions[0].id)) if sessions else (None, [])
+    finally:
+        store.close()
+
+
+def test_full_protocol_ends_at_the_first_failing_level(tmp_path: Path, data_dir: Path, ros_env: dict) -> None:
+    loaded = sim_config(tmp_path, distance=1.0)
+    env = env_for(ros_env, data_dir)
+    log = tmp_path / "conductor.log"
+    proc = conductor(env, loaded.path, "--with-sim", "--sim-speed", str(SPEED), log=log)
+    try:
+        rc = proc.wait(timeout=200)
+    finally:
+        if proc.poll() is None:
+            proc.send_signal(signal.SIGINT)
+            proc.wait(timeout=20)
+    output = log.read_text()
+    assert rc == 0, output
+    session_id, trials = only_trials(data_dir)
+
+    rules = protocol.rules_from_config(loaded.config)
+    levels = protocol.schedule_for(loaded.config)
+    state = protocol.start(rules, len(levels))
+    for trial in trials:
+        assert not state.concluded
+        assert (trial.level_index, trial.attempt, trial.trial_number) == (state.level_index, state.attempt,
+                                                                          state.trial_number)
+        assert trial.step_count == levels[state.level_index].step_count
+        assert trial.outcome == trial.detected_outcome
+        state = protocol.record(state, Outcome(trial.outcome))
+    assert state.concluded and state.reason == "level failed"
+    assert trials[-1].outcome == "fall"
+    assert {t.outcome for t in trials} <= {"success", "fall"}, output
+    assert f"session {session_id}: concluded" in output
+
+    worst = 1.0
+    for trial in trials:
+        stamps, events, max_tilt, _ = read_bag(Path(trial.bag_path))
+        kinds = [e["kind"] for e in events]
+        assert kinds[:3] == ["recording_started", "trial_started", "command_sent"], kinds
+        assert kinds[-2:] == ["trial_ended", "outcome"], kinds
+        if trial.outcome == "fall":
+            assert "fall_detected" in kinds and max_tilt > 45
+        else:
+            assert "completed_detected" in kinds and max_tilt < 45
+        for spec in loaded.config.topics.all():
+            assert spec.name in stamps, f"{spec.name} missing from {trial.bag_path}"
+            share = completeness(stamps[spec.name], topic_period_s(spec.name))
+            worst = min(worst, share)
+            assert share >= 0.999, f"{trial.bag_path} {spec.name}: {share:.4%}"
+    print(f"\n{len(trials)} trials; worst topic completeness {worst:.4%}")
+
+
+def test_sigkill_mid_trial_then_resume(tmp_path: Path, data_dir: Path, ros_env: dict) -> None:
+    loaded = sim_config(tmp_path, distance=1.5, max_ratio=0.20)
+    env = env_for(ros_env, data_dir)
+    with SimProcess(loaded.path, SPEED, env=env, log_path=tmp_path / "sim.log"):
+        first = conductor(env, loaded.path, log=tmp_path / "first.log")
+        try:
+            def second_trial_recording():
+                _sid, trials = only_trials(data_dir)
+                return len(trials) >= 2 and trials[1].state == "recording" and trials[1].started_at and trials[1]
+
+            trial = wait_for(second_trial_recording, 120, "the second trial recording", first)
+            started = trial.started_at.replace(tzinfo=timezone.utc).timestamp()
+            time.sleep(max(0.0, started + 1.5 - time.time()))
+            kill_ns = time.time_ns()
+            os.kill(first.pid, signal.SIGKILL)
+            first.wait(timeout=10)
+        finally:
+            if first.poll() is None:
+                first.kill()
+        session_id, trials = only_trials(data_dir)
+        crashed = trials[1]
+        bag = Path(crashed.bag_path)
+        assert not (bag / "metadata.yaml").exists()
+
+        log = tmp_path / "second.log"
+        second = conductor(env, loaded.path, "--session", session_id, log=log)
+        rc = second.wait(timeout=150)
+    assert rc == 0, log.read_text()
+    _sid, trials = only_trials(data_dir)
+    assert [(t.attempt, t.trial_number, t.outcome) for t in trials] == [
+        (1, 1, "success"), (2, 2, "interrupted"), (2, 3, "success"), (3, 4, "success")]
+    assert Path(str(bag) + ".broken").is_dir()
+    _stamps, events, _tilt, receive = read_bag(bag)
+    lost_s = (kill_ns - max(receive)) / 1e9
+    print(f"\nrecovered bag ends {lost_s:.3f} s before the SIGKILL")
+    assert 0 <= lost_s <= 1.0
+    assert events[0]["kind"] == "recording_started"
+    assert "(resumed)" in log.read_text() and "recovered bags: 1" in log.read_text()
+
+
+def test_sim_killed_mid_trial_is_noticed_stopped_and_aborted(tmp_path: Path, data_dir: Path,
+                                                            ros_env: dict) -> None:
+    loaded = sim_config(tmp_path, distance=1.5, max_ratio=0.20)
+    env = env_for(ros_env, data_dir)
+    log = tmp_path / "conductor.log"
+    sim = SimProcess(loaded.path, SPEED, env=env, log_path=tmp_path / "sim.log").start()
+    proc = conductor(env, loaded.path, log=log)
+    try:
+        def recording():
+            _sid, trials = only_trials(data_dir)
+            return trials and trials[0].state == "recording" and trials[0]
+
+        wait_for(recording, 120, "the first trial recording", proc)
+        time.sleep(0.5)
+        kill_time = time.time()
+        os.killpg(sim.process.pid, signal.SIGKILL)
+        sim.process.wait(timeout=10)
+
+        def aborted():
+            _sid, trials = only_trials(data_dir)
+            return trials[0].outcome == "aborted" and trials[0]
+
+        trial = wait_for(aborted, 30, "the trial recorded as aborted", proc)
+        store = Store.open(f"sqlite:///{data_dir / 'i3sa.db'}")
+        [lost] = [e for e in store.events(trial.session_id, trial.id) if e.kind == "link_lost_detected"]
+        store.close()
+        latency = lost.at.replace(tzinfo=timezone.utc).timestamp() - kill_time
+        print(f"\nlink loss noticed {latency:.3f} s after the sim was killed")
+        assert latency <= 1.0
+        assert proc.poll() is None
+        wait_for(lambda: "stop sent (link lost)" in log.read_text(), 10, "the stop attempt", proc)
+
+        sim = SimProcess(loaded.path, SPEED, env=env, log_path=tmp_path / "sim2.log").start()
+        rc = proc.wait(timeout=150)
+    finally:
+        if proc.poll() is None:
+            proc.send_signal(signal.SIGINT)
+            proc.wait(timeout=20)
+        sim.stop()
+    assert rc == 0, log.read_text()
+    _sid, trials = only_trials(data_dir)
+    assert [(t.attempt, t.outcome) for t in trials] == [(1, "aborted"), (1, "success"), (2, "success"),
+                                                       (3, "success")]
