@@ -23,7 +23,7 @@ import numpy as np
 from analysis import aggregate as agg
 from analysis.cycles import (SAMPLES, Cycle, base_tilt, fall_cycle, gait_cycles, median_duration, normalise,
                              tipping_index)
-from analysis.events import ContactEvents, contacts_from_masks, detect_contacts
+from analysis.events import CONTACT_THRESHOLD, MIN_DURATION, ContactEvents, contacts_from_masks, detect_contacts
 from analysis.gait_events import GaitEvents, events_to_contacts
 from analysis.indicators import IndicatorConfig, WrenchConvention, compute_indicators
 from analysis.model import ModelError, RobotModel, eb_hum_bench_soles, robot_model_from_config
@@ -51,8 +51,8 @@ class AnalysisSettings:
 
     rate: float | None = 200.0
     recorded_events: bool = False
-    threshold: float = 10.0
-    debounce: float = 0.04
+    threshold: float = CONTACT_THRESHOLD
+    debounce: float = MIN_DURATION
     cp_variant: str = "V2"
     fpe_solver: str = "bracketed"
     tilt_threshold_deg: float = 10.0
