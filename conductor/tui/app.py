@@ -99,13 +99,13 @@ class I3saApp(App):
         self._close_session()
         self.switch_screen(StartScreen(robot=self.robot, operator=self.operator))
 
-    def preflight_passed(self, override: list[str] | None) -> None:
+    async def preflight_passed(self, override: list[str] | None) -> None:
         """Go to the trial screen; an override is logged with what was wrong."""
         if override is not None:
             self._log_override(override)
         self.trial_screen = TrialScreen(robot_name=self.session.robot_name,
                                         successes_needed=self.session.successes_needed)
-        self.switch_screen(self.trial_screen)
+        await self.switch_screen(self.trial_screen)
         self._refresh_progress()
 
     @work(thread=True, group="session-call")

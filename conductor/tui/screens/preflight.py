@@ -98,14 +98,14 @@ class PreflightScreen(Screen):
         view = session.preflight()
         self.app.call_from_thread(self.show, view)
 
-    def action_start(self) -> None:
+    async def action_start(self) -> None:
         if not self.view.ready:
             self.notify("pre-flight not passed: press o to override (it is logged)", severity="warning")
             return
-        self.app.preflight_passed(override=None)
+        await self.app.preflight_passed(override=None)
 
-    def action_override(self) -> None:
-        self.app.preflight_passed(override=problems(self.view) or ["operator override"])
+    async def action_override(self) -> None:
+        await self.app.preflight_passed(override=problems(self.view) or ["operator override"])
 
     def action_back(self) -> None:
         self.app.abandon_setup()

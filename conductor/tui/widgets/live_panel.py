@@ -41,7 +41,7 @@ class LivePanel(Vertical):
         yield Sparkline([], id="live-spark")
 
     def on_mount(self) -> None:
-        self._render_figures()
+        self._refresh_all()
 
     def reset(self, expected_steps: int, status: str = "ready") -> None:
         """Clear the panel for a new trial of `expected_steps` steps."""
@@ -49,8 +49,7 @@ class LivePanel(Vertical):
         self.status = status
         self._margins.clear()
         self._last = None
-        self.query_one("#live-spark", Sparkline).data = []
-        self._render_figures()
+        self._refresh_all()
 
     def set_status(self, status: str) -> None:
         self.status = status
@@ -65,10 +64,16 @@ class LivePanel(Vertical):
             if r.cop_margin is not None:
                 self._margins.append(r.cop_margin * 100.0)
         if got:
+            self._refresh_all()
+
+    def _refresh_all(self) -> None:
+        if self.is_mounted:
             self.query_one("#live-spark", Sparkline).data = list(self._margins)
             self._render_figures()
 
     def _render_figures(self) -> None:
+        if not self.is_mounted:
+            return
         r = self._last
         if r is None:
             text = (f"status   {self.status}\nelapsed  –\ntouch-downs  – / {self.expected_steps}\n"

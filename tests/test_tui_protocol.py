@@ -1,0 +1,187 @@
+"""The operator UI against a real `i3sa sim` process: a whole protocol to the fall, and the stop key.
+
+The app is driven only through keys (Textual pilot); the robot is the simulator in its own process on this
+run's private ROS 2 domain; the database is checked afterwards for exactly the trials that were entered.
+"""
+
+from __future__ import annotations
+
+import queue
+from pathlib import Path
+
+import pytest
+import yaml
+
+from conductor.session_events import StopSent
+from conductor.sim_process import SimProcess
+from conductor.tui.app import I3saApp
+from conductor.tui.screens.help import HelpScreen
+from conductor.tui.screens.modals import FaultModal, NoteModal, OutcomeModal, ResetModal
+from conductor.tui.screens.preflight import PreflightScreen
+from conductor.tui.screens.start import StartScreen
+from conductor.tui.screens.summary import SummaryScreen
+from conductor.tui.screens.trial import TrialScreen
+from db.store import Store
+from robot_config.paths import REPO_CONFIGS
+from tui_helpers import wait_for
+
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
+
+SIM_SPEED = 4.0
+
+
+def short_robot(directory: Path, name: str, *, distance: float, capability: float) -> Path:
+    """A sim-reemc variant with a short walk and a sharp capability, so a protocol ends in seconds."""
+    data = yaml.safe_load((REPO_CONFIGS / "sim-reemc.yaml").read_text())
+    data["name"] = name
+    data["model"]["file"] = str(REPO_CONFIGS / "models" / "sim_biped.urdf")
+    data["protocol"] = {"distance": distance, "start_ratio": 0.30, "max_ratio": 0.45}
+    data["sim"].update(capability=capability, fall_steepness=300.0,
+                       rates={"joint_states": 100.0, "wrench": 200.0, "imu": 100.0})
+    data["topics"]["extra"] = []
+    for role in ("joint_states", "left_wrench", "right_wrench", "imu"):
+        data["topics"][role]["max_silence"] = 2.0  # a loaded CI machine must not look like a lost link
+    path = directory / f"{name}.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    return path
+
+
+@pytest.fixture
+def robot_dir(tmp_path, monkeypatch) -> Path:
+    directory = tmp_path / "robots"
+    directory.mkdir()
+    monkeypatch.setenv("I3SA_CONFIG_DIR", str(directory))
+    return directory
+
+
+@pytest.fixture
+def store(data_dir):
+    s = Store.open()
+    yield s
+    s.close()
+
+
+def sim_for(config: Path, ros_env, tmp_path: Path, speed: float = SIM_SPEED) -> SimProcess:
+    return SimProcess(config, speed, env=ros_env, log_path=tmp_path / "sim.log")
+
+
+async def open_session(pilot, app: I3saApp) -> None:
+    """Start screen -> new session -> pre-flight passed -> trial screen."""
+    await wait_for(pilot, lambda: isinstance(app.screen, StartScreen), what="the start screen")
+    await pilot.press("ctrl+n")
+    await wait_for(pilot, lambda: isinstance(app.screen, PreflightScreen), 30, "the pre-flight screen")
+    await wait_for(pilot, lambda: app.screen.view.ready, 60, "a passing pre-flight (sim topics and services)")
+    await pilot.press("enter")
+    await wait_for(pilot, lambda: isinstance(app.screen, TrialScreen) and app.screen.phase == "ready", 20,
+                   "the trial screen, ready")
+
+
+async def start_trial(pilot, app: I3saApp) -> None:
+    await wait_for(pilot, lambda: app.trial_screen is not None and app.trial_screen.phase == "ready"
+                   and app.screen is app.trial_screen, 20, "a trial ready to start")
+    await pilot.press("enter")
+    assert app.trial_screen.phase == "ready", "the checklist must block the start"
+    await pilot.press("1", "2", "3", "enter")
+    await wait_for(pilot, lambda: app.trial_screen.phase in ("recording", "ended"), 20, "the trial under way")
+
+
+async def test_whole_protocol_to_the_fall_stores_exactly_the_entered_trials(robot_dir, store, ros_env, tmp_path):
+    config = short_robot(robot_dir, "sim-tui-fall", distance=0.6, capability=0.32)
+    with sim_for(config, ros_env, tmp_path):
+        app = I3saApp(store=store, robot="sim-tui-fall", operator="tester")
+        entered: list[str] = []
+        faults: list[str] = []
+        async with app.run_test() as pilot:
+            await open_session(pilot, app)
+            while not isinstance(app.screen, SummaryScreen):
+                await start_trial(pilot, app)
+                await wait_for(pilot, lambda: isinstance(app.screen, (OutcomeModal, FaultModal, ResetModal)), 60,
+                               "the end of the trial")
+                if isinstance(app.screen, FaultModal):
+                    faults.append(app.screen.kind)
+                    await pilot.press("enter")
+                    await wait_for(pilot, lambda: isinstance(app.screen, (OutcomeModal, ResetModal)), 20,
+                                   "the outcome entry after the fault")
+                if isinstance(app.screen, OutcomeModal):
+                    modal = app.screen
+                    await wait_for(pilot, lambda: modal.prefilled, 10, "the prefilled outcome")
+                    assert modal.detected in ("success", "fall"), modal.detected
+                    entered.append(modal.chosen)
+                    await pilot.press("enter")
+                else:  # a link loss: the runner recorded the trial as aborted itself
+                    assert faults[-1] == "link_lost"
+                    entered.append("aborted")
+                await wait_for(pilot, lambda: isinstance(app.screen, (ResetModal, SummaryScreen)), 20,
+                               "the reset confirmation or the summary")
+                if isinstance(app.screen, ResetModal):
+                    await pilot.press("enter")
+                assert len(entered) < 12, "the protocol should have ended"
+            session_id = app.screen.session_id
+            score = app.screen.score
+    assert [o for o in entered if o != "aborted"] == ["success", "success", "success", "fall"]
+    assert faults[-1] == "fall"
+    assert score == "best 30 %; ended 35 % attempt 1"
+    trials = store.trials(session_id)
+    assert [t.outcome for t in trials] == entered
+    counted = [t for t in trials if t.outcome != "aborted"]
+    assert [(round(t.ratio, 2), t.attempt) for t in counted] == [(0.30, 1), (0.30, 2), (0.30, 3), (0.35, 1)]
+    assert all(Path(t.bag_path, "metadata.yaml").is_file() for t in trials)
+    session = store.get_session(session_id)
+    assert session.state == "concluded" and session.highest_ratio == pytest.approx(0.30)
+
+
+async def test_stop_key_from_any_screen_reaches_the_sim_and_quit_stops_first(robot_dir, store, ros_env, tmp_path):
+    config = short_robot(robot_dir, "sim-tui-stop", distance=2.5, capability=0.60)
+    with sim_for(config, ros_env, tmp_path, speed=1.0):  # a 10 s walk: the stop always lands mid-walk
+        app = I3saApp(store=store, robot="sim-tui-stop", operator="tester")
+        async with app.run_test() as pilot:
+            await open_session(pilot, app)
+            events: queue.Queue = app.session.runner.event_queue()
+            session_id = app.session.session_id
+            overlays = [("question_mark", HelpScreen), ("n", NoteModal), (None, TrialScreen)]
+            for key, screen_type in overlays:
+                await start_trial(pilot, app)
+                if key:
+                    await pilot.press(key)
+                await wait_for(pilot, lambda: isinstance(app.screen, screen_type), 10, f"{screen_type.__name__}")
+                await pilot.press("ctrl+s")
+                stop = await next_stop(pilot, events)
+                assert stop.success and stop.message.startswith("stopping at stamp"), stop.message
+                await wait_for(pilot, lambda: isinstance(app.screen, OutcomeModal) and app.screen.prefilled, 20,
+                               "the outcome modal, over whatever screen was open")
+                assert app.screen.detected == "aborted" and app.screen.chosen == "aborted"
+                await pilot.press("enter")
+                await wait_for(pilot, lambda: isinstance(app.screen, ResetModal), 20, "the reset confirmation")
+                # the sim finishes the step it is on before it stands still; the lift comes after that
+                await wait_for(pilot, lambda: app.session.runner.link.controller_status != "walking", 20,
+                               "the robot at rest after the stop")
+                await pilot.press("enter")
+                await wait_for(pilot, lambda: isinstance(app.screen, screen_type), 10, "the screen open before")
+                if key:
+                    await pilot.press("escape")
+            await start_trial(pilot, app)
+            await pilot.press("ctrl+q")
+            stop = await next_stop(pilot, events)
+            assert stop.success and stop.message.startswith("stopping at stamp"), stop.message
+            await wait_for(pilot, lambda: isinstance(app.screen, OutcomeModal), 20, "the outcome asked before quit")
+            await pilot.press("enter")
+            await wait_for(pilot, lambda: not app.is_running, 30, "the app to quit")
+    trials = store.trials(session_id)
+    assert [t.outcome for t in trials] == ["aborted"] * 4
+    assert [t.detected_outcome for t in trials] == ["aborted"] * 4
+    assert app.stops_sent == 3
+
+
+async def next_stop(pilot, events: queue.Queue) -> StopSent:
+    """The next StopSent the runner reports (it carries the sim's answer to the stop service call)."""
+    found: list[StopSent] = []
+
+    def poll() -> bool:
+        while not events.empty():
+            event = events.get_nowait()
+            if isinstance(event, StopSent):
+                found.append(event)
+        return bool(found)
+
+    await wait_for(pilot, poll, 15, "the stop service's answer")
+    return found[0]
