@@ -256,8 +256,7 @@ class SessionRunner:
                 done.result(timeout=timeout)
             except Exception:  # noqa: BLE001 - closing goes on regardless
                 pass
-        elif self._running is not None:
-            self._submit(self._close_recorder).result(timeout=timeout)
+        self._submit(self._close_recorder).result(timeout=timeout)
         self._closing.set()
         self._actions.put(None)
         for thread in self._threads:

@@ -24,6 +24,7 @@ class SimProcess:
         self.env = env
         self.log_path = log_path
         self.process: subprocess.Popen | None = None
+        self.exited_early = False
 
     def start(self) -> SimProcess:
         """Launch the simulator in a new session (own process group)."""
@@ -36,6 +37,7 @@ class SimProcess:
 
     @property
     def running(self) -> bool:
+        """Whether the simulator process is alive."""
         return self.process is not None and self.process.poll() is None
 
     def stop(self, grace: float = 5.0) -> int | None:

@@ -247,3 +247,29 @@ def test_sim_killed_mid_trial_is_noticed_stopped_and_aborted(tmp_path: Path, dat
     _sid, trials = only_trials(data_dir)
     assert [(t.attempt, t.outcome) for t in trials] == [(1, "aborted"), (1, "success"), (2, "success"),
                                                        (3, "success")]
+
+
+def test_sigint_mid_trial_sends_stop_and_closes_the_bag(tmp_path: Path, data_dir: Path, ros_env: dict) -> None:
+    loaded = sim_config(tmp_path, distance=1.5, max_ratio=0.20)
+    env = env_for(ros_env, data_dir)
+    log = tmp_path / "conductor.log"
+    with SimProcess(loaded.path, SPEED, env=env, log_path=tmp_path / "sim.log"):
+        proc = conductor(env, loaded.path, log=log)
+        try:
+            def recording():
+                _sid, trials = only_trials(data_dir)
+                return trials and trials[0].state == "recording" and trials[0]
+
+            wait_for(recording, 120, "the first trial recording", proc)
+            time.sleep(0.5)
+            proc.send_signal(signal.SIGINT)
+            rc = proc.wait(timeout=30)
+        finally:
+            if proc.poll() is None:
+                proc.kill()
+    output = log.read_text()
+    assert rc == 130, output
+    assert "stop sent (signal): ok" in output
+    _sid, [trial] = only_trials(data_dir)
+    assert (trial.state, trial.detected_outcome, trial.outcome) == ("ended", "aborted", None)
+    assert (Path(trial.bag_path) / "metadata.yaml").is_file()

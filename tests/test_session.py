@@ -183,3 +183,29 @@ def test_resume_after_a_crash_continues_at_the_same_level_and_attempt(tmp_path: 
     assert store.get_trial(crashed.trial_id).outcome == "interrupted"
     assert (Path(str(crashed.bag_path) + ".broken")).is_dir()
     store.close()
+
+
+def test_closing_after_a_stop_closes_the_bag_and_keeps_the_trial_for_its_outcome(tmp_path: Path,
+                                                                                 data_dir: Path) -> None:
+    loaded = short_config(tmp_path)
+    link = FakeLink(loaded.config, ["success"])
+    link._walk = lambda result: None
+    runner = SessionRunner(loaded, "op", link=link)
+    runner.open()
+    assert runner.wait_until_ready(5).ok
+    runner.start_trial().result(5)
+    runner.stop("signal")
+    runner.close()
+    store = Store.open()
+    [trial] = store.trials(runner.session_id)
+    store.close()
+    assert (trial.state, trial.detected_outcome) == ("ended", "aborted")
+    assert (Path(trial.bag_path) / "metadata.yaml").is_file()
+    resumed = SessionRunner(loaded, "op", session_id=runner.session_id, link=FakeLink(loaded.config, []))
+    resumed.open()
+    try:
+        assert resumed.phase is Phase.ENDED and resumed.detected is Outcome.ABORTED
+        resumed.enter_outcome(Outcome.INVALID, reason="wrong start position").result(5)
+        assert resumed.phase is Phase.AWAITING_RESET
+    finally:
+        resumed.close()

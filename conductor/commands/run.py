@@ -35,6 +35,9 @@ def run(args: argparse.Namespace) -> int:
     if not args.auto:
         print("i3sa run: --headless needs --auto (there is no other operator without the UI)", file=sys.stderr)
         return 2
+    if args.with_sim and args.sim_speed <= 0:
+        print(f"i3sa run: --sim-speed must be positive, got {args.sim_speed}", file=sys.stderr)
+        return 2
     if not args.operator:
         print("i3sa run: give --operator", file=sys.stderr)
         return 2
@@ -85,6 +88,8 @@ def _run_headless(args: argparse.Namespace, loaded) -> int:
 
     previous = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
     sim = _sim(args, loaded).start() if args.with_sim else None
+    if sim:
+        threading.Thread(target=_watch_sim, args=(sim, stop, runner), daemon=True).start()
     concluded = False
     try:
         pilot = Autopilot(runner, out=lambda line: print(line, flush=True), stop=stop)
@@ -100,4 +105,22 @@ def _run_headless(args: argparse.Namespace, loaded) -> int:
             signal.signal(sig, handler)
     if concluded:
         return 0
-    return 130 if stop.is_set() else 1
+    return 1 if sim_failed(sim) or not stop.is_set() else 130
+
+
+def sim_failed(sim) -> bool:
+    """Whether the simulator child exited on its own before the end."""
+    return sim is not None and getattr(sim, "exited_early", False)
+
+
+def _watch_sim(sim, stop: threading.Event, runner) -> None:
+    """End the headless run if the simulator child dies (a bad config would otherwise make us wait forever)."""
+    while not stop.is_set():
+        code = sim.process.poll()
+        if code is not None:
+            sim.exited_early = True
+            print(f"i3sa run: the simulator exited with status {code} (log: {sim.log_path})", flush=True)
+            stop.set()
+            runner.stop("simulator exited")
+            return
+        stop.wait(0.5)
