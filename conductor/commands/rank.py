@@ -21,8 +21,12 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     parser.set_defaults(func=run)
 
 
-def _fmt(value: float | None, scale: float = 1.0, unit: str = "") -> str:
-    return "-" if value is None else f"{value * scale:.3f}{unit}"
+def _fmt(value: float | None) -> str:
+    return "-" if value is None else f"{value:.3f}"
+
+
+def _pct(ratio: float | None) -> str:
+    return "-" if ratio is None else f"{ratio * 100:.0f} %"
 
 
 def run(args: argparse.Namespace) -> int:
@@ -43,7 +47,7 @@ def run(args: argparse.Namespace) -> int:
           f"{'dBC/l':>7}  {'dBF/l':>7}  {'dBP/l':>7}")
     for r in ranking.robots:
         m = r.margins
-        print(f"{r.rank:>2}  {r.robot:<14} {r.sessions:>8}  {_fmt(r.highest_ratio, 100, ''):>7}  "
-              f"{_fmt(r.ended_ratio, 100, ''):>5}  {r.successes_at_end:>6}  {_fmt(m.get('min_d_bc_per_leg')):>7}  "
+        print(f"{r.rank:>2}  {r.robot:<14} {r.sessions:>8}  {_pct(r.highest_ratio):>7}  "
+              f"{_pct(r.ended_ratio):>5}  {r.successes_at_end:>6}  {_fmt(m.get('min_d_bc_per_leg')):>7}  "
               f"{_fmt(m.get('min_d_bf_per_leg')):>7}  {_fmt(m.get('min_d_bp_per_leg')):>7}")
     return 0
