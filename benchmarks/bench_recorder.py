@@ -109,6 +109,7 @@ class BareCounter:
             self.executor.spin_once(timeout_sec=0.05)
 
     def finish(self) -> dict[str, int]:
+        """Stop and return the counts per topic."""
         self.running = False
         self.thread.join()
         self.executor.shutdown()
@@ -132,6 +133,7 @@ class RecorderReceiver:
         self.link.add_sink(self.recorder.put)
 
     def finish(self) -> dict[str, int]:
+        """Close the bag and the link; return the messages written per topic."""
         self.link.remove_sink(self.recorder.put)
         summary = self.recorder.close()
         self.link.close()

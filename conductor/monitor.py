@@ -31,6 +31,7 @@ class MonitorEvent:
 
     @property
     def terminal(self) -> bool:
+        """Whether this finding ends the trial."""
         return self.kind in ("completed", "fall", "link_lost")
 
 

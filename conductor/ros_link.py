@@ -79,6 +79,7 @@ class TopicHealth:
 
     @property
     def ok(self) -> bool:
+        """Alive and of the configured type."""
         return not self.type_mismatch and not self.silent
 
 
@@ -187,6 +188,7 @@ class RosLink:
             self._sinks = self._sinks + (sink,)
 
     def remove_sink(self, sink: Sink) -> None:
+        """Stop feeding `sink` (compared by equality, so a bound method passed again matches)."""
         with self._lock:
             self._sinks = tuple(s for s in self._sinks if s != sink)
 

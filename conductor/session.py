@@ -139,6 +139,7 @@ class SessionRunner:
         self._subscribers.append(callback)
 
     def unsubscribe(self, callback: Callable[[SessionEvent], None]) -> None:
+        """Stop calling `callback`."""
         self._subscribers = [c for c in self._subscribers if c != callback]
 
     def event_queue(self) -> queue.Queue:
@@ -317,6 +318,7 @@ class SessionRunner:
         return self._submit(lambda: self._note(text))
 
     def score(self) -> protocol.Score:
+        """The I3SA score of the session so far."""
         return protocol.score(self.state)
 
     # actor

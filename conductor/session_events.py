@@ -29,6 +29,7 @@ class SessionEvent:
 
     @property
     def kind(self) -> str:
+        """The event's type name, for logs and JSON."""
         return type(self).__name__
 
 

@@ -44,11 +44,14 @@ class Footstep:
 class CommandPort(Protocol):
     """What the adapters need from the robot link."""
 
-    def call_trigger(self, service: str, timeout: float) -> CallResult: ...
+    def call_trigger(self, service: str, timeout: float) -> CallResult:
+        """Call a std_srvs/Trigger service."""
 
-    def set_parameters(self, node: str, values: dict[str, int | float], timeout: float) -> CallResult: ...
+    def set_parameters(self, node: str, values: dict[str, int | float], timeout: float) -> CallResult:
+        """Set parameters on a node."""
 
-    def publish_path(self, topic: str, frame_id: str, poses: list[tuple[float, float, float, str]]) -> None: ...
+    def publish_path(self, topic: str, frame_id: str, poses: list[tuple[float, float, float, str]]) -> None:
+        """Publish footsteps (x, y, yaw, side) as a nav_msgs/Path."""
 
 
 def footstep_plan(command: WalkCommand, step_width: float, first: str = "right") -> list[Footstep]:

@@ -12,6 +12,7 @@ from robot_config.paths import DEFAULT_ROBOT, data_dir
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
+    """Register `i3sa run`."""
     parser = sub.add_parser("run", help="conduct an I3SA session (operator UI, or headless)",
                             description="Conduct an I3SA session: record every trial, keep the records.")
     parser.add_argument("--robot", default=DEFAULT_ROBOT, help="robot config name or path (default %(default)s)")
@@ -27,6 +28,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Run the session the arguments ask for; returns the exit status (0 when the protocol concluded)."""
     from robot_config import load_robot_config
 
     loaded = load_robot_config(args.robot)
