@@ -138,11 +138,12 @@ def standing_pose() -> tuple[np.ndarray, float]:
 def write_bag(path: Path, duration: float = 25.0, storage: str = "mcap", rates=(500.0, 1000.0, 500.0),
               mass: float = 52.0, sensor_height: float = 0.04, custom: dict[str, str] | None = None,
               topics=("/joint_states", "/left_ankle_ft", "/right_ankle_ft", "/base_imu"),
-              mutate=None, extras: bool = False) -> SyntheticTrial:
+              mutate=None, extras: bool = False, compress: bool = False) -> SyntheticTrial:
     """Write a synthetic trial as a rosbag2 (`storage` "mcap"/"sqlite3") or ROS 1 (`storage` "ros1") bag.
 
     `extras` adds a base odometry `/odom` (200 Hz), the ground-truth CoP `/sim/ground_truth/cop`
     (geometry_msgs/PointStamped, 100 Hz, world frame with the base over the origin) and one `/i3sa/events` String.
+    `compress` writes zstd-compressed MCAP chunks (sqlite3: per-message compression).
 
     `mutate(topic, stamps_ns, rows)` may edit the per-topic header stamps / values before writing (malformed
     fixtures); messages keep their original log times.
@@ -241,6 +242,11 @@ def write_bag(path: Path, duration: float = 25.0, storage: str = "mcap", rates=(
 
         plugin = StoragePlugin.MCAP if storage == "mcap" else StoragePlugin.SQLITE3
         writer = Writer(path, version=Writer.VERSION_LATEST, storage_plugin=plugin)
+        if compress:
+            from rosbags.rosbag2 import CompressionFormat, CompressionMode
+
+            writer.set_compression(CompressionMode.STORAGE if storage == "mcap" else CompressionMode.MESSAGE,
+                                   CompressionFormat.ZSTD)
         for key, value in (custom or {}).items():
             writer.set_custom_data(key, value)
         writer.open()

@@ -1,6 +1,8 @@
 """Reader for robot recordings: rosbag2 directories (MCAP or sqlite3), bare .mcap/.db3 files and ROS 1 bags.
 
-Opened through `rosbags.highlevel.AnyReader` (Jazzy typestore for bags without definitions). The topics are
+Opened through `rosbags.highlevel.AnyReader` (Jazzy typestore for bags without definitions); the message bytes
+of MCAP storage come from `mcap_records` (a faster scan of the same file), and fixed-layout messages are decoded
+in bulk by `cdr_arrays`. The topics are
 named by the robot config (`BagTopics.from_config`): joint states, left/right foot wrenches, the base IMU, an
 optional base odometry, extras. Each message is timed by its `header.stamp` (the bag's receive time only when the
 stamp is zero, i.e. never set). Every stream is resampled onto one time base - the left wrench stream's stamps
@@ -22,6 +24,7 @@ from scipy.spatial.transform import Rotation, Slerp
 
 from analysis.base_coordinates import continuous_quaternions
 from analysis.sources import cdr_arrays as cdr
+from analysis.sources import mcap_records
 from analysis.sources.errors import SourceError
 from analysis.trial_data import Imu, TrialData, Wrench
 
@@ -218,10 +221,15 @@ def read_streams(path: Path, topics: BagTopics, joint_names: Sequence[str] | Non
         selected = [c for name in (*wanted.values(), *extras) for c in by_topic[name]]
         raw: dict[str, list[bytes]] = {}
         log: dict[str, list[int]] = {}
+        files = _mcap_files(path, reader)
         try:
-            for conn, log_time, data in reader.messages(connections=selected):
-                raw.setdefault(conn.topic, []).append(bytes(data))
-                log.setdefault(conn.topic, []).append(log_time)
+            if files:
+                for topic, (times, datas) in mcap_records.read_messages(files, {c.topic for c in selected}).items():
+                    raw[topic], log[topic] = datas, times
+            else:
+                for conn, log_time, data in reader.messages(connections=selected):
+                    raw.setdefault(conn.topic, []).append(bytes(data))
+                    log.setdefault(conn.topic, []).append(log_time)
         except Exception as exc:  # as above: any storage-level failure while reading chunks
             raise SourceError(path, f"cannot read messages ({exc}); truncated file?") from exc
         types = {name: by_topic[name][0].msgtype for name in (*wanted.values(), *extras)}
@@ -285,6 +293,23 @@ def read_streams(path: Path, topics: BagTopics, joint_names: Sequence[str] | Non
     finally:
         reader.close()
     return streams, names, custom, numeric_extras, strings
+
+
+def _mcap_files(path: Path, reader: AnyReader) -> list[Path] | None:
+    """The MCAP storage files of a rosbag2 recording whose messages the record scanner can read, else None
+    (ROS 1 bags, sqlite3, per-message or whole-file compression go through rosbags)."""
+    if not reader.is2 or len(reader.readers) != 1:
+        return None
+    storage = getattr(reader.readers[0], "storage", None)
+    if path.is_file():
+        return [path] if path.suffix == ".mcap" else None
+    mode = getattr(getattr(storage, "metadata", None), "compression_mode", None)
+    if mode not in (None, "", "storage"):
+        return None
+    files = [getattr(s, "path", None) for s in getattr(storage, "storages", [])]
+    if not files or any(f is None or Path(f).suffix != ".mcap" for f in files):
+        return None
+    return [Path(f) for f in files]
 
 
 def _fast_decode(role: str, raws: list[bytes]):
