@@ -39,7 +39,7 @@ class FakeRobot(Node):
         self.declare_parameter("step_length", 0.2)
         self.declare_parameter("step_time", 1.0)
         reliability = ReliabilityPolicy.BEST_EFFORT if args.best_effort else ReliabilityPolicy.RELIABLE
-        qos = QoSProfile(depth=100, reliability=reliability)
+        qos = QoSProfile(depth=1000, reliability=reliability)
         self.pubs = {
             "/joint_states": self.create_publisher(JointState, "/joint_states", qos),
             "/left_ankle_ft": self.create_publisher(WrenchStamped, "/left_ankle_ft", qos),

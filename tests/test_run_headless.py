@@ -31,7 +31,7 @@ from robot_config.loader import parse_robot_config
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 REPO = Path(__file__).resolve().parent.parent
 SPEED = 5.0
-RATES = {"joint_states": 50, "wrench": 100, "imu": 50}
+RATES = {"joint_states": 25, "wrench": 50, "imu": 25}
 
 
 def sim_config(tmp_path: Path, distance: float, max_ratio: float = 0.60):
@@ -112,6 +112,14 @@ def only_trials(data_dir: Path):
     try:
         sessions = store.list_sessions()
         return (sessions[0].id, store.trials(sessions[0].id)) if sessions else (None, [])
+    finally:
+        store.close()
+
+
+def event_kinds(data_dir: Path, trial) -> list[str]:
+    store = Store.open(f"sqlite:///{data_dir / 'i3sa.db'}")
+    try:
+        return [e.kind for e in store.events(trial.session_id, trial.id)]
     finally:
         store.close()
 
@@ -212,11 +220,11 @@ def test_sim_killed_mid_trial_is_noticed_stopped_and_aborted(tmp_path: Path, dat
     sim = SimProcess(loaded.path, SPEED, env=env, log_path=tmp_path / "sim.log").start()
     proc = conductor(env, loaded.path, log=log)
     try:
-        def recording():
+        def walking():
             _sid, trials = only_trials(data_dir)
-            return trials and trials[0].state == "recording" and trials[0]
+            return trials and trials[0].state == "recording" and "command_sent" in event_kinds(data_dir, trials[0])
 
-        wait_for(recording, 120, "the first trial recording", proc)
+        wait_for(walking, 120, "the first trial walking", proc)
         time.sleep(0.5)
         kill_time = time.time()
         os.killpg(sim.process.pid, signal.SIGKILL)
