@@ -166,7 +166,7 @@ def analyze_trial(source: str | Path | TrialData, robot_config, model: RobotMode
         trial, csv = source, source.meta.get("format") == "eurobench_csv"
     else:
         csv = is_csv_folder(source)
-        trial = read_source(source, model.joint_names, BagTopics.from_config(config), settings.rate)
+        trial = read_source(source, model.joint_names, BagTopics.from_config(config, extras=False), settings.rate)
     if settings.derive_velocities:
         trial = dataclasses.replace(trial, v=None, a=None)
     events = _contacts(trial, settings)

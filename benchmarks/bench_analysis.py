@@ -9,6 +9,7 @@ without a base pose (reconstructed from IMU + stance kinematics). The session is
 from __future__ import annotations
 
 import os
+import resource
 import shutil
 import tempfile
 import time
@@ -20,20 +21,30 @@ from rosbags.typesys import Stores, get_typestore
 from analysis import synthetic_trial as st
 from analysis.pipeline import AnalysisSettings, analyze_paths, analyze_trial, load_model
 from analysis.sources.csv_folder import read_csv_folder
+from analysis.sources.mcap_records import read_messages
 from robot_config import load_robot_config
 
 ROOT = Path(__file__).resolve().parents[1]
 REEMC = ROOT / ".." / "shared" / "data" / "eb_hum_bench" / "tests"
+TOPICS = ("/joint_states", "/left_ankle_ft", "/right_ankle_ft", "/base_imu")
 
 
 def best_of(fn, repeat: int = 3) -> float:
     """The fastest of `repeat` wall-clock timings of fn() (s)."""
-    times = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - start)
-    return min(times)
+    return min(timed(fn)[0] for _ in range(repeat))
+
+
+def timed(fn) -> tuple[float, float]:
+    """(wall, CPU) seconds of one fn() call; CPU time is what the call costs when the machine is shared."""
+    wall, cpu = time.perf_counter(), time.process_time()
+    fn()
+    return time.perf_counter() - wall, time.process_time() - cpu
+
+
+def children_cpu() -> float:
+    """CPU seconds used so far by finished child processes (the session's workers)."""
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
 
 
 def read_raw(path: Path) -> int:
@@ -48,11 +59,12 @@ def read_raw(path: Path) -> int:
 def bag_figures(label: str, bag: Path, loaded, model) -> None:
     """Print raw-read and analysis times of one bag at the default 200 Hz and at the 1 kHz wrench time base."""
     raw = best_of(lambda: read_raw(bag))
-    print(f"{label}: read raw messages {raw:.3f} s")
+    scan = best_of(lambda: read_messages(sorted(bag.glob("*.mcap")), TOPICS))
+    print(f"{label}: read raw messages {raw:.3f} s (rosbags, all topics); MCAP scan of the 4 sensor topics {scan:.3f} s")
     for name, settings in (("200 Hz analysis rate (default)", AnalysisSettings()),
                            ("1 kHz wrench time base", AnalysisSettings(rate=None))):
-        t = best_of(lambda: analyze_trial(bag, loaded, model, settings), repeat=2)
-        print(f"{label}: analyse, {name}: {t:.3f} s ({t / raw:.1f}x raw read; target < 2 s)")
+        wall, cpu = min(timed(lambda: analyze_trial(bag, loaded, model, settings)) for _ in range(2))
+        print(f"{label}: analyse, {name}: {wall:.3f} s wall, {cpu:.3f} s CPU ({wall / raw:.1f}x raw read; target < 2 s)")
 
 
 def main() -> int:
@@ -102,11 +114,12 @@ def main() -> int:
             shutil.copytree(session_bag, copy)
             paths.append(copy)
         cores = len(os.sched_getaffinity(0))
-        start = time.perf_counter()
+        start, cpu0 = time.perf_counter(), children_cpu()
         trials, levels = analyze_paths(paths, str(session_config), workers=cores)
-        session = time.perf_counter() - start
-        print(f"20-trial session ({session_bag.name} bags) on {cores} cores: {session:.2f} s "
-              f"({session / 20:.2f} s per trial; target < 20 s), {sum(t.cycles for t in trials)} cycles")
+        session, cpu = time.perf_counter() - start, children_cpu() - cpu0
+        print(f"20-trial session ({session_bag.name} bags) on {cores} cores: {session:.2f} s wall, workers' CPU "
+              f"{cpu:.2f} s = {cpu / cores:.2f} s per core ({session / 20:.2f} s per trial; target < 20 s), "
+              f"{sum(t.cycles for t in trials)} cycles; load average {os.getloadavg()[0]:.1f}")
     finally:
         shutil.rmtree(work, ignore_errors=True)
     return 0

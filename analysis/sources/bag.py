@@ -49,8 +49,8 @@ class BagTopics:
     imu_required: bool = False
 
     @classmethod
-    def from_config(cls, config) -> BagTopics:
-        """The topics of a `robot_config.RobotConfig`."""
+    def from_config(cls, config, extras: bool = True) -> BagTopics:
+        """The topics of a `robot_config.RobotConfig` (`extras=False` skips its extra topics)."""
         topics = config.topics
         return cls(
             joint_states=topics.joint_states.name,
@@ -58,7 +58,7 @@ class BagTopics:
             right_wrench=topics.right_wrench.name,
             imu=topics.imu.name,
             odometry=topics.odometry.name if topics.odometry else None,
-            extras=tuple(t.name for t in topics.extra),
+            extras=tuple(t.name for t in topics.extra) if extras else (),
             imu_required=False,
         )
 

@@ -22,7 +22,7 @@ def _matrix(raws: list[bytes]) -> np.ndarray | None:
     if not raws:
         return None
     length = len(raws[0])
-    if length < HEADER_BYTES + 12 or any(len(r) != length for r in raws):
+    if length < HEADER_BYTES + 12 or len(set(map(len, raws))) != 1:
         return None
     mat = np.frombuffer(b"".join(raws), dtype=np.uint8).reshape(len(raws), length)
     if mat[0, 0] != 0 or mat[0, 1] != 1:  # CDR_LE only

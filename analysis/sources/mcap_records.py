@@ -89,7 +89,7 @@ def read_messages(paths: Iterable[Path], topics: Iterable[str]) -> dict[str, tup
             raise McapError(f"{path}: file end magic is invalid (truncated file?)")
         _scan(buf, 8, len(buf) - 8, wanted, {}, out)
     for topic, (times, datas) in out.items():
-        if any(b < a for a, b in zip(times, times[1:])):
+        if times != sorted(times):  # chunks out of log-time order: restore it (stable)
             order = sorted(range(len(times)), key=times.__getitem__)
             out[topic] = ([times[i] for i in order], [datas[i] for i in order])
     return out
