@@ -46,6 +46,7 @@ def streaming_cpu(subscribed: bool) -> float:
     try:
         proc.wait_ready()
         listener = SimListener(proc.domain, sensors=subscribed)
+        listener.check_alone()
         listener.wait_status("idle", 30.0)
         listener.set_walk(24, 0.172, 1.0)
         reply = listener.trigger("/walking_controller/start")

@@ -29,7 +29,7 @@ IK_RATE = 100.0
 STOP_LEAD = 0.05
 STOP_BUMP = 0.3
 START_BUMP = 0.5
-LATE_SWING = 0.25
+LATE_SWING = 0.4
 
 
 @dataclass(frozen=True, eq=False)

@@ -35,13 +35,9 @@ def sim_config(tmp: Path, base: str = "sim-reemc", **sim: object) -> Path:
 
 
 def private_domain() -> int:
-    """A ROS domain id for one sim and its listener, away from the run's shared one (other tests' sims)."""
-    shared = int(os.environ.get("ROS_DOMAIN_ID", "0") or 0)
-    rng = random.Random(time.time_ns() ^ os.getpid())
-    while True:
-        domain = rng.randint(1, 101)
-        if domain != shared:
-            return domain
+    """A ROS domain id for one sim and its listener: 102..166, above the 1..100 that tests/conftest.py draws
+    for whole runs, so that other runs' sims on this machine are not heard (ids up to 232 are valid)."""
+    return random.Random(time.time_ns() ^ os.getpid()).randint(102, 166)
 
 
 class SimProcess:
@@ -220,6 +216,13 @@ class SimListener:
                 return
             time.sleep(0.02)
         raise AssertionError(f"timed out after {timeout} s waiting for {what} (status {self.status})")
+
+    def check_alone(self, timeout: float = 10.0) -> None:
+        """Fail clearly when another sim publishes on this domain too (its messages would mix with ours)."""
+        self.wait_for(lambda: self.node.count_publishers("/joint_states") >= 1, timeout, "the sim's joint states")
+        time.sleep(0.5)
+        count = self.node.count_publishers("/joint_states")
+        assert count == 1, f"{count} publishers of /joint_states on this ROS domain: another sim is running"
 
     def wait_status(self, status: str, timeout: float = 60.0) -> None:
         """Wait until the last status heard is `status`."""

@@ -120,13 +120,15 @@ def test_walk_keeps_stance_feet_still_and_realises_the_plan(sm, walk10):
     assert trial.final_status == "done"
 
 
-def test_stop_finishes_the_current_step_only(sm, walk10):
+def test_stop_finishes_the_current_step_or_takes_one_more_late_in_a_swing(sm, walk10):
     params, stance, steps, trial = walk10
     swing = trial.plan.schedule.swings[2]
-    mid = (swing.t_lift + swing.t_land) / 2
-    stopped = stop_walk(sm, params, trial, mid)
+    early = swing.t_lift + 0.1
+    stopped = stop_walk(sm, params, trial, early)
     assert stopped is not None and len(stopped.plan.steps) == 3
-    k = int(np.searchsorted(trial.t, mid))
+    late = stop_walk(sm, params, trial, swing.t_land - 0.2)
+    assert late is not None and len(late.plan.steps) == 4
+    k = int(np.searchsorted(trial.t, early))
     assert np.abs(stopped.q[:k] - trial.q[:k]).max() < 1e-6
     fz = stopped.wrench[:, :, 2]
     tds = sum(int(np.sum((fz[j, 1:] >= 10) & (fz[j, :-1] < 10))) for j in (0, 1))

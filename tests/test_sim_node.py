@@ -31,6 +31,7 @@ def sim(tmp_path_factory, request):
     proc = SimProcess(config, env, speed=SPEED)
     proc.wait_ready()
     listener = SimListener(proc.domain)
+    listener.check_alone()
     listener.wait_status("idle", 30.0)
     yield proc, listener
     listener.close()
@@ -206,6 +207,7 @@ def test_fall_end_to_end(tmp_path, ros_env):
     try:
         proc.wait_ready()
         listener = SimListener(proc.domain)
+        listener.check_alone()
         listener.wait_status("idle", 30.0)
         since = walk(listener, 6, 0.40, 1.0)
         listener.wait_status("fallen", 60.0)
@@ -238,6 +240,7 @@ def test_small_robot_walks_a_footstep_path(tmp_path, ros_env):
     try:
         proc.wait_ready()
         listener = SimListener(proc.domain)
+        listener.check_alone()
         listener.wait_status("idle", 30.0)
         listener.wait_for(lambda: listener.latest_stamp("/sim/ground_truth/base") > 0, 30.0, "the base")
         start = listener.latest_stamp("/sim/ground_truth/base")
