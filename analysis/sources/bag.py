@@ -2,9 +2,8 @@
 
 Opened through `rosbags.highlevel.AnyReader` (Jazzy typestore for bags without definitions); the message bytes
 of MCAP storage come from `mcap_records` (a faster scan of the same file), and fixed-layout messages are decoded
-in bulk by `cdr_arrays`. The topics are
-named by the robot config (`BagTopics.from_config`): joint states, left/right foot wrenches, the base IMU, an
-optional base odometry, extras. Each message is timed by its `header.stamp` (the bag's receive time only when the
+in bulk by `cdr_arrays`. The topics are named by the robot config (`BagTopics.from_config`): joint states,
+left/right foot wrenches, the base IMU, an optional base odometry, extras. Each message is timed by its `header.stamp` (the bag's receive time only when the
 stamp is zero, i.e. never set). Every stream is resampled onto one time base - the left wrench stream's stamps
 within the span all required streams cover, or a uniform `rate` - by linear interpolation, quaternions by slerp.
 The bag's custom data (session, robot, level, ratio, attempt, step parameters, outcome) goes into `meta`.
