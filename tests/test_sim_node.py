@@ -249,7 +249,11 @@ def test_small_robot_walks_a_footstep_path(tmp_path, ros_env):
         listener.publish_footsteps(plan)
         listener.wait_status("walking", 30.0)
         listener.wait_status("done", 60.0)
-        wait_held(listener, start + int(1e9))
+
+        def arrived() -> bool:
+            _, b = listener.snapshot("/sim/ground_truth/base", start)
+            return b[-1, 0] > 0.3 and not np.any(b[-1, 7:13])
+        listener.wait_for(arrived, 60.0, "the robot held still at the end of the path")
         ls, left = listener.snapshot("/left_ankle_ft", start)
         rs, right = listener.snapshot("/right_ankle_ft", start)
         n = min(len(ls), len(rs))
