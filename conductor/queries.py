@@ -11,9 +11,10 @@ import json
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, fields, is_dataclass
-from datetime import datetime
+from datetime import datetime, timezone
 from typing import Any
 
+from conductor.session_analysis import latest_run, stored_levels
 from db.models import AnalysisRun, Event, Session, Trial
 from db.store import Store
 
@@ -91,6 +92,17 @@ class AnalysisRunRow:
 
 
 @dataclass(frozen=True)
+class Table2Row:
+    """One level of the latest analysis: Table II as measured (SI units: m, m/s, 1/s) over its gait cycles."""
+
+    ratio: float
+    step_length: float
+    cycles: int
+    mean: dict[str, float | None]
+    sd: dict[str, float | None]
+
+
+@dataclass(frozen=True)
 class SessionDetail:
     """Everything `i3sa show` prints: the summary, the per-level table, the trials, events and analysis runs."""
 
@@ -102,11 +114,15 @@ class SessionDetail:
     trials: tuple[TrialRow, ...]
     events: int
     analysis_runs: tuple[AnalysisRunRow, ...]
+    analysis_version: str | None = None
+    table2: tuple[Table2Row, ...] = ()
 
 
 def iso(value: datetime | None) -> str | None:
-    """A datetime as ISO 8601 text, None kept."""
-    return value.isoformat() if value is not None else None
+    """A datetime as ISO 8601 text in UTC (SQLite hands back naive UTC values), None kept."""
+    if value is None:
+        return None
+    return (value if value.tzinfo is not None else value.replace(tzinfo=timezone.utc)).isoformat()
 
 
 def same_ratio(a: float, b: float) -> bool:
@@ -183,9 +199,16 @@ def session_detail(session: Session, events: Sequence[Event], runs: Sequence[Ana
     except json.JSONDecodeError:
         protocol = {"unreadable": session.protocol}
     controller = " ".join(p for p in (session.controller_name, session.controller_version) if p)
+    latest = latest_run(runs)
+    table2 = () if latest is None else tuple(
+        Table2Row(lv.ratio, lv.step_length, lv.cycles, {k: v[0] for k, v in lv.table2.items()},
+                  {k: v[1] for k, v in lv.table2.items()})
+        for lv in stored_levels(latest.results)
+    )
     return SessionDetail(
         summary=session_summary(session), operator_notes=session.notes, controller=controller, protocol=protocol,
         levels=level_rows(trials), trials=trials, events=len(events), analysis_runs=tuple(run_row(r) for r in runs),
+        analysis_version=None if latest is None else latest.version, table2=table2,
     )
 
 

@@ -17,7 +17,8 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 
 from conductor.queries import same_ratio
-from conductor.result_keys import MARGIN_KEYS, RUN_OK, SCOPE_LEVEL, version_key
+from conductor.result_keys import MARGIN_KEYS, SCOPE_LEVEL
+from conductor.session_analysis import latest_run
 from db.models import AnalysisRun, Session
 
 
@@ -153,12 +154,6 @@ def rank(robots: Iterable[RobotRecord]) -> Ranking:
             successes_at_end=best.successes_at_end, margins=margins, cycles=cycles,
         ))
     return Ranking(common_ratio=ratio, robots=tuple(ranked))
-
-
-def latest_run(runs: Iterable[AnalysisRun]) -> AnalysisRun | None:
-    """The successful run with the newest analysis version (the later run wins a tie)."""
-    ok = [r for r in runs if r.status == RUN_OK]
-    return max(ok, key=lambda r: (version_key(r.version), r.id)) if ok else None
 
 
 def successes_at_end(session: Session) -> int:

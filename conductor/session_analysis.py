@@ -13,7 +13,7 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 
 from conductor.result_keys import (
-    CURVES_KEY, CYCLES_KEY, FALL_CURVES_KEY, SCOPE_LEVEL, SCOPE_TRIAL, TABLE2_KEYS,
+    CURVES_KEY, CYCLES_KEY, FALL_CURVES_KEY, RUN_OK, SCOPE_LEVEL, SCOPE_TRIAL, TABLE2_KEYS, version_key,
 )
 
 Curve = tuple[float, ...]
@@ -73,6 +73,12 @@ class SessionAnalysis:
 
     trials: tuple[TrialAnalysis, ...]
     levels: tuple[LevelAnalysis, ...]
+
+
+def latest_run(runs: Iterable):
+    """The successful run (`AnalysisRun`) with the newest analysis version (the later run wins a tie), or None."""
+    ok = [r for r in runs if r.status == RUN_OK]
+    return max(ok, key=lambda r: (version_key(r.version), r.id)) if ok else None
 
 
 def _finite(values: Iterable[float]) -> list[float]:

@@ -8,6 +8,7 @@ import sys
 
 import pytest
 
+from conductor import queries
 from conductor.analysis_service import AnalysisError, analyze_session, trial_inputs
 from conductor.ranking import rank_store
 from conductor.result_keys import RUN_FAILED, RUN_OK
@@ -90,6 +91,10 @@ def test_a_newer_version_is_kept_apart_and_used_for_ranking(recorded):
     assert all(len(r.results) == len(runs[0].results) for r in runs)
     ranked = rank_store(store).robots[0]
     assert ranked.margins["min_d_bc_per_leg"] == pytest.approx(0.08 / 0.5)  # 0.10.0: mean (0.07, 0.08, 0.09)
+    detail = queries.show_session(store, session.id)
+    assert detail.analysis_version == "0.10.0"
+    assert [round(r.ratio, 2) for r in detail.table2] == [0.2, 0.25]
+    assert detail.table2[0].mean["min_d_bc"] == pytest.approx(0.08) and detail.table2[0].cycles == 9
 
 
 def test_a_failing_analysis_is_kept_as_a_failed_run(recorded):

@@ -30,9 +30,8 @@ from conductor.eurobench.lua_writer import lua_model_text
 from conductor.eurobench.robot_files import reference_robot_yaml, robot_info_yaml
 from conductor.eurobench.trial_series import trial_series
 from conductor.queries import load_session
-from conductor.ranking import latest_run
 from conductor.result_keys import TABLE2_KEYS
-from conductor.session_analysis import stored_levels, stored_trials
+from conductor.session_analysis import latest_run, stored_levels, stored_trials
 from robot_config import load_robot_config
 
 REFERENCE_DIR = "eb_hum_bench"

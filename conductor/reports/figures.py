@@ -78,8 +78,10 @@ def draw_indicator(fig: Figure, indicator: Indicator, levels: Sequence[LevelAnal
             size = f"{step_cm(lv.step_length)} cm ({lv.ratio * 100:.0f} %)"
             band = lv.curves.get(name)
             if band is not None:
-                patch = ax.fill_between(S, _as_array(band.lo, indicator.scale), _as_array(band.hi, indicator.scale),
-                                        color=colour, alpha=0.25, linewidth=0)
+                lo, hi = _as_array(band.lo, indicator.scale), _as_array(band.hi, indicator.scale)
+                patch = ax.fill_between(S, lo, hi, color=colour, alpha=0.25, linewidth=0)
+                for edge in (lo, hi):  # thin edges keep a narrow band visible
+                    ax.plot(S, edge, color=colour, linewidth=0.5, alpha=0.7)
                 (line,) = ax.plot(S, _as_array(band.mean, indicator.scale), color=colour, linewidth=1.6)
                 legend[f"{size}: mean and 95 % band, {lv.cycles} cycles"] = (patch, line)
             fall = lv.fall

@@ -6,10 +6,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from conductor.queries import load_session, session_detail
-from conductor.ranking import latest_run
 from conductor.reports.figures import write_figures
 from conductor.reports.tables import table1_csv, table1_markdown, table2_csv, table2_markdown
-from conductor.session_analysis import stored_levels
+from conductor.session_analysis import latest_run, stored_levels
 
 
 class ReportError(RuntimeError):
