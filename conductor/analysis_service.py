@@ -23,6 +23,7 @@ from db.store import Store
 from robot_config.paths import data_dir
 
 ANALYSED_OUTCOMES = ("success", "fall")
+BACKGROUND_NICE = 10  # the background analysis yields the CPU to the conductor, the recorder and a simulator
 
 
 class AnalysisError(RuntimeError):
@@ -116,14 +117,14 @@ def analysis_log_path(session_id: str) -> Path:
 def start_background_analysis(session_id: str, *, env: dict[str, str] | None = None) -> subprocess.Popen:
     """Start `i3sa analyze --session ID` in its own process (same database and data dir); returns the process.
 
-    Call it when a protocol concludes (runner, TUI). Its output goes to `analysis_log_path(session_id)`; the
-    outcome is visible as the session's analysis run (`i3sa show`).
+    Call it when a protocol concludes (runner, TUI). It runs at a lower CPU priority; its output goes to
+    `analysis_log_path(session_id)`; the outcome is visible as the session's analysis run (`i3sa show`).
     """
     log_path = analysis_log_path(session_id)
     log_path.parent.mkdir(parents=True, exist_ok=True)
     with open(log_path, "ab") as log:
         return subprocess.Popen(
-            [sys.executable, "-m", "conductor.cli", "analyze", "--session", session_id],
+            [sys.executable, "-m", "conductor.cli", "analyze", "--session", session_id, "--nice", str(BACKGROUND_NICE)],
             stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, env=env or dict(os.environ),
             start_new_session=True,
         )

@@ -149,3 +149,14 @@ def test_a_concluded_protocol_starts_the_analysis_of_its_session():
     assert started == []
     runner.callbacks[0](ProtocolConcluded(score(start(Rules(), 3)), "level failed"))
     assert started == ["s-1"]
+
+
+def test_background_analysis_runs_the_cli_and_logs(db_url, data_dir):
+    from conductor.analysis_service import analysis_log_path, start_background_analysis
+
+    store = Store.open(db_url)
+    session = make_session(store, make_robot(store, "r", 0.5), ["invalid"])
+    store.close()
+    proc = start_background_analysis(session.id, env=dict(os.environ, I3SA_DATABASE_URL=db_url))
+    assert proc.wait(timeout=120) == 2
+    assert "no successful or fall trial" in analysis_log_path(session.id).read_text()

@@ -7,6 +7,7 @@ optional) and handles it, so that `analysis` itself never imports the conductor;
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 
 from conductor.analysis_service import AnalysisError, analyze_session
@@ -30,6 +31,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                 action.nargs = "*"
     parser.add_argument("--session", metavar="ID",
                         help="analyse this stored session (id, unique prefix or `latest`) into the database")
+    parser.add_argument("--nice", type=int, default=0, metavar="N",
+                        help="with --session: lower this process' CPU priority by N (background analyses use 10)")
     parser.set_defaults(func=lambda args: run(args, other))
 
 
@@ -42,6 +45,8 @@ def run(args: argparse.Namespace, other=None) -> int:
             print("i3sa analyze: give PATH... and --robot CONFIG, or --session ID", file=sys.stderr)
             return 2
         return other(args)
+    if args.nice > 0:
+        os.nice(args.nice)
     store = Store.open()
     try:
         session_id = resolve_session_id((s.id for s in store.list_sessions()), args.session)
