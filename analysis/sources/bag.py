@@ -180,118 +180,162 @@ def _check_stream(stream: Stream, where: str) -> None:
             raise SourceError(f"{where} topic {stream.topic}", f"non-finite {key} at message {bad[0][0]}")
 
 
-def read_streams(path: Path, topics: BagTopics, joint_names: Sequence[str] | None = None):
-    """Decode the configured topics of the bag at `path`: (streams by role, joint names, custom data, string topics)."""
-    typestore = get_typestore(Stores.ROS2_JAZZY)
-    if not path.exists():
-        raise SourceError(path, "no such file or directory")
-    expected = {"joint_states": (topics.joint_states, JOINT_STATE), "left": (topics.left_wrench, WRENCH),
+@dataclass(frozen=True)
+class BagContents:
+    """What `read_streams` decoded: sensor streams by role, joint names, custom data, extra and String topics."""
+
+    streams: dict[str, Stream]
+    joint_names: tuple[str, ...]
+    custom: dict[str, str]
+    extras: dict[str, Stream]
+    strings: dict[str, list[tuple[int, str]]]
+
+
+def _roles(topics: BagTopics) -> tuple[dict[str, tuple[str, str]], dict[str, tuple[str, str]]]:
+    """(required, optional) role -> (topic, message type)."""
+    required = {"joint_states": (topics.joint_states, JOINT_STATE), "left": (topics.left_wrench, WRENCH),
                 "right": (topics.right_wrench, WRENCH)}
     optional = {}
     if topics.imu:
-        (expected if topics.imu_required else optional)["imu"] = (topics.imu, IMU)
+        (required if topics.imu_required else optional)["imu"] = (topics.imu, IMU)
     if topics.odometry:
         optional["odometry"] = (topics.odometry, ODOMETRY)
+    return required, optional
+
+
+def _open(path: Path) -> AnyReader:
+    if not path.exists():
+        raise SourceError(path, "no such file or directory")
     try:
-        reader = AnyReader([path], default_typestore=typestore)
+        reader = AnyReader([path], default_typestore=get_typestore(Stores.ROS2_JAZZY))
         reader.open()
     except Exception as exc:  # rosbags raises reader-specific errors (and struct/OS errors on damaged files)
         raise SourceError(path, f"cannot open bag ({exc}); truncated or not a rosbag?") from exc
+    return reader
+
+
+def _custom_data(reader: AnyReader) -> dict[str, str]:
+    """The rosbag2 metadata's custom_data (none for ROS 1 bags)."""
+    custom = {}
+    for sub in reader.readers:
+        extra = getattr(getattr(getattr(sub, "storage", None), "metadata", None), "custom", None)
+        if isinstance(extra, dict):
+            custom.update({str(k): str(v) for k, v in extra.items()})
+    return custom
+
+
+def _match_topics(path: Path, reader: AnyReader, required: dict, optional: dict) -> tuple[dict[str, str], dict[str, list]]:
+    """(role -> topic of the roles present, topic -> connections); a missing required topic or a wrong type fails."""
+    by_topic: dict[str, list] = {}
+    for conn in reader.connections:
+        by_topic.setdefault(conn.topic, []).append(conn)
+    wanted = {}
+    for role, (name, msgtype) in {**required, **optional}.items():
+        conns = by_topic.get(name)
+        if not conns:
+            if role in required:
+                raise SourceError(path, f"missing topic {name} (bag has: {', '.join(sorted(by_topic)) or 'none'})")
+            continue
+        if conns[0].msgtype != msgtype:
+            raise SourceError(path, f"topic {name} has type {conns[0].msgtype}, expected {msgtype}")
+        wanted[role] = name
+    return wanted, by_topic
+
+
+def _raw_messages(path: Path, reader: AnyReader, connections: list) -> tuple[dict[str, list[bytes]], dict[str, list[int]]]:
+    """(topic -> raw messages, topic -> log times ns) of the given connections, in log-time order."""
+    raw: dict[str, list[bytes]] = {}
+    log: dict[str, list[int]] = {}
+    files = _mcap_files(path, reader)
     try:
-        custom = {}
-        for sub in reader.readers:
-            extra = getattr(getattr(getattr(sub, "storage", None), "metadata", None), "custom", None)
-            if isinstance(extra, dict):
-                custom.update({str(k): str(v) for k, v in extra.items()})
-        by_topic: dict[str, list] = {}
-        for conn in reader.connections:
-            by_topic.setdefault(conn.topic, []).append(conn)
-        wanted = {}
-        for role, (name, msgtype) in {**expected, **optional}.items():
-            conns = by_topic.get(name)
-            if not conns:
-                if role in expected:
-                    raise SourceError(path, f"missing topic {name} (bag has: {', '.join(sorted(by_topic)) or 'none'})")
-                continue
-            if conns[0].msgtype != msgtype:
-                raise SourceError(path, f"topic {name} has type {conns[0].msgtype}, expected {msgtype}")
-            wanted[role] = name
+        if files:
+            for topic, (times, datas) in mcap_records.read_messages(files, {c.topic for c in connections}).items():
+                raw[topic], log[topic] = datas, times
+        else:
+            for conn, log_time, data in reader.messages(connections=connections):
+                raw.setdefault(conn.topic, []).append(bytes(data))
+                log.setdefault(conn.topic, []).append(log_time)
+    except Exception as exc:  # as in _open: any storage-level failure while reading chunks
+        raise SourceError(path, f"cannot read messages ({exc}); truncated file?") from exc
+    return raw, log
+
+
+def _objects(path: Path, reader: AnyReader, name: str, msgtype: str, raws: list[bytes]) -> list:
+    try:
+        return [reader.deserialize(d, msgtype) for d in raws]
+    except AnyReaderError as exc:
+        raise SourceError(f"{path} topic {name}", f"cannot deserialise: {exc}") from exc
+
+
+def _decode_role(path: Path, reader: AnyReader, role: str, name: str, msgtype: str, raws: list[bytes],
+                 joint_names: Sequence[str] | None) -> tuple[np.ndarray, dict[str, np.ndarray], tuple[str, ...]]:
+    """(header stamps ns, value blocks, joint names) of one role's messages: bulk CDR decoding, else per message."""
+    decoded = _fast_decode(role, raws) if reader.is2 else None
+    where = f"{path} topic {name}"
+    if decoded is not None and role == "joint_states":
+        stamps, file_names, blocks = decoded
+        names, values = _select_joints(where, file_names, blocks, joint_names)
+        return stamps, values, names
+    if decoded is not None:
+        return decoded[0], decoded[1], ()
+    msgs = _objects(path, reader, name, msgtype, raws)
+    stamps = np.array([_stamp(m, 0) for m in msgs], dtype=np.int64)
+    if role == "joint_states":
+        names, values = _decode_joint_states(where, msgs, joint_names)
+        return stamps, values, names
+    decoders = {"left": _decode_wrench, "right": _decode_wrench, "imu": _decode_imu, "odometry": _decode_odometry}
+    return stamps, decoders[role](msgs), ()
+
+
+def _decode_extra(path: Path, reader: AnyReader, name: str, msgtype: str, raws: list[bytes], log_times: list[int]):
+    """An extra topic as a numeric `Stream`, a list of (stamp, text) for String topics, or None if not numeric."""
+    if reader.is2 and msgtype in POINT_TYPES:
+        decoded = cdr.decode_stamped_vector(raws)
+        if decoded is not None:
+            stamps = np.where(decoded[0] > 0, decoded[0], np.asarray(log_times, dtype=np.int64))
+            return Stream(name, stamps, {POINT_TYPES[msgtype]: decoded[1]})
+    msgs = _objects(path, reader, name, msgtype, raws)
+    stamps = [_stamp(m, t) for m, t in zip(msgs, log_times)]
+    if msgtype == STRING:
+        return [(s, m.data) for s, m in zip(stamps, msgs)]
+    values = _decode_generic(msgs)
+    return Stream(name, np.array(stamps, dtype=np.int64), values) if values else None
+
+
+def read_streams(path: Path, topics: BagTopics, joint_names: Sequence[str] | None = None) -> BagContents:
+    """Decode the configured topics of the bag at `path` (checked: present, typed, stamps increasing, finite)."""
+    required, optional = _roles(topics)
+    reader = _open(path)
+    try:
+        custom = _custom_data(reader)
+        wanted, by_topic = _match_topics(path, reader, required, optional)
         extras = [name for name in topics.extras if name in by_topic]
-        selected = [c for name in (*wanted.values(), *extras) for c in by_topic[name]]
-        raw: dict[str, list[bytes]] = {}
-        log: dict[str, list[int]] = {}
-        files = _mcap_files(path, reader)
-        try:
-            if files:
-                for topic, (times, datas) in mcap_records.read_messages(files, {c.topic for c in selected}).items():
-                    raw[topic], log[topic] = datas, times
-            else:
-                for conn, log_time, data in reader.messages(connections=selected):
-                    raw.setdefault(conn.topic, []).append(bytes(data))
-                    log.setdefault(conn.topic, []).append(log_time)
-        except Exception as exc:  # as above: any storage-level failure while reading chunks
-            raise SourceError(path, f"cannot read messages ({exc}); truncated file?") from exc
-        types = {name: by_topic[name][0].msgtype for name in (*wanted.values(), *extras)}
-        fast = reader.is2
-
-        def objects(name: str) -> list:
-            try:
-                return [reader.deserialize(d, types[name]) for d in raw[name]]
-            except AnyReaderError as exc:
-                raise SourceError(f"{path} topic {name}", f"cannot deserialise: {exc}") from exc
-
+        raw, log = _raw_messages(path, reader, [c for n in (*wanted.values(), *extras) for c in by_topic[n]])
         streams: dict[str, Stream] = {}
         names: tuple[str, ...] = ()
         for role, name in wanted.items():
             items = raw.get(name, [])
             if len(items) < 2:
-                if role in expected:
+                if role in required:
                     raise SourceError(path, f"topic {name} has {len(items)} message(s), need at least 2")
                 continue
-            log_times = np.asarray(log[name], dtype=np.int64)
-            decoded = _fast_decode(role, items) if fast else None
-            if decoded is not None and role == "joint_states":
-                stamps, file_names, blocks = decoded
-                names, values = _select_joints(f"{path} topic {name}", file_names, blocks, joint_names)
-            elif decoded is not None:
-                stamps, values = decoded
-            else:
-                msgs = objects(name)
-                stamps = np.array([_stamp(m, 0) for m in msgs], dtype=np.int64)
-                if role == "joint_states":
-                    names, values = _decode_joint_states(f"{path} topic {name}", msgs, joint_names)
-                elif role in ("left", "right"):
-                    values = _decode_wrench(msgs)
-                elif role == "imu":
-                    values = _decode_imu(msgs)
-                else:
-                    values = _decode_odometry(msgs)
-            stamps = np.where(stamps > 0, stamps, log_times)
-            stream = Stream(name, stamps, values)
+            stamps, values, got_names = _decode_role(path, reader, role, name, by_topic[name][0].msgtype, items, joint_names)
+            names = got_names or names
+            stream = Stream(name, np.where(stamps > 0, stamps, np.asarray(log[name], dtype=np.int64)), values)
             _check_stream(stream, str(path))
             streams[role] = stream
-        numeric_extras: dict[str, Stream] = {}
+        numeric: dict[str, Stream] = {}
         strings: dict[str, list[tuple[int, str]]] = {}
         for name in extras:
-            if not raw.get(name):
-                continue
-            if fast and types[name] in POINT_TYPES:
-                decoded = cdr.decode_stamped_vector(raw[name])
-                if decoded is not None:
-                    stamps = np.where(decoded[0] > 0, decoded[0], np.asarray(log[name], dtype=np.int64))
-                    numeric_extras[name] = Stream(name, stamps, {POINT_TYPES[types[name]]: decoded[1]})
-                    continue
-            msgs = objects(name)
-            stamps = [_stamp(m, t) for m, t in zip(msgs, log[name])]
-            if types[name] == STRING:
-                strings[name] = [(s, m.data) for s, m in zip(stamps, msgs)]
-                continue
-            values = _decode_generic(msgs)
-            if values:
-                numeric_extras[name] = Stream(name, np.array(stamps, dtype=np.int64), values)
+            if raw.get(name):
+                item = _decode_extra(path, reader, name, by_topic[name][0].msgtype, raw[name], log[name])
+                if isinstance(item, Stream):
+                    numeric[name] = item
+                elif item is not None:
+                    strings[name] = item
     finally:
         reader.close()
-    return streams, names, custom, numeric_extras, strings
+    return BagContents(streams, names, custom, numeric, strings)
 
 
 def _mcap_files(path: Path, reader: AnyReader) -> list[Path] | None:
@@ -360,7 +404,9 @@ def read_bag(
     """Read a bag into `TrialData` on the left-wrench time base (or a uniform `rate` in Hz)."""
     path = Path(path)
     topics = topics or BagTopics()
-    streams, names, custom, extras, strings = read_streams(path, topics, joint_names)
+    contents = read_streams(path, topics, joint_names)
+    streams, names, custom, extras, strings = (contents.streams, contents.joint_names, contents.custom,
+                                                contents.extras, contents.strings)
     required = ["joint_states", "left", "right"]
     start = max(int(streams[r].stamps[0]) for r in required)
     stop = min(int(streams[r].stamps[-1]) for r in required)
