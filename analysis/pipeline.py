@@ -158,6 +158,33 @@ def _ds_windows(cycles: list[Cycle], t: np.ndarray) -> tuple[tuple[float, float]
     return ((float(m[0]), float(m[1])), (float(m[2]), 1.0))
 
 
+def _fall(t: np.ndarray, q: np.ndarray, ind, events: ContactEvents, cycles: list[Cycle], settings: AnalysisSettings,
+          series: dict[str, np.ndarray]) -> tuple[float | None, dict[str, np.ndarray]]:
+    """(tipping time, the last cycle's curves up to it) of a fall trial (see `analysis.cycles`)."""
+    toes = np.concatenate([events.left_events.to_index, events.right_events.to_index, [t.size - 1]])
+    single = (ind.phase == Phase.SS_L) | (ind.phase == Phase.SS_R)
+    tip = tipping_index(t, base_tilt(q[:, 3:7]), ind.d_bp, single, int(toes.min()),
+                        np.radians(settings.tilt_threshold_deg))
+    if tip is None:
+        return None, {}
+    window = fall_cycle(events, tip, cycles)
+    if window is None:
+        return float(t[tip]), {}
+    span = float(t[window[1]] - t[window[0]])
+    duration = max(median_duration(t, cycles) or span, span)
+    return float(t[tip]), {name: normalise(t, s, window[0], window[1], duration) for name, s in series.items()}
+
+
+def _level_of(meta: dict[str, str], settings: AnalysisSettings, leg_length: float) -> tuple[float | None, float | None]:
+    """(ratio, step length) from the recording's custom data, else the settings' ratio times the leg length."""
+    ratio = _float(meta, "ratio")
+    ratio = settings.ratio if ratio is None else ratio
+    step_length = _float(meta, "step_length")
+    if step_length is None and ratio is not None:
+        step_length = ratio * leg_length
+    return ratio, step_length
+
+
 def analyze_trial(source: str | Path | TrialData, robot_config, model: RobotModel,
                   settings: AnalysisSettings = AnalysisSettings()) -> TrialResult:
     """Analyse one recording (path or `TrialData`) with a `robot_config.LoadedConfig` and its `RobotModel`."""
@@ -183,29 +210,12 @@ def analyze_trial(source: str | Path | TrialData, robot_config, model: RobotMode
     series = agg.indicator_series(ind)
     cycles = gait_cycles(events)
     t = full.t
-    curves = {name: (np.stack([normalise(t, s, c.start, c.stop) for c in cycles]) if cycles
-                     else np.zeros((0, SAMPLES)))
+    curves = {name: np.stack([normalise(t, s, c.start, c.stop) for c in cycles]) if cycles else np.zeros((0, SAMPLES))
               for name, s in series.items()}
     meta = dict(trial.meta)
-    ratio = _float(meta, "ratio") if _float(meta, "ratio") is not None else settings.ratio
-    step_length = _float(meta, "step_length")
-    if step_length is None and ratio is not None:
-        step_length = ratio * config.leg_length
+    ratio, step_length = _level_of(meta, settings, config.leg_length)
     outcome = meta.get("outcome", SUCCESS)
-    tipping, fall_curves = None, {}
-    if outcome == FALL:
-        walk_start = int(min(np.concatenate([events.left_events.to_index, events.right_events.to_index, [t.size - 1]])))
-        phase = ind.phase
-        single = (phase == Phase.SS_L) | (phase == Phase.SS_R)
-        tip = tipping_index(t, base_tilt(full.q[:, 3:7]), ind.d_bp, single, walk_start,
-                            np.radians(settings.tilt_threshold_deg))
-        if tip is not None:
-            tipping = float(t[tip])
-            window = fall_cycle(events, tip, cycles)
-            if window is not None:
-                duration = median_duration(t, cycles) or float(t[window[1]] - t[window[0]])
-                duration = max(duration, float(t[window[1]] - t[window[0]]))
-                fall_curves = {name: normalise(t, s, window[0], window[1], duration) for name, s in series.items()}
+    tipping, fall_curves = _fall(t, full.q, ind, events, cycles, settings, series) if outcome == FALL else (None, {})
     return TrialResult(
         source=str(trial.source), meta=meta, ratio=ratio, step_length=step_length, outcome=outcome,
         duration=float(t[-1] - t[0]), gait_events=events.gait_events(t),
