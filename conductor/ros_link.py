@@ -21,6 +21,7 @@ from dataclasses import dataclass
 
 import rclpy
 from rclpy.context import Context
+from rclpy.exceptions import InvalidHandle
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -34,6 +35,7 @@ Sink = Callable[[str, int, bytes], None]
 """Receives (topic, receive time ns, raw CDR bytes) on the executor thread; must only enqueue."""
 
 SUBSCRIPTION_DEPTH = 5000
+DRAIN_LIMIT = 1000
 HEALTH_WINDOW_S = 1.0
 EVENTS_TOPIC = "/i3sa/events"
 
@@ -205,13 +207,17 @@ class RosLink:
     def _subscribe(self, state: _TopicState) -> None:
         name = state.spec.name
 
-        def on_message(raw: bytes, info: dict, _state: _TopicState = state) -> None:
+        def deliver(raw: bytes, info: dict, _state: _TopicState = state) -> None:
             now = time.time_ns()
             _state.count += 1
             _state.last_ns = now
             t = info.get("received_timestamp") or now
             for sink in self._sinks:
                 sink(name, t, raw)
+
+        def on_message(raw: bytes, info: dict, _state: _TopicState = state) -> None:
+            deliver(raw, info)
+            _drain(_state.subscription, deliver)
 
         qos = _reliable(SUBSCRIPTION_DEPTH) if state.reliable else _best_effort(SUBSCRIPTION_DEPTH)
         state.subscription = self._node.create_subscription(
@@ -363,6 +369,28 @@ class RosLink:
         if future.exception() is not None:
             return CallResult(False, f"service {name} failed: {future.exception()}")
         return convert(future.result())
+
+
+def _drain(subscription, deliver: Callable[[bytes, dict], None]) -> None:
+    """Take every message already queued on `subscription` and deliver it, without a trip through the executor.
+
+    The rclpy executor spends ~100 us of Python per message (wait set, task, coroutine); taking the backlog
+    here with the same call the executor uses (`handle.take_message`) costs a few us each. A subscription
+    without that handle (another rclpy) is simply left to the executor.
+    """
+    handle = getattr(subscription, "handle", None)
+    take = getattr(handle, "take_message", None)
+    if take is None:
+        return
+    try:
+        with handle:
+            for _ in range(DRAIN_LIMIT):
+                taken = take(subscription.msg_type, True)
+                if taken is None:
+                    return
+                deliver(taken[0], taken[1])
+    except InvalidHandle:
+        return
 
 
 def _reliable(depth: int) -> QoSProfile:
