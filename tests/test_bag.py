@@ -176,3 +176,27 @@ def test_empty_topic_is_named(tmp_path):
     st.write_bag(tmp_path / "bag", duration=1.0, mutate=drop)
     with pytest.raises(SourceError, match="/right_ankle_ft has 1 message"):
         read_bag(tmp_path / "bag")
+
+
+def test_streams_that_do_not_overlap(tmp_path):
+    def late(name, stamps, rows):
+        return (stamps + 10**10, rows) if name == "/joint_states" else (stamps, rows)
+
+    st.write_bag(tmp_path / "bag", duration=1.0, mutate=late)
+    with pytest.raises(SourceError, match="do not overlap"):
+        read_bag(tmp_path / "bag")
+
+
+def test_zero_quaternion_and_bad_rate(tmp_path):
+    def zero(name, stamps, rows):
+        if name != "/base_imu":
+            return stamps, rows
+        rows = rows.copy()
+        rows[5, :4] = 0.0
+        return stamps, rows
+
+    st.write_bag(tmp_path / "bag", duration=1.0, mutate=zero)
+    with pytest.raises(SourceError, match="/base_imu.*bad orientation"):
+        read_bag(tmp_path / "bag")
+    with pytest.raises(SourceError, match="rate must be positive"):
+        read_bag(tmp_path / "bag", rate=-5.0)

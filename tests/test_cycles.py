@@ -67,3 +67,14 @@ def test_fall_cycle_starts_at_the_last_right_toe_off():
     tip = int(np.searchsorted(t, 8.0))
     start, stop = fall_cycle(ev, tip, gait_cycles(ev))
     assert abs(t[start] - 7.5) < 0.011 and stop == tip
+
+
+def test_left_first_walk_still_cycles_from_right_toe_off():
+    sched = st.schedule(14.0)
+    t = np.arange(0, 14.0, 1 / 200.0)
+    fl, fr = st.vertical_loads(sched, t, 400.0)
+    ev = detect_contacts(t, fr, fl)  # mirrored: the left foot swings first
+    cycles = gait_cycles(ev)
+    assert cycles and all(ev.right_events.to_index.tolist().count(c.start) == 1 for c in cycles)
+    # first half-step: left swing from 1.5 to its touch-down at 2.2; the first cycle starts at the right TO at 2.5
+    assert abs(t[cycles[0].start] - 2.5) < 0.011
