@@ -17,7 +17,7 @@ WINDOW = 20.0
 
 
 def generation_time() -> float:
-    """Seconds to precompute a 24-step trial (the paper's 20 % level) of sim-reemc at default rates."""
+    """CPU seconds to precompute a 24-step trial (the paper's 20 % level) of sim-reemc at default rates."""
     from sim.footsteps import plan_walk_steps, standing_stance
     from sim.main import load
     from sim.trajectory import generate_walk
@@ -25,12 +25,12 @@ def generation_time() -> float:
     sm, params = load("sim-reemc")
     stance = standing_stance(0.0, params.step_width)
     steps = plan_walk_steps(stance, 24, 0.2 * params.leg_length)
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     trial = generate_walk(sm, params, stance, steps, 1.0)
-    elapsed = time.perf_counter() - t0
-    print(f"trial generation: {elapsed:.2f} s for a {trial.duration:.1f} s trial ({len(trial)} samples at"
-          f" {params.base_rate:g} Hz)")
-    return elapsed
+    elapsed, cpu = time.perf_counter() - t0, time.process_time() - c0
+    print(f"trial generation: {cpu:.2f} s CPU ({elapsed:.2f} s wall) for a {trial.duration:.1f} s trial"
+          f" ({len(trial)} samples at {params.base_rate:g} Hz)")
+    return cpu
 
 
 def streaming_cpu(subscribed: bool) -> float:
