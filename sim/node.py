@@ -150,6 +150,7 @@ class WalkingController:
         refusal = self._refusal()
         if refusal:
             response.success, response.message = False, refusal
+            self._log(response)
             return response
         try:
             nsteps = int(self.node.get_parameter("nsteps").value)
@@ -160,6 +161,7 @@ class WalkingController:
             response.success, response.message = False, f"refused: bad walking parameters ({exc})"
             return response
         response.success, response.message = self._begin(steps, step_time, step_length)
+        self._log(response)
         return response
 
     def _on_footsteps(self, path: Path) -> None:
@@ -220,7 +222,12 @@ class WalkingController:
         else:
             response.message = f"stopping at stamp {stamp}: already on the last step"
         response.success = True
+        self._log(response)
         return response
+
+    def _log(self, response: Trigger.Response) -> None:
+        """Log a command's outcome (the operator sees it in the sim's output)."""
+        (self.node.get_logger().info if response.success else self.node.get_logger().warning)(response.message)
 
     def _on_reset(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
         if self.status == "walking":
@@ -232,6 +239,7 @@ class WalkingController:
             self.segment = _Segment(rest, self.g_last + 1)
             self._set_status("idle")
         response.success, response.message = True, "lifted back to the start, standing"
+        self._log(response)
         return response
 
     # --- streaming ------------------------------------------------------------------------------------
@@ -240,6 +248,8 @@ class WalkingController:
         if status != self.status:
             self.status = status
             self._publish_status()
+            if not self.closing:
+                self.node.get_logger().info(f"status {status}")
 
     def _publish_status(self) -> None:
         if not self.closing:
