@@ -80,6 +80,7 @@ class TrialResult:
 
     @property
     def cycles(self) -> int:
+        """Number of complete gait cycles."""
         return len(self.cycle_times)
 
 

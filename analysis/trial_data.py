@@ -57,4 +57,5 @@ class TrialData:
 
     @property
     def n(self) -> int:
+        """Number of samples."""
         return int(self.t.shape[0])

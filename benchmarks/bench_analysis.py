@@ -68,6 +68,7 @@ def bag_figures(label: str, bag: Path, loaded, model) -> None:
 
 
 def main() -> int:
+    """Run every measurement and print the figures; returns 0."""
     work = Path(tempfile.mkdtemp(prefix="i3sa-bench-"))
     try:
         config = st.write_config(work)
