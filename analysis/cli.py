@@ -35,6 +35,8 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
                         help="resample bags to this rate in Hz (default 200; 0 keeps the wrench stamps)")
     parser.add_argument("--recorded-events", action="store_true",
                         help="use the recording's gaitEvents.yaml instead of detecting contacts at 10 N")
+    parser.add_argument("--contact-threshold", type=float, default=10.0, metavar="N",
+                        help="normal force (N) above which a foot is in contact (default 10, the paper's)")
     parser.add_argument("--derive-velocities", action="store_true",
                         help="differentiate the positions instead of using recorded velocities (see AnalysisSettings)")
     parser.add_argument("--cp-variant", choices=("V1", "V2"), default="V2", help="capture point: textbook (V1) or I3SA's (V2)")
@@ -133,7 +135,8 @@ def run(args: argparse.Namespace) -> int:
         print(f"i3sa analyze: no such recording: {', '.join(missing)}", file=sys.stderr)
         return 2
     settings = AnalysisSettings(rate=args.rate or None, recorded_events=args.recorded_events, cp_variant=args.cp_variant,
-                                derive_velocities=args.derive_velocities, ratio=args.ratio)
+                                derive_velocities=args.derive_velocities, threshold=args.contact_threshold,
+                                ratio=args.ratio)
     try:
         config_path = find_config(args.robot)
         trials, levels = analyze_paths(paths, str(config_path), args.model, settings, workers=args.workers,

@@ -80,3 +80,11 @@ def test_progress_bar_only_on_a_terminal():
     Progress(off)(1, 2)
     Progress(on)(2, 2)
     assert off.text == "" and "2/2" in on.text
+
+
+def test_contact_threshold_option(recordings, capsys):
+    """A threshold above the single-support load (52 kg x g = 510 N) leaves no single support, hence no cycle."""
+    folder, config = recordings
+    assert main([str(folder / "a"), "--robot", str(config), "--json", "--contact-threshold", "600"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["trials"][0]["cycles"] == 0
