@@ -83,7 +83,7 @@ def test_progress_bar_only_on_a_terminal():
 
 
 def test_contact_threshold_option(recordings, capsys):
-    """A threshold above the single-support load (52 kg x g = 510 N) leaves no single support, hence no cycle."""
+    """A threshold above the full body weight (52 kg x g = 510 N) leaves no contact at all, hence no cycle."""
     folder, config = recordings
     assert main([str(folder / "a"), "--robot", str(config), "--json", "--contact-threshold", "600"]) == 0
     doc = json.loads(capsys.readouterr().out)
