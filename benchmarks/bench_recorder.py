@@ -1,10 +1,11 @@
 """Recorder throughput: highest rate over 4 topics recorded with zero loss, next to a bare counting subscriber.
 
 For a ladder of per-topic rates, a publisher process sends exactly N messages on each of 4 sensor topics
-(JointState, 2 x WrenchStamped, Imu; reliable). The same run measures two receivers in turn: a bare rclpy raw
-subscriber that only counts (the ceiling), and the conductor's `RosLink` + `TrialRecorder` writing an MCAP bag
-(counted from what the recorder wrote). A rate passes when every message arrived. Reports the highest passing
-rate of each and their ratio. Run: `python -m benchmarks bench_recorder` (or `make bench`).
+(JointState, 2 x WrenchStamped, Imu; reliable). The same run measures three receivers in turn: a bare rclpy raw
+subscriber that only counts (the stock executor path, the ceiling asked for), the same counter draining its
+queue in the callback as `RosLink` does (the ceiling of that path), and the conductor's `RosLink` +
+`TrialRecorder` writing an MCAP bag (counted from what the recorder wrote). A rate passes when every message
+arrived. Reports the highest passing rate of each and the ratios. Run: `python -m benchmarks bench_recorder` (or `make bench`).
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ import threading
 import time
 from pathlib import Path
 
-RATES_HZ = (1000, 2000, 3000, 4000, 6000, 8000)
+RATES_HZ = (1000, 2000, 3000, 4000, 6000, 8000, 12000)
 DURATION_S = 2.0
 TOPICS = {
     "/joint_states": "sensor_msgs/msg/JointState",
@@ -77,22 +78,25 @@ def publish(rate: float, count: int) -> None:
 
 
 class BareCounter:
-    """The ceiling: rclpy raw subscriptions whose callbacks only count."""
+    """The ceiling: rclpy raw subscriptions whose callbacks only count (with `drain`, as the link takes them)."""
 
-    def __init__(self) -> None:
+    def __init__(self, drain: bool = False) -> None:
         import rclpy
         from rclpy.context import Context
         from rclpy.executors import SingleThreadedExecutor
 
-        from conductor.ros_link import SUBSCRIPTION_DEPTH, _reliable, message_class
+        from conductor.ros_link import SUBSCRIPTION_DEPTH, _drain, _reliable, message_class
+
+        self.drain = _drain if drain else None
 
         self.context = Context()
         rclpy.init(context=self.context)
         self.node = rclpy.create_node("bench_bare", context=self.context)
         self.counts = {name: 0 for name in TOPICS}
+        self.subscriptions = {}
         for name, msgtype in TOPICS.items():
-            self.node.create_subscription(message_class(msgtype), name, self._counter(name),
-                                          _reliable(SUBSCRIPTION_DEPTH), raw=True)
+            self.subscriptions[name] = self.node.create_subscription(
+                message_class(msgtype), name, self._counter(name), _reliable(SUBSCRIPTION_DEPTH), raw=True)
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
         self.running = True
@@ -100,8 +104,13 @@ class BareCounter:
         self.thread.start()
 
     def _counter(self, name: str):
-        def count(_raw: bytes) -> None:
+        def one(_raw: bytes, _info: dict) -> None:
             self.counts[name] += 1
+
+        def count(_raw: bytes, _info: dict) -> None:
+            self.counts[name] += 1
+            if self.drain:
+                self.drain(self.subscriptions[name], one)
         return count
 
     def _spin(self) -> None:
@@ -154,17 +163,27 @@ def trial(make_receiver, rate: int) -> tuple[bool, float, dict[str, int], int]:
     return all(v == sent for v in received.values()), sent / report["seconds"], received, sent
 
 
-def ladder(name: str, make_receiver) -> int:
-    """Climb the rate ladder until a rate loses messages; returns the highest lossless rate per topic."""
-    best = 0
+def ladder(receivers: dict) -> dict[str, int]:
+    """Climb the rate ladder with every receiver side by side (interleaved, so load changes hit all alike).
+
+    A receiver drops out at its first rate that loses messages; returns the highest lossless rate of each.
+    """
+    best = {name: 0 for name in receivers}
+    alive = set(receivers)
     for rate in RATES_HZ:
-        ok, achieved, received, sent = trial(make_receiver, rate)
-        lost = sum(sent - v for v in received.values())
-        print(f"  {name:9s} {rate:5d} Hz/topic (published at {achieved:7.0f} Hz): "
-              f"{'no loss' if ok else f'lost {lost} of {4 * sent}'}", flush=True)
-        if not ok:
+        for name, make in receivers.items():
+            if name not in alive:
+                continue
+            ok, achieved, received, sent = trial(make, rate)
+            lost = sum(sent - v for v in received.values())
+            print(f"  {name:10s} {rate:5d} Hz/topic (published at {achieved:7.0f} Hz): "
+                  f"{'no loss' if ok else f'lost {lost} of {4 * sent}'}", flush=True)
+            if ok:
+                best[name] = rate
+            else:
+                alive.discard(name)
+        if not alive:
             break
-        best = rate
     return best
 
 
@@ -173,11 +192,13 @@ def main() -> int:
     _isolate()
     with tempfile.TemporaryDirectory() as tmp:
         bags = iter(Path(tmp) / f"bag{i}" for i in range(100))
-        bare = ladder("bare", BareCounter)
-        recorder = ladder("recorder", lambda: RecorderReceiver(next(bags)))
-    ratio = recorder / bare if bare else float("nan")
-    print(f"highest lossless rate over 4 topics: bare subscriber {bare} Hz/topic ({4 * bare} msg/s), "
-          f"recorder {recorder} Hz/topic ({4 * recorder} msg/s), ratio {ratio:.2f}", flush=True)
+        best = ladder({"bare": BareCounter, "bare+drain": lambda: BareCounter(drain=True),
+                       "recorder": lambda: RecorderReceiver(next(bags))})
+    bare, drained, recorder = best["bare"], best["bare+drain"], best["recorder"]
+    print(f"highest lossless rate over 4 topics (Hz per topic): bare rclpy subscriber {bare}, bare subscriber "
+          f"draining its queue as the link does {drained}, recorder {recorder}", flush=True)
+    print(f"recorder / bare = {recorder / bare if bare else float('nan'):.2f}; "
+          f"recorder / bare+drain = {recorder / drained if drained else float('nan'):.2f}", flush=True)
     return 0 if recorder >= 1000 else 1
 
 

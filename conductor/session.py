@@ -106,7 +106,7 @@ class SessionRunner:
         self.config = loaded.config
         self.operator = operator
         self.session_id = session_id
-        self.data_dir = Path(data_dir) if data_dir else default_data_dir()
+        self.data_dir = (Path(data_dir) if data_dir else default_data_dir()).expanduser().resolve()
         self.timeouts = timeouts
         self.rules = protocol.rules_from_config(self.config)
         self.levels: list[Level] = protocol.schedule_for(self.config)
@@ -377,7 +377,12 @@ class SessionRunner:
                   "step_length": f"{level.step_length:.6f}", "step_count": level.step_count,
                   "step_time": f"{level.step_time:.3f}", "controller": self.config.controller.kind}
         recorder = TrialRecorder(info.bag_path, topics, custom)
-        recorder.open()
+        try:
+            recorder.open()
+        except RuntimeError as exc:
+            self.store.update_trial(info.trial_id, state="ready", started_at=None)
+            self._emit(Fault("recorder", str(exc), info.trial_id))
+            raise RunnerError(f"cannot start the trial: {exc}") from exc
         required = {s.name: s.max_silence for s in self.config.topics.all() if s.required}
         monitor = TrialMonitor(level.step_count, self.config.fall_detection, required,
                                use_status=bool(self.config.controller.status_topic))

@@ -209,3 +209,28 @@ def test_closing_after_a_stop_closes_the_bag_and_keeps_the_trial_for_its_outcome
         assert resumed.phase is Phase.AWAITING_RESET
     finally:
         resumed.close()
+
+
+def test_a_bag_that_cannot_be_created_leaves_the_trial_ready(tmp_path: Path, data_dir: Path) -> None:
+    loaded = short_config(tmp_path)
+    runner = SessionRunner(loaded, "op", link=FakeLink(loaded.config, ["success"]))
+    events = runner.event_queue()
+    runner.open()
+    try:
+        assert runner.wait_until_ready(5).ok
+        runner.current.bag_path.mkdir(parents=True)
+        with pytest.raises(RunnerError, match="exists already"):
+            runner.start_trial().result(5)
+        assert runner.phase is Phase.READY
+        faults = []
+        while not events.empty():
+            event = events.get()
+            if isinstance(event, Fault):
+                faults.append(event.fault)
+        assert faults == ["recorder"]
+    finally:
+        runner.close()
+    store = Store.open()
+    [trial] = store.trials(runner.session_id)
+    assert trial.state == "ready" and trial.started_at is None
+    store.close()
