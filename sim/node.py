@@ -178,7 +178,10 @@ class WalkingController:
             return
         step_time = float(self.node.get_parameter("step_time").value)
         ok, message = self._begin(steps, step_time, max_gap(self.stance, steps))
-        (self.node.get_logger().info if ok else self.node.get_logger().error)(message)
+        if ok:
+            self.node.get_logger().info(message)
+        else:
+            self.node.get_logger().error(message)
 
     def _begin(self, steps: tuple[Footstep, ...], step_time: float, step_length: float) -> tuple[bool, str]:
         if not 0.1 <= step_time <= 10.0:
@@ -227,7 +230,10 @@ class WalkingController:
 
     def _log(self, response: Trigger.Response) -> None:
         """Log a command's outcome (the operator sees it in the sim's output)."""
-        (self.node.get_logger().info if response.success else self.node.get_logger().warning)(response.message)
+        if response.success:
+            self.node.get_logger().info(response.message)
+        else:
+            self.node.get_logger().warning(response.message)
 
     def _on_reset(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
         if self.status == "walking":
