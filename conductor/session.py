@@ -7,6 +7,7 @@ UI-agnostic; a Textual app, `i3sa run --headless` and tests all drive it the sam
     runner.open()                       # recovers crashed bags, creates/resumes the session, starts the link
     runner.preflight()                  # -> PreflightReport(ok, problems): can a trial start now?
     runner.start_trial()                # READY -> RECORDING: bag opened, walk command sent, monitor armed
+                                        #   (override=True starts despite a failed pre-flight, annotated)
     runner.stop()                       # stop now (any thread, never blocks); a recording trial ends
     runner.enter_outcome(Outcome.SUCCESS, reason="", note="")   # ENDED -> AWAITING_RESET (or CONCLUDED)
     runner.confirm_reset()              # AWAITING_RESET -> READY: lift reset confirmed, next trial set up
@@ -294,9 +295,12 @@ class SessionRunner:
             report = self.preflight()
         return report
 
-    def start_trial(self) -> Future:
-        """Open the bag, send the walk command and arm the monitor; Future of `TrialStarted`."""
-        return self._submit(self._start_trial)
+    def start_trial(self, *, override: bool = False) -> Future:
+        """Open the bag, send the walk command and arm the monitor; Future of `TrialStarted`.
+
+        A failed pre-flight refuses the start unless `override` (the operator's decision, annotated).
+        """
+        return self._submit(lambda: self._start_trial(override))
 
     def stop(self, reason: str = "operator") -> Future:
         """Send stop now from another thread; a recording trial then ends (detected `aborted`)."""
@@ -361,10 +365,10 @@ class SessionRunner:
         except Exception:  # noqa: BLE001 - a publishing hiccup must not break the trial
             pass
 
-    def _start_trial(self) -> TrialStarted:
+    def _start_trial(self, override: bool = False) -> TrialStarted:
         self._require(Phase.READY, "start a trial")
         report = self.preflight()
-        if not report.ok:
+        if not report.ok and not override:
             raise RunnerError("preflight failed: " + "; ".join(report.problems))
         info = self.current
         level = info.level
@@ -391,7 +395,8 @@ class SessionRunner:
         self.link.add_sink(self._on_message)
         self.phase = Phase.RECORDING
         self._annotate("trial_started", level=level.index, ratio=level.ratio, attempt=info.attempt,
-                       trial_number=info.trial_number, bag=str(info.bag_path))
+                       trial_number=info.trial_number, bag=str(info.bag_path),
+                       preflight_overridden=list(report.problems) if not report.ok else [])
         command = WalkCommand(level.step_count, level.step_length, level.step_time)
         result = send_walk(self.link, self.config.controller, command, self.timeouts.command)
         self._annotate("command_sent", controller=self.config.controller.kind, nsteps=command.nsteps,

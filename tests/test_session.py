@@ -234,3 +234,26 @@ def test_a_bag_that_cannot_be_created_leaves_the_trial_ready(tmp_path: Path, dat
     [trial] = store.trials(runner.session_id)
     assert trial.state == "ready" and trial.started_at is None
     store.close()
+
+
+def test_a_failed_preflight_refuses_the_start_unless_overridden(tmp_path: Path, data_dir: Path) -> None:
+    loaded = short_config(tmp_path)
+    link = FakeLink(loaded.config, ["success"])
+    link.has_service = lambda name: False
+    runner = SessionRunner(loaded, "op", link=link)
+    runner.open()
+    try:
+        wait_for(lambda: all(h.ok for h in link.health() if h.required))
+        report = runner.preflight()
+        assert not report.ok and "start service" in report.problems[0]
+        with pytest.raises(RunnerError, match="preflight failed"):
+            runner.start_trial().result(5)
+        runner.start_trial(override=True).result(5)
+        wait_for(lambda: runner.phase is Phase.ENDED)
+        assert runner.detected is Outcome.SUCCESS
+    finally:
+        runner.close()
+    store = Store.open()
+    [started] = [e for e in store.events(runner.session_id) if e.kind == "trial_started"]
+    assert "start service" in json.loads(started.payload)["preflight_overridden"][0]
+    store.close()
