@@ -71,6 +71,7 @@ class I3saApp(App):
         self._ticks = 0
 
     def on_mount(self) -> None:
+        self.install_screen(HelpScreen(), name="help")  # built once: `?` then only shows it
         self.push_screen(StartScreen(robot=self.robot, operator=self.operator))
         self.set_interval(LIVE_PUMP_S, self._pump)
 
@@ -311,7 +312,7 @@ class I3saApp(App):
 
     def action_help(self) -> None:
         if not isinstance(self.screen, HelpScreen):
-            self.push_screen(HelpScreen())
+            self.push_screen("help")
 
     async def action_quit(self) -> None:
         """Quit; during a trial the robot is stopped and the outcome asked for first."""

@@ -9,8 +9,11 @@ from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Vertical
 from textual.screen import ModalScreen
-from textual.widgets import Footer, Input, Label, OptionList, Static
+from textual.widgets import Input, Label, OptionList, Static
 from textual.widgets.option_list import Option
+
+from conductor.tui.widgets.key_bar import KeyBar
+
 
 OUTCOME_CHOICES = (("success", "s  success"), ("fall", "f  fall"), ("invalid", "i  invalid (give a reason)"),
                    ("aborted", "a  aborted (stopped; repeated, not counted)"))
@@ -51,7 +54,7 @@ class OutcomeModal(ModalScreen[OutcomeEntry]):
             yield OptionList(*[Option(label, id=key) for key, label in OUTCOME_CHOICES], id="outcome-choice")
             yield Input(placeholder="reason (required for invalid)", id="reason")
             yield Input(placeholder="note (optional)", id="note")
-        yield Footer()
+        yield KeyBar()
 
     def on_mount(self) -> None:
         choice = self.query_one("#outcome-choice", OptionList)
@@ -105,7 +108,7 @@ class ResetModal(ModalScreen[bool]):
             yield Label("Lift reset", classes="dialog-title")
             yield Static("Return the robot to the start line with the lift, then press enter.\n"
                          f"Next: {self.next_trial}")
-        yield Footer()
+        yield KeyBar()
 
     def action_confirm(self) -> None:
         self.dismiss(True)
@@ -126,7 +129,7 @@ class FaultModal(ModalScreen[None]):
             yield Label(f"FAULT: {self.kind}", classes="dialog-title")
             yield Static(self.message, id="fault-message")
             yield Static("The robot was sent its stop command. Press enter.")
-        yield Footer()
+        yield KeyBar()
 
     def action_close(self) -> None:
         self.dismiss(None)
@@ -141,7 +144,7 @@ class NoteModal(ModalScreen[str]):
         with Vertical(id="note-dialog", classes="dialog"):
             yield Label("Note", classes="dialog-title")
             yield Input(placeholder="type the note, enter to save", id="note-text")
-        yield Footer()
+        yield KeyBar()
 
     @on(Input.Submitted)
     def _save(self, event: Input.Submitted) -> None:

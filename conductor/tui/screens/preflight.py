@@ -14,10 +14,11 @@ from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
 from textual.screen import Screen
-from textual.widgets import Footer, Header, Static
+from textual.widgets import Header, Static
 
 from conductor.protocol import Level
 from conductor.tui.services.views import PreflightView, format_bytes
+from conductor.tui.widgets.key_bar import KeyBar
 from conductor.tui.widgets.schedule_table import ScheduleTable
 from conductor.tui.widgets.topic_health import TopicHealthTable, health_state
 
@@ -60,7 +61,7 @@ class PreflightScreen(Screen):
                 yield Static(id="checks")
             with Vertical(id="schedule-box", classes="box"):
                 yield ScheduleTable(id="schedule")
-        yield Footer()
+        yield KeyBar()
 
     def on_mount(self) -> None:
         self.query_one("#topics-box").border_title = f"Topics of {self.robot_name}"

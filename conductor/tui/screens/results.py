@@ -9,10 +9,11 @@ from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Vertical, VerticalScroll
 from textual.screen import Screen
-from textual.widgets import DataTable, Footer, Header, Static
+from textual.widgets import DataTable, Header, Static
 
 from conductor import queries
 from conductor.tui.services.records import OUTCOME_MARKS, trial_events
+from conductor.tui.widgets.key_bar import KeyBar
 
 
 def score_cell(s: queries.SessionSummary) -> str:
@@ -43,7 +44,7 @@ class ResultsScreen(Screen):
             yield DataTable(id="trials", cursor_type="row")
         with VerticalScroll(id="detail-box", classes="box"):
             yield Static("enter on a trial shows its notes and events", id="trial-detail")
-        yield Footer()
+        yield KeyBar()
 
     def on_mount(self) -> None:
         self.query_one("#sessions-box").border_title = "Sessions"

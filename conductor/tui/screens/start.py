@@ -7,11 +7,12 @@ from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
 from textual.screen import Screen
-from textual.widgets import DataTable, Footer, Header, Input, Label, OptionList, Static
+from textual.widgets import DataTable, Header, Input, Label, OptionList, Static
 from textual.widgets.option_list import Option
 
 from conductor.tui.services.records import RobotChoice, SessionRow, resumable_sessions, robot_choices
 from conductor.tui.services.session_request import SessionRequest
+from conductor.tui.widgets.key_bar import KeyBar
 
 
 class StartScreen(Screen):
@@ -47,7 +48,7 @@ class StartScreen(Screen):
         yield Static(id="robot-description")
         with Vertical(id="resume-box", classes="box"):
             yield DataTable(id="resumable", cursor_type="row")
-        yield Footer()
+        yield KeyBar()
 
     def on_mount(self) -> None:
         self.query_one("#robot-box").border_title = "Robot"

@@ -11,11 +11,12 @@ from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
 from textual.screen import Screen
-from textual.widgets import DataTable, Footer, Header, ProgressBar, Static
+from textual.widgets import DataTable, Header, ProgressBar, Static
 
 from conductor.tui.services.analysis_job import (AnalysisOutcome, Table2Row, ranking_place, run_analysis,
                                                   table2_rows)
 from conductor.tui.services.records import LevelRow
+from conductor.tui.widgets.key_bar import KeyBar
 from conductor.tui.widgets.progress_table import ProgressTable
 
 
@@ -50,7 +51,7 @@ class SummaryScreen(Screen):
                 yield Static("ranking: not available yet", id="ranking")
         with Vertical(id="table2-box", classes="box"):
             yield DataTable(id="table2", cursor_type="none")
-        yield Footer()
+        yield KeyBar()
 
     def on_mount(self) -> None:
         self.query_one("#score", Static).update(

@@ -12,10 +12,11 @@ from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
 from textual.screen import Screen
-from textual.widgets import Footer, Header, Static
+from textual.widgets import Header, Static
 
 from conductor.tui.services.records import LevelRow
 from conductor.tui.widgets.checklist import Checklist
+from conductor.tui.widgets.key_bar import KeyBar
 from conductor.tui.widgets.live_panel import LivePanel
 from conductor.tui.widgets.progress_table import ProgressTable
 from conductor.tui.widgets.topic_health import HealthLike, TopicHealthTable
@@ -54,7 +55,7 @@ class TrialScreen(Screen):
                     yield LivePanel(id="live")
                 with Vertical(id="health-box", classes="box"):
                     yield TopicHealthTable(compact=True, id="trial-topics")
-        yield Footer()
+        yield KeyBar()
 
     def on_mount(self) -> None:
         self.query_one("#progress-box").border_title = f"Protocol — {self.robot_name}"
