@@ -76,3 +76,32 @@ def test_two_sim_robots_rank_as_their_capabilities_imply(tmp_path, ros_env):
     assert result["common_ratio"] == pytest.approx(0.25)
     assert all(r["margins"]["min_d_bc_per_leg"] is not None for r in robots)
     assert os.path.isdir(data / "sessions")
+
+
+def test_a_headless_session_on_postgresql_is_analysed_queried_and_ranked(tmp_path, ros_env):
+    """`I3SA_DATABASE_URL` at a real PostgreSQL: migrations, the conductor, the analysis and the queries all use it."""
+    from db_urls import postgres_database
+
+    with postgres_database() as url:
+        env = {**ros_env, "I3SA_DATA_DIR": str(tmp_path / "data"), "I3SA_DATABASE_URL": url}
+        config = short_config(tmp_path, "sim-small")
+        log = tmp_path / "run.log"
+        with log.open("w") as out:
+            rc = subprocess.run([sys.executable, "-m", "conductor.cli", "run", "--robot", str(config), "--operator",
+                                 "pytest", "--with-sim", "--sim-speed", "5", "--headless", "--auto"],
+                                env=env, stdout=out, stderr=subprocess.STDOUT, timeout=900).returncode
+        assert rc == 0, log.read_text()[-3000:]
+        runs = wait_for_analyses(url, 1)
+        assert runs and runs[0] and runs[0][-1].status == RUN_OK
+        shown = subprocess.run([sys.executable, "-m", "conductor.cli", "show", "latest", "--json"], env=env,
+                               capture_output=True, text=True, timeout=120)
+        detail = json.loads(shown.stdout)
+        assert detail["summary"]["highest_ratio"] == pytest.approx(0.25)
+        assert [round(r["ratio"], 2) for r in detail["table2"]][:2] == [0.2, 0.25]
+        assert detail["table2"][0]["mean"]["min_d_bp"] > 0  # the CoP stays inside the support while walking
+        falls = subprocess.run([sys.executable, "-m", "conductor.cli", "trials", "--outcome", "fall", "--json"],
+                               env=env, capture_output=True, text=True, timeout=120)
+        assert [round(t["ratio"], 2) for t in json.loads(falls.stdout)] == [0.3]
+        ranked = subprocess.run([sys.executable, "-m", "conductor.cli", "rank", "--json"], env=env,
+                                capture_output=True, text=True, timeout=120)
+        assert [r["robot"] for r in json.loads(ranked.stdout)["robots"]] == ["sim-small"]
