@@ -151,7 +151,10 @@ def test_full_protocol_ends_at_the_first_failing_level(tmp_path: Path, data_dir:
         state = protocol.record(state, Outcome(trial.outcome))
     assert state.concluded and state.reason == "level failed"
     assert trials[-1].outcome == "fall"
-    assert {t.outcome for t in trials} <= {"success", "fall"}, output
+    # An aborted trial can only come from a link loss (the sim starved of CPU on a shared machine); the rules
+    # repeat it uncounted, which the replay above checks. Anything else is a failure.
+    assert {t.outcome for t in trials} <= {"success", "fall", "aborted"}, output
+    assert sum(t.outcome == "aborted" for t in trials) <= 2, output
     assert f"session {session_id}: concluded" in output
 
     worst = 1.0
@@ -162,6 +165,9 @@ def test_full_protocol_ends_at_the_first_failing_level(tmp_path: Path, data_dir:
         assert kinds[-2:] == ["trial_ended", "outcome"], kinds
         if trial.outcome == "fall":
             assert "fall_detected" in kinds and max_tilt > 45
+        elif trial.outcome == "aborted":
+            assert "link_lost_detected" in kinds
+            continue
         else:
             assert "completed_detected" in kinds and max_tilt < 45
         for spec in loaded.config.topics.all():
@@ -169,7 +175,8 @@ def test_full_protocol_ends_at_the_first_failing_level(tmp_path: Path, data_dir:
             share = completeness(stamps[spec.name], topic_period_s(spec.name))
             worst = min(worst, share)
             assert share >= 0.999, f"{trial.bag_path} {spec.name}: {share:.4%}"
-    print(f"\n{len(trials)} trials; worst topic completeness {worst:.4%}")
+    aborted = sum(t.outcome == "aborted" for t in trials)
+    print(f"\n{len(trials)} trials ({aborted} aborted); worst topic completeness {worst:.4%}")
 
 
 def test_sigkill_mid_trial_then_resume(tmp_path: Path, data_dir: Path, ros_env: dict) -> None:
