@@ -16,6 +16,7 @@ from db.store import Store
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
+    """Add `--session` to `analyze` (or register `analyze` when analysis.cli is absent)."""
     parser = sub.choices.get("analyze")
     other = None
     if parser is None:
@@ -37,6 +38,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace, other=None) -> int:
+    """Analyse a stored session, or hand PATH... over to analysis.cli's `analyze`."""
     if not getattr(args, "session", None):
         if other is None:
             print("i3sa analyze: give --session ID", file=sys.stderr)

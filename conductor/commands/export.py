@@ -10,6 +10,7 @@ from db.store import Store
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
+    """Register `export`."""
     parser = sub.add_parser("export", help="write a session as an EUROBENCH dataset (CSV ;, YAML, PI files)",
                             description="Write a session's successful and fall trials as an EUROBENCH dataset: "
                             "cond_Y_run_Z_<type>.csv, gait events, condition_Y.yaml, robot_info.yaml and the model, "
@@ -21,6 +22,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Write the dataset; exit status 2 when the session cannot be exported."""
     from conductor.eurobench.dataset import ExportError, export_session  # loads Pinocchio: only for this command
 
     store = Store.open()

@@ -11,6 +11,7 @@ from db.store import Store
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
+    """Register `rank`."""
     parser = sub.add_parser("rank", help="rank robots across sessions (I3SA score, then normalised margins)",
                             description="Rank robots over all their concluded sessions: highest ratio completed, "
                             "then successes at the level where the best session ended, then min d_BC, d_BF, d_BP "
@@ -30,6 +31,7 @@ def _pct(ratio: float | None) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Print the ranking (text table or JSON)."""
     store = Store.open()
     try:
         ranking = rank_store(store, robots=args.robot, include_active=args.include_active)

@@ -10,6 +10,7 @@ from db.store import Store
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
+    """Register `report`."""
     parser = sub.add_parser("report", help="figures and tables of a session (PNG, PDF, Markdown, CSV)",
                             description="Write a session's report from its latest analysis: per indicator the "
                             "normalised gait cycle per step size with its 95 %% band (PNG + PDF), Table I as run "
@@ -20,6 +21,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Write the report; exit status 2 when the session is unknown or not analysed."""
     from conductor.reports.report import ReportError, write_report  # matplotlib: loaded only for this command
 
     store = Store.open()

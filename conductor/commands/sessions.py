@@ -22,6 +22,7 @@ def _ratio(text: str) -> float:
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
+    """Register `sessions`, `show` and `trials`."""
     sessions = sub.add_parser("sessions", help="list the recorded sessions, newest first",
                               description="List the sessions in the database with their robot, operator, state, "
                               "trial counts and I3SA score.")
@@ -51,6 +52,7 @@ def _pct(ratio: float | None) -> str:
 
 
 def run_sessions(args: argparse.Namespace) -> int:
+    """Print the session summaries (text table or JSON)."""
     store = Store.open()
     try:
         rows = queries.list_sessions(store, robot=args.robot, state=args.state)
@@ -72,6 +74,7 @@ def run_sessions(args: argparse.Namespace) -> int:
 
 
 def run_show(args: argparse.Namespace) -> int:
+    """Print one session in detail; exit status 2 for an unknown or ambiguous id."""
     store = Store.open()
     try:
         detail = queries.show_session(store, args.session)
@@ -114,6 +117,7 @@ def run_show(args: argparse.Namespace) -> int:
 
 
 def run_trials(args: argparse.Namespace) -> int:
+    """Print the filtered trials across sessions."""
     store = Store.open()
     try:
         rows = queries.find_trials(store, robot=args.robot, ratio=args.ratio, outcome=args.outcome)
