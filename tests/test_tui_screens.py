@@ -134,3 +134,35 @@ def test_progress_of_a_stored_session_follows_the_protocol_rules(store):
     ended = session_progress(store, stored_session(store, "sim-reemc", ["success"] * 3 + ["success", "fall"]))
     assert ended.concluded and ended.current is None
     assert ended.score == "best 20 %; ended 25 % attempt 2"
+
+
+async def test_a_config_file_outside_the_config_dirs_is_listed_and_preselected(store, tmp_path):
+    from robot_config.paths import REPO_CONFIGS
+
+    text = (REPO_CONFIGS / "sim-small.yaml").read_text().replace("name: sim-small", "name: lab-copy", 1)
+    text = text.replace("file: models/", f"file: {REPO_CONFIGS / 'models'}/", 1)
+    path = tmp_path / "lab-copy.yaml"
+    path.write_text(text)
+    app = I3saApp(store=store, robot=str(path))
+    async with app.run_test() as pilot:
+        await wait_for(pilot, lambda: isinstance(app.screen, StartScreen), what="start screen")
+        choice = app.screen.selected_robot()
+        assert (choice.name, choice.path, choice.error) == ("lab-copy", path, "")
+
+
+async def test_summary_analysis_key_runs_the_analysis_process_and_reports(store):
+    from conductor.tui.screens.summary import SummaryScreen
+    from conductor.tui.services.records import session_progress
+
+    sid = stored_session(store, "sim-reemc", ["success", "fall"], state="concluded")
+    progress = session_progress(store, sid)
+    app = I3saApp(store=store)
+    async with app.run_test() as pilot:
+        await wait_for(pilot, lambda: isinstance(app.screen, StartScreen), what="start screen")
+        screen = SummaryScreen(session_id=sid, robot_name="sim-reemc", score=progress.score, rows=progress.rows)
+        await app.switch_screen(screen)
+        await pilot.press("a")
+        await wait_for(pilot, lambda: screen.outcome is not None, 120, "the analysis job")
+    # the stored trials have no recordings: the analysis says so instead of inventing figures
+    assert not screen.outcome.ok and screen.outcome.table2 == ()
+    assert "analysis not available" in screen.outcome.message and "recording" in screen.outcome.message

@@ -33,7 +33,8 @@ STAMP = datetime(2026, 12, 13, 10, 15, tzinfo=timezone.utc)
 @pytest.fixture
 def app(data_dir, monkeypatch):
     """An app on an empty store whose robot list is the three configs the snapshots were taken with."""
-    monkeypatch.setattr(start_screen, "robot_choices", lambda: [c for c in robot_choices() if c.name in SHIPPED])
+    monkeypatch.setattr(start_screen, "robot_choices",
+                        lambda extra=None: [c for c in robot_choices() if c.name in SHIPPED])
     store = Store.open()
     yield I3saApp(store=store, robot="sim-reemc", operator="ana")
     store.close()

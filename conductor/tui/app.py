@@ -1,7 +1,8 @@
 """The i3sa operator app (Textual): start -> pre-flight -> trials -> summary, plus the results browser.
 
 Entry point for `i3sa run` without `--headless`: `run_app(args) -> int`, where `args` carries `robot`
-(name or path, preselected on the start screen) and `operator` (prefilled). The app drives the session
+(name or path, preselected on the start screen), `operator` (prefilled) and optionally `session` (an id to
+resume at once). The app drives the session
 through a `SessionAdapter` (conductor/tui/services/session_adapter.py) that a `session_factory` opens for a
 `SessionRequest`; all calls into it run in thread workers, and its events arrive as Textual messages.
 
@@ -54,12 +55,13 @@ class I3saApp(App):
     ]
 
     def __init__(self, *, store: Store, session_factory: SessionFactory | None = None, robot: str | None = None,
-                 operator: str = "") -> None:
+                 operator: str = "", resume: str | None = None) -> None:
         super().__init__()
         self.store = store
         self.session_factory = session_factory or _default_factory
         self.robot = robot
         self.operator = operator
+        self.resume = resume
         self.session = None
         self.trial_screen: TrialScreen | None = None
         self.progress: Progress | None = None
@@ -74,6 +76,8 @@ class I3saApp(App):
         self.install_screen(HelpScreen(), name="help")  # built once: `?` then only shows it
         self.push_screen(StartScreen(robot=self.robot, operator=self.operator))
         self.set_interval(LIVE_PUMP_S, self._pump)
+        if self.resume:
+            self.begin_session(SessionRequest(robot_path=None, operator=self.operator, resume_id=self.resume))
 
     # session lifecycle
 
@@ -347,7 +351,8 @@ def run_app(args: argparse.Namespace) -> int:
     """Run the operator UI for `i3sa run` (robot preselected, operator prefilled); returns the exit status."""
     store = Store.open()
     try:
-        app = I3saApp(store=store, robot=getattr(args, "robot", None), operator=getattr(args, "operator", "") or "")
+        app = I3saApp(store=store, robot=getattr(args, "robot", None), operator=getattr(args, "operator", "") or "",
+                      resume=getattr(args, "session", None))
         result = app.run()
     finally:
         store.close()

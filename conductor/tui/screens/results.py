@@ -12,6 +12,7 @@ from textual.screen import Screen
 from textual.widgets import DataTable, Header, Static
 
 from conductor import queries
+from conductor.tui.services.analysis_job import ranking_place
 from conductor.tui.services.records import OUTCOME_MARKS, trial_events
 from conductor.tui.widgets.key_bar import KeyBar
 
@@ -76,9 +77,10 @@ class ResultsScreen(Screen):
     @work(thread=True, exclusive=True, group="results")
     def load_session(self, session_id: str) -> None:
         detail = queries.show_session(self.app.store, session_id)
-        self.app.call_from_thread(self._show_session, detail)
+        place = ranking_place(self.app.store, detail.summary.robot)
+        self.app.call_from_thread(self._show_session, detail, place)
 
-    def _show_session(self, detail: queries.SessionDetail) -> None:
+    def _show_session(self, detail: queries.SessionDetail, place: str) -> None:
         self.detail = detail
         table = self.query_one("#trials", DataTable)
         table.clear()
@@ -90,7 +92,8 @@ class ResultsScreen(Screen):
         self.query_one("#trials-box").border_subtitle = levels or "no trials"
         self.query_one("#trial-detail", Static).update(Text(
             f"session {detail.summary.id}  controller {detail.controller or '–'}\n"
-            f"notes: {detail.operator_notes or '–'}\n{len(detail.analysis_runs)} analysis run(s)"))
+            f"notes: {detail.operator_notes or '–'}\n{len(detail.analysis_runs)} analysis run(s); "
+            f"ranking: {place or 'not ranked yet'}"))
         table.focus()
 
     @on(DataTable.RowSelected, "#trials")

@@ -61,14 +61,17 @@ class StartScreen(Screen):
 
     def load_choices(self) -> None:
         """Fill the robot list from the config directories."""
-        self.choices = robot_choices()
+        self.choices = robot_choices(self.preselect)
         robots = self.query_one("#robots", OptionList)
         robots.clear_options()
         for c in self.choices:
             tag = "invalid" if c.error else ("sim" if c.simulated else "robot")
             robots.add_option(Option(f"{c.name:<14} {tag}", id=c.name, disabled=bool(c.error)))
         names = [c.name for c in self.choices]
-        wanted = self.preselect if self.preselect in names else next((c.name for c in self.choices if not c.error), None)
+        by_path = {str(c.path): c.name for c in self.choices}
+        wanted = by_path.get(str(self.preselect), self.preselect)
+        if wanted not in names:
+            wanted = next((c.name for c in self.choices if not c.error), None)
         if wanted is not None:
             robots.highlighted = names.index(wanted)
         robots.focus()

@@ -121,17 +121,22 @@ class EventRow:
     payload: str
 
 
-def robot_choices() -> list[RobotChoice]:
-    """Every robot config in the config directories; a broken one is listed with its error, not hidden."""
-    out = []
-    for path in list_configs():
-        try:
-            cfg = load_robot_config(path).config
-        except ConfigError as exc:
-            out.append(RobotChoice(path.stem, path, "", False, str(exc)))
-            continue
-        out.append(RobotChoice(cfg.name, path, cfg.description, cfg.sim is not None))
-    return out
+def robot_choice(path: Path) -> RobotChoice:
+    """The start screen's entry for one config file (with its error if it is broken)."""
+    try:
+        cfg = load_robot_config(path).config
+    except ConfigError as exc:
+        return RobotChoice(path.stem, path, "", False, str(exc))
+    return RobotChoice(cfg.name, path, cfg.description, cfg.sim is not None)
+
+
+def robot_choices(extra: str | None = None) -> list[RobotChoice]:
+    """Every robot config in the config directories, plus `extra` if it is a config file elsewhere; a broken
+    one is listed with its error, not hidden."""
+    paths = list_configs()
+    if extra and Path(extra).is_file() and Path(extra).resolve() not in [p.resolve() for p in paths]:
+        paths.append(Path(extra))
+    return [robot_choice(p) for p in paths]
 
 
 def config_from_snapshot(text: str) -> RobotConfig:

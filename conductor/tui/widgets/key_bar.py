@@ -7,6 +7,7 @@ milliseconds on a busy machine); this one re-renders a single line of text when 
 from __future__ import annotations
 
 from rich.text import Text
+from textual.binding import Binding
 from textual.widgets import Static
 
 STOP_ACTION = "stop"
@@ -32,17 +33,28 @@ class KeyBar(Static):
         if self.is_attached and screen is self.screen:
             self.render_keys()
 
+    def entries(self) -> list[tuple[Binding, bool]]:
+        """(binding, enabled) to show: the active ones, the screen's own that a focused widget's hidden binding
+        shadows (enter on a list), and the app's priority keys, which work on modal screens too (the stop key)."""
+        screen, app = self.screen, self.app
+        shown: dict[str, tuple[Binding, bool]] = {}
+        for active in screen.active_bindings.values():
+            if active.binding.show:
+                shown.setdefault(active.binding.action, (active.binding, active.enabled))
+        for _key, binding in screen._bindings:
+            if binding.show and binding.action not in shown:
+                state = app._check_action_state(binding.action, screen)
+                if state is not False:
+                    shown[binding.action] = (binding, bool(state))
+        for _key, binding in app._bindings:
+            if binding.show and binding.priority and binding.action not in shown:
+                shown[binding.action] = (binding, True)
+        return sorted(shown.values(), key=lambda entry: entry[0].action != STOP_ACTION)
+
     def render_keys(self) -> None:
-        """Re-render the line from the screen's active bindings."""
-        entries = [(binding, enabled) for (_node, binding, enabled, _tip) in self.screen.active_bindings.values()
-                   if binding.show]
-        entries.sort(key=lambda entry: entry[0].action != STOP_ACTION)
+        """Re-render the line from the screen's bindings."""
         text = Text(no_wrap=True, overflow="ellipsis")
-        seen: set[str] = set()
-        for binding, enabled in entries:
-            if binding.action in seen:
-                continue
-            seen.add(binding.action)
+        for binding, enabled in self.entries():
             key = self.app.get_key_display(binding)
             if binding.action == STOP_ACTION:
                 text.append(f" {key} {binding.description} ", style="bold white on red")

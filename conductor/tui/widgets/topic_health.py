@@ -91,13 +91,13 @@ class TopicHealthTable(DataTable, can_focus=False):
             if self.compact:
                 cell = Text(f"{h.rate_hz:.0f} Hz", style=state.style) if state.word == "ok" else word
                 if h.name in self.rows:
-                    self.update_cell(h.name, "state", cell)
+                    self.update_cell(h.name, "state", cell, update_width=True)
                 else:
                     self.add_row(name, cell, key=h.name)
                 continue
             rate = Text(f"{h.rate_hz:.1f} Hz", justify="right")
             if h.name in self.rows:
-                self.update_cell(h.name, "rate", rate)
-                self.update_cell(h.name, "state", word)
+                self.update_cell(h.name, "rate", rate, update_width=True)
+                self.update_cell(h.name, "state", word, update_width=True)
             else:
                 self.add_row(name, short_type(h.type), rate, word, key=h.name)
