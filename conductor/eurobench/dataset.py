@@ -14,9 +14,12 @@ trials in order; fall trials included, see `index.yaml`):
 
 from __future__ import annotations
 
+import os
 import shutil
 from collections.abc import Callable
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
+from functools import lru_cache
 from pathlib import Path
 
 import yaml
@@ -97,9 +100,37 @@ def _model_files(loaded, robot) -> dict[str, str | Path]:
     return files
 
 
+@lru_cache(maxsize=4)
+def _robot(config_path: str):
+    loaded = load_robot_config(config_path)
+    return loaded, load_model(loaded)
+
+
+def export_run(job: tuple) -> int:
+    """Write one run's files (`(config path, recording, out dir, prefix, settings)`); returns how many."""
+    config_path, recording, out, prefix, settings = job
+    loaded, robot = _robot(config_path)
+    out = Path(out)
+    series = trial_series(loaded, robot, Path(recording), settings)
+    files = 0
+    for name, text in eurobench_tables(prefix, series).items():
+        _write(out / name, text)
+        files += 1
+    write_gait_events(series.gait_events, out / f"{prefix}_gaitEvents.yaml")
+    folder = out / REFERENCE_DIR / prefix
+    for name, text in reference_tables(series).items():
+        _write(folder / name, text)
+        files += 1
+    write_gait_events(series.gait_events, folder / "gaitEvents.yaml")
+    return files + 2
+
+
 def export_session(store, session_text: str, out: Path, *, settings: AnalysisSettings = AnalysisSettings(),
-                   progress: Callable[[int, int], None] | None = None) -> Export:
-    """Write the dataset of a session (module docstring) into `out`; returns what was written."""
+                   workers: int | None = None, progress: Callable[[int, int], None] | None = None) -> Export:
+    """Write the dataset of a session (module docstring) into `out`; returns what was written.
+
+    Runs are written in parallel processes (`workers`, default: the usable cores).
+    """
     try:
         session = load_session(store, session_text)
     except LookupError as exc:
@@ -141,27 +172,31 @@ def export_session(store, session_text: str, out: Path, *, settings: AnalysisSet
     condition_of = {r: i + 1 for i, r in enumerate(ratios)}
     runs: list[ExportedRun] = []
     run_counter: dict[int, int] = {}
-    for done, trial in enumerate(trials, start=1):
+    jobs = []
+    for trial in trials:
         cond = condition_of[round(trial.ratio, 6)]
         run = run_counter[cond] = run_counter.get(cond, 0) + 1
         prefix = f"cond_{cond}_run_{run}"
-        series = trial_series(loaded, robot, trial.bag_path, settings)
-        for name, text in eurobench_tables(prefix, series).items():
-            _write(out / name, text)
-            files += 1
-        write_gait_events(series.gait_events, out / f"{prefix}_gaitEvents.yaml")
-        folder = ref / prefix
-        for name, text in reference_tables(series).items():
-            _write(folder / name, text)
-            files += 1
-        write_gait_events(series.gait_events, folder / "gaitEvents.yaml")
-        files += 2
+        jobs.append((str(loaded.path), str(trial.bag_path), str(out), prefix, settings))
         if run == 1:
             _yaml(out / f"condition_{cond}.yaml", condition_doc(trial, config.leg_length, config.protocol.distance))
             files += 1
-        runs.append(ExportedRun(cond, run, trial.trial_id, trial.ratio, trial.outcome, folder))
-        if progress:
-            progress(done, len(trials))
+        runs.append(ExportedRun(cond, run, trial.trial_id, trial.ratio, trial.outcome, ref / prefix))
+    workers = min(workers or len(os.sched_getaffinity(0)), len(jobs))
+    if workers <= 1:
+        counts = []
+        for done, job in enumerate(jobs, start=1):
+            counts.append(export_run(job))
+            if progress:
+                progress(done, len(jobs))
+    else:
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            counts = []
+            for done, count in enumerate(pool.map(export_run, jobs), start=1):
+                counts.append(count)
+                if progress:
+                    progress(done, len(jobs))
+    files += sum(counts)
 
     version = None
     run_row = latest_run(store.analysis_runs(session.id))
