@@ -88,6 +88,7 @@ def test_eurobench_names_separator_and_headers(exported):
         for name in ("pos", "vel", "acc", "trq"):
             assert read_csv(ref / f"{name}.csv")[1] == ["time", *BASE_COLUMNS, *joints]
         assert (ref / "gaitEvents.yaml").is_file() and (ref / "ftl.csv").is_file() and (ref / "ftr.csv").is_file()
+    assert "step_length: " in (out / "condition_2.yaml").read_text().splitlines()[0]  # `key: value` lines
     condition = yaml.safe_load((out / "condition_2.yaml").read_text())
     assert condition["step_length"] == pytest.approx(0.30 * loaded.config.leg_length)
     assert (condition["step_duration"], condition["step_amount"]) == (1.0, 12)

@@ -67,9 +67,10 @@ class Export:
     files: int
 
 
-def _yaml(path: Path, doc) -> None:
+def _yaml(path: Path, doc, flow: bool | None = None) -> None:
+    """YAML `key: value` lines (`flow` None: lists of scalars inline, as in the EUROBENCH examples)."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(yaml.safe_dump(doc, default_flow_style=None, sort_keys=False))
+    path.write_text(yaml.safe_dump(doc, default_flow_style=flow, sort_keys=False))
 
 
 def _write(path: Path, text: str) -> None:
@@ -179,7 +180,8 @@ def export_session(store, session_text: str, out: Path, *, settings: AnalysisSet
         prefix = f"cond_{cond}_run_{run}"
         jobs.append((str(loaded.path), str(trial.bag_path), str(out), prefix, settings))
         if run == 1:
-            _yaml(out / f"condition_{cond}.yaml", condition_doc(trial, config.leg_length, config.protocol.distance))
+            _yaml(out / f"condition_{cond}.yaml", condition_doc(trial, config.leg_length, config.protocol.distance),
+                  flow=False)
             files += 1
         runs.append(ExportedRun(cond, run, trial.trial_id, trial.ratio, trial.outcome, ref / prefix))
     workers = min(workers or len(os.sched_getaffinity(0)), len(jobs))
