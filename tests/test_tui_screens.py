@@ -166,3 +166,32 @@ async def test_summary_analysis_key_runs_the_analysis_process_and_reports(store)
     # the stored trials have no recordings: the analysis says so instead of inventing figures
     assert not screen.outcome.ok and screen.outcome.table2 == ()
     assert "analysis not available" in screen.outcome.message and "recording" in screen.outcome.message
+
+
+async def test_summary_shows_stored_table2_in_display_units(store):
+    from conductor.result_keys import RUN_OK, TABLE2_KEYS
+    from conductor.tui.screens.summary import SummaryScreen
+    from conductor.tui.services.analysis_job import table2_rows
+    from conductor.tui.services.records import session_progress
+
+    sid = stored_session(store, "sim-reemc", ["success"] * 3 + ["fall"], state="concluded")
+    run = store.create_analysis_run(sid, "0.1.0")
+    si = {"min_d_bp": 0.0312, "min_d_bc": -0.0150, "min_d_bf": 0.0825, "max_dd_bf": 0.41,
+          "max_abs_am_x": 0.012, "max_abs_am_y": 0.034, "max_abs_am_z": 0.0056}
+    rows = [{"scope": "level", "key": k, "ratio": 0.20, "value": v} for k, v in si.items()]
+    rows.append({"scope": "level", "key": "cycles", "ratio": 0.20, "value": 12.0})
+    store.add_results(run.id, rows)
+    store.finish_analysis_run(run.id, RUN_OK)
+    (row,) = table2_rows(store, sid)
+    assert row.percent == 20 and row.cycles == 12
+    assert row.values == pytest.approx((3.12, -1.50, 8.25, 41.0, 0.012, 0.034, 0.0056))
+    assert len(row.values) == len(TABLE2_KEYS)
+    progress = session_progress(store, sid)
+    app = I3saApp(store=store)
+    async with app.run_test() as pilot:
+        await wait_for(pilot, lambda: isinstance(app.screen, StartScreen), what="start screen")
+        screen = SummaryScreen(session_id=sid, robot_name="sim-reemc", score=progress.score, rows=progress.rows)
+        await app.switch_screen(screen)
+        table = screen.query_one("#table2", DataTable)
+        await wait_for(pilot, lambda: table.row_count == 1, what="the stored Table II")
+        assert table.get_row_at(0) == ["20", "12", "3.12", "-1.50", "8.25", "41.00", "0.0120", "0.0340", "0.0056"]

@@ -61,7 +61,7 @@ class SummaryScreen(Screen):
         self.query_one("#table2-box").border_title = "Table II (cm, cm/s, 1/s)"
         self.query_one("#summary-levels", ProgressTable).set_rows(self.rows, None, self.successes_needed)
         table = self.query_one("#table2", DataTable)
-        table.add_columns("% leg", "d_BP", "d_BC", "d_BF", "dd_BF", "|AMx|", "|AMy|", "|AMz|")
+        table.add_columns("% leg", "cycles", "d_BP", "d_BC", "d_BF", "dd_BF", "|AMx|", "|AMy|", "|AMz|")
         self.query_one("#table2-box").border_subtitle = "not analysed yet: press a"
         self.load_stored()
 
@@ -114,7 +114,9 @@ class SummaryScreen(Screen):
         table.clear()
         self.query_one("#table2-box").border_subtitle = f"{len(rows)} level(s)"
         for r in rows:
-            table.add_row(f"{r.percent}", *[("–" if v is None else f"{v:.2f}") for v in r.values])
+            cycles = "–" if r.cycles is None else str(r.cycles)
+            table.add_row(f"{r.percent}", cycles, *[("–" if v is None else f"{v:.{2 if i < 4 else 4}f}")
+                                                    for i, v in enumerate(r.values)])
 
     def action_results(self) -> None:
         self.app.open_results()

@@ -9,7 +9,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from conductor.result_keys import RUN_FAILED, SCOPE_LEVEL, TABLE2_KEYS
+from conductor.result_keys import CYCLES_KEY, RUN_FAILED, SCOPE_LEVEL, TABLE2_KEYS
 from db.store import Store
 
 TO_DISPLAY = (100.0, 100.0, 100.0, 100.0, 1.0, 1.0, 1.0)
@@ -27,6 +27,7 @@ class Table2Row:
 
     percent: int
     values: tuple[float | None, ...]
+    cycles: int | None = None
 
 
 @dataclass(frozen=True)
@@ -48,11 +49,12 @@ def table2_rows(store: Store, session_id: str) -> tuple[Table2Row, ...]:
         return ()
     by_ratio: dict[float, dict[str, float | None]] = {}
     for res in run.results:
-        if res.scope == SCOPE_LEVEL and res.ratio is not None and res.key in TABLE2_KEYS:
+        if res.scope == SCOPE_LEVEL and res.ratio is not None and res.key in (*TABLE2_KEYS, CYCLES_KEY):
             by_ratio.setdefault(round(res.ratio, 6), {})[res.key] = res.value
     return tuple(
         Table2Row(round(ratio * 100), tuple(None if figures.get(k) is None else figures[k] * f
-                                            for k, f in zip(TABLE2_KEYS, TO_DISPLAY)))
+                                            for k, f in zip(TABLE2_KEYS, TO_DISPLAY)),
+                  None if figures.get(CYCLES_KEY) is None else int(figures[CYCLES_KEY]))
         for ratio, figures in sorted(by_ratio.items())
     )
 
