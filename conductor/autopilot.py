@@ -1,7 +1,8 @@
 """The unattended operator of `i3sa run --headless --auto`: accepts each detected outcome, confirms each reset.
 
 It waits for the robot to be ready before every trial (a robot that vanished is waited for, not failed),
-prints one line per trial and, at the end, the score and the trials per level.
+retries a reset the robot refused, gives up after `max_aborted` aborted trials in a row (a robot that keeps
+refusing to walk), prints one line per trial and, at the end, the score and the trials per level.
 """
 
 from __future__ import annotations
@@ -31,17 +32,26 @@ class Autopilot:
     """Drives a `SessionRunner` to the end of the protocol without an operator."""
 
     def __init__(self, runner: SessionRunner, out: Print = print, stop: threading.Event | None = None,
-                 poll: float = 0.05) -> None:
+                 poll: float = 0.05, max_aborted: int = 3) -> None:
         self.runner = runner
+        self.max_aborted = max_aborted
+        self.aborted_in_a_row = 0
+        self.gave_up = False
         self.out = out
         self.stop = stop or threading.Event()
         self.poll = poll
+        self._last_refusal = ""
         runner.subscribe(self._on_event)
 
     def _on_event(self, event: SessionEvent) -> None:
         if isinstance(event, OutcomeRecorded):
             self.out(trial_line(event, self.runner.detected))
-        elif isinstance(event, Fault):
+            self.aborted_in_a_row = self.aborted_in_a_row + 1 if event.outcome is Outcome.ABORTED else 0
+            if self.aborted_in_a_row >= self.max_aborted:
+                self.out(f"giving up: {self.aborted_in_a_row} trials in a row were aborted")
+                self.gave_up = True
+                self.stop.set()
+        elif isinstance(event, Fault) and event.fault != "reset_failed":
             self.out(f"fault {event.fault}: {event.message}")
         elif isinstance(event, StopSent):
             self.out(f"stop sent ({event.reason}): {'ok' if event.success else 'FAILED'} {event.message}")
@@ -78,8 +88,13 @@ class Autopilot:
                 else:
                     return False
             except RunnerError as exc:
-                self.out(f"cannot go on yet: {exc}")
+                message = f"cannot go on yet: {exc}"
+                if message != self._last_refusal:
+                    self.out(message)
+                    self._last_refusal = message
                 self.stop.wait(0.5)
+                continue
+            self._last_refusal = ""
         return False
 
     def _wait(self, future) -> object:

@@ -10,7 +10,8 @@ UI-agnostic; a Textual app, `i3sa run --headless` and tests all drive it the sam
                                         #   (override=True starts despite a failed pre-flight, annotated)
     runner.stop()                       # stop now (any thread, never blocks); a recording trial ends
     runner.enter_outcome(Outcome.SUCCESS, reason="", note="")   # ENDED -> AWAITING_RESET (or CONCLUDED)
-    runner.confirm_reset()              # AWAITING_RESET -> READY: lift reset confirmed, next trial set up
+    runner.confirm_reset()              # AWAITING_RESET -> READY: reset service called, next trial set up
+                                        #   (a failed reset service raises RunnerError: stays AWAITING_RESET)
     runner.note("tether touched the left arm")
     runner.close()                      # stops a running trial (aborted), closes bag, link and store
 
@@ -314,7 +315,10 @@ class SessionRunner:
         return self._submit(lambda: self._enter_outcome(Outcome(outcome), reason, note))
 
     def confirm_reset(self) -> Future:
-        """The robot is back at the start: call the reset service, set up the next trial; Future of `ResetConfirmed`."""
+        """The robot is back at the start: call the reset service, then set up the next trial.
+
+        Future of `ResetConfirmed`; it raises `RunnerError` (and the phase stays) when the reset service fails.
+        """
         return self._submit(self._confirm_reset)
 
     def note(self, text: str) -> Future:
@@ -463,12 +467,15 @@ class SessionRunner:
     def _confirm_reset(self) -> ResetConfirmed:
         self._require(Phase.AWAITING_RESET, "confirm the reset")
         info = self.current
-        self.store.update_trial(info.trial_id, state="reset", reset_at=utcnow())
         result = send_reset(self.link, self.config.controller, self.timeouts.reset)
-        self.store.add_event(self.session_id, "reset_confirmed", {"success": result.success,
-                                                                  "message": result.message}, trial_id=info.trial_id)
         if not result.success:
+            self.store.add_event(self.session_id, "reset_failed", {"message": result.message},
+                                 trial_id=info.trial_id)
             self._emit(Fault("reset_failed", result.message, info.trial_id))
+            raise RunnerError(f"the robot's reset failed ({result.message}); confirm the reset again")
+        self.store.update_trial(info.trial_id, state="reset", reset_at=utcnow())
+        self.store.add_event(self.session_id, "reset_confirmed", {"message": result.message},
+                             trial_id=info.trial_id)
         event = self._emit(ResetConfirmed(info.trial_id, result.success, result.message))
         self._prepare_trial()
         self._emit(TrialReady(self.current))

@@ -1,7 +1,7 @@
 """An in-process stand-in for `conductor.ros_link.RosLink`: scripted walks, no ROS, for session-runner tests.
 
 Each start call pops the next scripted result: `success` (status walking, then done), `fall` (walking, then
-fallen) or `silent` (every sensor stops: link loss). Sensors are published at `rate` Hz to the sinks.
+fallen), `silent` (every sensor stops: link loss) or `refuse` (the start service says no). Sensors are published at `rate` Hz to the sinks.
 """
 
 from __future__ import annotations
@@ -136,6 +136,8 @@ class FakeLink:
             return CallResult(False, f"service {service} not available")
         if action == "start":
             result = self.plan.pop(0)
+            if result == "refuse":
+                return CallResult(False, "refused: bad walking parameters")
             threading.Thread(target=self._walk, args=(result,), daemon=True).start()
         return CallResult(True, action)
 

@@ -135,12 +135,20 @@ def test_link_loss_sends_stop_and_records_aborted(tmp_path: Path, data_dir: Path
         assert faults and faults[0].fault == "link_lost"
         assert "stop" in link.calls
         assert runner.state.attempt == 1
+        with pytest.raises(RunnerError, match="reset failed"):
+            runner.confirm_reset().result(5)
+        assert runner.phase is Phase.AWAITING_RESET
+        link.silent = False  # the robot is back
+        runner.confirm_reset().result(5)
+        assert runner.phase is Phase.READY
+        assert (runner.current.attempt, runner.current.trial_number) == (1, 2)
     finally:
         runner.close()
     store = Store.open()
-    [trial] = store.trials(runner.session_id)
-    assert trial.outcome == "aborted" and trial.detected_outcome == "aborted"
-    assert "link_lost_detected" in [e.kind for e in store.events(runner.session_id, trial.id)]
+    [trial, _next] = store.trials(runner.session_id)
+    assert trial.outcome == "aborted" and trial.detected_outcome == "aborted" and trial.state == "reset"
+    kinds = [e.kind for e in store.events(runner.session_id, trial.id)]
+    assert "link_lost_detected" in kinds and kinds[-2:] == ["reset_failed", "reset_confirmed"]
     store.close()
 
 
@@ -256,4 +264,21 @@ def test_a_failed_preflight_refuses_the_start_unless_overridden(tmp_path: Path, 
     store = Store.open()
     [started] = [e for e in store.events(runner.session_id) if e.kind == "trial_started"]
     assert "start service" in json.loads(started.payload)["preflight_overridden"][0]
+    store.close()
+
+
+def test_autopilot_gives_up_on_a_robot_that_keeps_refusing(tmp_path: Path, data_dir: Path) -> None:
+    loaded = short_config(tmp_path)
+    link = FakeLink(loaded.config, ["refuse"] * 5)
+    runner = SessionRunner(loaded, "op", link=link)
+    lines: list[str] = []
+    pilot = Autopilot(runner, out=lines.append)
+    runner.open()
+    try:
+        assert not pilot.run()
+        assert pilot.gave_up and lines[-1].startswith("giving up: 3 trials")
+    finally:
+        runner.close()
+    store = Store.open()
+    assert [t.outcome for t in store.trials(runner.session_id)] == ["aborted"] * 3
     store.close()

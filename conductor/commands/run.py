@@ -93,6 +93,7 @@ def _run_headless(args: argparse.Namespace, loaded) -> int:
     if sim:
         threading.Thread(target=_watch_sim, args=(sim, stop, runner), daemon=True).start()
     concluded = False
+    pilot = None
     try:
         pilot = Autopilot(runner, out=lambda line: print(line, flush=True), stop=stop)
         runner.open()
@@ -107,7 +108,7 @@ def _run_headless(args: argparse.Namespace, loaded) -> int:
             signal.signal(sig, handler)
     if concluded:
         return 0
-    return 1 if sim_failed(sim) or not stop.is_set() else 130
+    return 1 if sim_failed(sim) or (pilot is not None and pilot.gave_up) or not stop.is_set() else 130
 
 
 def sim_failed(sim) -> bool:
