@@ -185,3 +185,49 @@ async def next_stop(pilot, events: queue.Queue) -> StopSent:
 
     await wait_for(pilot, poll, 15, "the stop service's answer")
     return found[0]
+
+
+async def test_link_loss_shows_a_fault_at_once_and_the_trial_is_recorded_aborted(robot_dir, store, ros_env,
+                                                                                  tmp_path):
+    config = short_robot(robot_dir, "sim-tui-link", distance=2.5, capability=0.60)
+    sim = sim_for(config, ros_env, tmp_path, speed=1.0).start()
+    try:
+        app = I3saApp(store=store, robot="sim-tui-link", operator="tester")
+        async with app.run_test() as pilot:
+            await open_session(pilot, app)
+            session_id = app.session.session_id
+            await start_trial(pilot, app)
+            sim.stop()
+            await wait_for(pilot, lambda: isinstance(app.screen, FaultModal), 20, "the fault modal")
+            assert app.screen.kind == "link_lost"
+            await pilot.press("enter")
+            await wait_for(pilot, lambda: isinstance(app.screen, ResetModal), 20, "the reset after the fault")
+    finally:
+        sim.stop()
+    (trial, *_rest) = store.trials(session_id)
+    assert (trial.outcome, trial.detected_outcome) == ("aborted", "aborted")
+
+
+async def test_preflight_override_is_logged_and_the_runner_still_refuses_a_silent_robot(robot_dir, store):
+    short_robot(robot_dir, "sim-tui-nobody", distance=0.6, capability=0.32)  # no sim: every topic is silent
+    app = I3saApp(store=store, robot="sim-tui-nobody", operator="tester")
+    async with app.run_test(notifications=True) as pilot:
+        await wait_for(pilot, lambda: isinstance(app.screen, StartScreen), what="the start screen")
+        await pilot.press("ctrl+n")
+        await wait_for(pilot, lambda: isinstance(app.screen, PreflightScreen) and bool(app.screen.view.topics), 30,
+                       "the first health report")
+        assert not app.screen.view.ready
+        await pilot.press("enter")
+        assert isinstance(app.screen, PreflightScreen), "enter must not pass a failed pre-flight"
+        session_id = app.session.session_id
+        await pilot.press("o")
+        await wait_for(pilot, lambda: isinstance(app.screen, TrialScreen), 20, "the trial screen")
+        await wait_for(pilot, lambda: any(e.kind == "preflight_override" for e in store.events(session_id)), 10,
+                       "the logged override")
+        await pilot.press("1", "2", "3", "enter")
+        await wait_for(pilot, lambda: any("trial not started" in n.message for n in app._notifications), 20,
+                       "the runner's refusal")
+        assert app.trial_screen.phase == "ready"
+    override = next(e for e in store.events(session_id) if e.kind == "preflight_override")
+    assert "/joint_states: silent" in override.payload
+    assert [t.state for t in store.trials(session_id)] == ["ready"]
