@@ -78,7 +78,7 @@ class RunnerError(RuntimeError):
 class Timeouts:
     """How long the runner waits for the robot, seconds."""
 
-    command: float = 3.0
+    command: float = 10.0
     stop: float = 1.0
     reset: float = 3.0
     watch_period: float = 0.05
