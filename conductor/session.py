@@ -15,14 +15,16 @@ UI-agnostic; a Textual app, `i3sa run --headless` and tests all drive it the sam
     runner.note("tether touched the left arm")
     runner.close()                      # stops a running trial (aborted), closes bag, link and store
 
-Every method returns at once. `start_trial`, `enter_outcome`, `confirm_reset` and `note` run on the runner's
-actor thread, in order, and return a `concurrent.futures.Future` (its result is the event emitted, or it raises
-`RunnerError` for a call that does not fit the phase). `stop` sends the stop service call from its own thread
-at once and returns a Future of the `CallResult`. Each trial state change is committed to the store before the
-runner acts on the robot. The monitor ends a trial by itself: `completed` (detected success), `fall` (stop sent,
-detected fall), `link_lost` (stop sent, outcome `aborted` recorded at once; watched from the moment the walk
-command is acknowledged). A trial cut by a crash is recovered
-and marked `interrupted` at the next `open()`, and the resumed session continues at the same level and attempt.
+Apart from `open`, `close` and `wait_until_ready`, every method returns at once. `start_trial`,
+`enter_outcome`, `confirm_reset` and `note` run on the runner's actor thread, in order, and return a
+`concurrent.futures.Future` (its result is the event emitted, or it raises `RunnerError` for a call that does
+not fit the phase). `stop` sends the stop service call from its own thread at once and returns a Future of the
+`CallResult`. Each trial state change is committed to the store when it happens: `recording` before the walk
+command goes out, `reset` once the robot's reset service has answered. The monitor ends a trial by itself:
+`completed` (detected success), `fall` (stop sent, detected fall), `link_lost` (stop sent, outcome `aborted`
+recorded at once; watched from the moment the walk command is acknowledged). A trial cut by a crash is
+recovered and marked `interrupted` at the next `open()`, and the resumed session continues at the same level
+and attempt.
 
 Phases: READY -> RECORDING -> ENDED -> AWAITING_RESET -> READY ..., and CONCLUDED at the end.
 """
