@@ -37,3 +37,9 @@ def test_unknown_robot_exits_2():
     result = run("schedule", "--robot", "nobody")
     assert result.returncode == 2
     assert "no robot config" in result.stderr
+
+
+def test_sim_subcommand_passes_its_options_through():
+    result = run("sim", "--speed", "3", "--robot", "nobody")
+    assert result.returncode == 2
+    assert "nobody" in result.stderr and "unrecognized arguments" not in result.stderr
