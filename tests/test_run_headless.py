@@ -288,3 +288,26 @@ def test_sigint_mid_trial_sends_stop_and_closes_the_bag(tmp_path: Path, data_dir
     _sid, [trial] = only_trials(data_dir)
     assert (trial.state, trial.detected_outcome, trial.outcome) == ("ended", "aborted", None)
     assert (Path(trial.bag_path) / "metadata.yaml").is_file()
+
+
+def test_without_controller_status_completion_comes_from_the_sensors(tmp_path: Path, data_dir: Path,
+                                                                    ros_env: dict) -> None:
+    loaded = sim_config(tmp_path, distance=1.0, max_ratio=0.20)
+    text = loaded.path.read_text().replace("  kind: walk_steps", "  kind: walk_steps\n  status_topic: null")
+    loaded.path.write_text(text)
+    env = env_for(ros_env, data_dir)
+    log = tmp_path / "conductor.log"
+    proc = conductor(env, loaded.path, "--with-sim", "--sim-speed", str(SPEED), log=log)
+    try:
+        rc = proc.wait(timeout=150)
+    finally:
+        if proc.poll() is None:
+            proc.send_signal(signal.SIGINT)
+            proc.wait(timeout=20)
+    assert rc == 0, log.read_text()
+    _sid, trials = only_trials(data_dir)
+    assert [t.outcome for t in trials] == ["success"] * 3
+    for trial in trials:
+        _stamps, events, _tilt, _rx = read_bag(Path(trial.bag_path))
+        [done] = [e for e in events if e["kind"] == "completed_detected"]
+        assert done["by"] == "rest" and done["touchdowns"] >= trial.step_count
