@@ -43,6 +43,7 @@ def bench_config(directory: Path) -> Path:
 
 
 async def until(pilot, condition, timeout: float, what: str) -> None:
+    """Let the app run until `condition()` holds (pilot-driven set-up steps only)."""
     deadline = time.monotonic() + timeout
     while not condition():
         if time.monotonic() > deadline:
@@ -63,6 +64,7 @@ def send_key(app, key: str, char: str | None) -> None:
 
 
 async def poll(condition, timeout: float, what: str) -> None:
+    """Wait on `condition()` with 1 ms resolution, without waiting for an idle CPU."""
     deadline = time.monotonic() + timeout
     while not condition():
         if time.monotonic() > deadline:
@@ -136,6 +138,7 @@ async def session(config: Path) -> tuple[list[float], list[float], int]:
 
 
 def main() -> int:
+    """Run the measurement and print the figures."""
     work = Path(tempfile.mkdtemp(prefix="i3sa-bench-tui-"))
     env = dict(os.environ, ROS_DOMAIN_ID=os.environ.get("ROS_DOMAIN_ID", str(random.randint(60, 100))),
                ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST", ROS_STATIC_PEERS="127.0.0.1",

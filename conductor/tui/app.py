@@ -156,6 +156,7 @@ class I3saApp(App):
         self.switch_screen(StartScreen(robot=self.robot, operator=self.operator))
 
     def open_results(self) -> None:
+        """Push the results browser over the current screen."""
         self.push_screen(ResultsScreen())
 
     # the trial
@@ -275,6 +276,7 @@ class I3saApp(App):
         self.call_from_thread(self._show_progress, progress)
 
     def add_note(self) -> None:
+        """Ask for an operator note (stored as an event of the session and the current trial)."""
         self.push_screen(NoteModal(), self._note_entered)
 
     def _note_entered(self, text: str | None) -> None:

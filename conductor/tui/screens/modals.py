@@ -65,6 +65,7 @@ class OutcomeModal(ModalScreen[OutcomeEntry]):
 
     @property
     def chosen(self) -> str | None:
+        """The highlighted outcome, None when nothing is highlighted."""
         index = self.query_one("#outcome-choice", OptionList).highlighted
         return OUTCOME_CHOICES[index][0] if index is not None else None
 

@@ -76,6 +76,7 @@ class ResultsScreen(Screen):
 
     @work(thread=True, exclusive=True, group="results")
     def load_session(self, session_id: str) -> None:
+        """Read one session's detail and the robot's ranking place off the UI thread."""
         detail = queries.show_session(self.app.store, session_id)
         place = ranking_place(self.app.store, detail.summary.robot)
         self.app.call_from_thread(self._show_session, detail, place)
@@ -102,6 +103,7 @@ class ResultsScreen(Screen):
 
     @work(thread=True, exclusive=True, group="results")
     def load_trial(self, trial_id: int) -> None:
+        """Read one trial's notes and events off the UI thread."""
         if self.detail is None:
             return
         trial = next(t for t in self.detail.trials if t.id == trial_id)

@@ -114,6 +114,7 @@ class StartScreen(Screen):
         self.action_resume()
 
     def selected_robot(self) -> RobotChoice | None:
+        """The highlighted robot config, None when the list is empty."""
         robots = self.query_one("#robots", OptionList)
         index = robots.highlighted
         if index is None or index >= len(self.choices):

@@ -89,6 +89,7 @@ class SummaryScreen(Screen):
         worker = get_current_worker()
 
         def progress(elapsed: float) -> None:
+            """Show the elapsed time of the analysis process (thread-safe)."""
             self.app.call_from_thread(self._progress, elapsed)
 
         outcome = run_analysis(self.app.store, self.session_id, self.robot_name, progress,
@@ -110,6 +111,7 @@ class SummaryScreen(Screen):
             self.show_table2(outcome.table2)
 
     def show_table2(self, rows: Sequence[Table2Row]) -> None:
+        """Fill the Table II grid (distances cm, speeds cm/s, momenta 1/s)."""
         table = self.query_one("#table2", DataTable)
         table.clear()
         self.query_one("#table2-box").border_subtitle = f"{len(rows)} level(s)"

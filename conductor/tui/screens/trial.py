@@ -21,9 +21,6 @@ from conductor.tui.widgets.live_panel import LivePanel
 from conductor.tui.widgets.progress_table import ProgressTable
 from conductor.tui.widgets.topic_health import HealthLike, TopicHealthTable
 
-PHASES = ("ready", "starting", "recording", "ended")
-
-
 class TrialScreen(Screen):
     """One screen for the whole series of trials; `phase` says where the current trial is."""
 
@@ -73,7 +70,7 @@ class TrialScreen(Screen):
         self.query_one("#live", LivePanel).reset(expected_steps, status="ready")
 
     def set_phase(self, phase: str) -> None:
-        """ready -> starting -> recording -> ended; the checklist is cleared for every new trial."""
+        """`ready` -> `starting` -> `recording` -> `ended`; the checklist is cleared for every new trial."""
         self.phase = phase
         self.query_one("#live", LivePanel).set_status(phase)
         checklist = self.query_one("#checklist", Checklist)
@@ -83,15 +80,18 @@ class TrialScreen(Screen):
         self.refresh_bindings()
 
     def update_health(self, health: Sequence[HealthLike]) -> None:
+        """Show a topic health snapshot in the compact table."""
         self.query_one("#trial-topics", TopicHealthTable).update_health(health)
 
     @property
     def live(self) -> LivePanel:
+        """The live panel the app feeds with readings."""
         return self.query_one("#live", LivePanel)
 
     # keys
 
     def check_action(self, action: str, parameters: tuple) -> bool | None:
+        """Start and checklist keys only while a trial is ready (hidden otherwise)."""
         if action in ("start_trial", "check"):
             return self.phase == "ready"
         return True

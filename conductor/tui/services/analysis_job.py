@@ -71,6 +71,7 @@ def ranking_place(store: Store, robot: str) -> str:
 
 
 def last_run_message(store: Store, session_id: str) -> str:
+    """What the newest stored analysis run of the session says."""
     runs = store.analysis_runs(session_id)
     if not runs:
         return "analysis not available: no analysis run was stored"

@@ -59,6 +59,7 @@ class TrialRow:
 
     @property
     def mark(self) -> str:
+        """The outcome glyph of this trial."""
         return OUTCOME_MARKS.get(self.outcome, "?")
 
 
@@ -71,14 +72,17 @@ class LevelRow:
 
     @property
     def successes(self) -> int:
+        """Successful trials at this level."""
         return sum(t.outcome == "success" for t in self.trials)
 
     @property
     def falls(self) -> int:
+        """Falls at this level."""
         return sum(t.outcome == "fall" for t in self.trials)
 
     @property
     def marks(self) -> str:
+        """The outcome glyphs of the level's trials, in order."""
         return " ".join(t.mark for t in self.trials)
 
 
@@ -198,24 +202,11 @@ def resumable_sessions(store: Store) -> list[SessionRow]:
     return sessions(store, state="active")
 
 
-def session_levels(store: Store, session_id: str) -> list[LevelRow]:
-    """A session's schedule with its trials grouped per level (levels without trials after the last are cut)."""
-    session = store.get_session(session_id)
-    if session is None:
-        raise KeyError(f"no session {session_id}")
-    cfg = config_from_snapshot(session.robot.config_snapshot)
-    return level_rows(schedule_for(cfg), [_trial_row(t) for t in session.trials])
-
-
 def level_rows(levels: Sequence[Level], trials: Sequence[TrialRow], *, upto: int | None = None) -> list[LevelRow]:
     """Levels as rows with their trials; shows levels up to `upto` (default: the last one with a trial)."""
     last = max((t.level_index for t in trials), default=0)
     shown = max(last, upto if upto is not None else last)
     return [LevelRow(lv, tuple(t for t in trials if t.level_index == lv.index)) for lv in levels[: shown + 1]]
-
-
-def session_trials(store: Store, session_id: str) -> list[TrialRow]:
-    return [_trial_row(t) for t in store.trials(session_id)]
 
 
 def trial_events(store: Store, session_id: str, trial_id: int) -> list[EventRow]:

@@ -61,10 +61,12 @@ class SessionAdapter:
 
     @property
     def session_id(self) -> str:
+        """The stored session's id."""
         return self.runner.session_id
 
     @property
     def phase(self) -> Phase:
+        """The runner's lifecycle phase."""
         return self.runner.phase
 
     @property
@@ -74,6 +76,7 @@ class SessionAdapter:
 
     @property
     def trial_running(self) -> bool:
+        """Whether a trial is being recorded now."""
         return self.runner.phase is Phase.RECORDING
 
     # runner events -> messages (runner threads)
@@ -119,9 +122,11 @@ class SessionAdapter:
                                                    "problems": list(problems)}))
 
     def progress(self) -> Progress:
+        """The protocol progress as the store now holds it."""
         return session_progress(self.store, self.session_id)
 
     def start_trial(self) -> None:
+        """Open the bag and send the walk command; raises the runner's refusal."""
         self.runner.start_trial().result(timeout=CALL_TIMEOUT_S)
 
     def stop(self, reason: str) -> None:
@@ -129,6 +134,7 @@ class SessionAdapter:
         self.runner.stop(reason)
 
     def enter_outcome(self, outcome: str, reason: str, note: str) -> None:
+        """Store the operator's outcome of the ended trial."""
         self._operator_outcome.set()
         try:
             self.runner.enter_outcome(outcome, reason, note).result(timeout=CALL_TIMEOUT_S)
@@ -136,12 +142,15 @@ class SessionAdapter:
             self._operator_outcome.clear()
 
     def confirm_reset(self) -> None:
+        """Confirm the lift reset (the robot's reset service is called) and set up the next trial."""
         self.runner.confirm_reset().result(timeout=CALL_TIMEOUT_S)
 
     def note(self, text: str) -> None:
+        """Store an operator note (in the bag too while recording)."""
         self.runner.note(text).result(timeout=CALL_TIMEOUT_S)
 
     def health(self) -> tuple[TopicView, ...]:
+        """The latest topic health the runner reported."""
         return self._health
 
     def drain_live(self) -> list[LiveReading]:
@@ -152,6 +161,7 @@ class SessionAdapter:
         return out
 
     def close(self) -> None:
+        """Close the runner (a recording trial is stopped and recorded aborted)."""
         self.runner.unsubscribe(self._on_event)
         self.runner.close()
 

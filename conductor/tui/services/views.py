@@ -32,6 +32,7 @@ class PreflightView:
 
     @property
     def topics_ok(self) -> bool:
+        """Every required topic healthy."""
         return required_healthy(self.topics)
 
     @property

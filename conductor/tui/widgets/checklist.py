@@ -20,6 +20,7 @@ class Checklist(Vertical):
 
     @property
     def complete(self) -> bool:
+        """Every item ticked."""
         return all(box.value for box in self.query(Checkbox))
 
     def toggle(self, number: int) -> None:
@@ -28,5 +29,6 @@ class Checklist(Vertical):
         box.value = not box.value
 
     def clear(self) -> None:
+        """Untick every item (before each trial)."""
         for box in self.query(Checkbox):
             box.value = False

@@ -52,6 +52,7 @@ class LivePanel(Vertical):
         self._refresh_all()
 
     def set_status(self, status: str) -> None:
+        """Show the trial phase in the panel."""
         self.status = status
         self._render_figures()
 

@@ -19,10 +19,12 @@ class HealthLike(Protocol):
     rate_hz: float
 
     @property
-    def silent(self) -> bool: ...
+    def silent(self) -> bool:
+        """No message for longer than the topic allows."""
 
     @property
-    def type_mismatch(self) -> bool: ...
+    def type_mismatch(self) -> bool:
+        """Published with another message type than configured."""
 
 
 @dataclass(frozen=True)
