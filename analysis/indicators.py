@@ -6,7 +6,8 @@ and velocities), then evaluates every indicator vectorised over the samples. Dec
 CoP from steps 1–4 with a configurable wrench frame (`cop`); BoS = hull of the sole corners of the feet in
 contact, world xy (`support`); center of support r_S = stance sole centre in SS, midpoint of the sole centres in
 DS, used by CP, FPE and orbital energy; CP V2 by default (`capture_point`); FPE by grid + bracketed refinement
-(`fpe`); d/dt d_BF piecewise per support phase (`smoothing`); stance foot in DS = the trailing foot (`phases`);
+(`fpe`); d/dt d_BF per support phase by a local-quadratic slope with a 6 Hz cut-off, NaN where its window
+does not fit inside the phase (`smoothing.phase_slope`); stance foot in DS = the trailing foot (`phases`);
 flight samples get NaN CoP, distances and stance-foot velocity. The model mass is used for all dynamics;
 `norm_mass` (77.5 kg for REEM-C) only for the AM normalisation (indicators.md §1).
 """
@@ -26,9 +27,12 @@ from analysis.fpe import SOLVERS, foot_placement_estimator
 from analysis.model import RobotModel
 from analysis.orbital_energy import orbital_energy
 from analysis.phases import Phase, phases_from_contacts, stance_foot
-from analysis.smoothing import piecewise_derivative
+from analysis.smoothing import DD_BF_CUTOFF, halfwidth_for_cutoff, phase_slope, piecewise_derivative
 from analysis.support import signed_distance
 from analysis.trial_data import TrialData
+
+
+DD_BF_METHODS = ("local_quadratic", "spline")
 
 
 @dataclass(frozen=True)
@@ -53,9 +57,10 @@ class IndicatorConfig:
     `leg_length` (m) and `norm_mass` (kg, None = model mass) normalise the angular momentum (§8).
     `cp_variant` "V1" textbook ICP or "V2" I3SA's FPE-direction CP (§5). `fpe_solver` "bracketed" (grid scan +
     bracketed refinement), "brentq" (scipy per sample) or "pattern15" (RBDL's 15-step search, to reproduce I3SA).
-    `smoothing_lam` is the smoothing-spline λ for d/dt d_BF, in the data's time base (None = GCV, ~0.5 ms per
-    sample: pass a fixed λ for long recordings). `cop_min_force` (N): a foot enters the combined CoP in a sample
-    only if it reads at least this normal force.
+    `dd_bf_method` "local_quadratic" (default: per-phase Savitzky–Golay slope, −3 dB at `dd_bf_cutoff` Hz,
+    `smoothing.phase_slope`) or "spline" (I3SA's per-phase smoothing spline with λ = `smoothing_lam` in the
+    data's time base, None = GCV, runs shorter than `min_phase_samples` NaN; kept to reproduce the reference).
+    `cop_min_force` (N): a foot enters the combined CoP in a sample only if it reads at least this normal force.
     """
 
     leg_length: float
@@ -64,6 +69,8 @@ class IndicatorConfig:
     fpe_solver: str = "bracketed"
     omega_small: float = 1e-6
     wrench: WrenchConvention = field(default_factory=WrenchConvention)
+    dd_bf_method: str = "local_quadratic"
+    dd_bf_cutoff: float = DD_BF_CUTOFF
     smoothing_lam: float | None = None
     min_phase_samples: int = 5
     cop_min_force: float = 10.0
@@ -183,6 +190,8 @@ def compute_indicators(
     """Compute every per-sample indicator of `trial` (q and v required) given per-sample contact masks."""
     if config.cp_variant not in ("V1", "V2"):
         raise ValueError(f"unknown capture-point variant '{config.cp_variant}' (expected V1 or V2)")
+    if config.dd_bf_method not in DD_BF_METHODS:
+        raise ValueError(f"unknown d/dt d_BF method '{config.dd_bf_method}' (expected one of {', '.join(DD_BF_METHODS)})")
     if config.fpe_solver not in SOLVERS:
         raise ValueError(f"unknown FPE solver '{config.fpe_solver}' (expected one of {', '.join(SOLVERS)})")
     if trial.v is None:
@@ -227,7 +236,10 @@ def compute_indicators(
 
     dist = support_distances(robot, kin, phase, np.stack([cop, cp, fpe_pt], axis=1))
     d_bf = dist[:, 2]
-    dd_bf = piecewise_derivative(trial.t, d_bf, phase, lam=config.smoothing_lam, min_samples=config.min_phase_samples)
+    if config.dd_bf_method == "spline":
+        dd_bf = piecewise_derivative(trial.t, d_bf, phase, lam=config.smoothing_lam, min_samples=config.min_phase_samples)
+    else:
+        dd_bf = phase_slope(trial.t, d_bf, phase, halfwidth_for_cutoff(config.dd_bf_cutoff))
     norm_mass = robot.mass if config.norm_mass is None else config.norm_mass
     h = (kin.com - r_s)[:, 2]
     return Indicators(

@@ -1,12 +1,21 @@
-"""Cubic smoothing splines for derivatives (indicators.md §10), whole-signal or piecewise per support phase.
+"""Derivatives of sampled signals: cubic smoothing splines (indicators.md §10) and per-phase local-quadratic slopes.
 
 scipy `make_smoothing_spline` minimises Σ (y − f)² + λ ∫ f''²; λ = None picks it by GCV. λ depends on the time
-unit, so times are always seconds; csaps' smooth p corresponds to λ = (1 − p)/p. [DECISION] d/dt d_BF is fitted
-piecewise per contiguous run of one support phase (d_BF jumps at every TD/TO as the BoS changes); runs shorter
-than `min_samples` (≥ 5, the spline's minimum) or containing NaN get NaN derivatives.
-With a fixed λ the fit is Reinsch's banded solve (Green & Silverman 1994, §2.3.3), O(n) and vectorised over
-columns — the same spline as `make_smoothing_spline` (tested to 1e-9) without its per-sample Python loop;
-λ = None (GCV) uses scipy.
+unit, so times are always seconds; csaps' smooth p corresponds to λ = (1 − p)/p. With a fixed λ the fit is
+Reinsch's banded solve (Green & Silverman 1994, §2.3.3), O(n) and vectorised over columns — the same spline as
+`make_smoothing_spline` (tested to 1e-9) without its per-sample Python loop; λ = None (GCV) uses scipy.
+
+[DECISION] d/dt d_BF (`phase_slope`). d_BF jumps at every TD/TO, so each contiguous run of one support phase is
+differentiated on its own, and a derivative is reported only where the estimator is supported by that run alone:
+the slope of a least-squares quadratic (Savitzky–Golay, on the real sample times) over the window t ± w, at
+the samples whose whole window lies inside the run (the run covering its samples ± half a sample interval);
+elsewhere, and in runs shorter than 2w, NaN. w is set in seconds from a cut-off frequency: the continuous
+window's derivative gain is 3(sin x − x cos x)/x³ with x = 2πfw, −3 dB at x = 1.8148, so w = 0.2888 / f_c;
+f_c = 6 Hz (w = 48 ms), the project's gait-kinematics cut-off (`analysis.preprocess`). Everything is in
+seconds, so 50 Hz and 1 kHz recordings of one motion give the same derivative. Why not the spline: I3SA's
+csaps p = 0.99 at 50 Hz is a 1.3 Hz low-pass whose boundary zone (±0.4 s) is longer than a double support
+(0.12–0.28 s on REEM-C), so per phase it returns close to the least-squares line of the run (its end
+derivatives set by the natural end conditions), not a rate; `piecewise_derivative` keeps it to reproduce I3SA.
 """
 
 from __future__ import annotations
@@ -59,8 +68,9 @@ def smoothed_derivative(t: np.ndarray, y: np.ndarray, lam: float | None = None, 
         g, gamma = reinsch_fit(t, y.reshape(t.size, -1), float(lam))
         out = g if order == 0 else (_knot_derivative(t, g, gamma) if order == 1 else gamma)
         return out.reshape(y.shape)
-    if y.ndim == 1:
-        return make_smoothing_spline(t, y, lam=lam)(t, nu=order)
+    if y.ndim == 1 or lam is not None:
+        return make_smoothing_spline(t, y, lam=lam, axis=0)(t, nu=order)
+    # GCV picks λ per column: one fit over all columns (axis=0) would share a single λ.
     return np.column_stack([make_smoothing_spline(t, y[:, i], lam=lam)(t, nu=order) for i in range(y.shape[1])])
 
 
@@ -85,4 +95,66 @@ def piecewise_derivative(
         seg = slice(start, stop)
         if stop - start >= max(min_samples, 5) and np.all(np.isfinite(y[seg])):
             out[seg] = smoothed_derivative(t[seg], y[seg], lam=lam)
+    return out
+
+
+CUTOFF_X = 1.8148229770012287  # x with 3(sin x − x cos x)/x³ = 1/√2: −3 dB of the windowed-slope gain
+DD_BF_CUTOFF = 6.0  # Hz
+MIN_WINDOW_SAMPLES = 5
+
+
+def halfwidth_for_cutoff(cutoff: float) -> float:
+    """Half-width w (s) of the local-quadratic slope window whose derivative gain is −3 dB at `cutoff` Hz."""
+    if not cutoff > 0:
+        raise ValueError(f"derivative cut-off must be positive, got {cutoff} Hz")
+    return CUTOFF_X / (2 * np.pi * cutoff)
+
+
+def _window_slopes(ts: np.ndarray, ys: np.ndarray, centres: np.ndarray, halfwidth: float) -> np.ndarray:
+    """Least-squares quadratic slope at ts[centres] over the samples within ± halfwidth (NaN if any is NaN)."""
+    tc = ts[centres]
+    lo = np.searchsorted(ts, tc - halfwidth * (1 + 1e-9), side="left")
+    hi = np.searchsorted(ts, tc + halfwidth * (1 + 1e-9), side="right")
+    moments = np.zeros((5, centres.size))
+    rhs = np.zeros((3, centres.size))
+    bad = np.zeros(centres.size, dtype=bool)
+    for k in range(int((hi - lo).max())):
+        j = lo + k
+        used = j < hi
+        jj = np.where(used, j, centres)
+        u = np.where(used, (ts[jj] - tc) / halfwidth, 0.0)
+        yj = ys[jj]
+        bad |= used & ~np.isfinite(yj)
+        yj = np.where(used & np.isfinite(yj), yj, 0.0)
+        powers = np.vstack([used.astype(float), u, u**2, u**3, u**4])
+        moments += powers
+        rhs += powers[:3] * yj
+    normal = np.stack([moments[i:i + 3] for i in range(3)]).transpose(2, 0, 1)
+    coef = np.linalg.solve(normal, rhs.T[..., None])[..., 0]
+    slope = coef[:, 1] / halfwidth
+    slope[bad | (moments[0] < MIN_WINDOW_SAMPLES)] = np.nan
+    return slope
+
+
+def phase_slope(t: np.ndarray, y: np.ndarray, labels: np.ndarray, halfwidth: float) -> np.ndarray:
+    """(n,) dy/dt per contiguous run of `labels`, only where the ± halfwidth window fits in the run (module doc)."""
+    t = np.asarray(t, dtype=float)
+    y = np.asarray(y, dtype=float)
+    if t.shape != y.shape or t.ndim != 1 or t.shape != np.shape(labels):
+        raise ValueError(f"t, y and labels must be 1-D of equal length, got {t.shape}, {y.shape}, {np.shape(labels)}")
+    out = np.full(y.shape, np.nan)
+    if t.size < 2:
+        return out
+    dt = float(np.median(np.diff(t)))
+    if not dt > 0:
+        raise ValueError("sample times must increase")
+    if 2 * np.floor(halfwidth / dt + 1e-6) + 1 < MIN_WINDOW_SAMPLES:
+        raise ValueError(f"a ±{1000 * halfwidth:.0f} ms slope window holds fewer than {MIN_WINDOW_SAMPLES} samples at "
+                         f"{1 / dt:.0f} Hz; widen it (lower the cut-off)")
+    for start, stop in runs(labels):
+        ts = t[start:stop]
+        fits = (ts - halfwidth >= ts[0] - dt / 2) & (ts + halfwidth <= ts[-1] + dt / 2)
+        centres = np.flatnonzero(fits)
+        if centres.size:
+            out[start + centres] = _window_slopes(ts, y[start:stop], centres, halfwidth)
     return out

@@ -71,7 +71,9 @@ def test_static_double_support(robot):
     np.testing.assert_allclose(ind.d_bf, expected, atol=1e-12)
     np.testing.assert_allclose(ind.fpe[:, :2], np.tile(com[:2], (N, 1)), atol=1e-12)
     np.testing.assert_allclose(ind.am, 0.0, atol=1e-15)
-    np.testing.assert_allclose(ind.dd_bf, 0.0, atol=1e-9)
+    inner = np.isfinite(ind.dd_bf)  # 12 samples at 100 Hz: only the centres whose ±48 ms window fits the phase
+    np.testing.assert_array_equal(np.flatnonzero(inner), [5, 6])
+    np.testing.assert_allclose(ind.dd_bf[inner], 0.0, atol=1e-9)
     pivot = 0.5 * (soles[0] + soles[1])
     h = com[2] - pivot[2]
     np.testing.assert_allclose(ind.orbital_energy, np.tile(-9.81 / (2 * h) * (com[:2] - pivot[:2]) ** 2, (N, 1)), atol=1e-12)
@@ -139,3 +141,15 @@ def test_bad_input_is_named(robot):
     with pytest.raises(ValueError, match="capture-point variant 'V9'"):
         compute_indicators(robot, trial(robot, q, np.zeros((N, robot.model.nv)), left, right), ones, ones,
                            IndicatorConfig(leg_length=0.86, cp_variant="V9", smoothing_lam=1e-3))
+    with pytest.raises(ValueError, match="d/dt d_BF method 'fd'"):
+        compute_indicators(robot, trial(robot, q, np.zeros((N, robot.model.nv)), left, right), ones, ones,
+                           IndicatorConfig(leg_length=0.86, dd_bf_method="fd"))
+
+
+def test_reference_spline_method_still_selectable(robot):
+    """dd_bf_method='spline' is I3SA's per-phase smoothing spline: defined on every sample of a ≥ 5-sample phase."""
+    q = np.tile(standing_q(robot), (N, 1))
+    _, _, (left, right) = static_wrenches(robot, q[0], 0.6)
+    ind = compute_indicators(robot, trial(robot, q, np.zeros((N, robot.model.nv)), left, right), np.ones(N, bool),
+                             np.ones(N, bool), IndicatorConfig(leg_length=0.86, dd_bf_method="spline", smoothing_lam=1e-3))
+    np.testing.assert_allclose(ind.dd_bf, 0.0, atol=1e-9)

@@ -1,9 +1,10 @@
 """Table II of the I3SA paper from the shared REEM-C data, with the project's own conventions (docs/reemc-table2.md).
 
 Kept configuration: contacts at 10 N from the wrenches (analysis.events), complete cycles TO_R..TO_R
-(analysis.cycles), CP V2, FPE by bracketed root, CSV wrench world-aligned at the sole centre, d/dt d_BF with the
-reference's smoothing (csaps p = 0.99, rate-scaled) per support phase, extrema on raw samples over [TO_R, TO_L),
-mean over all cycles of the four runs per level. Asserted: only the agreement actually reached (see the doc);
+(analysis.cycles), CP V2, FPE by bracketed root, CSV wrench world-aligned at the sole centre, d/dt d_BF by the
+per-phase local-quadratic slope (6 Hz cut-off, `smoothing.phase_slope`), extrema on raw samples over [TO_R, TO_L),
+mean over all cycles of the four runs per level. The reference's per-phase spline (csaps p = 0.99) is computed beside
+it to pin down why it was replaced. Asserted: only the agreement actually reached (see the doc);
 the paper's tolerance aims (1 cm, 20 %) are not all met.
 """
 
@@ -11,6 +12,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from analysis.aggregate import indicator_series, summarise_table2, table2_row
@@ -19,6 +21,7 @@ from analysis.events import detect_contacts
 from analysis.indicators import IndicatorConfig, WrenchConvention, compute_indicators
 from analysis.model import eb_hum_bench_soles, load_robot_model
 from analysis.preprocess import reference_lambda
+from analysis.smoothing import piecewise_derivative
 from analysis.sources.csv_folder import read_csv_folder
 
 DATA = Path(__file__).resolve().parents[1] / "../shared/data/eb_hum_bench/tests"
@@ -32,20 +35,29 @@ KEYS = ("min_d_bp", "min_d_bc", "min_d_bf", "max_dd_bf", "max_abs_am_x", "max_ab
 
 
 @pytest.fixture(scope="module")
-def table2():
+def table2_and_spline():
     robot = load_robot_model(DATA / "reemc_conf/reemc.lua", *eb_hum_bench_soles(DATA / "reemc_conf/robot.yaml"))
-    out = {}
+    out, spline = {}, {}
     for steps in PAPER:
-        rows = []
+        rows, spline_rows = [], []
         for run in range(1, 5):
             trial = read_csv_folder(DATA / f"input/2021_02_19/{steps}/{run}", robot.joint_names)
             events = detect_contacts(trial.t, trial.left.force[:, 2], trial.right.force[:, 2])
             config = IndicatorConfig(leg_length=0.85853, norm_mass=77.5, cp_variant="V2",
-                                     wrench=WrenchConvention(world_aligned=True), smoothing_lam=reference_lambda(trial.t))
-            series = indicator_series(compute_indicators(robot, trial, events.left, events.right, config))
+                                     wrench=WrenchConvention(world_aligned=True))
+            ind = compute_indicators(robot, trial, events.left, events.right, config)
+            series = indicator_series(ind)
             rows += [table2_row(series, c) for c in gait_cycles(events)]
-        out[steps] = summarise_table2(rows)
-    return out
+            series["dd_bf"] = piecewise_derivative(ind.t, ind.d_bf, ind.phase, lam=reference_lambda(ind.t))
+            spline_rows += [table2_row(series, c)["max_dd_bf"] for c in gait_cycles(events)]
+        out[steps] = summarise_table2(rows) | {"rows": rows}
+        spline[steps] = spline_rows
+    return out, spline
+
+
+@pytest.fixture(scope="module")
+def table2(table2_and_spline):
+    return table2_and_spline[0]
 
 
 @pytest.mark.parametrize("steps", [24, 14])
@@ -81,3 +93,23 @@ def test_larger_steps_are_less_stable_as_in_the_paper(table2):
 def test_fpe_and_capture_point_agree_to_a_centimetre(table2):
     for steps in PAPER:
         assert abs(table2[steps]["min_d_bf"]["mean"] - table2[steps]["min_d_bc"]["mean"]) < 0.01
+
+
+@pytest.mark.parametrize("steps", [24, 14])
+def test_max_dd_bf_is_defined_and_positive_in_every_cycle(table2, steps):
+    """Every cycle's window has supported derivatives and the FPE moves inward at some point (before: 14/48 and
+    12/27 per-cycle maxima were negative — the spline's segment-mean slopes)."""
+    maxima = [r["max_dd_bf"] for r in table2[steps]["rows"]]
+    assert len(maxima) == table2[steps]["min_d_bc"]["n"]
+    assert all(m > 0.1 for m in maxima)  # reached: >= 0.17 m/s (24), >= 0.26 m/s (14)
+    assert {24: 0.30, 14: 0.45}[steps] < table2[steps]["max_dd_bf"]["mean"] < {24: 0.45, 14: 0.65}[steps]  # 0.374, 0.549
+    assert table2[14]["max_dd_bf"]["mean"] > table2[24]["max_dd_bf"]["mean"]  # paper: 5.34 > 4.01 cm/s
+
+
+@pytest.mark.parametrize("steps", [24, 14])
+def test_reference_spline_gives_segment_slopes_not_rates(table2_and_spline, steps):
+    """The per-phase csaps p = 0.99 spline (a 1.3 Hz low-pass) on 0.2–0.8 s phases is nearly the least-squares line of
+    each phase, so the window maximum is often negative although d_BF rises inside every window (test above)."""
+    spline = np.array(table2_and_spline[1][steps])
+    assert np.sum(spline < 0) >= {24: 10, 14: 8}[steps]  # reached: 14 of 48, 12 of 27
+    assert np.mean(spline) < 0.1 * table2_and_spline[0][steps]["max_dd_bf"]["mean"]
