@@ -37,7 +37,6 @@ SessionFactory = Callable[[SessionRequest, Store, Callable[[Any], None]], Any]
 `post_message`, through which the adapter delivers `conductor.tui.services.messages`."""
 
 LIVE_PUMP_S = 0.1
-HEALTH_EVERY = 10
 
 
 class I3saApp(App):
@@ -70,7 +69,6 @@ class I3saApp(App):
         self._fault_open = False
         self._pending_outcome: messages.TrialEnded | None = None
         self._pending_reset: Progress | None = None
-        self._ticks = 0
 
     def on_mount(self) -> None:
         self.install_screen(HelpScreen(), name="help")  # built once: `?` then only shows it
@@ -291,15 +289,13 @@ class I3saApp(App):
     # live data
 
     def _pump(self) -> None:
-        """10 Hz: move the buffered live readings (and once a second the topic health) to the trial screen."""
-        if self.session is None or self.trial_screen is None:
+        """10 Hz: move the buffered live readings to the trial screen (one refresh for many samples)."""
+        session, screen = self.session, self.trial_screen
+        if session is None or screen is None:
             return
-        readings = self.session.drain_live()
+        readings = session.drain_live()
         if readings:
-            self.trial_screen.live.add_readings(readings)
-        self._ticks += 1
-        if self._ticks % HEALTH_EVERY == 0:
-            self.trial_screen.update_health(self.session.health())
+            screen.live.add_readings(readings)
 
     # global keys
 
@@ -327,11 +323,23 @@ class I3saApp(App):
             self.notify("stopping the trial: enter its outcome, then the app quits", severity="warning")
             self._send_stop("quit during trial")
             return
+        if self.session is not None and getattr(self.session.phase, "value", None) == "ended":
+            self._quit_pending = True
+            self.notify("enter the trial's outcome, then the app quits", severity="warning")
+            return
         self._close_and_exit()
 
     def _close_and_exit(self) -> None:
+        if self.session is None:
+            self.exit(0)
+            return
+        self.notify("closing the robot link…", timeout=5)
+        self._close_in_background()
+
+    @work(thread=True, exclusive=True, group="close")
+    def _close_in_background(self) -> None:
         self._close_session()
-        self.exit(0)
+        self.call_from_thread(self.exit, 0)
 
     def _close_session(self) -> None:
         session, self.session = self.session, None
