@@ -24,7 +24,7 @@ HELP_TEXT = """\
 [b]Outcome[/b]    s success  f fall  i invalid (reason)  a aborted  enter confirm
 [b]Reset[/b]      enter when the robot is back at the start line
 [b]Summary[/b]    a run the analysis   f2 results browser   ctrl+n new session
-[b]Results[/b]    enter drill into a session / trial   escape back up
+[b]Results[/b]    enter drill into a session / trial   escape back up   f5 reload
 """
 
 
