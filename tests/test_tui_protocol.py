@@ -231,3 +231,40 @@ async def test_preflight_override_is_logged_and_the_runner_still_refuses_a_silen
     override = next(e for e in store.events(session_id) if e.kind == "preflight_override")
     assert "/joint_states: silent" in override.payload
     assert [t.state for t in store.trials(session_id)] == ["ready"]
+
+
+async def test_a_session_quit_after_one_trial_resumes_at_the_next_attempt(robot_dir, store, ros_env, tmp_path):
+    config = short_robot(robot_dir, "sim-tui-resume", distance=0.6, capability=0.32)
+    with sim_for(config, ros_env, tmp_path):
+        first = I3saApp(store=store, robot="sim-tui-resume", operator="tester")
+        async with first.run_test() as pilot:
+            await open_session(pilot, first)
+            session_id = first.session.session_id
+            await start_trial(pilot, first)
+            await wait_for(pilot, lambda: isinstance(first.screen, OutcomeModal) and first.screen.prefilled, 60,
+                           "the outcome modal")
+            await pilot.press("s", "enter")
+            await wait_for(pilot, lambda: isinstance(first.screen, ResetModal), 20, "the reset confirmation")
+            await pilot.press("enter")
+            await wait_for(pilot, lambda: first.screen is first.trial_screen and first.trial_screen.phase == "ready",
+                           20, "the next trial ready")
+            await pilot.press("ctrl+q")
+            await wait_for(pilot, lambda: not first.is_running, 30, "the app to quit")
+        again = I3saApp(store=store, operator="tester")
+        async with again.run_test() as pilot:
+            await wait_for(pilot, lambda: isinstance(again.screen, StartScreen), what="the start screen")
+            table = again.screen.query_one("#resumable")
+            await wait_for(pilot, lambda: table.row_count == 1, 10, "the unfinished session listed")
+            assert table.get_row_at(0)[:5] == [session_id, "sim-tui-resume", "tester", "30 %", "2"]
+            await pilot.press("ctrl+r")
+            await wait_for(pilot, lambda: isinstance(again.screen, PreflightScreen) and again.screen.view.ready, 60,
+                           "the resumed session's pre-flight")
+            await pilot.press("enter")
+            await wait_for(pilot, lambda: again.screen is again.trial_screen and again.trial_screen.phase == "ready",
+                           20, "the trial screen of the resumed session")
+            heading = str(again.trial_screen.query_one("#next-trial").render())
+            assert again.session.session_id == session_id
+            assert "attempt 2 (trial 2)" in heading
+            await pilot.press("ctrl+q")
+            await wait_for(pilot, lambda: not again.is_running, 30, "the app to quit")
+    assert [(t.outcome, t.state) for t in store.trials(session_id)] == [("success", "reset"), (None, "ready")]
