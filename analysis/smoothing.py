@@ -11,10 +11,12 @@ the slope of a least-squares quadratic (Savitzky–Golay, on the real sample tim
 the samples whose whole window lies inside the run (the run covering its samples ± half a sample interval);
 elsewhere, and in runs shorter than 2w, NaN. w is set in seconds from a cut-off frequency: the continuous
 window's derivative gain is 3(sin x − x cos x)/x³ with x = 2πfw, −3 dB at x = 1.8148, so w = 0.2888 / f_c;
-f_c = 6 Hz (w = 48 ms), the project's gait-kinematics cut-off (`analysis.preprocess`). Everything is in
-seconds, so 50 Hz and 1 kHz recordings of one motion give the same derivative. Why not the spline: I3SA's
+f_c = 6 Hz (w = 48 ms), the project's gait-kinematics cut-off (`analysis.preprocess`): it keeps the real ~3 Hz
+sway of d_BF in swing, and its 96 ms window fits in a double support (below ~2.4 Hz it no longer does; the
+figure grows with f_c, docs/reemc-table2.md §3). Everything is in seconds, so 50 Hz and 1 kHz recordings of one
+motion give the same derivative (within a few % below the cut-off). Why not the spline: I3SA's
 csaps p = 0.99 at 50 Hz is a 1.3 Hz low-pass whose boundary zone (±0.4 s) is longer than a double support
-(0.12–0.28 s on REEM-C), so per phase it returns close to the least-squares line of the run (its end
+(0.04–0.30 s on REEM-C), so per phase it returns close to the least-squares line of the run (its end
 derivatives set by the natural end conditions), not a rate; `piecewise_derivative` keeps it to reproduce I3SA.
 """
 

@@ -45,3 +45,20 @@ def test_summary_mean_and_sd():
     rows = [dict.fromkeys(TABLE2_KEYS, v) for v in (1.0, 2.0, 4.0)]
     s = summarise_table2(rows)
     assert np.isclose(s["min_d_bf"]["mean"], 7 / 3) and np.isclose(s["min_d_bf"]["sd"], np.std([1, 2, 4], ddof=1))
+
+
+def test_max_dd_bf_is_signed_and_skips_unsupported_samples():
+    """The FPE only moving outward gives a negative maximum (not |·|); NaN (no supported derivative) is skipped."""
+    n = 100
+    series = {k: np.zeros(n) for k in ("d_bp", "d_bc", "d_bf", "am_x", "am_y", "am_z")}
+    cycle = Cycle(start=10, td_r=30, to_l=40, td_l=70, stop=80)
+    dd = np.full(n, np.nan)
+    dd[12:28] = np.linspace(-0.4, -0.1, 16)  # right swing, phase ends unsupported
+    dd[32:38] = -0.05  # DS after TD_R
+    dd[45] = 0.3  # SS-R: outside the window
+    row = table2_row(series | {"dd_bf": dd}, cycle)
+    assert row["max_dd_bf"] == -0.05
+    row = table2_row(series | {"dd_bf": np.full(n, np.nan)}, cycle)
+    assert np.isnan(row["max_dd_bf"])
+    summary = summarise_table2([row, dict(row, max_dd_bf=0.2)])["max_dd_bf"]
+    assert summary["n"] == 1 and summary["mean"] == 0.2 and np.isnan(summary["sd"])
