@@ -128,6 +128,7 @@ class SessionRunner:
         self._tap: queue.SimpleQueue = queue.SimpleQueue()
         self._closing = threading.Event()
         self._threads: list[threading.Thread] = []
+        self._stops: list[Future] = []
         self._lock = threading.RLock()
         topics = self.config.topics
         self._wrench_topics = {topics.left_wrench.name: "left", topics.right_wrench.name: "right"}
@@ -262,6 +263,11 @@ class SessionRunner:
             except Exception:  # noqa: BLE001 - closing goes on regardless
                 pass
         self._submit(self._close_recorder).result(timeout=timeout)
+        for stop in list(self._stops):  # a stop still on its way must reach the robot before the link goes
+            try:
+                stop.result(timeout=self.timeouts.stop + 1.0)
+            except Exception:  # noqa: BLE001 - reported by its StopSent/Fault events
+                pass
         self._closing.set()
         self._actions.put(None)
         for thread in self._threads:
@@ -502,6 +508,7 @@ class SessionRunner:
                 self._emit(Fault("stop_failed", result.message, self.current.trial_id if self.current else None))
             future.set_result(result)
 
+        self._stops.append(future)
         threading.Thread(target=send, name="runner-stop", daemon=True).start()
         return future
 
