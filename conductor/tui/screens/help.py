@@ -12,19 +12,19 @@ from conductor.tui.widgets.key_bar import KeyBar
 
 HELP_TEXT = """\
 [b]Everywhere[/b]
-  ctrl+s   STOP: send the robot's stop command now; during a trial this ends the recording
-           and asks for the outcome
-  ? / f1   this help          ctrl+q  quit (stops a running trial first)
-
-[b]Start[/b]      ctrl+n new session   ctrl+r resume highlighted   f2 results browser
-           tab moves between the robot list, the fields and the unfinished sessions
-[b]Pre-flight[/b] enter start protocol (all required topics ok)   o override (logged)
-           r re-check   escape back
-[b]Trial[/b]      1 2 3 tick the checklist   enter start the trial   n add a note
-[b]Outcome[/b]    s success  f fall  i invalid (reason)  a aborted  enter confirm
-[b]Reset[/b]      enter when the robot is back at the start line
-[b]Summary[/b]    a run the analysis   f2 results browser   ctrl+n new session
-[b]Results[/b]    enter drill into a session / trial   escape back up   f5 reload
+  ctrl+s      STOP: the robot's stop command, now; during a trial it
+              also ends the recording and asks for the outcome
+  ? or f1     this help        ctrl+q  quit (stops a trial first)
+[b]Start[/b]       ctrl+n new session  ctrl+r resume  f2 results browser
+            tab: robot list -> fields -> unfinished sessions
+[b]Pre-flight[/b]  enter start (all required topics ok)  o override (logged)
+            r re-check  escape back to the start
+[b]Trial[/b]       1 2 3 tick the checklist  enter start the trial  n note
+[b]Outcome[/b]     s success  f fall  i invalid (reason)  a aborted
+            enter confirm (the monitor's detection is preselected)
+[b]Reset[/b]       enter once the lift has the robot back at the start line
+[b]Summary[/b]     a analyse  f2 results browser  ctrl+n new session
+[b]Results[/b]     enter open session / trial  escape back up  f5 reload
 """
 
 

@@ -18,9 +18,9 @@ from conductor.tui.widgets.key_bar import KeyBar
 
 
 def score_cell(s: queries.SessionSummary) -> str:
-    """`35 %, ended 40 %/3` from the stored score fields."""
+    """`35 % end 40/3` (highest ratio completed; ratio and attempt where it ended) from the stored score."""
     best = f"{round(s.highest_ratio * 100)} %" if s.highest_ratio is not None else "–"
-    end = f", ended {round(s.ended_ratio * 100)} %/{s.ended_attempt}" if s.ended_ratio is not None else ""
+    end = f" end {round(s.ended_ratio * 100)}/{s.ended_attempt}" if s.ended_ratio is not None else ""
     return best + end
 
 
@@ -66,7 +66,7 @@ class ResultsScreen(Screen):
         table = self.query_one("#sessions", DataTable)
         table.clear()
         for s in rows:
-            date = (s.started_at or "")[:16].replace("T", " ")
+            date = (s.started_at or "")[5:16].replace("T", " ")
             table.add_row(date, s.robot, s.operator, s.state, str(s.trials), score_cell(s), key=s.id)
         self.query_one("#sessions-box").border_subtitle = f"{len(rows)} session(s)"
 
