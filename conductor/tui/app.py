@@ -113,7 +113,10 @@ class I3saApp(App):
 
     @work(thread=True, group="session-call")
     def _log_override(self, problems: list[str]) -> None:
-        self.session.log_override(problems)
+        try:
+            self.session.log_override(problems)
+        except Exception as exc:  # noqa: BLE001 - the operator must know the override was not logged
+            self.call_from_thread(self.notify, f"override not logged: {exc}", severity="error", timeout=10)
 
     @work(thread=True, exclusive=True, group="progress")
     def _refresh_progress(self) -> None:
@@ -283,7 +286,11 @@ class I3saApp(App):
 
     @work(thread=True, group="session-call")
     def _save_note(self, text: str) -> None:
-        self.session.note(text)
+        try:
+            self.session.note(text)
+        except Exception as exc:  # noqa: BLE001 - the operator must know the note was not stored
+            self.call_from_thread(self.notify, f"note not saved: {exc}", severity="error", timeout=10)
+            return
         self.call_from_thread(self.notify, "note saved")
 
     # live data
