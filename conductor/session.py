@@ -13,7 +13,7 @@ UI-agnostic; a Textual app, `i3sa run --headless` and tests all drive it the sam
     runner.confirm_reset()              # AWAITING_RESET -> READY: reset service called, next trial set up
                                         #   (a failed reset service raises RunnerError: stays AWAITING_RESET)
     runner.note("tether touched the left arm")
-    runner.close()                      # stops a running trial (aborted), closes bag, link and store
+    runner.close()                      # sends stop (a running trial: aborted), closes bag, link and store
 
 Apart from `open`, `close` and `wait_until_ready`, every method returns at once. `start_trial`,
 `enter_outcome`, `confirm_reset` and `note` run on the runner's actor thread, in order, and return a
@@ -251,17 +251,19 @@ class SessionRunner:
         self.phase = Phase.READY
 
     def close(self, timeout: float = 10.0) -> None:
-        """End a running trial as aborted, close the bag, stop the threads, the link and the store."""
+        """Send stop (a running trial ends aborted), close the bag, stop the threads, the link and the store."""
         if self.phase is Phase.CLOSED:
             return
         if self.phase is Phase.RECORDING:
-            self._send_stop("conductor closed").result(timeout=self.timeouts.stop + 1)
+            self._send_stop("conductor closed")
             done = self._submit(lambda: self._end_trial(Outcome.ABORTED, "conductor closed during the trial",
                                                         record=True))
             try:
                 done.result(timeout=timeout)
             except Exception:  # noqa: BLE001 - closing goes on regardless
                 pass
+        else:
+            self._send_stop("conductor closed")
         self._submit(self._close_recorder).result(timeout=timeout)
         for stop in list(self._stops):  # a stop still on its way must reach the robot before the link goes
             try:
