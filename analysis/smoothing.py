@@ -112,11 +112,13 @@ def halfwidth_for_cutoff(cutoff: float) -> float:
     return CUTOFF_X / (2 * np.pi * cutoff)
 
 
-def _window_slopes(ts: np.ndarray, ys: np.ndarray, centres: np.ndarray, halfwidth: float) -> np.ndarray:
-    """Least-squares quadratic slope at ts[centres] over the samples within ± halfwidth (NaN if any is NaN)."""
-    tc = ts[centres]
-    lo = np.searchsorted(ts, tc - halfwidth * (1 + 1e-9), side="left")
-    hi = np.searchsorted(ts, tc + halfwidth * (1 + 1e-9), side="right")
+def _window_slopes(t: np.ndarray, y: np.ndarray, centres: np.ndarray, first: np.ndarray, stop: np.ndarray,
+                   halfwidth: float) -> np.ndarray:
+    """Least-squares quadratic slope at t[centres] over the samples within ± halfwidth and within [first, stop)
+    of each centre's run (NaN if any of them is NaN)."""
+    tc = t[centres]
+    lo = np.maximum(np.searchsorted(t, tc - halfwidth * (1 + 1e-9), side="left"), first)
+    hi = np.minimum(np.searchsorted(t, tc + halfwidth * (1 + 1e-9), side="right"), stop)
     moments = np.zeros((5, centres.size))
     rhs = np.zeros((3, centres.size))
     bad = np.zeros(centres.size, dtype=bool)
@@ -124,13 +126,16 @@ def _window_slopes(ts: np.ndarray, ys: np.ndarray, centres: np.ndarray, halfwidt
         j = lo + k
         used = j < hi
         jj = np.where(used, j, centres)
-        u = np.where(used, (ts[jj] - tc) / halfwidth, 0.0)
-        yj = ys[jj]
+        u = np.where(used, (t[jj] - tc) / halfwidth, 0.0)
+        yj = y[jj]
         bad |= used & ~np.isfinite(yj)
         yj = np.where(used & np.isfinite(yj), yj, 0.0)
-        powers = np.vstack([used.astype(float), u, u**2, u**3, u**4])
-        moments += powers
-        rhs += powers[:3] * yj
+        power = used.astype(float)
+        for m in range(5):
+            moments[m] += power
+            if m < 3:
+                rhs[m] += power * yj
+            power = power * u
     normal = np.stack([moments[i:i + 3] for i in range(3)]).transpose(2, 0, 1)
     coef = np.linalg.solve(normal, rhs.T[..., None])[..., 0]
     slope = coef[:, 1] / halfwidth
@@ -153,10 +158,10 @@ def phase_slope(t: np.ndarray, y: np.ndarray, labels: np.ndarray, halfwidth: flo
     if 2 * np.floor(halfwidth / dt + 1e-6) + 1 < MIN_WINDOW_SAMPLES:
         raise ValueError(f"a ±{1000 * halfwidth:.0f} ms slope window holds fewer than {MIN_WINDOW_SAMPLES} samples at "
                          f"{1 / dt:.0f} Hz; widen it (lower the cut-off)")
-    for start, stop in runs(labels):
-        ts = t[start:stop]
-        fits = (ts - halfwidth >= ts[0] - dt / 2) & (ts + halfwidth <= ts[-1] + dt / 2)
-        centres = np.flatnonzero(fits)
-        if centres.size:
-            out[start + centres] = _window_slopes(ts, y[start:stop], centres, halfwidth)
+    bounds = np.array(runs(labels))
+    first = np.repeat(bounds[:, 0], bounds[:, 1] - bounds[:, 0])
+    stop = np.repeat(bounds[:, 1], bounds[:, 1] - bounds[:, 0])
+    centres = np.flatnonzero((t - halfwidth >= t[first] - dt / 2) & (t + halfwidth <= t[stop - 1] + dt / 2))
+    if centres.size:
+        out[centres] = _window_slopes(t, y, centres, first[centres], stop[centres], halfwidth)
     return out

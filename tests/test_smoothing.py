@@ -118,7 +118,8 @@ def test_short_phases_are_dropped_by_duration_not_sample_count():
 
 @pytest.mark.parametrize("seed", range(3))
 def test_max_slope_is_independent_of_the_sample_rate(seed):
-    """The same motion sampled at 50 Hz and 500 Hz gives the same per-phase maximum within 3 %."""
+    """The same motion sampled at 50 Hz and 500 Hz gives the same per-phase maximum within 1.5 % (reached ≤ 0.6 %;
+    a window of fixed sample count or a fixed, not rate-scaled spline λ miss by 5–70 %)."""
     rng = np.random.default_rng(seed)
     amp, freq, phase0 = rng.uniform(0.005, 0.02, 3), rng.uniform(0.5, 3.0, 3), rng.uniform(0, 2 * np.pi, 3)
 
@@ -134,7 +135,7 @@ def test_max_slope_is_independent_of_the_sample_rate(seed):
         d = phase_slope(t, y, labels, W)
         maxima.append([np.nanmax(d[labels == k]) for k in range(5)])
     scale = np.max(np.abs(maxima[1]))
-    np.testing.assert_allclose(maxima[0], maxima[1], atol=0.03 * scale)
+    np.testing.assert_allclose(maxima[0], maxima[1], atol=0.015 * scale)
 
 
 def test_phase_slope_gain_is_minus_3_db_at_the_cut_off():
