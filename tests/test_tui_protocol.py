@@ -6,6 +6,7 @@ run's private ROS 2 domain; the database is checked afterwards for exactly the t
 
 from __future__ import annotations
 
+import json
 import queue
 from pathlib import Path
 
@@ -157,7 +158,9 @@ async def test_stop_key_from_any_screen_reaches_the_sim_and_quit_stops_first(rob
                                "the robot at rest after the stop")
                 await pilot.press("enter")
                 await wait_for(pilot, lambda: isinstance(app.screen, screen_type), 10, "the screen open before")
-                if key:
+                if key == "n":  # the note typed while the robot was stopped is kept
+                    await pilot.press(*"tether ok", "enter")
+                elif key:
                     await pilot.press("escape")
             await start_trial(pilot, app)
             await pilot.press("ctrl+q")
@@ -170,6 +173,8 @@ async def test_stop_key_from_any_screen_reaches_the_sim_and_quit_stops_first(rob
     assert [t.outcome for t in trials] == ["aborted"] * 4
     assert [t.detected_outcome for t in trials] == ["aborted"] * 4
     assert app.stops_sent == 3
+    notes = [json.loads(e.payload)["text"] for e in store.events(session_id) if e.kind == "note"]
+    assert notes == ["tether ok"]
 
 
 async def next_stop(pilot, events: queue.Queue) -> StopSent:
