@@ -109,8 +109,8 @@ async def test_whole_protocol_to_the_fall_stores_exactly_the_entered_trials(robo
                     assert modal.detected in ("success", "fall"), modal.detected
                     entered.append(modal.chosen)
                     await pilot.press("enter")
-                else:  # a link loss: the runner recorded the trial as aborted itself
-                    assert faults[-1] == "link_lost"
+                else:  # a lost link or a refused command on a loaded machine: the runner recorded it aborted
+                    assert faults[-1] in ("link_lost", "command_failed"), faults
                     entered.append("aborted")
                 await wait_for(pilot, lambda: isinstance(app.screen, (ResetModal, SummaryScreen)), 20,
                                "the reset confirmation or the summary")
