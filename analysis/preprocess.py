@@ -13,7 +13,9 @@
   the rate; the spline then acts like a low-pass 1 / (1 + λ' ω⁴). By default λ' = (2π · 6 Hz)^-4, a 6 Hz
   cut-off (the usual one for gait kinematics; walking content is below ~5 Hz). GCV (`lam=None`) is available
   but costs ~0.5 ms per sample, too slow for 1 kHz recordings. `reference_lambda` gives the reference's
-  csaps(smooth=0.99) at its 50 Hz (a ~1.3 Hz cut-off), which the pipeline uses for d/dt d_BF as I3SA did.
+  csaps(smooth=0.99) at its 50 Hz (a ~1.3 Hz cut-off), which the pipeline passes for
+  the reference's optional d/dt d_BF spline (`IndicatorConfig.dd_bf_method="spline"`); the default is
+  `smoothing.phase_slope`.
 - Torques: `pin.rnea` per sample where not recorded (tau[:6] is then the residual base wrench).
 """
 
