@@ -13,7 +13,6 @@ import subprocess
 import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from importlib import metadata
 from pathlib import Path
 
 from conductor.result_keys import RUN_FAILED, RUN_OK
@@ -47,16 +46,10 @@ Analyzer = Callable[[str, Sequence[TrialInput]], SessionAnalysis]
 
 
 def analysis_version() -> str:
-    """The analysis code's version: `analysis.__version__` if it declares one, else the i3sa distribution's."""
+    """The analysis code's version (`analysis.__version__`), stamped on every stored run."""
     import analysis
 
-    version = getattr(analysis, "__version__", None)
-    if version:
-        return str(version)
-    try:
-        return metadata.version("i3sa")
-    except metadata.PackageNotFoundError:
-        return "0"
+    return analysis.__version__
 
 
 def trial_inputs(session: Session) -> list[TrialInput]:
