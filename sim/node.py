@@ -35,7 +35,10 @@ from sim.trajectory import Trial, generate_walk, held, standing, stop_walk
 TICK = 0.02
 STOP_MARGIN = 0.1
 STATUS_PERIOD = 1.0
-SENSOR_QOS = QoSProfile(depth=200, reliability=ReliabilityPolicy.RELIABLE)
+SENSOR_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+# A backlog (after a long plan or a stall) is published in slices of this many grid samples, every sensor per
+# slice, so that no topic's burst comes near the queue depth and no topic waits behind the others.
+MAX_BATCH = 50
 STATUS_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 WORLD = "world"
 
@@ -271,6 +274,7 @@ class WalkingController:
             seg = self.segment
             end = seg.g0 + len(seg.trial) - 1
             upto = min(g_now, end) if len(seg.trial) > 1 else g_now
+            upto = min(upto, self.g_last + MAX_BATCH)
             if upto > self.g_last:
                 self._publish(seg, self.g_last + 1, upto)
                 self.g_last = upto
