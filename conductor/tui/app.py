@@ -212,6 +212,10 @@ class I3saApp(App):
             progress, self._pending_reset = self._pending_reset, None
             self._ask_reset(progress)
 
+    def on_stop_answered(self, message: messages.StopAnswered) -> None:
+        if message.success:
+            self.notify(f"robot: {message.message}", title="STOP", timeout=5)
+
     def on_health_update(self, message: messages.HealthUpdate) -> None:
         if self.trial_screen is not None:
             self.trial_screen.update_health(message.topics)

@@ -58,3 +58,12 @@ class OutcomeRecordedByRunner(Message):
         super().__init__()
         self.outcome = outcome
         self.reason = reason
+
+
+class StopAnswered(Message):
+    """The robot's answer to a stop command (a failed stop also comes as a Fault)."""
+
+    def __init__(self, success: bool, message: str) -> None:
+        super().__init__()
+        self.success = success
+        self.message = message

@@ -30,7 +30,7 @@ LIVE_BUFFER = 600
 
 def live_reading(event: ev.Live) -> LiveReading:
     """The panel's reading of one runner Live event."""
-    return LiveReading(event.elapsed_s, event.touchdowns, event.tilt_deg, event.cop_margin_m)
+    return LiveReading(event.elapsed_s, event.touchdowns, event.tilt_deg, event.cop_margin_m, event.controller_status)
 
 
 def topic_views(event: ev.TopicHealth, types: dict[str, str]) -> tuple[TopicView, ...]:
@@ -90,7 +90,11 @@ class SessionAdapter:
         elif isinstance(event, ev.TrialStarted):
             self.post(messages.TrialStarted(event.command))
         elif isinstance(event, ev.TrialEnded):
-            self.post(messages.TrialEnded(event.detected.value, event.reason))
+            recorded = sum(event.counts.values())
+            self.post(messages.TrialEnded(event.detected.value,
+                                          f"{event.reason}; {event.duration_s:.1f} s, {recorded} messages recorded"))
+        elif isinstance(event, ev.StopSent):
+            self.post(messages.StopAnswered(event.success, event.message))
         elif isinstance(event, ev.Fault):
             self.post(messages.Fault(event.fault, event.message))
         elif isinstance(event, ev.OutcomeRecorded):

@@ -23,6 +23,8 @@ class LiveReading:
     tilt_deg: float
     cop_margin: float | None
     """CoP distance to the base-of-support edge, m, positive inside; None while no foot is loaded."""
+    robot_status: str | None = None
+    """What the walking controller reports (`walking`, `done`, `fallen`), None without a status topic."""
 
 
 class LivePanel(Vertical):
@@ -82,7 +84,8 @@ class LivePanel(Vertical):
         else:
             margin = "–" if r.cop_margin is None else f"{r.cop_margin * 100:+.1f} cm"
             low = f" (min {min(self._margins):+.1f})" if self._margins else ""
-            text = (f"status   {self.status}\nelapsed  {r.elapsed:6.2f} s\n"
+            robot = f" ({r.robot_status})" if r.robot_status else ""
+            text = (f"status   {self.status}{robot}\nelapsed  {r.elapsed:6.2f} s\n"
                     f"touch-downs  {r.touchdowns} / {self.expected_steps}\n"
                     f"tilt     {r.tilt_deg:5.1f}°\nCoP–BoS  {margin}{low}")
         self.query_one("#live-figures", Static).update(text)
