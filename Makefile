@@ -18,17 +18,17 @@ bench: $(STAMP)
 venv: $(STAMP)
 
 # A sourced system ROS 2 (/opt/ros/jazzy) provides rclpy: use it and skip the ros-jazzy-* wheels.
+# uv installs the ~200 MB of wheels several times faster than pip; pip is the fallback.
 $(STAMP): pyproject.toml
 	@if python3 -c "import rclpy" 2>/dev/null; then \
-	    echo "i3sa: using the system rclpy"; \
-	    test -x $(PY) || python3 -m venv --system-site-packages $(VENV); \
-	    $(PY) -m pip install -q --upgrade pip; \
-	    $(PY) -m pip install -q -e ".[dev]"; \
+	    echo "i3sa: using the system rclpy"; venvopt=--system-site-packages; extras=".[dev]"; \
 	else \
-	    test -x $(PY) || python3 -m venv $(VENV); \
-	    $(PY) -m pip install -q --upgrade pip; \
-	    $(PY) -m pip install -q -e ".[dev,ros]"; \
-	fi
+	    venvopt=; extras=".[dev,ros]"; \
+	fi; \
+	test -x $(PY) || python3 -m venv $$venvopt $(VENV) || exit 1; \
+	echo "i3sa: installing into $(VENV) (first use takes a while)"; \
+	if $(PY) -m pip install -q uv 2>/dev/null && $(VENV)/bin/uv pip install -q --python $(PY) -e "$$extras"; then :; \
+	else $(PY) -m pip install -q --upgrade pip && $(PY) -m pip install -q -e "$$extras" || exit 1; fi
 	@touch $(STAMP)
 
 clean:
