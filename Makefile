@@ -25,10 +25,12 @@ $(STAMP): pyproject.toml
 	else \
 	    venvopt=; extras=".[dev,ros]"; \
 	fi; \
-	test -x $(PY) || python3 -m venv $$venvopt $(VENV) || exit 1; \
+	test -x $(PY) || python3 -m venv --without-pip $$venvopt $(VENV) || exit 1; \
 	echo "i3sa: installing into $(VENV) (first use takes a while)"; \
-	if $(PY) -m pip install -q uv 2>/dev/null && $(VENV)/bin/uv pip install -q --python $(PY) -e "$$extras"; then :; \
-	else $(PY) -m pip install -q --upgrade pip && $(PY) -m pip install -q -e "$$extras" || exit 1; fi
+	if python3 -m pip install -q --target $(VENV)/.uv uv 2>/dev/null \
+	    && $(VENV)/.uv/bin/uv pip install -q --python $(PY) pip -e "$$extras"; then :; \
+	else $(PY) -m ensurepip -q && $(PY) -m pip install -q --upgrade pip && $(PY) -m pip install -q -e "$$extras" \
+	    || exit 1; fi
 	@touch $(STAMP)
 
 clean:
