@@ -14,13 +14,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import stats
+from scipy.special import stdtrit
 
 from analysis.cycles import SAMPLES, Cycle
-
-TABLE2_KEYS = ("min_d_bp", "min_d_bc", "min_d_bf", "max_dd_bf", "max_abs_am_x", "max_abs_am_y", "max_abs_am_z")
-CURVE_NAMES = ("d_bp", "d_bc", "d_bf", "dd_bf", "am_x", "am_y", "am_z", "fpe_projection_error",
-               "foot_omega_x", "foot_omega_y", "orbital_energy_x", "orbital_energy_y")
+from analysis.names import TABLE2_KEYS
 
 
 def indicator_series(ind) -> dict[str, np.ndarray]:
@@ -73,7 +70,7 @@ def band(curves: np.ndarray, level: float = 0.95) -> Band:
         mean = np.where(n > 0, total / np.maximum(n, 1), np.nan)
         dev = np.where(np.isfinite(curves), curves - mean, 0.0)
         sd = np.where(n > 1, np.sqrt(np.sum(dev**2, axis=0) / np.maximum(n - 1, 1)), np.nan)
-        tq = np.where(n > 1, stats.t.ppf(0.5 + level / 2, np.maximum(n - 1, 1)), np.nan)
+        tq = np.where(n > 1, stdtrit(np.maximum(n - 1, 1), 0.5 + level / 2), np.nan)
         half = tq * sd / np.sqrt(np.maximum(n, 1))
     return Band(mean, sd, mean - half, mean + half, n)
 

@@ -15,7 +15,7 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from analysis.aggregate import TABLE2_KEYS
+from analysis.names import TABLE2_KEYS
 
 TABLE2_UNITS = {"min_d_bp": ("cm", 100), "min_d_bc": ("cm", 100), "min_d_bf": ("cm", 100), "max_dd_bf": ("cm/s", 100),
                 "max_abs_am_x": ("1/s", 1), "max_abs_am_y": ("1/s", 1), "max_abs_am_z": ("1/s", 1)}

@@ -18,9 +18,9 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from analysis.aggregate import CURVE_NAMES, TABLE2_KEYS
 from analysis.cycles import SAMPLES
 from analysis.gait_events import write_gait_events
+from analysis.names import CURVE_NAMES, TABLE2_KEYS
 
 
 def _clean(value: float) -> float:

@@ -27,6 +27,7 @@ from analysis.events import CONTACT_THRESHOLD, MIN_DURATION, ContactEvents, cont
 from analysis.gait_events import GaitEvents, events_to_contacts
 from analysis.indicators import IndicatorConfig, WrenchConvention, compute_indicators
 from analysis.model import ModelError, RobotModel, eb_hum_bench_soles, robot_model_from_config
+from analysis.names import CURVE_NAMES
 from analysis.phases import Phase
 from analysis.preprocess import imu_mounting, preprocess, reference_lambda
 from analysis.sources import is_csv_folder, read_source
@@ -235,7 +236,7 @@ def analyze_level(results: Sequence[TrialResult]) -> LevelResult:
     """Pool the cycles of the successful trials of one level; keep its (first) fall trial apart."""
     ok = [r for r in results if r.outcome == SUCCESS]
     falls = [r for r in results if r.outcome == FALL]
-    names = agg.CURVE_NAMES
+    names = CURVE_NAMES
     pooled = {n: np.concatenate([r.curves[n] for r in ok if r.curves[n].size], axis=0) if any(r.curves[n].size for r in ok)
               else np.zeros((0, SAMPLES)) for n in names}
     rows = [row for r in ok for row in r.table2]

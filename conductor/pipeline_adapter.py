@@ -16,10 +16,10 @@ from functools import lru_cache
 
 import numpy as np
 
+from analysis.names import TABLE2_KEYS
 from analysis.pipeline import AnalysisSettings, LevelResult, TrialResult, analyze_level, analyze_trial, load_model
 from analysis.sources import read_source
 from analysis.sources.bag import BagTopics
-from conductor.result_keys import TABLE2_KEYS
 from conductor.session_analysis import Band, FallCurve, LevelAnalysis, SessionAnalysis, TrialAnalysis
 
 

@@ -12,9 +12,8 @@ import math
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 
-from conductor.result_keys import (
-    CURVES_KEY, CYCLES_KEY, FALL_CURVES_KEY, RUN_OK, SCOPE_LEVEL, SCOPE_TRIAL, TABLE2_KEYS, version_key,
-)
+from analysis.names import TABLE2_KEYS
+from conductor.result_keys import CURVES_KEY, CYCLES_KEY, FALL_CURVES_KEY, RUN_OK, SCOPE_LEVEL, SCOPE_TRIAL, version_key
 
 Curve = tuple[float, ...]
 

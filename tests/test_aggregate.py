@@ -3,8 +3,9 @@
 import numpy as np
 from scipy import stats
 
-from analysis.aggregate import TABLE2_KEYS, band, summarise_table2, table2_row
+from analysis.aggregate import band, summarise_table2, table2_row
 from analysis.cycles import Cycle
+from analysis.names import TABLE2_KEYS
 
 
 def test_band_is_the_t_interval_of_the_mean():

@@ -7,8 +7,8 @@ import pytest
 import yaml
 
 from analysis import synthetic_trial as st
-from analysis.aggregate import TABLE2_KEYS
 from analysis.cli import Progress, main
+from analysis.names import TABLE2_KEYS
 
 
 @pytest.fixture(scope="module")

@@ -15,12 +15,12 @@ import yaml
 from analysis import synthetic_trial as st
 from analysis.base_coordinates import BASE_COLUMNS
 from analysis.gait_events import KEYS as GAIT_KEYS
+from analysis.names import TABLE2_KEYS
 from analysis.pipeline import load_model
 from conductor.analysis_service import analyze_session
 from conductor.eurobench.csv_files import table
 from conductor.eurobench.dataset import ExportError, export_session
 from conductor.ranking import latest_run
-from conductor.result_keys import TABLE2_KEYS
 from conductor.session_analysis import stored_levels
 from db.store import Store
 from robot_config import load_robot_config

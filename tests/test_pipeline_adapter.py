@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 
 from analysis import synthetic_trial as st
+from analysis.names import TABLE2_KEYS
 from analysis.pipeline import analyze_level, analyze_trial, load_model
 from conductor.ranking import latest_run
-from conductor.result_keys import TABLE2_KEYS
 from conductor.session_analysis import stored_levels, stored_trials
 from db.store import Store
 from robot_config import load_robot_config

@@ -25,6 +25,7 @@ from pathlib import Path
 import yaml
 
 from analysis.gait_events import write_gait_events
+from analysis.names import TABLE2_KEYS
 from analysis.pi_export import pi_vector, write_pi
 from analysis.pipeline import AnalysisSettings, load_model
 from conductor.analysis_service import robot_config_ref, trial_inputs
@@ -33,7 +34,6 @@ from conductor.eurobench.lua_writer import lua_model_text
 from conductor.eurobench.robot_files import reference_robot_yaml, robot_info_yaml
 from conductor.eurobench.trial_series import trial_series
 from conductor.queries import load_session
-from conductor.result_keys import TABLE2_KEYS
 from conductor.session_analysis import latest_run, stored_levels, stored_trials
 from robot_config import load_robot_config
 

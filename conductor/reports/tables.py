@@ -11,8 +11,9 @@ import io
 import math
 from collections.abc import Sequence
 
+from analysis.names import TABLE2_KEYS
 from conductor.queries import LevelRow
-from conductor.result_keys import TABLE2_KEYS, TABLE2_LABELS
+from conductor.result_keys import TABLE2_LABELS
 from conductor.session_analysis import LevelAnalysis
 
 PAPER_SCALE = {"m": (100.0, "cm"), "m/s": (100.0, "cm/s"), "1/s": (1.0, "1/s")}

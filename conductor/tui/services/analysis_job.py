@@ -9,7 +9,8 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from conductor.result_keys import CYCLES_KEY, RUN_FAILED, SCOPE_LEVEL, TABLE2_KEYS
+from analysis.names import TABLE2_KEYS
+from conductor.result_keys import CYCLES_KEY, RUN_FAILED, SCOPE_LEVEL
 from db.store import Store
 
 TO_DISPLAY = (100.0, 100.0, 100.0, 100.0, 1.0, 1.0, 1.0)
