@@ -213,7 +213,7 @@ async def test_link_loss_shows_a_fault_at_once_and_the_trial_is_recorded_aborted
     assert (trial.outcome, trial.detected_outcome) == ("aborted", "aborted")
 
 
-async def test_preflight_override_is_logged_and_the_runner_still_refuses_a_silent_robot(robot_dir, store):
+async def test_preflight_override_is_logged_and_lets_the_trial_start(robot_dir, store):
     short_robot(robot_dir, "sim-tui-nobody", distance=0.6, capability=0.32)  # no sim: every topic is silent
     app = I3saApp(store=store, robot="sim-tui-nobody", operator="tester")
     async with app.run_test(notifications=True) as pilot:
@@ -230,12 +230,12 @@ async def test_preflight_override_is_logged_and_the_runner_still_refuses_a_silen
         await wait_for(pilot, lambda: any(e.kind == "preflight_override" for e in store.events(session_id)), 10,
                        "the logged override")
         await pilot.press("1", "2", "3", "enter")
-        await wait_for(pilot, lambda: any("trial not started" in n.message for n in app._notifications), 20,
-                       "the runner's refusal")
-        assert app.trial_screen.phase == "ready"
+        await wait_for(pilot, lambda: isinstance(app.screen, FaultModal), 30, "the fault of the absent robot")
     override = next(e for e in store.events(session_id) if e.kind == "preflight_override")
     assert "/joint_states: silent" in override.payload
-    assert [t.state for t in store.trials(session_id)] == ["ready"]
+    started = [e for e in store.events(session_id) if e.kind == "trial_started"]
+    assert started and "/joint_states" in started[0].payload, "the trial must record what was overridden"
+    assert store.trials(session_id)[0].state != "ready"
 
 
 async def test_a_session_quit_after_one_trial_resumes_at_the_next_attempt(robot_dir, store, ros_env, tmp_path):

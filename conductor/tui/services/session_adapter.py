@@ -57,6 +57,7 @@ class SessionAdapter:
         self._health: tuple[TopicView, ...] = ()
         self._lock = threading.Lock()
         self._operator_outcome = threading.Event()
+        self.overridden = False  # the operator overrode a failed pre-flight: trials start despite it
         runner.subscribe(self._on_event)
 
     @property
@@ -121,6 +122,7 @@ class SessionAdapter:
 
     def log_override(self, problems: Sequence[str]) -> None:
         """Store (and publish on /i3sa/events) that the operator overrode a failed pre-flight."""
+        self.overridden = True
         self.store.add_event(self.session_id, "preflight_override", {"problems": list(problems)})
         self.runner.link.publish_event(json.dumps({"kind": "preflight_override", "session": self.session_id,
                                                    "problems": list(problems)}))
@@ -130,8 +132,8 @@ class SessionAdapter:
         return session_progress(self.store, self.session_id)
 
     def start_trial(self) -> None:
-        """Open the bag and send the walk command; raises the runner's refusal."""
-        self.runner.start_trial().result(timeout=CALL_TIMEOUT_S)
+        """Open the bag and send the walk command; raises the runner's refusal (none after an override)."""
+        self.runner.start_trial(override=self.overridden).result(timeout=CALL_TIMEOUT_S)
 
     def stop(self, reason: str) -> None:
         """Send the stop command now (returns at once; the runner ends a recording trial)."""
