@@ -187,9 +187,23 @@ def _level_of(meta: dict[str, str], settings: AnalysisSettings, leg_length: floa
     return ratio, step_length
 
 
-def analyze_trial(source: str | Path | TrialData, robot_config, model: RobotModel,
-                  settings: AnalysisSettings = AnalysisSettings()) -> TrialResult:
-    """Analyse one recording (path or `TrialData`) with a `robot_config.LoadedConfig` and its `RobotModel`."""
+@dataclass(frozen=True)
+class PreparedTrial:
+    """A recording read (`raw`), its contacts detected and its base pose and rates completed (`full`).
+
+    Every consumer of a recording's arrays starts from this (the analysis, the EUROBENCH export), so that they
+    all see the same resampling, contact events and preprocessing.
+    """
+
+    raw: TrialData
+    full: TrialData
+    events: ContactEvents
+    csv: bool
+
+
+def prepare_trial(source: str | Path | TrialData, robot_config, model: RobotModel,
+                  settings: AnalysisSettings = AnalysisSettings()) -> PreparedTrial:
+    """Read one recording (path or `TrialData`), detect its contacts and preprocess it (no torques)."""
     config = robot_config.config
     if isinstance(source, TrialData):
         trial, csv = source, source.meta.get("format") == "eurobench_csv"
@@ -203,6 +217,15 @@ def analyze_trial(source: str | Path | TrialData, robot_config, model: RobotMode
     if trial.imu is not None and not trial.has_base_pose:
         mounting = imu_mounting(model, config.topics.imu.frame, config.model.base_frame)
     full = preprocess(model, trial, events.left, events.right, torques=False, imu_mounting=mounting)
+    return PreparedTrial(trial, full, events, csv)
+
+
+def analyze_trial(source: str | Path | TrialData, robot_config, model: RobotModel,
+                  settings: AnalysisSettings = AnalysisSettings()) -> TrialResult:
+    """Analyse one recording (path or `TrialData`) with a `robot_config.LoadedConfig` and its `RobotModel`."""
+    config = robot_config.config
+    prepared = prepare_trial(source, robot_config, model, settings)
+    trial, full, events, csv = prepared.raw, prepared.full, prepared.events, prepared.csv
     ind_config = IndicatorConfig(
         leg_length=config.leg_length, norm_mass=config.mass, cp_variant=settings.cp_variant,
         fpe_solver=settings.fpe_solver, wrench=wrench_convention(robot_config, model, csv),

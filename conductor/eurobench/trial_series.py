@@ -1,7 +1,8 @@
 """One recording made ready for export: the arrays the analysis works on, in the forms the EUROBENCH files want.
 
-`trial_series()` reads the recording and completes it exactly as `analysis.pipeline.analyze_trial` does (same
-resampling rate, contact detection and preprocessing), so that the exported files analyse to the same figures.
+`trial_series()` reads and completes the recording with `analysis.pipeline.prepare_trial`, the same first steps
+as `analyze_trial` (resampling rate, contact detection, preprocessing), so the exported files analyse to the
+same figures.
 It adds what only the export needs: accelerations and torques (inverse dynamics where not recorded), the RBDL
 base coordinates, the foot wrenches moved to each sole centre in world axes (what the reference PI reads), and
 the CoM and centroidal angular momentum.
@@ -13,14 +14,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from analysis.events import detect_contacts
 from analysis.gait_events import GaitEvents
 from analysis.indicators import kinematic_samples
 from analysis.model import RobotModel
-from analysis.pipeline import AnalysisSettings, wrench_convention
+from analysis.pipeline import AnalysisSettings, prepare_trial, wrench_convention
 from analysis.preprocess import preprocess
-from analysis.sources import is_csv_folder, read_source
-from analysis.sources.bag import BagTopics
 from analysis.trial_data import Wrench
 from conductor.eurobench import base_coordinates as rbdl
 
@@ -64,13 +62,10 @@ def wrench_at_sole(w: Wrench, rot: np.ndarray, pos: np.ndarray, sole_pos: np.nda
 
 def trial_series(loaded, model: RobotModel, path, settings: AnalysisSettings = AnalysisSettings()) -> TrialSeries:
     """Read and complete one recording (bag or CSV folder) for export (module docstring)."""
-    config = loaded.config
-    trial = read_source(path, model.joint_names, BagTopics.from_config(config), settings.rate)
-    events = detect_contacts(trial.t, trial.left.force[:, 2], trial.right.force[:, 2], settings.threshold,
-                             settings.debounce)
-    full = preprocess(model, trial, events.left, events.right, torques=False)
+    prepared = prepare_trial(path, loaded, model, settings)
+    trial, full, events = prepared.raw, prepared.full, prepared.events
     dyn = preprocess(model, full, events.left, events.right, torques=True)
-    conv = wrench_convention(loaded, model, is_csv_folder(path))
+    conv = wrench_convention(loaded, model, prepared.csv)
     kin = kinematic_samples(model, full.q, full.v, conv)
     base = rbdl.coordinates(full.q[:, :7])
     base_rates = rbdl.rates(base, full.v[:, :6])
