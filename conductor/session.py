@@ -82,7 +82,7 @@ class Timeouts:
 
     command: float = 10.0
     stop: float = 1.0
-    reset: float = 3.0
+    reset: float = 10.0  # standing the robot up again can take a while (the sim plans it in the call)
     watch_period: float = 0.05
     live_period: float = 0.1
     health_period: float = 1.0
