@@ -57,6 +57,13 @@ def _header(mat: np.ndarray) -> tuple[np.ndarray, int] | None:
     return sec * 1_000_000_000 + nsec, end
 
 
+def _stamped(raws: list[bytes]) -> tuple[np.ndarray, np.ndarray, int] | None:
+    """(message matrix, stamps in ns, payload offset after the header) of same-length stamped messages, or None."""
+    mat = _matrix(raws)
+    head = _header(mat) if mat is not None else None
+    return None if head is None else (mat, *head)
+
+
 def _string_end(mat: np.ndarray, pos: int) -> int:
     pos = _align(pos, 4)
     return pos + 4 + _u32(mat, pos)
@@ -64,11 +71,10 @@ def _string_end(mat: np.ndarray, pos: int) -> int:
 
 def decode_wrench(raws: list[bytes]):
     """WrenchStamped -> (stamps, {'force', 'torque'}) or None."""
-    mat = _matrix(raws)
-    head = _header(mat) if mat is not None else None
-    if head is None:
+    stamped = _stamped(raws)
+    if stamped is None:
         return None
-    stamps, pos = head
+    mat, stamps, pos = stamped
     pos = _align(pos, 8)
     if HEADER_BYTES + pos + 48 != mat.shape[1]:
         return None
@@ -78,11 +84,10 @@ def decode_wrench(raws: list[bytes]):
 
 def decode_imu(raws: list[bytes]):
     """Imu -> (stamps, {'orientation', 'angular_velocity', 'linear_acceleration'}) or None."""
-    mat = _matrix(raws)
-    head = _header(mat) if mat is not None else None
-    if head is None:
+    stamped = _stamped(raws)
+    if stamped is None:
         return None
-    stamps, pos = head
+    mat, stamps, pos = stamped
     pos = _align(pos, 8)
     if HEADER_BYTES + pos + 8 * 37 != mat.shape[1]:
         return None
@@ -93,11 +98,10 @@ def decode_imu(raws: list[bytes]):
 
 def decode_odometry(raws: list[bytes]):
     """Odometry -> (stamps, {'position', 'orientation', 'linear', 'angular'}) or None."""
-    mat = _matrix(raws)
-    head = _header(mat) if mat is not None else None
-    if head is None:
+    stamped = _stamped(raws)
+    if stamped is None:
         return None
-    stamps, pos = head
+    mat, stamps, pos = stamped
     end = _string_end(mat, pos)
     if HEADER_BYTES + end > mat.shape[1] or not _same(mat, pos, end):
         return None
@@ -111,11 +115,10 @@ def decode_odometry(raws: list[bytes]):
 
 def decode_joint_states(raws: list[bytes]):
     """JointState with constant names -> (stamps, names, {'position', 'velocity'?, 'effort'?}) or None."""
-    mat = _matrix(raws)
-    head = _header(mat) if mat is not None else None
-    if head is None:
+    stamped = _stamped(raws)
+    if stamped is None:
         return None
-    stamps, pos = head
+    mat, stamps, pos = stamped
     pos = _align(pos, 4)
     count = _u32(mat, pos)
     names = []
@@ -152,11 +155,10 @@ def decode_joint_states(raws: list[bytes]):
 
 def decode_stamped_vector(raws: list[bytes], count: int = 3):
     """PointStamped / Vector3Stamped (a Header and `count` float64) -> (stamps, (n, count)) or None."""
-    mat = _matrix(raws)
-    head = _header(mat) if mat is not None else None
-    if head is None:
+    stamped = _stamped(raws)
+    if stamped is None:
         return None
-    stamps, pos = head
+    mat, stamps, pos = stamped
     pos = _align(pos, 8)
     if HEADER_BYTES + pos + 8 * count != mat.shape[1]:
         return None
