@@ -62,6 +62,16 @@ class Store:
         with self._sessions.begin() as orm:
             yield orm
 
+    def _update(self, model: type, key: Any, changes: dict[str, Any]) -> Any:
+        """Set `changes` on the row `key` of `model` and commit; KeyError when there is no such row."""
+        with self.unit() as orm:
+            row = orm.get(model, key)
+            if row is None:
+                raise KeyError(f"no {model.__tablename__[:-1]} {key}")
+            for name, value in changes.items():
+                setattr(row, name, value)
+            return row
+
     # robots
 
     def robot_for_config(self, name: str, text: str, path: str, leg_length: float, mass: float) -> Robot:
@@ -118,13 +128,7 @@ class Store:
         """Change fields of a session and commit at once."""
         if "state" in changes and changes["state"] not in SESSION_STATES:
             raise ValueError(f"unknown session state {changes['state']!r}; expected one of {SESSION_STATES}")
-        with self.unit() as orm:
-            session = orm.get(Session, session_id)
-            if session is None:
-                raise KeyError(f"no session {session_id}")
-            for key, value in changes.items():
-                setattr(session, key, value)
-            return session
+        return self._update(Session, session_id, changes)
 
     # trials
 
@@ -140,13 +144,7 @@ class Store:
         """Change fields of a trial (its state, outcome, times, bag...) and commit at once."""
         if "state" in changes and changes["state"] not in TRIAL_STATES:
             raise ValueError(f"unknown trial state {changes['state']!r}; expected one of {TRIAL_STATES}")
-        with self.unit() as orm:
-            trial = orm.get(Trial, trial_id)
-            if trial is None:
-                raise KeyError(f"no trial {trial_id}")
-            for key, value in changes.items():
-                setattr(trial, key, value)
-            return trial
+        return self._update(Trial, trial_id, changes)
 
     def get_trial(self, trial_id: int) -> Trial | None:
         with self.unit() as orm:
