@@ -14,7 +14,7 @@ from collections.abc import Callable
 
 from conductor.protocol import Outcome
 from conductor.session import Phase, RunnerError, SessionRunner
-from conductor.session_events import Fault, OutcomeRecorded, SessionEvent, SessionOpened, StopSent
+from conductor.session_events import Fault, LinkWarning, OutcomeRecorded, SessionEvent, SessionOpened, StopSent
 
 Print = Callable[[str], None]
 
@@ -26,6 +26,15 @@ def trial_line(event: OutcomeRecorded, detected: Outcome | None) -> str:
     reason = f" - {event.reason}" if event.reason else ""
     return (f"trial {t.trial_id}: level {t.level.index} ({t.level.percent} %) attempt {t.attempt} "
             f"#{t.trial_number}: {event.outcome.value}{seen}{reason}  [{t.bag_path}]")
+
+
+def stop_line(event: StopSent) -> str:
+    """One line per stop call: confirmed by the robot, or plainly not."""
+    attempt = f", attempt {event.attempt}" if event.attempt > 1 else ""
+    if event.success:
+        return f"stop confirmed by the robot ({event.reason}{attempt}): {event.message}"
+    more = "" if event.final else "; retrying"
+    return f"stop NOT confirmed ({event.reason}{attempt}): {event.message}{more}"
 
 
 class Autopilot:
@@ -54,7 +63,9 @@ class Autopilot:
         elif isinstance(event, Fault) and event.fault != "reset_failed":
             self.out(f"fault {event.fault}: {event.message}")
         elif isinstance(event, StopSent):
-            self.out(f"stop sent ({event.reason}): {'ok' if event.success else 'FAILED'} {event.message}")
+            self.out(stop_line(event))
+        elif isinstance(event, LinkWarning):
+            self.out(f"warning {event.warning}: {event.message}")
         elif isinstance(event, SessionOpened):
             self.out(f"session {event.session_id} robot {event.robot} operator {event.operator}"
                      f"{' (resumed)' if event.resumed else ''}; recovered bags: {len(event.recovered)}")
@@ -88,6 +99,8 @@ class Autopilot:
                 else:
                     return False
             except RunnerError as exc:
+                if runner.phase is not phase:
+                    continue  # the runner moved on by itself meanwhile (a link loss records its own outcome)
                 message = f"cannot go on yet: {exc}"
                 if message != self._last_refusal:
                     self.out(message)

@@ -5,7 +5,7 @@ touch-downs (F_z rising through 10 N, with hysteresis) and emits each finding on
 - `completed`: status `done` after `walking` was seen, or, without a status, both feet loaded and no contact
   change for `rest_time` with a still base after at least the expected number of touch-downs;
 - `fall`: status `fallen`, or base tilt past `tilt_threshold_deg`;
-- `link_lost`: a required topic silent for longer than its `max_silence`.
+- `link_lost`: a required topic silent for longer than its `max_silence` while the conductor watched it.
 The first of these ends the trial (`finished`); the caller sends stop on `fall` and `link_lost`.
 """
 
@@ -95,19 +95,18 @@ class TrialMonitor:
             return self._finish(MonitorEvent("completed", t, {"by": "status", "touchdowns": self.touchdowns}))
         return []
 
-    def check_link(self, now: float, last_seen: Mapping[str, float | None], since: float) -> list[MonitorEvent]:
-        """Link loss: a watched topic silent for longer than its max silence, counted from `since` at the earliest.
+    def check_link(self, now: float, silence: Mapping[str, float], watched_s: float) -> list[MonitorEvent]:
+        """Link loss: a watched topic silent for longer than its max silence.
 
-        `since` is when the watch began (the walk command acknowledged: a controller may stall its sensors
-        while it answers), so silence before it does not count.
+        `silence` is each topic's silence as the link measured it (after draining, counted only while the
+        conductor was watching: `conductor.liveness`); `watched_s` is how long the watch has run (it begins when
+        the walk command is acknowledged: a controller may stall its sensors while it answers), so silence
+        before it does not count.
         """
         for topic, limit in self.max_silence.items():
-            seen = last_seen.get(topic) or 0.0
-            reference = max(seen, since)
-            if now - reference > limit:
-                silence = now - reference
-                return self._finish(MonitorEvent("link_lost", now, {"topic": topic,
-                                                                    "silent_s": round(silence, 3)}))
+            silent = min(silence.get(topic, watched_s), watched_s)
+            if silent > limit:
+                return self._finish(MonitorEvent("link_lost", now, {"topic": topic, "silent_s": round(silent, 3)}))
         return []
 
     def _check_rest(self, t: float) -> list[MonitorEvent]:

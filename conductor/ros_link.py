@@ -28,6 +28,7 @@ from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 
+from conductor.liveness import GAP_S, Gap, SilenceClock, classify_gap, header_stamp_ns
 from conductor.walking import CallResult
 from robot_config.schema import RobotConfig, TopicSpec
 
@@ -37,7 +38,10 @@ Sink = Callable[[str, int, bytes], None]
 SUBSCRIPTION_DEPTH = 5000
 DRAIN_LIMIT = 1000
 HEALTH_WINDOW_S = 1.0
+WATCH_PERIOD_S = 0.05
 EVENTS_TOPIC = "/i3sa/events"
+RTF_SUFFIX = "/real_time_factor"
+CONDUCTOR_NODE = "i3sa_conductor"
 
 
 @dataclass(frozen=True)
@@ -68,6 +72,9 @@ class TopicHealth:
     age_s: float | None
     publishers: int
     published_types: tuple[str, ...]
+    silence_s: float = 0.0
+    heard: bool = False
+    publisher_nodes: tuple[str, ...] = ()
 
     @property
     def type_mismatch(self) -> bool:
@@ -76,13 +83,32 @@ class TopicHealth:
 
     @property
     def silent(self) -> bool:
-        """No message yet, or none for longer than the topic's `max_silence`."""
-        return self.age_s is None or self.age_s > self.max_silence
+        """No message yet, or none for longer than `max_silence` while the conductor watched (after draining)."""
+        return not self.heard or self.silence_s > self.max_silence
+
+    @property
+    def duplicated(self) -> bool:
+        """More than one publisher: two robots (or a robot and a replay) answer on this topic."""
+        return self.publishers > 1
 
     @property
     def ok(self) -> bool:
         """Alive and of the configured type."""
-        return not self.type_mismatch and not self.silent
+        return not self.type_mismatch and not self.silent and not self.duplicated
+
+
+@dataclass(frozen=True)
+class RealTimeFactor:
+    """A simulator's clock report: sim seconds per wall second achieved, and the speed it was asked for."""
+
+    achieved: float
+    requested: float
+    age_s: float
+
+    @property
+    def slipping(self) -> bool:
+        """Below 90 % of the requested speed: the simulator cannot keep up with this machine."""
+        return self.achieved < 0.9 * self.requested
 
 
 def message_class(msgtype: str) -> type:
@@ -94,16 +120,20 @@ def message_class(msgtype: str) -> type:
 class _TopicState:
     """Counters of one subscription, written by its callback on the executor thread."""
 
-    __slots__ = ("spec", "count", "last_ns", "subscription", "reliable", "history", "publishers")
+    __slots__ = ("spec", "count", "last_ns", "last_raw", "last_source_ns", "subscription", "reliable", "history",
+                 "publishers", "cycle_count")
 
     def __init__(self, spec: TopicSpec) -> None:
         self.spec = spec
         self.count = 0
         self.last_ns = 0
+        self.last_raw: bytes | None = None
+        self.last_source_ns: int | None = None
         self.subscription = None
         self.reliable = True
         self.history: deque[tuple[float, int]] = deque()
         self.publishers: list = []
+        self.cycle_count = 0
 
 
 class RosLink:
@@ -128,6 +158,9 @@ class RosLink:
         self._clients: dict[tuple[str, str], object] = {}
         self._publishers: dict[str, object] = {}
         self._events_pub = None
+        self._silence = SilenceClock(self._topics)
+        self._gaps: deque[Gap] = deque(maxlen=1000)
+        self._rtf: tuple[float, float, float] | None = None
 
     # lifecycle
 
@@ -145,6 +178,11 @@ class RosLink:
         ctrl = self.config.controller
         if ctrl.status_topic:
             self._node.create_subscription(String, ctrl.status_topic, self._on_status, _reliable(10))
+        from std_msgs.msg import Float64MultiArray
+
+        rtf_qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        self._node.create_subscription(Float64MultiArray, ctrl.node.rstrip("/") + RTF_SUFFIX, self._on_rtf, rtf_qos)
         self._events_pub = self._node.create_publisher(String, EVENTS_TOPIC, _reliable(100))
         self._node.create_timer(1.0, self._refresh_graph)
         self._executor = SingleThreadedExecutor(context=self._context)
@@ -175,12 +213,29 @@ class RosLink:
         self.close()
 
     def _spin(self) -> None:
+        next_watch = time.monotonic()
         while self._running.is_set() and self._context.ok():
             try:
-                self._executor.spin_once(timeout_sec=0.1)
+                self._executor.spin_once(timeout_sec=WATCH_PERIOD_S)
+                now = time.monotonic()
+                if now >= next_watch:
+                    self._watch_cycle(now)
+                    next_watch = now + WATCH_PERIOD_S
             except Exception:  # noqa: BLE001 - a failing callback must not kill the link thread
                 if not self._running.is_set():
                     break
+
+    def _watch_cycle(self, now: float) -> None:
+        """Drain every subscription, then count silence (on the executor thread, so callbacks never overlap)."""
+        for state in self._topics.values():
+            _drain(state.subscription, lambda raw, info, _s=state: self._deliver(_s, raw, info))
+        arrived = []
+        for name, state in self._topics.items():
+            if state.count != state.cycle_count:
+                state.cycle_count = state.count
+                arrived.append(name)
+        with self._lock:
+            self._silence.cycle(now, arrived)
 
     # data
 
@@ -205,23 +260,38 @@ class RosLink:
         return self._status
 
     def _subscribe(self, state: _TopicState) -> None:
-        name = state.spec.name
-
-        def deliver(raw: bytes, info: dict, _state: _TopicState = state) -> None:
-            now = time.time_ns()
-            _state.count += 1
-            _state.last_ns = now
-            t = info.get("received_timestamp") or now
-            for sink in self._sinks:
-                sink(name, t, raw)
-
         def on_message(raw: bytes, info: dict, _state: _TopicState = state) -> None:
-            deliver(raw, info)
-            _drain(_state.subscription, deliver)
+            self._deliver(_state, raw, info)
+            _drain(_state.subscription, lambda r, i: self._deliver(_state, r, i))
 
         qos = _reliable(SUBSCRIPTION_DEPTH) if state.reliable else _best_effort(SUBSCRIPTION_DEPTH)
         state.subscription = self._node.create_subscription(
-            message_class(state.spec.type), name, on_message, qos, raw=True)
+            message_class(state.spec.type), state.spec.name, on_message, qos, raw=True)
+
+    def _deliver(self, state: _TopicState, raw: bytes, info: dict) -> None:
+        """Count one message, note a long receive gap with the robot's stamps, hand it to the sinks."""
+        now = time.time_ns()
+        source = info.get("source_timestamp") or None
+        if state.last_ns and now - state.last_ns > GAP_S * 1e9:
+            self._note_gap(state, now, raw, source)
+        state.count += 1
+        state.last_ns = now
+        state.last_raw = raw
+        state.last_source_ns = source
+        t = info.get("received_timestamp") or now
+        for sink in self._sinks:
+            sink(state.spec.name, t, raw)
+
+    def _note_gap(self, state: _TopicState, now: int, raw: bytes, source: int | None) -> None:
+        source_gap = (source - state.last_source_ns) / 1e9 if source and state.last_source_ns else None
+        stamp, before = header_stamp_ns(raw), header_stamp_ns(state.last_raw) if state.last_raw else None
+        stamp_gap = (stamp - before) / 1e9 if stamp is not None and before is not None else None
+        self._gaps.append(classify_gap(state.spec.name, (now - state.last_ns) / 1e9, source_gap, stamp_gap))
+
+    def _on_rtf(self, msg) -> None:
+        values = list(msg.data)
+        if len(values) >= 2:
+            self._rtf = (float(values[0]), float(values[1]), time.monotonic())
 
     def _on_status(self, msg) -> None:
         self._status = msg.data
@@ -246,6 +316,9 @@ class RosLink:
         """A snapshot per configured topic; the rate is over the last second of calls to this method."""
         now = time.monotonic()
         now_ns = time.time_ns()
+        with self._lock:
+            silence = self._silence.silence()
+            heard = {name: self._silence.heard(name) for name in self._topics}
         out = []
         for state in self._topics.values():
             count = state.count
@@ -260,16 +333,30 @@ class RosLink:
                 name=state.spec.name, type=state.spec.type, required=state.spec.required,
                 max_silence=state.spec.max_silence, count=count, rate_hz=rate, age_s=age,
                 publishers=len(infos), published_types=tuple(sorted({i.topic_type for i in infos})),
+                silence_s=silence.get(state.spec.name, 0.0), heard=heard.get(state.spec.name, False),
+                publisher_nodes=tuple(sorted(_node_name(i) for i in infos)),
             ))
         return out
 
-    def last_message_ns(self) -> dict[str, int]:
-        """When (ns, system clock) the link last handled a message per topic, 0 for none yet.
+    def silence(self) -> dict[str, float]:
+        """Seconds each topic has been silent while the link watched it, after draining (`conductor.liveness`)."""
+        with self._lock:
+            return self._silence.silence()
 
-        The time the callback ran, not the middleware's receive stamp: when the conductor itself falls behind,
-        it is still handling messages, and that must not look like a silent robot.
-        """
-        return {name: state.last_ns for name, state in self._topics.items()}
+    def take_gaps(self) -> list[Gap]:
+        """Receive gaps noted since the last call, each classified as the conductor's lag or the robot's."""
+        out = []
+        while self._gaps:
+            out.append(self._gaps.popleft())
+        return out
+
+    @property
+    def real_time_factor(self) -> RealTimeFactor | None:
+        """The simulator's last clock report on `<controller node>/real_time_factor`, None from a real robot."""
+        rtf = self._rtf
+        if rtf is None:
+            return None
+        return RealTimeFactor(rtf[0], rtf[1], time.monotonic() - rtf[2])
 
     def publisher_qos(self, topic: str) -> list[PublisherQos]:
         """The QoS offered by the topic's current publishers (for the bag's offered_qos_profiles)."""
@@ -294,6 +381,27 @@ class RosLink:
         if self._node is None:
             return False
         return any(n == name for n, _types in self._node.get_service_names_and_types())
+
+    def service_servers(self, name: str) -> list[str]:
+        """The nodes that offer service `name` (more than one: two robots answer)."""
+        if self._node is None:
+            return []
+        nodes = []
+        for node, namespace in self._node.get_node_names_and_namespaces():
+            try:
+                services = self._node.get_service_names_and_types_by_node(node, namespace)
+            except Exception:  # noqa: BLE001 - a node that left the graph meanwhile
+                continue
+            if any(n == name for n, _types in services):
+                nodes.append(_join(namespace, node))
+        return sorted(nodes) if nodes else ["(unknown node)"] * self._node.count_services(name)
+
+    def other_conductors(self) -> list[str]:
+        """Other i3sa conductors on this ROS domain (each would command the same robot)."""
+        if self._node is None:
+            return []
+        names = [_join(ns, n) for n, ns in self._node.get_node_names_and_namespaces() if n == self.node_name]
+        return names[1:]
 
     def publish_event(self, text: str) -> None:
         """Publish one annotation (JSON text) on /i3sa/events."""
@@ -391,6 +499,14 @@ def _drain(subscription, deliver: Callable[[bytes, dict], None]) -> None:
                 deliver(taken[0], taken[1])
     except InvalidHandle:
         return
+
+
+def _join(namespace: str, node: str) -> str:
+    return f"{namespace.rstrip('/')}/{node}"
+
+
+def _node_name(info) -> str:
+    return _join(getattr(info, "node_namespace", "/") or "/", getattr(info, "node_name", "?") or "?")
 
 
 def _reliable(depth: int) -> QoSProfile:

@@ -51,10 +51,12 @@ from conductor.protocol import Level, Outcome
 from conductor.recorder import RecordedTopic, TrialRecorder, qos_from_plain, trial_bag_path
 from conductor.recovery import recover_all
 from conductor.session_events import (
-    Fault, Live, NoteAdded, OutcomeRecorded, PreflightReport, ProtocolConcluded, ResetConfirmed, SessionEvent,
-    SessionOpened, StopSent, TopicHealth, TopicStatus, TrialEnded, TrialInfo, TrialReady, TrialStarted,
+    ControllerStatus, Fault, LinkWarning, Live, NoteAdded, OutcomeRecorded, PreflightReport, ProtocolConcluded,
+    ResetConfirmed, SessionEvent, SessionOpened, StopSent, TopicHealth, TopicStatus, TrialEnded, TrialInfo, TrialReady,
+    TrialStarted,
 )
-from conductor.walking import CallResult, WalkCommand, send_reset, send_stop, send_walk
+from conductor.stop_line import StopAttempt, StopLine, unconfirmed_message
+from conductor.walking import WalkCommand, send_reset, send_stop, send_walk
 from db.models import utcnow
 from db.store import Store
 from robot_config.loader import LoadedConfig
@@ -76,12 +78,20 @@ class RunnerError(RuntimeError):
     """A runner call that does not fit the current phase, or a trial that cannot start."""
 
 
+MOVING = ("planning", "walking", "stopping")
+"""Controller statuses of a robot that has not come to rest."""
+
+LAG_WARNING_PERIOD_S = 5.0
+"""At most one conductor-lag warning per topic this often (the count of the others is kept)."""
+
+
 @dataclass(frozen=True)
 class Timeouts:
     """How long the runner waits for the robot, seconds."""
 
     command: float = 10.0
     stop: float = 1.0
+    stop_retry: float = 1.0
     reset: float = 10.0  # standing the robot up again can take a while (the sim plans it in the call)
     watch_period: float = 0.05
     live_period: float = 0.1
@@ -128,7 +138,10 @@ class SessionRunner:
         self._tap: queue.SimpleQueue = queue.SimpleQueue()
         self._closing = threading.Event()
         self._threads: list[threading.Thread] = []
-        self._stops: list[Future] = []
+        self._stop_line = StopLine(lambda: send_stop(self.link, self.config.controller, self.timeouts.stop),
+                                   self._on_stop_attempt, retry_period=self.timeouts.stop_retry)
+        self._lag_warned: dict[str, float] = {}
+        self.lag_events = 0
         self._lock = threading.RLock()
         topics = self.config.topics
         self._wrench_topics = {topics.left_wrench.name: "left", topics.right_wrench.name: "right"}
@@ -265,11 +278,7 @@ class SessionRunner:
         else:
             self._send_stop("conductor closed")
         self._submit(self._close_recorder).result(timeout=timeout)
-        for stop in list(self._stops):  # a stop still on its way must reach the robot before the link goes
-            try:
-                stop.result(timeout=self.timeouts.stop + 1.0)
-            except Exception:  # noqa: BLE001 - reported by its StopSent/Fault events
-                pass
+        self._stop_line.close(timeout=self.timeouts.stop + 1.0)  # the last stop must reach the robot first
         self._closing.set()
         self._actions.put(None)
         for thread in self._threads:
@@ -291,11 +300,30 @@ class SessionRunner:
             if h.type_mismatch:
                 problems.append(f"{h.name} is published as {', '.join(h.published_types)}, expected {h.type}")
             elif h.required and h.silent:
-                problems.append(f"{h.name} is silent" + ("" if h.age_s is None else f" for {h.age_s:.1f} s"))
+                problems.append(f"{h.name} is silent" + (f" for {h.silence_s:.1f} s" if h.heard else ""))
         ctrl = self.config.controller
         if ctrl.kind == "walk_steps" and not self.link.has_service(ctrl.start_service):
             problems.append(f"the start service {ctrl.start_service} is not available")
-        return self._emit(PreflightReport(not problems, tuple(problems)))
+        duplicates = self._duplicates()
+        problems += duplicates
+        return self._emit(PreflightReport(not problems, tuple(problems), tuple(duplicates)))
+
+    def _duplicates(self) -> list[str]:
+        """More than one robot (a topic's publishers, the controller's services) or conductor on the domain."""
+        out = [f"{h.name} has {h.publishers} publishers ({', '.join(h.publisher_nodes)}):"
+               " more than one robot answers on this ROS domain" for h in self.link.health() if h.duplicated]
+        ctrl = self.config.controller
+        services = [ctrl.start_service, ctrl.stop_service] if ctrl.kind == "walk_steps" else [ctrl.stop_service]
+        for name in services:
+            servers = self.link.service_servers(name)
+            if len(servers) > 1:
+                out.append(f"{name} is offered by {len(servers)} nodes ({', '.join(servers)}):"
+                           " more than one robot answers on this ROS domain")
+        others = self.link.other_conductors()
+        if others:
+            out.append(f"another i3sa conductor is on this ROS domain ({', '.join(others)}):"
+                       " two conductors would command the same robot")
+        return out
 
     def wait_until_ready(self, timeout: float, poll: float = 0.2) -> PreflightReport:
         """Poll `preflight()` until it passes or `timeout` seconds pass (for scripts)."""
@@ -334,6 +362,24 @@ class SessionRunner:
     def note(self, text: str) -> Future:
         """Store an operator note (in the bag too while recording); Future of `NoteAdded`."""
         return self._submit(lambda: self._note(text))
+
+    def acknowledge_stop(self) -> None:
+        """The operator stopped the robot by other means (its emergency stop): stop retrying the stop command."""
+        self._stop_line.acknowledge()
+        self._submit(lambda: self._annotate("stop_acknowledged"))
+
+    @property
+    def stop_unconfirmed(self) -> bool:
+        """Whether a stop command is still waiting for the robot's confirmation (being retried)."""
+        return self._stop_line.unconfirmed
+
+    @property
+    def robot_moving(self) -> str | None:
+        """The controller's status while the robot has not come to rest (None at rest or without a status)."""
+        if not self.config.controller.status_topic:
+            return None
+        status = self.link.controller_status if self.link is not None else None
+        return status if status in MOVING else None
 
     def score(self) -> protocol.Score:
         """The I3SA score of the session so far."""
@@ -419,8 +465,8 @@ class SessionRunner:
         self._running.since_ns = time.time_ns()
         event = self._emit(TrialStarted(info, result.message))
         if not result.success:
-            self._emit(Fault("command_failed", result.message, info.trial_id))
             self._send_stop("command failed")
+            self._emit(Fault("command_failed", result.message, info.trial_id, stop_sent=True))
             self._end_trial(Outcome.ABORTED, f"walk command failed: {result.message}", record=True)
         return event
 
@@ -477,6 +523,10 @@ class SessionRunner:
     def _confirm_reset(self) -> ResetConfirmed:
         self._require(Phase.AWAITING_RESET, "confirm the reset")
         info = self.current
+        moving = self.robot_moving
+        if moving:
+            raise RunnerError(f"the robot has not stopped yet (status {moving}): wait for it to stop, then confirm"
+                              " the reset")
         result = send_reset(self.link, self.config.controller, self.timeouts.reset)
         if not result.success:
             self.store.add_event(self.session_id, "reset_failed", {"message": result.message},
@@ -498,21 +548,21 @@ class SessionRunner:
     # stop
 
     def _send_stop(self, reason: str) -> Future:
-        future: Future = Future()
+        """Send stop now and retry until confirmed (`conductor.stop_line`); Future of the first answer."""
+        return self._stop_line.request(reason)
 
-        def send() -> None:
-            try:
-                result = send_stop(self.link, self.config.controller, self.timeouts.stop)
-            except Exception as exc:  # noqa: BLE001 - reported as a failed stop
-                result = CallResult(False, f"{type(exc).__name__}: {exc}")
-            self._emit(StopSent(reason, result.success, result.message))
-            if not result.success:
-                self._emit(Fault("stop_failed", result.message, self.current.trial_id if self.current else None))
-            future.set_result(result)
-
-        self._stops.append(future)
-        threading.Thread(target=send, name="runner-stop", daemon=True).start()
-        return future
+    def _on_stop_attempt(self, attempt: StopAttempt) -> None:
+        """A stop call's answer (stop thread): an event each time, a fault on a request's first failure."""
+        self._emit(StopSent(attempt.reason, attempt.success, attempt.message, attempt.attempt, attempt.final))
+        trial_id = self.current.trial_id if self.current else None
+        if not attempt.success and attempt.attempt == 1:
+            self._emit(Fault("stop_failed", unconfirmed_message(attempt.message, self.timeouts.stop_retry),
+                             trial_id))
+        if attempt.attempt > 1 or not attempt.success:
+            payload = {"reason": attempt.reason, "attempt": attempt.attempt, "confirmed": attempt.success,
+                       "message": attempt.message}
+            self._submit(lambda: self._annotate("stop_confirmed" if attempt.success else "stop_unconfirmed",
+                                                **payload))
 
     # link callbacks and the watch thread
 
@@ -525,6 +575,7 @@ class SessionRunner:
 
     def _on_status(self, status: str) -> None:
         self._tap.put(("status", time.time_ns(), status))
+        self._emit(ControllerStatus(status))
 
     def _watch(self) -> None:
         """Decode the monitored samples, check the link, emit live and health events."""
@@ -545,10 +596,13 @@ class SessionRunner:
                 except queue.Empty:
                     item = None
             now = time.monotonic()
+            gaps = self.link.take_gaps()
             if running is not None and not running.ended:
+                for gap in gaps:
+                    self._on_gap(running, gap)
                 if running.since_ns is not None:
-                    last_seen = {k: v / 1e9 for k, v in self.link.last_message_ns().items()}
-                    findings += running.monitor.check_link(time.time_ns() / 1e9, last_seen, running.since_ns / 1e9)
+                    watched = (time.time_ns() - running.since_ns) / 1e9
+                    findings += running.monitor.check_link(time.time_ns() / 1e9, self.link.silence(), watched)
                 for finding in findings:
                     if finding.terminal:
                         self._on_finding(running, finding)
@@ -558,7 +612,20 @@ class SessionRunner:
             if now - last_health >= self.timeouts.health_period:
                 last_health = now
                 self._emit(TopicHealth(tuple(TopicStatus(h.name, h.required, h.rate_hz, h.age_s, h.type_mismatch,
-                                                         h.ok) for h in self.link.health())))
+                                                         h.ok, h.duplicated) for h in self.link.health())))
+
+    def _on_gap(self, running: _Running, gap) -> None:
+        """A receive gap of a recording trial: the conductor's lag is a warning, the robot's pause is noted."""
+        self.lag_events += gap.is_conductor_lag
+        trial_id = running.info.trial_id
+        payload = {"topic": gap.topic, "receive_gap_s": round(gap.receive_gap_s, 3),
+                   "source_gap_s": None if gap.source_gap_s is None else round(gap.source_gap_s, 3),
+                   "stamp_gap_s": None if gap.stamp_gap_s is None else round(gap.stamp_gap_s, 3)}
+        self._submit(lambda: self._annotate(gap.kind, **payload))
+        now = time.monotonic()
+        if now - self._lag_warned.get(gap.kind + gap.topic, -math.inf) >= LAG_WARNING_PERIOD_S:
+            self._lag_warned[gap.kind + gap.topic] = now
+            self._emit(LinkWarning(gap.kind, gap.describe(), trial_id))
 
     def _feed(self, running: _Running, store, topic: str, t_ns: int, data) -> list[MonitorEvent]:
         t = t_ns / 1e9
@@ -581,8 +648,10 @@ class SessionRunner:
         margin = support_margin(self._last_wrench["left"], self._last_wrench["right"], self.config.sole.left,
                                 self.config.sole.right)
         monitor = running.monitor
+        rtf = self.link.real_time_factor
         self._emit(Live(running.info.trial_id, time.monotonic() - running.started, monitor.touchdowns,
-                        monitor.expected, monitor.tilt, margin, monitor.status))
+                        monitor.expected, monitor.tilt, margin, monitor.status,
+                        None if rtf is None else (rtf.achieved, rtf.requested)))
 
     def _on_finding(self, running: _Running, finding: MonitorEvent) -> None:
         """A terminal finding of the monitor (watch thread): stop at once on a fall or link loss, then end."""
@@ -591,12 +660,13 @@ class SessionRunner:
             self._submit(lambda: self._finding_ends(running, Outcome.SUCCESS, finding))
         elif finding.kind == "fall":
             self._send_stop("fall detected")
-            self._emit(Fault("fall", f"fall detected ({finding.detail.get('by')})", trial_id))
+            self._emit(Fault("fall", f"fall detected ({finding.detail.get('by')})", trial_id, stop_sent=True))
             self._submit(lambda: self._finding_ends(running, Outcome.FALL, finding))
         elif finding.kind == "link_lost":
             self._send_stop("link lost")
             self._emit(Fault("link_lost", f"{finding.detail.get('topic')} silent for "
-                                          f"{finding.detail.get('silent_s')} s", trial_id))
+                                          f"{finding.detail.get('silent_s')} s while the conductor was watching",
+                             trial_id, stop_sent=True))
             self._submit(lambda: self._finding_ends(running, Outcome.ABORTED, finding, record=True))
 
     def _finding_ends(self, running: _Running, detected: Outcome, finding: MonitorEvent,

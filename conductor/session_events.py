@@ -55,6 +55,7 @@ class TopicStatus:
     age_s: float | None
     type_mismatch: bool
     ok: bool
+    duplicated: bool = False
 
 
 @dataclass(frozen=True)
@@ -66,10 +67,12 @@ class TopicHealth(SessionEvent):
 
 @dataclass(frozen=True)
 class PreflightReport(SessionEvent):
-    """Whether a trial can start now, and if not, why."""
+    """Whether a trial can start now, and if not, why; `duplicates` are the problems of more than one robot
+    (or conductor) answering on the ROS domain, which no waiting fixes."""
 
     ok: bool
     problems: tuple[str, ...]
+    duplicates: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -98,24 +101,52 @@ class Live(SessionEvent):
     tilt_deg: float
     cop_margin_m: float | None
     controller_status: str | None
+    real_time_factor: tuple[float, float] | None = None
 
 
 @dataclass(frozen=True)
 class Fault(SessionEvent):
-    """Something went wrong: `link_lost`, `fall`, `command_failed`, `stop_failed`, `reset_failed`, `recorder`."""
+    """Something went wrong: `link_lost`, `fall`, `command_failed`, `stop_failed`, `reset_failed`, `recorder`.
+
+    `stop_sent` tells whether the runner sent the stop command for it; whether the robot confirmed that stop
+    follows as `StopSent` events.
+    """
 
     fault: str
+    message: str
+    trial_id: int | None = None
+    stop_sent: bool = False
+
+
+@dataclass(frozen=True)
+class StopSent(SessionEvent):
+    """One stop call and the robot's answer: `success` only when the robot confirmed it.
+
+    A failed stop is retried; `attempt` counts the calls of one request, `final` marks its last report.
+    """
+
+    reason: str
+    success: bool
+    message: str
+    attempt: int = 1
+    final: bool = True
+
+
+@dataclass(frozen=True)
+class LinkWarning(SessionEvent):
+    """Something the operator should know that is not a fault: `conductor_lag` (a late burst the robot sent on
+    time: this machine slowed the conductor) or `robot_gap` (the robot itself paused its sensors briefly)."""
+
+    warning: str
     message: str
     trial_id: int | None = None
 
 
 @dataclass(frozen=True)
-class StopSent(SessionEvent):
-    """The stop command went out (or could not), and why it was sent."""
+class ControllerStatus(SessionEvent):
+    """The walking controller reported a new status (`idle`, `planning`, `walking`, `done`, `fallen`)."""
 
-    reason: str
-    success: bool
-    message: str
+    status: str
 
 
 @dataclass(frozen=True)

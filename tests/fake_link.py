@@ -65,6 +65,7 @@ class FakeLink:
         self.calls: list[str] = []
         self.published: list[str] = []
         self.silent = False
+        self.controller_status: str | None = None
         self.closed = threading.Event()
         self.thread: threading.Thread | None = None
 
@@ -95,6 +96,7 @@ class FakeLink:
         self.status_listeners.append(listener)
 
     def _status(self, text: str) -> None:
+        self.controller_status = text
         for listener in self.status_listeners:
             listener(text)
 
@@ -106,11 +108,25 @@ class FakeLink:
             silent = age is None or age > spec.max_silence
             out.append(SimpleNamespace(name=name, type=spec.type, required=spec.required, rate_hz=self.rate,
                                        age_s=age, silent=silent, type_mismatch=False, published_types=(),
+                                       duplicated=False, publishers=1, publisher_nodes=("/fake",),
                                        ok=not silent))
         return out
 
-    def last_message_ns(self):
-        return dict(self.last)
+    def silence(self):
+        """Wall-clock silence per topic (this stand-in never lags)."""
+        now = time.time_ns()
+        return {name: (now - t) / 1e9 for name, t in self.last.items() if t}
+
+    def take_gaps(self):
+        return []
+
+    real_time_factor = None
+
+    def service_servers(self, name: str):
+        return ["/fake"]
+
+    def other_conductors(self):
+        return []
 
     def publisher_qos(self, topic):
         return []

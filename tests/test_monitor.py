@@ -66,15 +66,19 @@ def test_fall_from_tilt_and_from_status() -> None:
 
 def test_link_loss_after_max_silence_of_a_watched_topic() -> None:
     monitor = TrialMonitor(6, FALL, {"/a": 0.5, "/b": 0.2})
-    assert monitor.check_link(10.0, {"/a": 9.6, "/b": 9.9}, since=9.0) == []
-    [event] = monitor.check_link(10.25, {"/a": 9.8, "/b": 10.0}, since=9.0)
-    assert event.kind == "link_lost" and event.detail["topic"] == "/b"
+    assert monitor.check_link(10.0, {"/a": 0.4, "/b": 0.1}, watched_s=1.0) == []
+    [event] = monitor.check_link(10.25, {"/a": 0.45, "/b": 0.25}, watched_s=1.25)
+    assert event.kind == "link_lost" and event.detail["topic"] == "/b" and event.detail["silent_s"] == 0.25
+    assert monitor.check_link(10.3, {"/a": 0.9, "/b": 0.3}, watched_s=1.3) == []  # reported once
+
+
+def test_a_topic_never_heard_is_silent_for_the_whole_watch() -> None:
     fresh = TrialMonitor(6, FALL, {"/a": 0.5})
-    assert fresh.check_link(10.4, {"/a": None}, since=10.0) == []
-    assert fresh.check_link(10.6, {"/a": None}, since=10.0)[0].kind == "link_lost"
+    assert fresh.check_link(10.4, {}, watched_s=0.4) == []
+    assert fresh.check_link(10.6, {}, watched_s=0.6)[0].kind == "link_lost"
 
 
 def test_silence_before_the_watch_began_does_not_count() -> None:
     monitor = TrialMonitor(6, FALL, {"/a": 0.5})
-    assert monitor.check_link(10.4, {"/a": 8.0}, since=10.0) == []
-    assert monitor.check_link(10.6, {"/a": 8.0}, since=10.0)[0].detail["topic"] == "/a"
+    assert monitor.check_link(10.4, {"/a": 2.0}, watched_s=0.4) == []
+    assert monitor.check_link(10.6, {"/a": 2.2}, watched_s=0.6)[0].detail["topic"] == "/a"

@@ -249,7 +249,7 @@ def test_sim_killed_mid_trial_is_noticed_stopped_and_aborted(tmp_path: Path, dat
         print(f"\nlink loss noticed {latency:.3f} s after the sim was killed")
         assert latency <= 1.0
         assert proc.poll() is None
-        wait_for(lambda: "stop sent (link lost)" in log.read_text(), 10, "the stop attempt", proc)
+        wait_for(lambda: "stop NOT confirmed (link lost)" in log.read_text(), 10, "the stop attempt", proc)
 
         sim = SimProcess(loaded.path, SPEED, env=env, log_path=tmp_path / "sim2.log").start()
         rc = proc.wait(timeout=150)
@@ -284,7 +284,7 @@ def test_sigint_mid_trial_sends_stop_and_closes_the_bag(tmp_path: Path, data_dir
                 proc.kill()
     output = log.read_text()
     assert rc == 130, output
-    assert "stop sent (signal): ok" in output
+    assert "stop confirmed by the robot (signal)" in output
     _sid, [trial] = only_trials(data_dir)
     assert (trial.state, trial.detected_outcome, trial.outcome) == ("ended", "aborted", None)
     assert (Path(trial.bag_path) / "metadata.yaml").is_file()

@@ -135,10 +135,11 @@ def test_link_loss_sends_stop_and_records_aborted(tmp_path: Path, data_dir: Path
         assert faults and faults[0].fault == "link_lost"
         assert "stop" in link.calls
         assert runner.state.attempt == 1
-        with pytest.raises(RunnerError, match="reset failed"):
+        with pytest.raises(RunnerError, match="not stopped yet"):  # its last word was `walking`
             runner.confirm_reset().result(5)
         assert runner.phase is Phase.AWAITING_RESET
-        link.silent = False  # the robot is back
+        link.silent = False  # the robot is back, at rest
+        link._status("done")
         runner.confirm_reset().result(5)
         assert runner.phase is Phase.READY
         assert (runner.current.attempt, runner.current.trial_number) == (1, 2)
@@ -148,7 +149,8 @@ def test_link_loss_sends_stop_and_records_aborted(tmp_path: Path, data_dir: Path
     [trial, _next] = store.trials(runner.session_id)
     assert trial.outcome == "aborted" and trial.detected_outcome == "aborted" and trial.state == "reset"
     kinds = [e.kind for e in store.events(runner.session_id, trial.id)]
-    assert "link_lost_detected" in kinds and kinds[-2:] == ["reset_failed", "reset_confirmed"]
+    assert "link_lost_detected" in kinds and kinds[-1] == "reset_confirmed"
+    assert "stop_unconfirmed" in kinds  # the silent robot could not confirm the stop, and the record says so
     store.close()
 
 

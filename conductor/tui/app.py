@@ -197,11 +197,21 @@ class I3saApp(App):
         self.push_screen(OutcomeModal(detected=message.detected, detail=message.detail), self._outcome_entered)
 
     def on_fault(self, message: messages.Fault) -> None:
+        if self._stale(message.trial_id) and message.kind != "stop_failed":
+            return  # a late fault of a trial already reset: it belongs to that trial, not to this one
         self._fault_open = True
         self.bell()
-        self.push_screen(FaultModal(message.kind, message.message), self._fault_acknowledged)
+        modal = FaultModal(message.kind, message.message, trial_id=message.trial_id, stop_sent=message.stop_sent)
+        self.push_screen(modal, self._fault_acknowledged)
 
-    def _fault_acknowledged(self, _result: None) -> None:
+    def _stale(self, trial_id: int | None) -> bool:
+        current = getattr(self.session, "current_trial_id", None) if self.session is not None else None
+        return trial_id is not None and current is not None and trial_id != current
+
+    def _fault_acknowledged(self, estopped: bool | None) -> None:
+        if estopped and self.session is not None:
+            self.session.acknowledge_stop()
+            self.notify("logged: the robot was stopped with its own emergency stop", severity="warning")
         self._fault_open = any(isinstance(s, FaultModal) for s in self.screen_stack[:-1])
         if self._fault_open:
             return
@@ -213,8 +223,21 @@ class I3saApp(App):
             self._ask_reset(progress)
 
     def on_stop_answered(self, message: messages.StopAnswered) -> None:
+        for screen in self.screen_stack:
+            if isinstance(screen, FaultModal):
+                screen.show_stop(message.success, message.message)
         if message.success:
-            self.notify(f"robot: {message.message}", title="STOP", timeout=5)
+            again = f" (attempt {message.attempt})" if message.attempt > 1 else ""
+            self.notify(f"robot confirmed{again}: {message.message}", title="STOP", timeout=5)
+
+    def on_link_warning(self, message: messages.LinkWarning) -> None:
+        self.notify(message.message, title=message.kind.replace("_", " "), severity="warning", timeout=6)
+
+    def on_controller_status(self, message: messages.ControllerStatus) -> None:
+        moving = message.status if message.status in ("planning", "walking", "stopping") else None
+        for screen in self.screen_stack:
+            if isinstance(screen, ResetModal):
+                screen.set_moving(moving)
 
     def on_health_update(self, message: messages.HealthUpdate) -> None:
         if self.trial_screen is not None:
@@ -265,8 +288,12 @@ class I3saApp(App):
         self._ask_reset(progress)
 
     def _ask_reset(self, progress: Progress) -> None:
+        if self._fault_open:
+            self._pending_reset = progress  # the operator reads the fault first
+            return
         if not any(isinstance(s, ResetModal) for s in self.screen_stack):
-            self.push_screen(ResetModal(progress.heading.replace("\n", ", ")), self._reset_confirmed)
+            moving = self.session.robot_moving if self.session is not None else None
+            self.push_screen(ResetModal(progress.heading.replace("\n", ", "), moving), self._reset_confirmed)
 
     def _reset_confirmed(self, _ok: bool | None) -> None:
         self._confirm_reset()
@@ -277,8 +304,16 @@ class I3saApp(App):
             self.session.confirm_reset()
         except Exception as exc:  # noqa: BLE001
             self.call_from_thread(self.notify, f"lift reset: {exc}", severity="warning", timeout=10)
+        else:
+            self.call_from_thread(self._close_stale_faults)
         progress = self.session.progress()
         self.call_from_thread(self._show_progress, progress)
+
+    def _close_stale_faults(self) -> None:
+        """After a reset, the faults of the trials before it are done with: close their dialogs."""
+        screen = self.screen
+        if isinstance(screen, FaultModal) and self._stale(screen.trial_id) and screen.kind != "stop_failed":
+            screen.dismiss(False)
 
     def add_note(self) -> None:
         """Ask for an operator note (stored as an event of the session and the current trial)."""

@@ -96,44 +96,97 @@ class OutcomeModal(ModalScreen[OutcomeEntry]):
 
 
 class ResetModal(ModalScreen[bool]):
-    """The lift reset: the operator confirms the robot is back at the start line before the next trial."""
+    """The lift reset: the operator confirms the robot is back at the start line before the next trial.
+
+    While the robot still reports that it moves (`moving`: its controller status), the reset cannot be confirmed.
+    """
 
     BINDINGS = [Binding("enter", "confirm", "Reset done")]
 
-    def __init__(self, next_trial: str) -> None:
+    def __init__(self, next_trial: str, moving: str | None = None) -> None:
         super().__init__()
         self.next_trial = next_trial
+        self.moving = moving
 
     def compose(self) -> ComposeResult:
         with Vertical(id="reset-dialog", classes="dialog"):
             yield Label("Lift reset", classes="dialog-title")
             yield Static("Return the robot to the start line with the lift, then press enter.\n"
                          f"Next: {self.next_trial}")
+            yield Static(id="reset-wait")
         yield KeyBar()
 
+    def on_mount(self) -> None:
+        self.set_moving(self.moving)
+
+    def set_moving(self, status: str | None) -> None:
+        """Show (or clear) that the robot has not come to rest yet."""
+        self.moving = status
+        if self.is_mounted:
+            text = f"waiting for the robot to stop (status {status})…" if status else ""
+            self.query_one("#reset-wait", Static).update(text)
+
     def action_confirm(self) -> None:
+        if self.moving:
+            self.notify(f"the robot has not stopped yet (status {self.moving}): wait for it", severity="warning")
+            return
         self.dismiss(True)
 
 
-class FaultModal(ModalScreen[None]):
-    """A fault (link loss, fall) shown at once; the trial has been stopped by the runner."""
+def stop_text(success: bool | None, message: str = "") -> str:
+    """The fault dialog's line about the stop command: sent and waiting, confirmed, or plainly not confirmed."""
+    if success is None:
+        return "Stop command sent; waiting for the robot to confirm it…"
+    if success:
+        return f"The robot confirmed the stop: {message}"
+    return (f"STOP NOT CONFIRMED: {message}. The robot may still be moving: use its own emergency stop."
+            " Retrying.")
 
-    BINDINGS = [Binding("enter,escape", "close", "Acknowledge")]
 
-    def __init__(self, kind: str, message: str) -> None:
+class FaultModal(ModalScreen[bool]):
+    """A fault shown at once, with what became of the stop command the runner sent for it (if it sent one).
+
+    Dismissed with True when the operator says the robot was stopped by its own emergency stop (`e`, offered
+    while a stop is unconfirmed), else False.
+    """
+
+    BINDINGS = [Binding("enter,escape", "close", "Acknowledge"),
+                Binding("e", "estopped", "Robot stopped by its e-stop")]
+
+    def __init__(self, kind: str, message: str, *, trial_id: int | None = None, stop_sent: bool = False) -> None:
         super().__init__()
         self.kind = kind
         self.message = message
+        self.trial_id = trial_id
+        self.stop_sent = stop_sent
+        self.stop_confirmed: bool | None = False if kind == "stop_failed" else None
 
     def compose(self) -> ComposeResult:
         with Vertical(id="fault-dialog", classes="dialog"):
             yield Label(f"FAULT: {self.kind}", classes="dialog-title")
             yield Static(self.message, id="fault-message")
-            yield Static("The robot was sent its stop command. Press enter.")
+            yield Static(stop_text(None) if self.stop_sent else "", id="fault-stop")
         yield KeyBar()
 
+    def show_stop(self, success: bool, message: str) -> None:
+        """The robot's answer to the stop command (a later confirmation replaces a failure)."""
+        if self.stop_confirmed:
+            return
+        self.stop_confirmed = success
+        if self.is_mounted and (self.stop_sent or self.kind == "stop_failed"):
+            self.query_one("#fault-stop", Static).update(stop_text(success, message))
+        self.refresh_bindings()
+
+    def check_action(self, action: str, parameters: tuple) -> bool | None:
+        if action == "estopped":
+            return self.stop_confirmed is False
+        return True
+
+    def action_estopped(self) -> None:
+        self.dismiss(True)
+
     def action_close(self) -> None:
-        self.dismiss(None)
+        self.dismiss(False)
 
 
 class NoteModal(ModalScreen[str]):

@@ -19,6 +19,7 @@ from textual.widgets import Header, Static
 from conductor.protocol import Level
 from conductor.tui.services.views import PreflightView, format_bytes
 from conductor.tui.widgets.key_bar import KeyBar
+from conductor.tui.widgets.live_panel import clock_text
 from conductor.tui.widgets.schedule_table import ScheduleTable
 from conductor.tui.widgets.topic_health import TopicHealthTable, health_state
 
@@ -32,7 +33,7 @@ def problems(view: PreflightView) -> list[str]:
         out.append("no topic health yet")
     if not view.controller_ok:
         out.append(f"controller: {view.controller_detail}")
-    return out
+    return out + list(view.refusals)
 
 
 class PreflightScreen(Screen):
@@ -85,6 +86,10 @@ class PreflightScreen(Screen):
                     style="green" if view.controller_ok else "bold red")
         text.append(f"  {view.controller_detail}\n", style="dim")
         text.append(f"disk free   {format_bytes(view.disk_free_bytes)}\n")
+        if view.real_time_factor is not None:
+            text.append(f"sim clock   {clock_text(view.real_time_factor)}\n")
+        for refusal in view.refusals:
+            text.append(f"REFUSED  {refusal}\n", style="bold red")
         text.append("\n")
         text.append("enter: start" if view.ready else "o: override (logged)",
                     style="bold green" if view.ready else "bold yellow")

@@ -27,12 +27,31 @@ class TrialEnded(Message):
 
 
 class Fault(Message):
-    """A fault the operator must see at once (link loss, fall)."""
+    """A fault the operator must see at once (link loss, fall); `stop_sent` when the runner sent stop for it."""
+
+    def __init__(self, kind: str, message: str, trial_id: int | None = None, stop_sent: bool = False) -> None:
+        super().__init__()
+        self.kind = kind
+        self.message = message
+        self.trial_id = trial_id
+        self.stop_sent = stop_sent
+
+
+class LinkWarning(Message):
+    """A warning that is not a fault (the conductor's own lag, a brief pause of the robot's sensors)."""
 
     def __init__(self, kind: str, message: str) -> None:
         super().__init__()
         self.kind = kind
         self.message = message
+
+
+class ControllerStatus(Message):
+    """The walking controller's new status."""
+
+    def __init__(self, status: str) -> None:
+        super().__init__()
+        self.status = status
 
 
 class HealthUpdate(Message):
@@ -61,9 +80,11 @@ class OutcomeRecordedByRunner(Message):
 
 
 class StopAnswered(Message):
-    """The robot's answer to a stop command (a failed stop also comes as a Fault)."""
+    """The robot's answer to one stop call (a request's first failure also comes as a Fault; it is retried)."""
 
-    def __init__(self, success: bool, message: str) -> None:
+    def __init__(self, success: bool, message: str, attempt: int = 1, final: bool = True) -> None:
         super().__init__()
         self.success = success
         self.message = message
+        self.attempt = attempt
+        self.final = final

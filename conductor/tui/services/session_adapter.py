@@ -30,14 +30,16 @@ LIVE_BUFFER = 600
 
 def live_reading(event: ev.Live) -> LiveReading:
     """The panel's reading of one runner Live event."""
-    return LiveReading(event.elapsed_s, event.touchdowns, event.tilt_deg, event.cop_margin_m, event.controller_status)
+    return LiveReading(event.elapsed_s, event.touchdowns, event.tilt_deg, event.cop_margin_m, event.controller_status,
+                       event.real_time_factor)
 
 
 def topic_views(event: ev.TopicHealth, types: dict[str, str]) -> tuple[TopicView, ...]:
     """The runner's topic statuses with the configured message types."""
     return tuple(
         TopicView(t.name, types.get(t.name, "?"), t.required, t.rate_hz,
-                  silent=not t.ok and not t.type_mismatch, type_mismatch=t.type_mismatch)
+                  silent=not t.ok and not t.type_mismatch and not t.duplicated, type_mismatch=t.type_mismatch,
+                  duplicated=t.duplicated)
         for t in event.topics
     )
 
@@ -76,6 +78,16 @@ class SessionAdapter:
         return self.runner.detected.value if self.runner.detected else None
 
     @property
+    def current_trial_id(self) -> int | None:
+        """The database id of the trial the runner is on."""
+        return self.runner.current.trial_id if self.runner.current else None
+
+    @property
+    def robot_moving(self) -> str | None:
+        """The controller's status while the robot has not come to rest, None at rest (or without a status)."""
+        return self.runner.robot_moving
+
+    @property
     def trial_running(self) -> bool:
         """Whether a trial is being recorded now."""
         return self.runner.phase is Phase.RECORDING
@@ -95,9 +107,13 @@ class SessionAdapter:
             self.post(messages.TrialEnded(event.detected.value,
                                           f"{event.reason}; {event.duration_s:.1f} s, {recorded} messages recorded"))
         elif isinstance(event, ev.StopSent):
-            self.post(messages.StopAnswered(event.success, event.message))
+            self.post(messages.StopAnswered(event.success, event.message, event.attempt, event.final))
         elif isinstance(event, ev.Fault):
-            self.post(messages.Fault(event.fault, event.message))
+            self.post(messages.Fault(event.fault, event.message, event.trial_id, event.stop_sent))
+        elif isinstance(event, ev.LinkWarning):
+            self.post(messages.LinkWarning(event.warning, event.message))
+        elif isinstance(event, ev.ControllerStatus):
+            self.post(messages.ControllerStatus(event.status))
         elif isinstance(event, ev.OutcomeRecorded):
             if not self._operator_outcome.is_set():
                 self.post(messages.OutcomeRecordedByRunner(event.outcome.value, event.reason))
@@ -107,7 +123,8 @@ class SessionAdapter:
     # what the app calls (worker threads, except drain_live/health)
 
     def preflight(self) -> PreflightView:
-        """Topic health (from the runner's last health event), controller services, free disk."""
+        """Topic health (from the runner's last health event), controller services, free disk, and what the
+        runner's own pre-flight refuses (two robots answering, another conductor)."""
         ctrl = self.runner.config.controller
         link = self.runner.link
         if ctrl.kind == "manual":
@@ -118,7 +135,11 @@ class SessionAdapter:
             controller_ok = not missing
             detail = "missing " + ", ".join(missing) if missing else f"{ctrl.kind} at {ctrl.node}"
         disk = shutil.disk_usage(self.runner.data_dir if self.runner.data_dir.exists() else "/")
-        return PreflightView(self._health, controller_ok, detail, disk.free, str(self.runner.data_dir))
+        report = self.runner.preflight()
+        rtf = link.real_time_factor
+        return PreflightView(self._health, controller_ok, detail, disk.free, str(self.runner.data_dir),
+                             report.duplicates,
+                             None if rtf is None else (rtf.achieved, rtf.requested))
 
     def log_override(self, problems: Sequence[str]) -> None:
         """Store (and publish on /i3sa/events) that the operator overrode a failed pre-flight."""
@@ -138,6 +159,10 @@ class SessionAdapter:
     def stop(self, reason: str) -> None:
         """Send the stop command now (returns at once; the runner ends a recording trial)."""
         self.runner.stop(reason)
+
+    def acknowledge_stop(self) -> None:
+        """The operator stopped the robot with its own emergency stop: the runner stops retrying."""
+        self.runner.acknowledge_stop()
 
     def enter_outcome(self, outcome: str, reason: str, note: str) -> None:
         """Store the operator's outcome of the ended trial."""

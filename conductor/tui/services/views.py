@@ -18,6 +18,7 @@ class TopicView:
     rate_hz: float
     silent: bool
     type_mismatch: bool
+    duplicated: bool = False
 
 
 @dataclass(frozen=True)
@@ -29,6 +30,9 @@ class PreflightView:
     controller_detail: str = "not checked yet"
     disk_free_bytes: int | None = None
     disk_path: str = ""
+    refusals: tuple[str, ...] = ()
+    """What the runner refuses besides topics and controller: two robots answering, another conductor."""
+    real_time_factor: tuple[float, float] | None = None
 
     @property
     def topics_ok(self) -> bool:
@@ -37,8 +41,8 @@ class PreflightView:
 
     @property
     def ready(self) -> bool:
-        """Every required topic healthy and the controller reachable."""
-        return self.topics_ok and self.controller_ok
+        """Every required topic healthy, the controller reachable, and nothing the runner refuses."""
+        return self.topics_ok and self.controller_ok and not self.refusals
 
 
 def format_bytes(n: int | None) -> str:

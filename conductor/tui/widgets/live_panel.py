@@ -25,6 +25,17 @@ class LiveReading:
     """CoP distance to the base-of-support edge, m, positive inside; None while no foot is loaded."""
     robot_status: str | None = None
     """What the walking controller reports (`walking`, `done`, `fallen`), None without a status topic."""
+    real_time_factor: tuple[float, float] | None = None
+    """A simulator's (achieved, requested) speed, None from a real robot."""
+
+
+def clock_text(rtf: tuple[float, float] | None) -> str:
+    """`3.4× of 4×`, with a warning when the simulator slips below 90 % of its requested speed."""
+    if rtf is None:
+        return ""
+    achieved, requested = rtf
+    slipping = "  SLIPPING: this machine is too busy" if achieved < 0.9 * requested else ""
+    return f"{achieved:.2g}× of {requested:g}×{slipping}"
 
 
 class LivePanel(Vertical):
@@ -85,7 +96,8 @@ class LivePanel(Vertical):
             margin = "–" if r.cop_margin is None else f"{r.cop_margin * 100:+.1f} cm"
             low = f" (min {min(self._margins):+.1f})" if self._margins else ""
             robot = f" ({r.robot_status})" if r.robot_status else ""
-            text = (f"status   {self.status}{robot}\nelapsed  {r.elapsed:6.2f} s\n"
+            clock = f"  sim {clock_text(r.real_time_factor)}" if r.real_time_factor else ""
+            text = (f"status   {self.status}{robot}\nelapsed  {r.elapsed:6.2f} s{clock}\n"
                     f"touch-downs  {r.touchdowns} / {self.expected_steps}\n"
                     f"tilt     {r.tilt_deg:5.1f}°\nCoP–BoS  {margin}{low}")
         self.query_one("#live-figures", Static).update(text)

@@ -26,6 +26,10 @@ class HealthLike(Protocol):
     def type_mismatch(self) -> bool:
         """Published with another message type than configured."""
 
+    @property
+    def duplicated(self) -> bool:
+        """More than one publisher (two robots answer)."""
+
 
 @dataclass(frozen=True)
 class HealthState:
@@ -39,6 +43,8 @@ def health_state(h: HealthLike) -> HealthState:
     """ok, silent or wrong type (wrong type wins: it never fixes itself)."""
     if h.type_mismatch:
         return HealthState("wrong type", "bold red")
+    if getattr(h, "duplicated", False):
+        return HealthState("2+ publishers", "bold red")
     if h.silent:
         return HealthState("silent", "bold red" if h.required else "yellow")
     return HealthState("ok", "green")

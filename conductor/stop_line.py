@@ -1,0 +1,117 @@
+"""The robot's stop command, sent at once and retried until the robot confirms it.
+
+A stop that the robot did not confirm is never reported as sent: each attempt's answer is passed on as a
+`StopAttempt`, the first failure of a request says plainly that the robot may still be moving, and the request
+keeps retrying every `retry_period` seconds until the robot confirms a stop (this one or a later one), the
+operator acknowledges that the robot was stopped by other means, or the line is closed.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from collections.abc import Callable
+from concurrent.futures import Future
+from dataclasses import dataclass
+
+from conductor.walking import CallResult
+
+
+@dataclass(frozen=True)
+class StopAttempt:
+    """One stop call and the robot's answer; `final` when its request stops retrying after it."""
+
+    reason: str
+    attempt: int
+    success: bool
+    message: str
+    final: bool
+
+
+def unconfirmed_message(answer: str, retry_period: float) -> str:
+    """What the operator reads when the robot did not confirm a stop."""
+    return (f"STOP NOT CONFIRMED: {answer}. The robot may still be moving: use its own emergency stop."
+            f" Retrying every {retry_period:g} s until the robot answers.")
+
+
+class StopLine:
+    """Sends stop requests on their own threads; see the module docstring."""
+
+    def __init__(self, send: Callable[[], CallResult], report: Callable[[StopAttempt], None],
+                 retry_period: float = 1.0) -> None:
+        self._send = send
+        self._report = report
+        self.retry_period = retry_period
+        self._confirmed_at = float("-inf")
+        self._acknowledged_at = float("-inf")
+        self._closed = threading.Event()
+        self._lock = threading.Lock()
+        self._pending: list[Future] = []
+        self._threads: list[threading.Thread] = []
+        self._retrying = 0
+
+    def request(self, reason: str) -> Future:
+        """Send stop now and keep retrying (module docstring); Future of the first attempt's `CallResult`."""
+        future: Future = Future()
+        thread = threading.Thread(target=self._run, args=(reason, future, time.monotonic()), name="stop-line",
+                                  daemon=True)
+        with self._lock:
+            self._pending.append(future)
+            self._threads = [t for t in self._threads if t.is_alive()] + [thread]
+            self._retrying += 1
+        thread.start()
+        return future
+
+    def acknowledge(self) -> None:
+        """The operator has stopped the robot by other means: pending requests stop retrying."""
+        self._acknowledged_at = time.monotonic()
+
+    @property
+    def unconfirmed(self) -> bool:
+        """Whether a request is still on its way or retrying."""
+        with self._lock:
+            return self._retrying > 0
+
+    def close(self, timeout: float) -> None:
+        """Wait up to `timeout` s for the first answer of requests on their way, then end all retrying."""
+        deadline = time.monotonic() + timeout
+        with self._lock:
+            pending, threads = list(self._pending), list(self._threads)
+        for future in pending:
+            try:
+                future.result(timeout=max(0.0, deadline - time.monotonic()))
+            except Exception:  # noqa: BLE001 - reported through `report`
+                pass
+        self._closed.set()
+        for thread in threads:
+            thread.join(timeout=max(0.0, deadline - time.monotonic()) + 0.1)
+
+    def _settled_since(self, started: float) -> bool:
+        return self._confirmed_at >= started or self._acknowledged_at >= started or self._closed.is_set()
+
+    def _run(self, reason: str, future: Future, started: float) -> None:
+        attempt = 0
+        try:
+            while True:
+                attempt += 1
+                try:
+                    result = self._send()
+                except Exception as exc:  # noqa: BLE001 - reported as an unconfirmed stop
+                    result = CallResult(False, f"{type(exc).__name__}: {exc}")
+                if result.success:
+                    self._confirmed_at = time.monotonic()
+                final = result.success or self._settled_since(started)
+                self._report(StopAttempt(reason, attempt, result.success, result.message, final))
+                if attempt == 1 and not future.done():
+                    future.set_result(result)
+                if final or self._closed.wait(self.retry_period) or self._settled_since(started):
+                    if not final:
+                        self._report(StopAttempt(reason, attempt, False, "retrying ended (closed or acknowledged)",
+                                                 True))
+                    return
+        finally:
+            if not future.done():
+                future.set_result(CallResult(False, "stop request ended"))
+            with self._lock:
+                self._pending = [f for f in self._pending if not f.done()]
+                self._retrying -= 1

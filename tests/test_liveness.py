@@ -1,0 +1,61 @@
+"""The silence clock and the gap classifier: a starved conductor is not a silent robot, a silent robot is."""
+
+from __future__ import annotations
+
+import struct
+
+from conductor.liveness import CREDIT_CAP_S, SilenceClock, classify_gap, header_stamp_ns
+
+
+def test_silence_grows_at_wall_rate_while_the_conductor_watches() -> None:
+    clock = SilenceClock(["/a", "/b"])
+    clock.cycle(0.0, ["/a", "/b"])
+    for k in range(1, 11):
+        clock.cycle(0.05 * k, ["/b"])
+    silence = clock.silence()
+    assert abs(silence["/a"] - 0.5) < 1e-9
+    assert silence["/b"] == 0.0
+
+
+def test_a_stalled_conductor_accumulates_at_most_one_cycle_of_credit() -> None:
+    clock = SilenceClock(["/a"])
+    clock.cycle(0.0, ["/a"])
+    clock.cycle(2.0, [])  # the conductor did not run for 2 s; nothing was queued either
+    assert clock.silence()["/a"] == CREDIT_CAP_S
+    assert clock.longest_cycle_s == 2.0
+    clock.cycle(2.05, ["/a"])  # the burst that was waiting arrives: the robot was never silent
+    assert clock.silence()["/a"] == 0.0
+
+
+def test_a_topic_never_heard_counts_from_the_first_cycle() -> None:
+    clock = SilenceClock(["/a"])
+    clock.cycle(1.0, [])
+    clock.cycle(1.05, [])
+    assert abs(clock.silence()["/a"] - 0.05) < 1e-9 and not clock.heard("/a")
+
+
+def test_a_late_burst_sent_on_time_is_the_conductors_lag() -> None:
+    gap = classify_gap("/a", receive_gap_s=0.6, source_gap_s=0.002, stamp_gap_s=0.008)
+    assert gap.is_conductor_lag and "no data lost" in gap.describe()
+
+
+def test_a_gap_in_what_the_robot_sent_is_the_robots() -> None:
+    gap = classify_gap("/a", receive_gap_s=0.6, source_gap_s=0.58, stamp_gap_s=0.001)
+    assert not gap.is_conductor_lag and gap.kind == "robot_gap"
+    assert classify_gap("/a", 0.6, None, None).kind == "robot_gap"  # no evidence: the cautious reading
+    assert classify_gap("/a", 0.6, None, 0.004).is_conductor_lag  # header stamps decide without source stamps
+
+
+def test_header_stamp_of_raw_cdr() -> None:
+    from conductor.bag_writer import typestore
+
+    store = typestore()
+    cls = store.types["geometry_msgs/msg/PointStamped"]
+    header = store.types["std_msgs/msg/Header"](stamp=store.types["builtin_interfaces/msg/Time"](sec=12, nanosec=345),
+                                                  frame_id="world")
+    point = store.types["geometry_msgs/msg/Point"](x=1.0, y=2.0, z=3.0)
+    raw = bytes(store.serialize_cdr(cls(header=header, point=point), "geometry_msgs/msg/PointStamped"))
+    assert header_stamp_ns(raw) == 12_000_000_345
+    assert header_stamp_ns(b"\x00\x01") is None
+    big = b"\x00\x00\x00\x00" + struct.pack(">iI", 3, 7)
+    assert header_stamp_ns(big) == 3_000_000_007
