@@ -15,7 +15,7 @@ fault. A gap in the source timestamps too means the robot itself went quiet: `ro
 from __future__ import annotations
 
 import struct
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 CREDIT_CAP_S = 0.1
@@ -76,17 +76,39 @@ class Gap:
         """The robot sent on time; the delay was on the conductor's side."""
         return self.kind == "conductor_lag"
 
+
+@dataclass(frozen=True)
+class GapSummary:
+    """The gaps of one kind noticed together (one burst usually spans every topic)."""
+
+    kind: str
+    gaps: tuple[Gap, ...]
+
     def describe(self) -> str:
         """One line for the operator."""
-        if self.is_conductor_lag:
-            return (f"{self.topic}: {self.receive_gap_s:.2f} s between arrivals, but the robot sent without a gap"
-                    f" ({_fmt(self.source_gap_s)}): the conductor was slowed by this machine; no data lost")
-        return (f"{self.topic}: the robot sent nothing for {_fmt(self.source_gap_s)}"
-                f" (stamps advanced {_fmt(self.stamp_gap_s)})")
+        receive = max(g.receive_gap_s for g in self.gaps)
+        sources = [g.source_gap_s for g in self.gaps if g.source_gap_s is not None]
+        topics = f"{len(self.gaps)} topic{'s' if len(self.gaps) > 1 else ''}" if len(self.gaps) > 1 \
+            else self.gaps[0].topic
+        if self.kind == "conductor_lag":
+            sent = f" (no gap over {max(sources):.2f} s in what it sent)" if sources else ""
+            return (f"{topics} arrived up to {receive:.2f} s late in a burst, but the robot sent on time{sent}:"
+                    " this machine slowed the conductor; nothing was lost")
+        silent = f"{max(sources):.2f} s" if sources else f"{receive:.2f} s"
+        return f"the robot paused sending on {topics} for up to {silent}"
+
+    def payload(self) -> dict:
+        """The record of these gaps (an event of the trial)."""
+        return {"topics": {g.topic: {"receive_gap_s": round(g.receive_gap_s, 3),
+                                     "source_gap_s": None if g.source_gap_s is None else round(g.source_gap_s, 3),
+                                     "stamp_gap_s": None if g.stamp_gap_s is None else round(g.stamp_gap_s, 3)}
+                           for g in self.gaps}}
 
 
-def _fmt(value: float | None) -> str:
-    return "unknown" if value is None else f"{value:.2f} s"
+def summarize_gaps(gaps: Sequence[Gap]) -> list[GapSummary]:
+    """The gaps grouped by kind, conductor lag first."""
+    kinds = sorted({g.kind for g in gaps}, key=lambda k: k != "conductor_lag")
+    return [GapSummary(k, tuple(g for g in gaps if g.kind == k)) for k in kinds]
 
 
 def classify_gap(topic: str, receive_gap_s: float, source_gap_s: float | None,

@@ -46,6 +46,7 @@ from pathlib import Path
 from conductor import protocol
 from conductor.bag_writer import typestore
 from conductor.live_metrics import foot_cop, support_margin, tilt_deg
+from conductor.liveness import GapSummary, summarize_gaps
 from conductor.monitor import MonitorEvent, TrialMonitor
 from conductor.protocol import Level, Outcome
 from conductor.recorder import RecordedTopic, TrialRecorder, qos_from_plain, trial_bag_path
@@ -82,7 +83,7 @@ MOVING = ("planning", "walking", "stopping")
 """Controller statuses of a robot that has not come to rest."""
 
 LAG_WARNING_PERIOD_S = 5.0
-"""At most one conductor-lag warning per topic this often (the count of the others is kept)."""
+"""At most one warning of each gap kind this often (every gap is still recorded as an event)."""
 
 
 @dataclass(frozen=True)
@@ -598,8 +599,8 @@ class SessionRunner:
             now = time.monotonic()
             gaps = self.link.take_gaps()
             if running is not None and not running.ended:
-                for gap in gaps:
-                    self._on_gap(running, gap)
+                for summary in summarize_gaps(gaps):
+                    self._on_gaps(running, summary)
                 if running.since_ns is not None:
                     watched = (time.time_ns() - running.since_ns) / 1e9
                     findings += running.monitor.check_link(time.time_ns() / 1e9, self.link.silence(), watched)
@@ -614,18 +615,15 @@ class SessionRunner:
                 self._emit(TopicHealth(tuple(TopicStatus(h.name, h.required, h.rate_hz, h.age_s, h.type_mismatch,
                                                          h.ok, h.duplicated) for h in self.link.health())))
 
-    def _on_gap(self, running: _Running, gap) -> None:
-        """A receive gap of a recording trial: the conductor's lag is a warning, the robot's pause is noted."""
-        self.lag_events += gap.is_conductor_lag
-        trial_id = running.info.trial_id
-        payload = {"topic": gap.topic, "receive_gap_s": round(gap.receive_gap_s, 3),
-                   "source_gap_s": None if gap.source_gap_s is None else round(gap.source_gap_s, 3),
-                   "stamp_gap_s": None if gap.stamp_gap_s is None else round(gap.stamp_gap_s, 3)}
-        self._submit(lambda: self._annotate(gap.kind, **payload))
+    def _on_gaps(self, running: _Running, summary: GapSummary) -> None:
+        """Receive gaps of a recording trial: the conductor's lag is a warning, the robot's pause is noted."""
+        self.lag_events += summary.kind == "conductor_lag"
+        payload = summary.payload()
+        self._submit(lambda: self._annotate(summary.kind, **payload))
         now = time.monotonic()
-        if now - self._lag_warned.get(gap.kind + gap.topic, -math.inf) >= LAG_WARNING_PERIOD_S:
-            self._lag_warned[gap.kind + gap.topic] = now
-            self._emit(LinkWarning(gap.kind, gap.describe(), trial_id))
+        if now - self._lag_warned.get(summary.kind, -math.inf) >= LAG_WARNING_PERIOD_S:
+            self._lag_warned[summary.kind] = now
+            self._emit(LinkWarning(summary.kind, summary.describe(), running.info.trial_id))
 
     def _feed(self, running: _Running, store, topic: str, t_ns: int, data) -> list[MonitorEvent]:
         t = t_ns / 1e9

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import struct
 
-from conductor.liveness import CREDIT_CAP_S, SilenceClock, classify_gap, header_stamp_ns
+from conductor.liveness import CREDIT_CAP_S, SilenceClock, classify_gap, header_stamp_ns, summarize_gaps
 
 
 def test_silence_grows_at_wall_rate_while_the_conductor_watches() -> None:
@@ -36,7 +36,7 @@ def test_a_topic_never_heard_counts_from_the_first_cycle() -> None:
 
 def test_a_late_burst_sent_on_time_is_the_conductors_lag() -> None:
     gap = classify_gap("/a", receive_gap_s=0.6, source_gap_s=0.002, stamp_gap_s=0.008)
-    assert gap.is_conductor_lag and "no data lost" in gap.describe()
+    assert gap.is_conductor_lag
 
 
 def test_a_gap_in_what_the_robot_sent_is_the_robots() -> None:
@@ -59,3 +59,13 @@ def test_header_stamp_of_raw_cdr() -> None:
     assert header_stamp_ns(b"\x00\x01") is None
     big = b"\x00\x00\x00\x00" + struct.pack(">iI", 3, 7)
     assert header_stamp_ns(big) == 3_000_000_007
+
+
+def test_one_burst_over_every_topic_is_one_line_per_kind() -> None:
+    gaps = [classify_gap("/a", 0.6, 0.01, 0.01), classify_gap("/b", 0.5, 0.02, 0.02),
+            classify_gap("/c", 0.6, 0.55, 0.01)]
+    lag, pause = summarize_gaps(gaps)
+    assert lag.kind == "conductor_lag" and len(lag.gaps) == 2
+    assert "2 topics arrived up to 0.60 s late" in lag.describe() and "nothing was lost" in lag.describe()
+    assert pause.kind == "robot_gap" and "/c for up to 0.55 s" in pause.describe()
+    assert set(lag.payload()["topics"]) == {"/a", "/b"}
