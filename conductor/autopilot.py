@@ -2,7 +2,8 @@
 
 It waits for the robot to be ready before every trial (a robot that vanished is waited for, not failed),
 retries a reset the robot refused, gives up after `max_aborted` aborted trials in a row (a robot that keeps
-refusing to walk), prints one line per trial and, at the end, the score and the trials per level.
+refusing to walk) and at once when more than one robot or conductor answers on the ROS domain (there is no
+operator to override), prints one line per trial and, at the end, the score and the trials per level.
 """
 
 from __future__ import annotations
@@ -81,6 +82,10 @@ class Autopilot:
             try:
                 if phase is Phase.READY:
                     report = runner.preflight()
+                    if report.duplicates:  # no waiting fixes two robots on the domain; nobody can override here
+                        self.out("refusing to start a trial: " + "; ".join(report.duplicates))
+                        self.gave_up = True
+                        return False
                     if not report.ok:
                         if waiting_since is None:
                             waiting_since = time.monotonic()

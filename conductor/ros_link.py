@@ -259,6 +259,11 @@ class RosLink:
         """The last status the controller published, None before the first."""
         return self._status
 
+    @property
+    def controller_status_ns(self) -> int:
+        """When (ns, system clock) the last status arrived, 0 before the first."""
+        return self._status_ns
+
     def _subscribe(self, state: _TopicState) -> None:
         def on_message(raw: bytes, info: dict, _state: _TopicState = state) -> None:
             self._deliver(_state, raw, info)

@@ -142,6 +142,7 @@ class SessionRunner:
         self._stop_line = StopLine(lambda: send_stop(self.link, self.config.controller, self.timeouts.stop),
                                    self._on_stop_attempt, retry_period=self.timeouts.stop_retry)
         self._lag_warned: dict[str, float] = {}
+        self._estopped_ns = 0
         self.lag_events = 0
         self._lock = threading.RLock()
         topics = self.config.topics
@@ -367,6 +368,7 @@ class SessionRunner:
     def acknowledge_stop(self) -> None:
         """The operator stopped the robot by other means (its emergency stop): stop retrying the stop command."""
         self._stop_line.acknowledge()
+        self._estopped_ns = time.time_ns()
         self._submit(lambda: self._annotate("stop_acknowledged"))
 
     @property
@@ -376,11 +378,17 @@ class SessionRunner:
 
     @property
     def robot_moving(self) -> str | None:
-        """The controller's status while the robot has not come to rest (None at rest or without a status)."""
-        if not self.config.controller.status_topic:
+        """The controller's status while the robot has not come to rest (None at rest or without a status).
+
+        A status older than the operator's acknowledgement of an emergency stop no longer counts: the robot
+        was stopped by hand after it last spoke.
+        """
+        if not self.config.controller.status_topic or self.link is None:
             return None
-        status = self.link.controller_status if self.link is not None else None
-        return status if status in MOVING else None
+        status = self.link.controller_status
+        if status not in MOVING or self.link.controller_status_ns < self._estopped_ns:
+            return None
+        return status
 
     def score(self) -> protocol.Score:
         """The I3SA score of the session so far."""

@@ -10,8 +10,11 @@ import os
 import signal
 import subprocess
 import sys
+import time
 from collections.abc import Sequence
 from pathlib import Path
+
+READY_MARK = "ready"
 
 
 class SimProcess:
@@ -25,15 +28,37 @@ class SimProcess:
         self.log_path = log_path
         self.process: subprocess.Popen | None = None
         self.exited_early = False
+        self._log_start = 0
 
     def start(self) -> SimProcess:
         """Launch the simulator in a new session (own process group)."""
+        self._log_start = self.log_path.stat().st_size if self.log_path and self.log_path.exists() else 0
         log = open(self.log_path, "ab") if self.log_path else subprocess.DEVNULL  # noqa: SIM115
         self.process = subprocess.Popen(self.command, env=self.env, stdout=log, stderr=subprocess.STDOUT,
                                         stdin=subprocess.DEVNULL, start_new_session=True)
         if self.log_path:
             log.close()
         return self
+
+    def wait_ready(self, timeout: float = 60.0, poll: float = 0.1) -> str | None:
+        """Wait until the simulator says it is ready (its log's ready line); None then, else why it is not.
+
+        Needs a `log_path`. A simulator that exits first (a bad config, another simulator on the ROS domain)
+        gives its exit status and its last log line.
+        """
+        deadline = time.monotonic() + timeout
+        while True:
+            exists = self.log_path is not None and self.log_path.exists()
+            text = self.log_path.read_bytes()[self._log_start:].decode(errors="replace") if exists else ""
+            if READY_MARK in text:
+                return None
+            code = self.process.poll() if self.process else None
+            if code is not None:
+                lines = [line for line in text.splitlines() if line.strip()]
+                return f"exited with status {code}: {lines[-1] if lines else '(no output)'}"
+            if time.monotonic() >= deadline:
+                return f"not ready after {timeout:g} s (log: {self.log_path})"
+            time.sleep(poll)
 
     @property
     def running(self) -> bool:

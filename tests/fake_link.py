@@ -66,6 +66,7 @@ class FakeLink:
         self.published: list[str] = []
         self.silent = False
         self.controller_status: str | None = None
+        self.controller_status_ns = 0
         self.closed = threading.Event()
         self.thread: threading.Thread | None = None
 
@@ -97,6 +98,7 @@ class FakeLink:
 
     def _status(self, text: str) -> None:
         self.controller_status = text
+        self.controller_status_ns = time.time_ns()
         for listener in self.status_listeners:
             listener(text)
 

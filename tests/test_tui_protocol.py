@@ -86,6 +86,19 @@ async def start_trial(pilot, app: I3saApp) -> None:
     await wait_for(pilot, lambda: app.trial_screen.phase in ("recording", "ended"), 20, "the trial under way")
 
 
+async def acknowledge_faults(pilot, app: I3saApp, faults: list[str], until: tuple[type, ...]) -> None:
+    """Read (enter) every fault dialog that comes up, noting its kind, until one of `until` is on top."""
+    while not isinstance(app.screen, until):
+        await wait_for(pilot, lambda: isinstance(app.screen, (FaultModal, *until)), 30,
+                       f"a fault or one of {[t.__name__ for t in until]}")
+        if isinstance(app.screen, FaultModal):
+            modal = app.screen
+            faults.append(modal.kind)
+            await pilot.press("enter")
+            await wait_for(pilot, lambda: app.screen is not modal, 10, "the fault read")
+        assert len(faults) < 50, faults
+
+
 async def test_whole_protocol_to_the_fall_stores_exactly_the_entered_trials(robot_dir, store, ros_env, tmp_path):
     config = short_robot(robot_dir, "sim-tui-fall", distance=0.6, capability=0.32)
     with sim_for(config, ros_env, tmp_path):
@@ -98,29 +111,26 @@ async def test_whole_protocol_to_the_fall_stores_exactly_the_entered_trials(robo
                 await start_trial(pilot, app)
                 await wait_for(pilot, lambda: isinstance(app.screen, (OutcomeModal, FaultModal, ResetModal)), 60,
                                "the end of the trial")
-                if isinstance(app.screen, FaultModal):
-                    faults.append(app.screen.kind)
-                    await pilot.press("enter")
-                    await wait_for(pilot, lambda: isinstance(app.screen, (OutcomeModal, ResetModal)), 20,
-                                   "the outcome entry after the fault")
+                await acknowledge_faults(pilot, app, faults, (OutcomeModal, ResetModal))
                 if isinstance(app.screen, OutcomeModal):
                     modal = app.screen
                     await wait_for(pilot, lambda: modal.prefilled, 10, "the prefilled outcome")
                     assert modal.detected in ("success", "fall"), modal.detected
                     entered.append(modal.chosen)
                     await pilot.press("enter")
-                else:  # a lost link or a refused command on a loaded machine: the runner recorded it aborted
-                    assert faults[-1] in ("link_lost", "command_failed"), faults
+                else:  # a refused command: the runner recorded it aborted
+                    assert "command_failed" in faults, faults
                     entered.append("aborted")
-                await wait_for(pilot, lambda: isinstance(app.screen, (ResetModal, SummaryScreen)), 20,
-                               "the reset confirmation or the summary")
+                await acknowledge_faults(pilot, app, faults, (ResetModal, SummaryScreen))
                 if isinstance(app.screen, ResetModal):
+                    reset = app.screen
+                    await wait_for(pilot, lambda: reset.moving is None, 30, "the robot at rest")
                     await pilot.press("enter")
                 assert len(entered) < 12, "the protocol should have ended"
             session_id = app.screen.session_id
             score = app.screen.score
     assert [o for o in entered if o != "aborted"] == ["success", "success", "success", "fall"]
-    assert faults[-1] == "fall"
+    assert "fall" in faults and "link_lost" not in faults and "stop_failed" not in faults, faults
     assert score == "best 30 %; ended 35 % attempt 1"
     trials = store.trials(session_id)
     assert [t.outcome for t in trials] == entered
@@ -205,12 +215,25 @@ async def test_link_loss_shows_a_fault_at_once_and_the_trial_is_recorded_aborted
             sim.stop()
             await wait_for(pilot, lambda: isinstance(app.screen, FaultModal), 20, "the fault modal")
             assert app.screen.kind == "link_lost"
-            await pilot.press("enter")
-            await wait_for(pilot, lambda: isinstance(app.screen, ResetModal), 20, "the reset after the fault")
+            shown = []
+            while not isinstance(app.screen, ResetModal):
+                await wait_for(pilot, lambda: isinstance(app.screen, (FaultModal, ResetModal)), 20,
+                               "the next fault or the reset")
+                if isinstance(app.screen, FaultModal):
+                    modal = app.screen
+                    shown.append(modal.kind)
+                    # the robot is gone: its stop cannot be confirmed, and the operator uses its emergency stop
+                    await pilot.press("e" if modal.kind == "stop_failed" else "enter")
+                    await wait_for(pilot, lambda: app.screen is not modal, 10, "the fault acknowledged")
+                assert len(shown) < 5, shown
+            assert shown[0] == "link_lost" and "stop_failed" in shown
+            assert app.screen.moving is None, "after the acknowledged e-stop the reset can be confirmed"
     finally:
         sim.stop()
     (trial, *_rest) = store.trials(session_id)
     assert (trial.outcome, trial.detected_outcome) == ("aborted", "aborted")
+    kinds = [e.kind for e in store.events(session_id, trial.id)]
+    assert "stop_unconfirmed" in kinds and "stop_acknowledged" in kinds
 
 
 async def test_preflight_override_is_logged_and_lets_the_trial_start(robot_dir, store):

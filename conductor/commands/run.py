@@ -54,6 +54,21 @@ def _sim(args, loaded):
     return SimProcess(loaded.path, args.sim_speed, log_path=log)
 
 
+def _start_sim(args, loaded):
+    """Start the simulator child and wait for its ready line; False (after saying why) when it does not start."""
+    sim = _sim(args, loaded).start()
+    try:
+        problem = sim.wait_ready()
+    except BaseException:
+        sim.stop()
+        raise
+    if problem is None:
+        return sim
+    sim.stop()
+    print(f"i3sa run: the simulator did not start: {problem}", file=sys.stderr)
+    return False
+
+
 def _run_tui(args: argparse.Namespace, loaded) -> int:
     try:
         from conductor.tui.app import run_app
@@ -63,7 +78,9 @@ def _run_tui(args: argparse.Namespace, loaded) -> int:
                   file=sys.stderr)
             return 2
         raise
-    sim = _sim(args, loaded).start() if args.with_sim else None
+    sim = _start_sim(args, loaded) if args.with_sim else None
+    if sim is False:
+        return 2
     try:
         return run_app(args)
     finally:
@@ -88,8 +105,10 @@ def _run_headless(args: argparse.Namespace, loaded) -> int:
             stop.set()
             runner.stop("signal")
 
+    sim = _start_sim(args, loaded) if args.with_sim else None
+    if sim is False:
+        return 2
     previous = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
-    sim = _sim(args, loaded).start() if args.with_sim else None
     if sim:
         threading.Thread(target=_watch_sim, args=(sim, stop, runner), daemon=True).start()
     concluded = False

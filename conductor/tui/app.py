@@ -340,8 +340,9 @@ class I3saApp(App):
         if session is None or screen is None:
             return
         readings = session.drain_live()
-        if readings:
-            screen.live.add_readings(readings)
+        panel = screen.live_panel()
+        if readings and panel is not None:
+            panel.add_readings(readings)
 
     # global keys
 

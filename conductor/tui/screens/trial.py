@@ -88,6 +88,11 @@ class TrialScreen(Screen):
         """The live panel the app feeds with readings."""
         return self.query_one("#live", LivePanel)
 
+    def live_panel(self) -> LivePanel | None:
+        """The live panel, None while the screen is not composed (being switched to, or torn down)."""
+        found = self.query("#live").results(LivePanel)
+        return next(found, None)
+
     # keys
 
     def check_action(self, action: str, parameters: tuple) -> bool | None:

@@ -81,12 +81,13 @@ class LivePanel(Vertical):
             self._refresh_all()
 
     def _refresh_all(self) -> None:
-        if self.is_mounted:
-            self.query_one("#live-spark", Sparkline).data = list(self._margins)
+        for spark in self.query("#live-spark").results(Sparkline):  # none while composing or torn down
+            spark.data = list(self._margins)
             self._render_figures()
 
     def _render_figures(self) -> None:
-        if not self.is_mounted:
+        figures = next(self.query("#live-figures").results(Static), None)
+        if figures is None:
             return
         r = self._last
         if r is None:
@@ -100,4 +101,4 @@ class LivePanel(Vertical):
             text = (f"status   {self.status}{robot}\nelapsed  {r.elapsed:6.2f} s{clock}\n"
                     f"touch-downs  {r.touchdowns} / {self.expected_steps}\n"
                     f"tilt     {r.tilt_deg:5.1f}°\nCoP–BoS  {margin}{low}")
-        self.query_one("#live-figures", Static).update(text)
+        figures.update(text)
