@@ -474,8 +474,8 @@ class SessionRunner:
         self._running.since_ns = time.time_ns()
         event = self._emit(TrialStarted(info, result.message))
         if not result.success:
-            self._send_stop("command failed")
             self._emit(Fault("command_failed", result.message, info.trial_id, stop_sent=True))
+            self._send_stop("command failed")
             self._end_trial(Outcome.ABORTED, f"walk command failed: {result.message}", record=True)
         return event
 
@@ -665,14 +665,14 @@ class SessionRunner:
         if finding.kind == "completed":
             self._submit(lambda: self._finding_ends(running, Outcome.SUCCESS, finding))
         elif finding.kind == "fall":
-            self._send_stop("fall detected")
             self._emit(Fault("fall", f"fall detected ({finding.detail.get('by')})", trial_id, stop_sent=True))
+            self._send_stop("fall detected")
             self._submit(lambda: self._finding_ends(running, Outcome.FALL, finding))
         elif finding.kind == "link_lost":
-            self._send_stop("link lost")
             self._emit(Fault("link_lost", f"{finding.detail.get('topic')} silent for "
                                           f"{finding.detail.get('silent_s')} s while the conductor was watching",
                              trial_id, stop_sent=True))
+            self._send_stop("link lost")
             self._submit(lambda: self._finding_ends(running, Outcome.ABORTED, finding, record=True))
 
     def _finding_ends(self, running: _Running, detected: Outcome, finding: MonitorEvent,

@@ -202,17 +202,17 @@ class I3saApp(App):
         self._fault_open = True
         self.bell()
         modal = FaultModal(message.kind, message.message, trial_id=message.trial_id, stop_sent=message.stop_sent)
-        self.push_screen(modal, self._fault_acknowledged)
+        self.push_screen(modal, lambda estopped, closed=modal: self._fault_acknowledged(closed, estopped))
 
     def _stale(self, trial_id: int | None) -> bool:
         current = getattr(self.session, "current_trial_id", None) if self.session is not None else None
         return trial_id is not None and current is not None and trial_id != current
 
-    def _fault_acknowledged(self, estopped: bool | None) -> None:
+    def _fault_acknowledged(self, closed: FaultModal, estopped: bool | None) -> None:
         if estopped and self.session is not None:
             self.session.acknowledge_stop()
             self.notify("logged: the robot was stopped with its own emergency stop", severity="warning")
-        self._fault_open = any(isinstance(s, FaultModal) for s in self.screen_stack[:-1])
+        self._fault_open = any(isinstance(s, FaultModal) and s is not closed for s in self.screen_stack)
         if self._fault_open:
             return
         if self._pending_outcome is not None:

@@ -113,18 +113,17 @@ class ResetModal(ModalScreen[bool]):
             yield Label("Lift reset", classes="dialog-title")
             yield Static("Return the robot to the start line with the lift, then press enter.\n"
                          f"Next: {self.next_trial}")
-            yield Static(id="reset-wait")
+            yield Static(self._wait_text(), id="reset-wait")
         yield KeyBar()
 
-    def on_mount(self) -> None:
-        self.set_moving(self.moving)
+    def _wait_text(self) -> str:
+        return f"waiting for the robot to stop (status {self.moving})…" if self.moving else ""
 
     def set_moving(self, status: str | None) -> None:
         """Show (or clear) that the robot has not come to rest yet."""
         self.moving = status
-        if self.is_mounted:
-            text = f"waiting for the robot to stop (status {status})…" if status else ""
-            self.query_one("#reset-wait", Static).update(text)
+        for wait in self.query("#reset-wait").results(Static):
+            wait.update(self._wait_text())
 
     def action_confirm(self) -> None:
         if self.moving:
@@ -173,8 +172,9 @@ class FaultModal(ModalScreen[bool]):
         if self.stop_confirmed:
             return
         self.stop_confirmed = success
-        if self.is_mounted and (self.stop_sent or self.kind == "stop_failed"):
-            self.query_one("#fault-stop", Static).update(stop_text(success, message))
+        if self.stop_sent or self.kind == "stop_failed":
+            for line in self.query("#fault-stop").results(Static):
+                line.update(stop_text(success, message))
         self.refresh_bindings()
 
     def check_action(self, action: str, parameters: tuple) -> bool | None:
