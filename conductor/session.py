@@ -11,7 +11,9 @@ UI-agnostic; a Textual app, `i3sa run --headless` and tests all drive it the sam
     runner.stop()                       # stop now (any thread, never blocks); a recording trial ends
     runner.enter_outcome(Outcome.SUCCESS, reason="", note="")   # ENDED -> AWAITING_RESET (or CONCLUDED)
     runner.confirm_reset()              # AWAITING_RESET -> READY: reset service called, next trial set up
-                                        #   (a failed reset service raises RunnerError: stays AWAITING_RESET)
+                                        #   (refused while the robot still moves; a failed reset service
+                                        #   raises RunnerError: stays AWAITING_RESET)
+    runner.acknowledge_stop()           # the robot was stopped by its own emergency stop: end the retries
     runner.note("tether touched the left arm")
     runner.close()                      # sends stop (a running trial: aborted), closes bag, link and store
 
@@ -19,7 +21,9 @@ Apart from `open`, `close` and `wait_until_ready`, every method returns at once.
 `enter_outcome`, `confirm_reset` and `note` run on the runner's actor thread, in order, and return a
 `concurrent.futures.Future` (its result is the event emitted, or it raises `RunnerError` for a call that does
 not fit the phase). `stop` sends the stop service call from its own thread at once and returns a Future of the
-`CallResult`. Each trial state change is committed to the store when it happens: `recording` before the walk
+first `CallResult`; a stop the robot does not confirm is reported as such and retried (`conductor.stop_line`).
+Link loss is judged by `conductor.liveness` (silence while the conductor watched, after draining); a late burst
+the robot sent on time is a `LinkWarning`, not a fault. Each trial state change is committed to the store when it happens: `recording` before the walk
 command goes out, `reset` once the robot's reset service has answered. The monitor ends a trial by itself:
 `completed` (detected success), `fall` (stop sent, detected fall), `link_lost` (stop sent, outcome `aborted`
 recorded at once; watched from the moment the walk command is acknowledged). A trial cut by a crash is
