@@ -21,7 +21,19 @@ def curve(name: str, k: int) -> np.ndarray:
     return base * amp * np.cos(2 * np.pi * S * 2) + (0.01 if name.startswith("d_b") else 0.0)
 
 
-def level(k: int, leg_length: float, *, fall: bool = False, trial_id: int = 99, cycles: int = 12) -> LevelAnalysis:
+def fall_curves(k: int, tip: float, dive: float = 0.0) -> dict[str, tuple[float, ...]]:
+    """A fall's curves on the s grid, NaN after `tip`; `dive` (in curve amplitudes) pulls each down to the tip."""
+    keep = S <= tip + 1e-9
+    out = {}
+    for n in CURVE_NAMES:
+        c = curve(n, k + 2) - 0.04 * S * (n.startswith("d_b")) - dive * np.abs(curve(n, 0)).max() * (S / tip) ** 3
+        out[n] = tuple(np.where(keep, c, np.nan))
+    return out
+
+
+def level(k: int, leg_length: float, *, fall: bool = False, trial_id: int = 99, cycles: int = 12,
+          tip: float = 0.62, dive: float = 0.0) -> LevelAnalysis:
+    """Level k (ratio 0.20 + 0.05 k) with bands from `curve`; with `fall`, a fall trial tipping at s = `tip`."""
     ratio = round(0.2 + 0.05 * k, 9)
     curves = {}
     for name in CURVE_NAMES:
@@ -33,10 +45,5 @@ def level(k: int, leg_length: float, *, fall: bool = False, trial_id: int = 99, 
               "max_abs_am_x": (0.035, 0.004), "max_abs_am_y": (0.046, 0.004), "max_abs_am_z": (0.010, 0.001)}
     fall_curve = None
     if fall:
-        tip = 0.62
-        s = np.linspace(0.0, 1.0, 101)
-        keep = s <= tip
-        fall_curve = FallCurve(trial_id, tip, tuple(s),
-                               {n: tuple(np.where(keep, curve(n, k + 2) - 0.04 * s * (n.startswith("d_b")), np.nan))
-                                for n in CURVE_NAMES})
+        fall_curve = FallCurve(trial_id, tip, tuple(S), fall_curves(k, tip, dive))
     return LevelAnalysis(ratio, ratio * leg_length, cycles, table2, curves, DS, fall_curve)

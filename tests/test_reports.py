@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import dataclasses
 import io
 import os
 import subprocess
@@ -45,10 +46,26 @@ def analysed(db_url, tmp_path):
 def test_table2_in_paper_units_and_si_csv():
     levels = [level(0, 0.8585), level(3, 0.8585)]
     md = table2_markdown(levels)
-    assert "| 17.17 (20 %) | 12 | 1.69 ± 0.20 | -5.93 ± 1.00 | -6.06 ± 1.00 | 4.01 ± 0.50 | 0.035 ± 0.004 |" in md
+    assert ("| 17.17 (20 %) | 12 | 1.69 ± 0.20 | -5.93 ± 1.00 | -6.06 ± 1.00 | 4.01 ± 0.50 | 0.0350 ± 0.0040 | "
+            "0.0460 ± 0.0040 | 0.0100 ± 0.0010 |") in md
     rows = list(csv.DictReader(io.StringIO(table2_csv(levels))))
     assert float(rows[1]["min_d_bc_mean"]) == pytest.approx(-0.0593 - 0.09)
     assert float(rows[1]["step_length_m"]) == pytest.approx(0.35 * 0.8585, abs=1e-6)
+
+
+def test_table2_sd_keeps_two_significant_figures_and_no_negative_zero():
+    """The simulated robot's momenta have SDs of a few 1e-4: never `± 0.000`; a mean of -1e-7 m prints 0.00."""
+    lv = dataclasses.replace(level(0, 0.5), table2={
+        "min_d_bp": (-1e-7, 0.0), "min_d_bc": (-0.0123, 0.000041), "max_dd_bf": (-0.0537, None),
+        "max_abs_am_x": (0.00412, 0.00031), "max_abs_am_y": (0.0123456, 0.0000123), "max_abs_am_z": (0.5, 0.25)})
+    md = table2_markdown([lv])
+    head = next(line for line in md.splitlines() if line.startswith("| step length"))
+    assert head.count("(cm)") == 4 and head.count("(cm/s)") == 1 and head.count("(1/s)") == 3
+    row = next(line for line in md.splitlines() if line.startswith("| 10.00"))
+    cells = [c.strip() for c in row.strip("|").split("|")]
+    assert cells[2:] == ["0.00 ± 0.00", "-1.2300 ± 0.0041", "-", "-5.37", "0.00412 ± 0.00031",
+                         "0.012346 ± 0.000012", "0.500 ± 0.250"]
+    assert "-0.00" not in md and "over t ± 48 ms" in md and "can be negative" in md
 
 
 def test_report_writes_tables_and_every_figure(analysed, tmp_path):

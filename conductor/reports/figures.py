@@ -1,49 +1,71 @@
 """The paper's Fig. 4/5/7 style plots: per indicator, the normalised gait cycle of each step size with its 95 % band.
 
-Double-support phases are shaded grey, the fall trial is drawn dashed up to its tipping point and marked with ×
-and its value there. Units are the paper's (cm, cm/s, 1/s, °/s, %, m²/s²). Matplotlib's Agg canvas, no pyplot
-state, so it runs headless and from threads.
+Double-support phases are shaded grey and the gait events ticked along the top; the fall trial is drawn dashed
+from s = 0 up to its own tipping fraction (`FallCurve.tipping`; values after it are not drawn) and marked × with
+its value. The y limits are set by the successful trials' bands (plus a little room for the fall): a fall that
+leaves them is clipped, with a ▼/▲ at the edge and its extreme value. Every label sits inside its axes, the
+legend and a footnote below them (constrained layout), and no number prints as a negative zero. Units are the
+paper's (cm, cm/s, 1/s, °/s, %, m²/s²). Matplotlib's Agg canvas, no pyplot state: headless and thread-safe.
 """
 
 from __future__ import annotations
 
 import math
+import textwrap
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from matplotlib import patheffects
+from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+from matplotlib.patches import Patch
+from matplotlib.text import Text
 
-from conductor.reports.tables import step_cm
-from conductor.session_analysis import LevelAnalysis
+from conductor.reports import conventions
+from conductor.reports.numbers import significant, step_cm
+from conductor.session_analysis import FallCurve, LevelAnalysis
 
 S = np.linspace(0.0, 1.0, 101)
+PAD = 0.06  # margin above and below the data, as a share of the shown range
+FALL_ROOM = 0.35  # how far (share of the bands' range) the fall may widen the limits before it is clipped
+PHASE_MIN_GAP = 0.08  # two gait events closer than this (cycle fraction) share one tick label
+PANEL_SIZE = (6.4, 5.4)  # inches per panel
+NOTE_SIZE = 7.0  # points, legend and footnote
+MARGIN = 5.0  # points kept free around the legend and the footnote
+LABEL_OFFSET = 7.0  # points between a marked point and its label
 
 
 @dataclass(frozen=True)
 class Indicator:
-    """One figure: its file stem, title, the stored curve names it shows (one panel each), unit and SI scale."""
+    """One figure: its file stem, title, the stored curve names it shows (one panel each), unit, SI scale, footnote."""
 
     stem: str
     title: str
     curves: tuple[str, ...]
     unit: str
     scale: float
+    note: str = ""
 
 
 INDICATORS = (
-    Indicator("d_bp", "d_BP: CoP to base-of-support edge", ("d_bp",), "cm", 100.0),
-    Indicator("d_bf", "d_BF: FPE to base-of-support edge", ("d_bf",), "cm", 100.0),
-    Indicator("d_bc", "d_BC: capture point to base-of-support edge", ("d_bc",), "cm", 100.0),
+    Indicator("d_bp", "d_BP: CoP to base-of-support edge", ("d_bp",), "cm", 100.0, conventions.DISTANCE_NOTE),
+    Indicator("d_bf", "d_BF: FPE to base-of-support edge", ("d_bf",), "cm", 100.0, conventions.DISTANCE_NOTE),
+    Indicator("d_bc", "d_BC: capture point to base-of-support edge", ("d_bc",), "cm", 100.0,
+              conventions.DISTANCE_NOTE),
     Indicator("am_x", "AM_x: centroidal angular momentum / (m l²)", ("am_x",), "1/s", 1.0),
     Indicator("am_y", "AM_y: centroidal angular momentum / (m l²)", ("am_y",), "1/s", 1.0),
     Indicator("am_z", "AM_z: centroidal angular momentum / (m l²)", ("am_z",), "1/s", 1.0),
-    Indicator("foot_omega", "stance-foot angular velocity", ("foot_omega_x", "foot_omega_y"), "°/s", 180.0 / math.pi),
-    Indicator("projection_error", "FPE projection error", ("fpe_projection_error",), "%", 100.0),
-    Indicator("orbital_energy", "LIPM orbital energy", ("orbital_energy_x", "orbital_energy_y"), "m²/s²", 1.0),
-    Indicator("dd_bf", "d/dt d_BF", ("dd_bf",), "cm/s", 100.0),
+    Indicator("foot_omega", "stance-foot angular velocity", ("foot_omega_x", "foot_omega_y"), "°/s", 180.0 / math.pi,
+              conventions.FOOT_OMEGA_NOTE),
+    Indicator("projection_error", "FPE projection error", ("fpe_projection_error",), "%", 100.0,
+              conventions.PROJECTION_ERROR_NOTE),
+    Indicator("orbital_energy", "LIPM orbital energy", ("orbital_energy_x", "orbital_energy_y"), "m²/s²", 1.0,
+              conventions.ORBITAL_ENERGY_NOTE),
+    Indicator("dd_bf", "d/dt d_BF", ("dd_bf",), "cm/s", 100.0, conventions.dd_bf_note()),
 )
 PANEL_LABELS = {"foot_omega_x": "about x", "foot_omega_y": "about y", "orbital_energy_x": "sagittal (x)",
                 "orbital_energy_y": "lateral (y)"}
@@ -59,63 +81,216 @@ def double_support_windows(levels: Sequence[LevelAnalysis]) -> tuple[tuple[float
     return tuple((float(a), float(b)) for a, b in chosen.mean(axis=0))
 
 
-def _as_array(values, scale: float) -> np.ndarray:
-    return np.asarray(values, dtype=float) * scale
+def phase_ticks(windows: Sequence[tuple[float, float]]) -> list[tuple[float, str]]:
+    """Gait-event ticks (position, label) of the cycle TO_R, TD_R, TO_L, TD_L, TO_R from its two DS windows.
+
+    Events closer than `PHASE_MIN_GAP` share one tick at their midpoint (`TD_R/TO_L`); other window counts: none.
+    """
+    if len(windows) != 2:
+        return []
+    (td_r, to_l), (td_l, end) = windows
+    events = [(0.0, "TO_R"), (td_r, "TD_R"), (to_l, "TO_L"), (td_l, "TD_L"), (end, "TO_R")]
+    ticks: list[tuple[float, str]] = []
+    for pos, name in events:
+        if ticks and pos - ticks[-1][0] < PHASE_MIN_GAP:
+            prev_pos, prev_name = ticks.pop()
+            ticks.append(((prev_pos + pos) / 2, f"{prev_name}/{name}"))
+        else:
+            ticks.append((pos, name))
+    return ticks
+
+
+def fall_values(fall: FallCurve, name: str, scale: float) -> tuple[np.ndarray, np.ndarray, int | None]:
+    """(s, values in display units with NaN after the tipping fraction, index of the tipping sample or None)."""
+    s = np.asarray(fall.s, dtype=float)
+    y = np.asarray(fall.indicators[name], dtype=float) * scale
+    tip = fall.tipping
+    if tip is not None and math.isfinite(tip):
+        y = np.where(s <= tip + 1e-9, y, np.nan)
+    finite = np.flatnonzero(np.isfinite(y))
+    return s, y, (int(finite[-1]) if finite.size else None)
+
+
+def tipping_fraction(fall: FallCurve, s: np.ndarray, tip_index: int | None) -> float:
+    """The fall's stored tipping fraction, or the s of its last finite sample when none was stored."""
+    if fall.tipping is not None and math.isfinite(fall.tipping):
+        return float(fall.tipping)
+    return float(s[tip_index]) if tip_index is not None else math.nan
+
+
+def _range(values: Sequence[np.ndarray]) -> tuple[float, float] | None:
+    finite = [v[np.isfinite(v)] for v in values]
+    finite = [v for v in finite if v.size]
+    if not finite:
+        return None
+    return float(min(v.min() for v in finite)), float(max(v.max() for v in finite))
+
+
+def view_limits(bands: Sequence[np.ndarray], falls: Sequence[np.ndarray]) -> tuple[float, float] | None:
+    """y limits: the bands' range, widened toward the falls by at most `FALL_ROOM` of it, plus `PAD` each side."""
+    band = _range(bands)
+    fall = _range(falls)
+    if band is None and fall is None:
+        return None
+    lo, hi = band if band is not None else fall
+    if band is not None and fall is not None:
+        room = FALL_ROOM * max(hi - lo, 1e-12)
+        lo, hi = max(min(lo, fall[0]), lo - room), min(max(hi, fall[1]), hi + room)
+    span = hi - lo if hi > lo else max(abs(hi), 1e-9)
+    return lo - PAD * span, hi + PAD * span
+
+
+def _label_inside(ax: Axes, x: float, y_frac: float, text: str, colour: str = "black") -> None:
+    """Annotate (x data, y axes fraction) with `text`, offset toward the axes' centre so it stays inside them."""
+    x0, x1 = ax.get_xlim()
+    right = (x - x0) / (x1 - x0) > 0.5
+    top = y_frac > 0.5
+    ax.annotate(text, (x, y_frac), xycoords=ax.get_xaxis_transform(), annotation_clip=False,
+                xytext=(-LABEL_OFFSET if right else LABEL_OFFSET, -LABEL_OFFSET if top else LABEL_OFFSET),
+                textcoords="offset points", ha="right" if right else "left", va="top" if top else "bottom",
+                fontsize=8, fontweight="bold", color=colour, zorder=6,
+                bbox={"boxstyle": "round,pad=0.15", "facecolor": "white", "edgecolor": "none", "alpha": 0.75})
+
+
+def _fraction(value: float, limits: tuple[float, float]) -> float:
+    return (value - limits[0]) / (limits[1] - limits[0])
+
+
+def draw_fall(ax: Axes, fall: FallCurve, name: str, indicator: Indicator, colour: str,
+              limits: tuple[float, float]) -> Line2D | None:
+    """The fall's dashed curve, its × and value, and ▼/▲ with the extreme where it leaves `limits`; legend handle."""
+    s, y, j = fall_values(fall, name, indicator.scale)
+    if j is None:
+        return None
+    ax.plot(s, y, color=colour, linestyle="--", linewidth=1.6, zorder=4,
+            path_effects=[patheffects.withStroke(linewidth=3.2, foreground="white")])
+    y_tip = float(np.clip(y[j], *limits))
+    ax.plot([s[j]], [y_tip], marker="x", markersize=11, markeredgewidth=2.5, color="black",
+                       linestyle="none", zorder=5, clip_on=False)
+    tip_frac = _fraction(y_tip, limits)
+    for side, beyond in (("low", y < limits[0]), ("high", y > limits[1])):
+        if not beyond.any():
+            continue
+        k = int(np.nanargmin(y) if side == "low" else np.nanargmax(y))
+        edge = 0.0 if side == "low" else 1.0
+        ax.plot([s[k]], [edge], transform=ax.get_xaxis_transform(), marker="v" if side == "low" else "^",
+                markersize=8, color=colour, markeredgecolor="black", linestyle="none", clip_on=False, zorder=6)
+        if k != j:
+            _label_inside(ax, float(s[k]), edge, f"{significant(y[k])} {indicator.unit}", colour)
+    _label_inside(ax, float(s[j]), tip_frac, f"{significant(y[j])} {indicator.unit}")
+    return Line2D([], [], color=colour, linestyle="--", linewidth=1.4, marker="x", markersize=8,
+                  markeredgewidth=2.0, markeredgecolor="black")
+
+
+def _panel(ax: Axes, indicator: Indicator, name: str, levels: Sequence[LevelAnalysis],
+           windows: Sequence[tuple[float, float]], legend: dict[str, object]) -> None:
+    """One panel: shading, bands and means, falls, limits, labels and the gait-event ticks along the top."""
+    colours = [f"C{i % 10}" for i in range(len(levels))]
+    for a, b in windows:
+        ax.axvspan(a, b, color="0.85", zorder=0, linewidth=0)
+    bands = []
+    for lv, colour in zip(levels, colours):
+        band = lv.curves.get(name)
+        if band is None:
+            continue
+        lo, mean, hi = (np.asarray(v, dtype=float) * indicator.scale for v in (band.lo, band.mean, band.hi))
+        bands += [lo, hi]
+        patch = ax.fill_between(S, lo, hi, color=colour, alpha=0.25, linewidth=0)
+        for edge in (lo, hi):  # thin edges keep a narrow band visible
+            ax.plot(S, edge, color=colour, linewidth=0.5, alpha=0.7)
+        (line,) = ax.plot(S, mean, color=colour, linewidth=1.6)
+        legend.setdefault(f"{step_cm(lv.step_length)} cm ({lv.ratio * 100:.0f} %), n = {lv.cycles}", (patch, line))
+    falls = [(lv, colour) for lv, colour in zip(levels, colours) if lv.fall is not None and name in lv.fall.indicators]
+    limits = view_limits(bands, [fall_values(lv.fall, name, indicator.scale)[1] for lv, _ in falls])
+    if limits is not None:
+        ax.set_ylim(*limits)
+        for lv, colour in falls:
+            handle = draw_fall(ax, lv.fall, name, indicator, colour, limits)
+            if handle is not None:
+                s, _, j = fall_values(lv.fall, name, indicator.scale)
+                tip = tipping_fraction(lv.fall, s, j)
+                legend.setdefault(f"fall, {step_cm(lv.step_length)} cm: tipping at s = {tip:.2f}", handle)
+    ax.set_xlim(0.0, 1.0)
+    ax.set_xlabel("normalised gait cycle, TO_R(n) to TO_R(n+1) (-)")
+    panel = PANEL_LABELS.get(name)
+    ax.set_ylabel(f"{indicator.title.split(':')[0]}{' ' + panel if panel else ''} ({indicator.unit})")
+    ax.grid(True, linewidth=0.3)
+    ticks = phase_ticks(windows)
+    if ticks:
+        top = ax.secondary_xaxis("top")
+        top.set_xticks([p for p, _ in ticks], [n for _, n in ticks], fontsize=7)
+        top.tick_params(length=3, pad=1)
+
+
+def _wrapped(fig: Figure, text: str, renderer) -> Text:
+    """`text` as a footnote at the figure's bottom left, wrapped (and re-wrapped if needed) to the figure width."""
+    chars = int(fig.get_figwidth() * 72.0 / (0.55 * NOTE_SIZE))
+    note = fig.text(0.0, 0.0, "", fontsize=NOTE_SIZE, ha="left", va="bottom", color="0.25", linespacing=1.25)
+    while True:
+        note.set_text("\n".join(textwrap.wrap(text, chars)))
+        if note.get_window_extent(renderer).width <= fig.bbox.width - 2 * _px(fig, MARGIN) or chars < 20:
+            return note
+        chars -= 4
+
+
+def _legend(fig: Figure, entries: dict[str, object], renderer):
+    """The figure legend, in as many columns as fit the figure width (placed later by `_below_axes`)."""
+    ncol = len(entries)
+    while True:
+        legend = fig.legend(list(entries.values()), list(entries.keys()), loc="lower center", ncol=ncol,
+                            fontsize=NOTE_SIZE, frameon=False, handlelength=2.4, columnspacing=1.2, borderaxespad=0.0)
+        if ncol <= 1 or legend.get_window_extent(renderer).width <= fig.bbox.width - 2 * _px(fig, MARGIN):
+            return legend
+        legend.remove()
+        ncol -= 1
+
+
+def _px(fig: Figure, points: float) -> float:
+    return points * fig.dpi / 72.0
+
+
+def _below_axes(fig: Figure, entries: dict[str, object], note: str) -> None:
+    """Legend and footnote in a strip below the axes: the figure grows by the strip, the layout keeps it free."""
+    renderer = fig.canvas.get_renderer()
+    text = _wrapped(fig, note, renderer)
+    legend = _legend(fig, entries, renderer)
+    margin = _px(fig, MARGIN)
+    note_h = text.get_window_extent(renderer).height
+    strip = margin + note_h + margin + legend.get_window_extent(renderer).height + margin
+    fig.set_size_inches(fig.get_figwidth(), PANEL_SIZE[1] + strip / fig.dpi)
+    height = fig.bbox.height
+    text.set_position((margin / fig.bbox.width, margin / height))
+    legend.set_bbox_to_anchor((0.5, (2 * margin + note_h) / height), transform=fig.transFigure)
+    fig.get_layout_engine().set(rect=(0.0, strip / height, 1.0, 1.0 - strip / height))
 
 
 def draw_indicator(fig: Figure, indicator: Indicator, levels: Sequence[LevelAnalysis]) -> bool:
-    """Draw one indicator's panels into `fig`; False when no level has its curves."""
+    """Draw one indicator's panels into `fig` (constrained layout); False when no level has its curves."""
     if not any(name in lv.curves for lv in levels for name in indicator.curves):
         return False
     axes = fig.subplots(1, len(indicator.curves), squeeze=False)[0]
     windows = double_support_windows(levels)
-    colours = [f"C{i % 10}" for i in range(len(levels))]
     legend: dict[str, object] = {}
     for ax, name in zip(axes, indicator.curves):
-        for a, b in windows:
-            legend["double support"] = ax.axvspan(a, b, color="0.85", zorder=0)
-        for lv, colour in zip(levels, colours):
-            size = f"{step_cm(lv.step_length)} cm ({lv.ratio * 100:.0f} %)"
-            band = lv.curves.get(name)
-            if band is not None:
-                lo, hi = _as_array(band.lo, indicator.scale), _as_array(band.hi, indicator.scale)
-                patch = ax.fill_between(S, lo, hi, color=colour, alpha=0.25, linewidth=0)
-                for edge in (lo, hi):  # thin edges keep a narrow band visible
-                    ax.plot(S, edge, color=colour, linewidth=0.5, alpha=0.7)
-                (line,) = ax.plot(S, _as_array(band.mean, indicator.scale), color=colour, linewidth=1.6)
-                legend[f"{size}: mean and 95 % band, {lv.cycles} cycles"] = (patch, line)
-            fall = lv.fall
-            if fall is not None and name in fall.indicators:
-                y = _as_array(fall.indicators[name], indicator.scale)
-                s = np.asarray(fall.s, dtype=float)
-                (dashed,) = ax.plot(s, y, color=colour, linestyle="--", linewidth=1.4)
-                legend[f"{size}: fall trial"] = dashed
-                finite = np.flatnonzero(np.isfinite(y))
-                if finite.size:
-                    j = finite[-1]
-                    (cross,) = ax.plot([s[j]], [y[j]], marker="x", markersize=11, markeredgewidth=2.5,
-                                       color="black", linestyle="none", zorder=5)
-                    legend[f"tipping point of the fall (s = {fall.tipping:.2f})"] = cross
-                    ax.annotate(f"{y[j]:.2f} {indicator.unit}", (s[j], y[j]), xytext=(8, -14),
-                                textcoords="offset points", fontsize=8, fontweight="bold")
-        ax.set_xlim(0.0, 1.0)
-        ax.set_xlabel("normalised gait cycle, TO_R(n) to TO_R(n+1) (-)")
-        panel = PANEL_LABELS.get(name)
-        ax.set_ylabel(f"{indicator.title.split(':')[0]}{' ' + panel if panel else ''} ({indicator.unit})")
-        ax.grid(True, linewidth=0.3)
+        _panel(ax, indicator, name, levels, windows, legend)
+    if windows:
+        legend["double support"] = Patch(color="0.85")
     fig.suptitle(indicator.title)
-    rows = math.ceil(len(legend) / 2)
-    fig.legend(list(legend.values()), list(legend.keys()), loc="lower center", ncol=2, fontsize=7, frameon=False)
-    fig.subplots_adjust(bottom=0.14 + 0.035 * rows, top=0.90, wspace=0.3)
+    _below_axes(fig, legend, conventions.FIGURE_CAPTION + (" " + indicator.note if indicator.note else ""))
     return True
+
+
+def indicator_figure(indicator: Indicator, levels: Sequence[LevelAnalysis]) -> Figure | None:
+    """One indicator's figure on its own Agg canvas; None when no level has its curves."""
+    fig = Figure(figsize=(PANEL_SIZE[0] * len(indicator.curves), PANEL_SIZE[1]), dpi=120, layout="constrained")
+    FigureCanvasAgg(fig)
+    return fig if draw_indicator(fig, indicator, levels) else None
 
 
 def write_indicator(indicator: Indicator, levels: Sequence[LevelAnalysis], out_dir: Path) -> list[Path]:
     """Write `<stem>.png` and `<stem>.pdf` for one indicator; [] when there is nothing to plot."""
-    width = 6.4 * len(indicator.curves)
-    fig = Figure(figsize=(width, 5.6), dpi=120)
-    FigureCanvasAgg(fig)
-    if not draw_indicator(fig, indicator, levels):
+    fig = indicator_figure(indicator, levels)
+    if fig is None:
         return []
     out_dir.mkdir(parents=True, exist_ok=True)
     paths = [out_dir / f"{indicator.stem}.png", out_dir / f"{indicator.stem}.pdf"]

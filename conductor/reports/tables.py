@@ -13,19 +13,19 @@ from collections.abc import Sequence
 
 from analysis.names import TABLE2_KEYS
 from conductor.queries import LevelRow
+from conductor.reports.conventions import DISTANCE_NOTE, dd_bf_note
+from conductor.reports.numbers import fixed, mean_sd, step_cm
 from conductor.result_keys import TABLE2_LABELS
 from conductor.session_analysis import LevelAnalysis
 
 PAPER_SCALE = {"m": (100.0, "cm"), "m/s": (100.0, "cm/s"), "1/s": (1.0, "1/s")}
 
 
-def _cell(value: float | None, digits: int) -> str:
-    return "-" if value is None or not math.isfinite(value) else f"{value:.{digits}f}"
-
-
-def step_cm(step_length: float) -> str:
-    """Step length in cm truncated to two decimals, as the paper prints it (30.0475 -> 30.04)."""
-    return f"{math.floor(step_length * 1e4 + 1e-6) / 100:.2f}"
+def _cell(mean: float | None, sd: float | None, scale: float, digits: int) -> str:
+    """`mean ± SD` in display units (SD to two significant figures), `mean` alone without an SD, `-` without a mean."""
+    if mean is None or not math.isfinite(mean):
+        return "-"
+    return mean_sd(mean * scale, None if sd is None else sd * scale, digits)
 
 
 def _si(value: float | None) -> str:
@@ -57,12 +57,16 @@ def table1_csv(levels: Sequence[LevelRow]) -> str:
 
 
 def table2_markdown(levels: Sequence[LevelAnalysis]) -> str:
-    """Table II as measured: mean ± SD over the gait cycles of each level's successful trials, paper units."""
+    """Table II as measured: mean ± SD over the gait cycles of each level's successful trials, paper units.
+
+    Each column's unit is in its header; an SD keeps two significant figures (its mean the same decimals), and
+    footnotes say what the distances' sign and d/dt d_BF mean.
+    """
     heads = []
     for key in TABLE2_KEYS:
         label, unit = TABLE2_LABELS[key]
         heads.append(f"{label} ({PAPER_SCALE[unit][1]})")
-    lines = ["Table II (as measured: mean ± SD over gait cycles)", "",
+    lines = ["Table II (as measured: mean ± SD over the gait cycles of the successful trials)", "",
              "| step length (cm) | cycles | " + " | ".join(heads) + " |", "|---|---|" + "---|" * len(heads)]
     for lv in levels:
         cells = []
@@ -70,11 +74,11 @@ def table2_markdown(levels: Sequence[LevelAnalysis]) -> str:
             scale = PAPER_SCALE[TABLE2_LABELS[key][1]][0]
             digits = 3 if TABLE2_LABELS[key][1] == "1/s" else 2
             mean, sd = lv.table2.get(key, (None, None))
-            text = _cell(None if mean is None else mean * scale, digits)
-            if sd is not None and math.isfinite(sd) and text != "-":
-                text += f" ± {sd * scale:.{digits}f}"
-            cells.append(text)
-        lines.append(f"| {step_cm(lv.step_length)} ({lv.ratio * 100:.0f} %) | {lv.cycles} | " + " | ".join(cells) + " |")
+            cells.append(_cell(mean, sd, scale, digits))
+        lines.append(f"| {step_cm(lv.step_length)} ({fixed(lv.ratio * 100, 0)} %) | {lv.cycles} | "
+                     + " | ".join(cells) + " |")
+    lines += ["", f"d_BP, d_BC, d_BF: {DISTANCE_NOTE}", "", dd_bf_note(), "",
+              "AM: centroidal angular momentum divided by m l² (m: the robot's configured mass, l: its leg length)."]
     return "\n".join(lines) + "\n"
 
 
