@@ -157,16 +157,19 @@ def _fraction(value: float, limits: tuple[float, float]) -> float:
 
 
 def draw_fall(ax: Axes, fall: FallCurve, name: str, indicator: Indicator, colour: str,
-              limits: tuple[float, float]) -> Line2D | None:
-    """The fall's dashed curve, its × and value, and ▼/▲ with the extreme where it leaves `limits`; legend handle."""
+              limits: tuple[float, float]) -> tuple[Line2D, float] | None:
+    """The fall's dashed curve, its × and value, ▼/▲ with the extreme where it leaves `limits`.
+
+    Returns (legend handle, tipping fraction), or None when the fall has no finite value of this curve.
+    """
     s, y, j = fall_values(fall, name, indicator.scale)
     if j is None:
         return None
     ax.plot(s, y, color=colour, linestyle="--", linewidth=1.6, zorder=4,
             path_effects=[patheffects.withStroke(linewidth=3.2, foreground="white")])
     y_tip = float(np.clip(y[j], *limits))
-    ax.plot([s[j]], [y_tip], marker="x", markersize=11, markeredgewidth=2.5, color="black",
-                       linestyle="none", zorder=5, clip_on=False)
+    ax.plot([s[j]], [y_tip], marker="x", markersize=11, markeredgewidth=2.5, color="black", linestyle="none",
+            zorder=5, clip_on=False)
     tip_frac = _fraction(y_tip, limits)
     for side, beyond in (("low", y < limits[0]), ("high", y > limits[1])):
         if not beyond.any():
@@ -178,8 +181,9 @@ def draw_fall(ax: Axes, fall: FallCurve, name: str, indicator: Indicator, colour
         if k != j:
             _label_inside(ax, float(s[k]), edge, f"{significant(y[k])} {indicator.unit}", colour)
     _label_inside(ax, float(s[j]), tip_frac, f"{significant(y[j])} {indicator.unit}")
-    return Line2D([], [], color=colour, linestyle="--", linewidth=1.4, marker="x", markersize=8,
-                  markeredgewidth=2.0, markeredgecolor="black")
+    handle = Line2D([], [], color=colour, linestyle="--", linewidth=1.4, marker="x", markersize=8,
+                    markeredgewidth=2.0, markeredgecolor="black")
+    return handle, tipping_fraction(fall, s, j)
 
 
 def _panel(ax: Axes, indicator: Indicator, name: str, levels: Sequence[LevelAnalysis],
@@ -202,15 +206,13 @@ def _panel(ax: Axes, indicator: Indicator, name: str, levels: Sequence[LevelAnal
         legend.setdefault(f"{step_cm(lv.step_length)} cm ({lv.ratio * 100:.0f} %), n = {lv.cycles}", (patch, line))
     falls = [(lv, colour) for lv, colour in zip(levels, colours) if lv.fall is not None and name in lv.fall.indicators]
     limits = view_limits(bands, [fall_values(lv.fall, name, indicator.scale)[1] for lv, _ in falls])
+    ax.set_xlim(0.0, 1.0)
     if limits is not None:
         ax.set_ylim(*limits)
         for lv, colour in falls:
-            handle = draw_fall(ax, lv.fall, name, indicator, colour, limits)
-            if handle is not None:
-                s, _, j = fall_values(lv.fall, name, indicator.scale)
-                tip = tipping_fraction(lv.fall, s, j)
-                legend.setdefault(f"fall, {step_cm(lv.step_length)} cm: tipping at s = {tip:.2f}", handle)
-    ax.set_xlim(0.0, 1.0)
+            drawn = draw_fall(ax, lv.fall, name, indicator, colour, limits)
+            if drawn is not None:
+                legend.setdefault(f"fall, {step_cm(lv.step_length)} cm: tipping at s = {drawn[1]:.2f}", drawn[0])
     ax.set_xlabel("normalised gait cycle, TO_R(n) to TO_R(n+1) (-)")
     panel = PANEL_LABELS.get(name)
     ax.set_ylabel(f"{indicator.title.split(':')[0]}{' ' + panel if panel else ''} ({indicator.unit})")
