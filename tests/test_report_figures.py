@@ -19,7 +19,6 @@ NEGATIVE_ZERO = re.compile(r"[-\u2212]0(?:\.0+)?(?![0-9.])")
 FALLS = {  # name -> (tipping fraction, dive of the fall in curve amplitudes)
     "paper": (0.62, 0.0),
     "late, far off the bands": (0.97, 12.0),
-    "early": (0.08, 0.0),
     "at the cycle's end": (1.0, 3.0),
 }
 
@@ -28,11 +27,11 @@ def levels_with_fall(tip: float, dive: float) -> list:
     return [level(k, 0.8585, fall=(k == 4), trial_id=7, tip=tip, dive=dive) for k in range(5)]
 
 
-def near_zero_fall() -> list:
-    """The paper levels with a fall that ends a hair below zero in every indicator (printed -0.00 if careless)."""
-    levels = levels_with_fall(0.62, 0.0)
+def early_near_zero_fall(tip: float = 0.08) -> list:
+    """Levels with an early fall that ends a hair below zero in every indicator (printed -0.00 if careless)."""
+    levels = levels_with_fall(tip, 0.0)
     fall = levels[-1].fall
-    keep = int(np.count_nonzero(S <= 0.62 + 1e-9))
+    keep = int(np.count_nonzero(S <= tip + 1e-9))
     end = np.concatenate([np.linspace(0.3, -1e-6, keep), np.full(S.size - keep, np.nan)])
     ends = {n: tuple(end) for n in fall.indicators}
     levels[-1] = dataclasses.replace(levels[-1], fall=dataclasses.replace(fall, indicators=ends))
@@ -44,7 +43,6 @@ def drawn_texts(fig):
 
     The renderer's `draw_text` sees each line; a multi-line text passes no artist, so `Text.draw` says whose it is.
     """
-    fig.canvas.draw()
     renderer = fig.canvas.get_renderer()
     drawn, current = [], []
     draw_text, text_draw = renderer.draw_text, Text.draw
@@ -80,7 +78,7 @@ def every_figure(levels):
 
 
 @pytest.mark.parametrize("levels", [pytest.param(levels_with_fall(*f), id=name) for name, f in FALLS.items()]
-                         + [pytest.param(near_zero_fall(), id="ends at -1e-6")])
+                         + [pytest.param(early_near_zero_fall(), id="early, ends at -1e-6")])
 def test_every_text_inside_the_figure_and_the_tipping_label_inside_its_axes(levels):
     for ind, fig in every_figure(levels):
         renderer, drawn = drawn_texts(fig)

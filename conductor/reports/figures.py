@@ -26,7 +26,7 @@ from matplotlib.patches import Patch
 from matplotlib.text import Text
 
 from conductor.reports import conventions
-from conductor.reports.numbers import significant, step_cm
+from conductor.reports.numbers import on_scale, step_cm
 from conductor.session_analysis import FallCurve, LevelAnalysis
 
 S = np.linspace(0.0, 1.0, 101)
@@ -171,6 +171,7 @@ def draw_fall(ax: Axes, fall: FallCurve, name: str, indicator: Indicator, colour
     ax.plot([s[j]], [y_tip], marker="x", markersize=11, markeredgewidth=2.5, color="black", linestyle="none",
             zorder=5, clip_on=False)
     tip_frac = _fraction(y_tip, limits)
+    span = limits[1] - limits[0]
     for side, beyond in (("low", y < limits[0]), ("high", y > limits[1])):
         if not beyond.any():
             continue
@@ -179,8 +180,8 @@ def draw_fall(ax: Axes, fall: FallCurve, name: str, indicator: Indicator, colour
         ax.plot([s[k]], [edge], transform=ax.get_xaxis_transform(), marker="v" if side == "low" else "^",
                 markersize=8, color=colour, markeredgecolor="black", linestyle="none", clip_on=False, zorder=6)
         if k != j:
-            _label_inside(ax, float(s[k]), edge, f"{significant(y[k])} {indicator.unit}", colour)
-    _label_inside(ax, float(s[j]), tip_frac, f"{significant(y[j])} {indicator.unit}")
+            _label_inside(ax, float(s[k]), edge, f"{on_scale(y[k], span)} {indicator.unit}", colour)
+    _label_inside(ax, float(s[j]), tip_frac, f"{on_scale(y[j], span)} {indicator.unit}")
     handle = Line2D([], [], color=colour, linestyle="--", linewidth=1.4, marker="x", markersize=8,
                     markeredgewidth=2.0, markeredgecolor="black")
     return handle, tipping_fraction(fall, s, j)

@@ -1,4 +1,4 @@
-"""How the reports print numbers: fixed decimals without negative zeros, significant figures, mean ± SD.
+"""How the reports print numbers: fixed decimals without negative zeros, a value on its axis' scale, mean ± SD.
 
 A value that rounds to zero prints as `0.00`, never `-0.00`; an SD keeps at least two significant figures and
 its mean is printed to the same decimal place, so a small SD never reads `± 0.000`.
@@ -24,9 +24,10 @@ def decimals_for(value: float, figures: int) -> int:
     return max(0, figures - 1 - math.floor(math.log10(abs(value))))
 
 
-def significant(value: float, figures: int = 3) -> str:
-    """`value` to `figures` significant figures in fixed notation, with a typographic minus (as on the axes)."""
-    return fixed(value, decimals_for(value, figures)).replace("-", MINUS)
+def on_scale(value: float, span: float, figures: int = 3) -> str:
+    """`value` to the decimals that resolve `span` (an axis range) to `figures` figures, typographic minus (as on
+    the axes): on a 16 cm axis -8.437 prints `−8.4`, -1e-6 prints `0.0`."""
+    return fixed(value, decimals_for(span, figures)).replace("-", MINUS)
 
 
 def mean_sd(mean: float, sd: float | None, digits: int, sd_figures: int = 2) -> str:
