@@ -65,7 +65,7 @@ def test_table2_sd_keeps_two_significant_figures_and_no_negative_zero():
     cells = [c.strip() for c in row.strip("|").split("|")]
     assert cells[2:] == ["0.00 ± 0.00", "-1.2300 ± 0.0041", "-", "-5.37", "0.00412 ± 0.00031",
                          "0.012346 ± 0.000012", "0.500 ± 0.250"]
-    assert "-0.00" not in md and "over t ± 48 ms" in md and "can be negative" in md
+    assert "-0.00" not in md and "over t ± 48 ms" in md and "negative when the FPE approaches the edge" in md
 
 
 def test_report_writes_tables_and_every_figure(analysed, tmp_path):

@@ -23,7 +23,8 @@ def dd_bf_note() -> str:
     """What d/dt d_BF measures and why its maximum can be negative (the analysis' window, in ms)."""
     half = halfwidth_for_cutoff(DD_BF_CUTOFF) * 1000.0
     return (f"d/dt d_BF: per support phase, the slope of a least-squares quadratic over t ± {half:.0f} ms "
-            f"(−3 dB at {DD_BF_CUTOFF:g} Hz), defined only where that window lies inside one phase; "
-            "positive = the FPE moves deeper inside the base of support. Table II's max is taken over "
-            f"[TO_R, TO_L): where a double support is shorter than {2 * half:.0f} ms only swing samples remain, "
-            "where the FPE moves outward, so the max can be negative.")
+            f"(−3 dB at {DD_BF_CUTOFF:g} Hz), defined only where that window lies inside one phase (the normalised "
+            "curves bridge the gaps linearly); positive = the FPE moves deeper inside the base of support. "
+            "Table II's max is signed, over [TO_R, TO_L) (right swing and the double support after it): it is "
+            "negative when the FPE approaches the edge throughout that window, and a double support shorter than "
+            f"{2 * half:.0f} ms adds no slope to it.")

@@ -25,9 +25,10 @@ def decimals_for(value: float, figures: int) -> int:
 
 
 def on_scale(value: float, span: float, figures: int = 3) -> str:
-    """`value` to the decimals that resolve `span` (an axis range) to `figures` figures, typographic minus (as on
-    the axes): on a 16 cm axis -8.437 prints `−8.4`, -1e-6 prints `0.0`."""
-    return fixed(value, decimals_for(span, figures)).replace("-", MINUS)
+    """`value` to `figures` significant figures, but no finer than its axis (`span`) resolves to `figures` figures;
+    typographic minus (as on the axes). On a 16 cm axis -8.437 prints `−8.4` and -1e-6 `0.0`; on a 0.4 °/s axis
+    an off-scale -34.171 prints `−34.2`."""
+    return fixed(value, min(decimals_for(span, figures), decimals_for(value, figures))).replace("-", MINUS)
 
 
 def mean_sd(mean: float, sd: float | None, digits: int, sd_figures: int = 2) -> str:
