@@ -9,7 +9,8 @@ from pathlib import Path
 import pytest
 
 REPO = Path(__file__).resolve().parent.parent
-SHARED_DATA = REPO.parent / "shared" / "data" / "eb_hum_bench"
+# ../shared beside the checkout; $I3SA_SHARED_DIR names it for a checkout elsewhere (a git worktree).
+SHARED_DATA = Path(os.environ.get("I3SA_SHARED_DIR") or REPO.parent / "shared") / "data" / "eb_hum_bench"
 
 # One DDS domain per test run, localhost only, so parallel runs and other machines never cross-talk.
 os.environ.setdefault("ROS_DOMAIN_ID", str(random.Random(os.getpid()).randint(1, 100)))

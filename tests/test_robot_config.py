@@ -10,9 +10,9 @@ import pytest
 import yaml
 
 from robot_config import ConfigError, list_configs, load_robot_config
-from robot_config.paths import REPO_CONFIGS
+from robot_config.paths import SHIPPED_CONFIGS
 
-GOOD = REPO_CONFIGS / "sim-reemc.yaml"
+GOOD = SHIPPED_CONFIGS / "sim-reemc.yaml"
 
 
 def write_config(tmp_path: Path, text: str) -> Path:

@@ -23,7 +23,7 @@ from conductor.tui.screens.start import StartScreen
 from conductor.tui.screens.summary import SummaryScreen
 from conductor.tui.screens.trial import TrialScreen
 from db.store import Store
-from robot_config.paths import REPO_CONFIGS
+from robot_config.paths import SHIPPED_CONFIGS
 from tui_helpers import wait_for
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
@@ -33,9 +33,9 @@ SIM_SPEED = 4.0
 
 def short_robot(directory: Path, name: str, *, distance: float, capability: float) -> Path:
     """A sim-reemc variant with a short walk and a sharp capability, so a protocol ends in seconds."""
-    data = yaml.safe_load((REPO_CONFIGS / "sim-reemc.yaml").read_text())
+    data = yaml.safe_load((SHIPPED_CONFIGS / "sim-reemc.yaml").read_text())
     data["name"] = name
-    data["model"]["file"] = str(REPO_CONFIGS / "models" / "sim_biped.urdf")
+    data["model"]["file"] = str(SHIPPED_CONFIGS / "models" / "sim_biped.urdf")
     data["protocol"] = {"distance": distance, "start_ratio": 0.30, "max_ratio": 0.45}
     data["sim"].update(capability=capability, fall_steepness=300.0,
                        rates={"joint_states": 100.0, "wrench": 200.0, "imu": 100.0})

@@ -137,10 +137,10 @@ def test_progress_of_a_stored_session_follows_the_protocol_rules(store):
 
 
 async def test_a_config_file_outside_the_config_dirs_is_listed_and_preselected(store, tmp_path):
-    from robot_config.paths import REPO_CONFIGS
+    from robot_config.paths import SHIPPED_CONFIGS
 
-    text = (REPO_CONFIGS / "sim-small.yaml").read_text().replace("name: sim-small", "name: lab-copy", 1)
-    text = text.replace("file: models/", f"file: {REPO_CONFIGS / 'models'}/", 1)
+    text = (SHIPPED_CONFIGS / "sim-small.yaml").read_text().replace("name: sim-small", "name: lab-copy", 1)
+    text = text.replace("file: models/", f"file: {SHIPPED_CONFIGS / 'models'}/", 1)
     path = tmp_path / "lab-copy.yaml"
     path.write_text(text)
     app = I3saApp(store=store, robot=str(path))
