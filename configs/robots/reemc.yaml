@@ -1,14 +1,15 @@
 # PAL Robotics REEM-C as run in the I3SA paper (Aller et al., IROS 2021).
-# The model here is this project's REEM-C-sized stand-in; a lab analyses with its robot's own model:
-#   i3sa analyze BAG --robot reemc --model /path/to/reemc.lua
+# The model is PAL's RBDL Lua model of REEM-C as shipped with the EUROBENCH reference PI (eb_hum_bench,
+# tests/reemc_conf/reemc.lua, BSD-2-Clause: models/reemc.lua.LICENSE); it has no sole frames, so `sole_mount`
+# places the soles on the ankle links. Another model: `i3sa analyze BAG --robot reemc --model FILE`.
 name: reemc
 description: PAL Robotics REEM-C (real robot), PAL walking controller (WalkSteps)
 model:
-  file: models/sim_biped.urdf
+  file: models/reemc.lua
   base_frame: base_link
   left_sole_frame: left_sole_link
   right_sole_frame: right_sole_link
-  sole_mount:          # used when a model lacks the sole frames, e.g. PAL's RBDL Lua model (eb_hum_bench)
+  sole_mount:          # the Lua model lacks the sole frames: soles 0.12 m down the foot link's x axis
     left_foot: leg_left_6_link
     right_foot: leg_right_6_link
     point: [0.12, 0.0, 0.0]
