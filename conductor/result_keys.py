@@ -1,7 +1,7 @@
 """The vocabulary of stored analysis results: result keys, run statuses and how analysis versions compare.
 
 Per trial (scope `trial`) and per level (scope `level`, successful trials pooled) the Table II statistics are
-stored under `analysis.names.TABLE2_KEYS`: `value` is the mean over gait cycles, `data` is JSON `{"sd", "n", "per_cycle"}`.
+stored under `analysis.names.TABLE2_KEYS` (labels and units there too): `value` is the mean over gait cycles, `data` is JSON `{"sd", "n", "per_cycle"}`.
 A level's normalised curves (`CURVES_KEY`) and a fall trial's curve up to tipping (`FALL_CURVES_KEY`) go in `data`.
 """
 
@@ -16,11 +16,6 @@ RUN_RUNNING = "running"
 RUN_OK = "ok"
 RUN_FAILED = "failed"
 
-TABLE2_LABELS = {
-    "min_d_bp": ("min d_BP", "m"), "min_d_bc": ("min d_BC", "m"), "min_d_bf": ("min d_BF", "m"),
-    "max_dd_bf": ("max d/dt d_BF", "m/s"), "max_abs_am_x": ("max abs AM_x", "1/s"),
-    "max_abs_am_y": ("max abs AM_y", "1/s"), "max_abs_am_z": ("max abs AM_z", "1/s"),
-}
 MARGIN_KEYS = ("min_d_bc", "min_d_bf", "min_d_bp")  # margins (m) that ranking normalises by leg length, in order
 CYCLES_KEY = "cycles"
 CURVES_KEY = "curves"

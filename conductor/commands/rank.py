@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 
+from analysis.names import LABELS
 from conductor.queries import as_json
 from conductor.ranking import rank_store
 from db.store import Store
@@ -46,7 +47,7 @@ def run(args: argparse.Namespace) -> int:
     common = "none" if ranking.common_ratio is None else f"{ranking.common_ratio * 100:.0f} %"
     print(f"margins at the common level: {common} of leg length (margin / leg length)")
     print(f"{'#':>2}  {'robot':<14} {'sessions':>8}  {'highest':>7}  {'ended':>5}  {'ok@end':>6}  "
-          f"{'dBC/l':>7}  {'dBF/l':>7}  {'dBP/l':>7}")
+          + "  ".join(f"{LABELS[k] + '/l':>7}" for k in ("d_bc", "d_bf", "d_bp")))
     for r in ranking.robots:
         m = r.margins
         print(f"{r.rank:>2}  {r.robot:<14} {r.sessions:>8}  {_pct(r.highest_ratio):>7}  "

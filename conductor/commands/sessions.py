@@ -6,12 +6,11 @@ import argparse
 import json
 import sys
 
+from analysis.names import TABLE2_KEYS, TABLE2_LABELS, paper_unit
 from conductor import queries
 from db.store import Store
 
 
-TABLE2_TEXT = (("min_d_bp", 100, 2), ("min_d_bc", 100, 2), ("min_d_bf", 100, 2), ("max_dd_bf", 100, 2),
-               ("max_abs_am_x", 1, 3), ("max_abs_am_y", 1, 3), ("max_abs_am_z", 1, 3))
 
 
 def _ratio(text: str) -> float:
@@ -103,14 +102,14 @@ def run_show(args: argparse.Namespace) -> int:
               f"{t.outcome or '-':<11} {t.bag_path or '-'}")
     if detail.table2:
         print(f"\nTable II (analysis {detail.analysis_version}; mean over gait cycles, cm, cm/s, 1/s)")
-        print(f"{'% leg':>5}  {'cycles':>6}  {'dBP':>6}  {'dBC':>6}  {'dBF':>6}  {'dBF/dt':>6}  "
-              f"{'AMx':>6}  {'AMy':>6}  {'AMz':>6}")
+        widths = [len(TABLE2_LABELS[key]) for key in TABLE2_KEYS]
+        print(f"{'% leg':>5}  {'cycles':>6}  " + "  ".join(f"{TABLE2_LABELS[k]:>{w}}" for k, w in zip(TABLE2_KEYS, widths)))
         for row in detail.table2:
             cells = []
-            for key, scale, digits in TABLE2_TEXT:
-                value = row.mean.get(key)
+            for key in TABLE2_KEYS:
+                value, (_unit, scale, digits) = row.mean.get(key), paper_unit(key)
                 cells.append("-" if value is None else f"{value * scale:.{digits}f}")
-            print(f"{row.ratio * 100:>5.0f}  {row.cycles:>6}  " + "  ".join(f"{c:>6}" for c in cells))
+            print(f"{row.ratio * 100:>5.0f}  {row.cycles:>6}  " + "  ".join(f"{c:>{w}}" for c, w in zip(cells, widths)))
     print(f"\n{detail.events} events; analysis runs: "
           + (", ".join(f"#{r.id} v{r.version} {r.status} ({r.results} results)" for r in detail.analysis_runs) or "none"))
     return 0

@@ -11,12 +11,9 @@ import io
 import math
 from collections.abc import Sequence
 
-from analysis.names import TABLE2_KEYS
+from analysis.names import TABLE2_KEYS, TABLE2_LABELS, paper_unit
 from conductor.queries import LevelRow
-from conductor.result_keys import TABLE2_LABELS
 from conductor.session_analysis import LevelAnalysis
-
-PAPER_SCALE = {"m": (100.0, "cm"), "m/s": (100.0, "cm/s"), "1/s": (1.0, "1/s")}
 
 
 def _cell(value: float | None, digits: int) -> str:
@@ -58,17 +55,13 @@ def table1_csv(levels: Sequence[LevelRow]) -> str:
 
 def table2_markdown(levels: Sequence[LevelAnalysis]) -> str:
     """Table II as measured: mean ± SD over the gait cycles of each level's successful trials, paper units."""
-    heads = []
-    for key in TABLE2_KEYS:
-        label, unit = TABLE2_LABELS[key]
-        heads.append(f"{label} ({PAPER_SCALE[unit][1]})")
+    heads = [f"{TABLE2_LABELS[key]} ({paper_unit(key)[0]})" for key in TABLE2_KEYS]
     lines = ["Table II (as measured: mean ± SD over gait cycles)", "",
              "| step length (cm) | cycles | " + " | ".join(heads) + " |", "|---|---|" + "---|" * len(heads)]
     for lv in levels:
         cells = []
         for key in TABLE2_KEYS:
-            scale = PAPER_SCALE[TABLE2_LABELS[key][1]][0]
-            digits = 3 if TABLE2_LABELS[key][1] == "1/s" else 2
+            _unit, scale, digits = paper_unit(key)
             mean, sd = lv.table2.get(key, (None, None))
             text = _cell(None if mean is None else mean * scale, digits)
             if sd is not None and math.isfinite(sd) and text != "-":

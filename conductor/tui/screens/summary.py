@@ -13,6 +13,7 @@ from textual.containers import Horizontal, Vertical
 from textual.screen import Screen
 from textual.widgets import DataTable, Header, ProgressBar, Static
 
+from analysis.names import TABLE2_KEYS, TABLE2_LABELS
 from conductor.tui.services.analysis_job import (AnalysisOutcome, Table2Row, ranking_place, run_analysis,
                                                   table2_rows)
 from conductor.tui.services.records import LevelRow
@@ -61,7 +62,7 @@ class SummaryScreen(Screen):
         self.query_one("#table2-box").border_title = "Table II (cm, cm/s, 1/s)"
         self.query_one("#summary-levels", ProgressTable).set_rows(self.rows, None, self.successes_needed)
         table = self.query_one("#table2", DataTable)
-        table.add_columns("% leg", "cycles", "d_BP", "d_BC", "d_BF", "dd_BF", "|AMx|", "|AMy|", "|AMz|")
+        table.add_columns("% leg", "cycles", *(TABLE2_LABELS[key] for key in TABLE2_KEYS))
         self.query_one("#table2-box").border_subtitle = "not analysed yet: press a"
         self.load_stored()
 
