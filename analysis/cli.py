@@ -15,10 +15,8 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from analysis.names import TABLE2_KEYS
-
-TABLE2_UNITS = {"min_d_bp": ("cm", 100), "min_d_bc": ("cm", 100), "min_d_bf": ("cm", 100), "max_dd_bf": ("cm/s", 100),
-                "max_abs_am_x": ("1/s", 1), "max_abs_am_y": ("1/s", 1), "max_abs_am_z": ("1/s", 1)}
+from analysis.names import TABLE2_KEYS, TABLE2_LABELS, paper_unit
+from analysis.progress import Progress
 
 
 def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
@@ -83,38 +81,19 @@ def text_report(trials, levels) -> str:
     for r in trials:
         lines.append(f"{r.source}: {r.outcome}, {r.duration:.1f} s, {r.cycles} cycles"
                      + (f", tipping at {r.tipping_time:.2f} s" if r.tipping_time is not None else ""))
-    header = ["step", "cycles"] + [f"{k} [{TABLE2_UNITS[k][0]}]" for k in TABLE2_KEYS]
+    header = ["step", "cycles"] + [f"{TABLE2_LABELS[k]} [{paper_unit(k)[0]}]" for k in TABLE2_KEYS]
     lines.append("")
     lines.append(" | ".join(header))
     for lv in levels:
         step = "?" if lv.step_length is None else f"{lv.step_length * 100:.2f} cm"
         cells = [step, str(lv.cycles)]
         for key in TABLE2_KEYS:
-            unit, scale = TABLE2_UNITS[key]
+            _unit, scale, digits = paper_unit(key)
             m, s = lv.table2[key]["mean"], lv.table2[key]["sd"]
-            digits = 2 if scale == 100 else 3
             cells.append("-" if not math.isfinite(m) else f"{m * scale:.{digits}f} ± {s * scale:.{digits}f}"
                          if math.isfinite(s) else f"{m * scale:.{digits}f}")
         lines.append(" | ".join(cells))
     return "\n".join(lines)
-
-
-class Progress:
-    """A one-line progress bar on stderr, drawn only when stderr is a terminal."""
-
-    def __init__(self, stream=None) -> None:
-        self.stream = stream or sys.stderr
-        self.enabled = bool(getattr(self.stream, "isatty", lambda: False)())
-
-    def __call__(self, done: int, total: int) -> None:
-        if not self.enabled:
-            return
-        width = 30
-        filled = int(width * done / max(total, 1))
-        self.stream.write(f"\ranalysing [{'#' * filled}{'.' * (width - filled)}] {done}/{total}")
-        if done == total:
-            self.stream.write("\n")
-        self.stream.flush()
 
 
 def run(args: argparse.Namespace) -> int:

@@ -7,7 +7,8 @@ import pytest
 import yaml
 
 from analysis import synthetic_trial as st
-from analysis.cli import Progress, main
+from analysis.cli import main
+from analysis.progress import Progress
 from analysis.names import TABLE2_KEYS
 
 
@@ -41,7 +42,7 @@ def test_out_writes_eurobench_files(recordings, tmp_path, capsys):
     folder, config = recordings
     out = tmp_path / "out"
     assert main([str(folder / "a"), "--robot", str(config), "--out", str(out)]) == 0
-    assert "min_d_bp" in capsys.readouterr().out
+    assert "min d_BP [cm]" in capsys.readouterr().out
     level = out / "levels" / "ratio_0.25"
     doc = yaml.safe_load((level / "min_d_bf.yaml").read_text())
     assert doc["type"] == "vector" and doc["label"] == ["mean", "sd"] and len(doc["value"]) == 2
@@ -88,3 +89,22 @@ def test_contact_threshold_option(recordings, capsys):
     assert main([str(folder / "a"), "--robot", str(config), "--json", "--contact-threshold", "600"]) == 0
     doc = json.loads(capsys.readouterr().out)
     assert doc["trials"][0]["cycles"] == 0
+
+
+@pytest.mark.slow
+def test_reemc_analyses_with_the_shipped_pal_model(shared_data, capsys):
+    """`--robot reemc` without `--model` uses the shipped copy of PAL's Lua model: the same Table II as `--model`."""
+    from robot_config import load_robot_config
+
+    pal = shared_data / "tests" / "reemc_conf" / "reemc.lua"
+    loaded = load_robot_config("reemc")
+    assert loaded.model_path.read_bytes() == pal.read_bytes()
+    assert "Felix Aller" in loaded.model_path.with_name("reemc.lua.LICENSE").read_text()
+    run = str(shared_data / "tests" / "input" / "2021_02_19" / "14" / "1")
+    common = [run, "--robot", "reemc", "--ratio", "0.35", "--json", "--workers", "1"]
+    assert main(common) == 0
+    shipped = json.loads(capsys.readouterr().out)["levels"]
+    assert main([*common, "--model", str(pal)]) == 0
+    given = json.loads(capsys.readouterr().out)["levels"]
+    assert shipped == given
+    assert shipped[0]["cycles"] >= 5 and -0.2 < shipped[0]["table2"]["min_d_bc"]["mean"] < 0.0

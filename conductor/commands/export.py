@@ -6,6 +6,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from analysis.progress import Progress
 from db.store import Store
 
 
@@ -18,7 +19,15 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                             "robot.yaml, gaitEvents.yaml) for the EUROBENCH reference code.")
     parser.add_argument("session", help="session id, unique prefix, or `latest`")
     parser.add_argument("--out", required=True, type=Path, help="output directory")
+    parser.add_argument("--workers", type=_workers, help="parallel processes (default: all usable cores)")
     parser.set_defaults(func=run)
+
+
+def _workers(text: str) -> int:
+    value = int(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a number of processes >= 1, got {text}")
+    return value
 
 
 def run(args: argparse.Namespace) -> int:
@@ -27,7 +36,8 @@ def run(args: argparse.Namespace) -> int:
 
     store = Store.open()
     try:
-        result = export_session(store, args.session, args.out)
+        result = export_session(store, args.session, args.out, workers=args.workers,
+                                progress=Progress(label="exporting runs"))
     except ExportError as exc:
         print(f"i3sa export: {exc}", file=sys.stderr)
         return 2

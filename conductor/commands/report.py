@@ -6,6 +6,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from analysis.progress import Progress
 from db.store import Store
 
 
@@ -13,7 +14,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     """Register `report`."""
     parser = sub.add_parser("report", help="figures and tables of a session (PNG, PDF, Markdown, CSV)",
                             description="Write a session's report from its latest analysis: per indicator the "
-                            "normalised gait cycle per step size with its 95 %% band (PNG + PDF), Table I as run "
+                            "normalised gait cycle per step size with its 95 % band (PNG + PDF), Table I as run "
                             "and Table II as measured (Markdown + CSV).")
     parser.add_argument("session", help="session id, unique prefix, or `latest`")
     parser.add_argument("--out", required=True, type=Path, help="output directory")
@@ -26,7 +27,7 @@ def run(args: argparse.Namespace) -> int:
 
     store = Store.open()
     try:
-        report = write_report(store, args.session, args.out)
+        report = write_report(store, args.session, args.out, progress=Progress(label="figures"))
     except ReportError as exc:
         print(f"i3sa report: {exc}", file=sys.stderr)
         return 2

@@ -8,7 +8,7 @@ state, so it runs headless and from threads.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -16,6 +16,7 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from analysis.names import LABELS
 from conductor.reports.tables import step_cm
 from conductor.session_analysis import LevelAnalysis
 
@@ -34,16 +35,16 @@ class Indicator:
 
 
 INDICATORS = (
-    Indicator("d_bp", "d_BP: CoP to base-of-support edge", ("d_bp",), "cm", 100.0),
-    Indicator("d_bf", "d_BF: FPE to base-of-support edge", ("d_bf",), "cm", 100.0),
-    Indicator("d_bc", "d_BC: capture point to base-of-support edge", ("d_bc",), "cm", 100.0),
-    Indicator("am_x", "AM_x: centroidal angular momentum / (m l²)", ("am_x",), "1/s", 1.0),
-    Indicator("am_y", "AM_y: centroidal angular momentum / (m l²)", ("am_y",), "1/s", 1.0),
-    Indicator("am_z", "AM_z: centroidal angular momentum / (m l²)", ("am_z",), "1/s", 1.0),
+    Indicator("d_bp", f"{LABELS['d_bp']}: CoP to base-of-support edge", ("d_bp",), "cm", 100.0),
+    Indicator("d_bf", f"{LABELS['d_bf']}: FPE to base-of-support edge", ("d_bf",), "cm", 100.0),
+    Indicator("d_bc", f"{LABELS['d_bc']}: capture point to base-of-support edge", ("d_bc",), "cm", 100.0),
+    Indicator("am_x", f"{LABELS['am_x']}: centroidal angular momentum / (m l²)", ("am_x",), "1/s", 1.0),
+    Indicator("am_y", f"{LABELS['am_y']}: centroidal angular momentum / (m l²)", ("am_y",), "1/s", 1.0),
+    Indicator("am_z", f"{LABELS['am_z']}: centroidal angular momentum / (m l²)", ("am_z",), "1/s", 1.0),
     Indicator("foot_omega", "stance-foot angular velocity", ("foot_omega_x", "foot_omega_y"), "°/s", 180.0 / math.pi),
     Indicator("projection_error", "FPE projection error", ("fpe_projection_error",), "%", 100.0),
     Indicator("orbital_energy", "LIPM orbital energy", ("orbital_energy_x", "orbital_energy_y"), "m²/s²", 1.0),
-    Indicator("dd_bf", "d/dt d_BF", ("dd_bf",), "cm/s", 100.0),
+    Indicator("dd_bf", LABELS["dd_bf"], ("dd_bf",), "cm/s", 100.0),
 )
 PANEL_LABELS = {"foot_omega_x": "about x", "foot_omega_y": "about y", "orbital_energy_x": "sagittal (x)",
                 "orbital_energy_y": "lateral (y)"}
@@ -124,9 +125,12 @@ def write_indicator(indicator: Indicator, levels: Sequence[LevelAnalysis], out_d
     return paths
 
 
-def write_figures(levels: Sequence[LevelAnalysis], out_dir: Path) -> list[Path]:
-    """Every indicator's figure (PNG + PDF) into `out_dir`."""
+def write_figures(levels: Sequence[LevelAnalysis], out_dir: Path,
+                  progress: Callable[[int, int], None] | None = None) -> list[Path]:
+    """Every indicator's figure (PNG + PDF) into `out_dir`; `progress(done, total)` after each indicator."""
     paths: list[Path] = []
-    for indicator in INDICATORS:
+    for done, indicator in enumerate(INDICATORS, start=1):
         paths += write_indicator(indicator, levels, out_dir)
+        if progress:
+            progress(done, len(INDICATORS))
     return paths

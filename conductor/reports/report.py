@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -24,8 +25,12 @@ class Report:
     files: tuple[Path, ...]
 
 
-def write_report(store, session_text: str, out_dir: Path) -> Report:
-    """Write Table I/II (Markdown + CSV) and the figures (PNG + PDF) of a session into `out_dir`."""
+def write_report(store, session_text: str, out_dir: Path,
+                 progress: Callable[[int, int], None] | None = None) -> Report:
+    """Write Table I/II (Markdown + CSV) and the figures (PNG + PDF) of a session into `out_dir`.
+
+    `progress(done, total)` is called after each figure (they take most of the time).
+    """
     try:
         session = load_session(store, session_text)
     except LookupError as exc:
@@ -47,5 +52,5 @@ def write_report(store, session_text: str, out_dir: Path) -> Report:
     for name, text in texts.items():
         (out_dir / name).write_text(text, encoding="utf-8")
         files.append(out_dir / name)
-    files += write_figures(levels, out_dir)
+    files += write_figures(levels, out_dir, progress)
     return Report(session.id, run.version, tuple(files))
