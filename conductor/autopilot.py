@@ -2,7 +2,8 @@
 
 It waits for the robot to be ready before every trial (a robot that vanished is waited for, not failed),
 retries a reset the robot refused, gives up after `max_aborted` aborted trials in a row (a robot that keeps
-refusing to walk), prints one line per trial and, at the end, the score and the trials per level.
+refusing to walk), prints one line per trial and, at the end, the score and the trials per level; faults,
+stop commands, waits and refusals go to `warn` (the command line logs them, timestamped, on stderr).
 """
 
 from __future__ import annotations
@@ -32,8 +33,9 @@ class Autopilot:
     """Drives a `SessionRunner` to the end of the protocol without an operator."""
 
     def __init__(self, runner: SessionRunner, out: Print = print, stop: threading.Event | None = None,
-                 poll: float = 0.05, max_aborted: int = 3) -> None:
+                 poll: float = 0.05, max_aborted: int = 3, warn: Print | None = None) -> None:
         self.runner = runner
+        self.warn = warn or out
         self.max_aborted = max_aborted
         self.aborted_in_a_row = 0
         self.gave_up = False
@@ -48,13 +50,13 @@ class Autopilot:
             self.out(trial_line(event, self.runner.detected))
             self.aborted_in_a_row = self.aborted_in_a_row + 1 if event.outcome is Outcome.ABORTED else 0
             if self.aborted_in_a_row >= self.max_aborted:
-                self.out(f"giving up: {self.aborted_in_a_row} trials in a row were aborted")
+                self.warn(f"giving up: {self.aborted_in_a_row} trials in a row were aborted")
                 self.gave_up = True
                 self.stop.set()
         elif isinstance(event, Fault) and event.fault != "reset_failed":
-            self.out(f"fault {event.fault}: {event.message}")
+            self.warn(f"fault {event.fault}: {event.message}")
         elif isinstance(event, StopSent):
-            self.out(f"stop sent ({event.reason}): {'ok' if event.success else 'FAILED'} {event.message}")
+            self.warn(f"stop sent ({event.reason}): {'ok' if event.success else 'FAILED'} {event.message}")
         elif isinstance(event, SessionOpened):
             self.out(f"session {event.session_id} robot {event.robot} operator {event.operator}"
                      f"{' (resumed)' if event.resumed else ''}; recovered bags: {len(event.recovered)}")
@@ -73,7 +75,7 @@ class Autopilot:
                     if not report.ok:
                         if waiting_since is None:
                             waiting_since = time.monotonic()
-                            self.out("waiting for the robot: " + "; ".join(report.problems))
+                            self.warn("waiting for the robot: " + "; ".join(report.problems))
                         self.stop.wait(0.2)
                         continue
                     waiting_since = None
@@ -90,7 +92,7 @@ class Autopilot:
             except RunnerError as exc:
                 message = f"cannot go on yet: {exc}"
                 if message != self._last_refusal:
-                    self.out(message)
+                    self.warn(message)
                     self._last_refusal = message
                 self.stop.wait(0.5)
                 continue

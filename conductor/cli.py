@@ -8,6 +8,8 @@ import os
 import sys
 from collections.abc import Sequence
 
+from conductor import log_setup
+from conductor.commands.extras import require_ros
 from robot_config import ConfigError
 
 COMMANDS = (
@@ -25,29 +27,61 @@ COMMANDS = (
 )
 
 
+def version_text() -> str:
+    """`i3sa X.Y.Z (analysis A.B.C)`: the installed distribution's version and the analysis version of results."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    import analysis
+
+    try:
+        installed = version("i3sa")
+    except PackageNotFoundError:
+        installed = "(not installed)"
+    return f"i3sa {installed} (analysis {analysis.__version__})"
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The parser with every subcommand."""
     parser = argparse.ArgumentParser(
         prog="i3sa",
         description="Run the I3SA (Increased Step Size Stability Assessment) protocol on a humanoid robot, "
         "record every trial, analyse the recordings and compare robots.",
+        epilog="Warnings and faults are logged with a timestamp on stderr; -v/-q go before COMMAND.",
     )
+    parser.add_argument("--version", action="version", version=version_text())
+    loud = parser.add_mutually_exclusive_group()
+    loud.add_argument("-v", "--verbose", action="count", default=0, help="log more (-v info, -vv debug)")
+    loud.add_argument("-q", "--quiet", action="store_true", help="log errors only")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name in COMMANDS:
         importlib.import_module(name).add_parser(sub)
     return parser
 
 
+def _sim_args(argv: list[str]) -> tuple[list[str], list[str]] | None:
+    """(global options, simulator options) when the command is `sim`, else None.
+
+    The simulator parses its own options (argparse cannot pass leading options through a subcommand).
+    """
+    for i, arg in enumerate(argv):
+        if not arg.startswith("-"):
+            return (argv[:i], argv[i + 1:]) if arg == "sim" else None
+    return None
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the console script; returns the exit status (2 for bad input)."""
     argv = list(sys.argv[1:] if argv is None else argv)
-    if argv[:1] == ["sim"]:
-        # The simulator parses its own options (argparse cannot pass leading options through a subcommand).
+    parser = build_parser()
+    sim = _sim_args(argv)
+    args = parser.parse_args(sim[0] + ["sim"] if sim else argv)
+    log_setup.configure(-1 if args.quiet else args.verbose)
+    if sim:
+        if not require_ros("sim"):
+            return 2
         from sim.main import main as sim_main
 
-        return sim_main(argv[1:])
-    parser = build_parser()
-    args = parser.parse_args(argv)
+        return sim_main(sim[1])
     if not getattr(args, "func", None):
         parser.print_help()
         return 2

@@ -23,6 +23,23 @@ def make_engine(url: str) -> Engine:
     return engine
 
 
+def read_only_engine(url: str) -> Engine | None:
+    """An engine that cannot change the database at `url`; None for a SQLite file that does not exist.
+
+    Nothing is created: no directory, no file (SQLite opens with `mode=ro`; PostgreSQL sessions are read-only).
+    """
+    parsed = make_url(url)
+    if parsed.get_backend_name() != "sqlite":
+        engine = create_engine(url, pool_pre_ping=True)
+        return engine.execution_options(postgresql_readonly=True) if parsed.get_backend_name() == "postgresql" else engine
+    if not parsed.database or parsed.database == ":memory:":
+        return None
+    path = Path(parsed.database).expanduser()
+    if not path.is_file():
+        return None
+    return create_engine(f"sqlite:///file:{path.resolve()}?mode=ro&uri=true")
+
+
 def _sqlite_on_connect(dbapi_conn, _record) -> None:
     dbapi_conn.isolation_level = None
     cursor = dbapi_conn.cursor()

@@ -13,16 +13,16 @@ from sqlalchemy import Engine
 MIGRATIONS = Path(__file__).resolve().parent / "migrations"
 
 
-def alembic_config(engine: Engine) -> Config:
-    """An Alembic config pointing at db/migrations that reuses `engine`."""
+def alembic_config(engine: Engine | None = None) -> Config:
+    """An Alembic config pointing at db/migrations that reuses `engine` (None: only to read the scripts)."""
     cfg = Config()
     cfg.set_main_option("script_location", str(MIGRATIONS))
     cfg.attributes["engine"] = engine
     return cfg
 
 
-def head_revision(engine: Engine) -> str:
-    """The newest migration's revision id."""
+def head_revision(engine: Engine | None = None) -> str:
+    """The newest migration's revision id (read from the scripts; `engine` is not used)."""
     heads = ScriptDirectory.from_config(alembic_config(engine)).get_heads()
     return heads[0]
 

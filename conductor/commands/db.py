@@ -3,9 +3,13 @@
 from __future__ import annotations
 
 import argparse
+import json
+import sys
+
+from sqlalchemy.exc import SQLAlchemyError
 
 from db import migrate
-from db.engine import make_engine
+from db.engine import make_engine, read_only_engine
 from robot_config.paths import database_url
 
 
@@ -17,7 +21,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     up = actions.add_parser("upgrade", help="apply all migrations (the app also does this at start-up)")
     up.add_argument("revision", nargs="?", default="head")
     up.set_defaults(func=run_upgrade)
-    cur = actions.add_parser("current", help="print the database's revision and the newest one")
+    cur = actions.add_parser("current", help="print the database's revision and the newest one (read-only)",
+                             description="Print the database's schema revision and the newest one. Read-only: "
+                             "a database that does not exist is reported, not created.")
+    cur.add_argument("--json", action="store_true", help="print JSON: url, exists, revision, head, up_to_date")
     cur.set_defaults(func=run_current)
 
 
@@ -29,10 +36,28 @@ def run_upgrade(args: argparse.Namespace) -> int:
     return 0
 
 
-def run_current(_args: argparse.Namespace) -> int:
+def run_current(args: argparse.Namespace) -> int:
+    """Print the revision without writing anything; exit status 2 when the database cannot be reached."""
     url = database_url()
-    engine = make_engine(url)
-    current, head = migrate.current_revision(engine), migrate.head_revision(engine)
+    head = migrate.head_revision()
+    engine = read_only_engine(url)
+    current = None
+    if engine is not None:
+        try:
+            current = migrate.current_revision(engine)
+        except SQLAlchemyError as exc:
+            print(f"i3sa db current: cannot read {_safe(url)}: {getattr(exc, 'orig', None) or exc}",
+                  file=sys.stderr)
+            return 2
+        finally:
+            engine.dispose()
+    if args.json:
+        print(json.dumps({"url": _safe(url), "exists": engine is not None, "revision": current, "head": head,
+                          "up_to_date": current == head}, indent=2))
+        return 0
+    if engine is None:
+        print(f"{_safe(url)}: no database yet (`i3sa db upgrade` or the app creates it); newest revision {head}")
+        return 0
     state = "up to date" if current == head else f"behind (head is {head})"
     print(f"{_safe(url)}: revision {current or 'none (empty database)'}, {state}")
     return 0

@@ -3,12 +3,16 @@
 from __future__ import annotations
 
 import argparse
+import logging
 import os
 import signal
 import sys
 import threading
 
+from conductor.commands.extras import require_ros
 from robot_config.paths import DEFAULT_ROBOT, data_dir
+
+log = logging.getLogger("i3sa.run")
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -31,6 +35,8 @@ def run(args: argparse.Namespace) -> int:
     """Run the session the arguments ask for; returns the exit status (0 when the protocol concluded)."""
     from robot_config import load_robot_config
 
+    if not require_ros("run"):
+        return 2
     loaded = load_robot_config(args.robot)
     if not args.headless:
         return _run_tui(args, loaded)
@@ -63,6 +69,9 @@ def _run_tui(args: argparse.Namespace, loaded) -> int:
                   file=sys.stderr)
             return 2
         raise
+    from conductor import log_setup
+
+    log_setup.to_file(data_dir() / "logs" / "run.log")  # the UI owns the terminal
     sim = _sim(args, loaded).start() if args.with_sim else None
     try:
         return run_app(args)
@@ -84,7 +93,7 @@ def _run_headless(args: argparse.Namespace, loaded) -> int:
 
     def on_signal(signum, _frame) -> None:
         if not stop.is_set():
-            print(f"signal {signal.Signals(signum).name}: stopping", flush=True)
+            log.warning("signal %s: stopping", signal.Signals(signum).name)
             stop.set()
             runner.stop("signal")
 
@@ -95,7 +104,7 @@ def _run_headless(args: argparse.Namespace, loaded) -> int:
     concluded = False
     pilot = None
     try:
-        pilot = Autopilot(runner, out=lambda line: print(line, flush=True), stop=stop)
+        pilot = Autopilot(runner, out=lambda line: print(line, flush=True), stop=stop, warn=log.warning)
         runner.open()
         concluded = pilot.run()
         for line in summary_lines(runner):
@@ -122,7 +131,7 @@ def _watch_sim(sim, stop: threading.Event, runner) -> None:
         code = sim.process.poll()
         if code is not None:
             sim.exited_early = True
-            print(f"i3sa run: the simulator exited with status {code} (log: {sim.log_path})", flush=True)
+            log.error("the simulator exited with status %s (log: %s)", code, sim.log_path)
             stop.set()
             runner.stop("simulator exited")
             return

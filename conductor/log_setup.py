@@ -1,0 +1,46 @@
+"""Python `logging` for the command line: warnings and faults timestamped on stderr, `-v`/`-q` set the level.
+
+Command results (tables, JSON, the per-trial lines of a headless run) are printed on stdout; everything a user
+should notice on the side (faults, stop commands, retries) is logged under the `i3sa` logger.
+"""
+
+from __future__ import annotations
+
+import logging
+import sys
+from pathlib import Path
+
+FORMAT = "%(asctime)s %(levelname)s %(name)s: %(message)s"
+DATE_FORMAT = "%Y-%m-%d %H:%M:%S"
+
+
+def level_for(verbosity: int) -> int:
+    """0 -> WARNING, 1 (-v) -> INFO, 2+ (-vv) -> DEBUG, -1 (-q) -> ERROR."""
+    if verbosity < 0:
+        return logging.ERROR
+    return (logging.WARNING, logging.INFO, logging.DEBUG)[min(verbosity, 2)]
+
+
+def configure(verbosity: int = 0, stream=None) -> logging.Handler:
+    """Send log records at the chosen level to stderr (or `stream`), replacing any handler set before."""
+    handler = logging.StreamHandler(stream or sys.stderr)
+    handler.setFormatter(logging.Formatter(FORMAT, DATE_FORMAT))
+    _install(handler, level_for(verbosity))
+    return handler
+
+
+def to_file(path: Path) -> logging.Handler:
+    """Log to `path` instead of stderr (for the full-screen UI, which owns the terminal); keeps the level."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    handler = logging.FileHandler(path, encoding="utf-8")
+    handler.setFormatter(logging.Formatter(FORMAT, DATE_FORMAT))
+    _install(handler, logging.getLogger().level)
+    return handler
+
+
+def _install(handler: logging.Handler, level: int) -> None:
+    root = logging.getLogger()
+    for old in list(root.handlers):
+        root.removeHandler(old)
+    root.addHandler(handler)
+    root.setLevel(level)

@@ -1,0 +1,106 @@
+"""`i3sa` manners: --version, one line and exit 2 without ROS 2, logging levels and timestamps, read-only `db current`."""
+
+from __future__ import annotations
+
+import io
+import os
+import json
+import logging
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import analysis
+from conductor import log_setup
+from conductor.autopilot import Autopilot
+from conductor.cli import main
+from conductor.session import SessionRunner
+from tests.fake_link import FakeLink
+from tests.test_session import short_config
+
+STAMPED = re.compile(r"^\d{4}-\d\d-\d\d \d\d:\d\d:\d\d (WARNING|ERROR|INFO) i3sa\.\w+: ")
+
+
+def i3sa(*args: str, **kwargs) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "conductor.cli", *args], capture_output=True, text=True, **kwargs)
+
+
+def test_version_names_the_distribution_and_the_analysis():
+    result = i3sa("--version")
+    assert result.returncode == 0
+    assert re.fullmatch(rf"i3sa \d+\.\d+\.\d+\S* \(analysis {re.escape(analysis.__version__)}\)\n", result.stdout)
+
+
+@pytest.mark.parametrize("command", [["run", "--headless", "--auto", "--operator", "t"], ["sim", "--speed", "2"]])
+def test_without_rclpy_one_line_and_exit_2(command, monkeypatch, capsys, data_dir):
+    monkeypatch.setitem(sys.modules, "rclpy", None)  # `import rclpy` raises ImportError, as without ROS 2
+    assert main(command) == 2
+    err = capsys.readouterr().err
+    assert err == f"i3sa {command[0]} needs ROS 2: install i3sa[ros] or source /opt/ros/jazzy\n"
+
+
+def test_log_lines_are_timestamped_and_levels_follow_v_and_q():
+    stream = io.StringIO()
+    log_setup.configure(0, stream)
+    log = logging.getLogger("i3sa.run")
+    log.info("hidden at the default level")
+    log.warning("fault link_lost: no data for 0.5 s")
+    assert STAMPED.match(stream.getvalue()) and "hidden" not in stream.getvalue()
+    log_setup.configure(1, stream)
+    log.info("shown with -v")
+    log_setup.configure(-1, stream)
+    log.warning("hidden with -q")
+    log.error("shown with -q")
+    lines = stream.getvalue().splitlines()
+    assert [line.split(": ", 1)[1] for line in lines] == ["fault link_lost: no data for 0.5 s", "shown with -v",
+                                                          "shown with -q"]
+    assert all(STAMPED.match(line) for line in lines)
+    log_setup.configure(0)
+
+
+def test_headless_trial_lines_on_out_faults_and_stops_on_warn(tmp_path: Path, data_dir: Path):
+    """What `i3sa run --headless` prints on stdout (per trial) and logs on stderr (faults, stops, giving up)."""
+    loaded = short_config(tmp_path)
+    runner = SessionRunner(loaded, "op", link=FakeLink(loaded.config, ["refuse"] * 5))
+    out: list[str] = []
+    warn: list[str] = []
+    pilot = Autopilot(runner, out=out.append, warn=warn.append)
+    runner.open()
+    try:
+        assert not pilot.run()
+    finally:
+        runner.close()
+    trial_lines = [line for line in out if line.startswith("trial ")]
+    assert len(trial_lines) == 3 and all(": aborted" in line for line in trial_lines)
+    assert not [line for line in out if line.startswith(("fault", "stop sent", "giving up"))]
+    assert any(line.startswith("fault ") for line in warn)
+    assert any(line.startswith("stop sent") for line in warn)
+    assert any(line.startswith("giving up: 3 trials") for line in warn)
+
+
+def test_db_current_creates_nothing_and_speaks_json(tmp_path: Path, monkeypatch):
+    data = tmp_path / "never-made"
+    env = {k: v for k, v in os.environ.items() if k != "I3SA_DATABASE_URL"}
+    env["I3SA_DATA_DIR"] = str(data)
+    result = i3sa("db", "current", "--json", env=env)
+    assert result.returncode == 0, result.stderr
+    doc = json.loads(result.stdout)
+    assert doc["exists"] is False and doc["revision"] is None and doc["up_to_date"] is False and doc["head"]
+    assert not data.exists()
+    assert "no database yet" in i3sa("db", "current", env=env).stdout and not data.exists()
+    assert i3sa("db", "upgrade", env=env).returncode == 0
+    before = {p.name: p.stat().st_mtime_ns for p in data.iterdir() if p.name == "i3sa.db"}
+    doc = json.loads(i3sa("db", "current", "--json", env=env).stdout)
+    assert doc["exists"] is True and doc["revision"] == doc["head"] and doc["up_to_date"] is True
+    assert {p.name: p.stat().st_mtime_ns for p in data.iterdir() if p.name == "i3sa.db"} == before
+
+
+def test_db_current_of_an_unreachable_database_is_one_message(tmp_path: Path):
+    env = {**os.environ, "I3SA_DATABASE_URL": "postgresql+psycopg://nobody@127.0.0.1:1/none"}
+    result = i3sa("db", "current", env=env)
+    assert result.returncode == 2
+    assert result.stderr.startswith("i3sa db current: cannot read postgresql+psycopg://nobody@127.0.0.1:1/none")
+    assert "Traceback" not in result.stderr
