@@ -8,8 +8,9 @@ loaded rows and returns frozen dataclasses that `as_json()` turns into plain JSO
 from __future__ import annotations
 
 import json
+import logging
 import math
-from collections.abc import Iterable, Sequence
+from collections.abc import Collection, Iterable, Sequence
 from dataclasses import dataclass, fields, is_dataclass
 from datetime import datetime, timezone
 from typing import Any
@@ -17,6 +18,8 @@ from typing import Any
 from conductor.session_analysis import latest_run, stored_levels
 from db.models import AnalysisRun, Event, Session, Trial
 from db.store import Store
+
+log = logging.getLogger("i3sa.queries")
 
 RATIO_TOLERANCE = 1e-6
 OUTCOMES = ("success", "fall", "invalid", "interrupted", "aborted")
@@ -44,6 +47,24 @@ class TrialRow:
     bag_path: str
     started_at: str | None
     ended_at: str | None
+    abort_reason: str = ""
+    end_reason: str = ""
+    outcome_reason: str = ""
+
+    @property
+    def reason(self) -> str:
+        """The reason a lab lead asks about: why it was aborted/interrupted, or why it was voided."""
+        return self.invalid_reason if self.outcome == "invalid" else self.abort_reason
+
+
+@dataclass(frozen=True)
+class TrialRecord:
+    """What a trial's events say beyond its row: why the recording ended, the outcome's reason, notes typed."""
+
+    end_reason: str = ""
+    outcome_reason: str = ""
+    notes: tuple[str, ...] = ()
+    recovered: bool = False
 
 
 @dataclass(frozen=True)
@@ -144,14 +165,51 @@ def parse_ratio(text: str) -> float:
     return value
 
 
-def trial_row(trial: Trial, robot: str) -> TrialRow:
-    """The row of one trial."""
+def trial_records(events: Iterable[Event]) -> dict[int, TrialRecord]:
+    """Per trial id, from the stored events: the `trial_ended` and `outcome` reasons (the last of each), the
+    `note` texts in order, and whether a crashed bag was recovered (`bag_recovered`)."""
+    found: dict[int, dict[str, Any]] = {}
+    for event in events:
+        if event.trial_id is None:
+            continue
+        try:
+            payload = json.loads(event.payload or "{}")
+        except json.JSONDecodeError:
+            continue
+        rec = found.setdefault(event.trial_id, {"notes": []})
+        if event.kind == "trial_ended":
+            rec["end_reason"] = str(payload.get("reason") or "")
+        elif event.kind == "outcome":
+            rec["outcome_reason"] = str(payload.get("reason") or "")
+        elif event.kind == "note" and payload.get("text"):
+            rec["notes"].append(str(payload["text"]))
+        elif event.kind == "bag_recovered":
+            rec["recovered"] = True
+    return {tid: TrialRecord(rec.get("end_reason", ""), rec.get("outcome_reason", ""), tuple(rec["notes"]),
+                             rec.get("recovered", False)) for tid, rec in found.items()}
+
+
+def abort_reason(outcome: str | None, record: TrialRecord) -> str:
+    """Why an aborted or interrupted trial ended: what ended the recording (link lost, a stop, a refused
+    command), else the reason entered with the outcome; a crash for an interrupted trial whose bag was recovered."""
+    if outcome == "interrupted" and not record.end_reason:
+        return "conductor crashed; bag recovered" if record.recovered else record.outcome_reason or "interrupted"
+    if outcome in ("aborted", "interrupted"):
+        return record.end_reason or record.outcome_reason
+    return ""
+
+
+def trial_row(trial: Trial, robot: str, record: TrialRecord = TrialRecord()) -> TrialRow:
+    """The row of one trial; `record` (from `trial_records`) adds the reasons and notes kept in events."""
+    notes = "; ".join(n for n in (trial.notes, *record.notes) if n)
     return TrialRow(
         id=trial.id, session_id=trial.session_id, robot=robot, level_index=trial.level_index, ratio=trial.ratio,
         step_length=trial.step_length, step_count=trial.step_count, step_time=trial.step_time,
         attempt=trial.attempt, trial_number=trial.trial_number, state=trial.state, outcome=trial.outcome,
-        detected_outcome=trial.detected_outcome, invalid_reason=trial.invalid_reason, notes=trial.notes,
+        detected_outcome=trial.detected_outcome, invalid_reason=trial.invalid_reason, notes=notes,
         bag_path=trial.bag_path, started_at=iso(trial.started_at), ended_at=iso(trial.ended_at),
+        abort_reason=abort_reason(trial.outcome, record), end_reason=record.end_reason,
+        outcome_reason=record.outcome_reason,
     )
 
 
@@ -193,7 +251,8 @@ def run_row(run: AnalysisRun) -> AnalysisRunRow:
 
 def session_detail(session: Session, events: Sequence[Event], runs: Sequence[AnalysisRun]) -> SessionDetail:
     """The detail of a session loaded with its robot and trials, given its events and analysis runs."""
-    trials = tuple(trial_row(t, session.robot.name) for t in session.trials)
+    records = trial_records(events)
+    trials = tuple(trial_row(t, session.robot.name, records.get(t.id, TrialRecord())) for t in session.trials)
     try:
         protocol = json.loads(session.protocol or "{}")
     except json.JSONDecodeError:
@@ -226,16 +285,22 @@ def filter_trials(rows: Iterable[TrialRow], *, ratio: float | None = None, outco
     return out
 
 
-def resolve_session_id(ids: Iterable[str], text: str) -> str:
-    """The one session id equal to `text` or starting with it; `latest` is the newest (ids sort by time)."""
+def _undashed(text: str) -> str:
+    return text.replace("-", "")
+
+
+def resolve_session_id(ids: Iterable[str], text: str, with_trials: Collection[str] | None = None) -> str:
+    """The one session id equal to `text` or starting with it, dashes ignored (`2026121606` finds
+    `20261216-063338-64cf`); `latest` is the newest of `with_trials` when any, else the newest (ids sort by time)."""
     ids = list(ids)
     if text == "latest":
         if not ids:
             raise LookupError("no sessions in the database")
-        return max(ids)
+        candidates = [i for i in ids if with_trials is None or i in with_trials]
+        return max(candidates or ids)
     if text in ids:
         return text
-    matches = [i for i in ids if i.startswith(text)]
+    matches = [i for i in ids if _undashed(i).startswith(_undashed(text))] if _undashed(text) else []
     if len(matches) == 1:
         return matches[0]
     if not matches:
@@ -259,11 +324,22 @@ def list_sessions(store: Store, *, robot: str | None = None, state: str | None =
     return [session_summary(s) for s in store.list_sessions(robot=robot, state=state)]
 
 
+def find_session_id(store: Store, text: str) -> str:
+    """The id of the session `text` names: an id, a unique prefix (dashes optional), or `latest` (the newest
+    session with trials: one left empty by a quit never shadows it; logged at info level, `-v`)."""
+    sessions = store.list_sessions()
+    found = resolve_session_id((s.id for s in sessions), text, {s.id for s in sessions if s.trials})
+    if text == "latest":
+        skipped = [s.id for s in sessions if not s.trials and s.id > found]
+        log.info("latest: session %s%s", found, f" (skipped empty {', '.join(skipped)})" if skipped else "")
+    return found
+
+
 def load_session(store: Store, text: str) -> Session:
-    """The session whose id is `text`, a unique prefix of it, or `latest`."""
+    """The session whose id is `text`, a unique prefix of it, or `latest` (see `find_session_id`)."""
     session = store.get_session(text)
     if session is None:
-        session = store.get_session(resolve_session_id((s.id for s in store.list_sessions()), text))
+        session = store.get_session(find_session_id(store, text))
     if session is None:
         raise LookupError(f"no session {text!r} (see `i3sa sessions`)")
     return session
@@ -280,6 +356,7 @@ def find_trials(store: Store, *, robot: str | None = None, ratio: float | None =
     """Trials across all sessions (oldest session first, then in creation order), filtered."""
     rows = []
     for session in reversed(store.list_sessions(robot=robot)):
-        rows.extend(trial_row(t, session.robot.name) for t in session.trials)
+        records = trial_records(store.events(session.id)) if session.trials else {}
+        rows.extend(trial_row(t, session.robot.name, records.get(t.id, TrialRecord())) for t in session.trials)
     return filter_trials(rows, ratio=ratio, outcome=outcome)
 

@@ -105,3 +105,70 @@ def test_cli_json_and_text(filled, db_url):
     assert missing.returncode == 2 and "no session 'nope'" in missing.stderr
     bad = cli(db_url, "trials", "--ratio", "x")
     assert bad.returncode == 2 and "expected a ratio" in bad.stderr
+
+
+@pytest.fixture
+def reasons(db_url):
+    """A session whose trials were aborted by a link loss, by the operator, voided, and cut by a crash."""
+    store = Store.open(db_url)
+    robot = make_robot(store, "big", 0.86)
+    session = make_session(store, robot, ["aborted", "aborted", "invalid", "interrupted", "success"], minutes=0,
+                           concluded=False)
+    lost, stopped, voided, crashed, ok = store.trials(session.id)
+    store.add_event(session.id, "trial_ended", {"detected": "aborted", "reason": "link_lost (topic=/joint_states, "
+                    "silent_s=0.69)"}, trial_id=lost.id)
+    store.add_event(session.id, "outcome", {"outcome": "aborted", "reason": "accepted by --auto"}, trial_id=lost.id)
+    store.add_event(session.id, "trial_ended", {"detected": "aborted", "reason": "stopped (operator)"},
+                    trial_id=stopped.id)
+    store.add_event(session.id, "note", {"text": "robot drifted left"}, trial_id=stopped.id)
+    store.update_trial(stopped.id, notes="stopped before the wall")
+    store.update_trial(voided.id, invalid_reason="tether caught")
+    store.add_event(session.id, "bag_recovered", {"bag": crashed.bag_path}, trial_id=crashed.id)
+    empty = store.create_session(robot.id, "ada", session_id="20261201-093000-ffff")  # left empty by a quit
+    yield store, session, empty, (lost, stopped, voided, crashed, ok)
+    store.close()
+
+
+def test_trials_and_show_say_why_a_trial_was_aborted_voided_or_cut(reasons, db_url):
+    store, session, _empty, (lost, stopped, voided, crashed, ok) = reasons
+    rows = {t.id: t for t in queries.show_session(store, session.id).trials}
+    assert rows[lost.id].abort_reason == "link_lost (topic=/joint_states, silent_s=0.69)"
+    assert rows[lost.id].outcome_reason == "accepted by --auto"
+    assert rows[stopped.id].abort_reason == "stopped (operator)"
+    assert rows[stopped.id].notes == "stopped before the wall; robot drifted left"
+    assert rows[voided.id].reason == "tether caught" and rows[voided.id].abort_reason == ""
+    assert rows[crashed.id].abort_reason == "conductor crashed; bag recovered"
+    assert rows[ok.id].reason == "" and rows[ok.id].notes == ""
+    assert {t.id: t.abort_reason for t in queries.find_trials(store, outcome="aborted")} == {
+        lost.id: rows[lost.id].abort_reason, stopped.id: "stopped (operator)"}
+    shown = json.loads(cli(db_url, "show", session.id, "--json").stdout)["trials"]
+    assert [t["abort_reason"] for t in shown][:2] == ["link_lost (topic=/joint_states, silent_s=0.69)",
+                                                     "stopped (operator)"]
+    assert shown[2]["invalid_reason"] == "tether caught" and "robot drifted left" in shown[1]["notes"]
+    listed = json.loads(cli(db_url, "trials", "--outcome", "interrupted", "--json").stdout)
+    assert [t["abort_reason"] for t in listed] == ["conductor crashed; bag recovered"]
+    text = cli(db_url, "trials").stdout
+    assert "aborted: link_lost (topic=/joint_states, silent_s=0.69)" in text and "invalid: tether caught" in text
+    assert "notes: stopped before the wall; robot drifted left" in cli(db_url, "show", session.id).stdout
+
+
+def test_latest_skips_an_empty_session_and_prefixes_ignore_dashes(reasons, db_url):
+    store, session, empty, _trials = reasons
+    assert empty.id > session.id
+    assert queries.show_session(store, "latest").summary.id == session.id
+    assert queries.find_session_id(store, session.id.replace("-", "")[:14]) == session.id
+    assert queries.find_session_id(store, session.id[:15]) == session.id
+    with pytest.raises(LookupError, match="ambiguous"):
+        queries.find_session_id(store, "20261201")
+    picked = cli(db_url, "-v", "show", "latest")
+    assert picked.returncode == 0 and f"session {session.id}" in picked.stdout
+    assert f"latest: session {session.id} (skipped empty {empty.id})" in picked.stderr
+
+
+def test_latest_of_only_empty_sessions_is_the_newest(db_url):
+    store = Store.open(db_url)
+    robot = make_robot(store, "big", 0.86)
+    first = store.create_session(robot.id, "ada", session_id="20261201-090000-0001")
+    second = store.create_session(robot.id, "ada", session_id="20261201-100000-0001")
+    assert queries.find_session_id(store, "latest") == second.id != first.id
+    store.close()

@@ -11,7 +11,7 @@ import os
 import sys
 
 from conductor.analysis_service import AnalysisError, analyze_session
-from conductor.queries import resolve_session_id
+from conductor.queries import find_session_id
 from db.store import Store
 
 
@@ -51,7 +51,7 @@ def run(args: argparse.Namespace, other=None) -> int:
         os.nice(args.nice)
     store = Store.open()
     try:
-        session_id = resolve_session_id((s.id for s in store.list_sessions()), args.session)
+        session_id = find_session_id(store, args.session)
         run_ = analyze_session(store, session_id)
     except (AnalysisError, LookupError) as exc:
         print(f"i3sa analyze: {exc}", file=sys.stderr)

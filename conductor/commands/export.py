@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 
 from analysis.progress import Progress
+from conductor.commands import SESSION_HELP
 from db.store import Store
 
 
@@ -17,7 +18,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                             "cond_Y_run_Z_<type>.csv, gait events, condition_Y.yaml, robot_info.yaml and the model, "
                             "one PI YAML per indicator and trial, and eb_hum_bench/ (pos/vel/acc/trq/ftl/ftr.csv, "
                             "robot.yaml, gaitEvents.yaml) for the EUROBENCH reference code.")
-    parser.add_argument("session", help="session id, unique prefix, or `latest`")
+    parser.add_argument("session", help=SESSION_HELP)
     parser.add_argument("--out", required=True, type=Path, help="output directory")
     parser.add_argument("--workers", type=_workers, help="parallel processes (default: all usable cores)")
     parser.set_defaults(func=run)

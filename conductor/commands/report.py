@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 
 from analysis.progress import Progress
+from conductor.commands import SESSION_HELP
 from db.store import Store
 
 
@@ -16,7 +17,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                             description="Write a session's report from its latest analysis: per indicator the "
                             "normalised gait cycle per step size with its 95 % band (PNG + PDF), Table I as run "
                             "and Table II as measured (Markdown + CSV).")
-    parser.add_argument("session", help="session id, unique prefix, or `latest`")
+    parser.add_argument("session", help=SESSION_HELP)
     parser.add_argument("--out", required=True, type=Path, help="output directory")
     parser.set_defaults(func=run)
 

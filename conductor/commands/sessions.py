@@ -8,6 +8,7 @@ import sys
 
 from analysis.names import TABLE2_KEYS, TABLE2_LABELS, paper_unit
 from conductor import queries
+from conductor.commands import SESSION_HELP
 from db.store import Store
 
 
@@ -31,14 +32,17 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     sessions.set_defaults(func=run_sessions)
 
     show = sub.add_parser("show", help="one session in detail: levels, trials, analysis runs",
-                          description="Show one session: its score, the levels as run, every trial and the "
-                          "analysis runs. SESSION is an id, a unique prefix of one, or `latest`.")
-    show.add_argument("session", help="session id, unique prefix, or `latest`")
+                          description="Show one session: its score, the levels as run, every trial (with why it "
+                          "was aborted, interrupted or voided, and its notes) and the analysis runs. SESSION is an "
+                          "id, a unique prefix of one (dashes optional), or `latest` (the newest with trials).")
+    show.add_argument("session", help=SESSION_HELP)
     show.add_argument("--json", action="store_true", help="print JSON")
     show.set_defaults(func=run_show)
 
     trials = sub.add_parser("trials", help="trials across all sessions, filtered",
-                            description="List trials across all sessions (oldest first).")
+                            description="List trials across all sessions (oldest first), with why a trial was "
+                            "aborted, interrupted or voided, and its notes (JSON: abort_reason, invalid_reason, "
+                            "notes, end_reason, outcome_reason).")
     trials.add_argument("--robot", help="only this robot's trials")
     trials.add_argument("--ratio", type=_ratio, help="only this step-length ratio (0.35, or 35 for percent)")
     trials.add_argument("--outcome", choices=(*queries.OUTCOMES, "none"), help="only this outcome (none: not entered)")
@@ -100,6 +104,7 @@ def run_show(args: argparse.Namespace) -> int:
     for t in detail.trials:
         print(f"{t.id:>6}  {t.ratio * 100:>5.0f}  {t.attempt:>3}  {t.trial_number:>2}  {t.state:<9} "
               f"{t.outcome or '-':<11} {t.bag_path or '-'}")
+        _why(t)
     if detail.table2:
         print(f"\nTable II (analysis {detail.analysis_version}; mean over gait cycles, cm, cm/s, 1/s)")
         widths = [len(TABLE2_LABELS[key]) for key in TABLE2_KEYS]
@@ -132,4 +137,13 @@ def run_trials(args: argparse.Namespace) -> int:
     for t in rows:
         print(f"{t.id:>6}  {t.session_id:<22} {t.robot:<12} {t.ratio * 100:>5.0f}  {t.attempt:>3}  "
               f"{t.outcome or '-':<11} {t.bag_path or '-'}")
+        _why(t)
     return 0
+
+
+def _why(t: queries.TrialRow) -> None:
+    """The lines under a trial: why it was aborted, interrupted or voided, and the operator's notes."""
+    if t.reason:
+        print(f"{'':>8}{'invalid' if t.outcome == 'invalid' else t.outcome}: {t.reason}")
+    if t.notes:
+        print(f"{'':>8}notes: {t.notes}")
