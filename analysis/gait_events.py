@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from analysis.number_format import tidy
 from analysis.sources.errors import SourceError
 
 KEYS = ("l_heel_strike", "l_toe_off", "r_heel_strike", "r_toe_off")
@@ -54,8 +55,8 @@ def read_gait_events(path: str | Path) -> GaitEvents:
 
 
 def write_gait_events(events: GaitEvents, path: str | Path) -> None:
-    """Write the four keys as YAML block lists (the layout of the EUROBENCH examples)."""
-    Path(path).write_text(yaml.safe_dump(events.as_dict(), default_flow_style=False, sort_keys=False))
+    """Write the four keys as YAML block lists (the layout of the EUROBENCH examples), times at 9 digits."""
+    Path(path).write_text(yaml.safe_dump(tidy(events.as_dict()), default_flow_style=False, sort_keys=False))
 
 
 def contact_mask(t: np.ndarray, heel_strikes: tuple[float, ...], toe_offs: tuple[float, ...]) -> np.ndarray:

@@ -6,7 +6,8 @@ Layout under the output directory:
 - `levels/<level>/<key>.yaml` - `type: vector`, `[mean, sd]` over the level's cycles (the I3SA PI convention,
   SD with ddof 1); `levels/<level>/cycles.yaml` - `type: scalar`; `levels/<level>/curves.csv` - `s` and the
   pointwise mean / SD / 95 % band of every indicator; `levels/<level>/fall_curves.csv` for a fall trial.
-Values are SI (m, m/s, 1/s); NaN is written as YAML `.nan` / an empty CSV field.
+Values are SI (m, m/s, 1/s) at 9 significant digits (`analysis.number_format`); NaN is written as YAML `.nan` /
+an empty CSV field.
 """
 
 from __future__ import annotations
@@ -21,10 +22,11 @@ import yaml
 from analysis.cycles import SAMPLES
 from analysis.gait_events import write_gait_events
 from analysis.names import CURVE_NAMES, TABLE2_KEYS
+from analysis.number_format import cell, tidy
 
 
 def _clean(value: float) -> float:
-    return float(value)
+    return tidy(float(value))
 
 
 def pi_vector(values: Sequence[float], labels: Sequence[str] | None = None) -> dict:
@@ -53,7 +55,7 @@ def write_csv(path: Path, header: Sequence[str], columns: Sequence[np.ndarray]) 
     rows = np.column_stack(columns) if columns else np.zeros((0, 0))
     lines = [";".join(header)]
     for row in rows:
-        lines.append(";".join("" if not np.isfinite(x) else repr(float(x)) for x in row))
+        lines.append(";".join(map(cell, row.tolist())))
     path.write_text("\n".join(lines) + "\n")
 
 
