@@ -98,9 +98,38 @@ def test_eurobench_names_separator_and_headers(exported):
     robot_yaml = yaml.safe_load((out / "eb_hum_bench" / "robot.yaml").read_text())
     assert robot_yaml["base_link"] == list(BASE_COLUMNS) and robot_yaml["foot_l"] in joints
     assert (out / "eb_hum_bench" / robot_yaml["robotmodel"]).is_file()
+    # the EUROBENCH I3SA protocol's input_files name (a URDF without a Lua twin keeps its format)
+    assert robot_yaml["robotmodel"] == f"robot_model.{robot_yaml['modelformat']}"
     pi = yaml.safe_load((out / "pi" / "cond_1_run_2" / "min_d_bc.yaml").read_text())
     assert pi["type"] == "vector" and len(pi["label"]) == len(pi["value"]) == 3
     assert {p.stem for p in (out / "pi" / "cond_1").glob("*.yaml")} == set(TABLE2_KEYS)
+
+
+def significant_digits(text: str) -> int:
+    mantissa = text.lstrip("-").split("e")[0].replace(".", "").lstrip("0")
+    return len(mantissa)
+
+
+def test_files_are_written_at_the_data_precision_and_state_frame_and_units(exported):
+    """CSV and YAML at 9 significant digits (no float noise such as 0.11000000000000001); z up stated."""
+    _folder, _config, loaded, out, _result, _levels = exported
+    for path in [*out.glob("cond_1_run_1_*.csv"), *(out / "eb_hum_bench" / "cond_1_run_1").glob("*.csv")]:
+        _text, _header, rows = read_csv(path)
+        assert max(significant_digits(cell) for row in rows for cell in row) <= 9, path.name
+        if path.name.endswith("jointStates.csv"):  # measured values keep their digits (not cut to a few decimals)
+            assert any(significant_digits(cell) == 9 for row in rows for cell in row[1:])
+    for path in [out / "condition_2.yaml", out / "robot_info.yaml", out / "index.yaml",
+                 out / "cond_1_run_1_gaitEvents.yaml", out / "eb_hum_bench" / "robot.yaml",
+                 out / "pi" / "cond_1" / "min_d_bc.yaml"]:
+        numbers = re.findall(r"(?<![\w.])-?\d+\.\d+(?:e[-+]?\d+)?", path.read_text())
+        assert numbers and max(significant_digits(n) for n in numbers) <= 9, path.name
+    condition = (out / "condition_2.yaml").read_text()
+    assert f"step_length: {float(format(0.30 * loaded.config.leg_length, '.9g'))!r}" in condition
+    index = yaml.safe_load((out / "index.yaml").read_text())
+    assert index["frame"]["up"] == "z" and index["frame"]["gravity"] == [0.0, 0.0, -9.81]
+    assert "y up" in index["frame"]["eurobench_global_frame"]
+    assert index["units"]["length"] == "m" and index["units"]["force"] == "N"
+    assert "z up" in yaml.safe_load((out / "robot_info.yaml").read_text())["frame"]
 
 
 def test_round_trip_csv_analysis_gives_the_same_table2(exported):

@@ -1,8 +1,8 @@
 """The CSV files of an export, as text: EUROBENCH pre-processed types and the reference PI's input files.
 
 EUROBENCH rules (eurobench.md §1.1–1.2): `;` separator, a header row of labels, a `time` column (s, one time
-reference for every file of a run), no empty column, SI units. Values are written with `repr` so that reading a
-file back gives the same floats (the export round trip).
+reference for every file of a run), no empty column, SI units. Values are written at 9 significant digits (`analysis.number_format`: the
+data's precision; the export round trip stays within 1e-6).
 """
 
 from __future__ import annotations
@@ -12,6 +12,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from analysis.base_coordinates import BASE_COLUMNS
+from analysis.number_format import cell
 from analysis.trial_data import Wrench
 from conductor.eurobench.trial_series import TrialSeries
 
@@ -28,8 +29,8 @@ def table(header: Sequence[str], t: np.ndarray, block: np.ndarray) -> str:
     if empty:
         raise ValueError(f"columns without data must be dropped, not written: {', '.join(empty)}")
     lines = [SEPARATOR.join(("time", *header))]
-    for ti, row in zip(t, block):
-        lines.append(SEPARATOR.join([repr(float(ti)), *("" if not np.isfinite(x) else repr(float(x)) for x in row)]))
+    for row in np.column_stack([np.asarray(t, dtype=float), block]).tolist():
+        lines.append(SEPARATOR.join(map(cell, row)))
     return "\n".join(lines) + "\n"
 
 

@@ -5,10 +5,12 @@ trials in order; fall trials included, see `index.yaml`):
 - `cond_Y_run_Z_jointStates.csv`, `cond_Y_run_Z_wrench_left.csv`, `cond_Y_run_Z_wrench_right.csv`,
   `cond_Y_run_Z_com.csv`, `cond_Y_run_Z_angularMomentum.csv`, `cond_Y_run_Z_gaitEvents.yaml`;
 - `condition_Y.yaml` (step_length, step_duration, step_amount/step_count, ...), `robot_info.yaml` + the model
-  (`robot_info.urdf` or `.lua`), `index.yaml` (which trial each run is, its outcome and bag);
+  (`robot_info.urdf` or `.lua`), `index.yaml` (which trial each run is, its outcome and bag; the frame: z up,
+  x walking direction; the units);
 - `pi/cond_Y_run_Z/<indicator>.yaml` (per gait cycle) and `pi/cond_Y/<indicator>.yaml` ([mean, sd]) from the
   session's latest analysis;
-- `eb_hum_bench/robot.yaml`, the model, and `eb_hum_bench/cond_Y_run_Z/{pos,vel,acc,trq,ftl,ftr}.csv` +
+- `eb_hum_bench/robot.yaml`, the model as `robot_model.lua` (the protocol's `input_files` name), and
+  `eb_hum_bench/cond_Y_run_Z/{pos,vel,acc,trq,ftl,ftr}.csv` +
   `gaitEvents.yaml`: the input layout of the EUROBENCH reference code (and of `i3sa analyze`).
 """
 
@@ -26,18 +28,20 @@ import yaml
 
 from analysis.gait_events import write_gait_events
 from analysis.names import TABLE2_KEYS
+from analysis.number_format import tidy
 from analysis.pi_export import pi_vector, write_pi
 from analysis.pipeline import AnalysisSettings, load_model
 from conductor.analysis_service import robot_config_ref, trial_inputs
 from conductor.eurobench.csv_files import eurobench_tables, reference_tables
 from conductor.eurobench.lua_writer import lua_model_text
-from conductor.eurobench.robot_files import reference_robot_yaml, robot_info_yaml
+from conductor.eurobench.robot_files import FRAME, UNITS, reference_robot_yaml, robot_info_yaml
 from conductor.eurobench.trial_series import trial_series
 from conductor.queries import load_session
 from conductor.session_analysis import latest_run, stored_levels, stored_trials
 from robot_config import load_robot_config
 
 REFERENCE_DIR = "eb_hum_bench"
+REFERENCE_MODEL = "robot_model.lua"  # the name the EUROBENCH I3SA protocol's input_files give the model
 
 
 class ExportError(RuntimeError):
@@ -68,9 +72,10 @@ class Export:
 
 
 def _yaml(path: Path, doc, flow: bool | None = None) -> None:
-    """YAML `key: value` lines (`flow` None: lists of scalars inline, as in the EUROBENCH examples)."""
+    """YAML `key: value` lines (`flow` None: lists of scalars inline, as in the EUROBENCH examples); floats at
+    9 significant digits (`analysis.number_format`), so `0.11` is not written `0.11000000000000001`."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(yaml.safe_dump(doc, default_flow_style=flow, sort_keys=False))
+    path.write_text(yaml.safe_dump(tidy(doc), default_flow_style=flow, sort_keys=False))
 
 
 def _write(path: Path, text: str) -> None:
@@ -156,13 +161,13 @@ def export_session(store, session_text: str, out: Path, *, settings: AnalysisSet
             shutil.copyfile(source, out / name)
             files += 1
     if "reference" in models:
-        ref_model = Path(models["reference"]).name
+        ref_model = REFERENCE_MODEL
         shutil.copyfile(models["reference"], ref / ref_model)
     elif "reference_lua" in models:
-        ref_model = f"{config.name}.lua"
+        ref_model = REFERENCE_MODEL
         _write(ref / ref_model, str(models["reference_lua"]))
     else:
-        ref_model = Path(loaded.model_path).name
+        ref_model = f"robot_model{Path(loaded.model_path).suffix}"
         shutil.copyfile(loaded.model_path, ref / ref_model)
     _yaml(ref / "robot.yaml", reference_robot_yaml(config.name, robot, config.leg_length, config.mass, ref_model))
     _yaml(out / "robot_info.yaml", robot_info_yaml(config.name, robot, config.leg_length, config.mass,
@@ -207,6 +212,7 @@ def export_session(store, session_text: str, out: Path, *, settings: AnalysisSet
         files += _write_pis(out, runs, run_row.results, condition_of)
     _yaml(out / "index.yaml", {
         "session": session.id, "robot": config.name, "operator": session.operator, "analysis_version": version,
+        "frame": FRAME, "units": UNITS,
         "runs": [{"condition": r.condition, "run": r.run, "trial_id": r.trial_id, "ratio": r.ratio,
                   "outcome": r.outcome, "bag": str(next(t.bag_path for t in trials if t.trial_id == r.trial_id))}
                  for r in runs],

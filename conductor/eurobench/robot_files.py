@@ -3,7 +3,8 @@
 `robot.yaml` follows eb_hum_bench's REEM-C file (eurobench.md §2): base coordinate names, leg length, mass,
 gravity, the foot joints, and the sole corners and centre in the foot joint's frame (the reference has no sole
 frames; it places the sole from these). `robot_info.yaml` is the EUROBENCH anthropometry: `key: value`, lengths
-in metres, the keys naming the segment.
+in metres, the keys naming the segment. `FRAME` and `UNITS` state the dataset's axes (z up, unlike EUROBENCH's
+y-up global frame) and units; `index.yaml` carries them in full.
 """
 
 from __future__ import annotations
@@ -12,6 +13,26 @@ import numpy as np
 
 from analysis.base_coordinates import BASE_COLUMNS
 from analysis.model import RobotModel
+
+
+FRAME = {
+    "name": "world",
+    "up": "z",
+    "axes": "right-handed: z up (against gravity), x the walking direction, y to the robot's left",
+    "origin": "on the ground, midpoint of the two soles at the trial's first sample (base reconstructed from the "
+              "IMU and the stance leg; a recorded base pose keeps its odometry frame)",
+    "gravity": [0.0, 0.0, -9.81],
+    "eurobench_global_frame": "differs: EUROBENCH's global frame (ISB) has y up; these files are z up, as the "
+                              "reference PI eb_hum_bench expects",
+    "wrench_files": "cond_Y_run_Z_wrench_*.csv: as measured, in the force sensor's frame about the sensor; "
+                    "eb_hum_bench/*/ftl.csv, ftr.csv: world axes about the sole centre",
+    "sole_polygons": "robot_info.yaml: each foot's sole frame (x forward, y left, z up), sole plane z = 0",
+}
+UNITS = {
+    "time": "s", "length": "m", "angle": "rad", "linear_velocity": "m/s", "angular_velocity": "rad/s",
+    "joint_acceleration": "rad/s^2", "force": "N", "torque": "N m", "angular_momentum": "J s (kg m^2/s)",
+    "mass": "kg", "pi_distances": "m", "pi_rates": "m/s", "pi_normalised_angular_momentum": "1/s",
+}
 
 
 def _parent_joint(model, frame_id: int) -> int:
@@ -58,7 +79,8 @@ def reference_robot_yaml(name: str, robot: RobotModel, leg_length: float, mass: 
 def robot_info_yaml(name: str, robot: RobotModel, leg_length: float, mass: float, model_file: str) -> dict:
     """The EUROBENCH `robot_info.yaml` anthropometry (lengths in m, mass in kg, soles in their sole frames)."""
     info: dict = {"robot_name": name, "robot_model": model_file, "leg_length": float(leg_length),
-                  "body_mass": float(mass)}
+                  "body_mass": float(mass), "units": "lengths m, mass kg",
+                  "frame": f"world {FRAME['axes']}; soles in their sole frames (see index.yaml)"}
     for side, poly in zip(("left", "right"), robot.polygons):
         poly = np.asarray(poly, dtype=float)
         info[f"{side}_foot_sole_length"] = float(np.ptp(poly[:, 0]))
