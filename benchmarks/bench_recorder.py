@@ -4,8 +4,8 @@ For a ladder of per-topic rates, a publisher process sends exactly N messages on
 (JointState, 2 x WrenchStamped, Imu; reliable). The same run measures three receivers in turn: a bare rclpy raw
 subscriber that only counts (the stock executor path, the ceiling asked for), the same counter draining its
 queue in the callback as `RosLink` does (the ceiling of that path), and the conductor's `RosLink` +
-`TrialRecorder` writing an MCAP bag (counted from what the recorder wrote). A rate passes when every message
-arrived. Reports the highest passing rate of each and the ratios. Run: `python -m benchmarks bench_recorder` (or `make bench`).
+`TrialRecorder` writing an MCAP bag (counted from what the recorder wrote), with plain and with zstd chunks (the
+default). A rate passes when every message arrived. Reports the highest passing rate of each and the ratios. Run: `python -m benchmarks bench_recorder` (or `make bench`).
 """
 
 from __future__ import annotations
@@ -130,14 +130,15 @@ class BareCounter:
 class RecorderReceiver:
     """What the conductor runs: the robot link feeding a trial recorder (counts = messages written)."""
 
-    def __init__(self, bag: Path) -> None:
+    def __init__(self, bag: Path, compression: str = "none") -> None:
         from conductor.recorder import RecordedTopic, TrialRecorder
         from conductor.ros_link import RosLink
         from robot_config import load_robot_config
 
         self.link = RosLink(load_robot_config("sim-reemc").config, node_name="bench_recorder")
         self.link.start()
-        self.recorder = TrialRecorder(bag, [RecordedTopic(n, t) for n, t in TOPICS.items()], {"bench": "1"})
+        self.recorder = TrialRecorder(bag, [RecordedTopic(n, t) for n, t in TOPICS.items()], {"bench": "1"},
+                                      compression=compression)
         self.recorder.open()
         self.link.add_sink(self.recorder.put)
 
@@ -193,13 +194,17 @@ def main() -> int:
     with tempfile.TemporaryDirectory() as tmp:
         bags = iter(Path(tmp) / f"bag{i}" for i in range(100))
         best = ladder({"bare": BareCounter, "bare+drain": lambda: BareCounter(drain=True),
-                       "recorder": lambda: RecorderReceiver(next(bags))})
-    bare, drained, recorder = best["bare"], best["bare+drain"], best["recorder"]
+                       "recorder": lambda: RecorderReceiver(next(bags)),
+                       "rec+zstd": lambda: RecorderReceiver(next(bags), compression="zstd")})
+    bare, drained, recorder, zstd = best["bare"], best["bare+drain"], best["recorder"], best["rec+zstd"]
     print(f"highest lossless rate over 4 topics (Hz per topic): bare rclpy subscriber {bare}, bare subscriber "
-          f"draining its queue as the link does {drained}, recorder {recorder}", flush=True)
+          f"draining its queue as the link does {drained}, recorder {recorder} (plain chunks), {zstd} (zstd chunks)",
+          flush=True)
+    print(f"messages/s recorded without loss: plain {4 * recorder}, zstd {4 * zstd}", flush=True)
     print(f"recorder / bare = {recorder / bare if bare else float('nan'):.2f}; "
-          f"recorder / bare+drain = {recorder / drained if drained else float('nan'):.2f}", flush=True)
-    return 0 if recorder >= 1000 else 1
+          f"recorder / bare+drain = {recorder / drained if drained else float('nan'):.2f}; "
+          f"zstd / plain = {zstd / recorder if recorder else float('nan'):.2f}", flush=True)
+    return 0 if min(recorder, zstd) >= 1000 else 1
 
 
 if __name__ == "__main__":

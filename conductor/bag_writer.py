@@ -4,6 +4,9 @@ rosbags' `McapWriter` closes a chunk only once it holds 1 MiB and has no option 
 rates of a few hundred kB/s that would be seconds of data in memory. `FlushingMcapWriter.flush_chunk()` closes
 the pending chunk (when it holds messages), flushes the file and fsyncs it; the recorder calls it periodically.
 Everything else (summary, footer, metadata.yaml on close) is rosbags' own code, so the bags are standard.
+Chunks are zstd-compressed by default (MCAP storage compression, `CompressionMode.STORAGE`): any MCAP reader
+decompresses them, and `metadata.yaml` stays that of an uncompressed rosbag2 bag. `I3SA_BAG_COMPRESSION=none`
+(or `i3sa run --bag-compression none`) writes plain chunks.
 """
 
 from __future__ import annotations
@@ -12,12 +15,22 @@ import os
 from functools import lru_cache
 
 from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
-from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, Writer
 from rosbags.rosbag2.storage_mcap import McapWriter
 from rosbags.typesys import Stores, get_typestore
 from rosbags.typesys.store import Typestore
 
 FOREVER_NS = 2**63 - 1
+COMPRESSION_ENV = "I3SA_BAG_COMPRESSION"
+COMPRESSIONS = ("zstd", "none")
+
+
+def default_compression() -> str:
+    """The chunk compression of new bags: `$I3SA_BAG_COMPRESSION` (`zstd` or `none`), default `zstd`."""
+    value = os.environ.get(COMPRESSION_ENV, "zstd").strip().lower() or "zstd"
+    if value not in COMPRESSIONS:
+        raise ValueError(f"${COMPRESSION_ENV}={value!r}: expected one of {', '.join(COMPRESSIONS)}")
+    return value
 
 
 @lru_cache(maxsize=1)
@@ -45,8 +58,10 @@ class FlushingWriter(Writer):
 
     STORAGE_PLUGINS = {StoragePlugin.MCAP: FlushingMcapWriter}  # type: ignore[dict-item]
 
-    def __init__(self, path) -> None:
+    def __init__(self, path, compression: str | None = None) -> None:
         super().__init__(path, version=Writer.VERSION_LATEST, storage_plugin=StoragePlugin.MCAP)
+        if (compression or default_compression()) == "zstd":
+            self.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
 
     def flush_chunk(self, *, sync: bool = True) -> bool:
         """Put every message written so far on disk (see `FlushingMcapWriter.flush_chunk`)."""

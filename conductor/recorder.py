@@ -5,6 +5,7 @@ thread owns the rosbags writer from open to close, writes in arrival order, and 
 every `flush_period` seconds so that a crash of the process loses at most about that much. The conductor's
 annotations (`annotate()`) go into the bag on `/i3sa/events` (std_msgs/String, one JSON object each); the
 first one, `recording_started`, repeats the bag's custom data so that a crashed bag can be rebuilt with it.
+Chunks are zstd-compressed unless `compression="none"` (default: `bag_writer.default_compression()`).
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from conductor.bag_writer import FlushingWriter, rosbags_qos, typestore
+from conductor.bag_writer import FlushingWriter, default_compression, rosbags_qos, typestore
 
 EVENTS_TOPIC = "/i3sa/events"
 EVENTS_TYPE = "std_msgs/msg/String"
@@ -65,8 +66,9 @@ class TrialRecorder:
     """Records one trial attempt into a new bag directory (see the module docstring)."""
 
     def __init__(self, path: Path, topics: Iterable[RecordedTopic], custom_data: Mapping[str, object],
-                 *, flush_period: float = FLUSH_PERIOD_S) -> None:
+                 *, flush_period: float = FLUSH_PERIOD_S, compression: str | None = None) -> None:
         self.path = Path(path)
+        self.compression = compression or default_compression()
         self.topics = [t for t in topics if t.name != EVENTS_TOPIC]
         self.custom_data = {k: str(v) for k, v in custom_data.items()}
         self.flush_period = flush_period
@@ -118,7 +120,7 @@ class TrialRecorder:
 
     def _run(self) -> None:
         try:
-            writer = FlushingWriter(self.path)
+            writer = FlushingWriter(self.path, self.compression)
             for key, value in self.custom_data.items():
                 writer.set_custom_data(key, value)
             writer.open()

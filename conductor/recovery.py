@@ -3,7 +3,8 @@
 A bag the conductor did not close has no metadata.yaml and an MCAP file without summary and footer. The
 original directory is renamed `<bag>.broken` (kept as evidence) and a proper bag is written in its place from
 every record the `mcap` stream reader can read before the cut (only whole chunks, so at most the last flush
-period is lost). Its custom data comes back from the `recording_started` annotation at the start of the bag.
+period is lost; zstd-compressed chunks are read like plain ones, and the rebuilt bag is compressed as new bags
+are). Its custom data comes back from the `recording_started` annotation at the start of the bag.
 The bag's trial, if the database knows it and it was still recording, is marked `interrupted` (a trial that had
 ended keeps its detected outcome for the operator to confirm).
 """
@@ -19,10 +20,9 @@ from pathlib import Path
 from mcap.exceptions import McapError
 from mcap.records import Channel, Footer, Message, Schema
 from mcap.stream_reader import StreamReader
-from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.rosbag2.metadata import parse_qos
 
-from conductor.bag_writer import typestore
+from conductor.bag_writer import FlushingWriter, typestore
 from conductor.recorder import EVENTS_TOPIC
 
 MCAP_MAGIC = b"\x89MCAP0\r\n"
@@ -126,7 +126,7 @@ def recover_bag(bag: Path) -> RecoveredBag:
         raise FileNotFoundError(f"{broken}: no .mcap file to recover")
     schemas, channels, messages, truncated = read_complete_records(mcap_file)
     store = typestore()
-    writer = Writer(bag, version=Writer.VERSION_LATEST, storage_plugin=StoragePlugin.MCAP)
+    writer = FlushingWriter(bag)
     for key, value in _custom_data(channels, messages).items():
         writer.set_custom_data(key, value)
     writer.set_custom_data("recovered_from", str(broken))

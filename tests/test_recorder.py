@@ -92,3 +92,45 @@ def test_refuses_an_existing_bag(tmp_path: Path) -> None:
     (tmp_path / "bag").mkdir()
     with pytest.raises(RuntimeError, match="exists already"):
         TrialRecorder(tmp_path / "bag", [], {}).open()
+
+
+def chunk_compressions(mcap: Path) -> set[str]:
+    from mcap.reader import make_reader
+
+    with mcap.open("rb") as fh:
+        return {c.compression for c in make_reader(fh).get_summary().chunk_indexes}
+
+
+@pytest.mark.parametrize("compression", [None, "none"])
+def test_chunks_are_zstd_by_default_and_read_by_rosbags_and_the_mcap_ros2_decoder(tmp_path: Path, compression):
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+
+    bag = tmp_path / "bag"
+    recorder = TrialRecorder(bag, [RecordedTopic("/left_ankle_ft", WRENCH)], {"session": "s1"}, compression=compression)
+    recorder.open()
+    for i in range(3000):
+        recorder.put("/left_ankle_ft", 10**9 + i * 10**6, wrench_bytes(0.5 * i, 10**9 + i * 10**6))
+    assert recorder.close().error is None
+    assert chunk_compressions(bag / "bag.mcap") == {"zstd" if compression is None else ""}
+    with AnyReader([bag], default_typestore=typestore()) as reader:
+        forces = [reader.deserialize(raw, c.msgtype).wrench.force.z for c, _t, raw in reader.messages()
+                  if c.topic == "/left_ankle_ft"]
+    with (bag / "bag.mcap").open("rb") as fh:
+        decoded = [(ch.topic, msg) for _s, ch, _m, msg in
+                   make_reader(fh, decoder_factories=[DecoderFactory()]).iter_decoded_messages()]
+    assert forces == [0.5 * i for i in range(3000)]
+    assert [m.wrench.force.z for topic, m in decoded if topic == "/left_ankle_ft"] == forces
+    assert json.loads(next(m.data for topic, m in decoded if topic == EVENTS_TOPIC))["kind"] == "recording_started"
+
+
+def test_compression_is_turned_off_by_the_environment_and_a_bad_value_is_named(tmp_path: Path, monkeypatch):
+    monkeypatch.setenv("I3SA_BAG_COMPRESSION", "none")
+    recorder = TrialRecorder(tmp_path / "bag", [RecordedTopic("/left_ankle_ft", WRENCH)], {})
+    recorder.open()
+    recorder.put("/left_ankle_ft", 1, wrench_bytes(1.0, 1))
+    recorder.close()
+    assert chunk_compressions(tmp_path / "bag" / "bag.mcap") == {""}
+    monkeypatch.setenv("I3SA_BAG_COMPRESSION", "lz5")
+    with pytest.raises(ValueError, match=r"\$I3SA_BAG_COMPRESSION='lz5': expected one of zstd, none"):
+        TrialRecorder(tmp_path / "other", [], {})

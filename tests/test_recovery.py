@@ -1,12 +1,21 @@
-"""Crash recovery: an abandoned, cut bag is rebuilt from its complete chunks and its trial marked interrupted."""
+"""Crash recovery: an abandoned, cut bag (plain or zstd chunks, or a recorder killed by SIGKILL) is rebuilt from its
+complete chunks and its trial marked interrupted."""
 
 from __future__ import annotations
 
 import json
 import os
+import signal
+import struct
+import subprocess
+import sys
 import time
 from pathlib import Path
 
+import pytest
+from mcap.exceptions import EndOfFile
+from mcap.records import Chunk
+from mcap.stream_reader import StreamReader
 from rosbags.highlevel import AnyReader
 
 from conductor.bag_writer import typestore
@@ -22,8 +31,10 @@ def wait_for_size_change(path: Path, before: int) -> None:
         time.sleep(0.01)
 
 
-def abandoned_bag(bag: Path, flushed: int, unflushed: int, cut_bytes: int) -> None:
-    """A bag whose writer is left without close(): `flushed` messages on disk, `unflushed` in memory only."""
+def abandoned_bag(bag: Path, flushed: int, unflushed: int, cut_bytes: int) -> int:
+    """A bag whose writer is left without close(): `flushed` messages on disk, `unflushed` in memory only.
+
+    Returns the file size before the flushed messages' chunk (where that chunk starts)."""
     recorder = TrialRecorder(bag, [RecordedTopic("/left_ankle_ft", WRENCH)], {"session": "s1", "attempt": 1},
                              flush_period=0.05)
     recorder.open()
@@ -43,6 +54,7 @@ def abandoned_bag(bag: Path, flushed: int, unflushed: int, cut_bytes: int) -> No
     if cut_bytes:
         with mcap.open("r+b") as fh:
             fh.truncate(mcap.stat().st_size - cut_bytes)
+    return before
 
 
 def test_abandoned_bag_is_found_and_rebuilt_from_its_flushed_chunks(tmp_path: Path) -> None:
@@ -70,9 +82,17 @@ def test_abandoned_bag_is_found_and_rebuilt_from_its_flushed_chunks(tmp_path: Pa
     assert find_unclosed_bags(tmp_path) == []
 
 
-def test_a_chunk_cut_in_the_middle_is_dropped_and_the_rest_kept(tmp_path: Path) -> None:
+@pytest.mark.parametrize("compression", ["zstd", "none"])
+def test_a_chunk_cut_in_the_middle_is_dropped_and_the_rest_kept(tmp_path: Path, monkeypatch, compression) -> None:
+    monkeypatch.setenv("I3SA_BAG_COMPRESSION", compression)
     bag = tmp_path / "sessions" / "s1" / "0.20" / "1"
-    abandoned_bag(bag, flushed=300, unflushed=0, cut_bytes=300 * 16 + 2000)
+    chunk_start = abandoned_bag(bag, flushed=300, unflushed=0, cut_bytes=0)
+    mcap = bag / "1.mcap"
+    with mcap.open("r+b") as fh:  # cut the messages' chunk record (opcode 0x06, u64 length) in the middle
+        fh.seek(chunk_start)
+        opcode, length = struct.unpack("<BQ", fh.read(9))
+        assert opcode == 0x06
+        fh.truncate(chunk_start + (9 + length) // 2)
     result = recover_bag(bag)
     assert result.truncated
     kept = result.counts["/left_ankle_ft"]
@@ -107,3 +127,66 @@ def test_recover_all_marks_the_trial_interrupted(tmp_path: Path, data_dir: Path)
     assert after.outcome == "interrupted" and after.state == "outcome"
     assert [e.kind for e in store.events(session.id)] == ["bag_recovered"]
     store.close()
+
+
+def chunk_compressions(mcap: Path) -> set[str]:
+    """The compression of every complete chunk of a (possibly cut) MCAP file."""
+    found = set()
+    with mcap.open("rb") as fh:
+        try:
+            for record in StreamReader(fh, emit_chunks=True, validate_crcs=False).records:
+                if isinstance(record, Chunk):
+                    found.add(record.compression)
+        except EndOfFile:
+            pass
+    return found
+
+
+CHILD = """
+import sys, time
+from pathlib import Path
+from conductor.recorder import RecordedTopic, TrialRecorder
+from conductor.recovery import read_complete_records
+from tests.test_recorder import WRENCH, wrench_bytes
+
+bag, flushed, unflushed = Path(sys.argv[1]), int(sys.argv[2]), int(sys.argv[3])
+recorder = TrialRecorder(bag, [RecordedTopic("/left_ankle_ft", WRENCH)], {"session": "s1", "attempt": 1},
+                         flush_period=0.05)
+recorder.open()
+for i in range(flushed):
+    recorder.put("/left_ankle_ft", 1000 + i, wrench_bytes(float(i), 1000 + i))
+mcap = bag / (bag.name + ".mcap")
+while sum(1 for m in read_complete_records(mcap)[2] if m.log_time >= 1000) < flushed:
+    time.sleep(0.01)
+recorder.flush_period = 3600.0
+time.sleep(0.1)  # the writer thread picks the new period up at its next wake-up
+for i in range(flushed, flushed + unflushed):
+    recorder.put("/left_ankle_ft", 1000 + i, wrench_bytes(float(i), 1000 + i))
+while recorder.counts.get("/left_ankle_ft", 0) < flushed + unflushed:
+    time.sleep(0.01)
+print("ready", flush=True)
+time.sleep(3600)
+"""
+
+
+@pytest.mark.parametrize("compression", ["zstd", "none"])
+def test_a_bag_cut_by_sigkill_is_recovered(tmp_path: Path, compression: str) -> None:
+    """A recorder process killed with SIGKILL: every flushed (zstd-compressed) chunk comes back, in order."""
+    bag = tmp_path / "sessions" / "s1" / "0.20" / "1"
+    env = {**os.environ, "I3SA_BAG_COMPRESSION": compression, "PYTHONPATH": str(Path(__file__).parent.parent)}
+    child = subprocess.Popen([sys.executable, "-c", CHILD, str(bag), "400", "150"], stdout=subprocess.PIPE, text=True,
+                             env=env)
+    try:
+        assert child.stdout.readline().strip() == "ready"
+    finally:
+        child.send_signal(signal.SIGKILL)
+        child.wait()
+    assert find_unclosed_bags(tmp_path) == [bag]
+    assert chunk_compressions(bag / "1.mcap") == {"" if compression == "none" else "zstd"}
+    result = recover_bag(bag)
+    assert result.truncated and result.counts["/left_ankle_ft"] == 400
+    with AnyReader([bag], default_typestore=typestore()) as reader:
+        forces = [reader.deserialize(raw, c.msgtype).wrench.force.z
+                  for c, _t, raw in reader.messages() if c.topic == "/left_ankle_ft"]
+    assert forces == [float(i) for i in range(400)]
+    assert "session: s1" in (bag / "metadata.yaml").read_text()

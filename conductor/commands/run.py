@@ -26,6 +26,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--headless", action="store_true", help="no UI (needs --auto)")
     parser.add_argument("--auto", action="store_true", help="accept detected outcomes and confirm resets")
     parser.add_argument("--session", default=None, help="resume this session id")
+    parser.add_argument("--bag-compression", choices=("zstd", "none"),
+                        help="MCAP chunk compression of the trial bags (default zstd, or $I3SA_BAG_COMPRESSION)")
     parser.add_argument("--no-analysis", action="store_true",
                         help="do not start `i3sa analyze --session` when the protocol concludes")
     parser.set_defaults(func=run)
@@ -37,6 +39,8 @@ def run(args: argparse.Namespace) -> int:
 
     if not require_ros("run"):
         return 2
+    if args.bag_compression:
+        os.environ["I3SA_BAG_COMPRESSION"] = args.bag_compression  # read by every TrialRecorder of this run
     loaded = load_robot_config(args.robot)
     if not args.headless:
         return _run_tui(args, loaded)
