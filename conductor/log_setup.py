@@ -22,7 +22,7 @@ def level_for(verbosity: int) -> int:
 
 
 def configure(verbosity: int = 0, stream=None) -> logging.Handler:
-    """Send log records at the chosen level to stderr (or `stream`), replacing any handler set before."""
+    """Send log records at the chosen level to stderr (or `stream`), replacing the handler set here before."""
     handler = logging.StreamHandler(stream or sys.stderr)
     handler.setFormatter(logging.Formatter(FORMAT, DATE_FORMAT))
     _install(handler, level_for(verbosity))
@@ -39,8 +39,11 @@ def to_file(path: Path) -> logging.Handler:
 
 
 def _install(handler: logging.Handler, level: int) -> None:
+    """Put `handler` on the root logger in place of the one installed here before (others, e.g. pytest's, stay)."""
     root = logging.getLogger()
-    for old in list(root.handlers):
+    for old in [h for h in root.handlers if getattr(h, "_i3sa", False)]:
         root.removeHandler(old)
+        old.close()
+    handler._i3sa = True  # type: ignore[attr-defined]
     root.addHandler(handler)
     root.setLevel(level)

@@ -16,7 +16,7 @@ def test_pi_documents_follow_the_eurobench_layout(tmp_path):
 
 def test_csv_is_semicolon_separated_with_empty_nan(tmp_path):
     write_csv(tmp_path / "c.csv", ["s", "a"], [np.array([0.0, 1.0]), np.array([np.nan, 2.5])])
-    assert (tmp_path / "c.csv").read_text().splitlines() == ["s;a", "0.0;", "1.0;2.5"]
+    assert (tmp_path / "c.csv").read_text().splitlines() == ["s;a", "0;", "1;2.5"]  # 9 significant digits, %g style
 
 
 def test_names():
