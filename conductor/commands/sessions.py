@@ -6,12 +6,12 @@ import argparse
 import json
 import sys
 
+from analysis.names import TABLE2_KEYS, TABLE2_LABELS, paper_unit
 from conductor import queries
+from conductor.commands import SESSION_HELP
 from db.store import Store
 
 
-TABLE2_TEXT = (("min_d_bp", 100, 2), ("min_d_bc", 100, 2), ("min_d_bf", 100, 2), ("max_dd_bf", 100, 2),
-               ("max_abs_am_x", 1, 3), ("max_abs_am_y", 1, 3), ("max_abs_am_z", 1, 3))
 
 
 def _ratio(text: str) -> float:
@@ -32,14 +32,17 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     sessions.set_defaults(func=run_sessions)
 
     show = sub.add_parser("show", help="one session in detail: levels, trials, analysis runs",
-                          description="Show one session: its score, the levels as run, every trial and the "
-                          "analysis runs. SESSION is an id, a unique prefix of one, or `latest`.")
-    show.add_argument("session", help="session id, unique prefix, or `latest`")
+                          description="Show one session: its score, the levels as run, every trial (with why it "
+                          "was aborted, interrupted or voided, and its notes) and the analysis runs. SESSION is an "
+                          "id, a unique prefix of one (dashes optional), or `latest` (the newest with trials).")
+    show.add_argument("session", help=SESSION_HELP)
     show.add_argument("--json", action="store_true", help="print JSON")
     show.set_defaults(func=run_show)
 
     trials = sub.add_parser("trials", help="trials across all sessions, filtered",
-                            description="List trials across all sessions (oldest first).")
+                            description="List trials across all sessions (oldest first), with why a trial was "
+                            "aborted, interrupted or voided, and its notes (JSON: abort_reason, invalid_reason, "
+                            "notes, end_reason, outcome_reason).")
     trials.add_argument("--robot", help="only this robot's trials")
     trials.add_argument("--ratio", type=_ratio, help="only this step-length ratio (0.35, or 35 for percent)")
     trials.add_argument("--outcome", choices=(*queries.OUTCOMES, "none"), help="only this outcome (none: not entered)")
@@ -101,16 +104,17 @@ def run_show(args: argparse.Namespace) -> int:
     for t in detail.trials:
         print(f"{t.id:>6}  {t.ratio * 100:>5.0f}  {t.attempt:>3}  {t.trial_number:>2}  {t.state:<9} "
               f"{t.outcome or '-':<11} {t.bag_path or '-'}")
+        _why(t)
     if detail.table2:
         print(f"\nTable II (analysis {detail.analysis_version}; mean over gait cycles, cm, cm/s, 1/s)")
-        print(f"{'% leg':>5}  {'cycles':>6}  {'dBP':>6}  {'dBC':>6}  {'dBF':>6}  {'dBF/dt':>6}  "
-              f"{'AMx':>6}  {'AMy':>6}  {'AMz':>6}")
+        widths = [len(TABLE2_LABELS[key]) for key in TABLE2_KEYS]
+        print(f"{'% leg':>5}  {'cycles':>6}  " + "  ".join(f"{TABLE2_LABELS[k]:>{w}}" for k, w in zip(TABLE2_KEYS, widths)))
         for row in detail.table2:
             cells = []
-            for key, scale, digits in TABLE2_TEXT:
-                value = row.mean.get(key)
+            for key in TABLE2_KEYS:
+                value, (_unit, scale, digits) = row.mean.get(key), paper_unit(key)
                 cells.append("-" if value is None else f"{value * scale:.{digits}f}")
-            print(f"{row.ratio * 100:>5.0f}  {row.cycles:>6}  " + "  ".join(f"{c:>6}" for c in cells))
+            print(f"{row.ratio * 100:>5.0f}  {row.cycles:>6}  " + "  ".join(f"{c:>{w}}" for c, w in zip(cells, widths)))
     print(f"\n{detail.events} events; analysis runs: "
           + (", ".join(f"#{r.id} v{r.version} {r.status} ({r.results} results)" for r in detail.analysis_runs) or "none"))
     return 0
@@ -133,4 +137,13 @@ def run_trials(args: argparse.Namespace) -> int:
     for t in rows:
         print(f"{t.id:>6}  {t.session_id:<22} {t.robot:<12} {t.ratio * 100:>5.0f}  {t.attempt:>3}  "
               f"{t.outcome or '-':<11} {t.bag_path or '-'}")
+        _why(t)
     return 0
+
+
+def _why(t: queries.TrialRow) -> None:
+    """The lines under a trial: why it was aborted, interrupted or voided, and the operator's notes."""
+    if t.reason:
+        print(f"{'':>8}{'invalid' if t.outcome == 'invalid' else t.outcome}: {t.reason}")
+    if t.notes:
+        print(f"{'':>8}notes: {t.notes}")

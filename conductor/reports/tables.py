@@ -11,14 +11,11 @@ import io
 import math
 from collections.abc import Sequence
 
-from analysis.names import TABLE2_KEYS
+from analysis.names import TABLE2_KEYS, TABLE2_LABELS, paper_unit
 from conductor.queries import LevelRow
 from conductor.reports.conventions import DISTANCE_NOTE, dd_bf_note
 from conductor.reports.numbers import fixed, mean_sd, step_cm
-from conductor.result_keys import TABLE2_LABELS
 from conductor.session_analysis import LevelAnalysis
-
-PAPER_SCALE = {"m": (100.0, "cm"), "m/s": (100.0, "cm/s"), "1/s": (1.0, "1/s")}
 
 
 def _cell(mean: float | None, sd: float | None, scale: float, digits: int) -> str:
@@ -62,17 +59,13 @@ def table2_markdown(levels: Sequence[LevelAnalysis]) -> str:
     Each column's unit is in its header; an SD keeps two significant figures (its mean the same decimals), and
     footnotes say what the distances' sign and d/dt d_BF mean.
     """
-    heads = []
-    for key in TABLE2_KEYS:
-        label, unit = TABLE2_LABELS[key]
-        heads.append(f"{label} ({PAPER_SCALE[unit][1]})")
+    heads = [f"{TABLE2_LABELS[key]} ({paper_unit(key)[0]})" for key in TABLE2_KEYS]
     lines = ["Table II (as measured: mean ± SD over the gait cycles of the successful trials)", "",
              "| step length (cm) | cycles | " + " | ".join(heads) + " |", "|---|---|" + "---|" * len(heads)]
     for lv in levels:
         cells = []
         for key in TABLE2_KEYS:
-            scale = PAPER_SCALE[TABLE2_LABELS[key][1]][0]
-            digits = 3 if TABLE2_LABELS[key][1] == "1/s" else 2
+            _unit, scale, digits = paper_unit(key)
             mean, sd = lv.table2.get(key, (None, None))
             cells.append(_cell(mean, sd, scale, digits))
         lines.append(f"| {step_cm(lv.step_length)} ({fixed(lv.ratio * 100, 0)} %) | {lv.cycles} | "
