@@ -9,7 +9,9 @@ from pathlib import Path
 import pytest
 
 REPO = Path(__file__).resolve().parent.parent
-SHARED_DATA = REPO.parent / "shared" / "data" / "eb_hum_bench"
+# ../shared beside the checkout (/work/main), or two levels up for a worktree (/work/wt/<name>).
+SHARED_DATA = next((p / "shared" / "data" / "eb_hum_bench" for p in (REPO.parent, REPO.parent.parent)
+                    if (p / "shared" / "data" / "eb_hum_bench").is_dir()), REPO.parent / "shared" / "data" / "eb_hum_bench")
 
 # One DDS domain per test run, localhost only, so parallel runs and other machines never cross-talk.
 os.environ.setdefault("ROS_DOMAIN_ID", str(random.Random(os.getpid()).randint(1, 100)))
