@@ -1,8 +1,10 @@
-"""Comparison of analysed quantities with a simulator's ground-truth topics (`/sim/ground_truth/cop`, `/com`).
+"""Comparison of analysed quantities with a simulator's ground-truth topics (`/sim/ground_truth/cop`, `/com`,
+`/base`).
 
-The simulated robot publishes the true CoP and CoM (geometry_msgs/PointStamped, world frame); the bag reader
-keeps them in `TrialData.extras` as recorded. Errors are horizontal (xy) distances after interpolating the truth
-onto the analysis time base, reported as a percentile (the acceptance check uses the 95th: 5 mm).
+The simulated robot publishes the true CoP and CoM (geometry_msgs/PointStamped, world frame) and base
+(nav_msgs/Odometry); the bag reader keeps them in `TrialData.extras` as recorded. Errors are horizontal (xy)
+distances after interpolating the truth onto the analysis time base, reported as a percentile (the acceptance
+check uses the 95th: 5 mm). `fall_start` finds where a simulated fall begins from the true base motion.
 """
 
 from __future__ import annotations
@@ -13,6 +15,8 @@ from analysis.trial_data import TrialData
 
 COP_TOPIC = "/sim/ground_truth/cop"
 COM_TOPIC = "/sim/ground_truth/com"
+BASE_TOPIC = "/sim/ground_truth/base"
+FALL_RATE = 0.1  # rad/s: the walking sim never rotates its base; its tip-over starts at >= 0.4 rad/s (sim.fall)
 
 
 def truth_on(trial: TrialData, topic: str, t: np.ndarray) -> np.ndarray:
@@ -32,3 +36,14 @@ def horizontal_error(estimate: np.ndarray, truth: np.ndarray, mask: np.ndarray |
     if not ok.any():
         raise ValueError("no sample where both the estimate and the ground truth are defined")
     return float(np.percentile(d[ok], percentile))
+
+
+def fall_start(trial: TrialData, topic: str = BASE_TOPIC, rate: float = FALL_RATE) -> float | None:
+    """Time (s, analysis time base) of the first true base sample rotating faster than `rate`: where the
+    simulator's tip-over starts (`sim.trajectory`: the base is kept upright while walking); None if it never does."""
+    key = f"{topic}#angular"
+    if key not in trial.extras:
+        raise KeyError(f"{trial.source}: no ground-truth base {topic} in the recording")
+    ts, omega = trial.extras[key]
+    moving = np.flatnonzero(np.linalg.norm(omega, axis=1) > rate)
+    return float(ts[moving[0]]) if moving.size else None

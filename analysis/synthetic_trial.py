@@ -8,6 +8,8 @@ is measured by a sensor `sensor_height` above the sole centre, axes aligned with
 
 from __future__ import annotations
 
+import json
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -138,12 +140,14 @@ def standing_pose() -> tuple[np.ndarray, float]:
 def write_bag(path: Path, duration: float = 25.0, storage: str = "mcap", rates=(500.0, 1000.0, 500.0),
               mass: float = 52.0, sensor_height: float = 0.04, custom: dict[str, str] | None = None,
               topics=("/joint_states", "/left_ankle_ft", "/right_ankle_ft", "/base_imu"),
-              mutate=None, extras: bool = False, compress: bool = False) -> SyntheticTrial:
+              mutate=None, extras: bool = False, compress: bool = False,
+              events: Sequence[tuple[float, dict]] | None = None) -> SyntheticTrial:
     """Write a synthetic trial as a rosbag2 (`storage` "mcap"/"sqlite3") or ROS 1 (`storage` "ros1") bag.
 
     `extras` adds a base odometry `/odom` (200 Hz), the ground-truth CoP `/sim/ground_truth/cop`
     (geometry_msgs/PointStamped, 100 Hz, world frame with the base over the origin) and one `/i3sa/events` String.
-    `compress` writes zstd-compressed MCAP chunks (sqlite3: per-message compression).
+    `compress` writes zstd-compressed MCAP chunks (sqlite3: per-message compression). `events` are
+    (time s, JSON payload) annotations on `/i3sa/events`, as the conductor writes them (in ROS 1 bags too).
 
     `mutate(topic, stamps_ns, rows)` may edit the per-topic header stamps / values before writing (malformed
     fixtures); messages keep their original log times.
@@ -185,7 +189,12 @@ def write_bag(path: Path, duration: float = 25.0, storage: str = "mcap", rates=(
         cx = (fl_gt * cop_offsets(sched.left, t_gt) + fr_gt * cop_offsets(sched.right, t_gt)) / (fl_gt + fr_gt)
         cy = (fl_gt - fr_gt) * HIP_WIDTH / (fl_gt + fr_gt)
         series["/sim/ground_truth/cop"] = (t_gt, np.column_stack([cx, cy, 0 * cx]))
-        series["/i3sa/events"] = (np.array([0.5]), np.array([[0.0]]))
+    texts = ['{"kind": "command_sent"}'] if extras else []
+    if events:
+        texts += [json.dumps(payload) for _, payload in events]
+    if texts:
+        times = ([0.5] if extras else []) + [float(at) for at, _ in events or ()]
+        series["/i3sa/events"] = (np.array(times), np.arange(len(texts), dtype=float)[:, None])
     stamps = {name: np.round(ts * 1e9).astype(np.int64) + t_start_ns for name, (ts, _) in series.items()}
     rows = {name: r for name, (_, r) in series.items()}
     log_stamps = dict(stamps)
@@ -218,7 +227,7 @@ def write_bag(path: Path, duration: float = 25.0, storage: str = "mcap", rates=(
             return T["geometry_msgs/msg/PointStamped"](header=header(ns, "world"),
                                                        point=T["geometry_msgs/msg/Point"](x=row[0], y=row[1], z=row[2]))
         if name == "/i3sa/events":
-            return T["std_msgs/msg/String"](data='{"kind": "command_sent"}')
+            return T["std_msgs/msg/String"](data=texts[int(row[0])])
         return T["sensor_msgs/msg/Imu"](header=header(ns, "base_link"), orientation=Q(x=row[0], y=row[1], z=row[2], w=row[3]),
                                         orientation_covariance=np.zeros(9), angular_velocity=V(x=row[4], y=row[5], z=row[6]),
                                         angular_velocity_covariance=np.zeros(9),

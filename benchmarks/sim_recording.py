@@ -14,6 +14,7 @@ from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
 from analysis.ground_truth import COM_TOPIC, COP_TOPIC
+from sim.fall import FallDecision
 from sim.footsteps import plan_walk_steps, standing_stance
 from sim.model import load_sim_model
 from sim.params import params_from_config
@@ -38,12 +39,23 @@ def _point(v):
 
 def write_sim_bag(path: Path, loaded, nsteps: int, ratio: float = 0.20, step_time: float = 1.0) -> float:
     """Generate a sim walk of `nsteps` and record it like `sim.node` publishes it (noise included); returns its duration."""
+    return record_sim_trial(path, loaded, nsteps, ratio, step_time).duration
+
+
+def record_sim_trial(path: Path, loaded, nsteps: int, ratio: float = 0.20, step_time: float = 1.0,
+                     fall_step: int | None = None, outcome: str | None = "success", seed: int | None = None):
+    """`write_sim_bag` returning the simulated `Trial` (its `fall_start` is the ground truth of a fall).
+
+    `fall_step` makes the walk tip over in mid-swing of that step (0-based), as `sim.fall` does; `outcome`
+    None leaves the bag without a stated outcome; `seed` overrides the config's noise seed.
+    """
     sm = load_sim_model(loaded.model_path)
     params = params_from_config(loaded)
     stance = standing_stance(0.0, params.step_width)
     steps = plan_walk_steps(stance, nsteps, ratio * loaded.config.leg_length)
-    trial = generate_walk(sm, params, stance, steps, step_time)
-    rng = np.random.default_rng(params.seed)
+    fall = None if fall_step is None else FallDecision(True, fall_step, 1.0)
+    trial = generate_walk(sm, params, stance, steps, step_time, fall)
+    rng = np.random.default_rng(params.seed if seed is None else seed)
     epoch = 1_700_000_000 * 10**9
     n = len(trial)
     topics = params.topics
@@ -84,11 +96,12 @@ def write_sim_bag(path: Path, loaded, nsteps: int, ratio: float = 0.20, step_tim
     msgs.sort(key=lambda m: m[0])
     with Writer(path, version=Writer.VERSION_LATEST, storage_plugin=StoragePlugin.MCAP) as writer:
         writer.set_custom_data("ratio", str(ratio))
-        writer.set_custom_data("outcome", "success")
+        if outcome is not None:
+            writer.set_custom_data("outcome", outcome)
         conns = {}
         for _, topic, msgtype, _ in msgs:
             if topic not in conns:
                 conns[topic] = writer.add_connection(topic, msgtype, typestore=STORE)
         for ns, topic, msgtype, msg in msgs:
             writer.write(conns[topic], ns, STORE.serialize_cdr(msg, msgtype))
-    return trial.duration
+    return trial
