@@ -6,7 +6,8 @@ in bulk by `cdr_arrays`. The topics are named by the robot config (`BagTopics.fr
 left/right foot wrenches, the base IMU, an optional base odometry, extras. Each message is timed by its `header.stamp` (the bag's receive time only when the
 stamp is zero, i.e. never set). Every stream is resampled onto one time base - the left wrench stream's stamps
 within the span all required streams cover, or a uniform `rate` - by linear interpolation, quaternions by slerp.
-The bag's custom data (session, robot, level, ratio, attempt, step parameters, outcome) goes into `meta`.
+The bag's custom data (session, robot, level, ratio, attempt, step parameters, outcome) goes into `meta`, and so
+do String topics (JSON `[[t, text], ...]` under the topic name), the conductor's `/i3sa/events` always.
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ from rosbags.typesys import Stores, get_typestore
 from scipy.spatial.transform import Rotation, Slerp
 
 from analysis.base_coordinates import continuous_quaternions
+from analysis.outcomes import EVENTS_TOPIC
 from analysis.sources import cdr_arrays as cdr
 from analysis.sources import mcap_records
 from analysis.sources.errors import SourceError
@@ -46,6 +48,7 @@ class BagTopics:
     odometry: str | None = None
     extras: tuple[str, ...] = ()
     imu_required: bool = False
+    events: str | None = EVENTS_TOPIC  # the conductor's annotations (std_msgs/String JSON), read when present
 
     @classmethod
     def from_config(cls, config, extras: bool = True) -> BagTopics:
@@ -309,7 +312,7 @@ def read_streams(path: Path, topics: BagTopics, joint_names: Sequence[str] | Non
     try:
         custom = _custom_data(reader)
         wanted, by_topic = _match_topics(path, reader, required, optional)
-        extras = [name for name in topics.extras if name in by_topic]
+        extras = [name for name in dict.fromkeys((*topics.extras, topics.events)) if name and name in by_topic]
         raw, log = _raw_messages(path, reader, [c for n in (*wanted.values(), *extras) for c in by_topic[n]])
         streams: dict[str, Stream] = {}
         names: tuple[str, ...] = ()
@@ -336,6 +339,22 @@ def read_streams(path: Path, topics: BagTopics, joint_names: Sequence[str] | Non
     finally:
         reader.close()
     return BagContents(streams, names, custom, numeric, strings)
+
+
+def recording_meta(path: str | Path) -> dict[str, str]:
+    """What a bag states about itself without its sensor streams: custom data and `/i3sa/events` (as in `meta`)."""
+    path = Path(path)
+    reader = _open(path)
+    try:
+        meta = _custom_data(reader)
+        conns = [c for c in reader.connections if c.topic == EVENTS_TOPIC and c.msgtype == STRING]
+        if conns:
+            raw, log = _raw_messages(path, reader, conns)
+            items = _decode_extra(path, reader, EVENTS_TOPIC, STRING, raw.get(EVENTS_TOPIC, []), log.get(EVENTS_TOPIC, []))
+            meta[EVENTS_TOPIC] = json.dumps([[s * 1e-9, text] for s, text in items or []])
+    finally:
+        reader.close()
+    return meta
 
 
 def _mcap_files(path: Path, reader: AnyReader) -> list[Path] | None:

@@ -7,7 +7,8 @@ is converted to a Pinocchio free-flyer (indicators.md §1), joints are picked by
 (a `_link` column stands for the `_joint` of the same name, as in eb_hum_bench). All files are put on the
 `pos.csv` time base: rows are taken as they are when the files have the same length and their stamps agree
 to a quarter sample (the reference's logger writes one row per cycle in every file), otherwise linearly
-interpolated. A `gaitEvents.yaml` next to the files is read into `TrialData.gait_events`.
+interpolated. A `gaitEvents.yaml` next to the files is read into `TrialData.gait_events`; a folder of an i3sa
+export gets its run's outcome and level from the export's `index.yaml` (`analysis.sources.export_index`).
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ import numpy as np
 from analysis import base_coordinates as bc
 from analysis.gait_events import read_gait_events
 from analysis.sources.errors import SourceError
+from analysis.sources.export_index import export_run_meta
 from analysis.trial_data import TrialData, Wrench
 
 WRENCH_COLUMNS = ("force_x", "force_y", "force_z", "torque_x", "torque_y", "torque_z")
@@ -167,7 +169,7 @@ def read_csv_folder(folder: str | Path, joint_names: Sequence[str] | None = None
         right=right,
         imu=None,
         has_base_pose=has_base,
-        meta={"format": "eurobench_csv"},
+        meta={"format": "eurobench_csv", **export_run_meta(folder)},
         gait_events=read_gait_events(events_path) if events_path is not None else None,
     )
 
