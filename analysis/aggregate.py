@@ -38,7 +38,11 @@ def _nan_extreme(values: np.ndarray, fn) -> float:
 
 def table2_row(series: dict[str, np.ndarray], cycle: Cycle) -> dict[str, float]:
     """The seven Table II figures of one cycle (SI units), over its [TO_R, TO_L) raw samples."""
-    w = cycle.table2_window
+    return table2_figures(series, cycle.table2_window)
+
+
+def table2_figures(series: dict[str, np.ndarray], w: slice) -> dict[str, float]:
+    """The seven Table II figures (SI units) over the raw samples `w` (a cycle's window, or a fall's part of it)."""
     return {
         "min_d_bp": _nan_extreme(series["d_bp"][w], np.min),
         "min_d_bc": _nan_extreme(series["d_bc"][w], np.min),

@@ -7,17 +7,19 @@ every TO_R..TO_R window; the first half-step (from the first toe-off to that foo
 first half-step's touch-down and end at or before the last toe-off. A cycle must contain, in order, exactly
 TD_R, TO_L, TD_L (anything else - a pause, a flight, a stumble - drops it).
 
-Tipping time of a fall [DECISION]: the first sample, after the robot starts walking, at which the base tilt
-(angle between the base z axis and the vertical) exceeds `tilt_threshold` (default 10°), or at which the CoP has
-stayed within `edge_margin` (5 mm) of the base-of-support edge or outside it for `edge_time` (0.1 s) while in
-single support - whichever comes first. A walking robot keeps its base within a few degrees of upright and
-its CoP off the sole edge except briefly at heel-strike/toe-off; both are the onset of rotation about the
-foot edge. The fall "cycle" runs from the last TO_R before the tipping time to the tipping time, normalised by
-the trial's median cycle duration (so it ends part-way along 0..1; later points are NaN).
+The fall cycle [DECISION] (the paper's Fig. 4: the fall trial drawn up to its tipping point, in the same
+normalised cycle as the successful trials): the fall trial's last, incomplete cycle runs from its last TO_R
+before the tipping time (or, when it tipped before any TO_R, from its first toe-off) to the tipping time
+(`analysis.fall_detection`). It is normalised piecewise, phase by phase: each gait event it reached (TD_R, TO_L,
+TD_L, in cycle order) is put at the mean position of that event in the level's successful cycles
+(`PhaseLayout`), times in between linearly; the phase it tipped in is stretched by that phase's mean duration,
+so the curve ends at the tipping fraction (`FallCycle.tipping`), at most the next event's position. So the fall
+lines up with the phases of the successful trials instead of being stretched to s = 1.
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -25,6 +27,8 @@ import numpy as np
 from analysis.events import ContactEvents
 
 SAMPLES = 101
+CYCLE_EVENTS = ("to_r", "td_r", "to_l", "td_l")  # the order of the gait events in a cycle
+NOMINAL_DOUBLE_SUPPORT = 0.2  # share of a step in double support, for a fall with no cycle to align to
 
 
 @dataclass(frozen=True)
@@ -88,49 +92,109 @@ def normalise(t: np.ndarray, values: np.ndarray, start: int, stop: int, duration
     return out.reshape((SAMPLES, *v.shape[1:]))
 
 
-def base_tilt(quat: np.ndarray) -> np.ndarray:
-    """(n,) angle (rad) between the base z axis and the world vertical, from (n, 4) quaternions (x, y, z, w)."""
-    x, y = quat[:, 0], quat[:, 1]
-    n = np.linalg.norm(quat, axis=1)
-    cos_tilt = 1.0 - 2.0 * (x * x + y * y) / (n * n)
-    return np.arccos(np.clip(cos_tilt, -1.0, 1.0))
+def phase_times(t: np.ndarray, cycle: Cycle) -> tuple[float, float, float, float, float]:
+    """Times (s) of a cycle's TO_R, TD_R, TO_L, TD_L and next TO_R."""
+    return tuple(float(t[i]) for i in (cycle.start, cycle.td_r, cycle.to_l, cycle.td_l, cycle.stop))
 
 
-def tipping_index(t: np.ndarray, tilt: np.ndarray, d_bp: np.ndarray, single_support: np.ndarray, walk_start: int = 0,
-                  tilt_threshold: float = np.radians(10.0), edge_margin: float = 0.005, edge_time: float = 0.1) -> int | None:
-    """First sample of tipping after `walk_start` (module docstring), or None if the robot never tips."""
-    candidates = []
-    over = np.flatnonzero(tilt[walk_start:] > tilt_threshold)
-    if over.size:
-        candidates.append(walk_start + int(over[0]))
-    at_edge = single_support & ~(np.nan_to_num(d_bp, nan=np.inf) > edge_margin)
-    at_edge[:walk_start] = False
-    k = walk_start
-    n = t.size
-    while k < n:
-        if at_edge[k]:
-            j = k
-            while j + 1 < n and at_edge[j + 1]:
-                j += 1
-            if t[j] - t[k] >= edge_time:
-                candidates.append(k)
-                break
-            k = j + 1
-        else:
-            k += 1
-    return min(candidates) if candidates else None
+@dataclass(frozen=True)
+class PhaseLayout:
+    """Where TO_R, TD_R, TO_L, TD_L sit in the normalised cycle (`fractions`, the first 0) and how long the phase
+    each one starts lasts (`durations`, s): the frame a fall cycle is aligned to; `source` says whose cycles."""
+
+    fractions: tuple[float, float, float, float]
+    durations: tuple[float, float, float, float]
+    source: str
+
+    @property
+    def double_support(self) -> tuple[tuple[float, float], ...]:
+        """The two double-support windows of the normalised cycle: TD_R..TO_L and TD_L..1."""
+        return (self.fractions[1], self.fractions[2]), (self.fractions[3], 1.0)
+
+    def position(self, k: int) -> float:
+        """s of the k-th event in cycle order (4 is the next TO_R, s = 1)."""
+        return self.fractions[k] if k < 4 else 1.0
 
 
-def fall_cycle(events: ContactEvents, tip: int, cycles: list[Cycle]) -> tuple[int, int] | None:
-    """(start, stop) of the last TO_R before the tipping sample and the tipping sample, or None."""
-    before = events.right_events.to_index[events.right_events.to_index < tip]
-    if before.size == 0:
+def layout_of(times: Sequence[Sequence[float]], source: str) -> PhaseLayout | None:
+    """The mean layout of cycles given by their `phase_times`; None without cycles."""
+    if not times:
         return None
-    return int(before[-1]), int(tip)
+    arr = np.asarray(times, dtype=float)
+    durations = np.diff(arr, axis=1)
+    fractions = (arr[:, :4] - arr[:, :1]) / (arr[:, 4:] - arr[:, :1])
+    return PhaseLayout(tuple(float(x) for x in fractions.mean(axis=0)),
+                       tuple(float(x) for x in durations.mean(axis=0)), source)
 
 
-def median_duration(t: np.ndarray, cycles: list[Cycle]) -> float | None:
-    """Median cycle duration (s), None without cycles."""
-    if not cycles:
+def nominal_layout(step_time: float, double_support: float = NOMINAL_DOUBLE_SUPPORT) -> PhaseLayout:
+    """A symmetric cycle of two steps of `step_time`, each `double_support` of it in double support."""
+    swing, ds = (1.0 - double_support) * step_time, double_support * step_time
+    half = 0.5 * (1.0 - double_support)
+    return PhaseLayout((0.0, half, 0.5, 0.5 + half), (swing, ds, swing, ds), f"nominal ({step_time:g} s steps)")
+
+
+@dataclass(frozen=True)
+class FallWindow:
+    """The fall trial's last, incomplete cycle: the gait events it reached as (kind, time), in cycle order (the
+    first is where the window starts), and the tipping time (s)."""
+
+    events: tuple[tuple[str, float], ...]
+    tipping_time: float
+
+    @property
+    def start(self) -> float:
+        """Time the window starts (s)."""
+        return self.events[0][1]
+
+
+def fall_window(t: np.ndarray, events: ContactEvents, tipping_time: float) -> FallWindow | None:
+    """The fall cycle up to `tipping_time` (module docstring); None when the robot never lifted a foot before it."""
+    le, re = events.left_events, events.right_events
+    timed = sorted((float(t[i]), kind) for kind, index in
+                   (("to_r", re.to_index), ("td_r", re.td_index), ("to_l", le.to_index), ("td_l", le.td_index))
+                   for i in index if t[i] < tipping_time)
+    toes = [(time, kind) for time, kind in timed if kind in ("to_r", "to_l")]
+    right_toes = [item for item in toes if item[1] == "to_r"]
+    if not toes:
         return None
-    return float(np.median([t[c.stop] - t[c.start] for c in cycles]))
+    first = right_toes[-1] if right_toes else toes[0]
+    reached = [(first[1], first[0])]
+    k = CYCLE_EVENTS.index(first[1])
+    for time, kind in timed:
+        if time <= first[0]:
+            continue
+        k += 1
+        if k >= len(CYCLE_EVENTS) or kind != CYCLE_EVENTS[k]:
+            break
+        reached.append((kind, time))
+    return FallWindow(tuple(reached), float(tipping_time))
+
+
+def fall_knots(window: FallWindow, layout: PhaseLayout) -> tuple[np.ndarray, np.ndarray]:
+    """(times, s) of the piecewise map of a fall window onto `layout`; the last pair is the tipping point."""
+    times = [time for _, time in window.events]
+    ks = [CYCLE_EVENTS.index(kind) for kind, _ in window.events]
+    s = [layout.position(k) for k in ks]
+    last, nxt = layout.position(ks[-1]), layout.position(ks[-1] + 1)
+    spent = (window.tipping_time - times[-1]) / max(layout.durations[ks[-1]], 1e-9)
+    tip = last + (nxt - last) * min(1.0, spent)
+    if window.tipping_time > times[-1]:
+        times.append(window.tipping_time)
+        s.append(tip)
+    return np.asarray(times), np.asarray(s)
+
+
+def normalise_fall(t: np.ndarray, values: np.ndarray, window: FallWindow,
+                   layout: PhaseLayout) -> tuple[np.ndarray, np.ndarray]:
+    """(s, values) of a fall window aligned to `layout`: the 101-point grid's s within the window, then exactly
+    the tipping fraction; `values` (n,) on the time base `t`, interpolated in time over its finite samples."""
+    knot_t, knot_s = fall_knots(window, layout)
+    grid = np.linspace(0.0, 1.0, SAMPLES)
+    inside = grid[(grid >= knot_s[0] - 1e-12) & (grid < knot_s[-1] - 1e-12)]
+    s = np.concatenate([inside, knot_s[-1:]])
+    at = np.interp(s, knot_s, knot_t)
+    v = np.asarray(values, dtype=float)
+    keep = (t >= knot_t[0] - 1e-9) & (t <= knot_t[-1] + (t[1] - t[0] if t.size > 1 else 0.0)) & np.isfinite(v)
+    out = np.interp(at, t[keep], v[keep]) if keep.sum() >= 2 else np.full(s.shape, np.nan)
+    return s, out

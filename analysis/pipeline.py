@@ -2,9 +2,11 @@
 
 `analyze_trial(source, robot_config, model)` reads one recording, completes it (`preprocess`), detects contact
 events at 10 N (or takes the recording's own gaitEvents.yaml when asked), computes the per-sample indicators
-(`analysis.indicators`), cuts complete gait cycles and normalises them. A fall trial (outcome `fall`) also gets
-its tipping time and its last cycle up to it. `analyze_level` pools the cycles of a level's successful trials.
-`analyze_paths` does it all for many recordings in parallel processes (one model load per worker).
+(`analysis.indicators`), cuts complete gait cycles and normalises them. It decides the trial's outcome
+(`analysis.outcomes`: stated by the user, the database or the recording, else detected; the fall detector of
+`analysis.fall_detection` cross-checks it), and a fall trial gets its tipping time and its last cycle up to it.
+`analysis.levels.analyze_level` pools the cycles of a level's successful trials. `analyze_paths` does it all for
+many recordings in parallel processes (one model load per worker).
 """
 
 from __future__ import annotations
@@ -12,30 +14,34 @@ from __future__ import annotations
 import dataclasses
 import math
 import os
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
 
 from analysis import aggregate as agg
-from analysis.cycles import (SAMPLES, Cycle, base_tilt, fall_cycle, gait_cycles, median_duration, normalise,
-                             tipping_index)
+from analysis.cycles import SAMPLES, fall_window, gait_cycles, layout_of, normalise, phase_times
 from analysis.events import CONTACT_THRESHOLD, MIN_DURATION, ContactEvents, contacts_from_masks, detect_contacts
-from analysis.gait_events import GaitEvents, events_to_contacts
+from analysis.fall_detection import (LEAN_DEG, FallFinding, FallThresholds, base_tilt, detect_fall, ends_at_rest,
+                                     largest_lean_onset)
+from analysis.gait_events import events_to_contacts
 from analysis.indicators import IndicatorConfig, WrenchConvention, compute_indicators
+from analysis.levels import analyze_level, analyze_levels
 from analysis.model import ModelError, RobotModel, eb_hum_bench_soles, robot_model_from_config
-from analysis.names import CURVE_NAMES
-from analysis.phases import Phase
+from analysis.outcomes import (FALL, SOURCE_USER, SUCCESS, DetectedOutcome, StatedOutcome, decide,
+                               detected_outcome, stated_in_recording)
 from analysis.preprocess import imu_mounting, preprocess, reference_lambda
+from analysis.results import FallCycle, FallSegment, LevelResult, TrialResult, level_key
 from analysis.sources import is_csv_folder, read_source
 from analysis.sources.bag import BagTopics
 from analysis.trial_data import TrialData
 
-SUCCESS = "success"
-FALL = "fall"
+__all__ = ["FALL", "SUCCESS", "AnalysisSettings", "FallCycle", "LevelResult", "TrialResult", "analyze_level",
+           "analyze_levels", "analyze_paths", "analyze_trial", "level_key", "load_model", "prepare_trial",
+           "same_recording", "stated_for", "wrench_convention"]
 
 
 @dataclass(frozen=True)
@@ -48,6 +54,8 @@ class AnalysisSettings:
     `derive_velocities` ignores recorded velocities and differentiates the positions (smoothing splines): the
     REEM-C `vel.csv` lags the derivative of `pos.csv` by ~3.5 samples (70 ms) and is 15-25 % smaller at the
     knee/hip pitch joints, which lowers the angular momentum; the default keeps what was recorded, as I3SA did.
+    `tilt_threshold_deg` is the fall detector's lean threshold (`analysis.fall_detection.LEAN_DEG`); its fall
+    threshold and rest time are the robot config's `fall_detection`.
     """
 
     rate: float | None = 200.0
@@ -56,47 +64,9 @@ class AnalysisSettings:
     debounce: float = MIN_DURATION
     cp_variant: str = "V2"
     fpe_solver: str = "bracketed"
-    tilt_threshold_deg: float = 10.0
+    tilt_threshold_deg: float = LEAN_DEG
     derive_velocities: bool = False
     ratio: float | None = None  # level ratio for sources that do not carry one (CSV folders)
-
-
-@dataclass(frozen=True)
-class TrialResult:
-    """One trial's analysis: events, cycles (times), Table II per cycle, normalised curves, fall data."""
-
-    source: str
-    meta: dict[str, str]
-    ratio: float | None
-    step_length: float | None
-    outcome: str
-    duration: float
-    gait_events: GaitEvents
-    cycle_times: tuple[tuple[float, float], ...]
-    table2: tuple[dict[str, float], ...]
-    curves: dict[str, np.ndarray]  # name -> (n_cycles, 101)
-    double_support: tuple[tuple[float, float], ...]  # mean DS windows of the normalised cycle
-    tipping_time: float | None = None
-    fall_curves: dict[str, np.ndarray] = field(default_factory=dict)  # name -> (101,), NaN past tipping
-
-    @property
-    def cycles(self) -> int:
-        """Number of complete gait cycles."""
-        return len(self.cycle_times)
-
-
-@dataclass(frozen=True)
-class LevelResult:
-    """One level: the pooled cycles of its successful trials and its fall trial (if any)."""
-
-    ratio: float | None
-    step_length: float | None
-    trials: tuple[str, ...]
-    cycles: int
-    table2: dict[str, dict[str, float]]
-    bands: dict[str, agg.Band]
-    double_support: tuple[tuple[float, float], ...]
-    fall: TrialResult | None = None
 
 
 def _float(meta: dict[str, str], *keys: str) -> float | None:
@@ -151,30 +121,45 @@ def _contacts(trial: TrialData, settings: AnalysisSettings) -> ContactEvents:
     return detect_contacts(trial.t, trial.left.force[:, 2], trial.right.force[:, 2], settings.threshold, settings.debounce)
 
 
-def _ds_windows(cycles: list[Cycle], t: np.ndarray) -> tuple[tuple[float, float], ...]:
-    if not cycles:
-        return ()
-    frac = np.array([[(t[c.td_r] - t[c.start]), (t[c.to_l] - t[c.start]), (t[c.td_l] - t[c.start])]
-                     / (t[c.stop] - t[c.start]) for c in cycles])
-    m = frac.mean(axis=0)
-    return ((float(m[0]), float(m[1])), (float(m[2]), 1.0))
-
-
-def _fall(t: np.ndarray, q: np.ndarray, ind, events: ContactEvents, cycles: list[Cycle], settings: AnalysisSettings,
-          series: dict[str, np.ndarray]) -> tuple[float | None, dict[str, np.ndarray]]:
-    """(tipping time, the last cycle's curves up to it) of a fall trial (see `analysis.cycles`)."""
-    toes = np.concatenate([events.left_events.to_index, events.right_events.to_index, [t.size - 1]])
-    single = (ind.phase == Phase.SS_L) | (ind.phase == Phase.SS_R)
-    tip = tipping_index(t, base_tilt(q[:, 3:7]), ind.d_bp, single, int(toes.min()),
-                        np.radians(settings.tilt_threshold_deg))
-    if tip is None:
-        return None, {}
-    window = fall_cycle(events, tip, cycles)
+def fall_segment(t: np.ndarray, events: ContactEvents, series: dict[str, np.ndarray],
+                 tipping: float) -> FallSegment | None:
+    """The fall trial's last cycle up to `tipping` (`analysis.cycles.fall_window`), with its Table II figures
+    over the part of [TO_R, TO_L) it reached before tipping (all of it up to tipping without a right swing)."""
+    window = fall_window(t, events, tipping)
     if window is None:
-        return float(t[tip]), {}
-    span = float(t[window[1]] - t[window[0]])
-    duration = max(median_duration(t, cycles) or span, span)
-    return float(t[tip]), {name: normalise(t, s, window[0], window[1], duration) for name, s in series.items()}
+        return None
+    start = int(np.searchsorted(t, window.start, side="left"))
+    tip = int(np.searchsorted(t, tipping, side="right"))
+    reached = dict(window.events)
+    if window.events[0][0] == "to_r":
+        end = min(tip, int(np.searchsorted(t, reached["to_l"], side="left"))) if "to_l" in reached else tip
+        label = "right swing + double support up to tipping"
+    else:
+        end, label = tip, "up to tipping (no right swing reached)"
+    stop = min(t.size, tip + 1)  # one sample past tipping, to interpolate at it
+    return FallSegment(window, t[start:stop].copy(), {k: np.asarray(v)[start:stop].copy() for k, v in series.items()},
+                       agg.table2_figures(series, slice(start, max(end, start + 1))), label)
+
+
+def _expected_steps(meta: dict[str, str]) -> int | None:
+    try:
+        steps = int(meta["step_count"])
+    except (KeyError, ValueError):
+        return None
+    return steps if steps > 0 else None
+
+
+def detect(t: np.ndarray, q: np.ndarray, events: ContactEvents, d_bc: np.ndarray, cycles: int,
+           meta: dict[str, str], thresholds: FallThresholds) -> tuple[FallFinding, DetectedOutcome, int]:
+    """The fall detector's finding, the detected outcome and the walk's first toe-off sample."""
+    tilt = base_tilt(q[:, 3:7])
+    toes = np.concatenate([events.left_events.to_index, events.right_events.to_index])
+    walk_start = int(toes.min()) if toes.size else 0
+    finding = detect_fall(t, tilt, events.left | events.right, d_bc, walk_start, thresholds)
+    at_rest, why = ends_at_rest(t, events.left, events.right, d_bc, tilt, thresholds)
+    touchdowns = int(events.left_events.td_index.size + events.right_events.td_index.size)
+    detected = detected_outcome(finding.fell, finding.detail, at_rest, why, cycles, touchdowns, _expected_steps(meta))
+    return finding, detected, walk_start
 
 
 def _level_of(meta: dict[str, str], settings: AnalysisSettings, leg_length: float) -> tuple[float | None, float | None]:
@@ -221,8 +206,11 @@ def prepare_trial(source: str | Path | TrialData, robot_config, model: RobotMode
 
 
 def analyze_trial(source: str | Path | TrialData, robot_config, model: RobotModel,
-                  settings: AnalysisSettings = AnalysisSettings()) -> TrialResult:
-    """Analyse one recording (path or `TrialData`) with a `robot_config.LoadedConfig` and its `RobotModel`."""
+                  settings: AnalysisSettings = AnalysisSettings(), stated: StatedOutcome | None = None) -> TrialResult:
+    """Analyse one recording (path or `TrialData`) with a `robot_config.LoadedConfig` and its `RobotModel`.
+
+    `stated` is an outcome given from outside (the user, the database); it wins over the recording's own.
+    """
     config = robot_config.config
     prepared = prepare_trial(source, robot_config, model, settings)
     trial, full, events, csv = prepared.raw, prepared.full, prepared.events, prepared.csv
@@ -239,38 +227,28 @@ def analyze_trial(source: str | Path | TrialData, robot_config, model: RobotMode
               for name, s in series.items()}
     meta = dict(trial.meta)
     ratio, step_length = _level_of(meta, settings, config.leg_length)
-    outcome = meta.get("outcome", SUCCESS)
-    tipping, fall_curves = _fall(t, full.q, ind, events, cycles, settings, series) if outcome == FALL else (None, {})
+    thresholds = FallThresholds.from_config(config.fall_detection, settings.tilt_threshold_deg)
+    finding, detected, walk_start = detect(t, full.q, events, ind.d_bc, len(cycles), meta, thresholds)
+    recorded, notes = stated_in_recording(meta)
+    verdict = decide(stated or recorded, detected, () if stated else notes)
+    warnings = list(verdict.warnings)
+    tipping, segment = None, None
+    if verdict.outcome == FALL:
+        tipping = finding.tipping_time if finding.fell else largest_lean_onset(t, base_tilt(full.q[:, 3:7]),
+                                                                                walk_start, thresholds)
+        segment = fall_segment(t, events, series, tipping) if tipping is not None else None
+        if tipping is not None and not finding.fell:
+            warnings.append(f"tipping time {tipping:.2f} s taken at the start of the largest lean")
+    times = tuple(phase_times(t, c) for c in cycles)
+    own = layout_of(list(times), "this trial")
     return TrialResult(
-        source=str(trial.source), meta=meta, ratio=ratio, step_length=step_length, outcome=outcome,
+        source=str(trial.source), meta=meta, ratio=ratio, step_length=step_length, outcome=verdict.outcome,
         duration=float(t[-1] - t[0]), gait_events=events.gait_events(t),
         cycle_times=tuple((float(t[c.start]), float(t[c.stop])) for c in cycles),
         table2=tuple(agg.table2_row(series, c) for c in cycles), curves=curves,
-        double_support=_ds_windows(cycles, t), tipping_time=tipping, fall_curves=fall_curves,
-    )
-
-
-def level_key(result: TrialResult) -> float | None:
-    """Results of one level share a key: the ratio rounded to 1e-6 (None for sources without a ratio)."""
-    return None if result.ratio is None else round(result.ratio, 6)
-
-
-def analyze_level(results: Sequence[TrialResult]) -> LevelResult:
-    """Pool the cycles of the successful trials of one level; keep its (first) fall trial apart."""
-    ok = [r for r in results if r.outcome == SUCCESS]
-    falls = [r for r in results if r.outcome == FALL]
-    names = CURVE_NAMES
-    pooled = {n: np.concatenate([r.curves[n] for r in ok if r.curves[n].size], axis=0) if any(r.curves[n].size for r in ok)
-              else np.zeros((0, SAMPLES)) for n in names}
-    rows = [row for r in ok for row in r.table2]
-    ds = [r.double_support for r in ok if r.double_support]
-    windows = tuple(tuple(float(x) for x in np.mean([w[i] for w in ds], axis=0)) for i in range(2)) if ds else ()
-    first = results[0] if results else None
-    return LevelResult(
-        ratio=first.ratio if first else None,
-        step_length=next((r.step_length for r in results if r.step_length is not None), None),
-        trials=tuple(r.source for r in results), cycles=len(rows), table2=agg.summarise_table2(rows),
-        bands={n: agg.band(pooled[n]) for n in names}, double_support=windows, fall=falls[0] if falls else None,
+        double_support=own.double_support if own else (), tipping_time=tipping,
+        outcome_source=verdict.source, detected_outcome=detected.outcome, fall_detail=finding.detail,
+        warnings=tuple(warnings), phase_times=times, fall_segment=segment,
     )
 
 
@@ -282,20 +260,36 @@ def _worker_model(config_ref: str, model_path: str | None):
     return loaded, load_model(loaded, model_path)
 
 
-def _analyze_path(args: tuple[str, str, str | None, AnalysisSettings]) -> TrialResult:
-    path, config_ref, model_path, settings = args
+def _analyze_path(args: tuple[str, str, str | None, AnalysisSettings, StatedOutcome | None]) -> TrialResult:
+    path, config_ref, model_path, settings, stated = args
     loaded, model = _worker_model(config_ref, model_path)
-    return analyze_trial(path, loaded, model, settings)
+    return analyze_trial(path, loaded, model, settings, stated)
+
+
+def same_recording(a: str | Path, b: str | Path) -> bool:
+    """Whether two paths name the same recording (compared resolved)."""
+    return Path(a).expanduser().resolve() == Path(b).expanduser().resolve()
+
+
+def stated_for(path: str | Path, outcomes: Mapping[str, str] | None) -> StatedOutcome | None:
+    """The user's outcome for `path` from a {path: outcome} mapping (paths compared resolved), None if not given."""
+    for given, outcome in (outcomes or {}).items():
+        if same_recording(given, path):
+            return StatedOutcome(outcome, SOURCE_USER)
+    return None
 
 
 def analyze_paths(paths: Sequence[str | Path], config_ref: str, model_path: str | None = None,
                   settings: AnalysisSettings = AnalysisSettings(), workers: int | None = None,
-                  progress: Callable[[int, int], None] | None = None) -> tuple[list[TrialResult], list[LevelResult]]:
+                  progress: Callable[[int, int], None] | None = None,
+                  outcomes: Mapping[str, str] | None = None) -> tuple[list[TrialResult], list[LevelResult]]:
     """Analyse many recordings in parallel processes (`workers`, default: the usable cores) and group them by level.
 
-    Raises the first trial's error (its message names the recording). Trials come back in the given order.
+    `outcomes` maps a path to the outcome the user states for it (it wins over the recording's). Raises the
+    first trial's error (its message names the recording). Trials come back in the given order.
     """
-    jobs = [(str(p), str(config_ref), None if model_path is None else str(model_path), settings) for p in paths]
+    jobs = [(str(p), str(config_ref), None if model_path is None else str(model_path), settings,
+             stated_for(p, outcomes)) for p in paths]
     workers = workers or len(os.sched_getaffinity(0))
     results: list[TrialResult | None] = [None] * len(jobs)
     if workers <= 1 or len(jobs) <= 1:
@@ -311,8 +305,4 @@ def analyze_paths(paths: Sequence[str | Path], config_ref: str, model_path: str 
                 if progress:
                     progress(done, len(jobs))
     trials = [r for r in results if r is not None]
-    groups: dict[float | None, list[TrialResult]] = {}
-    for r in trials:
-        groups.setdefault(level_key(r), []).append(r)
-    levels = [analyze_level(groups[k]) for k in sorted(groups, key=lambda k: (k is None, k or 0.0))]
-    return trials, levels
+    return trials, analyze_levels(trials)

@@ -1,9 +1,12 @@
-"""Gait cycles, cropping, time normalisation and the tipping time, on the analytic synthetic schedule."""
+"""Gait cycles, cropping, time normalisation and the phase-aligned fall cycle, on the analytic synthetic schedule."""
+
+import dataclasses
 
 import numpy as np
 
 from analysis import synthetic_trial as st
-from analysis.cycles import base_tilt, fall_cycle, gait_cycles, normalise, tipping_index
+from analysis.cycles import (fall_knots, fall_window, gait_cycles, layout_of, nominal_layout, normalise,
+                             normalise_fall, phase_times)
 from analysis.events import detect_contacts
 
 
@@ -48,25 +51,49 @@ def test_normalise_skips_nan_and_pads_a_short_cycle():
     assert np.isnan(short[60]) and np.isclose(short[50], 0.4)
 
 
-def test_tipping_by_tilt_and_by_cop_at_the_edge():
-    t = np.arange(0, 5, 0.01)
-    angle = np.where(t > 3.0, (t - 3.0) * 0.5, 0.0)  # tilting about y from 3 s at 0.5 rad/s
-    quat = np.column_stack([0 * t, np.sin(angle / 2), 0 * t, np.cos(angle / 2)])
-    np.testing.assert_allclose(base_tilt(quat), angle, atol=1e-12)
-    ss = np.ones(t.size, dtype=bool)
-    k = tipping_index(t, base_tilt(quat), np.full(t.size, 0.05), ss)
-    assert abs(t[k] - (3.0 + np.radians(10) / 0.5)) < 0.011
-    d_bp = np.where(t > 2.5, 0.001, 0.05)
-    assert abs(t[tipping_index(t, base_tilt(quat), d_bp, ss)] - 2.51) < 1e-9
-    brief = np.where((t > 1.0) & (t < 1.05), 0.0, 0.05)  # a 50 ms touch of the edge is not a fall
-    assert tipping_index(t, 0 * t, brief, ss) is None
-
-
-def test_fall_cycle_starts_at_the_last_right_toe_off():
+def test_layout_is_the_mean_event_positions_and_phase_durations():
     sched, t, ev = schedule_events()
-    tip = int(np.searchsorted(t, 8.0))
-    start, stop = fall_cycle(ev, tip, gait_cycles(ev))
-    assert abs(t[start] - 7.5) < 0.011 and stop == tip
+    layout = layout_of([phase_times(t, c) for c in gait_cycles(ev)], "test")
+    period = 2 * (sched.single + sched.double)  # SS-L 0.7, DS 0.3, SS-R 0.7, DS 0.3
+    # touch-downs are seen when the handed-over load passes 10 N: 15 ms into the double support
+    np.testing.assert_allclose(layout.fractions, [0.0, 0.7 / period, 1.0 / period, 1.7 / period], atol=0.02 / period)
+    np.testing.assert_allclose(layout.durations, [0.7, 0.3, 0.7, 0.3], atol=0.02)
+    assert layout.double_support == ((layout.fractions[1], layout.fractions[2]), (layout.fractions[3], 1.0))
+    assert layout_of([], "none") is None
+    nominal = nominal_layout(1.0)
+    assert nominal.fractions == (0.0, 0.4, 0.5, 0.9) and nominal.durations == (0.8, 0.2, 0.8, 0.2)
+
+
+def test_fall_window_keeps_the_events_reached_in_cycle_order():
+    sched, t, ev = schedule_events()
+    # right toe-offs at 1.5 + 2k, TD_R 0.7 s later, TO_L 1.0 s later, TD_L 1.7 s later
+    window = fall_window(t, ev, 8.6)
+    assert [k for k, _ in window.events] == ["to_r", "td_r", "to_l"]
+    np.testing.assert_allclose([x for _, x in window.events], [7.5, 8.2, 8.5], atol=0.011)
+    assert fall_window(t, ev, 1.4) is None  # never lifted a foot before tipping
+    mirrored = detect_contacts(t, *st.vertical_loads(sched, t, 400.0)[::-1])  # the left foot swings first
+    early = fall_window(t, mirrored, 1.8)
+    assert [k for k, _ in early.events] == ["to_l"]  # no right toe-off yet: it starts at the first toe-off
+
+
+def test_fall_is_aligned_to_the_phases_it_reached():
+    sched, t, ev = schedule_events()
+    layout = layout_of([phase_times(t, c) for c in gait_cycles(ev)], "test")
+    window = fall_window(t, ev, 8.6)  # 0.1 s into the SS-R phase (0.7 s long)
+    knot_t, knot_s = fall_knots(window, layout)
+    np.testing.assert_allclose(knot_s[:3], layout.fractions[:3])
+    expected_tip = layout.fractions[2] + (layout.fractions[3] - layout.fractions[2]) * (8.6 - knot_t[2]) / layout.durations[2]
+    assert np.isclose(knot_s[-1], expected_tip) and knot_t[-1] == 8.6
+    s, values = normalise_fall(t, t.copy(), window, layout)  # the time itself: its curve is the inverse map
+    assert s[0] == 0.0 and s[-1] == knot_s[-1] and np.all(np.diff(s) > 0)
+    np.testing.assert_allclose(values, np.interp(s, knot_s, knot_t), atol=1e-9)
+    assert np.isclose(values[-1], 8.6)
+    late = layout.durations[1] * 0.5  # half-way through the double support after TD_R
+    _, s_late = fall_knots(fall_window(t, ev, float(knot_t[1]) + late), layout)
+    assert np.isclose(s_late[-1], (layout.fractions[1] + layout.fractions[2]) / 2)
+    quick = dataclasses.replace(layout, durations=(0.7, 0.1, 0.7, 0.3))  # a level whose double support is 0.1 s
+    _, s_over = fall_knots(fall_window(t, ev, 8.45), quick)  # 0.23 s into it: overdue, capped at TO_L's place
+    assert s_over[-1] == layout.fractions[2]
 
 
 def test_left_first_walk_still_cycles_from_right_toe_off():

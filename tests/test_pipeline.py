@@ -12,9 +12,11 @@ from analysis.indicators import IndicatorConfig, compute_indicators
 from analysis.pipeline import (AnalysisSettings, analyze_paths, analyze_trial, load_model, wrench_convention)
 from analysis.preprocess import preprocess
 from analysis.sources.bag import BagTopics, read_bag
+from analysis.levels import analyze_level
 from robot_config import load_robot_config
+from tests.conftest import SHARED_DATA
 
-DATA = Path(__file__).resolve().parents[1] / ".." / "shared" / "data" / "eb_hum_bench" / "tests"
+DATA = SHARED_DATA / "tests"
 
 
 @pytest.fixture(scope="module")
@@ -135,23 +137,27 @@ def test_derive_velocities_ignores_recorded_ones(setup):
 def test_fall_trial_is_cut_at_the_tipping_time(setup, tmp_path):
     folder, loaded, model, truth = setup
     t_tilt = 8.0
+    rate = 0.5  # rad/s
 
     def tip(name, stamps, rows):
         if name != "/base_imu":
             return stamps, rows
         rows = rows.copy()
         t = (stamps - stamps[0]) * 1e-9
-        angle = np.clip(t - t_tilt, 0.0, None) * 0.5  # pitching forward at 0.5 rad/s from 8 s
+        angle = np.clip(t - t_tilt, 0.0, None) * rate  # pitching forward at 0.5 rad/s from 8 s
         rows[:, 1], rows[:, 3] = np.sin(angle / 2), np.cos(angle / 2)
         return stamps, rows
 
     st.write_bag(tmp_path / "fall", duration=12.0, custom={"ratio": "0.25", "outcome": "fall"}, mutate=tip)
     result = analyze_trial(tmp_path / "fall", loaded, model)
-    expected = t_tilt + np.radians(10.0) / 0.5  # tilt passes 10 degrees
-    assert abs(result.tipping_time - expected) < 0.011
-    curve = result.fall_curves["d_bp"]
-    assert curve.shape == (101,) and np.isfinite(curve[0]) and np.isnan(curve[-1])
-    # the fall cycle starts at the last right toe-off before tipping (7.5 s) and is normalised by the cycle period
-    period = 2 * (truth.sched.single + truth.sched.double)
-    last_finite = np.flatnonzero(np.isfinite(curve))[-1]
-    assert abs(last_finite / 100 - (result.tipping_time - 7.5) / period) <= 0.02
+    assert result.outcome == "fall" and result.detected_outcome == "fall" and not result.warnings
+    # the tilt leaves its walking level (0 deg + the 0.5 deg onset margin) 17 ms after the rotation starts
+    assert abs(result.tipping_time - (t_tilt + np.radians(0.5) / rate)) < 0.011
+    level = analyze_level([result])
+    fall = level.fall_cycle
+    # the fall cycle starts at the last right toe-off before tipping (7.5 s), in the right swing (TO_R -> TD_R,
+    # 0.7 s of a 2 s cycle): aligned to the trial's own cycles, it tips at 0.35 * (tipping - 7.5) / 0.7
+    assert fall.start == 0.0 and fall.aligned_to == "the fall trial's own cycles"
+    assert abs(fall.tipping - 0.35 * (result.tipping_time - 7.5) / 0.7) < 0.01
+    assert fall.s[-1] == fall.tipping and np.all(np.diff(fall.s) > 0) and np.all(np.isfinite(fall.curves["d_bp"]))
+    assert level.cycles == 0 and level.excluded == (f"{result.source}: fall",)
