@@ -1,9 +1,13 @@
 """`i3sa analyze PATH... --robot CONFIG [--model FILE] [--json] [--out DIR]`: per-trial and per-level results.
 
-Recordings from the recorder carry their level and outcome (bag custom data); CSV folders given in one call form
-one level of successful trials (`--ratio` names it). `--json` prints one object with `trials` and `levels`;
-`--out` writes EUROBENCH PI YAML files and the normalised curves (`analysis.pi_export`). A progress bar goes to
-stderr when it is a terminal.
+Recordings from the recorder carry their level and outcome (the final `outcome` event on /i3sa/events, then the
+bag's custom data); CSV folders of an i3sa export carry theirs in the export's index.yaml; other CSV folders
+given in one call form one level (`--ratio` names it). `--outcome PATH=OUTCOME` states a trial's outcome and wins
+over the recording's. A recording without one gets a detected outcome (fall, success at rest after complete
+cycles, else unknown), marked as detected; only successes are pooled into Table II, and a level's fall trial is
+its own entry, up to its tipping point. Warnings (unknown outcomes, outcomes the fall detector contradicts) go to
+stderr. `--json` prints one object with `trials`, `levels` and `warnings`; `--out` writes EUROBENCH PI YAML files
+and the normalised curves (`analysis.pi_export`). A progress bar goes to stderr when it is a terminal.
 """
 
 from __future__ import annotations
@@ -16,6 +20,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from analysis.names import TABLE2_KEYS
+from analysis.outcomes import STATED
 
 TABLE2_UNITS = {"min_d_bp": ("cm", 100), "min_d_bc": ("cm", 100), "min_d_bf": ("cm", 100), "max_dd_bf": ("cm/s", 100),
                 "max_abs_am_x": ("1/s", 1), "max_abs_am_y": ("1/s", 1), "max_abs_am_z": ("1/s", 1)}
@@ -40,6 +45,9 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     parser.add_argument("--derive-velocities", action="store_true",
                         help="differentiate the positions instead of using recorded velocities (see AnalysisSettings)")
     parser.add_argument("--cp-variant", choices=("V1", "V2"), default="V2", help="capture point: textbook (V1) or I3SA's (V2)")
+    parser.add_argument("--outcome", action="append", default=[], metavar="PATH=OUTCOME",
+                        help=f"state a recording's outcome ({'|'.join(STATED)}); overrides the recording's own; "
+                             "repeat for several")
     parser.add_argument("--workers", type=int, help="parallel processes (default: all usable cores)")
     parser.set_defaults(func=run)
     return parser
@@ -49,11 +57,19 @@ def _num(value: float | None) -> float | None:
     return None if value is None or not math.isfinite(float(value)) else float(value)
 
 
+def _table2_json(figures) -> dict:
+    return {key: _num(figures.get(key)) for key in TABLE2_KEYS}
+
+
 def trial_json(result) -> dict:
     """The JSON form of a `TrialResult`."""
     return {
         "source": result.source,
         "outcome": result.outcome,
+        "outcome_source": result.outcome_source,
+        "detected": result.outcome_detected,
+        "detected_outcome": result.detected_outcome,
+        "pooled": result.outcome == "success",
         "ratio": _num(result.ratio),
         "step_length": _num(result.step_length),
         "duration": result.duration,
@@ -62,6 +78,25 @@ def trial_json(result) -> dict:
         "cycle_times": [list(c) for c in result.cycle_times],
         "per_cycle": {key: [_num(row[key]) for row in result.table2] for key in TABLE2_KEYS},
         "tipping_time": _num(result.tipping_time),
+        "fall_detector": result.fall_detail,
+        "warnings": list(result.warnings),
+    }
+
+
+def fall_json(cycle) -> dict | None:
+    """The JSON form of a level's `FallCycle`: tipping time and fraction, Table II up to tipping, curves on `s`."""
+    if cycle is None:
+        return None
+    return {
+        "source": cycle.source,
+        "tipping_time": _num(cycle.tipping_time),
+        "start_fraction": _num(cycle.start),
+        "tipping_fraction": _num(cycle.tipping),
+        "aligned_to": cycle.aligned_to,
+        "table2_window": cycle.table2_window,
+        "table2": _table2_json(cycle.table2),
+        "s": [_num(x) for x in cycle.s],
+        "curves": {name: [_num(x) for x in values] for name, values in cycle.curves.items()},
     }
 
 
@@ -72,31 +107,65 @@ def level_json(level) -> dict:
         "step_length": _num(level.step_length),
         "cycles": level.cycles,
         "trials": list(level.trials),
+        "excluded": list(level.excluded),
         "table2": {key: {"mean": _num(v["mean"]), "sd": _num(v["sd"]), "n": v["n"]} for key, v in level.table2.items()},
-        "fall": None if level.fall is None else {"source": level.fall.source, "tipping_time": _num(level.fall.tipping_time)},
+        "fall": fall_json(level.fall_cycle),
+        "warnings": list(level.warnings),
     }
 
 
+def _cells(figures, spread=None) -> list[str]:
+    """Table II cells in the paper's units: `mean ± sd` (or the value alone)."""
+    cells = []
+    for key in TABLE2_KEYS:
+        unit, scale = TABLE2_UNITS[key]
+        digits = 2 if scale == 100 else 3
+        m = figures.get(key, float("nan"))
+        s = spread.get(key, float("nan")) if spread else float("nan")
+        m = float("nan") if m is None else m
+        cells.append("-" if not math.isfinite(m) else f"{m * scale:.{digits}f} ± {s * scale:.{digits}f}"
+                     if math.isfinite(s) else f"{m * scale:.{digits}f}")
+    return cells
+
+
 def text_report(trials, levels) -> str:
-    """A human-readable summary in the paper's units (cm, cm/s, 1/s)."""
+    """A human-readable summary in the paper's units (cm, cm/s, 1/s); the fall trial is its level's own row."""
     lines = []
     for r in trials:
-        lines.append(f"{r.source}: {r.outcome}, {r.duration:.1f} s, {r.cycles} cycles"
-                     + (f", tipping at {r.tipping_time:.2f} s" if r.tipping_time is not None else ""))
+        how = f"{r.outcome} (detected)" if r.outcome_detected else r.outcome
+        lines.append(f"{r.source}: {how}, {r.duration:.1f} s, {r.cycles} cycles"
+                     + (f", tipping at {r.tipping_time:.2f} s" if r.tipping_time is not None else "")
+                     + ("" if r.outcome == "success" else ", not pooled"))
     header = ["step", "cycles"] + [f"{k} [{TABLE2_UNITS[k][0]}]" for k in TABLE2_KEYS]
     lines.append("")
     lines.append(" | ".join(header))
     for lv in levels:
         step = "?" if lv.step_length is None else f"{lv.step_length * 100:.2f} cm"
-        cells = [step, str(lv.cycles)]
-        for key in TABLE2_KEYS:
-            unit, scale = TABLE2_UNITS[key]
-            m, s = lv.table2[key]["mean"], lv.table2[key]["sd"]
-            digits = 2 if scale == 100 else 3
-            cells.append("-" if not math.isfinite(m) else f"{m * scale:.{digits}f} ± {s * scale:.{digits}f}"
-                         if math.isfinite(s) else f"{m * scale:.{digits}f}")
-        lines.append(" | ".join(cells))
+        means = {k: v["mean"] for k, v in lv.table2.items()}
+        sds = {k: v["sd"] for k, v in lv.table2.items()}
+        lines.append(" | ".join([step, str(lv.cycles), *_cells(means, sds)]))
+        if lv.fall_cycle is not None:
+            fall = lv.fall_cycle
+            lines.append(" | ".join([f"{step} fall", f"tipping at {fall.tipping_time:.2f} s (s = {fall.tipping:.2f})",
+                                     *_cells(fall.table2)]))
     return "\n".join(lines)
+
+
+def all_warnings(levels) -> list[str]:
+    """Every level's warnings, in level order."""
+    return [w for lv in levels for w in lv.warnings]
+
+
+def parse_outcomes(items: Sequence[str]) -> dict[str, str]:
+    """`PATH=OUTCOME` items -> {path: outcome}; raises ValueError naming a malformed item."""
+    out = {}
+    for item in items:
+        path, sep, outcome = item.rpartition("=")
+        outcome = outcome.strip().lower()
+        if not sep or not path or outcome not in STATED:
+            raise ValueError(f"--outcome {item!r}: expected PATH=OUTCOME with OUTCOME one of {', '.join(STATED)}")
+        out[path] = outcome
+    return out
 
 
 class Progress:
@@ -120,7 +189,7 @@ class Progress:
 def run(args: argparse.Namespace) -> int:
     """Handle `i3sa analyze PATH...`; exit status 2 for unreadable input."""
     from analysis.model import ModelError
-    from analysis.pipeline import AnalysisSettings, analyze_paths
+    from analysis.pipeline import AnalysisSettings, analyze_paths, same_recording
     from analysis.pi_export import export
     from analysis.preprocess import PreprocessError
     from analysis.sources.errors import SourceError
@@ -134,20 +203,33 @@ def run(args: argparse.Namespace) -> int:
     if missing:
         print(f"i3sa analyze: no such recording: {', '.join(missing)}", file=sys.stderr)
         return 2
+    try:
+        outcomes = parse_outcomes(getattr(args, "outcome", None) or [])
+    except ValueError as exc:
+        print(f"i3sa analyze: {exc}", file=sys.stderr)
+        return 2
+    unmatched = [p for p in outcomes if not any(same_recording(p, q) for q in paths)]
+    if unmatched:
+        print(f"i3sa analyze: --outcome names a recording not given: {', '.join(unmatched)}", file=sys.stderr)
+        return 2
     settings = AnalysisSettings(rate=args.rate or None, recorded_events=args.recorded_events, cp_variant=args.cp_variant,
                                 derive_velocities=args.derive_velocities, threshold=args.contact_threshold,
                                 ratio=args.ratio)
     try:
         config_path = find_config(args.robot)
         trials, levels = analyze_paths(paths, str(config_path), args.model, settings, workers=args.workers,
-                                       progress=Progress())
+                                       progress=Progress(), outcomes=outcomes)
     except (SourceError, ModelError, PreprocessError, ValueError, FileNotFoundError) as exc:
         print(f"i3sa analyze: {exc}", file=sys.stderr)
         return 2
     if args.out:
         export(args.out, trials, levels)
+    warnings = all_warnings(levels)
+    for warning in warnings:
+        print(f"i3sa analyze: warning: {warning}", file=sys.stderr)
     if args.json:
-        print(json.dumps({"trials": [trial_json(r) for r in trials], "levels": [level_json(lv) for lv in levels]}))
+        print(json.dumps({"trials": [trial_json(r) for r in trials], "levels": [level_json(lv) for lv in levels],
+                          "warnings": warnings}))
     else:
         print(text_report(trials, levels))
         if args.out:

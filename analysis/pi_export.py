@@ -2,11 +2,14 @@
 
 Layout under the output directory:
 - `trials/<name>/<key>.yaml` - `type: vector`, one value per gait cycle (`cycle_1`, ...), for every Table II key;
+  a fall trial's vector ends with its last cycle up to tipping (`fall_up_to_tipping`);
   `trials/<name>/gaitEvents.yaml` - the detected events; `trials/<name>/curves.csv` - the per-cycle curves.
-- `levels/<level>/<key>.yaml` - `type: vector`, `[mean, sd]` over the level's cycles (the I3SA PI convention,
-  SD with ddof 1); `levels/<level>/cycles.yaml` - `type: scalar`; `levels/<level>/curves.csv` - `s` and the
-  pointwise mean / SD / 95 % band of every indicator; `levels/<level>/fall_curves.csv` for a fall trial.
-Values are SI (m, m/s, 1/s); NaN is written as YAML `.nan` / an empty CSV field.
+- `levels/<level>/<key>.yaml` - `type: vector`, `[mean, sd]` over the level's cycles of successful trials (the
+  I3SA PI convention, SD with ddof 1; `[mean]` from a single cycle); `levels/<level>/cycles.yaml` - `type:
+  scalar`; `levels/<level>/curves.csv` - `s` and the pointwise mean / SD / 95 % band of every indicator;
+  `levels/<level>/fall_curves.csv` - the fall trial's curves on its own `s`, up to the tipping fraction.
+No holes: a value that does not exist (a cycle's figure, a level without successful trials) is left out, and a
+PI file with nothing to hold is not written. Values are SI (m, m/s, 1/s); empty CSV fields are NaN.
 """
 
 from __future__ import annotations
@@ -34,6 +37,21 @@ def pi_vector(values: Sequence[float], labels: Sequence[str] | None = None) -> d
         doc["label"] = list(labels)
     doc["value"] = [_clean(v) for v in values]
     return doc
+
+
+def finite_pi_vector(values: Sequence[float | None], labels: Sequence[str]) -> dict | None:
+    """A `type: vector` PI document of the finite values (and their labels) only; None when none is finite."""
+    kept = [(label, float(v)) for label, v in zip(labels, values) if v is not None and np.isfinite(float(v))]
+    return pi_vector([v for _, v in kept], [label for label, _ in kept]) if kept else None
+
+
+def level_pi(mean: float | None, sd: float | None) -> dict | None:
+    """A level's `[mean, sd]` PI document (`[mean]` when the SD is undefined); None without a mean."""
+    if mean is None or not np.isfinite(mean):
+        return None
+    if sd is None or not np.isfinite(sd):
+        return pi_vector([mean], ["mean"])
+    return pi_vector([mean, sd], ["mean", "sd"])
 
 
 def pi_scalar(value: float) -> dict:
@@ -81,32 +99,51 @@ def _curve_columns(curves: dict[str, np.ndarray]) -> tuple[list[str], list[np.nd
     return header, cols
 
 
+FALL_LABEL = "fall_up_to_tipping"
+
+
+def trial_pi_values(per_cycle: Sequence[float | None], fall: float | None = None) -> dict | None:
+    """A trial's per-cycle PI document, a fall trial's last cycle up to tipping appended; None if it holds nothing."""
+    labels = [f"cycle_{k}" for k in range(1, len(per_cycle) + 1)]
+    values = list(per_cycle)
+    if fall is not None:
+        labels.append(FALL_LABEL)
+        values.append(fall)
+    return finite_pi_vector(values, labels)
+
+
+def _write_if(path: Path, doc: dict | None) -> None:
+    if doc is not None:
+        write_pi(path, doc)
+
+
 def export_trial(folder: Path, result) -> None:
     """PI files, gait events and curves of one `TrialResult`."""
-    labels = [f"cycle_{k}" for k in range(1, result.cycles + 1)]
+    fall = result.fall_segment.table2 if result.fall_segment is not None else {}
     for key in TABLE2_KEYS:
-        write_pi(folder / f"{key}.yaml", pi_vector([row[key] for row in result.table2], labels))
+        _write_if(folder / f"{key}.yaml", trial_pi_values([row[key] for row in result.table2], fall.get(key)))
     write_gait_events(result.gait_events, _mkdir(folder) / "gaitEvents.yaml")
     header, cols = _curve_columns(result.curves)
     write_csv(folder / "curves.csv", header, cols)
 
 
 def export_level(folder: Path, level) -> None:
-    """PI files and band curves of one `LevelResult`."""
-    for key in TABLE2_KEYS:
-        stats = level.table2[key]
-        write_pi(folder / f"{key}.yaml", pi_vector([stats["mean"], stats["sd"]], ["mean", "sd"]))
-    write_pi(folder / "cycles.yaml", pi_scalar(level.cycles))
-    header, cols = ["s"], [np.linspace(0.0, 1.0, SAMPLES)]
-    for name in CURVE_NAMES:
-        b = level.bands[name]
-        header += [f"{name}_mean", f"{name}_sd", f"{name}_low", f"{name}_high"]
-        cols += [b.mean, b.sd, b.low, b.high]
-    write_csv(folder / "curves.csv", header, cols)
-    if level.fall is not None and level.fall.fall_curves:
-        names = [n for n in CURVE_NAMES if n in level.fall.fall_curves]
-        write_csv(folder / "fall_curves.csv", ["s", *names],
-                  [np.linspace(0.0, 1.0, SAMPLES), *(level.fall.fall_curves[n] for n in names)])
+    """PI files and band curves of one `LevelResult` (pooled files only when it has successful cycles)."""
+    if level.cycles:
+        for key in TABLE2_KEYS:
+            stats = level.table2[key]
+            _write_if(folder / f"{key}.yaml", level_pi(stats["mean"], stats["sd"]))
+        write_pi(folder / "cycles.yaml", pi_scalar(level.cycles))
+        header, cols = ["s"], [np.linspace(0.0, 1.0, SAMPLES)]
+        for name in CURVE_NAMES:
+            b = level.bands[name]
+            header += [f"{name}_mean", f"{name}_sd", f"{name}_low", f"{name}_high"]
+            cols += [b.mean, b.sd, b.low, b.high]
+        write_csv(folder / "curves.csv", header, cols)
+    fall = level.fall_cycle
+    if fall is not None:
+        names = [n for n in CURVE_NAMES if n in fall.curves]
+        write_csv(folder / "fall_curves.csv", ["s", *names], [fall.s, *(fall.curves[n] for n in names)])
 
 
 def export(out: str | Path, trials: Sequence, levels: Sequence) -> Path:

@@ -24,8 +24,10 @@ def test_json_output(recordings, capsys):
     folder, config = recordings
     assert main([str(folder / "a"), str(folder / "b"), "--robot", str(config), "--json", "--workers", "1"]) == 0
     doc = json.loads(capsys.readouterr().out)
-    assert set(doc) == {"trials", "levels"}
+    assert set(doc) == {"trials", "levels", "warnings"} and doc["warnings"] == []
     assert [t["cycles"] for t in doc["trials"]] == [3, 3]
+    assert [(t["outcome"], t["outcome_source"], t["detected"], t["pooled"]) for t in doc["trials"]] == [
+        ("success", "custom_data", False, True)] * 2
     assert set(doc["trials"][0]["events"]) == {"l_heel_strike", "l_toe_off", "r_heel_strike", "r_toe_off"}
     (level,) = doc["levels"]
     assert level["ratio"] == 0.25 and level["cycles"] == 6
