@@ -97,7 +97,7 @@ def _excursion_start(tilt: np.ndarray, index: int, lean: float) -> int:
 
 
 def tipping_time(t: np.ndarray, tilt_deg: np.ndarray, cross: int, margin_deg: float = ONSET_MARGIN_DEG) -> float:
-    """Start of the tilt rise that reaches sample `cross` (module docstring): back to the walking level, interpolated."""
+    """Start of the tilt rise reaching sample `cross` (module docstring): back to the walking level, interpolated."""
     level = float(np.median(tilt_deg[: cross + 1])) + margin_deg if cross > 0 else tilt_deg[0] + margin_deg
     k = cross
     while k > 0 and tilt_deg[k - 1] > level and tilt_deg[k - 1] <= tilt_deg[k]:

@@ -350,7 +350,8 @@ def recording_meta(path: str | Path) -> dict[str, str]:
         conns = [c for c in reader.connections if c.topic == EVENTS_TOPIC and c.msgtype == STRING]
         if conns:
             raw, log = _raw_messages(path, reader, conns)
-            items = _decode_extra(path, reader, EVENTS_TOPIC, STRING, raw.get(EVENTS_TOPIC, []), log.get(EVENTS_TOPIC, []))
+            raws, times = raw.get(EVENTS_TOPIC, []), log.get(EVENTS_TOPIC, [])
+            items = _decode_extra(path, reader, EVENTS_TOPIC, STRING, raws, times)
             meta[EVENTS_TOPIC] = json.dumps([[s * 1e-9, text] for s, text in items or []])
     finally:
         reader.close()
