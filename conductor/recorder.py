@@ -5,6 +5,10 @@ thread owns the rosbags writer from open to close, writes in arrival order, and 
 every `flush_period` seconds so that a crash of the process loses at most about that much. The conductor's
 annotations (`annotate()`) go into the bag on `/i3sa/events` (std_msgs/String, one JSON object each); the
 first one, `recording_started`, repeats the bag's custom data so that a crashed bag can be rebuilt with it.
+`close(final=...)` adds the trial's outcome to the custom data as the bag closes (`analysis.outcomes.outcome_record`:
+outcome, detected outcome, invalid reason, notes, tipping time), the same fields as the final `outcome` event,
+so a bag analysed on its own tells the truth; `stamp_closed_bag` does it for a bag closed before its outcome
+was entered (a trial resumed after a crash, a conductor closed while the trial awaited its outcome).
 """
 
 from __future__ import annotations
@@ -17,9 +21,12 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import yaml
+
+from analysis.outcomes import EVENTS_TOPIC, custom_data_of
 from conductor.bag_writer import FlushingWriter, rosbags_qos, typestore
 
-EVENTS_TOPIC = "/i3sa/events"
+METADATA = "metadata.yaml"
 EVENTS_TYPE = "std_msgs/msg/String"
 FLUSH_PERIOD_S = 0.25
 _STOP = object()
@@ -76,6 +83,8 @@ class TrialRecorder:
         self._opened = threading.Event()
         self._thread: threading.Thread | None = None
         self._summary: RecordingSummary | None = None
+        self._final: dict[str, str] = {}
+        self.started_ns: int | None = None
 
     def open(self, timeout: float = 5.0) -> None:
         """Create the bag and start the writer thread; raises RuntimeError if the bag cannot be created."""
@@ -84,7 +93,8 @@ class TrialRecorder:
         self._thread.start()
         if not self._opened.wait(timeout) or self._error:
             raise RuntimeError(f"cannot record into {self.path}: {self._error or 'writer did not start'}")
-        self.annotate({"kind": "recording_started", "custom_data": self.custom_data})
+        self.started_ns = time.time_ns()
+        self.annotate({"kind": "recording_started", "custom_data": self.custom_data}, self.started_ns)
 
     def put(self, topic: str, t_ns: int, data: bytes) -> None:
         """Queue one raw message (thread-safe, never blocks)."""
@@ -96,6 +106,10 @@ class TrialRecorder:
         self._queue.put((EVENTS_TOPIC, t_ns or time.time_ns(), encode_string(text)))
         return text
 
+    def elapsed_s(self, wall_s: float) -> float | None:
+        """Seconds from the start of the recording to `wall_s` (system clock, like the messages' receive times)."""
+        return None if self.started_ns is None else round(wall_s - self.started_ns / 1e9, 3)
+
     @property
     def counts(self) -> dict[str, int]:
         """Messages written so far per topic (a copy)."""
@@ -106,10 +120,14 @@ class TrialRecorder:
         """Why the writer thread failed, None while it is fine."""
         return self._error
 
-    def close(self, timeout: float = 30.0) -> RecordingSummary:
-        """Write what is queued, close the bag (metadata.yaml, MCAP summary) and return its summary."""
+    def close(self, timeout: float = 30.0, final: Mapping[str, object] | None = None) -> RecordingSummary:
+        """Write what is queued, close the bag (metadata.yaml, MCAP summary) and return its summary.
+
+        `final` (an `outcome_record`) is added to the custom data as the bag closes.
+        """
         if self._summary is not None:
             return self._summary
+        self._final = custom_data_of(final or {})
         if self._thread is not None:
             self._queue.put(_STOP)
             self._thread.join(timeout)
@@ -152,6 +170,22 @@ class TrialRecorder:
                 if time.monotonic() - last_flush >= self.flush_period:
                     writer.flush_chunk()
                     last_flush = time.monotonic()
+            for key, value in self._final.items():
+                writer.set_custom_data(key, value)
             writer.close()
         except Exception as exc:  # noqa: BLE001 - the trial must learn its recording failed
             self._error = f"{type(exc).__name__}: {exc}"
+
+
+def stamp_closed_bag(bag: Path, final: Mapping[str, object]) -> bool:
+    """Add an `outcome_record` to the custom data of a closed bag's metadata.yaml; False when it has none."""
+    path = Path(bag) / METADATA
+    if not path.is_file():
+        return False
+    doc = yaml.safe_load(path.read_text()) or {}
+    info = doc.setdefault("rosbag2_bagfile_information", {})
+    info["custom_data"] = {**(info.get("custom_data") or {}), **custom_data_of(final)}
+    tmp = path.with_name(METADATA + ".tmp")
+    tmp.write_text(yaml.safe_dump(doc, sort_keys=False))
+    tmp.replace(path)
+    return True

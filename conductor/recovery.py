@@ -5,7 +5,10 @@ original directory is renamed `<bag>.broken` (kept as evidence) and a proper bag
 every record the `mcap` stream reader can read before the cut (only whole chunks, so at most the last flush
 period is lost). Its custom data comes back from the `recording_started` annotation at the start of the bag.
 The bag's trial, if the database knows it and it was still recording, is marked `interrupted` (a trial that had
-ended keeps its detected outcome for the operator to confirm).
+ended keeps its detected outcome for the operator to confirm). The rebuilt bag carries its outcome like a closed
+one: the outcome the database already holds, else the one its own `outcome` event gives, else `interrupted`, in
+its custom data, and as a final `outcome` event when the outcome is settled (a trial awaiting its outcome gets it
+in the custom data when the operator enters it, `recorder.stamp_closed_bag`).
 """
 
 from __future__ import annotations
@@ -22,8 +25,9 @@ from mcap.stream_reader import StreamReader
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.rosbag2.metadata import parse_qos
 
+from analysis.outcomes import INTERRUPTED, OUTCOME_EVENT, custom_data_of, outcome_record
 from conductor.bag_writer import typestore
-from conductor.recorder import EVENTS_TOPIC
+from conductor.recorder import EVENTS_TOPIC, EVENTS_TYPE, encode_string
 
 MCAP_MAGIC = b"\x89MCAP0\r\n"
 BROKEN_SUFFIX = ".broken"
@@ -99,21 +103,42 @@ def read_complete_records(mcap_file: Path) -> tuple[dict[int, Schema], dict[int,
     return schemas, channels, messages, truncated
 
 
-def _custom_data(channels: dict[int, Channel], messages: list[Message]) -> dict[str, str]:
-    """The custom data saved in the bag's first `recording_started` annotation."""
+def _annotations(channels: dict[int, Channel], messages: list[Message]) -> list[dict]:
+    """The JSON payloads on /i3sa/events, in order."""
     events = {cid for cid, ch in channels.items() if ch.topic == EVENTS_TOPIC}
     store = typestore()
+    out = []
     for message in messages:
         if message.channel_id in events:
-            text = store.deserialize_cdr(message.data, "std_msgs/msg/String").data
-            payload = json.loads(text)
-            if payload.get("kind") == "recording_started":
-                return {str(k): str(v) for k, v in payload.get("custom_data", {}).items()}
+            try:
+                payload = json.loads(store.deserialize_cdr(message.data, EVENTS_TYPE).data)
+            except ValueError:
+                continue
+            if isinstance(payload, dict):
+                out.append(payload)
+    return out
+
+
+def _custom_data(annotations: list[dict]) -> dict[str, str]:
+    """The custom data saved in the bag's first `recording_started` annotation."""
+    for payload in annotations:
+        if payload.get("kind") == "recording_started":
+            return {str(k): str(v) for k, v in payload.get("custom_data", {}).items()}
     return {}
 
 
-def recover_bag(bag: Path) -> RecoveredBag:
-    """Rebuild one unclosed bag in place (the original is kept as `<bag>.broken`)."""
+def _outcome_fields(payload: dict) -> dict[str, object]:
+    keys = ("outcome", "detected_outcome", "invalid_reason", "reason", "notes", "tipping_time")
+    return {key: payload.get(key) for key in keys}
+
+
+def recover_bag(bag: Path, final: dict | None = None, settled: bool = True) -> RecoveredBag:
+    """Rebuild one unclosed bag in place (the original is kept as `<bag>.broken`).
+
+    `final` is the trial's outcome record if the caller knows it (the database); otherwise the bag's own last
+    `outcome` event, else `interrupted`. It goes into the custom data, and as a final `outcome` event when
+    `settled` and the bag has none yet.
+    """
     bag = Path(bag)
     broken = bag.with_name(bag.name + BROKEN_SUFFIX)
     if broken.exists():
@@ -125,9 +150,13 @@ def recover_bag(bag: Path) -> RecoveredBag:
     if mcap_file is None:
         raise FileNotFoundError(f"{broken}: no .mcap file to recover")
     schemas, channels, messages, truncated = read_complete_records(mcap_file)
+    annotations = _annotations(channels, messages)
+    own = [a for a in annotations if a.get("kind") == OUTCOME_EVENT]
+    if final is None:
+        final = _outcome_fields(own[-1]) if own else outcome_record(INTERRUPTED, None, "", "", None)
     store = typestore()
     writer = Writer(bag, version=Writer.VERSION_LATEST, storage_plugin=StoragePlugin.MCAP)
-    for key, value in _custom_data(channels, messages).items():
+    for key, value in {**_custom_data(annotations), **custom_data_of(final)}.items():
         writer.set_custom_data(key, value)
     writer.set_custom_data("recovered_from", str(broken))
     writer.open()
@@ -147,24 +176,42 @@ def recover_bag(bag: Path) -> RecoveredBag:
             writer.write(connection, message.log_time, message.data)
             counts[connection.topic] += 1
             end_ns = max(end_ns, message.log_time)
+    if settled and not own:
+        events = next((c for c in connections.values() if c.topic == EVENTS_TOPIC), None)
+        if events is None:
+            events = writer.add_connection(EVENTS_TOPIC, EVENTS_TYPE, typestore=store)
+        payload = json.dumps({"kind": OUTCOME_EVENT, "recovered": True, **final}, sort_keys=True, default=str)
+        writer.write(events, end_ns + 1, encode_string(payload))
+        counts[EVENTS_TOPIC] = counts.get(EVENTS_TOPIC, 0) + 1
     writer.close()
     return RecoveredBag(bag, broken, counts, end_ns, truncated)
+
+
+def _database_outcome(trial) -> tuple[dict | None, bool]:
+    """(outcome record, settled) a recovered bag gets from its trial's row (module docstring)."""
+    if trial is None:
+        return None, True
+    if trial.outcome:
+        return outcome_record(trial.outcome, trial.detected_outcome, trial.invalid_reason, trial.notes, None), True
+    if trial.state == "recording":
+        return outcome_record(INTERRUPTED, trial.detected_outcome or INTERRUPTED, "", "", None), True
+    return outcome_record(INTERRUPTED, trial.detected_outcome, "", "", None), False
 
 
 def recover_all(data_dir: Path, store=None) -> list[RecoveredBag]:
     """Recover every unclosed bag under `data_dir`; with a `db.store.Store`, mark their trials interrupted."""
     results = []
     for bag in find_unclosed_bags(data_dir):
-        result = recover_bag(bag)
-        if store is not None:
-            trial = store.find_trial_by_bag(str(bag))
-            if trial is not None:
-                result = RecoveredBag(**{**result.__dict__, "trial_id": trial.id})
-                if trial.outcome is None and trial.state == "recording":
-                    store.update_trial(trial.id, state="outcome", outcome="interrupted",
-                                       detected_outcome=trial.detected_outcome or "interrupted")
-                store.add_event(trial.session_id, "bag_recovered", {
-                    "bag": str(bag), "broken": str(result.broken_path), "counts": result.counts,
-                    "truncated": result.truncated}, trial_id=trial.id)
+        trial = store.find_trial_by_bag(str(bag)) if store is not None else None
+        final, settled = _database_outcome(trial)
+        result = recover_bag(bag, final, settled)
+        if trial is not None:
+            result = RecoveredBag(**{**result.__dict__, "trial_id": trial.id})
+            if trial.outcome is None and trial.state == "recording":
+                store.update_trial(trial.id, state="outcome", outcome="interrupted",
+                                   detected_outcome=trial.detected_outcome or "interrupted")
+            store.add_event(trial.session_id, "bag_recovered", {
+                "bag": str(bag), "broken": str(result.broken_path), "counts": result.counts,
+                "truncated": result.truncated}, trial_id=trial.id)
         results.append(result)
     return results

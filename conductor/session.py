@@ -43,12 +43,13 @@ from dataclasses import dataclass
 from enum import Enum
 from pathlib import Path
 
+from analysis.outcomes import outcome_record
 from conductor import protocol
 from conductor.bag_writer import typestore
 from conductor.live_metrics import foot_cop, support_margin, tilt_deg
 from conductor.monitor import MonitorEvent, TrialMonitor
 from conductor.protocol import Level, Outcome
-from conductor.recorder import RecordedTopic, TrialRecorder, qos_from_plain, trial_bag_path
+from conductor.recorder import RecordedTopic, TrialRecorder, qos_from_plain, stamp_closed_bag, trial_bag_path
 from conductor.recovery import recover_all
 from conductor.session_events import (
     Fault, Live, NoteAdded, OutcomeRecorded, PreflightReport, ProtocolConcluded, ResetConfirmed, SessionEvent,
@@ -98,6 +99,7 @@ class _Running:
     started: float
     since_ns: int | None = None
     ended: bool = False
+    fall_at: float | None = None  # receive time (s) of the monitor's fall finding
 
 
 class SessionRunner:
@@ -442,12 +444,14 @@ class SessionRunner:
             self._enter_outcome(detected, reason, "")
         return event
 
-    def _close_recorder(self) -> None:
+    def _close_recorder(self, final: dict | None = None) -> None:
         running, self._running = self._running, None
         if running is None:
+            if final is not None and self.current is not None:
+                stamp_closed_bag(self.current.bag_path, final)  # closed before its outcome (resume, quit)
             return
         self.link.remove_sink(self._on_message)
-        summary = running.recorder.close()
+        summary = running.recorder.close(final=final)
         if summary.error:
             self._emit(Fault("recorder", summary.error, running.info.trial_id))
 
@@ -456,9 +460,11 @@ class SessionRunner:
         info = self.current
         self.store.update_trial(info.trial_id, state="outcome", outcome=outcome.value,
                                 invalid_reason=reason if outcome is Outcome.INVALID else "", notes=note)
-        self._annotate("outcome", outcome=outcome.value, detected=self.detected.value if self.detected else None,
-                       reason=reason, note=note)
-        self._close_recorder()
+        running = self._running
+        tipping = running.recorder.elapsed_s(running.fall_at) if running and running.fall_at else None
+        record = outcome_record(outcome.value, self.detected.value if self.detected else None, reason, note, tipping)
+        self._annotate("outcome", **record)
+        self._close_recorder(record)
         self.state = protocol.record(self.state, outcome)
         event = self._emit(OutcomeRecorded(info, outcome, reason, note, self.state.level_index,
                                            self.state.attempt, self.state.concluded))
@@ -603,6 +609,8 @@ class SessionRunner:
                       record: bool = False) -> TrialEnded | None:
         if self._running is not running:
             return None
+        if finding.kind == "fall":
+            running.fall_at = finding.t
         self._annotate(f"{finding.kind}_detected", **{k: v for k, v in finding.detail.items()})
         return self._end_trial(detected, f"{finding.kind} ({', '.join(f'{k}={v}' for k, v in finding.detail.items())})",
                                record=record)
