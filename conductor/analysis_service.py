@@ -1,7 +1,8 @@
 """Analyses a stored session's recordings and keeps the results in the database, one run per analysis version.
 
-`analyze_session(store, id)` runs the analyzer over the session's successful and fall trials and stores
-per-trial and per-level rows (`conductor.session_analysis`); a failure is kept as a failed run with its message.
+`analyze_session(store, id)` runs the analyzer over the session's successful and fall trials, and its aborted
+and interrupted ones for their per-cycle values (never pooled into a level), and stores per-trial and per-level
+rows (`conductor.session_analysis`); a failure is kept as a failed run with its message.
 `start_background_analysis(id)` is what the runner/TUI call when a protocol concludes: it starts
 `i3sa analyze --session ID` as a separate process (the analysis is CPU-bound; the TUI stays responsive).
 """
@@ -21,7 +22,8 @@ from db.models import AnalysisRun, Session
 from db.store import Store
 from robot_config.paths import data_dir
 
-ANALYSED_OUTCOMES = ("success", "fall")
+ANALYSED_OUTCOMES = ("success", "fall")  # the trials a level and an export are made of
+INSPECTED_OUTCOMES = ("aborted", "interrupted")  # partial trials: their complete cycles, for inspection only
 BACKGROUND_NICE = 10  # the background analysis yields the CPU to the conductor, the recorder and a simulator
 
 
@@ -52,12 +54,17 @@ def analysis_version() -> str:
     return analysis.__version__
 
 
-def trial_inputs(session: Session) -> list[TrialInput]:
-    """The session's trials that have an outcome the analysis uses and a recording."""
+def trial_inputs(session: Session, outcomes: Sequence[str] = ANALYSED_OUTCOMES) -> list[TrialInput]:
+    """The session's trials with one of `outcomes` and a recording (default: the successful and fall trials)."""
     return [
         TrialInput(t.id, t.ratio, t.step_length, t.step_count, t.step_time, t.outcome, Path(t.bag_path))
-        for t in session.trials if t.outcome in ANALYSED_OUTCOMES and t.bag_path
+        for t in session.trials if t.outcome in outcomes and t.bag_path
     ]
+
+
+def analysis_inputs(session: Session) -> list[TrialInput]:
+    """The trials a session's analysis looks at: successes and falls, and partial trials for inspection."""
+    return trial_inputs(session, ANALYSED_OUTCOMES + INSPECTED_OUTCOMES)
 
 
 def robot_config_ref(session: Session) -> str:
@@ -85,10 +92,11 @@ def analyze_session(store: Store, session_id: str, *, analyzer: Analyzer | None 
     session = store.get_session(session_id)
     if session is None:
         raise AnalysisError(f"no session {session_id!r} (see `i3sa sessions`)")
-    trials = trial_inputs(session)
-    if not trials:
+    trials = analysis_inputs(session)
+    if not any(t.outcome in ANALYSED_OUTCOMES for t in trials):
         raise AnalysisError(f"session {session_id} has no successful or fall trial with a recording to analyse")
-    missing = [str(t.bag_path) for t in trials if not t.bag_path.exists()]
+    missing = [str(t.bag_path) for t in trials if t.outcome in ANALYSED_OUTCOMES and not t.bag_path.exists()]
+    trials = [t for t in trials if t.outcome in ANALYSED_OUTCOMES or t.bag_path.exists()]
     run = store.create_analysis_run(session_id, version or analysis_version())
     try:
         if missing:

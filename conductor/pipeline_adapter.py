@@ -1,14 +1,16 @@
 """The default analyzer of `conductor.analysis_service`: `analysis.pipeline` over a session's bags -> `SessionAnalysis`.
 
-The database is the authority on each trial's level and outcome (the operator enters the outcome after the
-bag was opened), so they override what the bag's custom data says. Trials run in parallel processes, one
-model load per worker; levels pool their successful trials with `analysis.pipeline.analyze_level`.
+The database is the authority on each trial's level and outcome (the operator's word), so they override what the
+bag says: the level through the bag's metadata, the outcome as the stated outcome of source `database`; the fall
+detector still cross-checks it (a warning, never an override). Trials run in parallel processes, one model load
+per worker; levels pool their successful trials with `analysis.levels.analyze_levels` (a fall aligned to the
+level's phases). Partial trials (aborted, interrupted) are analysed for their per-cycle values only: one whose
+recording cannot be analysed is kept with the reason as a warning instead of failing the session's analysis.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import math
 import os
 from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor
@@ -16,11 +18,17 @@ from functools import lru_cache
 
 import numpy as np
 
+from analysis.levels import analyze_levels
+from analysis.model import ModelError
 from analysis.names import TABLE2_KEYS
-from analysis.pipeline import AnalysisSettings, LevelResult, TrialResult, analyze_level, analyze_trial, load_model
+from analysis.outcomes import ABORTED, INTERRUPTED, SOURCE_DATABASE, StatedOutcome
+from analysis.pipeline import AnalysisSettings, LevelResult, TrialResult, analyze_trial, load_model
+from analysis.preprocess import PreprocessError
 from analysis.sources import read_source
 from analysis.sources.bag import BagTopics
 from conductor.session_analysis import Band, FallCurve, LevelAnalysis, SessionAnalysis, TrialAnalysis
+
+PARTIAL = (ABORTED, INTERRUPTED)
 
 
 @lru_cache(maxsize=4)
@@ -31,18 +39,27 @@ def _robot(config_ref: str):
     return loaded, load_model(loaded)
 
 
-def analyze_one(job: tuple) -> TrialResult:
-    """Analyse one bag (`(config_ref, path, ratio, step_length, outcome, settings)`) with the stored level/outcome."""
+def analyze_one(job: tuple) -> TrialResult | str:
+    """Analyse one bag (`(config_ref, path, ratio, step_length, outcome, settings)`) with the stored level/outcome.
+
+    A partial trial whose recording cannot be analysed gives the reason (a string) instead of raising.
+    """
     config_ref, path, ratio, step_length, outcome, settings = job
     loaded, model = _robot(config_ref)
-    trial = read_source(path, model.joint_names, BagTopics.from_config(loaded.config), settings.rate)
-    meta = {**trial.meta, "ratio": repr(ratio), "step_length": repr(step_length), "outcome": outcome}
-    return analyze_trial(dataclasses.replace(trial, meta=meta), loaded, model, settings)
+    try:
+        trial = read_source(path, model.joint_names, BagTopics.from_config(loaded.config), settings.rate)
+        meta = {**trial.meta, "ratio": repr(ratio), "step_length": repr(step_length)}
+        return analyze_trial(dataclasses.replace(trial, meta=meta), loaded, model, settings,
+                             StatedOutcome(outcome, SOURCE_DATABASE))
+    except (ValueError, ModelError, PreprocessError) as exc:  # SourceError is a ValueError
+        if outcome in PARTIAL:
+            return f"{outcome} trial not analysed: {exc}"
+        raise
 
 
 def run_trials(config_ref: str, trials: Sequence, settings: AnalysisSettings, workers: int | None = None
-               ) -> list[TrialResult]:
-    """Every trial's `TrialResult`, in order, in parallel processes when there are several."""
+               ) -> list[TrialResult | str]:
+    """Every trial's `TrialResult` (or a partial trial's reason it has none), in order, in parallel processes."""
     jobs = [(config_ref, str(t.bag_path), t.ratio, t.step_length, t.outcome, settings) for t in trials]
     workers = workers or len(os.sched_getaffinity(0))
     if workers <= 1 or len(jobs) <= 1:
@@ -59,19 +76,17 @@ def trial_analysis(trial_id: int, ratio: float, result: TrialResult) -> TrialAna
     """The stored shape of one trial's result."""
     per_cycle = {key: tuple(float(row[key]) for row in result.table2) for key in TABLE2_KEYS}
     return TrialAnalysis(trial_id, ratio, result.outcome, per_cycle, result.tipping_time,
-                         result.gait_events.as_dict())
+                         result.gait_events.as_dict(), result.detected_outcome, result.warnings)
 
 
-def fall_curve(trial_id: int, result: TrialResult) -> FallCurve | None:
-    """The fall trial's curves up to tipping; the tipping fraction is the last finite sample's s."""
-    if not result.fall_curves:
+def fall_curve(trial_id: int, level: LevelResult) -> FallCurve | None:
+    """The level's fall cycle as stored: its curves on its own `s` up to the tipping fraction, its Table II."""
+    cycle = level.fall_cycle
+    if cycle is None:
         return None
-    s = np.linspace(0.0, 1.0, 101)
-    finite = np.zeros(101, dtype=bool)
-    for values in result.fall_curves.values():
-        finite |= np.isfinite(np.asarray(values, dtype=float))
-    tipping = float(s[np.flatnonzero(finite)[-1]]) if finite.any() else math.nan
-    return FallCurve(trial_id, tipping, _tuple(s), {k: _tuple(v) for k, v in result.fall_curves.items()})
+    return FallCurve(trial_id, cycle.tipping, _tuple(cycle.s), {k: _tuple(v) for k, v in cycle.curves.items()},
+                     {k: float(v) for k, v in cycle.table2.items()}, cycle.tipping_time, cycle.table2_window,
+                     cycle.aligned_to)
 
 
 def level_analysis(ratio: float, step_length: float, level: LevelResult, fall_id: int | None) -> LevelAnalysis:
@@ -79,7 +94,7 @@ def level_analysis(ratio: float, step_length: float, level: LevelResult, fall_id
     table2 = {k: (v["mean"], v["sd"]) for k, v in level.table2.items() if k in TABLE2_KEYS}
     curves = {name: Band(_tuple(b.mean), _tuple(b.low), _tuple(b.high)) for name, b in level.bands.items()
               if np.isfinite(np.asarray(b.mean, dtype=float)).any()}
-    fall = fall_curve(fall_id, level.fall) if level.fall is not None and fall_id is not None else None
+    fall = fall_curve(fall_id, level) if fall_id is not None else None
     return LevelAnalysis(ratio, step_length, level.cycles, table2, curves, tuple(level.double_support), fall)
 
 
@@ -87,15 +102,15 @@ def analyze_trials(config_ref: str, trials: Sequence, settings: AnalysisSettings
                    workers: int | None = None) -> SessionAnalysis:
     """Analyse the session's trials (`analysis_service.TrialInput`s) and pool them per level."""
     results = run_trials(config_ref, trials, settings, workers)
-    stored = tuple(trial_analysis(t.trial_id, t.ratio, r) for t, r in zip(trials, results))
-    groups: dict[float, list[int]] = {}
-    for i, t in enumerate(trials):
-        groups.setdefault(round(t.ratio, 6), []).append(i)
+    stored = tuple(trial_analysis(t.trial_id, t.ratio, r) if isinstance(r, TrialResult)
+                   else TrialAnalysis(t.trial_id, t.ratio, t.outcome, {}, warnings=(r,))
+                   for t, r in zip(trials, results))
+    analysed = [(t, r) for t, r in zip(trials, results) if isinstance(r, TrialResult)]
+    by_result = {id(r): t for t, r in analysed}
     levels = []
-    for key in sorted(groups):
-        members = groups[key]
-        level = analyze_level([results[i] for i in members])
-        fall_id = next((trials[i].trial_id for i in members if results[i].outcome == "fall"), None)
-        first = trials[members[0]]
+    for level in analyze_levels([r for _, r in analysed]):
+        members = [by_result[id(r)] for _, r in analysed if r.source in level.trials]
+        first = min(members, key=lambda t: t.trial_id)
+        fall_id = by_result[id(level.fall)].trial_id if level.fall is not None else None
         levels.append(level_analysis(first.ratio, first.step_length, level, fall_id))
     return SessionAnalysis(stored, tuple(levels))

@@ -20,7 +20,11 @@ Curve = tuple[float, ...]
 
 @dataclass(frozen=True)
 class TrialAnalysis:
-    """One trial's results: Table II statistics per gait cycle (SI units) and, for a fall, its tipping time (s)."""
+    """One trial's results: Table II statistics per gait cycle (SI units) and, for a fall, its tipping time (s).
+
+    `detected_outcome` is the fall detector's view of the recording and `warnings` what the analysis noticed
+    (a stated outcome the detector contradicts; a partial trial that could not be analysed).
+    """
 
     trial_id: int
     ratio: float
@@ -28,6 +32,8 @@ class TrialAnalysis:
     per_cycle: Mapping[str, Sequence[float]]
     tipping_time: float | None = None
     gait_events: Mapping[str, Sequence[float]] = field(default_factory=dict)
+    detected_outcome: str = ""
+    warnings: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -41,12 +47,18 @@ class Band:
 
 @dataclass(frozen=True)
 class FallCurve:
-    """The fall trial's indicators over its last cycle up to the tipping point, on s = 0..tipping (cycle fraction)."""
+    """The fall trial's indicators over its last cycle up to the tipping point, on `s` (cycle fraction) from where
+    the cycle starts to `tipping`, aligned to the level's gait phases (`analysis.cycles`); `table2` holds its
+    Table II figures up to tipping (the fall's own entry), `tipping_time` the tipping time in the trial (s)."""
 
     trial_id: int
     tipping: float
     s: Curve
     indicators: Mapping[str, Curve]
+    table2: Mapping[str, float | None] = field(default_factory=dict)
+    tipping_time: float | None = None
+    table2_window: str = ""
+    aligned_to: str = ""
 
 
 @dataclass(frozen=True)
@@ -106,7 +118,9 @@ def result_rows(analysis: SessionAnalysis) -> list[dict]:
         n = max((len(v) for v in trial.per_cycle.values()), default=0)
         rows.append({"scope": SCOPE_TRIAL, "trial_id": trial.trial_id, "ratio": trial.ratio, "key": CYCLES_KEY,
                      "value": float(n), "data": {"outcome": trial.outcome, "tipping_time": trial.tipping_time,
-                                                 "gait_events": {k: list(v) for k, v in trial.gait_events.items()}}})
+                                                 "gait_events": {k: list(v) for k, v in trial.gait_events.items()},
+                                                 "detected_outcome": trial.detected_outcome,
+                                                 "warnings": list(trial.warnings)}})
         for key in TABLE2_KEYS:
             values = list(trial.per_cycle.get(key, ()))
             mean, sd = mean_sd(values)
@@ -132,7 +146,10 @@ def result_rows(analysis: SessionAnalysis) -> list[dict]:
             f = level.fall
             rows.append({"scope": SCOPE_LEVEL, "ratio": level.ratio, "trial_id": f.trial_id, "key": FALL_CURVES_KEY,
                          "value": f.tipping, "data": {"s": list(f.s),
-                                                      "indicators": {k: list(v) for k, v in f.indicators.items()}}})
+                                                      "indicators": {k: list(v) for k, v in f.indicators.items()},
+                                                      "table2": dict(f.table2), "tipping_time": f.tipping_time,
+                                                      "table2_window": f.table2_window,
+                                                      "aligned_to": f.aligned_to}})
     return [_json_safe(r) for r in rows]
 
 
@@ -179,7 +196,9 @@ def stored_levels(results: Iterable) -> list[LevelAnalysis]:
             row = rows[FALL_CURVES_KEY]
             doc = json.loads(row.data)
             fall = FallCurve(row.trial_id, row.value, _curve(doc["s"]),
-                             {k: _curve(v) for k, v in doc.get("indicators", {}).items()})
+                             {k: _curve(v) for k, v in doc.get("indicators", {}).items()},
+                             dict(doc.get("table2", {})), doc.get("tipping_time"), doc.get("table2_window", ""),
+                             doc.get("aligned_to", ""))
         levels.append(LevelAnalysis(
             ratio=ratio, step_length=float(meta.get("step_length", float("nan"))),
             cycles=int(cyc.value) if cyc is not None and cyc.value is not None else 0,
@@ -202,5 +221,6 @@ def stored_trials(results: Iterable) -> list[TrialAnalysis]:
                      for k in TABLE2_KEYS if k in rows}
         ratio = next(iter(rows.values())).ratio
         out.append(TrialAnalysis(trial_id, ratio, meta.get("outcome", ""), per_cycle, meta.get("tipping_time"),
-                                 meta.get("gait_events", {})))
+                                 meta.get("gait_events", {}), meta.get("detected_outcome", ""),
+                                 tuple(meta.get("warnings", ()))))
     return out

@@ -6,8 +6,10 @@ trials in order; fall trials included, see `index.yaml`):
   `cond_Y_run_Z_com.csv`, `cond_Y_run_Z_angularMomentum.csv`, `cond_Y_run_Z_gaitEvents.yaml`;
 - `condition_Y.yaml` (step_length, step_duration, step_amount/step_count, ...), `robot_info.yaml` + the model
   (`robot_info.urdf` or `.lua`), `index.yaml` (which trial each run is, its outcome and bag);
-- `pi/cond_Y_run_Z/<indicator>.yaml` (per gait cycle) and `pi/cond_Y/<indicator>.yaml` ([mean, sd]) from the
-  session's latest analysis;
+- `pi/cond_Y_run_Z/<indicator>.yaml` (per gait cycle; a fall run's last cycle up to tipping appended as
+  `fall_up_to_tipping`) and `pi/cond_Y/<indicator>.yaml` ([mean, sd] over the level's successful cycles) from
+  the session's latest analysis, without holes: a value that does not exist is left out and an empty file is
+  not written (a level without successful trials gets no level file);
 - `eb_hum_bench/robot.yaml`, the model, and `eb_hum_bench/cond_Y_run_Z/{pos,vel,acc,trq,ftl,ftr}.csv` +
   `gaitEvents.yaml`: the input layout of the EUROBENCH reference code (and of `i3sa analyze`).
 """
@@ -26,7 +28,7 @@ import yaml
 
 from analysis.gait_events import write_gait_events
 from analysis.names import TABLE2_KEYS
-from analysis.pi_export import pi_vector, write_pi
+from analysis.pi_export import level_pi, trial_pi_values, write_pi
 from analysis.pipeline import AnalysisSettings, load_model
 from conductor.analysis_service import robot_config_ref, trial_inputs
 from conductor.eurobench.csv_files import eurobench_tables, reference_tables
@@ -200,40 +202,46 @@ def export_session(store, session_text: str, out: Path, *, settings: AnalysisSet
                     progress(done, len(jobs))
     files += sum(counts)
 
-    version = None
+    version, tipping = None, {}
     run_row = latest_run(store.analysis_runs(session.id))
     if run_row is not None:
         version = run_row.version
         files += _write_pis(out, runs, run_row.results, condition_of)
+        tipping = {t.trial_id: t.tipping_time for t in stored_trials(run_row.results)}
     _yaml(out / "index.yaml", {
         "session": session.id, "robot": config.name, "operator": session.operator, "analysis_version": version,
         "runs": [{"condition": r.condition, "run": r.run, "trial_id": r.trial_id, "ratio": r.ratio,
-                  "outcome": r.outcome, "bag": str(next(t.bag_path for t in trials if t.trial_id == r.trial_id))}
+                  "outcome": r.outcome, "tipping_time": tipping.get(r.trial_id),
+                  "bag": str(next(t.bag_path for t in trials if t.trial_id == r.trial_id))}
                  for r in runs],
     })
     return Export(session.id, out, tuple(runs), version, files + 1)
 
 
 def _write_pis(out: Path, runs: list[ExportedRun], results, condition_of: dict[float, int]) -> int:
-    """One PI YAML per Table II indicator and trial (per-cycle vector) and per condition ([mean, sd])."""
+    """One PI YAML per Table II indicator and trial (per-cycle vector, a fall's last cycle up to tipping
+    appended) and per condition ([mean, sd]); files with nothing to hold are not written."""
     count = 0
     by_trial = {t.trial_id: t for t in stored_trials(results)}
+    levels = stored_levels(results)
+    falls = {lv.fall.trial_id: lv.fall.table2 for lv in levels if lv.fall is not None}
     for r in runs:
         stored = by_trial.get(r.trial_id)
         if stored is None:
             continue
         for key in TABLE2_KEYS:
-            values = stored.per_cycle.get(key, ())
-            write_pi(out / "pi" / f"cond_{r.condition}_run_{r.run}" / f"{key}.yaml",
-                     pi_vector(values, [f"cycle_{k + 1}" for k in range(len(values))]))
-            count += 1
-    for level in stored_levels(results):
+            doc = trial_pi_values(stored.per_cycle.get(key, ()), falls[r.trial_id].get(key)
+                                  if r.trial_id in falls else None)
+            if doc is not None:
+                write_pi(out / "pi" / f"cond_{r.condition}_run_{r.run}" / f"{key}.yaml", doc)
+                count += 1
+    for level in levels:
         cond = condition_of.get(round(level.ratio, 6))
-        if cond is None:
+        if cond is None or not level.cycles:
             continue
         for key, (mean, sd) in level.table2.items():
-            write_pi(out / "pi" / f"cond_{cond}" / f"{key}.yaml",
-                     pi_vector([float("nan") if mean is None else mean, float("nan") if sd is None else sd],
-                               ["mean", "sd"]))
-            count += 1
+            doc = level_pi(mean, sd)
+            if doc is not None:
+                write_pi(out / "pi" / f"cond_{cond}" / f"{key}.yaml", doc)
+                count += 1
     return count

@@ -1,7 +1,9 @@
 """Table I (the protocol as run) and Table II (the stability figures as measured), as Markdown and CSV text.
 
 Pure: built from `conductor.queries.LevelRow`s and `conductor.session_analysis.LevelAnalysis`es. Markdown uses
-the paper's units (cm, cm/s, 1/s); CSV keeps SI units (m, m/s, 1/s), `,`-separated, one row per level.
+the paper's units (cm, cm/s, 1/s); CSV keeps SI units (m, m/s, 1/s), `,`-separated, one row per level. A level
+with a fall has a second row, the fall trial's own entry: its figures up to the tipping point (the successful
+trials' statistics stay as they are); the CSV's `entry` column says which row is which.
 """
 
 from __future__ import annotations
@@ -56,37 +58,66 @@ def table1_csv(levels: Sequence[LevelRow]) -> str:
     return out.getvalue()
 
 
+def _fall_label(lv: LevelAnalysis) -> str:
+    tip = lv.fall.tipping_time
+    return "fall" + (f", tipping at {tip:.2f} s" if tip is not None and math.isfinite(tip) else "")
+
+
+def _has_fall_entry(lv: LevelAnalysis) -> bool:
+    return lv.fall is not None and any(v is not None and math.isfinite(v) for v in lv.fall.table2.values())
+
+
+def _md_cells(figures, digits_of) -> list[str]:
+    cells = []
+    for key in TABLE2_KEYS:
+        scale = PAPER_SCALE[TABLE2_LABELS[key][1]][0]
+        digits = digits_of(key)
+        mean, sd = figures.get(key, (None, None))
+        text = _cell(None if mean is None else mean * scale, digits)
+        if sd is not None and math.isfinite(sd) and text != "-":
+            text += f" ± {sd * scale:.{digits}f}"
+        cells.append(text)
+    return cells
+
+
 def table2_markdown(levels: Sequence[LevelAnalysis]) -> str:
-    """Table II as measured: mean ± SD over the gait cycles of each level's successful trials, paper units."""
+    """Table II as measured: mean ± SD over the gait cycles of each level's successful trials, paper units; a
+    fall trial's figures up to tipping as its level's own row."""
     heads = []
     for key in TABLE2_KEYS:
         label, unit = TABLE2_LABELS[key]
         heads.append(f"{label} ({PAPER_SCALE[unit][1]})")
     lines = ["Table II (as measured: mean ± SD over gait cycles)", "",
              "| step length (cm) | cycles | " + " | ".join(heads) + " |", "|---|---|" + "---|" * len(heads)]
+
+    def digits(key: str) -> int:
+        return 3 if TABLE2_LABELS[key][1] == "1/s" else 2
+
     for lv in levels:
-        cells = []
-        for key in TABLE2_KEYS:
-            scale = PAPER_SCALE[TABLE2_LABELS[key][1]][0]
-            digits = 3 if TABLE2_LABELS[key][1] == "1/s" else 2
-            mean, sd = lv.table2.get(key, (None, None))
-            text = _cell(None if mean is None else mean * scale, digits)
-            if sd is not None and math.isfinite(sd) and text != "-":
-                text += f" ± {sd * scale:.{digits}f}"
-            cells.append(text)
-        lines.append(f"| {step_cm(lv.step_length)} ({lv.ratio * 100:.0f} %) | {lv.cycles} | " + " | ".join(cells) + " |")
+        size = f"{step_cm(lv.step_length)} ({lv.ratio * 100:.0f} %)"
+        lines.append(f"| {size} | {lv.cycles} | " + " | ".join(_md_cells(lv.table2, digits)) + " |")
+        if _has_fall_entry(lv):
+            fall = {k: (v, None) for k, v in lv.fall.table2.items()}
+            lines.append(f"| {size} {_fall_label(lv)} | up to tipping | " + " | ".join(_md_cells(fall, digits)) + " |")
     return "\n".join(lines) + "\n"
 
 
 def table2_csv(levels: Sequence[LevelAnalysis]) -> str:
-    """Table II as CSV: per level ratio, step length, cycles and `<key>_mean`/`<key>_sd` in SI units."""
+    """Table II as CSV: per level ratio, step length, cycles and `<key>_mean`/`<key>_sd` in SI units; `entry` is
+    `successful` for the pooled row and `fall` for the fall trial's row (its values up to tipping, no SD)."""
     out = io.StringIO()
     writer = csv.writer(out, lineterminator="\n")
-    writer.writerow(["ratio", "step_length_m", "cycles", *[f"{k}_{s}" for k in TABLE2_KEYS for s in ("mean", "sd")]])
+    writer.writerow(["ratio", "step_length_m", "cycles", *[f"{k}_{s}" for k in TABLE2_KEYS for s in ("mean", "sd")],
+                     "entry", "tipping_time_s"])
     for lv in levels:
         row = [f"{lv.ratio:.4f}", f"{lv.step_length:.6f}", lv.cycles]
         for key in TABLE2_KEYS:
             mean, sd = lv.table2.get(key, (None, None))
             row += [_si(mean), _si(sd)]
-        writer.writerow(row)
+        writer.writerow([*row, "successful", ""])
+        if _has_fall_entry(lv):
+            fall = [f"{lv.ratio:.4f}", f"{lv.step_length:.6f}", 0]
+            for key in TABLE2_KEYS:
+                fall += [_si(lv.fall.table2.get(key)), ""]
+            writer.writerow([*fall, "fall", _si(lv.fall.tipping_time)])
     return out.getvalue()
