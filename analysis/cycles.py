@@ -1,4 +1,4 @@
-"""Complete gait cycles TO_R(n)..TO_R(n+1), their time normalisation, and the fall trial's tipping time.
+"""Complete gait cycles TO_R(n)..TO_R(n+1), their time normalisation, and the fall cycle aligned to their phases.
 
 A cycle runs from a right toe-off to the next one: SS-L (right swing), DS after right touch-down, SS-R,
 DS after left touch-down (indicators.md §11). Cropping (§2): the initial and final double support lie outside
