@@ -13,7 +13,7 @@ T = np.arange(0.0, 8.0, 1.0 / RATE)
 
 
 def tilt_of(onset: float | None, rate: float = 0.5, sway_deg: float = 2.0, top: float | None = None) -> np.ndarray:
-    """A walking tilt (1 Hz sway of `sway_deg`, never below 0) that, from `onset`, rotates at `rate` rad/s up to `top`."""
+    """A walking tilt (1 Hz sway of `sway_deg`, >= 0) that, from `onset`, rotates at `rate` rad/s up to `top`."""
     sway = np.radians(sway_deg) * 0.5 * (1 - np.cos(2 * np.pi * T))
     if onset is None:
         return sway
