@@ -12,6 +12,7 @@ import sys
 
 from conductor.analysis_service import AnalysisError, analyze_session
 from conductor.queries import resolve_session_id
+from conductor.session_analysis import stored_trials
 from db.store import Store
 
 
@@ -53,6 +54,8 @@ def run(args: argparse.Namespace, other=None) -> int:
     try:
         session_id = resolve_session_id((s.id for s in store.list_sessions()), args.session)
         run_ = analyze_session(store, session_id)
+        stored = next(r for r in store.analysis_runs(session_id) if r.id == run_.id)
+        warnings = [f"trial {t.trial_id}: {w}" for t in stored_trials(stored.results) for w in t.warnings]
     except (AnalysisError, LookupError) as exc:
         print(f"i3sa analyze: {exc}", file=sys.stderr)
         return 2
@@ -61,5 +64,7 @@ def run(args: argparse.Namespace, other=None) -> int:
         return 1
     finally:
         store.close()
+    for warning in warnings:  # the fall detector contradicting an outcome, partial trials not analysed
+        print(f"i3sa analyze: warning: {warning}", file=sys.stderr)
     print(f"session {session_id}: analysis run #{run_.id} (version {run_.version}) {run_.status}: {run_.message}")
     return 0
