@@ -9,8 +9,11 @@ from pathlib import Path
 import pytest
 
 REPO = Path(__file__).resolve().parent.parent
-# ../shared beside the checkout; $I3SA_SHARED_DIR names it for a checkout elsewhere (a git worktree).
-SHARED_DATA = Path(os.environ.get("I3SA_SHARED_DIR") or REPO.parent / "shared") / "data" / "eb_hum_bench"
+# ../shared beside the checkout, or two levels up for a git worktree; $I3SA_SHARED_DIR names it elsewhere.
+_SHARED_DIRS = [Path(os.environ["I3SA_SHARED_DIR"])] if os.environ.get("I3SA_SHARED_DIR") else \
+    [REPO.parent / "shared", REPO.parent.parent / "shared"]
+SHARED_DATA = next((d / "data" / "eb_hum_bench" for d in _SHARED_DIRS if (d / "data" / "eb_hum_bench").is_dir()),
+                   _SHARED_DIRS[0] / "data" / "eb_hum_bench")
 
 # One DDS domain per test run, localhost only, so parallel runs and other machines never cross-talk.
 os.environ.setdefault("ROS_DOMAIN_ID", str(random.Random(os.getpid()).randint(1, 100)))

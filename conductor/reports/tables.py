@@ -1,7 +1,9 @@
 """Table I (the protocol as run) and Table II (the stability figures as measured), as Markdown and CSV text.
 
 Pure: built from `conductor.queries.LevelRow`s and `conductor.session_analysis.LevelAnalysis`es. Markdown uses
-the paper's units (cm, cm/s, 1/s); CSV keeps SI units (m, m/s, 1/s), `,`-separated, one row per level.
+the paper's units (cm, cm/s, 1/s); CSV keeps SI units (m, m/s, 1/s), `,`-separated, one row per level. A level
+with a fall has a second row, the fall trial's own entry: its figures up to the tipping point (the successful
+trials' statistics stay as they are); the CSV's `entry` column says which row is which.
 """
 
 from __future__ import annotations
@@ -53,8 +55,27 @@ def table1_csv(levels: Sequence[LevelRow]) -> str:
     return out.getvalue()
 
 
+def _fall_label(lv: LevelAnalysis) -> str:
+    tip = lv.fall.tipping_time
+    return "fall" + (f", tipping at {fixed(tip, 2)} s" if tip is not None and math.isfinite(tip) else "")
+
+
+def _has_fall_entry(lv: LevelAnalysis) -> bool:
+    return lv.fall is not None and any(v is not None and math.isfinite(v) for v in lv.fall.table2.values())
+
+
+def _md_cells(figures) -> list[str]:
+    cells = []
+    for key in TABLE2_KEYS:
+        _unit, scale, digits = paper_unit(key)
+        mean, sd = figures.get(key, (None, None))
+        cells.append(_cell(mean, sd, scale, digits))
+    return cells
+
+
 def table2_markdown(levels: Sequence[LevelAnalysis]) -> str:
-    """Table II as measured: mean ± SD over the gait cycles of each level's successful trials, paper units.
+    """Table II as measured: mean ± SD over the gait cycles of each level's successful trials, paper units; a
+    fall trial's figures up to tipping as its level's own row.
 
     Each column's unit is in its header; an SD keeps two significant figures (its mean the same decimals), and
     footnotes say what the distances' sign and d/dt d_BF mean.
@@ -63,27 +84,32 @@ def table2_markdown(levels: Sequence[LevelAnalysis]) -> str:
     lines = ["Table II (as measured: mean ± SD over the gait cycles of the successful trials)", "",
              "| step length (cm) | cycles | " + " | ".join(heads) + " |", "|---|---|" + "---|" * len(heads)]
     for lv in levels:
-        cells = []
-        for key in TABLE2_KEYS:
-            _unit, scale, digits = paper_unit(key)
-            mean, sd = lv.table2.get(key, (None, None))
-            cells.append(_cell(mean, sd, scale, digits))
-        lines.append(f"| {step_cm(lv.step_length)} ({fixed(lv.ratio * 100, 0)} %) | {lv.cycles} | "
-                     + " | ".join(cells) + " |")
+        size = f"{step_cm(lv.step_length)} ({fixed(lv.ratio * 100, 0)} %)"
+        lines.append(f"| {size} | {lv.cycles} | " + " | ".join(_md_cells(lv.table2)) + " |")
+        if _has_fall_entry(lv):
+            fall = {k: (v, None) for k, v in lv.fall.table2.items()}
+            lines.append(f"| {size} {_fall_label(lv)} | up to tipping | " + " | ".join(_md_cells(fall)) + " |")
     lines += ["", f"d_BP, d_BC, d_BF: {DISTANCE_NOTE}", "", dd_bf_note(), "",
               "AM: centroidal angular momentum divided by m l² (m: the robot's configured mass, l: its leg length)."]
     return "\n".join(lines) + "\n"
 
 
 def table2_csv(levels: Sequence[LevelAnalysis]) -> str:
-    """Table II as CSV: per level ratio, step length, cycles and `<key>_mean`/`<key>_sd` in SI units."""
+    """Table II as CSV: per level ratio, step length, cycles and `<key>_mean`/`<key>_sd` in SI units; `entry` is
+    `successful` for the pooled row and `fall` for the fall trial's row (its values up to tipping, no SD)."""
     out = io.StringIO()
     writer = csv.writer(out, lineterminator="\n")
-    writer.writerow(["ratio", "step_length_m", "cycles", *[f"{k}_{s}" for k in TABLE2_KEYS for s in ("mean", "sd")]])
+    writer.writerow(["ratio", "step_length_m", "cycles", *[f"{k}_{s}" for k in TABLE2_KEYS for s in ("mean", "sd")],
+                     "entry", "tipping_time_s"])
     for lv in levels:
         row = [f"{lv.ratio:.4f}", f"{lv.step_length:.6f}", lv.cycles]
         for key in TABLE2_KEYS:
             mean, sd = lv.table2.get(key, (None, None))
             row += [_si(mean), _si(sd)]
-        writer.writerow(row)
+        writer.writerow([*row, "successful", ""])
+        if _has_fall_entry(lv):
+            fall = [f"{lv.ratio:.4f}", f"{lv.step_length:.6f}", 0]
+            for key in TABLE2_KEYS:
+                fall += [_si(lv.fall.table2.get(key)), ""]
+            writer.writerow([*fall, "fall", _si(lv.fall.tipping_time)])
     return out.getvalue()
