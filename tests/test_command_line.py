@@ -75,9 +75,9 @@ def test_headless_trial_lines_on_out_faults_and_stops_on_warn(tmp_path: Path, da
         runner.close()
     trial_lines = [line for line in out if line.startswith("trial ")]
     assert len(trial_lines) == 3 and all(": aborted" in line for line in trial_lines)
-    assert not [line for line in out if line.startswith(("fault", "stop sent", "giving up"))]
+    assert not [line for line in out if line.startswith(("fault", "stop ", "giving up"))]
     assert any(line.startswith("fault ") for line in warn)
-    assert any(line.startswith("stop sent") for line in warn)
+    assert any(line.startswith("stop confirmed by the robot (command failed)") for line in warn)
     assert any(line.startswith("giving up: 3 trials") for line in warn)
 
 
