@@ -23,6 +23,37 @@ from analysis.names import TABLE2_KEYS, TABLE2_LABELS, paper_unit
 from analysis.outcomes import STATED
 from analysis.progress import Progress
 
+MAX_RATE_HZ = 10_000.0
+MAX_THRESHOLD_N = 10_000.0
+
+
+def _bounded(name: str, low: float, high: float, *, low_open: bool = True, allow_zero: bool = False):
+    """An argparse type: a finite number in (low, high] (or [low, high]), 0 too when `allow_zero`."""
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+        if allow_zero and value == 0:
+            return value
+        above = value > low if low_open else value >= low
+        if not (math.isfinite(value) and above and value <= high):
+            bracket = "(" if low_open else "["
+            extra = " or 0" if allow_zero else ""
+            raise argparse.ArgumentTypeError(f"expected {name} in {bracket}{low:g}, {high:g}]{extra}, got {text}")
+        return value
+    return parse
+
+
+def _workers(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number of processes, got {text!r}") from None
+    if not 1 <= value <= 256:
+        raise argparse.ArgumentTypeError(f"expected 1..256 processes, got {value}")
+    return value
+
 
 def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     """Register the `analyze` subcommand."""
@@ -33,20 +64,23 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     parser.add_argument("--model", metavar="FILE", help="model file (URDF or RBDL Lua) overriding the config's")
     parser.add_argument("--json", action="store_true", help="print one JSON object with `trials` and `levels`")
     parser.add_argument("--out", metavar="DIR", help="write EUROBENCH PI YAML files and curves CSV here")
-    parser.add_argument("--ratio", type=float, help="level ratio of sources that do not carry one (CSV folders)")
-    parser.add_argument("--rate", type=float, default=200.0,
-                        help="resample bags to this rate in Hz (default 200; 0 keeps the wrench stamps)")
+    parser.add_argument("--ratio", type=_bounded("a step-length ratio", 0.0, 2.0),
+                        help="level ratio of sources that do not carry one (CSV folders), in (0, 2]")
+    parser.add_argument("--rate", type=_bounded("a rate in Hz", 1.0, MAX_RATE_HZ, low_open=False, allow_zero=True),
+                        default=200.0, help="resample bags to this rate in Hz (default 200, at most 10000; "
+                        "0 keeps the wrench stamps)")
     parser.add_argument("--recorded-events", action="store_true",
                         help="use the recording's gaitEvents.yaml instead of detecting contacts at 10 N")
-    parser.add_argument("--contact-threshold", type=float, default=10.0, metavar="N",
-                        help="normal force (N) above which a foot is in contact (default 10, the paper's)")
+    parser.add_argument("--contact-threshold", type=_bounded("a force in N", 0.0, MAX_THRESHOLD_N), default=10.0,
+                        metavar="N", help="normal force (N) above which a foot is in contact (default 10, the "
+                        "paper's; at most 10000)")
     parser.add_argument("--derive-velocities", action="store_true",
                         help="differentiate the positions instead of using recorded velocities (see AnalysisSettings)")
     parser.add_argument("--cp-variant", choices=("V1", "V2"), default="V2", help="capture point: textbook (V1) or I3SA's (V2)")
     parser.add_argument("--outcome", action="append", default=[], metavar="PATH=OUTCOME",
                         help=f"state a recording's outcome ({'|'.join(STATED)}); overrides the recording's own; "
                              "repeat for several")
-    parser.add_argument("--workers", type=int, help="parallel processes (default: all usable cores)")
+    parser.add_argument("--workers", type=_workers, help="parallel processes (default: all usable cores)")
     parser.set_defaults(func=run)
     return parser
 
@@ -201,6 +235,9 @@ def run(args: argparse.Namespace) -> int:
     except (SourceError, ModelError, PreprocessError, ValueError, FileNotFoundError) as exc:
         print(f"i3sa analyze: {exc}", file=sys.stderr)
         return 2
+    for r in trials:
+        for warning in r.warnings:
+            print(f"i3sa analyze: warning: {r.source}: {warning}", file=sys.stderr)
     if args.out:
         export(args.out, trials, levels)
     warnings = all_warnings(levels)

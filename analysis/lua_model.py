@@ -63,20 +63,32 @@ def _to_python(value: Any) -> Any:
     return value
 
 
+LUA_MAX_MEMORY = 256 << 20
+LUA_MAX_INSTRUCTIONS = 200_000_000
+# A model file is data: it gets no files, processes, modules or debug access, and bounded memory and time.
+LUA_SANDBOX = f"""
+debug.sethook(function() error("the model ran more than {LUA_MAX_INSTRUCTIONS} Lua instructions") end, "",
+              {LUA_MAX_INSTRUCTIONS})
+os, io, package, require, dofile, loadfile, debug = nil, nil, nil, nil, nil, nil, nil
+"""
+
+
 def evaluate_lua_model(path: str | Path) -> dict:
-    """Run the Lua file and return its model table (the returned value, or the global `model`) as Python data."""
+    """Run the Lua file (sandboxed: no os/io/modules, bounded memory and instructions) and return its model table
+    (the returned value, or the global `model`) as Python data."""
     import lupa
 
     path = Path(path)
     try:
-        text = path.read_text()
-    except OSError as exc:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
         raise LuaModelError(f"{path}: cannot read the Lua model ({exc})") from exc
-    lua = lupa.LuaRuntime(unpack_returned_tuples=True)
+    lua = lupa.LuaRuntime(unpack_returned_tuples=True, max_memory=LUA_MAX_MEMORY)
     try:
+        lua.execute(LUA_SANDBOX)
         result = lua.execute(text)
     except lupa.LuaError as exc:
-        raise LuaModelError(f"{path}: Lua error: {exc}") from exc
+        raise LuaModelError(f"{path}: Lua error: {str(exc).splitlines()[0] if str(exc) else type(exc).__name__}") from exc
     if result is None:
         result = lua.globals().model
     data = _to_python(result)

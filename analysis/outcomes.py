@@ -140,8 +140,9 @@ def stated_in_recording(meta: Mapping[str, str]) -> tuple[StatedOutcome | None, 
     from_meta = _stated(meta, SOURCE_INDEX if csv else SOURCE_CUSTOM_DATA)
     warnings = []
     if from_event and from_meta and from_event.outcome != from_meta.outcome:
-        warnings.append(f"the bag's outcome event says {from_event.outcome}, its metadata (custom data) says "
-                        f"{from_meta.outcome}: the event wins")
+        where = "index.yaml" if csv else "metadata.yaml"
+        warnings.append(f"{where} says outcome = {from_meta.outcome!r} but the recording's outcome event says "
+                        f"{from_event.outcome!r}: the event wins (metadata edited after recording?)")
     return from_event or from_meta, tuple(warnings)
 
 

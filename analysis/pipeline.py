@@ -7,6 +7,9 @@ events at 10 N (or takes the recording's own gaitEvents.yaml when asked), comput
 `analysis.fall_detection` cross-checks it), and a fall trial gets its tipping time and its last cycle up to it.
 `analysis.levels.analyze_level` pools the cycles of a level's successful trials. `analyze_paths` does it all for
 many recordings in parallel processes (one model load per worker).
+A recording is refused when neither foot ever touches the ground; gait cycles overlapping a gap in the data are
+not used, and what is doubtful (gaps, a foot never in contact, no complete gait cycle, edited metadata) is in
+`TrialResult.warnings` (`analysis.recording_checks`).
 """
 
 from __future__ import annotations
@@ -23,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from analysis import aggregate as agg
-from analysis.cycles import SAMPLES, fall_window, gait_cycles, layout_of, normalise, phase_times
+from analysis.cycles import SAMPLES, Cycle, fall_window, gait_cycles, layout_of, normalise, phase_times
 from analysis.events import CONTACT_THRESHOLD, MIN_DURATION, ContactEvents, contacts_from_masks, detect_contacts
 from analysis.fall_detection import (LEAN_DEG, FallFinding, FallThresholds, base_tilt, detect_fall, ends_at_rest,
                                      largest_lean_onset)
@@ -34,6 +37,7 @@ from analysis.model import ModelError, RobotModel, eb_hum_bench_soles, robot_mod
 from analysis.outcomes import (FALL, SOURCE_USER, SUCCESS, DetectedOutcome, StatedOutcome, decide,
                                detected_outcome, stated_in_recording)
 from analysis.preprocess import imu_mounting, preprocess, reference_lambda
+from analysis.recording_checks import contact_problems, overlaps
 from analysis.results import FallCycle, FallSegment, LevelResult, TrialResult, level_key
 from analysis.sources import is_csv_folder, read_source
 from analysis.sources.bag import BagTopics
@@ -184,6 +188,7 @@ class PreparedTrial:
     full: TrialData
     events: ContactEvents
     csv: bool
+    warnings: tuple[str, ...] = ()
 
 
 def prepare_trial(source: str | Path | TrialData, robot_config, model: RobotModel,
@@ -197,12 +202,16 @@ def prepare_trial(source: str | Path | TrialData, robot_config, model: RobotMode
         trial = read_source(source, model.joint_names, BagTopics.from_config(config, extras=False), settings.rate)
     if settings.derive_velocities:
         trial = dataclasses.replace(trial, v=None, a=None)
+    refusal, contact_notes = contact_problems(str(trial.source), trial.left.force[:, 2], trial.right.force[:, 2],
+                                              settings.threshold)
+    if refusal and not settings.recorded_events:
+        raise ValueError(refusal)
     events = _contacts(trial, settings)
     mounting = None
     if trial.imu is not None and not trial.has_base_pose:
         mounting = imu_mounting(model, config.topics.imu.frame, config.model.base_frame)
     full = preprocess(model, trial, events.left, events.right, torques=False, imu_mounting=mounting)
-    return PreparedTrial(trial, full, events, csv)
+    return PreparedTrial(trial, full, events, csv, (*trial.warnings, *contact_notes))
 
 
 def analyze_trial(source: str | Path | TrialData, robot_config, model: RobotModel,
@@ -221,8 +230,8 @@ def analyze_trial(source: str | Path | TrialData, robot_config, model: RobotMode
     )
     ind = compute_indicators(model, full, events.left, events.right, ind_config)
     series = agg.indicator_series(ind)
-    cycles = gait_cycles(events)
     t = full.t
+    cycles, cycle_notes = _usable_cycles(gait_cycles(events), t, trial.gaps)
     curves = {name: np.stack([normalise(t, s, c.start, c.stop) for c in cycles]) if cycles else np.zeros((0, SAMPLES))
               for name, s in series.items()}
     meta = dict(trial.meta)
@@ -231,7 +240,10 @@ def analyze_trial(source: str | Path | TrialData, robot_config, model: RobotMode
     finding, detected, walk_start = detect(t, full.q, events, ind.d_bc, len(cycles), meta, thresholds)
     recorded, notes = stated_in_recording(meta)
     verdict = decide(stated or recorded, detected, () if stated else notes)
-    warnings = list(verdict.warnings)
+    warnings = [*prepared.warnings, *cycle_notes, *verdict.warnings]
+    if not cycles and verdict.outcome != FALL:  # a fall's figures come from its fall cycle
+        warnings.append("no complete gait cycle (TO_R to the next TO_R, first and last half-steps cropped): "
+                        "no Table II figures for this recording")
     tipping, segment = None, None
     if verdict.outcome == FALL:
         tipping = finding.tipping_time if finding.fell else largest_lean_onset(t, base_tilt(full.q[:, 3:7]),
@@ -250,6 +262,15 @@ def analyze_trial(source: str | Path | TrialData, robot_config, model: RobotMode
         outcome_source=verdict.source, detected_outcome=detected.outcome, fall_detail=finding.detail,
         warnings=tuple(warnings), phase_times=times, fall_segment=segment,
     )
+
+
+def _usable_cycles(cycles: list[Cycle], t: np.ndarray, gaps) -> tuple[list[Cycle], list[str]]:
+    """(the cycles clear of every gap, a warning when some were dropped for a gap)."""
+    kept = [c for c in cycles if not overlaps((float(t[c.start]), float(t[c.stop])), gaps)]
+    notes = []
+    if len(kept) < len(cycles):
+        notes.append(f"{len(cycles) - len(kept)} of {len(cycles)} gait cycles overlap a gap and are not used")
+    return kept, notes
 
 
 @lru_cache(maxsize=4)

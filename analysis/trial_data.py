@@ -54,6 +54,8 @@ class TrialData:
     meta: dict[str, str] = field(default_factory=dict)
     gait_events: GaitEvents | None = None  # events shipped with the recording (e.g. gaitEvents.yaml)
     extras: dict[str, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)  # topic -> (t, values), as recorded
+    gaps: tuple[tuple[float, float], ...] = ()  # (start, end) s of stretches without samples (interpolated over)
+    warnings: tuple[str, ...] = ()  # what the reader found doubtful (gaps, metadata edited after recording)
 
     @property
     def n(self) -> int:

@@ -12,6 +12,8 @@ decompresses them, and `metadata.yaml` stays that of an uncompressed rosbag2 bag
 from __future__ import annotations
 
 import os
+import struct
+import zlib
 from functools import lru_cache
 
 from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
@@ -32,6 +34,8 @@ def default_compression() -> str:
         raise ValueError(f"${COMPRESSION_ENV}={value!r}: expected one of {', '.join(COMPRESSIONS)}")
     return value
 
+CHUNK_CRC_OFFSET = 1 + 8 + 8 + 8 + 8  # opcode, record length, message start/end time, uncompressed size
+
 
 @lru_cache(maxsize=1)
 def typestore() -> Typestore:
@@ -40,7 +44,21 @@ def typestore() -> Typestore:
 
 
 class FlushingMcapWriter(McapWriter):
-    """rosbags' MCAP storage plus `flush_chunk()`; the 1 MiB size cap of a chunk stays as an upper bound."""
+    """rosbags' MCAP storage plus `flush_chunk()`; the 1 MiB size cap of a chunk stays as an upper bound.
+
+    Every chunk also gets its CRC-32 (rosbags writes 0, "not computed"), so that a reader or the crash recovery
+    can tell a damaged chunk from a good one.
+    """
+
+    def close_chunk(self) -> None:
+        """rosbags' `close_chunk`, then the chunk record's uncompressed CRC-32 written in place."""
+        data = self.chunk.bio.getvalue()
+        start = self.bio.tell()
+        super().close_chunk()
+        end = self.bio.tell()
+        self.bio.seek(start + CHUNK_CRC_OFFSET)
+        self.bio.write(struct.pack("<I", zlib.crc32(data)))
+        self.bio.seek(end)
 
     def flush_chunk(self, *, sync: bool = True) -> bool:
         """Write the pending chunk (if it holds any message) to disk; True when one was written."""

@@ -10,6 +10,7 @@ from collections.abc import Sequence
 
 from conductor import log_setup
 from conductor.commands.extras import require_ros
+from db.errors import DatabaseUnavailable
 from robot_config import ConfigError
 
 COMMANDS = (
@@ -70,7 +71,7 @@ def _sim_args(argv: list[str]) -> tuple[list[str], list[str]] | None:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of the console script; returns the exit status (2 for bad input)."""
+    """Entry point of the console script; returns the exit status (2 for bad input or a database that cannot serve)."""
     argv = list(sys.argv[1:] if argv is None else argv)
     parser = build_parser()
     sim = _sim_args(argv)
@@ -89,6 +90,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         return int(args.func(args) or 0)
     except ConfigError as exc:
         print(f"i3sa: bad robot config\n{exc}", file=sys.stderr)
+        return 2
+    except DatabaseUnavailable as exc:
+        command = " ".join(str(part) for part in (args.command, getattr(args, "action", None)) if part)
+        print(f"i3sa {command}: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         return 130

@@ -4,7 +4,9 @@ A bag the conductor did not close has no metadata.yaml and an MCAP file without 
 original directory is renamed `<bag>.broken` (kept as evidence) and a proper bag is written in its place from
 every record the `mcap` stream reader can read before the cut (only whole chunks, so at most the last flush
 period is lost; zstd-compressed chunks are read like plain ones, and the rebuilt bag is compressed as new bags
-are). Its custom data comes back from the `recording_started` annotation at the start of the bag.
+are). Each chunk's CRC-32 is checked (the recorder writes them): a damaged chunk is skipped and counted
+(`RecoveredBag.corrupt_chunks`, the `bag_recovered` event, the bag's `recovered_corrupt_chunks`), never copied
+into the rebuilt bag. Its custom data comes back from the `recording_started` annotation at the start of the bag.
 The bag's trial, if the database knows it and it was still recording, is marked `interrupted` (a trial that had
 ended keeps its detected outcome for the operator to confirm). The rebuilt bag carries its outcome like a closed
 one: the outcome the database already holds, else the one its own `outcome` event gives, else `interrupted`, in
@@ -21,9 +23,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from mcap.exceptions import McapError
-from mcap.records import Channel, Footer, Message, Schema
-from mcap.stream_reader import StreamReader
+from mcap.records import Channel, Chunk, Footer, Message, Schema
+from mcap.stream_reader import StreamReader, breakup_chunk
 from rosbags.rosbag2.metadata import parse_qos
+from zstandard import ZstdError
 
 from analysis.outcomes import INTERRUPTED, OUTCOME_EVENT, custom_data_of, outcome_record
 from conductor.bag_writer import FlushingWriter, typestore
@@ -43,6 +46,7 @@ class RecoveredBag:
     end_ns: int
     truncated: bool
     trial_id: int | None = None
+    corrupt_chunks: int = 0
 
 
 def _mcap_file(bag: Path) -> Path | None:
@@ -81,26 +85,53 @@ def find_unclosed_bags(data_dir: Path) -> list[Path]:
     return sorted(found)
 
 
+@dataclass
+class CompleteRecords:
+    """What an MCAP file holds in whole, undamaged records."""
+
+    schemas: dict[int, Schema]
+    channels: dict[int, Channel]
+    messages: list[Message]
+    truncated: bool = True
+    corrupt_chunks: int = 0
+
+
 def read_complete_records(mcap_file: Path) -> tuple[dict[int, Schema], dict[int, Channel], list[Message], bool]:
-    """Schemas, channels and messages of every complete record; the flag says whether the file was cut short."""
-    schemas: dict[int, Schema] = {}
-    channels: dict[int, Channel] = {}
-    messages: list[Message] = []
-    truncated = True
+    """Schemas, channels and messages of every complete, undamaged record; the flag says whether the file was cut."""
+    found = scan_records(mcap_file)
+    return found.schemas, found.channels, found.messages, found.truncated
+
+
+def scan_records(mcap_file: Path) -> CompleteRecords:
+    """Every complete record, chunk by chunk; a chunk whose CRC or contents do not check is skipped and counted."""
+    found = CompleteRecords({}, {}, [])
     with mcap_file.open("rb") as fh:
         try:
-            for record in StreamReader(fh, validate_crcs=False).records:
-                if isinstance(record, Schema):
-                    schemas[record.id] = record
-                elif isinstance(record, Channel):
-                    channels[record.id] = record
-                elif isinstance(record, Message):
-                    messages.append(record)
-                elif isinstance(record, Footer):
-                    truncated = False
-        except (McapError, EOFError, struct.error, ValueError):
-            truncated = True
-    return schemas, channels, messages, truncated
+            for record in StreamReader(fh, emit_chunks=True).records:
+                if isinstance(record, Chunk):
+                    try:
+                        inner = breakup_chunk(record, validate_crc=True)
+                    except (McapError, ZstdError, EOFError, struct.error, ValueError, UnicodeDecodeError):
+                        found.corrupt_chunks += 1
+                        continue
+                    for item in inner:
+                        _keep(found, item)
+                else:
+                    _keep(found, record)
+        except (McapError, EOFError, struct.error, ValueError, UnicodeDecodeError):
+            found.truncated = True
+    return found
+
+
+def _keep(found: CompleteRecords, record) -> None:
+    if isinstance(record, Schema):
+        found.schemas[record.id] = record
+    elif isinstance(record, Channel):
+        found.channels[record.id] = record
+    elif isinstance(record, Message):
+        found.messages.append(record)
+    elif isinstance(record, Footer):
+        found.truncated = False
 
 
 def _annotations(channels: dict[int, Channel], messages: list[Message]) -> list[dict]:
@@ -149,7 +180,8 @@ def recover_bag(bag: Path, final: dict | None = None, settled: bool = True) -> R
     mcap_file = _mcap_file(broken)
     if mcap_file is None:
         raise FileNotFoundError(f"{broken}: no .mcap file to recover")
-    schemas, channels, messages, truncated = read_complete_records(mcap_file)
+    found = scan_records(mcap_file)
+    schemas, channels, messages = found.schemas, found.channels, found.messages
     annotations = _annotations(channels, messages)
     own = [a for a in annotations if a.get("kind") == OUTCOME_EVENT]
     if final is None:
@@ -159,6 +191,7 @@ def recover_bag(bag: Path, final: dict | None = None, settled: bool = True) -> R
     for key, value in {**_custom_data(annotations), **custom_data_of(final)}.items():
         writer.set_custom_data(key, value)
     writer.set_custom_data("recovered_from", str(broken))
+    writer.set_custom_data("recovered_corrupt_chunks", str(found.corrupt_chunks))
     writer.open()
     connections = {}
     for cid, channel in sorted(channels.items()):
@@ -184,7 +217,7 @@ def recover_bag(bag: Path, final: dict | None = None, settled: bool = True) -> R
         writer.write(events, end_ns + 1, encode_string(payload))
         counts[EVENTS_TOPIC] = counts.get(EVENTS_TOPIC, 0) + 1
     writer.close()
-    return RecoveredBag(bag, broken, counts, end_ns, truncated)
+    return RecoveredBag(bag, broken, counts, end_ns, found.truncated, corrupt_chunks=found.corrupt_chunks)
 
 
 def _database_outcome(trial) -> tuple[dict | None, bool]:
@@ -212,6 +245,6 @@ def recover_all(data_dir: Path, store=None) -> list[RecoveredBag]:
                                    detected_outcome=trial.detected_outcome or "interrupted")
             store.add_event(trial.session_id, "bag_recovered", {
                 "bag": str(bag), "broken": str(result.broken_path), "counts": result.counts,
-                "truncated": result.truncated}, trial_id=trial.id)
+                "truncated": result.truncated, "corrupt_chunks": result.corrupt_chunks}, trial_id=trial.id)
         results.append(result)
     return results

@@ -50,6 +50,7 @@ from pathlib import Path
 from analysis.outcomes import outcome_record
 from conductor import protocol
 from conductor.bag_writer import typestore
+from conductor.config_change import check_resume_config
 from conductor.live_metrics import foot_cop, support_margin, tilt_deg
 from conductor.liveness import GapSummary, summarize_gaps
 from conductor.monitor import MonitorEvent, TrialMonitor
@@ -122,8 +123,9 @@ class SessionRunner:
 
     def __init__(self, loaded: LoadedConfig, operator: str, *, session_id: str | None = None,
                  store: Store | None = None, link=None, data_dir: Path | None = None,
-                 timeouts: Timeouts = Timeouts()) -> None:
+                 timeouts: Timeouts = Timeouts(), accept_config_change: bool = False) -> None:
         self.loaded = loaded
+        self.accept_config_change = accept_config_change
         self.config = loaded.config
         self.operator = operator
         self.session_id = session_id
@@ -226,6 +228,7 @@ class SessionRunner:
         if session.robot.name != self.config.name:
             raise RunnerError(f"session {self.session_id} ran robot {session.robot.name!r}, "
                               f"not {self.config.name!r}")
+        check_resume_config(self.store, self.session_id, self.loaded, accept=self.accept_config_change)
         trials = self.store.trials(self.session_id)
         for trial in trials:
             if trial.state == "recording" and trial.outcome is None:

@@ -10,6 +10,8 @@ from alembic.runtime.migration import MigrationContext
 from alembic.script import ScriptDirectory
 from sqlalchemy import Engine
 
+from db.engine import READ_OPTION
+
 MIGRATIONS = Path(__file__).resolve().parent / "migrations"
 
 
@@ -28,8 +30,9 @@ def head_revision(engine: Engine | None = None) -> str:
 
 
 def current_revision(engine: Engine) -> str | None:
-    """The database's revision, or None for an empty database."""
+    """The database's revision, or None for an empty database (read without taking SQLite's write lock)."""
     with engine.connect() as conn:
+        conn.execution_options(**{READ_OPTION: True})
         return MigrationContext.configure(conn).get_current_revision()
 
 

@@ -1,7 +1,10 @@
 """The store: the one way the app reads and writes records. Each write is its own committed transaction.
 
 Opening a store migrates the database to the newest schema first, so every part of the app sees the same
-tables. Objects returned are detached snapshots (no lazy loading after the call returns).
+tables. Objects returned are detached snapshots (no lazy loading after the call returns). Reads run in deferred
+transactions (no SQLite write lock); `Store.open(readonly=True)` serves the query commands, from a read-only
+archive too. A database that cannot serve (damaged file, no server, bad URL, read-only for a write) raises a
+`db.errors.DatabaseUnavailable` with a one-line message.
 """
 
 from __future__ import annotations
@@ -19,7 +22,8 @@ from sqlalchemy.orm import Session as OrmSession
 from sqlalchemy.orm import selectinload, sessionmaker
 
 from db import migrate
-from db.engine import make_engine
+from db.engine import READ_OPTION, make_engine, make_read_engine, require_writable
+from db.errors import DatabaseUnavailable, ReadOnlyDatabase, database_faults, display_url
 from db.models import AnalysisResult, AnalysisRun, Event, Robot, Session, Trial, utcnow
 from robot_config.paths import database_url
 
@@ -41,25 +45,65 @@ def config_hash(text: str) -> str:
 class Store:
     """Records of robots, sessions, trials, events and analyses in one database."""
 
-    def __init__(self, engine: Engine) -> None:
+    def __init__(self, engine: Engine, *, url: str = "", readonly: bool = False) -> None:
         self.engine = engine
+        self.url = url or str(engine.url)
+        self.readonly = readonly
         self._sessions = sessionmaker(engine, expire_on_commit=False)
+        self._readers = sessionmaker(engine.execution_options(**{READ_OPTION: True}), expire_on_commit=False)
 
     @classmethod
-    def open(cls, url: str | None = None, *, migrate_to_head: bool = True) -> Store:
-        """Open the database at `url` (default: `$I3SA_DATABASE_URL` or the data dir's SQLite) and migrate it."""
-        engine = make_engine(url or database_url())
-        if migrate_to_head:
-            migrate.upgrade(engine)
-        return cls(engine)
+    def open(cls, url: str | None = None, *, migrate_to_head: bool = True, readonly: bool = False) -> Store:
+        """Open the database at `url` (default: `$I3SA_DATABASE_URL` or the data dir's SQLite) and migrate it if behind.
+
+        `readonly=True` (the query commands) gives a store that only reads: a SQLite file that cannot be written
+        is opened read-only, and only a database that is behind and writable is migrated. Raises
+        `DatabaseUnavailable` when the database cannot serve.
+        """
+        url = url or database_url()
+        if readonly:
+            return cls._open_for_reading(url)
+        require_writable(url)
+        engine = make_engine(url)
+        with database_faults(url, engine):
+            behind = migrate.current_revision(engine) != migrate.head_revision(engine)
+            if migrate_to_head and behind:
+                migrate.upgrade(engine)
+        return cls(engine, url=url)
+
+    @classmethod
+    def _open_for_reading(cls, url: str) -> Store:
+        engine, readonly = make_read_engine(url)
+        with database_faults(url, engine):
+            current, head = migrate.current_revision(engine), migrate.head_revision(engine)
+            if current != head:
+                if readonly:
+                    raise DatabaseUnavailable(
+                        f"{display_url(url)} is at schema revision {current or 'none'}, this i3sa reads {head}, and "
+                        "it is read-only: upgrade a writable copy with `i3sa db upgrade`")
+                migrate.upgrade(engine)
+        return cls(engine, url=url, readonly=True)
 
     def close(self) -> None:
         self.engine.dispose()
 
+    def check_writable(self) -> None:
+        """Take and release the write lock once: `DatabaseUnavailable` now rather than mid-session."""
+        with self.unit() as orm:
+            orm.connection()  # the ORM begins lazily: this is what takes the lock (BEGIN IMMEDIATE on SQLite)
+
     @contextmanager
     def unit(self) -> Iterator[OrmSession]:
-        """One transaction, committed on success and rolled back on error."""
-        with self._sessions.begin() as orm:
+        """One write transaction, committed on success and rolled back on error."""
+        if self.readonly:
+            raise ReadOnlyDatabase(f"{display_url(self.url)} was opened for reading only: this command cannot write")
+        with database_faults(self.url), self._sessions.begin() as orm:
+            yield orm
+
+    @contextmanager
+    def reading(self) -> Iterator[OrmSession]:
+        """One read transaction: a consistent snapshot that never takes (or waits for) SQLite's write lock."""
+        with database_faults(self.url), self._readers.begin() as orm:
             yield orm
 
     def _update(self, model: type, key: Any, changes: dict[str, Any]) -> Any:
@@ -107,7 +151,7 @@ class Store:
 
     def get_session(self, session_id: str) -> Session | None:
         """A session with its robot and trials loaded, or None."""
-        with self.unit() as orm:
+        with self.reading() as orm:
             return orm.scalar(
                 select(Session).where(Session.id == session_id).options(
                     selectinload(Session.robot), selectinload(Session.trials)
@@ -121,7 +165,7 @@ class Store:
             query = query.where(Session.state == state)
         if robot:
             query = query.join(Robot).where(Robot.name == robot)
-        with self.unit() as orm:
+        with self.reading() as orm:
             return list(orm.scalars(query.order_by(Session.started_at.desc(), Session.id.desc())))
 
     def update_session(self, session_id: str, **changes: Any) -> Session:
@@ -147,16 +191,16 @@ class Store:
         return self._update(Trial, trial_id, changes)
 
     def get_trial(self, trial_id: int) -> Trial | None:
-        with self.unit() as orm:
+        with self.reading() as orm:
             return orm.scalar(select(Trial).where(Trial.id == trial_id).options(selectinload(Trial.events)))
 
     def trials(self, session_id: str) -> list[Trial]:
         """A session's trials in the order they were created."""
-        with self.unit() as orm:
+        with self.reading() as orm:
             return list(orm.scalars(select(Trial).where(Trial.session_id == session_id).order_by(Trial.id)))
 
     def find_trial_by_bag(self, bag_path: str) -> Trial | None:
-        with self.unit() as orm:
+        with self.reading() as orm:
             return orm.scalar(select(Trial).where(Trial.bag_path == bag_path))
 
     # events
@@ -174,7 +218,7 @@ class Store:
         query = select(Event).where(Event.session_id == session_id)
         if trial_id is not None:
             query = query.where(Event.trial_id == trial_id)
-        with self.unit() as orm:
+        with self.reading() as orm:
             return list(orm.scalars(query.order_by(Event.id)))
 
     # analysis
@@ -207,8 +251,9 @@ class Store:
 
     def analysis_runs(self, session_id: str) -> list[AnalysisRun]:
         """A session's analysis runs with their results, oldest first."""
-        with self.unit() as orm:
+        with self.reading() as orm:
             return list(orm.scalars(
                 select(AnalysisRun).where(AnalysisRun.session_id == session_id)
                 .options(selectinload(AnalysisRun.results)).order_by(AnalysisRun.id)
             ))
+

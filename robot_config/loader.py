@@ -1,8 +1,15 @@
-"""Load and validate a robot config, turning every mistake into one message: file, line, key path, expectation."""
+"""Load and validate a robot config, turning every mistake into one message: file, line, key path, expectation.
+
+Before the schema sees the data, the file itself is checked: at most `MAX_BYTES`, UTF-8 text (a binary or
+otherwise encoded file is refused with the line of the first bad byte), YAML without duplicate keys, with at
+most `MAX_ALIASES` aliases, `MAX_NODES` values once aliases are expanded and `MAX_DEPTH` levels of nesting (so
+that an alias bomb cannot hang the loader). Numbers follow YAML 1.2 (`1e-4` is a number, not a string).
+"""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import re
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -11,6 +18,12 @@ from pydantic import ValidationError
 
 from robot_config.paths import config_dirs
 from robot_config.schema import RobotConfig
+
+MAX_BYTES = 1 << 20
+MAX_ALIASES = 16
+MAX_NODES = 20_000
+MAX_DEPTH = 32
+BOMS = {b"\xff\xfe\x00\x00": "UTF-32", b"\x00\x00\xfe\xff": "UTF-32", b"\xff\xfe": "UTF-16", b"\xfe\xff": "UTF-16"}
 
 
 @dataclass(frozen=True)
@@ -46,6 +59,7 @@ class LoadedConfig:
     path: Path
     text: str
     config: RobotConfig
+    lines: dict[tuple, int] = field(default_factory=dict, compare=False, repr=False)  # key path -> line
 
     @property
     def model_path(self) -> Path:
@@ -82,28 +96,129 @@ def list_configs() -> list[Path]:
 def load_robot_config(name_or_path: str | Path) -> LoadedConfig:
     """Read, parse and validate a config; raises ConfigError naming the file, key and expectation."""
     path = find_config(name_or_path)
-    text = path.read_text(encoding="utf-8")
-    return parse_robot_config(text, path)
+    return parse_robot_config(read_config_text(path), path)
+
+
+def read_config_text(path: Path) -> str:
+    """The text of a config file: refused unless it is at most `MAX_BYTES` of UTF-8 text."""
+    try:
+        size = path.stat().st_size
+        if size > MAX_BYTES:
+            raise ConfigError(path, [ConfigProblem("", None, f"expected a text file of at most {MAX_BYTES} bytes, "
+                                                             f"got {size} bytes")])
+        raw = path.read_bytes()
+    except OSError as exc:
+        raise ConfigError(path, [ConfigProblem("", None, f"cannot read the file ({exc.strerror})")]) from None
+    return decode_config(raw, path)
+
+
+def decode_config(raw: bytes, path: Path) -> str:
+    """`raw` as UTF-8 text; a byte-order mark of another encoding, a NUL byte or invalid UTF-8 is refused."""
+    for bom, name in BOMS.items():
+        if raw.startswith(bom):
+            raise ConfigError(path, [ConfigProblem("", 1, f"expected UTF-8 text, got {name} (save the file as UTF-8)")])
+    nul = raw.find(b"\x00")
+    if nul >= 0:
+        line = raw.count(b"\n", 0, nul) + 1
+        raise ConfigError(path, [ConfigProblem("", line, "expected a text file, got a binary file (NUL byte)")])
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = raw.count(b"\n", 0, exc.start) + 1
+        column = exc.start - (raw.rfind(b"\n", 0, exc.start) + 1) + 1
+        raise ConfigError(path, [ConfigProblem("", line, f"expected UTF-8 text, got byte 0x{raw[exc.start]:02x} at "
+                                                         f"column {column} (save the file as UTF-8)")]) from None
+
+
+class _ConfigLoader(yaml.SafeLoader):
+    """PyYAML's safe loader with YAML 1.2 floats (`1e-4`) and a limit on aliases."""
+
+    def __init__(self, stream: str) -> None:
+        super().__init__(stream)
+        self.aliases = 0
+
+    def compose_node(self, parent, index):
+        if self.check_event(yaml.AliasEvent):
+            self.aliases += 1
+            if self.aliases > MAX_ALIASES:
+                mark = self.peek_event().start_mark
+                raise yaml.composer.ComposerError(None, None, f"expected at most {MAX_ALIASES} aliases (*name)", mark)
+        return super().compose_node(parent, index)
+
+
+_ConfigLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$"),
+    list("-+0123456789."),
+)
+
+
+def yaml_data(text: str, path: Path) -> Any:
+    """The YAML document in `text` as Python data, within the loader's limits (no schema); raises ConfigError."""
+    return _compose(text, path)[0]
+
+
+def _compose(text: str, path: Path) -> tuple[Any, dict[tuple, int]]:
+    """(data, key path -> line) of the YAML in `text`: duplicates, alias and size limits checked first."""
+    deep = _too_deep_flow(text)
+    if deep is not None:
+        raise ConfigError(path, [ConfigProblem("", deep, f"expected at most {MAX_DEPTH} levels of nesting")])
+    loader = _ConfigLoader(text)
+    try:
+        root = loader.get_single_node()
+        lines, problems = _index(root, path)
+        if problems:
+            raise ConfigError(path, problems)
+        return (loader.construct_document(root) if root is not None else None), lines
+    except yaml.YAMLError as exc:
+        raise ConfigError(path, [_yaml_problem(exc, text)]) from None
+    except RecursionError:
+        raise ConfigError(path, [ConfigProblem("", None, f"expected at most {MAX_DEPTH} levels of nesting")]) from None
+    finally:
+        loader.dispose()
+
+
+def _too_deep_flow(text: str) -> int | None:
+    """The line where `[`/`{` nesting first passes `MAX_DEPTH` (outside quotes and comments), or None.
+
+    PyYAML's scanner is quadratic in flow nesting (5000 levels take many seconds), so this is checked first.
+    """
+    depth, line, quote = 0, 1, ""
+    previous = "\n"
+    for char in text:
+        if char == "\n":
+            line += 1
+            if quote != '"':
+                quote = ""
+        elif quote == "#":
+            pass
+        elif quote:
+            if char == quote:
+                quote = ""
+        elif char in "'\"":
+            quote = char
+        elif char == "#" and previous in " \t\n":
+            quote = "#"
+        elif char in "[{":
+            depth += 1
+            if depth > MAX_DEPTH:
+                return line
+        elif char in "]}":
+            depth = max(depth - 1, 0)
+        previous = char
+    return None
 
 
 def parse_robot_config(text: str, path: Path) -> LoadedConfig:
     """Validate config `text` that was read from `path` (used for relative model paths and messages)."""
-    try:
-        root = yaml.compose(text, Loader=yaml.SafeLoader)
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        line = mark.line + 1 if mark else None
-        problem = getattr(exc, "problem", None) or str(exc)
-        raise ConfigError(path, [ConfigProblem("", line, f"YAML syntax error: {problem}")]) from None
+    data, lines = _compose(text, path)
     if not isinstance(data, dict):
         raise ConfigError(path, [ConfigProblem("", 1, "expected a mapping of keys at the top level")])
-    lines = _line_index(root)
     try:
         config = RobotConfig.model_validate(data)
     except ValidationError as exc:
         raise ConfigError(path, [_problem(err, lines) for err in exc.errors()]) from None
-    loaded = LoadedConfig(path=path, text=text, config=config)
+    loaded = LoadedConfig(path=path, text=text, config=config, lines=lines)
     if not loaded.model_path.is_file():
         raise ConfigError(
             path,
@@ -112,9 +227,22 @@ def parse_robot_config(text: str, path: Path) -> LoadedConfig:
     return loaded
 
 
+def _yaml_problem(exc: yaml.YAMLError, text: str) -> ConfigProblem:
+    """A YAML error as a problem at its line (reader errors carry a character position instead of a mark)."""
+    mark = getattr(exc, "problem_mark", None)
+    if mark is not None:
+        line = mark.line + 1
+    elif getattr(exc, "position", None) is not None:
+        line = text.count("\n", 0, exc.position) + 1
+    else:
+        line = None
+    problem = getattr(exc, "problem", None) or getattr(exc, "reason", None) or str(exc)
+    return ConfigProblem("", line, f"YAML syntax error: {problem}")
+
+
 def _problem(err: dict[str, Any], lines: dict[tuple, int]) -> ConfigProblem:
     loc = tuple(x for x in err["loc"] if not (isinstance(x, str) and x.startswith("function-")))
-    loc = tuple(x for x in loc if x not in ("tuple[float, float]",))
+    loc = tuple(x for x in loc if x not in ("tuple[float, float]", "[key]"))
     key = _dotted(loc)
     line = None
     for depth in range(len(loc), -1, -1):
@@ -122,6 +250,8 @@ def _problem(err: dict[str, Any], lines: dict[tuple, int]) -> ConfigProblem:
         if line:
             break
     message = str(err["msg"]).removeprefix("Value error, ")
+    if message.startswith("Input should be "):
+        message = "expected " + message.removeprefix("Input should be ")
     if err["type"] == "missing":
         message = "missing required key"
     elif err["type"] == "extra_forbidden":
@@ -138,20 +268,49 @@ def _dotted(loc: tuple) -> str:
     return out
 
 
-def _line_index(node: yaml.Node | None, prefix: tuple = ()) -> dict[tuple, int]:
-    """Map every key path (as strings) to its 1-based line in the YAML text."""
+def _index(root: yaml.Node | None, path: Path) -> tuple[dict[tuple, int], list[ConfigProblem]]:
+    """(key path -> 1-based line, duplicate keys) of a YAML tree, within `MAX_NODES` values and `MAX_DEPTH` levels.
+
+    Aliases are followed (a value reached twice is indexed under both paths), so the node budget also bounds
+    what an alias bomb would expand to. Float keys are indexed under their Python spelling too (0.40 -> "0.4").
+    """
     index: dict[tuple, int] = {}
-    if node is None:
-        return index
-    index.setdefault(prefix, node.start_mark.line + 1)
-    if isinstance(node, yaml.MappingNode):
-        for key_node, value_node in node.value:
-            path = prefix + (str(key_node.value),)
-            index[path] = key_node.start_mark.line + 1
-            for sub, line in _line_index(value_node, path).items():
-                index.setdefault(sub, line)
-    elif isinstance(node, yaml.SequenceNode):
-        for i, item in enumerate(node.value):
-            for sub, line in _line_index(item, prefix + (str(i),)).items():
-                index.setdefault(sub, line)
-    return index
+    problems: list[ConfigProblem] = []
+    stack: list[tuple[yaml.Node, tuple]] = [] if root is None else [(root, ())]
+    visited = 0
+    while stack:
+        node, prefix = stack.pop()
+        visited += 1
+        line = node.start_mark.line + 1
+        if visited > MAX_NODES:
+            raise ConfigError(path, [ConfigProblem(".".join(prefix), line, f"expected at most {MAX_NODES} values "
+                                                                          "(aliases expanded)")])
+        if len(prefix) > MAX_DEPTH:
+            raise ConfigError(path, [ConfigProblem("", line, f"expected at most {MAX_DEPTH} levels of nesting")])
+        index.setdefault(prefix, line)
+        if isinstance(node, yaml.MappingNode):
+            seen: dict[str, int] = {}
+            for key_node, value_node in node.value:
+                key = str(key_node.value)
+                key_line = key_node.start_mark.line + 1
+                if key in seen and key != "<<":
+                    dotted = ".".join(prefix + (key,))
+                    problems.append(ConfigProblem(dotted, key_line, f"duplicate key (first given at line {seen[key]}); "
+                                                                    "expected every key once"))
+                seen.setdefault(key, key_line)
+                for spelling in _key_spellings(key_node):
+                    index.setdefault(prefix + (spelling,), key_line)
+                stack.append((value_node, prefix + (key,)))
+        elif isinstance(node, yaml.SequenceNode):
+            stack.extend((item, prefix + (str(i),)) for i, item in enumerate(node.value))
+    return index, problems
+
+
+def _key_spellings(key_node: yaml.Node) -> list[str]:
+    """The key as written and, for a number, as Python prints it (pydantic's error locations use that)."""
+    key = str(key_node.value)
+    try:
+        number = float(key)
+    except ValueError:
+        return [key]
+    return [key, str(number)]

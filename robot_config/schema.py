@@ -3,50 +3,110 @@
 It names the model and its sole frames, the normalisation constants, the sole polygons, the ROS topics to
 record, the walking-controller interface, step times per level, protocol overrides, fall detection and, for
 simulated robots, the simulator's settings. Unknown keys are refused so that a typo never goes unnoticed.
+
+Checked like a safety document: every number is a finite number (no `true`, no string, no `.inf`/`.nan`) within
+the bounds stated by its type below (README "Robot configs" lists them); counts are integers; names are limited
+to safe characters; the protocol's schedule is bounded (levels, steps per level) so nothing downstream can hang.
 """
 
 from __future__ import annotations
 
 import math
+import re
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import AfterValidator, AllowInfNan, BaseModel, ConfigDict, Field, Strict, field_validator, model_validator
 
 from robot_config.message_types import is_known_type, normalise_type
 
-Positive = Annotated[float, Field(gt=0)]
-Point2 = tuple[float, float]
+Real = Annotated[float, Strict(), AllowInfNan(False)]  # a finite number; an int is fine, a bool or a string is not
+Count = Annotated[int, Strict(), Field(ge=1, le=100)]
+Flag = Annotated[bool, Strict()]
+Positive = Annotated[Real, Field(gt=0)]
+Coordinate = Annotated[Real, Field(ge=-1.0, le=1.0)]  # m, a point of a foot in its own frame
+AxisComponent = Annotated[Real, Field(ge=-1.0, le=1.0)]
+Ratio = Annotated[Real, Field(gt=0, le=2.0)]  # step length / leg length
+Seconds = Annotated[Real, Field(gt=0, le=60.0)]
+Rate = Annotated[Real, Field(gt=0, le=10_000.0)]  # Hz
+Point2 = tuple[Coordinate, Coordinate]
+Point3 = tuple[Coordinate, Coordinate, Coordinate]
+Axis = tuple[AxisComponent, AxisComponent, AxisComponent]
+MAX_LEVELS = 200
+MAX_STEPS = 10_000
+
+ROBOT_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]{0,63}")
+ROS_NAME = re.compile(r"/[A-Za-z_][A-Za-z0-9_]*(/[A-Za-z_][A-Za-z0-9_]*)*")
+FRAME_NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_./-]{0,127}")
 
 
-class Strict(BaseModel):
+def _ros_name(name: str) -> str:
+    if not ROS_NAME.fullmatch(name):
+        raise ValueError(f"expected an absolute ROS name such as /walking_controller/start (letters, digits, _ "
+                         f"and /), got {name!r}")
+    return name
+
+
+def _frame_name(name: str) -> str:
+    if not FRAME_NAME.fullmatch(name):
+        raise ValueError(f"expected a frame name of letters, digits, _ . / - (at most 128), got {name!r}")
+    return name
+
+
+def _axis(vector: tuple[float, float, float]) -> tuple[float, float, float]:
+    if math.hypot(*vector) < 1e-6:
+        raise ValueError(f"expected a non-zero direction, got {vector}")
+    return vector
+
+
+FrameName = Annotated[str, AfterValidator(_frame_name)]
+RosName = Annotated[str, AfterValidator(_ros_name)]
+Direction = Annotated[Axis, AfterValidator(_axis)]
+
+
+class Section(BaseModel):
     """Base of every config section: unknown keys are errors, instances are immutable."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
 
 
-class SoleMount(Strict):
+class SoleMount(Section):
     """Where the sole frames sit on the foot links, for models that lack them (e.g. RBDL Lua models).
 
     `point` is the sole centre in the foot-link frame; `up` (the sole normal, into the foot) and `forward` are
     foot-link axes. REEM-C's `leg_*_6_link`: point (0.12, 0, 0), up (-1, 0, 0), forward (0, 0, 1).
     """
 
-    left_foot: str
-    right_foot: str
-    point: tuple[float, float, float]
-    up: tuple[float, float, float] = (0.0, 0.0, 1.0)
-    forward: tuple[float, float, float] = (1.0, 0.0, 0.0)
+    left_foot: FrameName
+    right_foot: FrameName
+    point: Point3
+    up: Direction = (0.0, 0.0, 1.0)
+    forward: Direction = (1.0, 0.0, 0.0)
+
+    @model_validator(mode="after")
+    def _not_parallel(self) -> SoleMount:
+        up, fw = self.up, self.forward
+        cross = (up[1] * fw[2] - up[2] * fw[1], up[2] * fw[0] - up[0] * fw[2], up[0] * fw[1] - up[1] * fw[0])
+        if math.hypot(*cross) < 1e-6 * math.hypot(*up) * math.hypot(*fw):
+            raise ValueError(f"expected `forward` not parallel to `up`, got up {up} and forward {fw}")
+        return self
 
 
-class ModelSpec(Strict):
+class ModelSpec(Section):
     """The robot's kinematic/dynamic model file and the frames the analysis needs."""
 
-    file: str = Field(description="URDF or RBDL Lua model, relative to the YAML file")
+    file: str = Field(min_length=1, max_length=4096, description="URDF or RBDL Lua model, relative to the YAML file")
     format: Literal["urdf", "lua"] | None = None
-    base_frame: str = "base_link"
-    left_sole_frame: str = "left_sole_link"
-    right_sole_frame: str = "right_sole_link"
+    base_frame: FrameName = "base_link"
+    left_sole_frame: FrameName = "left_sole_link"
+    right_sole_frame: FrameName = "right_sole_link"
     sole_mount: SoleMount | None = None
+
+    @field_validator("file")
+    @classmethod
+    def _path(cls, file: str) -> str:
+        if "\x00" in file:
+            raise ValueError("expected a file path, got one with a NUL character")
+        return file
 
     @property
     def resolved_format(self) -> str:
@@ -73,7 +133,7 @@ def _polygon_problem(points: list[Point2]) -> str | None:
     return None
 
 
-class SoleSpec(Strict):
+class SoleSpec(Section):
     """Sole polygons (x forward, y left, metres) of each foot in its sole frame."""
 
     left: list[Point2]
@@ -88,18 +148,19 @@ class SoleSpec(Strict):
         return points
 
 
-class TopicSpec(Strict):
+class TopicSpec(Section):
     """One ROS topic to record: its name, its message type and how long it may stay silent."""
 
     name: str
     type: str
-    required: bool = True
-    max_silence: Positive = Field(0.5, description="seconds without a message before the link counts as lost")
+    required: Flag = True
+    max_silence: Annotated[Real, Field(ge=0.01, le=10.0)] = Field(
+        0.5, description="seconds without a message before the link counts as lost")
 
     @field_validator("name")
     @classmethod
     def _absolute(cls, name: str) -> str:
-        if not name.startswith("/") or " " in name:
+        if not ROS_NAME.fullmatch(name):
             raise ValueError(f"expected an absolute ROS topic name such as /joint_states, got {name!r}")
         return name
 
@@ -128,8 +189,8 @@ class WrenchTopic(TopicSpec):
     """A foot's geometry_msgs/msg/WrenchStamped, in `sensor_frame`, located at `sole_offset` in the sole frame."""
 
     type: str = "geometry_msgs/msg/WrenchStamped"
-    sensor_frame: str
-    sole_offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    sensor_frame: FrameName
+    sole_offset: Point3 = (0.0, 0.0, 0.0)
 
     @model_validator(mode="after")
     def _role_type(self) -> WrenchTopic:
@@ -140,7 +201,7 @@ class ImuTopic(TopicSpec):
     """The base sensor_msgs/msg/Imu."""
 
     type: str = "sensor_msgs/msg/Imu"
-    frame: str = "base_link"
+    frame: FrameName = "base_link"
 
     @model_validator(mode="after")
     def _role_type(self) -> ImuTopic:
@@ -163,7 +224,7 @@ def _check_role(topic: TopicSpec, expected: str) -> TopicSpec:
     return topic
 
 
-class TopicsSpec(Strict):
+class TopicsSpec(Section):
     """Every topic the conductor records and the analysis reads."""
 
     joint_states: JointStatesTopic
@@ -171,7 +232,7 @@ class TopicsSpec(Strict):
     right_wrench: WrenchTopic
     imu: ImuTopic
     odometry: OdometryTopic | None = None
-    extra: list[TopicSpec] = Field(default_factory=list)
+    extra: list[TopicSpec] = Field(default_factory=list, max_length=100)
 
     def all(self) -> list[TopicSpec]:
         """All configured topics, the fixed roles first."""
@@ -188,28 +249,29 @@ class TopicsSpec(Strict):
         return self
 
 
-class ControllerSpec(Strict):
+class ControllerSpec(Section):
     """How the conductor commands the walking controller (DESIGN section 4)."""
 
     kind: Literal["walk_steps", "footsteps", "manual"]
-    node: str = "/walking_controller"
-    start_service: str = "/walking_controller/start"
-    stop_service: str = "/walking_controller/stop"
-    reset_service: str | None = "/walking_controller/reset"
-    footsteps_topic: str = "/walking_controller/footsteps"
-    status_topic: str | None = "/walking_controller/status"
-    step_width: Positive = Field(0.15, description="lateral distance between the feet of a footstep plan, m")
+    node: RosName = "/walking_controller"
+    start_service: RosName = "/walking_controller/start"
+    stop_service: RosName = "/walking_controller/stop"
+    reset_service: RosName | None = "/walking_controller/reset"
+    footsteps_topic: RosName = "/walking_controller/footsteps"
+    status_topic: RosName | None = "/walking_controller/status"
+    step_width: Annotated[Real, Field(gt=0, le=1.0)] = Field(
+        0.15, description="lateral distance between the feet of a footstep plan, m")
 
 
-class ProtocolSpec(Strict):
+class ProtocolSpec(Section):
     """The I3SA protocol parameters; the defaults are the paper's."""
 
-    distance: Positive = 4.0
-    start_ratio: Positive = 0.20
-    ratio_increment: Positive = 0.05
-    max_ratio: Positive = 1.00
-    successes_to_advance: Annotated[int, Field(ge=1)] = 3
-    attempts_per_level: Annotated[int, Field(ge=1)] = 3
+    distance: Annotated[Real, Field(gt=0, le=100.0)] = 4.0
+    start_ratio: Annotated[Real, Field(ge=0.01, le=2.0)] = 0.20
+    ratio_increment: Annotated[Real, Field(ge=0.001, le=1.0)] = 0.05
+    max_ratio: Ratio = 1.00
+    successes_to_advance: Count = 3
+    attempts_per_level: Count = 3
 
     @model_validator(mode="after")
     def _range(self) -> ProtocolSpec:
@@ -220,76 +282,101 @@ class ProtocolSpec(Strict):
                 f"expected successes_to_advance <= attempts_per_level ({self.attempts_per_level}), "
                 f"got {self.successes_to_advance}"
             )
+        levels = math.floor((self.max_ratio - self.start_ratio) / self.ratio_increment + 1e-9) + 1
+        if levels > MAX_LEVELS:
+            raise ValueError(f"expected at most {MAX_LEVELS} levels from start_ratio to max_ratio, got {levels} "
+                             f"(ratio_increment {self.ratio_increment})")
         return self
 
 
-class FallDetectionSpec(Strict):
+class FallDetectionSpec(Section):
     """Thresholds the trial monitor uses when the controller reports no status."""
 
-    tilt_threshold_deg: Annotated[float, Field(gt=0, lt=90)] = 45.0
-    rest_speed: Positive = Field(0.02, description="base speed (m/s) below which the robot is at rest")
-    rest_time: Positive = Field(0.5, description="seconds at rest after the last touch-down to call a trial done")
+    tilt_threshold_deg: Annotated[Real, Field(gt=0, lt=90)] = 45.0
+    rest_speed: Annotated[Real, Field(gt=0, le=1.0)] = Field(
+        0.02, description="base speed (m/s) below which the robot is at rest")
+    rest_time: Seconds = Field(0.5, description="seconds at rest after the last touch-down to call a trial done")
 
 
-class SimRates(Strict):
+class SimRates(Section):
     """Publication rates of the simulated sensors, Hz."""
 
-    joint_states: Positive = 500.0
-    wrench: Positive = 1000.0
-    imu: Positive = 500.0
+    joint_states: Rate = 500.0
+    wrench: Rate = 1000.0
+    imu: Rate = 500.0
 
 
-class SimNoise(Strict):
+class SimNoise(Section):
     """Standard deviations of the simulated sensor noise (seeded Gaussian)."""
 
-    joint_position: Annotated[float, Field(ge=0)] = 1e-4
-    joint_velocity: Annotated[float, Field(ge=0)] = 1e-3
-    force: Annotated[float, Field(ge=0)] = 0.5
-    torque: Annotated[float, Field(ge=0)] = 0.05
-    gyro: Annotated[float, Field(ge=0)] = 1e-3
-    accel: Annotated[float, Field(ge=0)] = 1e-2
+    joint_position: Annotated[Real, Field(ge=0, le=1.0)] = 1e-4
+    joint_velocity: Annotated[Real, Field(ge=0, le=10.0)] = 1e-3
+    force: Annotated[Real, Field(ge=0, le=1000.0)] = 0.5
+    torque: Annotated[Real, Field(ge=0, le=100.0)] = 0.05
+    gyro: Annotated[Real, Field(ge=0, le=10.0)] = 1e-3
+    accel: Annotated[Real, Field(ge=0, le=100.0)] = 1e-2
 
 
-class SimSettings(Strict):
+class SimSettings(Section):
     """Settings of `i3sa sim` for a simulated robot: capability, rates, noise, ground truth."""
 
-    capability: Positive = Field(description="step-length ratio around which falls become likely")
-    fall_steepness: Positive = Field(60.0, description="slope of the logistic fall probability, 1/ratio")
-    seed: int = 0
+    capability: Ratio = Field(description="step-length ratio around which falls become likely")
+    fall_steepness: Annotated[Real, Field(gt=0, le=10_000.0)] = Field(
+        60.0, description="slope of the logistic fall probability, 1/ratio")
+    seed: Annotated[int, Strict(), Field(ge=0, lt=2**32)] = 0
     rates: SimRates = Field(default_factory=SimRates)
     noise: SimNoise = Field(default_factory=SimNoise)
-    ground_truth: bool = True
-    wrench_sensor_height: Annotated[float, Field(ge=0)] = 0.04
+    ground_truth: Flag = True
+    wrench_sensor_height: Annotated[Real, Field(ge=0, le=1.0)] = 0.04
 
 
-class RobotConfig(Strict):
+class RobotConfig(Section):
     """A whole robot config file."""
 
     name: str
-    description: str = ""
+    description: str = Field("", max_length=1000)
     model: ModelSpec
-    leg_length: Positive = Field(description="sole to base link in the null pose, m")
-    mass: Positive = Field(description="normalisation mass for the angular momentum, kg")
-    gravity: Positive = 9.81
+    leg_length: Annotated[Real, Field(gt=0.05, le=3.0)] = Field(description="sole to base link in the null pose, m")
+    mass: Annotated[Real, Field(gt=0, le=1000.0)] = Field(description="normalisation mass for the angular momentum, kg")
+    gravity: Annotated[Real, Field(gt=0, le=30.0)] = 9.81
     sole: SoleSpec
     topics: TopicsSpec
     controller: ControllerSpec
-    step_times: dict[float, Annotated[float, Field(gt=0, le=10)]] = Field(
+    step_times: dict[Real, Annotated[Real, Field(gt=0, le=10)]] = Field(
         description="step time (s) per step-length ratio; a level uses the entry of the largest ratio <= its own"
     )
     protocol: ProtocolSpec = Field(default_factory=ProtocolSpec)
     fall_detection: FallDetectionSpec = Field(default_factory=FallDetectionSpec)
     sim: SimSettings | None = None
 
+    @field_validator("name")
+    @classmethod
+    def _safe_name(cls, name: str) -> str:
+        if not ROBOT_NAME.fullmatch(name):
+            raise ValueError("expected a robot name of letters, digits, _ . - (at most 64, starting with a letter or "
+                             f"digit; it names files and database rows), got {name!r}")
+        return name
+
     @field_validator("step_times")
     @classmethod
     def _step_times(cls, table: dict[float, float]) -> dict[float, float]:
         if not table:
             raise ValueError("expected at least one ratio: step_time entry")
+        if len(table) > MAX_LEVELS:
+            raise ValueError(f"expected at most {MAX_LEVELS} step_times entries, got {len(table)}")
         for ratio in table:
             if not 0 < ratio <= 2 or math.isnan(ratio):
                 raise ValueError(f"expected step-length ratios in (0, 2], got {ratio}")
         return dict(sorted(table.items()))
+
+    @model_validator(mode="after")
+    def _steps_bounded(self) -> RobotConfig:
+        p = self.protocol
+        steps = math.ceil(p.distance / (p.start_ratio * self.leg_length) - 1e-9)
+        if steps > MAX_STEPS:
+            raise ValueError(f"expected at most {MAX_STEPS} steps per trial, got {steps} at the start ratio "
+                             f"(protocol.distance {p.distance} m / ({p.start_ratio} x leg_length {self.leg_length} m))")
+        return self
 
     @model_validator(mode="after")
     def _step_times_cover_start(self) -> RobotConfig:

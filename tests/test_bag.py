@@ -183,7 +183,7 @@ def test_streams_that_do_not_overlap(tmp_path):
         return (stamps + 10**10, rows) if name == "/joint_states" else (stamps, rows)
 
     st.write_bag(tmp_path / "bag", duration=1.0, mutate=late)
-    with pytest.raises(SourceError, match="do not overlap"):
+    with pytest.raises(SourceError, match="/left_ankle_ft covers .* but /joint_states .* out of step"):
         read_bag(tmp_path / "bag")
 
 

@@ -86,11 +86,11 @@ def test_progress_bar_only_on_a_terminal():
 
 
 def test_contact_threshold_option(recordings, capsys):
-    """A threshold above the full body weight (52 kg x g = 510 N) leaves no contact at all, hence no cycle."""
+    """A threshold above the full body weight (52 kg x g = 510 N) leaves no contact at all: refused, saying so."""
     folder, config = recordings
-    assert main([str(folder / "a"), "--robot", str(config), "--json", "--contact-threshold", "600"]) == 0
-    doc = json.loads(capsys.readouterr().out)
-    assert doc["trials"][0]["cycles"] == 0
+    assert main([str(folder / "a"), "--robot", str(config), "--json", "--contact-threshold", "600"]) == 2
+    err = capsys.readouterr().err
+    assert "no contact ever" in err and "contact threshold 600 N" in err
 
 
 @pytest.mark.slow

@@ -44,7 +44,8 @@ def meta_with(events=(), **custom) -> dict[str, str]:
 def test_events_win_over_custom_data_with_a_warning():
     stated, notes = stated_in_recording(meta_with([outcome_event("aborted")], outcome="success"))
     assert (stated.outcome, stated.source) == ("aborted", SOURCE_EVENTS)
-    assert notes == ("the bag's outcome event says aborted, its metadata (custom data) says success: the event wins",)
+    assert notes == ("metadata.yaml says outcome = 'success' but the recording's outcome event says 'aborted': "
+                     "the event wins (metadata edited after recording?)",)
     stated, notes = stated_in_recording({"outcome": "fall", "notes": "left arm", "tipping_time": "2.5"})
     assert (stated.outcome, stated.source, stated.notes, stated.tipping_time, notes) == (
         "fall", SOURCE_CUSTOM_DATA, "left arm", 2.5, ())

@@ -190,3 +190,40 @@ def test_a_bag_cut_by_sigkill_is_recovered(tmp_path: Path, compression: str) -> 
                   for c, _t, raw in reader.messages() if c.topic == "/left_ankle_ft"]
     assert forces == [float(i) for i in range(400)]
     assert "session: s1" in (bag / "metadata.yaml").read_text()
+
+
+def test_recovery_skips_and_counts_a_chunk_whose_crc_fails(tmp_path: Path) -> None:
+    """A bit flipped inside one flushed chunk of an unclosed bag: that chunk is dropped, the others are kept."""
+    from conductor.bag_writer import FlushingWriter
+    from conductor.recorder import encode_string
+
+    bag = tmp_path / "sessions" / "s1" / "0.20" / "1"
+    writer = FlushingWriter(bag)
+    writer.open()
+    events = writer.add_connection(EVENTS_TOPIC, "std_msgs/msg/String", typestore=typestore())
+    wrench = writer.add_connection("/left_ankle_ft", WRENCH, typestore=typestore())
+    writer.write(events, 1, encode_string(json.dumps({"kind": "recording_started", "custom_data": {"ratio": "0.20"}})))
+    mcap = bag / f"{bag.name}.mcap"
+    ends = []
+    for chunk in range(3):
+        for i in range(100):
+            n = chunk * 100 + i
+            writer.write(wrench, 10 + n, wrench_bytes(float(n), 10 + n))
+        writer.flush_chunk()
+        ends.append(mcap.stat().st_size)
+    writer.storage.bio.close()  # the process died: no summary, no footer, no metadata.yaml
+    with mcap.open("r+b") as fh:
+        fh.seek(ends[0] + 120)  # inside the second chunk's (compressed) records, past its header
+        byte = fh.read(1)
+        fh.seek(-1, os.SEEK_CUR)
+        fh.write(bytes([byte[0] ^ 0x10]))
+
+    result = recover_bag(bag)
+    assert result.corrupt_chunks == 1
+    assert result.counts["/left_ankle_ft"] == 200
+    store = typestore()
+    with AnyReader([bag]) as reader:
+        assert reader.readers[0].storage.metadata.custom["recovered_corrupt_chunks"] == "1"
+        forces = sorted(store.deserialize_cdr(raw, WRENCH).wrench.force.z
+                        for conn, _t, raw in reader.messages() if conn.topic == "/left_ankle_ft")
+    assert forces == [float(n) for n in (*range(100), *range(200, 300))]

@@ -7,7 +7,12 @@ left/right foot wrenches, the base IMU, an optional base odometry, extras. Each 
 stamp is zero, i.e. never set). Every stream is resampled onto one time base - the left wrench stream's stamps
 within the span all required streams cover, or a uniform `rate` - by linear interpolation, quaternions by slerp.
 The bag's custom data (session, robot, level, ratio, attempt, step parameters, outcome) goes into `meta`, and so
-do String topics (JSON `[[t, text], ...]` under the topic name), the conductor's `/i3sa/events` always.
+do String topics (JSON `[[t, text], ...]` under the topic name), the conductor's `/i3sa/events` always. Where
+the conductor's own annotations inside the bag (`recording_started` repeats the custom data, `outcome`)
+disagree with an edited metadata.yaml, the annotation wins and a warning says so. The streams must belong
+together (`analysis.recording_checks`): spans within 0.25 s of the joint states', header stamps in step with the
+receive times like the joint states' (within 1 s and 20 % in rate), or the bag is refused naming the topic; gaps
+become `TrialData.gaps` and warnings.
 """
 
 from __future__ import annotations
@@ -24,6 +29,7 @@ from scipy.spatial.transform import Rotation, Slerp
 
 from analysis.base_coordinates import continuous_quaternions
 from analysis.outcomes import EVENTS_TOPIC
+from analysis.recording_checks import StreamTimes, clock_problems, find_gaps, gap_warnings, span_problems
 from analysis.sources import cdr_arrays as cdr
 from analysis.sources import mcap_records
 from analysis.sources.errors import SourceError
@@ -35,6 +41,7 @@ IMU = "sensor_msgs/msg/Imu"
 ODOMETRY = "nav_msgs/msg/Odometry"
 STRING = "std_msgs/msg/String"
 POINT_TYPES = {"geometry_msgs/msg/PointStamped": "point", "geometry_msgs/msg/Vector3Stamped": "vector"}
+ANNOTATIONS = EVENTS_TOPIC
 
 
 @dataclass(frozen=True)
@@ -67,11 +74,12 @@ class BagTopics:
 
 @dataclass(frozen=True)
 class Stream:
-    """One topic's decoded samples: stamps (ns) and named (n, k) value blocks."""
+    """One topic's decoded samples: stamps (ns), named (n, k) value blocks, and the bag's receive times (ns)."""
 
     topic: str
     stamps: np.ndarray
     values: dict[str, np.ndarray]
+    received: np.ndarray | None = None
 
 
 def _stamp(msg, log_time: int) -> int:
@@ -185,13 +193,15 @@ def _check_stream(stream: Stream, where: str) -> None:
 
 @dataclass(frozen=True)
 class BagContents:
-    """What `read_streams` decoded: sensor streams by role, joint names, custom data, extra and String topics."""
+    """What `read_streams` decoded: sensor streams by role, joint names, custom data, extra and String topics,
+    and the texts of the conductor's annotations (`/i3sa/events`) in the bag."""
 
     streams: dict[str, Stream]
     joint_names: tuple[str, ...]
     custom: dict[str, str]
     extras: dict[str, Stream]
     strings: dict[str, list[tuple[int, str]]]
+    annotations: tuple[str, ...] = ()
 
 
 def _roles(topics: BagTopics) -> tuple[dict[str, tuple[str, str]], dict[str, tuple[str, str]]]:
@@ -324,7 +334,8 @@ def read_streams(path: Path, topics: BagTopics, joint_names: Sequence[str] | Non
                 continue
             stamps, values, got_names = _decode_role(path, reader, role, name, by_topic[name][0].msgtype, items, joint_names)
             names = got_names or names
-            stream = Stream(name, np.where(stamps > 0, stamps, np.asarray(log[name], dtype=np.int64)), values)
+            received = np.asarray(log[name], dtype=np.int64)
+            stream = Stream(name, np.where(stamps > 0, stamps, received), values, received)
             _check_stream(stream, str(path))
             streams[role] = stream
         numeric: dict[str, Stream] = {}
@@ -336,9 +347,54 @@ def read_streams(path: Path, topics: BagTopics, joint_names: Sequence[str] | Non
                     numeric[name] = item
                 elif item is not None:
                     strings[name] = item
+        annotations = _annotation_texts(path, reader, by_topic, raw, log, strings)
     finally:
         reader.close()
-    return BagContents(streams, names, custom, numeric, strings)
+    return BagContents(streams, names, custom, numeric, strings, annotations)
+
+
+def _annotation_texts(path: Path, reader: AnyReader, by_topic: dict, raw: dict, log: dict, strings: dict) -> tuple[str, ...]:
+    """The JSON texts on `/i3sa/events` (already decoded when it is a configured extra topic)."""
+    if ANNOTATIONS in strings:
+        return tuple(text for _, text in strings[ANNOTATIONS])
+    if not raw.get(ANNOTATIONS) or by_topic[ANNOTATIONS][0].msgtype != STRING:
+        return ()
+    item = _decode_extra(path, reader, ANNOTATIONS, STRING, raw[ANNOTATIONS], log[ANNOTATIONS])
+    return tuple(text for _, text in item) if isinstance(item, list) else ()
+
+
+def annotated_meta(custom: dict[str, str], annotations: Sequence[str]) -> tuple[dict[str, str], list[str]]:
+    """(custom data where the bag's own annotations win, a warning per key an edited metadata.yaml contradicts).
+
+    `recording_started` repeats the custom data the bag was opened with. Only keys metadata.yaml also has are
+    compared (and replaced); the outcome is left to `analysis.outcomes`, which weighs the outcome events.
+    """
+    stated: dict[str, str] = {}
+    for text in annotations:
+        try:
+            payload = json.loads(text)
+        except ValueError:
+            continue
+        if not isinstance(payload, dict):
+            continue
+        if payload.get("kind") == "recording_started" and not stated and isinstance(payload.get("custom_data"), dict):
+            stated.update({str(k): str(v) for k, v in payload["custom_data"].items()})
+    meta, warnings = dict(custom), []
+    for key, value in stated.items():
+        if key in custom and not _same(custom[key], value):
+            warnings.append(f"metadata.yaml says {key} = {custom[key]!r} but the bag's own annotation on "
+                            f"{ANNOTATIONS} says {value!r}: using {value!r} (metadata.yaml edited after recording?)")
+            meta[key] = value
+    return meta, warnings
+
+
+def _same(a: str, b: str) -> bool:
+    if a == b:
+        return True
+    try:
+        return float(a) == float(b)
+    except ValueError:
+        return False
 
 
 def recording_meta(path: str | Path) -> dict[str, str]:
@@ -425,14 +481,22 @@ def read_bag(
     path = Path(path)
     topics = topics or BagTopics()
     contents = read_streams(path, topics, joint_names)
-    streams, names, custom, extras, strings = (contents.streams, contents.joint_names, contents.custom,
-                                                contents.extras, contents.strings)
+    streams, names, extras, strings = contents.streams, contents.joint_names, contents.extras, contents.strings
+    custom, warnings = annotated_meta(contents.custom, contents.annotations)
     required = ["joint_states", "left", "right"]
+    origin = int(streams["joint_states"].stamps[0])
+    timed = {role: _times(stream, origin) for role, stream in streams.items()}
+    others = [timed[r] for r in timed if r != "joint_states"]
+    problems = clock_problems(timed["joint_states"], others) or span_problems(timed["joint_states"], others)
+    if problems:
+        raise SourceError(path, problems[0])
     start = max(int(streams[r].stamps[0]) for r in required)
     stop = min(int(streams[r].stamps[-1]) for r in required)
     if stop <= start:
         raise SourceError(path, "the joint-state and wrench streams do not overlap in time")
     t0 = start
+    gap_intervals, gap_notes = gap_warnings({s.topic: find_gaps((s.stamps - t0) * 1e-9) for s in streams.values()})
+    warnings += gap_notes
     if rate is None:
         base = streams["left"].stamps
         base = base[(base >= start) & (base <= stop)]
@@ -492,5 +556,11 @@ def read_bag(
     return TrialData(
         source=str(path), t=t, joint_names=names, q=q, v=v, a=None, tau=tau,
         left=wrench("left"), right=wrench("right"), imu=imu, has_base_pose=odom is not None, meta=meta,
-        extras=extra_series,
+        extras=extra_series, gaps=tuple(gap_intervals), warnings=tuple(warnings),
     )
+
+
+def _times(stream: Stream, origin_ns: int) -> StreamTimes:
+    """A stream's stamps and receive times in seconds from `origin_ns` (for `analysis.recording_checks`)."""
+    received = None if stream.received is None else (stream.received - origin_ns) * 1e-9
+    return StreamTimes(stream.topic, (stream.stamps - origin_ns) * 1e-9, received)

@@ -7,8 +7,11 @@ is converted to a Pinocchio free-flyer (indicators.md §1), joints are picked by
 (a `_link` column stands for the `_joint` of the same name, as in eb_hum_bench). All files are put on the
 `pos.csv` time base: rows are taken as they are when the files have the same length and their stamps agree
 to a quarter sample (the reference's logger writes one row per cycle in every file), otherwise linearly
-interpolated. A `gaitEvents.yaml` next to the files is read into `TrialData.gait_events`; a folder of an i3sa
-export gets its run's outcome and level from the export's `index.yaml` (`analysis.sources.export_index`).
+interpolated. Every file must span the same time as `pos.csv` (`analysis.recording_checks`: within 0.25 s, a
+time column in milliseconds is named as such) or the folder is refused naming both files; gaps in a file's time
+column become `TrialData.gaps` and warnings. A `gaitEvents.yaml` next to the files is read into
+`TrialData.gait_events`; a folder of an i3sa export gets its run's outcome and level from the export's
+`index.yaml` (`analysis.sources.export_index`).
 """
 
 from __future__ import annotations
@@ -20,6 +23,7 @@ import numpy as np
 
 from analysis import base_coordinates as bc
 from analysis.gait_events import read_gait_events
+from analysis.recording_checks import StreamTimes, find_gaps, gap_warnings, span_problems
 from analysis.sources.errors import SourceError
 from analysis.sources.export_index import export_run_meta
 from analysis.trial_data import TrialData, Wrench
@@ -123,6 +127,15 @@ def read_csv_folder(folder: str | Path, joint_names: Sequence[str] | None = None
         raise SourceError(pos_path, f"missing column '{missing[0]}' (base needs all of {', '.join(bc.BASE_COLUMNS)})")
     has_base = bool(present)
     n = t.shape[0]
+    reference = StreamTimes(pos_path.name, t)
+    gaps = {pos_path.name: find_gaps(t)}
+
+    def on_pos_time(path: Path, t_file: np.ndarray, values: np.ndarray) -> np.ndarray:
+        problems = span_problems(reference, [StreamTimes(path.name, t_file)])
+        if problems:
+            raise SourceError(folder, problems[0])
+        gaps[path.name] = find_gaps(t_file)
+        return on_time_base(t, t_file, values)
     coords = columns(pos_path, header, pos, bc.BASE_COLUMNS) if has_base else np.full((n, 6), np.nan)
     q = np.hstack([bc.base_configuration(coords) if has_base else np.full((n, 7), np.nan),
                    columns(pos_path, header, pos, names)])
@@ -132,8 +145,7 @@ def read_csv_folder(folder: str | Path, joint_names: Sequence[str] | None = None
         if path is None:
             return None
         h, d = read_table(path)
-        block = on_time_base(t, d[:, h.index("time")], columns(path, h, d, (*bc.BASE_COLUMNS, *names)))
-        return block
+        return on_pos_time(path, d[:, h.index("time")], columns(path, h, d, (*bc.BASE_COLUMNS, *names)))
 
     rates = derivative_file("vel")
     accels = derivative_file("acc")
@@ -152,11 +164,12 @@ def read_csv_folder(folder: str | Path, joint_names: Sequence[str] | None = None
     def wrench(kind: str) -> Wrench:
         path = find_file(folder, kind)
         h, d = read_table(path)
-        w = on_time_base(t, d[:, h.index("time")], columns(path, h, d, WRENCH_COLUMNS))
+        w = on_pos_time(path, d[:, h.index("time")], columns(path, h, d, WRENCH_COLUMNS))
         return Wrench(force=w[:, :3].copy(), torque=w[:, 3:].copy())
 
     left, right = wrench("ftl"), wrench("ftr")
     events_path = find_file_yaml(folder)
+    gap_intervals, warnings = gap_warnings(gaps)
     return TrialData(
         source=str(folder),
         t=t.copy(),
@@ -171,6 +184,8 @@ def read_csv_folder(folder: str | Path, joint_names: Sequence[str] | None = None
         has_base_pose=has_base,
         meta={"format": "eurobench_csv", **export_run_meta(folder)},
         gait_events=read_gait_events(events_path) if events_path is not None else None,
+        gaps=tuple(gap_intervals),
+        warnings=tuple(warnings),
     )
 
 

@@ -13,6 +13,7 @@ import sys
 from conductor.analysis_service import AnalysisError, analyze_session
 from conductor.queries import find_session_id
 from conductor.session_analysis import stored_trials
+from db.errors import DatabaseUnavailable
 from db.store import Store
 
 
@@ -59,6 +60,8 @@ def run(args: argparse.Namespace, other=None) -> int:
     except (AnalysisError, LookupError) as exc:
         print(f"i3sa analyze: {exc}", file=sys.stderr)
         return 2
+    except DatabaseUnavailable:
+        raise
     except Exception as exc:  # the analyzer failed: the failed run and its message are in the database
         print(f"i3sa analyze: analysis of {args.session} failed: {type(exc).__name__}: {exc}", file=sys.stderr)
         return 1

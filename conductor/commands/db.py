@@ -4,12 +4,11 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
-
-from sqlalchemy.exc import SQLAlchemyError
+from pathlib import Path
 
 from db import migrate
-from db.engine import make_engine, read_only_engine
+from db.engine import make_engine, make_read_engine, require_writable, sqlite_path
+from db.errors import database_faults
 from robot_config.paths import database_url
 
 
@@ -29,33 +28,36 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def run_upgrade(args: argparse.Namespace) -> int:
+    """Migrate to `args.revision`; a read-only or unreachable database is one line and exit status 2."""
     url = database_url()
+    require_writable(url)
     engine = make_engine(url)
-    migrate.upgrade(engine, args.revision)
-    print(f"{_safe(url)}: at revision {migrate.current_revision(engine)}")
+    with database_faults(url, engine):
+        migrate.upgrade(engine, args.revision)
+        print(f"{_safe(url)}: at revision {migrate.current_revision(engine)}")
     return 0
 
 
 def run_current(args: argparse.Namespace) -> int:
-    """Print the revision without writing anything; exit status 2 when the database cannot be reached."""
+    """Print the revision without writing anything (a read-only archive works); a database that cannot be
+    reached is one line and exit status 2 (`db.errors`)."""
     url = database_url()
     head = migrate.head_revision()
-    engine = read_only_engine(url)
+    path = sqlite_path(url)
+    exists = path is None or Path(path).expanduser().is_file()
     current = None
-    if engine is not None:
+    if exists:
+        engine, _readonly = make_read_engine(url)
         try:
-            current = migrate.current_revision(engine)
-        except SQLAlchemyError as exc:
-            print(f"i3sa db current: cannot read {_safe(url)}: {getattr(exc, 'orig', None) or exc}",
-                  file=sys.stderr)
-            return 2
+            with database_faults(url, engine):
+                current = migrate.current_revision(engine)
         finally:
             engine.dispose()
     if args.json:
-        print(json.dumps({"url": _safe(url), "exists": engine is not None, "revision": current, "head": head,
+        print(json.dumps({"url": _safe(url), "exists": exists, "revision": current, "head": head,
                           "up_to_date": current == head}, indent=2))
         return 0
-    if engine is None:
+    if not exists:
         print(f"{_safe(url)}: no database yet (`i3sa db upgrade` or the app creates it); newest revision {head}")
         return 0
     state = "up to date" if current == head else f"behind (head is {head})"

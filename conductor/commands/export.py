@@ -35,7 +35,7 @@ def run(args: argparse.Namespace) -> int:
     """Write the dataset; exit status 2 when the session cannot be exported."""
     from conductor.eurobench.dataset import ExportError, export_session  # loads Pinocchio: only for this command
 
-    store = Store.open()
+    store = Store.open(readonly=True)
     try:
         result = export_session(store, args.session, args.out, workers=args.workers,
                                 progress=Progress(label="exporting runs"))

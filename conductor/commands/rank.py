@@ -33,7 +33,7 @@ def _pct(ratio: float | None) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Print the ranking (text table or JSON)."""
-    store = Store.open()
+    store = Store.open(readonly=True)
     try:
         ranking = rank_store(store, robots=args.robot, include_active=args.include_active)
     finally:

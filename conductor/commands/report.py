@@ -26,7 +26,7 @@ def run(args: argparse.Namespace) -> int:
     """Write the report; exit status 2 when the session is unknown or not analysed."""
     from conductor.reports.report import ReportError, write_report  # matplotlib: loaded only for this command
 
-    store = Store.open()
+    store = Store.open(readonly=True)
     try:
         report = write_report(store, args.session, args.out, progress=Progress(label="figures"))
     except ReportError as exc:

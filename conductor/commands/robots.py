@@ -15,7 +15,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--json", action="store_true", help="print JSON")
     parser.set_defaults(func=run_list)
     actions = parser.add_subparsers(dest="action", metavar="ACTION")
-    check = actions.add_parser("check", help="validate a robot config file (exit status 2 if it is bad)")
+    check = actions.add_parser("check", help="validate a robot config file and its model (exit status 2 if bad)",
+                               description="Validate a robot config: the file (UTF-8 YAML, no duplicate keys), "
+                               "every value (types and bounds), and its model (parsed, frames found, leg length "
+                               "within 5 % of the model's). Exit status 2 with file:line: key: expectation.")
     check.add_argument("file", help="robot config YAML, or a robot name")
     check.set_defaults(func=run_check)
 
@@ -44,8 +47,12 @@ def run_list(args: argparse.Namespace) -> int:
 
 
 def run_check(args: argparse.Namespace) -> int:
+    """Validate the file, then its model (parsed, frames found, leg length within 5 %); exit status 2 if bad."""
+    from analysis.model_check import check_model  # loads Pinocchio: only for this command
+
     loaded = load_robot_config(args.file)
+    facts = check_model(loaded)
     cfg = loaded.config
     print(f"{loaded.path}: ok ({cfg.name}, {len(cfg.topics.all())} topics, controller {cfg.controller.kind}, "
-          f"model {loaded.model_path.name})")
+          f"model {loaded.model_path.name}: {facts.joints} joints, leg length {facts.leg_length:.4f} m)")
     return 0

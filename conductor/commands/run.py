@@ -30,6 +30,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                         help="MCAP chunk compression of the trial bags (default zstd, or $I3SA_BAG_COMPRESSION)")
     parser.add_argument("--no-analysis", action="store_true",
                         help="do not start `i3sa analyze --session` when the protocol concludes")
+    parser.add_argument("--accept-config-change", action="store_true",
+                        help="with --session: continue although the robot config changed since the session was "
+                        "recorded (the changed keys and the new config are recorded in the session)")
     parser.set_defaults(func=run)
 
 
@@ -42,6 +45,9 @@ def run(args: argparse.Namespace) -> int:
     if args.bag_compression:
         os.environ["I3SA_BAG_COMPRESSION"] = args.bag_compression  # read by every TrialRecorder of this run
     loaded = load_robot_config(args.robot)
+    refused = refuse_before_session(args, loaded)
+    if refused:
+        return refused
     if not args.headless:
         return _run_tui(args, loaded)
     if not args.auto:
@@ -54,6 +60,33 @@ def run(args: argparse.Namespace) -> int:
         print("i3sa run: give --operator", file=sys.stderr)
         return 2
     return _run_headless(args, loaded)
+
+
+def refuse_before_session(args: argparse.Namespace, loaded) -> int:
+    """Exit status 2 with one line for what would fail later (0 when all is well): a model that does not fit the
+    config, a database or data directory that cannot take records, a resume with a changed config not accepted."""
+    from analysis.model_check import check_model
+    from conductor.config_change import ConfigChangeRefused, check_resume_config
+    from db.engine import not_writable
+    from db.errors import ReadOnlyDatabase
+    from db.store import Store
+
+    check_model(loaded)
+    why = not_writable(data_dir() / "sessions")
+    if why:
+        raise ReadOnlyDatabase(f"the data directory {data_dir()} is read-only ({why}): `i3sa run` records there; the "
+                               "query commands (sessions, trials, show, rank, report, export) still work")
+    store = Store.open()
+    try:
+        store.check_writable()
+        if args.session and not args.accept_config_change:
+            check_resume_config(store, args.session, loaded, accept=False)
+    except ConfigChangeRefused as exc:
+        print(f"i3sa run: {exc}", file=sys.stderr)
+        return 2
+    finally:
+        store.close()
+    return 0
 
 
 def _sim(args, loaded):
@@ -106,7 +139,8 @@ def _run_headless(args: argparse.Namespace, loaded) -> int:
     from conductor.session import SessionRunner
 
     stop = threading.Event()
-    runner = SessionRunner(loaded, args.operator, session_id=args.session)
+    runner = SessionRunner(loaded, args.operator, session_id=args.session,
+                           accept_config_change=args.accept_config_change)
     if not args.no_analysis:
         from conductor.analysis_service import analyze_when_concluded
 

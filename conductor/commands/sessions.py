@@ -56,7 +56,7 @@ def _pct(ratio: float | None) -> str:
 
 def run_sessions(args: argparse.Namespace) -> int:
     """Print the session summaries (text table or JSON)."""
-    store = Store.open()
+    store = Store.open(readonly=True)
     try:
         rows = queries.list_sessions(store, robot=args.robot, state=args.state)
     finally:
@@ -78,7 +78,7 @@ def run_sessions(args: argparse.Namespace) -> int:
 
 def run_show(args: argparse.Namespace) -> int:
     """Print one session in detail; exit status 2 for an unknown or ambiguous id."""
-    store = Store.open()
+    store = Store.open(readonly=True)
     try:
         detail = queries.show_session(store, args.session)
     except LookupError as exc:
@@ -122,7 +122,7 @@ def run_show(args: argparse.Namespace) -> int:
 
 def run_trials(args: argparse.Namespace) -> int:
     """Print the filtered trials across sessions."""
-    store = Store.open()
+    store = Store.open(readonly=True)
     try:
         rows = queries.find_trials(store, robot=args.robot, ratio=args.ratio, outcome=args.outcome)
     finally:
