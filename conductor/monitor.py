@@ -5,7 +5,8 @@ touch-downs (F_z rising through 10 N, with hysteresis) and emits each finding on
 - `completed`: status `done` after `walking` was seen, or, without a status, both feet loaded and no contact
   change for `rest_time` with a still base after at least the expected number of touch-downs;
 - `fall`: status `fallen`, or base tilt past `tilt_threshold_deg`;
-- `link_lost`: a required topic silent for longer than its `max_silence` while the conductor watched it.
+- `link_lost`: a required topic silent for longer than its `max_silence` while the conductor watched it;
+- `plan_failed`: status `idle` after `planning` with no `walking` between: the controller could not plan the walk.
 The first of these ends the trial (`finished`); the caller sends stop on `fall` and `link_lost`.
 """
 
@@ -23,7 +24,7 @@ STILL_RATE = 0.2
 
 @dataclass(frozen=True)
 class MonitorEvent:
-    """A finding: `touch_down`, `completed`, `fall` or `link_lost`, at time `t` (s), with details."""
+    """A finding: `touch_down`, `completed`, `fall`, `link_lost` or `plan_failed`, at time `t` (s), with details."""
 
     kind: str
     t: float
@@ -32,7 +33,7 @@ class MonitorEvent:
     @property
     def terminal(self) -> bool:
         """Whether this finding ends the trial."""
-        return self.kind in ("completed", "fall", "link_lost")
+        return self.kind in ("completed", "fall", "link_lost", "plan_failed")
 
 
 class TrialMonitor:
@@ -52,6 +53,7 @@ class TrialMonitor:
         self.rate = 0.0
         self.status: str | None = None
         self.seen_walking = False
+        self.seen_planning = False
         self.last_change: float | None = None
         self.finished: MonitorEvent | None = None
 
@@ -83,12 +85,16 @@ class TrialMonitor:
         return self._check_rest(t)
 
     def controller_status(self, t: float, status: str) -> list[MonitorEvent]:
-        """A controller status string (`idle`, `walking`, `done`, `fallen`)."""
+        """A controller status string (`idle`, `planning`, `walking`, `stopping`, `done`, `fallen`)."""
         self.status = status
         if not self.use_status:
             return []
-        if status == "walking":
+        if status == "planning":
+            self.seen_planning = True
+        elif status == "walking":
             self.seen_walking = True
+        elif status == "idle" and self.seen_planning and not self.seen_walking:
+            return self._finish(MonitorEvent("plan_failed", t, {"by": "status"}))
         elif status == "fallen":
             return self._finish(MonitorEvent("fall", t, {"by": "status"}))
         elif status == "done" and self.seen_walking:

@@ -687,6 +687,10 @@ class SessionRunner:
                              trial_id, stop_sent=True))
             self._send_stop("link lost")
             self._submit(lambda: self._finding_ends(running, Outcome.ABORTED, finding, record=True))
+        elif finding.kind == "plan_failed":
+            self._emit(Fault("plan_failed", "the controller could not plan the walk (status planning, then idle; "
+                                            "its log says why): the robot did not walk", trial_id, stop_sent=False))
+            self._submit(lambda: self._finding_ends(running, Outcome.ABORTED, finding, record=True))
 
     def _finding_ends(self, running: _Running, detected: Outcome, finding: MonitorEvent,
                       record: bool = False) -> TrialEnded | None:

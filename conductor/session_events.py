@@ -106,7 +106,8 @@ class Live(SessionEvent):
 
 @dataclass(frozen=True)
 class Fault(SessionEvent):
-    """Something went wrong: `link_lost`, `fall`, `command_failed`, `stop_failed`, `reset_failed`, `recorder`.
+    """Something went wrong: `link_lost`, `fall`, `plan_failed`, `command_failed`, `stop_failed`, `reset_failed`,
+    `recorder`.
 
     `stop_sent` tells whether the runner sent the stop command for it; whether the robot confirmed that stop
     follows as `StopSent` events.

@@ -102,5 +102,6 @@ def test_db_current_of_an_unreachable_database_is_one_message(tmp_path: Path):
     env = {**os.environ, "I3SA_DATABASE_URL": "postgresql+psycopg://nobody@127.0.0.1:1/none"}
     result = i3sa("db", "current", env=env)
     assert result.returncode == 2
-    assert result.stderr.startswith("i3sa db current: cannot read postgresql+psycopg://nobody@127.0.0.1:1/none")
+    assert result.stderr.startswith("i3sa db current: cannot reach the database server at 127.0.0.1:1")
+    assert "I3SA_DATABASE_URL" in result.stderr and result.stderr.count("\n") == 1
     assert "Traceback" not in result.stderr

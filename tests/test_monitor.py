@@ -82,3 +82,15 @@ def test_silence_before_the_watch_began_does_not_count() -> None:
     monitor = TrialMonitor(6, FALL, {"/a": 0.5})
     assert monitor.check_link(10.4, {"/a": 2.0}, watched_s=0.4) == []
     assert monitor.check_link(10.6, {"/a": 2.2}, watched_s=0.6)[0].detail["topic"] == "/a"
+
+
+def test_idle_after_planning_without_walking_is_a_failed_plan() -> None:
+    monitor = TrialMonitor(6, FALL, {})
+    assert monitor.controller_status(0.0, "idle") == []  # the status before the start command
+    assert monitor.controller_status(0.1, "planning") == []
+    [failed] = monitor.controller_status(0.9, "idle")
+    assert failed.kind == "plan_failed" and failed.terminal
+    walked = TrialMonitor(6, FALL, {})
+    for t, status in enumerate(("planning", "walking", "idle")):
+        assert walked.controller_status(float(t), status) == []
+    assert walked.finished is None

@@ -211,6 +211,7 @@ class I3saApp(App):
     def _fault_acknowledged(self, closed: FaultModal, estopped: bool | None) -> None:
         if estopped and self.session is not None:
             self.session.acknowledge_stop()
+            self._refresh_moving()
             self.notify("logged: the robot was stopped with its own emergency stop", severity="warning")
         self._fault_open = any(isinstance(s, FaultModal) and s is not closed for s in self.screen_stack)
         if self._fault_open:
@@ -233,8 +234,12 @@ class I3saApp(App):
     def on_link_warning(self, message: messages.LinkWarning) -> None:
         self.notify(message.message, title=message.kind.replace("_", " "), severity="warning", timeout=6)
 
-    def on_controller_status(self, message: messages.ControllerStatus) -> None:
-        moving = message.status if message.status in ("planning", "walking", "stopping") else None
+    def on_controller_status(self, _message: messages.ControllerStatus) -> None:
+        self._refresh_moving()
+
+    def _refresh_moving(self) -> None:
+        """Tell an open reset dialog whether the robot still moves (the session weighs an acknowledged e-stop)."""
+        moving = self.session.robot_moving if self.session is not None else None
         for screen in self.screen_stack:
             if isinstance(screen, ResetModal):
                 screen.set_moving(moving)
