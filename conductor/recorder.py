@@ -1,8 +1,11 @@
 """The trial recorder: one MCAP rosbag2 per trial attempt, written from raw CDR bytes by one writer thread.
 
-Producers (the rclpy callbacks) only `put()` `(topic, receive time ns, bytes)` on an unbounded queue; the writer
+Producers (the rclpy callbacks) only `put()` `(topic, receive time ns, bytes)` on a bounded queue; the writer
 thread owns the rosbags writer from open to close, writes in arrival order, and closes the pending MCAP chunk
-every `flush_period` seconds so that a crash of the process loses at most about that much. The conductor's
+every `flush_period` seconds so that a crash of the process loses at most about that much. A write failure
+(disk full, I/O error) or a writer so far behind that the queue fills stops the recording at once: what was
+flushed stays readable, later messages are dropped (memory stays flat), and `on_error` is told once, with a
+`WriteFailure` naming the cause in words and how many seconds were recorded. The conductor's
 annotations (`annotate()`) go into the bag on `/i3sa/events` (std_msgs/String, one JSON object each); the
 first one, `recording_started`, repeats the bag's custom data so that a crashed bag can be rebuilt with it.
 Chunks are zstd-compressed unless `compression="none"` (default: `bag_writer.default_compression()`).
@@ -14,11 +17,12 @@ was entered (a trial resumed after a crash, a conductor closed while the trial a
 
 from __future__ import annotations
 
+import errno
 import json
 import queue
 import threading
 import time
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -30,7 +34,27 @@ from conductor.bag_writer import FlushingWriter, default_compression, rosbags_qo
 METADATA = "metadata.yaml"
 EVENTS_TYPE = "std_msgs/msg/String"
 FLUSH_PERIOD_S = 0.25
+MAX_QUEUED = 100_000  # messages waiting for the writer: ~20 s of a 5 kHz robot, tens of MB at most
 _STOP = object()
+_CAUSES = {errno.ENOSPC: "disk full", errno.EDQUOT: "disk quota exceeded", errno.EIO: "disk I/O error",
+           errno.EROFS: "the data directory is read-only"}
+
+
+@dataclass(frozen=True)
+class WriteFailure:
+    """Why a recording stopped: the cause in words, the error as raised, and seconds recorded before it."""
+
+    cause: str
+    error: str
+    recorded_s: float
+
+
+def write_cause(exc: BaseException) -> str:
+    """A write error in the operator's words: `disk full`, `disk I/O error`, ... or the exception itself."""
+    code = getattr(exc, "errno", None)
+    if code in _CAUSES:
+        return _CAUSES[code]
+    return f"{type(exc).__name__}: {exc}"
 
 
 @dataclass(frozen=True)
@@ -73,15 +97,21 @@ class TrialRecorder:
     """Records one trial attempt into a new bag directory (see the module docstring)."""
 
     def __init__(self, path: Path, topics: Iterable[RecordedTopic], custom_data: Mapping[str, object],
-                 *, flush_period: float = FLUSH_PERIOD_S, compression: str | None = None) -> None:
+                 *, flush_period: float = FLUSH_PERIOD_S, compression: str | None = None,
+                 max_queued: int = MAX_QUEUED, on_error: Callable[[WriteFailure], None] | None = None) -> None:
         self.path = Path(path)
         self.compression = compression or default_compression()
         self.topics = [t for t in topics if t.name != EVENTS_TOPIC]
         self.custom_data = {k: str(v) for k, v in custom_data.items()}
         self.flush_period = flush_period
-        self._queue: queue.SimpleQueue = queue.SimpleQueue()
+        self.on_error = on_error
+        self._queue: queue.Queue = queue.Queue(maxsize=max_queued)
         self._counts: dict[str, int] = {}
         self._error: str | None = None
+        self._failure: WriteFailure | None = None
+        self._fail_lock = threading.Lock()
+        self._written_ns: int | None = None
+        self.dropped = 0
         self._opened = threading.Event()
         self._thread: threading.Thread | None = None
         self._summary: RecordingSummary | None = None
@@ -99,14 +129,46 @@ class TrialRecorder:
         self.annotate({"kind": "recording_started", "custom_data": self.custom_data}, self.started_ns)
 
     def put(self, topic: str, t_ns: int, data: bytes) -> None:
-        """Queue one raw message (thread-safe, never blocks)."""
-        self._queue.put((topic, t_ns, data))
+        """Queue one raw message (thread-safe, never blocks; dropped once the recording has failed)."""
+        self._enqueue((topic, t_ns, data))
 
     def annotate(self, payload: Mapping[str, object], t_ns: int | None = None) -> str:
         """Queue an annotation on /i3sa/events; returns its JSON text (for publishing it on the graph too)."""
         text = json.dumps(dict(payload), sort_keys=True, default=str)
-        self._queue.put((EVENTS_TOPIC, t_ns or time.time_ns(), encode_string(text)))
+        self._enqueue((EVENTS_TOPIC, t_ns or time.time_ns(), encode_string(text)))
         return text
+
+    def _enqueue(self, item: tuple) -> None:
+        if self._failure is not None:
+            self.dropped += 1
+            return
+        try:
+            self._queue.put_nowait(item)
+        except queue.Full:
+            self.dropped += 1
+            self._fail("the recorder fell behind", f"{self._queue.maxsize} messages waiting for the disk")
+
+    def _fail(self, cause: str, error: str) -> None:
+        """Stop recording (once): keep the cause, drop what is queued, tell `on_error`."""
+        with self._fail_lock:
+            if self._failure is not None:
+                return
+            first = self.started_ns or time.time_ns()
+            recorded = 0.0 if self._written_ns is None else max(0.0, (self._written_ns - first) / 1e9)
+            self._failure = WriteFailure(cause, error, round(recorded, 1))
+            self._error = f"{cause}: {error}" if cause not in error else error
+        while True:
+            try:
+                self._queue.get_nowait()
+            except queue.Empty:
+                break
+        if self.on_error is not None:
+            self.on_error(self._failure)
+
+    @property
+    def failure(self) -> WriteFailure | None:
+        """Why the recording stopped early, None while it is fine."""
+        return self._failure
 
     def elapsed_s(self, wall_s: float) -> float | None:
         """Seconds from the start of the recording to `wall_s` (system clock, like the messages' receive times)."""
@@ -131,7 +193,11 @@ class TrialRecorder:
             return self._summary
         self._final = custom_data_of(final or {})
         if self._thread is not None:
-            self._queue.put(_STOP)
+            try:
+                self._queue.put(_STOP, timeout=timeout)
+            except queue.Full:
+                self._fail("the recorder fell behind", "it could not take the close request")
+                self._queue.put(_STOP)
             self._thread.join(timeout)
         self._summary = RecordingSummary(self.path, dict(self._counts), self._error)
         return self._summary
@@ -149,7 +215,8 @@ class TrialRecorder:
             }
             connections[EVENTS_TOPIC] = writer.add_connection(EVENTS_TOPIC, EVENTS_TYPE, typestore=store)
         except Exception as exc:  # noqa: BLE001 - reported to the caller of open()
-            self._error = f"{type(exc).__name__}: {exc}"
+            self._error = f"{write_cause(exc)} ({type(exc).__name__}: {exc})" if getattr(exc, "errno", None) \
+                in _CAUSES else f"{type(exc).__name__}: {exc}"
             self._opened.set()
             return
         self._counts = {name: 0 for name in connections}
@@ -163,20 +230,31 @@ class TrialRecorder:
                     item = None
                 if item is _STOP:
                     break
-                if item is not None:
+                if item is not None and self._failure is None:
                     topic, t_ns, data = item
                     connection = connections.get(topic)
                     if connection is not None:
                         writer.write(connection, t_ns, data)
                         self._counts[topic] += 1
-                if time.monotonic() - last_flush >= self.flush_period:
+                        self._written_ns = t_ns
+                if time.monotonic() - last_flush >= self.flush_period and self._failure is None:
                     writer.flush_chunk()
                     last_flush = time.monotonic()
             for key, value in self._final.items():
                 writer.set_custom_data(key, value)
             writer.close()
-        except Exception as exc:  # noqa: BLE001 - the trial must learn its recording failed
-            self._error = f"{type(exc).__name__}: {exc}"
+        except Exception as exc:  # noqa: BLE001 - the trial must learn its recording failed, at once
+            self._fail(write_cause(exc), f"{type(exc).__name__}: {exc}")
+            self._drain_until_stop()
+
+    def _drain_until_stop(self) -> None:
+        """After a failure: take (and drop) whatever still arrives until `close()` asks the thread to end."""
+        while True:
+            try:
+                if self._queue.get(timeout=self.flush_period) is _STOP:
+                    return
+            except queue.Empty:
+                continue
 
 
 def stamp_closed_bag(bag: Path, final: Mapping[str, object]) -> bool:

@@ -30,7 +30,7 @@ from zstandard import ZstdError
 
 from analysis.outcomes import INTERRUPTED, OUTCOME_EVENT, custom_data_of, outcome_record
 from conductor.bag_writer import FlushingWriter, typestore
-from conductor.recorder import EVENTS_TOPIC, EVENTS_TYPE, encode_string
+from conductor.recorder import EVENTS_TOPIC, EVENTS_TYPE, encode_string, write_cause
 
 MCAP_MAGIC = b"\x89MCAP0\r\n"
 BROKEN_SUFFIX = ".broken"
@@ -163,8 +163,15 @@ def _outcome_fields(payload: dict) -> dict[str, object]:
     return {key: payload.get(key) for key in keys}
 
 
+class RecoveryError(OSError):
+    """An unclosed bag could not be rebuilt (a full or failing disk); the original was left as it was."""
+
+
 def recover_bag(bag: Path, final: dict | None = None, settled: bool = True) -> RecoveredBag:
     """Rebuild one unclosed bag in place (the original is kept as `<bag>.broken`).
+
+    A write error while rebuilding (disk full) removes the half-written copy, puts the original back where it
+    was, and raises `RecoveryError` saying so: the next start tries again.
 
     `final` is the trial's outcome record if the caller knows it (the database); otherwise the bag's own last
     `outcome` event, else `interrupted`. It goes into the custom data, and as a final `outcome` event when
@@ -180,7 +187,20 @@ def recover_bag(bag: Path, final: dict | None = None, settled: bool = True) -> R
     mcap_file = _mcap_file(broken)
     if mcap_file is None:
         raise FileNotFoundError(f"{broken}: no .mcap file to recover")
-    found = scan_records(mcap_file)
+    try:
+        return _rebuild(bag, broken, scan_records(mcap_file), final, settled)
+    except OSError as exc:
+        if bag.exists():
+            shutil.rmtree(bag, ignore_errors=True)
+        if not bag.exists():
+            broken.rename(bag)
+        raise RecoveryError(f"cannot recover the unfinished recording {bag}: {write_cause(exc)} ({exc}); it is "
+                            "kept as it was and will be recovered at the next start - free some space first") \
+            from exc
+
+
+def _rebuild(bag: Path, broken: Path, found: CompleteRecords, final: dict | None, settled: bool) -> RecoveredBag:
+    """Write the complete records of `broken` as a new bag at `bag`, with its outcome (see `recover_bag`)."""
     schemas, channels, messages = found.schemas, found.channels, found.messages
     annotations = _annotations(channels, messages)
     own = [a for a in annotations if a.get("kind") == OUTCOME_EVENT]

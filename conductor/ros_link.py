@@ -75,6 +75,7 @@ class TopicHealth:
     silence_s: float = 0.0
     heard: bool = False
     publisher_nodes: tuple[str, ...] = ()
+    message_bytes: int = 0  # size of the last message (CDR), 0 before the first
 
     @property
     def type_mismatch(self) -> bool:
@@ -340,6 +341,7 @@ class RosLink:
                 publishers=len(infos), published_types=tuple(sorted({i.topic_type for i in infos})),
                 silence_s=silence.get(state.spec.name, 0.0), heard=heard.get(state.spec.name, False),
                 publisher_nodes=tuple(sorted(_node_name(i) for i in infos)),
+                message_bytes=len(state.last_raw) if state.last_raw else 0,
             ))
         return out
 

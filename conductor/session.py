@@ -55,8 +55,10 @@ from conductor.live_metrics import foot_cop, support_margin, tilt_deg
 from conductor.liveness import GapSummary, summarize_gaps
 from conductor.monitor import MonitorEvent, TrialMonitor
 from conductor.protocol import Level, Outcome
-from conductor.recorder import RecordedTopic, TrialRecorder, qos_from_plain, stamp_closed_bag, trial_bag_path
-from conductor.recovery import recover_all
+from conductor.recorder import (RecordedTopic, TrialRecorder, WriteFailure, qos_from_plain, stamp_closed_bag,
+                                trial_bag_path)
+from conductor.disk_space import expected_bag_bytes, free_bytes, space_problem
+from conductor.recovery import RecoveryError, recover_all
 from conductor.session_events import (
     ControllerStatus, Fault, LinkWarning, Live, NoteAdded, OutcomeRecorded, PreflightReport, ProtocolConcluded,
     ResetConfirmed, SessionEvent, SessionOpened, StopSent, TopicHealth, TopicStatus, TrialEnded, TrialInfo, TrialReady,
@@ -64,6 +66,7 @@ from conductor.session_events import (
 )
 from conductor.stop_line import StopAttempt, StopLine, unconfirmed_message
 from conductor.walking import WalkCommand, send_reset, send_stop, send_walk
+from db.errors import DatabaseUnavailable
 from db.models import utcnow
 from db.store import Store
 from robot_config.loader import LoadedConfig
@@ -78,6 +81,7 @@ class Phase(str, Enum):
     ENDED = "ended"
     AWAITING_RESET = "awaiting_reset"
     CONCLUDED = "concluded"
+    HALTED = "halted"  # a database write failed: nothing more can be recorded until the session is resumed
     CLOSED = "closed"
 
 
@@ -151,6 +155,7 @@ class SessionRunner:
                                    self._on_stop_attempt, retry_period=self.timeouts.stop_retry)
         self._lag_warned: dict[str, float] = {}
         self._estopped_ns = 0
+        self._halted: str | None = None  # why the runner takes no more commands (a failed database write)
         self.lag_events = 0
         self._lock = threading.RLock()
         topics = self.config.topics
@@ -190,7 +195,10 @@ class SessionRunner:
         """Recover crashed bags, create or resume the session, start the link and the runner threads."""
         if self.store is None:
             self.store = Store.open()
-        recovered = recover_all(self.data_dir, self.store)
+        try:
+            recovered = recover_all(self.data_dir, self.store)
+        except RecoveryError as exc:
+            raise RunnerError(str(exc)) from exc
         resumed = self.session_id is not None
         if resumed:
             self._resume()
@@ -278,6 +286,9 @@ class SessionRunner:
         """Send stop (a running trial ends aborted), close the bag, stop the threads, the link and the store."""
         if self.phase is Phase.CLOSED:
             return
+        if not self._threads:  # open() failed before the runner started: nothing was commanded or recorded
+            self._close_resources()
+            return
         if self.phase is Phase.RECORDING:
             self._send_stop("conductor closed")
             done = self._submit(lambda: self._end_trial(Outcome.ABORTED, "conductor closed during the trial",
@@ -288,12 +299,20 @@ class SessionRunner:
                 pass
         else:
             self._send_stop("conductor closed")
-        self._submit(self._close_recorder).result(timeout=timeout)
+        try:
+            self._submit(self._close_recorder).result(timeout=timeout)
+        except (RunnerError, DatabaseUnavailable):
+            pass  # halted: the bag was closed when the write failed; or its last write failed, said by a fault
         self._stop_line.close(timeout=self.timeouts.stop + 1.0)  # the last stop must reach the robot first
         self._closing.set()
         self._actions.put(None)
         for thread in self._threads:
             thread.join(timeout=timeout)
+        self._close_resources()
+
+    def _close_resources(self) -> None:
+        """The runner's threads are gone (or never ran): close the stop line, the link and the store."""
+        self._stop_line.close(timeout=0.0)
         self.phase = Phase.CLOSED
         if self._own_link and self.link is not None:
             self.link.close()
@@ -307,17 +326,30 @@ class SessionRunner:
         problems = []
         if self.phase is not Phase.READY:
             problems.append(f"the runner is {self.phase.value}, not ready for a trial")
-        for h in self.link.health():
+        health = self.link.health()
+        for h in health:
             if h.type_mismatch:
                 problems.append(f"{h.name} is published as {', '.join(h.published_types)}, expected {h.type}")
             elif h.required and h.silent:
                 problems.append(f"{h.name} is silent" + (f" for {h.silence_s:.1f} s" if h.heard else ""))
+        space = self._space_problem(health)
+        if space:
+            problems.append(space)
         ctrl = self.config.controller
         if ctrl.kind == "walk_steps" and not self.link.has_service(ctrl.start_service):
             problems.append(f"the start service {ctrl.start_service} is not available")
         duplicates = self._duplicates()
         problems += duplicates
         return self._emit(PreflightReport(not problems, tuple(problems), tuple(duplicates)))
+
+    def _space_problem(self, health) -> str | None:
+        """Whether the data directory lacks room for twice the next trial's expected bag (`disk_space`)."""
+        if self.current is None:
+            return None
+        level = self.current.level
+        needed = expected_bag_bytes(((h.rate_hz, h.message_bytes) for h in health if h.heard),
+                                    level.step_count * level.step_time)
+        return space_problem(free_bytes(self.data_dir), needed, self.data_dir)
 
     def _duplicates(self) -> list[str]:
         """More than one robot (a topic's publishers, the controller's services) or conductor on the domain."""
@@ -409,6 +441,8 @@ class SessionRunner:
         future: Future = Future()
         if self._closing.is_set():
             future.set_exception(RunnerError("the runner is closed"))
+        elif self._halted:
+            future.set_exception(RunnerError(self._halted))
         else:
             self._actions.put((fn, future))
         return future
@@ -423,8 +457,56 @@ class SessionRunner:
                 continue
             try:
                 future.set_result(fn())
+            except DatabaseUnavailable as exc:
+                future.set_exception(exc)
+                self._database_failed(exc)
             except BaseException as exc:  # noqa: BLE001 - handed to the caller through the future
                 future.set_exception(exc)
+
+    def _database_failed(self, exc: DatabaseUnavailable) -> None:
+        """A database write failed (actor thread): stop the robot, close the bag as aborted, take no more commands.
+
+        What was committed before stays; the trial row says what it said last (a resume marks a trial left
+        `recording` as interrupted).
+        """
+        if self._halted:
+            return
+        running = self._running
+        walking = running is not None and not running.ended
+        if walking:
+            self._send_stop("database write failed")
+        where = f"trial {running.info.trial_number} recorded up to {self._recorded_s(running):.1f} s, its bag kept; " \
+            if running is not None else ""
+        self._halted = (f"database write failed ({exc}); {where}records committed before are intact: quit, fix the "
+                        f"database, then resume the session")
+        self.phase = Phase.HALTED
+        self._emit(Fault("database", self._halted, running.info.trial_id if running else None, stop_sent=walking))
+        if running is not None:
+            running.ended = True
+            self.link.remove_sink(self._on_message)
+            self._running = None
+            running.recorder.close(final=outcome_record(Outcome.ABORTED.value, Outcome.ABORTED.value,
+                                                        f"database write failed: {exc}", "", None))
+
+    @staticmethod
+    def _recorded_s(running: _Running) -> float:
+        failure = running.recorder.failure
+        if failure is not None:
+            return failure.recorded_s
+        return max(0.0, time.monotonic() - running.started)
+
+    def _on_recording_failed(self, failure: WriteFailure) -> None:
+        """The recorder stopped on a write error (its thread): stop the robot, end the trial aborted, say why."""
+        running = self._running
+        if running is None or running.ended:
+            return
+        info = running.info
+        self._emit(Fault("recorder", f"{failure.cause}: trial {info.trial_number} recorded up to "
+                                     f"{failure.recorded_s:.1f} s; records are intact", info.trial_id,
+                         stop_sent=True))
+        self._send_stop(f"recording failed ({failure.cause})")
+        self._submit(lambda: self._end_trial(Outcome.ABORTED, f"recording failed: {failure.cause} "
+                                                              f"({failure.error})", record=True))
 
     def _require(self, phase: Phase, action: str) -> None:
         if self.phase is not phase:
@@ -458,7 +540,7 @@ class SessionRunner:
                   "trial_number": info.trial_number, "trial_id": info.trial_id,
                   "step_length": f"{level.step_length:.6f}", "step_count": level.step_count,
                   "step_time": f"{level.step_time:.3f}", "controller": self.config.controller.kind}
-        recorder = TrialRecorder(info.bag_path, topics, custom)
+        recorder = TrialRecorder(info.bag_path, topics, custom, on_error=self._on_recording_failed)
         try:
             recorder.open()
         except RuntimeError as exc:
@@ -514,7 +596,7 @@ class SessionRunner:
             return
         self.link.remove_sink(self._on_message)
         summary = running.recorder.close(final=final)
-        if summary.error:
+        if summary.error and running.recorder.failure is None:  # a failure was reported when it happened
             self._emit(Fault("recorder", summary.error, running.info.trial_id))
 
     def _enter_outcome(self, outcome: Outcome, reason: str, note: str) -> OutcomeRecorded:

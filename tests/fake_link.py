@@ -1,7 +1,9 @@
 """An in-process stand-in for `conductor.ros_link.RosLink`: scripted walks, no ROS, for session-runner tests.
 
 Each start call pops the next scripted result: `success` (status walking, then done), `fall` (walking, then
-fallen), `silent` (every sensor stops: link loss) or `refuse` (the start service says no). Sensors are published at `rate` Hz to the sinks.
+fallen), `silent` (every sensor stops: link loss), `refuse` (the start service says no), `long` (walking until
+stop is called, then idle) or `unplannable` (planning, then idle: the plan failed). Sensors are published at
+`rate` Hz to the sinks.
 """
 
 from __future__ import annotations
@@ -68,6 +70,7 @@ class FakeLink:
         self.controller_status: str | None = None
         self.controller_status_ns = 0
         self.closed = threading.Event()
+        self.stopped = threading.Event()
         self.thread: threading.Thread | None = None
 
     def start(self) -> None:
@@ -111,7 +114,8 @@ class FakeLink:
             out.append(SimpleNamespace(name=name, type=spec.type, required=spec.required, rate_hz=self.rate,
                                        age_s=age, silent=silent, type_mismatch=False, published_types=(),
                                        duplicated=False, publishers=1, publisher_nodes=("/fake",),
-                                       ok=not silent))
+                                       ok=not silent, heard=age is not None,
+                                       message_bytes=len(self.payload.get(name, b""))))
         return out
 
     def silence(self):
@@ -156,11 +160,23 @@ class FakeLink:
             result = self.plan.pop(0)
             if result == "refuse":
                 return CallResult(False, "refused: bad walking parameters")
+            self.stopped.clear()
             threading.Thread(target=self._walk, args=(result,), daemon=True).start()
+        elif action == "stop":
+            self.stopped.set()
         return CallResult(True, action)
 
     def _walk(self, result: str) -> None:
+        if result == "unplannable":
+            self._status("planning")
+            time.sleep(WALK_S)
+            self._status("idle")
+            return
         self._status("walking")
+        if result == "long":
+            self.stopped.wait(60.0)
+            self._status("idle")
+            return
         time.sleep(WALK_S)
         if result == "silent":
             self.silent = True

@@ -136,7 +136,7 @@ def _run_tui(args: argparse.Namespace, loaded) -> int:
 
 def _run_headless(args: argparse.Namespace, loaded) -> int:
     from conductor.autopilot import Autopilot, summary_lines
-    from conductor.session import SessionRunner
+    from conductor.session import RunnerError, SessionRunner
 
     stop = threading.Event()
     runner = SessionRunner(loaded, args.operator, session_id=args.session,
@@ -162,7 +162,11 @@ def _run_headless(args: argparse.Namespace, loaded) -> int:
     pilot = None
     try:
         pilot = Autopilot(runner, out=lambda line: print(line, flush=True), stop=stop, warn=log.warning)
-        runner.open()
+        try:
+            runner.open()
+        except RunnerError as exc:
+            print(f"i3sa run: {exc}", file=sys.stderr)
+            return 2
         concluded = pilot.run()
         for line in summary_lines(runner):
             print(line, flush=True)

@@ -211,7 +211,11 @@ def open_session(request: SessionRequest, store: Store, post: Callable[[Any], No
         loaded = load_robot_config(request.robot_path)
         runner = SessionRunner(loaded, request.operator, store=store)
     adapter = SessionAdapter(runner, store, post)
-    runner.open()
+    try:
+        runner.open()
+    except BaseException:
+        runner.close()  # whatever it had started (its link) ends with it; the cause is what the operator sees
+        raise
     if not request.resume_id:
         changes = {k: v for k, v in (("controller_name", request.controller_name),
                                      ("controller_version", request.controller_version),
