@@ -158,3 +158,32 @@ def test_a_failed_plan_is_recorded_aborted_and_says_so(tmp_path: Path, data_dir:
         assert [t.outcome for t in store.trials(runner.session_id)] == [Outcome.ABORTED.value] * 3
     finally:
         store.close()
+
+
+def test_a_failed_database_write_stops_the_robot_and_halts_the_runner(small_disk: Path, tmp_path: Path,
+                                                                       monkeypatch) -> None:
+    monkeypatch.setenv("I3SA_DATA_DIR", str(tmp_path / "data"))
+    monkeypatch.setenv("I3SA_DATABASE_URL", f"sqlite:///{small_disk / 'i3sa.db'}")
+    loaded = short_config(tmp_path)
+    link = FakeLink(loaded.config, ["long"])
+    runner = SessionRunner(loaded, "op", link=link)
+    seen = []
+    runner.subscribe(seen.append)
+    runner.open()
+    try:
+        wait_for(lambda: runner.preflight().ok)
+        runner.start_trial().result(timeout=10)
+        bag = runner.current.bag_path
+        fill(small_disk, 0)
+        with pytest.raises(Exception, match="full"):
+            runner.note("tether touched the arm").result(timeout=10)
+        wait_for(lambda: runner.phase.value == "halted")
+        with pytest.raises(Exception, match="database write failed"):
+            runner.confirm_reset().result(timeout=10)
+    finally:
+        runner.close()
+    [fault] = [e for e in seen if isinstance(e, Fault) and e.fault == "database"]
+    assert fault.stop_sent and link.stopped.is_set()
+    assert "trial 1 recorded up to" in fault.message and "records committed before are intact" in fault.message
+    assert not find_unclosed_bags(tmp_path / "data"), "the bag is closed, with its outcome"
+    assert (bag / "metadata.yaml").read_text().count("aborted") >= 1
