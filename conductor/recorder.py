@@ -36,6 +36,7 @@ EVENTS_TYPE = "std_msgs/msg/String"
 FLUSH_PERIOD_S = 0.25
 MAX_QUEUED = 100_000  # messages waiting for the writer: ~20 s of a 5 kHz robot, tens of MB at most
 _STOP = object()
+_FLUSH = object()
 _CAUSES = {errno.ENOSPC: "disk full", errno.EDQUOT: "disk quota exceeded", errno.EIO: "disk I/O error",
            errno.EROFS: "the data directory is read-only"}
 
@@ -159,11 +160,22 @@ class TrialRecorder:
             self._error = f"{cause}: {error}" if cause not in error else error
         while True:
             try:
-                self._queue.get_nowait()
+                _release(self._queue.get_nowait())
             except queue.Empty:
                 break
         if self.on_error is not None:
             self.on_error(self._failure)
+
+    def flush(self, timeout: float = 10.0) -> bool:
+        """Put everything queued so far on disk now; True once the writer has done it (False: failed or timed out)."""
+        done = threading.Event()
+        if self._failure is not None or self._thread is None:
+            return False
+        try:
+            self._queue.put((_FLUSH, 0, done), timeout=timeout)
+        except queue.Full:
+            return False
+        return done.wait(timeout) and self._failure is None
 
     @property
     def failure(self) -> WriteFailure | None:
@@ -230,6 +242,11 @@ class TrialRecorder:
                     item = None
                 if item is _STOP:
                     break
+                if item is not None and item[0] is _FLUSH:
+                    writer.flush_chunk()
+                    last_flush = time.monotonic()
+                    item[2].set()
+                    continue
                 if item is not None and self._failure is None:
                     topic, t_ns, data = item
                     connection = connections.get(topic)
@@ -251,10 +268,18 @@ class TrialRecorder:
         """After a failure: take (and drop) whatever still arrives until `close()` asks the thread to end."""
         while True:
             try:
-                if self._queue.get(timeout=self.flush_period) is _STOP:
-                    return
+                item = self._queue.get(timeout=self.flush_period)
             except queue.Empty:
                 continue
+            if item is _STOP:
+                return
+            _release(item)
+
+
+def _release(item) -> None:
+    """A dropped queue item: a waiting `flush()` is woken (it then reports the failure)."""
+    if isinstance(item, tuple) and item[0] is _FLUSH:
+        item[2].set()
 
 
 def stamp_closed_bag(bag: Path, final: Mapping[str, object]) -> bool:

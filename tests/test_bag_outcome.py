@@ -100,8 +100,8 @@ def unclosed_bag(bag: Path, session_id: str) -> None:
     recorder = TrialRecorder(bag, [RecordedTopic("/base_imu", "sensor_msgs/msg/Imu")], {"session": session_id},
                              flush_period=0.05)
     recorder.open()
-    time.sleep(0.3)  # flushed: the recording_started annotation is on disk
     recorder.flush_period = 3600
+    assert recorder.flush()  # the recording_started annotation is on disk, nothing more will be
 
 
 def test_recovered_bags_get_interrupted_or_the_outcome_the_database_holds(tmp_path: Path, data_dir: Path) -> None:

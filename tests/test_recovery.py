@@ -25,9 +25,10 @@ from db.store import Store
 from tests.test_recorder import WRENCH, wrench_bytes
 
 
-def wait_for_size_change(path: Path, before: int) -> None:
-    deadline = time.monotonic() + 10
-    while path.stat().st_size == before and time.monotonic() < deadline:
+def wait_until(condition, timeout: float = 10.0) -> None:
+    deadline = time.monotonic() + timeout
+    while not condition():
+        assert time.monotonic() < deadline, "condition not reached"
         time.sleep(0.01)
 
 
@@ -38,19 +39,17 @@ def abandoned_bag(bag: Path, flushed: int, unflushed: int, cut_bytes: int) -> in
     recorder = TrialRecorder(bag, [RecordedTopic("/left_ankle_ft", WRENCH)], {"session": "s1", "attempt": 1},
                              flush_period=0.05)
     recorder.open()
+    recorder.flush_period = 3600.0  # from now on only explicit flushes
     mcap = bag / f"{bag.name}.mcap"
     t0 = time.time_ns()
-    time.sleep(0.3)  # the first chunk (schemas, channels, recording_started) is flushed by now
+    assert recorder.flush()  # the first chunk: schemas, channels, recording_started
     before = mcap.stat().st_size
     for i in range(flushed):
         recorder.put("/left_ankle_ft", t0 + i, wrench_bytes(float(i), t0 + i))
-    wait_for_size_change(mcap, before)
-    time.sleep(0.2)
-    recorder.flush_period = 3600.0
-    time.sleep(0.1)
+    assert recorder.flush()
     for i in range(unflushed):
         recorder.put("/left_ankle_ft", t0 + flushed + i, wrench_bytes(float(flushed + i), t0 + flushed + i))
-    time.sleep(0.1)
+    wait_until(lambda: recorder.counts.get("/left_ankle_ft", 0) == flushed + unflushed)
     if cut_bytes:
         with mcap.open("r+b") as fh:
             fh.truncate(mcap.stat().st_size - cut_bytes)
@@ -146,20 +145,16 @@ CHILD = """
 import sys, time
 from pathlib import Path
 from conductor.recorder import RecordedTopic, TrialRecorder
-from conductor.recovery import read_complete_records
 from tests.test_recorder import WRENCH, wrench_bytes
 
 bag, flushed, unflushed = Path(sys.argv[1]), int(sys.argv[2]), int(sys.argv[3])
 recorder = TrialRecorder(bag, [RecordedTopic("/left_ankle_ft", WRENCH)], {"session": "s1", "attempt": 1},
                          flush_period=0.05)
 recorder.open()
+recorder.flush_period = 3600.0  # from now on only explicit flushes
 for i in range(flushed):
     recorder.put("/left_ankle_ft", 1000 + i, wrench_bytes(float(i), 1000 + i))
-mcap = bag / (bag.name + ".mcap")
-while sum(1 for m in read_complete_records(mcap)[2] if m.log_time >= 1000) < flushed:
-    time.sleep(0.01)
-recorder.flush_period = 3600.0
-time.sleep(0.1)  # the writer thread picks the new period up at its next wake-up
+assert recorder.flush()
 for i in range(flushed, flushed + unflushed):
     recorder.put("/left_ankle_ft", 1000 + i, wrench_bytes(float(i), 1000 + i))
 while recorder.counts.get("/left_ankle_ft", 0) < flushed + unflushed:

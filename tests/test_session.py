@@ -174,8 +174,8 @@ def test_resume_after_a_crash_continues_at_the_same_level_and_attempt(tmp_path: 
     recorder = TrialRecorder(crashed.bag_path, [RecordedTopic("/base_imu", "sensor_msgs/msg/Imu")],
                              {"session": session_id}, flush_period=0.05)
     recorder.open()
-    time.sleep(0.3)
     recorder.flush_period = 3600
+    assert recorder.flush()
     store.close()
 
     resumed = SessionRunner(loaded, "op", session_id=session_id, link=FakeLink(loaded.config, ["success"]))
