@@ -19,6 +19,9 @@ from conductor.session import Phase, RunnerError, SessionRunner
 from conductor.session_events import Fault, LinkWarning, OutcomeRecorded, SessionEvent, SessionOpened, StopSent
 
 Print = Callable[[str], None]
+# A process killed without closing stays in DDS discovery until its lease runs out (20 s by default): a second
+# robot seen for less than this may be the ghost of a crashed one, so the autopilot waits this long first.
+DUPLICATE_GRACE_S = 30.0
 
 
 def trial_line(event: OutcomeRecorded, detected: Outcome | None) -> str:
@@ -77,6 +80,7 @@ class Autopilot:
         """Run trials until the protocol concludes (True) or `stop` is set (False)."""
         runner = self.runner
         waiting_since: float | None = None
+        duplicated_since: float | None = None
         while not self.stop.is_set():
             phase = runner.phase
             if phase is Phase.CONCLUDED:
@@ -84,10 +88,14 @@ class Autopilot:
             try:
                 if phase is Phase.READY:
                     report = runner.preflight()
-                    if report.duplicates:  # no waiting fixes two robots on the domain; nobody can override here
-                        self.warn("refusing to start a trial: " + "; ".join(report.duplicates))
-                        self.gave_up = True
-                        return False
+                    if report.duplicates:
+                        duplicated_since = duplicated_since or time.monotonic()
+                        if time.monotonic() - duplicated_since >= DUPLICATE_GRACE_S:  # nobody can override here
+                            self.warn("refusing to start a trial: " + "; ".join(report.duplicates))
+                            self.gave_up = True
+                            return False
+                    else:
+                        duplicated_since = None
                     if not report.ok:
                         if waiting_since is None:
                             waiting_since = time.monotonic()
