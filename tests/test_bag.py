@@ -122,7 +122,7 @@ def test_not_a_bag(tmp_path):
 
 
 def test_topics_from_config():
-    robot_config = pytest.importorskip("robot_config")
+    import robot_config
     from pathlib import Path
 
     path = Path(__file__).resolve().parents[1] / "configs" / "robots" / "sim-reemc.yaml"

@@ -8,8 +8,9 @@ import pytest
 from analysis import base_coordinates as bc
 from analysis.sources.csv_folder import read_csv_folder
 from analysis.sources.errors import SourceError
+from tests.conftest import SHARED_DATA
 
-DATA = Path(__file__).resolve().parents[1] / ".." / "shared" / "data" / "eb_hum_bench" / "tests" / "input" / "2021_02_19"
+DATA = SHARED_DATA / "tests" / "input" / "2021_02_19"
 JOINTS = ("leg_left_1_joint", "leg_right_1_joint", "torso_1_joint")
 
 

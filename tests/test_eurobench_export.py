@@ -164,8 +164,8 @@ def test_unknown_session_is_a_clear_error(tmp_path):
 @pytest.fixture(scope="module")
 def sim_exported(tmp_path_factory):
     """Two walking trials of sim-reemc (the simulator's own walk, recorded offline the way its node publishes)."""
-    recording = pytest.importorskip("benchmarks.sim_recording")
-    pytest.importorskip("sim.trajectory")
+    from benchmarks import sim_recording as recording
+
     folder = tmp_path_factory.mktemp("sim-export")
     loaded = load_robot_config("sim-reemc")
     store = Store.open(f"sqlite:///{folder / 'store.db'}")

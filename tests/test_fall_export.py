@@ -30,7 +30,8 @@ PLAN = [(0.30, "success", None), (0.30, "success", None), (0.30, "fall", 1), (0.
 
 @pytest.fixture(scope="module")
 def exported(tmp_path_factory):
-    recording = pytest.importorskip("benchmarks.sim_recording")
+    from benchmarks import sim_recording as recording
+
     folder = tmp_path_factory.mktemp("fall-export")
     loaded = load_robot_config("sim-small")
     store = Store.open(f"sqlite:///{folder / 'store.db'}")

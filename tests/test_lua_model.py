@@ -9,9 +9,10 @@ import pinocchio as pin
 import pytest
 
 from analysis.lua_model import LuaFrame, LuaModelError, joint_name, load_lua_model, parse_frames
+from tests.conftest import SHARED_DATA
 
 FIXTURES = Path(__file__).parent / "fixtures"
-REEMC_LUA = Path(__file__).resolve().parents[1] / "../shared/data/eb_hum_bench/tests/reemc_conf/reemc.lua"
+REEMC_LUA = SHARED_DATA / "tests" / "reemc_conf" / "reemc.lua"
 
 
 def urdf_from_frames(frames: list[LuaFrame]) -> str:

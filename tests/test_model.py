@@ -16,8 +16,9 @@ from analysis.model import (
     load_robot_model,
     robot_model_from_config,
 )
+from tests.conftest import SHARED_DATA
 
-CONF = Path(__file__).resolve().parents[1] / "../shared/data/eb_hum_bench/tests/reemc_conf"
+CONF = SHARED_DATA / "tests" / "reemc_conf"
 FIXTURES = Path(__file__).parent / "fixtures"
 needs_data = pytest.mark.skipif(not (CONF / "reemc.lua").is_file(), reason="eb_hum_bench data not present")
 

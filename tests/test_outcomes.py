@@ -164,7 +164,8 @@ def test_the_user_states_outcomes_over_the_recording(synthetic, tmp_path, capsys
 
 @pytest.fixture(scope="module")
 def sim_falls(tmp_path_factory):
-    recording = pytest.importorskip("benchmarks.sim_recording")
+    from benchmarks import sim_recording as recording
+
     folder = tmp_path_factory.mktemp("sim-falls")
     loaded = load_robot_config("sim-small")
     truth = {}

@@ -23,8 +23,9 @@ from analysis.model import eb_hum_bench_soles, load_robot_model
 from analysis.preprocess import reference_lambda
 from analysis.smoothing import piecewise_derivative
 from analysis.sources.csv_folder import read_csv_folder
+from tests.conftest import SHARED_DATA
 
-DATA = Path(__file__).resolve().parents[1] / "../shared/data/eb_hum_bench/tests"
+DATA = SHARED_DATA / "tests"
 pytestmark = [pytest.mark.slow, pytest.mark.skipif(not (DATA / "input/2021_02_19/24/1").is_dir(),
                                                     reason="eb_hum_bench data not present")]
 PAPER = {  # step count: min d_BP, min d_BC, min d_BF (m), max d/dt d_BF (m/s), max |AM_x|, |AM_y|, |AM_z| (1/s)

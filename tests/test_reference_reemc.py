@@ -22,8 +22,9 @@ from analysis.indicators import IndicatorConfig, WrenchConvention, compute_indic
 from analysis.model import eb_hum_bench_soles, load_robot_model
 from analysis.phases import Phase
 from analysis.sources.csv_folder import read_csv_folder
+from tests.conftest import SHARED_DATA
 
-DATA = Path(__file__).resolve().parents[1] / "../shared/data/eb_hum_bench/tests"
+DATA = SHARED_DATA / "tests"
 RUN = DATA / "input/2021_02_19/14/1"
 OUT = DATA / "output/2021_02_19/14/1"
 pytestmark = pytest.mark.skipif(not (RUN / "gaitEvents.yaml").is_file(), reason="eb_hum_bench data not present")

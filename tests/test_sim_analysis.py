@@ -14,10 +14,8 @@ from analysis.indicators import IndicatorConfig, compute_indicators
 from analysis.pipeline import load_model, wrench_convention
 from analysis.preprocess import preprocess
 from analysis.sources.bag import BagTopics, read_bag
+from benchmarks.sim_recording import write_sim_bag
 from robot_config import load_robot_config
-
-pytest.importorskip("sim.trajectory")
-from benchmarks.sim_recording import write_sim_bag  # noqa: E402
 
 NSTEPS = 6
 
