@@ -659,7 +659,7 @@ class SessionRunner:
         """A stop call's answer (stop thread): an event each time, a fault on a request's first failure."""
         self._emit(StopSent(attempt.reason, attempt.success, attempt.message, attempt.attempt, attempt.final))
         trial_id = self.current.trial_id if self.current else None
-        if not attempt.success and attempt.attempt == 1:
+        if not attempt.success and attempt.attempt == 1 and attempt.called:
             self._emit(Fault("stop_failed", unconfirmed_message(attempt.message, self.timeouts.stop_retry),
                              trial_id))
         if attempt.attempt > 1 or not attempt.success:

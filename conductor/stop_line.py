@@ -19,13 +19,18 @@ from conductor.walking import CallResult
 
 @dataclass(frozen=True)
 class StopAttempt:
-    """One stop call and the robot's answer; `final` when its request stops retrying after it."""
+    """One stop call and the robot's answer; `final` on its request's last report (a confirmation, or the end).
+
+    `called` is False for the report that a request stopped retrying without a call of its own: the robot
+    confirmed another stop call meanwhile (`success`), the operator acknowledged an e-stop, or the line closed.
+    """
 
     reason: str
     attempt: int
     success: bool
     message: str
     final: bool
+    called: bool = True
 
 
 def unconfirmed_message(answer: str, retry_period: float) -> str:
@@ -86,6 +91,14 @@ class StopLine:
         for thread in threads:
             thread.join(timeout=max(0.0, deadline - time.monotonic()) + 0.1)
 
+    def _ended(self, reason: str, attempt: int, started: float) -> StopAttempt:
+        """The report of a request that stops retrying without a confirmation of its own: why it stops."""
+        if self._confirmed_at >= started:
+            return StopAttempt(reason, attempt, True, "the robot confirmed a later stop call", True, called=False)
+        why = "the operator acknowledged the robot's emergency stop" if self._acknowledged_at >= started \
+            else "the conductor closed before the robot answered"
+        return StopAttempt(reason, attempt, False, f"retrying ended: {why}", True, called=False)
+
     def _settled_since(self, started: float) -> bool:
         return self._confirmed_at >= started or self._acknowledged_at >= started or self._closed.is_set()
 
@@ -100,14 +113,14 @@ class StopLine:
                     result = CallResult(False, f"{type(exc).__name__}: {exc}")
                 if result.success:
                     self._confirmed_at = time.monotonic()
-                final = result.success or self._settled_since(started)
-                self._report(StopAttempt(reason, attempt, result.success, result.message, final))
+                self._report(StopAttempt(reason, attempt, result.success, result.message, result.success))
                 if attempt == 1 and not future.done():
                     future.set_result(result)
-                if final or self._closed.wait(self.retry_period) or self._settled_since(started):
-                    if not final:
-                        self._report(StopAttempt(reason, attempt, False, "retrying ended (closed or acknowledged)",
-                                                 True))
+                if result.success:
+                    return
+                if self._settled_since(started) or self._closed.wait(self.retry_period) \
+                        or self._settled_since(started):
+                    self._report(self._ended(reason, attempt, started))
                     return
         finally:
             if not future.done():

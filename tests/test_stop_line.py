@@ -66,7 +66,7 @@ def test_acknowledging_the_emergency_stop_ends_the_retries() -> None:
     attempt = q.get(timeout=5)
     while not attempt.final:
         attempt = q.get(timeout=5)
-    assert not attempt.success
+    assert not attempt.success and not attempt.called and "emergency stop" in attempt.message
     line.close(5)
     assert not line.unconfirmed
 
@@ -80,7 +80,7 @@ def test_closing_ends_the_retries_with_a_final_report() -> None:
     attempt = q.get(timeout=5)
     while not attempt.final:
         attempt = q.get(timeout=5)
-    assert not attempt.success and not line.unconfirmed
+    assert not attempt.success and "closed before the robot answered" in attempt.message and not line.unconfirmed
 
 
 def test_a_send_that_raises_is_an_unconfirmed_stop() -> None:
@@ -97,3 +97,38 @@ def test_a_send_that_raises_is_an_unconfirmed_stop() -> None:
 def test_the_unconfirmed_message_says_what_to_do() -> None:
     text = unconfirmed_message("service /walking_controller/stop did not answer within 1 s", 1.0)
     assert text.startswith("STOP NOT CONFIRMED") and "emergency stop" in text and "sent" not in text
+
+
+def test_a_request_settled_by_another_calls_confirmation_says_so_without_a_call_of_its_own() -> None:
+    """The first request's retry is confirmed; the second (whose own calls go unanswered) ends confirmed,
+    reported as not its own call (a fault is raised only for a call the robot did not answer)."""
+    first_thread: list[threading.Thread] = []
+    calls: dict[threading.Thread, int] = {}
+    second_failed, first_confirmed = threading.Event(), threading.Event()
+
+    def send() -> CallResult:
+        me = threading.current_thread()
+        first_thread[:] = first_thread or [me]
+        calls[me] = calls.get(me, 0) + 1
+        if me is first_thread[0] and calls[me] > 1:
+            assert second_failed.wait(5)
+            first_confirmed.set()
+            return CallResult(True, "stopping")
+        if me is not first_thread[0] and calls[me] > 1:
+            assert first_confirmed.wait(5)
+        return CallResult(False, "did not answer")
+
+    q, report = reports()
+    line = StopLine(send, report, retry_period=0.05)
+    line.request("link lost")
+    assert not q.get(timeout=5).success
+    line.request("fall")
+    seen = [q.get(timeout=5)]
+    assert seen[0].reason == "fall" and not seen[0].success and seen[0].called
+    second_failed.set()
+    while not any(a.final and a.reason == "fall" for a in seen):
+        seen.append(q.get(timeout=5))
+    [ended] = [a for a in seen if a.final and a.reason == "fall"]
+    assert (ended.success, ended.called, ended.message) == (True, False, "the robot confirmed a later stop call")
+    line.close(5)
+    assert not line.unconfirmed
