@@ -51,6 +51,20 @@ def fill(disk: Path, leave: int) -> None:
         fh.write(b"\0" * max(0, free - leave))
 
 
+def walking_runner(tmp_path: Path, rate: float = 200.0) -> tuple[SessionRunner, FakeLink, list]:
+    """An open runner whose first trial is walking (until stopped) on a fake link, and the events it emits."""
+    loaded = short_config(tmp_path)
+    link = FakeLink(loaded.config, ["long"], rate=rate)
+    runner = SessionRunner(loaded, "op", link=link)
+    seen: list = []
+    runner.subscribe(seen.append)
+    runner.open()
+    wait_for(lambda: runner.preflight().ok)
+    runner.start_trial().result(timeout=10)
+    wait_for(lambda: link.calls.count("start") == 1)
+    return runner, link, seen
+
+
 def test_a_queue_that_fills_stops_the_recording_once_and_drops_the_rest(tmp_path: Path) -> None:
     failures = []
     recorder = TrialRecorder(tmp_path / "bag", [RecordedTopic("/w", WRENCH)], {}, max_queued=10,
@@ -65,16 +79,8 @@ def test_disk_full_during_a_trial_stops_the_robot_and_records_it_aborted(small_d
                                                                          monkeypatch) -> None:
     monkeypatch.setenv("I3SA_DATA_DIR", str(small_disk))
     monkeypatch.setenv("I3SA_DATABASE_URL", f"sqlite:///{tmp_path / 'i3sa.db'}")  # the records' own disk
-    loaded = short_config(tmp_path)
-    link = FakeLink(loaded.config, ["long"], rate=1000.0)
-    runner = SessionRunner(loaded, "op", link=link)
-    seen = []
-    runner.subscribe(seen.append)
-    runner.open()
+    runner, link, seen = walking_runner(tmp_path, rate=1000.0)
     try:
-        wait_for(lambda: runner.preflight().ok)
-        runner.start_trial().result(timeout=10)
-        wait_for(lambda: runner.link.calls.count("start") == 1)
         fill(small_disk, 0)
         wait_for(lambda: any(isinstance(e, Fault) and e.fault == "recorder" for e in seen), 15)
         wait_for(lambda: runner.phase.value == "awaiting_reset", 15)
@@ -164,15 +170,8 @@ def test_a_failed_database_write_stops_the_robot_and_halts_the_runner(small_disk
                                                                        monkeypatch) -> None:
     monkeypatch.setenv("I3SA_DATA_DIR", str(tmp_path / "data"))
     monkeypatch.setenv("I3SA_DATABASE_URL", f"sqlite:///{small_disk / 'i3sa.db'}")
-    loaded = short_config(tmp_path)
-    link = FakeLink(loaded.config, ["long"])
-    runner = SessionRunner(loaded, "op", link=link)
-    seen = []
-    runner.subscribe(seen.append)
-    runner.open()
+    runner, link, seen = walking_runner(tmp_path)
     try:
-        wait_for(lambda: runner.preflight().ok)
-        runner.start_trial().result(timeout=10)
         bag = runner.current.bag_path
         fill(small_disk, 0)
         with pytest.raises(Exception, match="full"):
