@@ -87,6 +87,12 @@ class Store:
     def close(self) -> None:
         self.engine.dispose()
 
+    def __enter__(self) -> Store:
+        return self
+
+    def __exit__(self, *_exc) -> None:
+        self.close()
+
     def check_writable(self) -> None:
         """Take and release the write lock once: `DatabaseUnavailable` now rather than mid-session."""
         with self.unit() as orm:

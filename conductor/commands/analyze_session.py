@@ -51,12 +51,12 @@ def run(args: argparse.Namespace, other=None) -> int:
         return other(args)
     if args.nice > 0:
         os.nice(args.nice)
-    store = Store.open()
     try:
-        session_id = find_session_id(store, args.session)
-        run_ = analyze_session(store, session_id)
-        stored = next(r for r in store.analysis_runs(session_id) if r.id == run_.id)
-        warnings = [f"trial {t.trial_id}: {w}" for t in stored_trials(stored.results) for w in t.warnings]
+        with Store.open() as store:
+            session_id = find_session_id(store, args.session)
+            run_ = analyze_session(store, session_id)
+            stored = next(r for r in store.analysis_runs(session_id) if r.id == run_.id)
+            warnings = [f"trial {t.trial_id}: {w}" for t in stored_trials(stored.results) for w in t.warnings]
     except (AnalysisError, LookupError) as exc:
         print(f"i3sa analyze: {exc}", file=sys.stderr)
         return 2
@@ -65,8 +65,6 @@ def run(args: argparse.Namespace, other=None) -> int:
     except Exception as exc:  # the analyzer failed: the failed run and its message are in the database
         print(f"i3sa analyze: analysis of {args.session} failed: {type(exc).__name__}: {exc}", file=sys.stderr)
         return 1
-    finally:
-        store.close()
     for warning in warnings:  # the fall detector contradicting an outcome, partial trials not analysed
         print(f"i3sa analyze: warning: {warning}", file=sys.stderr)
     print(f"session {session_id}: analysis run #{run_.id} (version {run_.version}) {run_.status}: {run_.message}")

@@ -35,15 +35,13 @@ def run(args: argparse.Namespace) -> int:
     """Write the dataset; exit status 2 when the session cannot be exported."""
     from conductor.eurobench.dataset import ExportError, export_session  # loads Pinocchio: only for this command
 
-    store = Store.open(readonly=True)
     try:
-        result = export_session(store, args.session, args.out, workers=args.workers,
-                                progress=Progress(label="exporting runs"))
+        with Store.open(readonly=True) as store:
+            result = export_session(store, args.session, args.out, workers=args.workers,
+                                    progress=Progress(label="exporting runs"))
     except ExportError as exc:
         print(f"i3sa export: {exc}", file=sys.stderr)
         return 2
-    finally:
-        store.close()
     version = result.analysis_version or "none stored (no PI files; run `i3sa analyze --session` first)"
     print(f"session {result.session_id}: {len(result.runs)} runs, {result.files} files in {result.out}; "
           f"analysis {version}")

@@ -33,11 +33,8 @@ def _pct(ratio: float | None) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Print the ranking (text table or JSON)."""
-    store = Store.open(readonly=True)
-    try:
+    with Store.open(readonly=True) as store:
         ranking = rank_store(store, robots=args.robot, include_active=args.include_active)
-    finally:
-        store.close()
     if args.json:
         print(json.dumps(as_json(ranking), indent=2))
         return 0

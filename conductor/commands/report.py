@@ -26,14 +26,12 @@ def run(args: argparse.Namespace) -> int:
     """Write the report; exit status 2 when the session is unknown or not analysed."""
     from conductor.reports.report import ReportError, write_report  # matplotlib: loaded only for this command
 
-    store = Store.open(readonly=True)
     try:
-        report = write_report(store, args.session, args.out, progress=Progress(label="figures"))
+        with Store.open(readonly=True) as store:
+            report = write_report(store, args.session, args.out, progress=Progress(label="figures"))
     except ReportError as exc:
         print(f"i3sa report: {exc}", file=sys.stderr)
         return 2
-    finally:
-        store.close()
     print(f"session {report.session_id} (analysis {report.analysis_version}): {len(report.files)} files in {args.out}")
     for path in report.files:
         print(f"  {path}")

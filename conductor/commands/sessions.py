@@ -56,11 +56,8 @@ def _pct(ratio: float | None) -> str:
 
 def run_sessions(args: argparse.Namespace) -> int:
     """Print the session summaries (text table or JSON)."""
-    store = Store.open(readonly=True)
-    try:
+    with Store.open(readonly=True) as store:
         rows = queries.list_sessions(store, robot=args.robot, state=args.state)
-    finally:
-        store.close()
     if args.json:
         print(json.dumps(queries.as_json(rows), indent=2))
         return 0
@@ -78,14 +75,12 @@ def run_sessions(args: argparse.Namespace) -> int:
 
 def run_show(args: argparse.Namespace) -> int:
     """Print one session in detail; exit status 2 for an unknown or ambiguous id."""
-    store = Store.open(readonly=True)
     try:
-        detail = queries.show_session(store, args.session)
+        with Store.open(readonly=True) as store:
+            detail = queries.show_session(store, args.session)
     except LookupError as exc:
         print(f"i3sa show: {exc.args[0]}", file=sys.stderr)
         return 2
-    finally:
-        store.close()
     if args.json:
         print(json.dumps(queries.as_json(detail), indent=2))
         return 0
@@ -122,11 +117,8 @@ def run_show(args: argparse.Namespace) -> int:
 
 def run_trials(args: argparse.Namespace) -> int:
     """Print the filtered trials across sessions."""
-    store = Store.open(readonly=True)
-    try:
+    with Store.open(readonly=True) as store:
         rows = queries.find_trials(store, robot=args.robot, ratio=args.ratio, outcome=args.outcome)
-    finally:
-        store.close()
     if args.json:
         print(json.dumps(queries.as_json(rows), indent=2))
         return 0
