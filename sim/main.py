@@ -1,12 +1,14 @@
 """`i3sa sim` / `python -m sim`: run the simulated biped as the ROS 2 node `walking_controller`.
 
-Loads the robot config (a path or a name such as sim-reemc), builds the model and serves until SIGINT or
-SIGTERM, then shuts its own rclpy context down cleanly and returns 0.
+Loads the robot config (a path or a name such as sim-reemc), builds the model, makes sure no other
+walking_controller is on the ROS domain (exit 3 otherwise) and serves until SIGINT or SIGTERM (or, with
+--exit-with-parent, until its parent process dies), then shuts its own rclpy context down cleanly and returns 0.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import signal
 import sys
 import threading
@@ -15,14 +17,27 @@ from robot_config.loader import ConfigError, load_robot_config
 from robot_config.paths import DEFAULT_ROBOT
 from sim.model import SimModelError, load_sim_model
 from sim.params import SimConfigError, SimParams, params_from_config
+from sim.parent import ParentWatch
+
+EXIT_DUPLICATE = 3
+DESCRIPTION = """Run the simulated biped (ROS 2 node walking_controller).
+
+Sim time runs --speed times faster than the wall clock. When the CPU cannot keep that speed the sim clock
+slips: stamps stay continuous on the sensor grid, sim time falls behind, and the achieved real-time factor
+is published about once a second on /walking_controller/real_time_factor (std_msgs/Float64MultiArray,
+[achieved, requested]) and warned about in the log. Exits with 3 when another walking_controller is
+already running on the ROS domain (ROS_DOMAIN_ID)."""
 
 
 def build_parser() -> argparse.ArgumentParser:
     """The command line of `i3sa sim`."""
-    p = argparse.ArgumentParser(prog="i3sa sim", description="Run the simulated biped (ROS 2 node walking_controller).")
+    p = argparse.ArgumentParser(prog="i3sa sim", description=DESCRIPTION,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--robot", default=DEFAULT_ROBOT, help="robot config file or name (default %(default)s)")
     p.add_argument("--speed", type=float, default=1.0, help="sim seconds per wall-clock second (default 1)")
     p.add_argument("--seed", type=int, default=None, help="random seed (default: the config's sim.seed)")
+    p.add_argument("--exit-with-parent", action="store_true",
+                   help="exit cleanly within about a second when the parent process dies (for child sims)")
     return p
 
 
@@ -49,8 +64,9 @@ def load(robot: str) -> tuple[object, SimParams]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run the sim until SIGINT/SIGTERM; 0 on a clean stop, 2 on a bad config or argument."""
+    """Run the sim until SIGINT/SIGTERM; 0 on a clean stop, 2 on a bad config or argument, 3 on a duplicate."""
     args = build_parser().parse_args(argv)
+    parent = ParentWatch(args.exit_with_parent)
     if args.speed <= 0:
         print("i3sa sim: --speed must be positive", file=sys.stderr)
         return 2
@@ -65,21 +81,32 @@ def main(argv: list[str] | None = None) -> int:
     from rclpy.signals import SignalHandlerOptions
 
     from sim.node import WalkingController
+    from sim.probe import find_other
 
     seed = params.seed if args.seed is None else args.seed
     sys.setswitchinterval(0.001)  # let the streaming thread in while a trial is being generated
-    stop = threading.Event()
-    previous = {s: signal.signal(s, lambda *_: stop.set()) for s in (signal.SIGINT, signal.SIGTERM)}
     context = Context()
     rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
+    other = find_other(context)
+    if other is not None:
+        domain = os.environ.get("ROS_DOMAIN_ID", "0")
+        print(f"i3sa sim: another walking_controller is already running on ROS_DOMAIN_ID={domain}"
+              f" ({other.describe()}) — stop it or use another domain", file=sys.stderr, flush=True)
+        context.try_shutdown()
+        return EXIT_DUPLICATE
+    stop = threading.Event()
+    previous = {s: signal.signal(s, lambda *_: stop.set()) for s in (signal.SIGINT, signal.SIGTERM)}
     executor = MultiThreadedExecutor(num_threads=2, context=context)
     controller = WalkingController(context, sm, params, args.speed, seed)
     executor.add_node(controller.node)
+    controller.start()
     print(f"i3sa sim: walking_controller ready ({args.robot}, {params.base_rate:g} Hz grid, speed {args.speed:g},"
           f" seed {seed})", flush=True)
     try:
-        while not stop.is_set():
+        while not stop.is_set() and not parent.gone():
             executor.spin_once(timeout_sec=0.05)
+        if parent.gone():
+            print("i3sa sim: parent process gone, stopping", flush=True)
     finally:
         controller.quiesce()
         executor.shutdown(timeout_sec=5.0)

@@ -1,7 +1,7 @@
 """Streaming a precomputed trial: the sim clock, which grid samples are due, and the sensor noise.
 
-Sim time runs `speed` times faster than the wall clock; sample g of the sensor grid has the stamp
-epoch + g / base_rate (integer nanoseconds), whatever the speed. Noise is seeded and drawn per batch.
+Sim time runs `speed` times faster than the wall clock, less what it slipped when the CPU could not keep up;
+sample g of the sensor grid has the stamp epoch + g / base_rate (integer nanoseconds), whatever the speed. Noise is seeded and drawn per batch.
 """
 
 from __future__ import annotations
@@ -34,6 +34,10 @@ class SimClock:
     def now_index(self) -> int:
         """The last grid index reached now."""
         return self.index_at(time.monotonic())
+
+    def slip(self, samples: int) -> None:
+        """Let the sim clock fall `samples` grid samples behind: sim time stops trying to catch them up."""
+        self.wall0 += samples / (self.base_rate * self.speed)
 
     def stamp_ns(self, index: np.ndarray | int) -> np.ndarray:
         """Stamps (ns) of grid indices."""

@@ -59,11 +59,12 @@ def stamp_in(message: str) -> int:
 
 
 def walk(listener: SimListener, nsteps: int, step_length: float, step_time: float) -> int:
-    """Command a walk; returns the stamp (ns) of its first sample."""
+    """Command a walk; returns a stamp (ns) heard before its first sample (the walk is planned first)."""
     listener.set_walk(nsteps, step_length, step_time)
+    since = listener.latest_stamp("/sim/ground_truth/base")
     reply = listener.trigger("/walking_controller/start")
-    assert reply.success, reply.message
-    return stamp_in(reply.message)
+    assert reply.success and reply.message.startswith("planning"), reply.message
+    return since
 
 
 def wait_held(listener: SimListener, after: int) -> None:
