@@ -1,19 +1,51 @@
-"""Simulated robot: CPU use of `python -m sim` at speed 1 with the default rates, and trial generation time.
+"""Simulated robot: CPU use, achieved real-time factor and command latency of `python -m sim` at default rates.
 
-Target (issue 3): keeps real time on one core, i.e. well under 100 % of a core while streaming a walk
-(joint states 500 Hz, wrenches 2 x 1 kHz, IMU 500 Hz, ground truth on). Measured from /proc/<pid>/stat
-(utime + stime) over WINDOW seconds of walking, without and with a subscriber, on a private ROS domain.
+Measured on a private ROS domain while the sim walks sim-reemc (joint states 500 Hz, wrenches 2 x 1 kHz,
+IMU 500 Hz, ground truth on: about 5,000 messages per sim second). CPU from /proc/<pid>/stat (utime +
+stime) over WINDOW wall seconds; the achieved real-time factor from the sim's own reports on
+/walking_controller/real_time_factor; the listener is recorder-like (raw subscriptions to every topic, in
+this process). Command latency: start / stop / reset round trips from an independent client process
+(benchmarks/sim_client.py) while the sim streams at speed 8 to the listener and is behind.
+Targets: speed 4 with the listener holds >= 3.5x real time; commands answered within 50 ms (p99).
 """
 
 from __future__ import annotations
 
+import json
+import math
 import os
+import subprocess
 import sys
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
+
 ROOT = Path(__file__).resolve().parents[1]
-WINDOW = 20.0
+WINDOW = 8.0
+SPEEDS = (1.0, 2.0, 4.0, 8.0)
+LATENCY_SPEED = 8.0
+ROUNDS = 40
+STEP_LENGTH = 0.172
+
+
+@dataclass(frozen=True)
+class Streaming:
+    """One measurement: speed, listener or not, CPU share of one core, achieved RTF, messages heard per s."""
+
+    speed: float
+    listener: bool
+    cpu: float
+    achieved: float
+    heard: float
+
+
+def _env() -> dict[str, str]:
+    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST", ROS_STATIC_PEERS="127.0.0.1",
+               PYTHONUNBUFFERED="1")
+    env.pop("ROS_LOCALHOST_ONLY", None)
+    return env
 
 
 def generation_time() -> float:
@@ -33,44 +65,81 @@ def generation_time() -> float:
     return cpu
 
 
-def streaming_cpu(subscribed: bool) -> float:
-    """CPU fraction of one core used by the sim process while it streams a walk at speed 1."""
+def _walking_sim(speed: float, sensors: bool, nsteps: int | None = None):
+    """A started sim walking at `speed` and a listener on its domain (caller closes both)."""
     sys.path.insert(0, str(ROOT))
-    from tests.sim_process import SimListener, SimProcess
+    from benchmarks.sim_client import RawListener
+    from tests.sim_process import SimProcess
 
-    config = ROOT / "configs" / "robots" / "sim-reemc.yaml"
-    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST", ROS_STATIC_PEERS="127.0.0.1")
-    env.pop("ROS_LOCALHOST_ONLY", None)
-    proc = SimProcess(config, env, speed=1.0)
-    listener = None
+    proc = SimProcess(ROOT / "configs" / "robots" / "sim-reemc.yaml", _env(), speed=speed)
+    proc.wait_ready()
+    listener = RawListener(proc.domain, sensors=sensors)
+    listener.wait_for(lambda: listener.status == "idle", 30.0, "idle")
+    listener.set_walk(nsteps or min(80, math.ceil(speed * (WINDOW + 4))), STEP_LENGTH)
+    ok, message, _ = listener.trigger("/walking_controller/start")
+    assert ok, message
+    listener.wait_for(lambda: listener.status == "walking", 60.0, "walking")
+    return proc, listener
+
+
+def streaming(speed: float, sensors: bool) -> Streaming:
+    """CPU share, achieved RTF and messages heard per second while the sim walks at `speed`."""
+    proc, listener = _walking_sim(speed, sensors)
     try:
-        proc.wait_ready()
-        listener = SimListener(proc.domain, sensors=subscribed)
-        listener.check_alone()
-        listener.wait_status("idle", 30.0)
-        listener.set_walk(24, 0.172, 1.0)
-        reply = listener.trigger("/walking_controller/start")
-        assert reply.success, reply.message
-        time.sleep(1.5)
-        c0, t0 = proc.cpu_seconds(), time.monotonic()
+        time.sleep(1.0)
+        c0, t0, n0 = proc.cpu_seconds(), time.monotonic(), listener.count
         time.sleep(WINDOW)
-        c1, t1 = proc.cpu_seconds(), time.monotonic()
-        assert listener.status == "walking", listener.status
+        c1, t1, n1 = proc.cpu_seconds(), time.monotonic(), listener.count
+        walking = listener.status == "walking"
+        reports = [a for t, a, _ in listener.rtf if t0 + 1.0 <= t <= t1 + 0.5]
     finally:
-        if listener is not None:
-            listener.close()
+        listener.close()
         proc.stop()
-    share = (c1 - c0) / (t1 - t0)
-    who = "every topic subscribed by a listener" if subscribed else "no subscriber"
-    print(f"streaming at speed 1, default rates, {who}: {100 * share:.1f} % of one core over {t1 - t0:.1f} s")
-    return share
+    result = Streaming(speed, sensors, (c1 - c0) / (t1 - t0), float(np.mean(reports)) if reports else float("nan"),
+                       (n1 - n0) / (t1 - t0))
+    who = "recorder-like listener" if sensors else "no subscriber"
+    note = "" if walking else " (walk ended inside the window)"
+    print(f"speed {speed:g}, {who}: {100 * result.cpu:5.1f} % of one core, achieved {result.achieved:.2f}x real"
+          f" time, {result.heard:,.0f} msgs/s heard{note}", flush=True)
+    return result
+
+
+def latencies() -> dict[str, np.ndarray]:
+    """Command round trips (ms) from a separate client process while the sim streams at LATENCY_SPEED."""
+    proc, listener = _walking_sim(LATENCY_SPEED, True, nsteps=10)
+    try:
+        ok, message, _ = listener.trigger("/walking_controller/stop")
+        assert ok, message
+        listener.wait_for(lambda: listener.status == "done", 60.0, "done")
+        ok, message, _ = listener.trigger("/walking_controller/reset")
+        assert ok, message
+        env = dict(_env(), ROS_DOMAIN_ID=str(proc.domain))
+        out = subprocess.run([sys.executable, "-m", "benchmarks.sim_client", str(ROUNDS)], cwd=ROOT, env=env,
+                             capture_output=True, text=True, timeout=300, check=True)
+        behind = [a for _, a, _ in listener.rtf[-5:]]
+    finally:
+        listener.close()
+        proc.stop()
+    print(f"while measuring latency the sim achieved {np.mean(behind):.2f}x of the requested {LATENCY_SPEED:g}x")
+    return {k: np.asarray(v) for k, v in json.loads(out.stdout.strip().splitlines()[-1]).items()}
 
 
 def main() -> int:
-    """Print both measurements; fail when the sim would not keep real time on one core."""
+    """Print the measurements; fail when a target is missed."""
     generation_time()
-    shares = [streaming_cpu(False), streaming_cpu(True)]
-    return 0 if max(shares) < 0.9 else 1
+    streaming(1.0, False)
+    runs = [streaming(s, True) for s in SPEEDS]
+    lat = latencies()
+    worst = 0.0
+    for name, ms in lat.items():
+        p50, p99 = np.percentile(ms, 50), np.percentile(ms, 99)
+        worst = max(worst, p99)
+        print(f"{name:5s} round trip at speed {LATENCY_SPEED:g}: p50 {p50:.1f} ms, p99 {p99:.1f} ms, max"
+              f" {ms.max():.1f} ms ({len(ms)} calls)")
+    at4 = next(r.achieved for r in runs if r.speed == 4.0)
+    print(f"targets: speed 4 holds {at4:.2f}x (>= 3.5x: {'met' if at4 >= 3.5 else 'MISSED'}),"
+          f" worst command p99 {worst:.1f} ms (< 50 ms: {'met' if worst < 50 else 'MISSED'})")
+    return 0 if at4 >= 3.5 and worst < 50 else 1
 
 
 if __name__ == "__main__":

@@ -77,7 +77,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     import rclpy
     from rclpy.context import Context
-    from rclpy.executors import MultiThreadedExecutor
+    from rclpy.executors import SingleThreadedExecutor
     from rclpy.signals import SignalHandlerOptions
 
     from sim.node import WalkingController
@@ -96,7 +96,7 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_DUPLICATE
     stop = threading.Event()
     previous = {s: signal.signal(s, lambda *_: stop.set()) for s in (signal.SIGINT, signal.SIGTERM)}
-    executor = MultiThreadedExecutor(num_threads=2, context=context)
+    executor = SingleThreadedExecutor(context=context)
     controller = WalkingController(context, sm, params, args.speed, seed)
     executor.add_node(controller.node)
     controller.start()

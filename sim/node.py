@@ -1,7 +1,7 @@
 """The rclpy node `walking_controller`: the simulated robot's ROS 2 interface (DESIGN section 4).
 
 Commands (parameters nsteps/step_length/step_time + Trigger start, a nav_msgs/Path of footsteps, Trigger
-stop and reset) are answered at once: a walk is planned on a worker thread (status `planning`) and streamed
+stop and reset) are answered at once: a walk is planned in a forked worker (`sim.planner`, status `planning`) and streamed
 from the next sample once ready (status `walking`); a stop is re-planned the same way while the streamer
 holds at the point it takes effect from. The streamer (`sim.streamer`) publishes joint states, ankle
 wrenches, base IMU and optional ground truth from its own thread; between trials the robot stands still.
@@ -94,7 +94,7 @@ class WalkingController:
         self.pub_status = n.create_publisher(String, t.status, LATCHED_QOS)
         self.pub_rtf = n.create_publisher(Float64MultiArray, n.get_fully_qualified_name() + RTF_SUFFIX, LATCHED_QOS)
         self.lock = threading.Lock()
-        self.walks, self.stops = Planner(), Planner()
+        self.walks, self.stops = Planner("sim-walk-planner"), Planner("sim-stop-planner")
         self.trials = 0
         self.start_stance = standing_stance(0.0, params.step_width)
         self.rest = standing(sm, params, self.start_stance)
@@ -173,7 +173,7 @@ class WalkingController:
             self.node.get_logger().error(message)
 
     def _begin(self, steps: tuple[Footstep, ...], step_time: float, step_length: float) -> tuple[bool, str]:
-        """Validate a walk, set status planning and plan it on a worker; the reply says what is planned."""
+        """Validate a walk, set status planning and plan it in a worker; the reply says what is planned."""
         if not 0.1 <= step_time <= 10.0:
             return False, f"refused: step_time must be in [0.1, 10] s, got {step_time}"
         with self.lock:
@@ -193,8 +193,8 @@ class WalkingController:
                               lambda token, trial, error: self._planned(token, trial, error, what))
         return True, f"planning {what}"
 
-    def _planned(self, token: int, trial: Trial | None, error: Exception | None, what: str) -> None:
-        """A walk plan is ready (worker thread): stream it from the next sample, unless cancelled."""
+    def _planned(self, token: int, trial: Trial | None, error: str | None, what: str) -> None:
+        """A walk plan is ready (waiting thread): stream it from the next sample, unless cancelled."""
         with self.lock:
             if not self.walks.current(token) or self.status != "planning" or self.closing:
                 return
@@ -241,12 +241,12 @@ class WalkingController:
         st.barrier = Barrier(seg, g_stop)
         trial = seg.trial
         self.stops.submit(lambda: stop_walk(self.sm, self.params, trial, t_stop),
-                          lambda token, new, error: self._stop_planned(seg, new, error), name="sim-stop")
+                          lambda token, new, error: self._stop_planned(seg, new, error))
         return (f"stopping at stamp {stamp}: the step under way is finished, then at rest (re-planned from"
                 f" stamp {int(st.clock.stamp_ns(g_stop))})")
 
-    def _stop_planned(self, seg: Segment, new: Trial | None, error: Exception | None) -> None:
-        """A stop is re-planned (worker thread): the stream goes on with it from where it was held."""
+    def _stop_planned(self, seg: Segment, new: Trial | None, error: str | None) -> None:
+        """A stop is re-planned (waiting thread): the stream goes on with it from where it was held."""
         with self.lock:
             st = self.streamer
             if st.barrier is not None and st.barrier.segment is seg:
@@ -308,7 +308,8 @@ class WalkingController:
         """Stop streaming and announcing: nothing more is published after this returns."""
         with self.lock:
             self.closing = True
-            self.walks.cancel()
+        self.walks.cancel()
+        self.stops.cancel()
         self.streamer.stop()
 
     def destroy(self) -> None:

@@ -21,6 +21,9 @@ from sim.stream import SimClock, take
 from sim.trajectory import Trial
 
 TICK = 0.01
+# The thread rests at least this long every cycle, even when behind, so that the executor thread serving the
+# commands gets the GIL without a convoy (a busy Python thread otherwise hands it over only every switch interval).
+MIN_REST = 0.003
 MIN_BACKLOG = 0.1
 RTF_PERIOD = 1.0
 SLOW = 0.9
@@ -108,7 +111,7 @@ class Streamer:
             t0 = time.monotonic()
             self.cycle()
             self._real_time(time.monotonic())
-            self._stop.wait(max(0.0, t0 + TICK - time.monotonic()))
+            self._stop.wait(max(MIN_REST, t0 + TICK - time.monotonic()))
 
     def cycle(self) -> None:
         """One streaming cycle: pick the due stretch (slipping the clock when behind), publish it."""
