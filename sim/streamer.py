@@ -23,8 +23,8 @@ from sim.trajectory import Trial
 TICK = 0.01
 # The thread rests at least this long every cycle, even when behind, so that the executor thread serving the
 # commands gets the GIL without a convoy (a busy Python thread otherwise hands it over only every switch interval).
-MIN_REST = 0.003
-MIN_BACKLOG = 0.1
+MIN_REST = 0.002
+BACKLOG = 0.1  # most sim seconds published in one cycle; further behind, the clock slips
 RTF_PERIOD = 1.0
 SLOW = 0.9
 WARN_EVERY = 10.0
@@ -85,7 +85,7 @@ class Streamer:
         self.barrier: Barrier | None = None
         self._finished, self._after, self._report, self._log = finished, after, report, log
         self.rng = np.random.default_rng([seed, 0x5EED])
-        self.max_backlog = int(round(max(MIN_BACKLOG, 2 * TICK * clock.speed) * params.base_rate))
+        self.max_backlog = max(1, int(round(BACKLOG * params.base_rate)))
         self.slipped = 0
         self.rt = RealTime(time.monotonic(), self.g_last, clock.speed)
         self._stop = threading.Event()

@@ -304,3 +304,90 @@ class SimListener:
         self.executor.shutdown()
         self.node.destroy_node()
         self.context.try_shutdown()
+
+
+class StampListener:
+    """Raw subscriptions to some sensor topics recording only their header stamps (parsed from the CDR
+    bytes, as the recorder does), plus the status and the real-time-factor reports; spun by a thread."""
+
+    TYPES = {"/joint_states": ("sensor_msgs.msg", "JointState"), "/base_imu": ("sensor_msgs.msg", "Imu"),
+             "/left_ankle_ft": ("geometry_msgs.msg", "WrenchStamped"),
+             "/right_ankle_ft": ("geometry_msgs.msg", "WrenchStamped"),
+             "/sim/ground_truth/base": ("nav_msgs.msg", "Odometry")}
+
+    def __init__(self, domain: int, topics: tuple[str, ...]) -> None:
+        import importlib
+
+        import rclpy
+        from rclpy.context import Context
+        from rclpy.executors import SingleThreadedExecutor
+        from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+        from rclpy.signals import SignalHandlerOptions
+        from std_msgs.msg import Float64MultiArray, String
+
+        self.context = Context()
+        rclpy.init(context=self.context, domain_id=domain, signal_handler_options=SignalHandlerOptions.NO)
+        self.node = rclpy.create_node("sim_stamp_listener", context=self.context)
+        self.lock = threading.Lock()
+        self.stamps: dict[str, list[int]] = {t: [] for t in topics}
+        self.statuses: list[str] = []
+        self.rtf: list[tuple[float, float]] = []
+        qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+        latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        for topic in topics:
+            module, name = self.TYPES[topic]
+            msg_type = getattr(importlib.import_module(module), name)
+            self.node.create_subscription(msg_type, topic, self._keep(topic), qos, raw=True)
+        self.node.create_subscription(String, "/walking_controller/status", self._on_status, latched)
+        self.node.create_subscription(Float64MultiArray, "/walking_controller/real_time_factor", self._on_rtf,
+                                      latched)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self._running = True
+        self._spinner = threading.Thread(target=self._spin, daemon=True)
+        self._spinner.start()
+
+    def _keep(self, topic: str):
+        out = self.stamps[topic]
+
+        def cb(raw: bytes) -> None:
+            sec, nsec = np.frombuffer(raw, dtype="<i4", count=2, offset=4)
+            out.append(int(sec) * 1_000_000_000 + int(nsec))
+        return cb
+
+    def _on_status(self, msg) -> None:
+        with self.lock:
+            if not self.statuses or self.statuses[-1] != msg.data:
+                self.statuses.append(msg.data)
+
+    def _on_rtf(self, msg) -> None:
+        with self.lock:
+            self.rtf.append((float(msg.data[0]), float(msg.data[1])))
+
+    def _spin(self) -> None:
+        while self._running:
+            self.executor.spin_once(timeout_sec=0.02)
+
+    @property
+    def status(self) -> str | None:
+        """The last status heard."""
+        with self.lock:
+            return self.statuses[-1] if self.statuses else None
+
+    def close(self) -> None:
+        """Stop spinning and shut the listener's context down."""
+        self._running = False
+        self._spinner.join(timeout=5)
+        self.executor.shutdown()
+        self.node.destroy_node()
+        self.context.try_shutdown()
+
+
+def wait_until(predicate, timeout: float, what: str, poll: float = 0.02) -> None:
+    """Poll `predicate()` until true; fail with `what` after `timeout` s."""
+    end = time.monotonic() + timeout
+    while not predicate():
+        if time.monotonic() > end:
+            raise AssertionError(f"timed out after {timeout} s waiting for {what}")
+        time.sleep(poll)
