@@ -1,6 +1,7 @@
 """The simulated robot as a child process of the conductor (`i3sa run --with-sim`), in its own process group.
 
-Started as `python -m sim --robot <config path> --speed F`; stopped with SIGINT, then SIGTERM, then SIGKILL,
+Started as `python -m sim --robot <config path> --speed F --exit-with-parent` (so that a conductor killed
+outright leaves no simulator streaming behind); stopped with SIGINT, then SIGTERM, then SIGKILL,
 each after a grace period, so that a hung simulator never keeps the conductor from exiting.
 """
 
@@ -23,7 +24,7 @@ class SimProcess:
     def __init__(self, config_path: Path, speed: float = 1.0, extra_args: Sequence[str] = (),
                  env: dict[str, str] | None = None, log_path: Path | None = None) -> None:
         self.command = [sys.executable, "-m", "sim", "--robot", str(config_path), "--speed", f"{speed:g}",
-                        *extra_args]
+                        "--exit-with-parent", *extra_args]
         self.env = env
         self.log_path = log_path
         self.process: subprocess.Popen | None = None
