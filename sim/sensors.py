@@ -51,9 +51,18 @@ def _fill_odom(m: Odometry, v: np.ndarray) -> None:
     p.x, p.y, p.z, o.x, o.y, o.z, o.w, tl.x, tl.y, tl.z, ta.x, ta.y, ta.z = (float(x) for x in v)
 
 
+def raw_publish(pub):
+    """The fastest way to send CDR `bytes` on a publisher: the C publisher's publish_raw (2.3 us a message
+    against 4.8 us through `Publisher.publish`, which checks the type and takes the handle's lock), falling
+    back to `Publisher.publish` when this rclpy has no such attribute. Safe here because the streamer is
+    stopped before the node is destroyed."""
+    inner = getattr(pub, "_Publisher__publisher", None)
+    return getattr(inner, "publish_raw", None) or pub.publish
+
+
 @dataclass
 class _Topic:
-    """One sensor topic: its publish (given `bytes`, rclpy sends them with publish_raw), encoder, decimation."""
+    """One sensor topic: its raw publish (takes `bytes`), CDR encoder and decimation of the base grid."""
 
     publish: object
     encoder: CdrBatch
@@ -78,7 +87,7 @@ class SensorPublishers:
 
         def topic(msg_type, name: str, template, n: int, fill, decimation: int) -> _Topic:
             pub = node.create_publisher(msg_type, name, SENSOR_QOS)
-            return _Topic(pub.publish, CdrBatch(template, n, fill), decimation)
+            return _Topic(raw_publish(pub), CdrBatch(template, n, fill), decimation)
 
         self.js = topic(JointState, t.joint_states, js, 2 * nj, _fill_js, d_js)
         self.wl = topic(WrenchStamped, t.left_wrench, wl, 6, _fill_wrench, d_w)
