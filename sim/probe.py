@@ -14,7 +14,7 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 
 NODE = "walking_controller"
-PROBE_TIME = 2.5
+PROBE_TIME = 3.0
 ASK_TIME = 1.0
 
 

@@ -108,8 +108,11 @@ def test_a_second_sim_on_the_domain_exits_3(sim, tmp_path):
     second = SimProcess(sim_config(tmp_path, rates=RATES), env, speed=1.0, domain=proc.domain)
     try:
         code = second.proc.wait(timeout=60)
+    except subprocess.TimeoutExpired:
+        code = None
     finally:
         second.stop()
+    assert code is not None, "the second sim kept running:\n" + "\n".join(second.lines + ["--- first:"] + proc.lines)
     assert code == 3, "\n".join(second.lines)
     text = "\n".join(second.lines)
     assert f"another walking_controller is running on ROS_DOMAIN_ID={proc.domain}" in text
