@@ -308,7 +308,8 @@ class SimListener:
 
 class StampListener:
     """Raw subscriptions to some sensor topics recording only their header stamps (parsed from the CDR
-    bytes, as the recorder does), plus the status and the real-time-factor reports; spun by a thread."""
+    bytes, as the recorder does), how far any stamp was ahead of the wall clock when it arrived (`lead_ns`),
+    plus the status and the real-time-factor reports; spun by a thread."""
 
     TYPES = {"/joint_states": ("sensor_msgs.msg", "JointState"), "/base_imu": ("sensor_msgs.msg", "Imu"),
              "/left_ankle_ft": ("geometry_msgs.msg", "WrenchStamped"),
@@ -330,6 +331,7 @@ class StampListener:
         self.node = rclpy.create_node("sim_stamp_listener", context=self.context)
         self.lock = threading.Lock()
         self.stamps: dict[str, list[int]] = {t: [] for t in topics}
+        self.lead_ns = -(1 << 62)
         self.statuses: list[str] = []
         self.rtf: list[tuple[float, float]] = []
         qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
@@ -352,8 +354,11 @@ class StampListener:
         out = self.stamps[topic]
 
         def cb(raw: bytes) -> None:
+            now = time.time_ns()
             sec, nsec = np.frombuffer(raw, dtype="<i4", count=2, offset=4)
-            out.append(int(sec) * 1_000_000_000 + int(nsec))
+            stamp = int(sec) * 1_000_000_000 + int(nsec)
+            out.append(stamp)
+            self.lead_ns = max(self.lead_ns, stamp - now)
         return cb
 
     def _on_status(self, msg) -> None:

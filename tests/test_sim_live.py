@@ -57,6 +57,22 @@ def test_clock_slips_with_continuous_stamps_and_reports_the_achieved_rate(tmp_pa
         assert proc.stop() == 0, "\n".join(proc.lines)
 
 
+def test_stamps_never_run_ahead_of_the_wall_clock_at_speed_1(tmp_path, ros_env):
+    proc = SimProcess(sim_config(tmp_path, rates=RATES), ros_env, speed=1.0)
+    listener = None
+    try:
+        proc.wait_ready()
+        listener = StampListener(proc.domain, ("/left_ankle_ft", "/joint_states"))
+        wait_until(lambda: len(listener.rtf) >= 3, 60.0, "three real-time-factor reports")
+        assert len(listener.stamps["/left_ankle_ft"]) > 100
+        assert listener.lead_ns <= 0, f"a stamp {listener.lead_ns / 1e6:.3f} ms ahead of the wall clock"
+        assert listener.rtf[-1][1] == 1.0
+    finally:
+        if listener is not None:
+            listener.close()
+        assert proc.stop() == 0, "\n".join(proc.lines)
+
+
 @pytest.fixture(scope="module")
 def sim(tmp_path_factory):
     """One sim (reduced rates, speed 3) and a listener for the command tests."""
