@@ -26,10 +26,11 @@ class SimClock:
         self.speed = speed
         self.epoch_ns = time.time_ns() if epoch_ns is None else epoch_ns
         self.wall0 = time.monotonic() if wall is None else wall
+        self.lag = 0
 
     def index_at(self, wall: float) -> int:
         """The last grid index whose sim time has been reached at monotonic time `wall`."""
-        return int(np.floor((wall - self.wall0) * self.speed * self.base_rate))
+        return int(np.floor((wall - self.wall0) * self.speed * self.base_rate)) - self.lag
 
     def now_index(self) -> int:
         """The last grid index reached now."""
@@ -37,7 +38,7 @@ class SimClock:
 
     def slip(self, samples: int) -> None:
         """Let the sim clock fall `samples` grid samples behind: sim time stops trying to catch them up."""
-        self.wall0 += samples / (self.base_rate * self.speed)
+        self.lag += samples
 
     def stamp_ns(self, index: np.ndarray | int) -> np.ndarray:
         """Stamps (ns) of grid indices."""
