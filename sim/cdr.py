@@ -12,7 +12,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-from rclpy.serialization import serialize_message
+from rclpy.serialization import deserialize_message, serialize_message
 
 SEC_MARK = 0x5A17C0DE
 NSEC_MARK = 0x3C0FFEE5
@@ -44,6 +44,22 @@ def _find_once(blob: bytes, pattern: bytes, what: str) -> int:
     return at
 
 
+def _exact_length(blob: bytes, msg_type: type) -> int:
+    """The length of the message's data without the trailing alignment padding `serialize_message` adds.
+
+    rclpy pads the buffer's end to 8 bytes; what rmw publishes (and rosbags reads back) ends with the data,
+    so the template is cut to the shortest prefix that still deserialises.
+    """
+    size = len(blob)
+    while size > 4:
+        try:
+            deserialize_message(blob[:size - 1], msg_type)
+        except Exception:  # noqa: BLE001 - any failure means the shorter prefix is no whole message
+            break
+        size -= 1
+    return size
+
+
 def _blocks(offsets: list[int]) -> tuple[Block, ...]:
     """Consecutive float64 offsets merged into blocks."""
     blocks: list[Block] = []
@@ -72,8 +88,10 @@ class CdrBatch:
         if offsets != sorted(offsets):
             raise CdrLayoutError("fill() must write the values in serialisation order")
         self.blocks = _blocks(offsets)
-        self.template = np.frombuffer(blob, dtype=np.uint8)
-        self.size = len(blob)
+        self.size = _exact_length(blob, type(msg))
+        if max([self.sec_at, self.nsec_at, *offsets]) + 8 > self.size + 4:
+            raise CdrLayoutError("a marker lies in the trailing padding")
+        self.template = np.frombuffer(blob[:self.size], dtype=np.uint8)
 
     def encode(self, stamps_ns: np.ndarray, values: np.ndarray) -> np.ndarray:
         """The (k, L) uint8 CDR rows of k messages: stamps (k,) in ns and values (k, n)."""

@@ -61,3 +61,18 @@ def test_values_written_out_of_order_are_refused():
 
     with pytest.raises(CdrLayoutError, match="order"):
         CdrBatch(PointStamped(), 3, backwards)
+
+
+def test_rows_read_back_with_rosbags_as_the_recorder_writes_them():
+    from rosbags.typesys import Stores, get_typestore
+
+    from sim import sensors
+    from sensor_msgs.msg import JointState
+
+    store = get_typestore(Stores.ROS2_JAZZY)
+    template = JointState()
+    template.name = [f"j{i}" for i in range(3)]
+    enc = CdrBatch(template, 6, sensors._fill_js)
+    raw = rows_as_bytes(enc.encode(np.array([7]), np.arange(6.0)[None]))[0]
+    msg = store.deserialize_cdr(raw, "sensor_msgs/msg/JointState")
+    assert msg.header.stamp.nanosec == 7 and msg.velocity.tolist() == [3.0, 4.0, 5.0] and len(msg.effort) == 0
