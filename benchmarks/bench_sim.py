@@ -4,7 +4,7 @@ Measured on a private ROS domain while the sim walks sim-reemc (joint states 500
 IMU 500 Hz, ground truth on: about 5,000 messages per sim second). CPU from /proc/<pid>/stat (utime +
 stime) over WINDOW wall seconds; the achieved real-time factor from the sim's own reports on
 /walking_controller/real_time_factor; the listener is recorder-like (raw subscriptions to every topic, in
-this process). Command latency: start / stop / reset round trips from an independent client process
+this process); the speed-4 run is repeated with every sim thread pinned to one CPU. Command latency: start / stop / reset round trips from an independent client process
 (benchmarks/sim_client.py) while the sim streams at speed 8 to the listener and is behind.
 Targets: speed 4 with the listener holds >= 3.5x real time; commands answered within 50 ms (p99).
 """
@@ -65,7 +65,13 @@ def generation_time() -> float:
     return cpu
 
 
-def _walking_sim(speed: float, sensors: bool, nsteps: int | None = None):
+def pin(pid: int, cpu: int) -> None:
+    """Pin every thread of process `pid` (and so what they start later) to one CPU."""
+    for task in Path(f"/proc/{pid}/task").iterdir():
+        os.sched_setaffinity(int(task.name), {cpu})
+
+
+def _walking_sim(speed: float, sensors: bool, nsteps: int | None = None, pinned: bool = False):
     """A started sim walking at `speed` and a listener on its domain (caller closes both)."""
     sys.path.insert(0, str(ROOT))
     from benchmarks.sim_client import RawListener
@@ -73,6 +79,8 @@ def _walking_sim(speed: float, sensors: bool, nsteps: int | None = None):
 
     proc = SimProcess(ROOT / "configs" / "robots" / "sim-reemc.yaml", _env(), speed=speed)
     proc.wait_ready()
+    if pinned:
+        pin(proc.proc.pid, max(os.sched_getaffinity(0)))
     listener = RawListener(proc.domain, sensors=sensors)
     listener.wait_for(lambda: listener.status == "idle", 30.0, "idle")
     listener.set_walk(nsteps or min(80, math.ceil(speed * (WINDOW + 4))), STEP_LENGTH)
@@ -82,9 +90,9 @@ def _walking_sim(speed: float, sensors: bool, nsteps: int | None = None):
     return proc, listener
 
 
-def streaming(speed: float, sensors: bool) -> Streaming:
-    """CPU share, achieved RTF and messages heard per second while the sim walks at `speed`."""
-    proc, listener = _walking_sim(speed, sensors)
+def streaming(speed: float, sensors: bool, pinned: bool = False) -> Streaming:
+    """CPU share, achieved RTF and messages heard per second while the sim walks at `speed` (on one CPU)."""
+    proc, listener = _walking_sim(speed, sensors, pinned=pinned)
     try:
         time.sleep(1.0)
         c0, t0, n0 = proc.cpu_seconds(), time.monotonic(), listener.count
@@ -97,7 +105,7 @@ def streaming(speed: float, sensors: bool) -> Streaming:
         proc.stop()
     result = Streaming(speed, sensors, (c1 - c0) / (t1 - t0), float(np.mean(reports)) if reports else float("nan"),
                        (n1 - n0) / (t1 - t0))
-    who = "recorder-like listener" if sensors else "no subscriber"
+    who = ("recorder-like listener" if sensors else "no subscriber") + (", sim pinned to one CPU" if pinned else "")
     note = "" if walking else " (walk ended inside the window)"
     print(f"speed {speed:g}, {who}: {100 * result.cpu:5.1f} % of one core, achieved {result.achieved:.2f}x real"
           f" time, {result.heard:,.0f} msgs/s heard{note}", flush=True)
@@ -129,6 +137,7 @@ def main() -> int:
     generation_time()
     streaming(1.0, False)
     runs = [streaming(s, True) for s in SPEEDS]
+    one_core = streaming(4.0, True, pinned=True)
     lat = latencies()
     worst = 0.0
     for name, ms in lat.items():
@@ -136,8 +145,8 @@ def main() -> int:
         worst = max(worst, p99)
         print(f"{name:5s} round trip at speed {LATENCY_SPEED:g}: p50 {p50:.1f} ms, p99 {p99:.1f} ms, max"
               f" {ms.max():.1f} ms ({len(ms)} calls)")
-    at4 = next(r.achieved for r in runs if r.speed == 4.0)
-    print(f"targets: speed 4 holds {at4:.2f}x (>= 3.5x: {'met' if at4 >= 3.5 else 'MISSED'}),"
+    at4 = min(one_core.achieved, next(r.achieved for r in runs if r.speed == 4.0))
+    print(f"targets: speed 4 holds {at4:.2f}x, pinned or not (>= 3.5x: {'met' if at4 >= 3.5 else 'MISSED'}),"
           f" worst command p99 {worst:.1f} ms (< 50 ms: {'met' if worst < 50 else 'MISSED'})")
     return 0 if at4 >= 3.5 and worst < 50 else 1
 
