@@ -4,8 +4,8 @@ Measured on a private ROS domain while the sim walks sim-reemc (joint states 500
 IMU 500 Hz, ground truth on: about 5,000 messages per sim second). CPU from /proc/<pid>/stat (utime +
 stime) over WINDOW wall seconds; the achieved real-time factor from the sim's own reports on
 /walking_controller/real_time_factor; the listener is recorder-like (raw subscriptions to every topic, in
-this process); the speed-4 run is repeated with every sim thread pinned to one CPU. Command latency: start / stop / reset round trips from an independent client process
-(benchmarks/sim_client.py) while the sim streams at speed 8 to the listener and is behind.
+this process); the speed-4 run is repeated with every sim thread pinned to one CPU. Command latency:
+start / stop / reset round trips from an independent client process (benchmarks/sim_client.py) while the sim streams at speed 8 to the listener and is behind.
 Targets: speed 4 with the listener holds >= 3.5x real time; commands answered within 50 ms (p99).
 """
 

@@ -1,8 +1,8 @@
 """The rclpy node `walking_controller`: the simulated robot's ROS 2 interface (DESIGN section 4).
 
 Commands (parameters nsteps/step_length/step_time + Trigger start, a nav_msgs/Path of footsteps, Trigger
-stop and reset) are answered at once: a walk is planned in a forked worker (`sim.planner`, status `planning`) and streamed
-from the next sample once ready (status `walking`); a stop is re-planned the same way while the streamer
+stop and reset) are answered at once: a walk is planned in a forked worker (`sim.planner`, status
+`planning`) and streamed from the next sample once ready (status `walking`); a stop is re-planned the same way while the streamer
 holds at the point it takes effect from. The streamer (`sim.streamer`) publishes joint states, ankle
 wrenches, base IMU and optional ground truth from its own thread; between trials the robot stands still.
 """
@@ -188,7 +188,8 @@ class WalkingController:
             stance, start_q = self.stance, self.streamer.segment.trial.q[-1]
             self.status = "planning"
             self._announce()
-            what = f"{len(steps)} steps of {step_length:.3f} m at {step_time:.2f} s (ratio {ratio:.3f}, trial {trial_no})"
+            what = (f"{len(steps)} steps of {step_length:.3f} m at {step_time:.2f} s (ratio {ratio:.3f},"
+                    f" trial {trial_no})")
             self.walks.submit(lambda: _plan_walk(self.sm, self.params, stance, steps, step_time, fall, start_q),
                               lambda token, trial, error: self._planned(token, trial, error, what))
         return True, f"planning {what}"

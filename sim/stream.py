@@ -1,7 +1,8 @@
 """Streaming a precomputed trial: the sim clock, which grid samples are due, and the sensor noise.
 
 Sim time runs `speed` times faster than the wall clock, less what it slipped when the CPU could not keep up;
-sample g of the sensor grid has the stamp epoch + g / base_rate (integer nanoseconds), whatever the speed. Noise is seeded and drawn per batch.
+sample g of the sensor grid has the stamp epoch + g / base_rate (integer nanoseconds), whatever the speed.
+Noise is seeded and drawn per batch.
 """
 
 from __future__ import annotations
