@@ -2,8 +2,8 @@
 
 Commands (parameters nsteps/step_length/step_time + Trigger start, a nav_msgs/Path of footsteps, Trigger
 stop and reset) are answered at once: a walk is planned in a forked worker (`sim.planner`, status
-`planning`) and streamed from the next sample once ready (status `walking`); a stop is re-planned the same way while the streamer
-holds at the point it takes effect from. The streamer (`sim.streamer`) publishes joint states, ankle
+`planning`) and streamed from the next sample once ready (status `walking`); a stop is re-planned the
+same way while the streamer holds at the point it takes effect from. The streamer (`sim.streamer`) publishes joint states, ankle
 wrenches, base IMU and optional ground truth from its own thread; between trials the robot stands still.
 """
 
