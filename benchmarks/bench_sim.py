@@ -78,15 +78,22 @@ def _walking_sim(speed: float, sensors: bool, nsteps: int | None = None, pinned:
     from tests.sim_process import SimProcess
 
     proc = SimProcess(ROOT / "configs" / "robots" / "sim-reemc.yaml", _env(), speed=speed)
-    proc.wait_ready()
-    if pinned:
-        pin(proc.proc.pid, max(os.sched_getaffinity(0)))
-    listener = RawListener(proc.domain, sensors=sensors)
-    listener.wait_for(lambda: listener.status == "idle", 30.0, "idle")
-    listener.set_walk(nsteps or min(80, math.ceil(speed * (WINDOW + 4))), STEP_LENGTH)
-    ok, message, _ = listener.trigger("/walking_controller/start")
-    assert ok, message
-    listener.wait_for(lambda: listener.status == "walking", 60.0, "walking")
+    listener = None
+    try:
+        proc.wait_ready()
+        if pinned:
+            pin(proc.proc.pid, max(os.sched_getaffinity(0)))
+        listener = RawListener(proc.domain, sensors=sensors)
+        listener.wait_for(lambda: listener.status == "idle", 30.0, "idle")
+        listener.set_walk(nsteps or min(80, math.ceil(speed * (WINDOW + 4))), STEP_LENGTH)
+        ok, message, _ = listener.trigger("/walking_controller/start")
+        assert ok, message
+        listener.wait_for(lambda: listener.status == "walking", 60.0, "walking")
+    except BaseException:
+        if listener is not None:
+            listener.close()
+        proc.stop()
+        raise
     return proc, listener
 
 
