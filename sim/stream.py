@@ -1,7 +1,8 @@
 """Streaming a precomputed trial: the sim clock, which grid samples are due, and the sensor noise.
 
-Sim time runs `speed` times faster than the wall clock; sample g of the sensor grid has the stamp
-epoch + g / base_rate (integer nanoseconds), whatever the speed. Noise is seeded and drawn per batch.
+Sim time runs `speed` times faster than the wall clock, less what it slipped when the CPU could not keep up;
+sample g of the sensor grid has the stamp epoch + g / base_rate (integer nanoseconds), whatever the speed.
+Noise is seeded and drawn per batch.
 """
 
 from __future__ import annotations
@@ -26,14 +27,19 @@ class SimClock:
         self.speed = speed
         self.epoch_ns = time.time_ns() if epoch_ns is None else epoch_ns
         self.wall0 = time.monotonic() if wall is None else wall
+        self.lag = 0
 
     def index_at(self, wall: float) -> int:
         """The last grid index whose sim time has been reached at monotonic time `wall`."""
-        return int(np.floor((wall - self.wall0) * self.speed * self.base_rate))
+        return int(np.floor((wall - self.wall0) * self.speed * self.base_rate)) - self.lag
 
     def now_index(self) -> int:
         """The last grid index reached now."""
         return self.index_at(time.monotonic())
+
+    def slip(self, samples: int) -> None:
+        """Let the sim clock fall `samples` grid samples behind: sim time stops trying to catch them up."""
+        self.lag += samples
 
     def stamp_ns(self, index: np.ndarray | int) -> np.ndarray:
         """Stamps (ns) of grid indices."""
