@@ -51,3 +51,12 @@ def stored_session(store: Store, robot: str, outcomes: Sequence[str | None], *, 
     if state != "active":
         store.update_session(session.id, state=state)
     return session.id
+
+
+SIZES = ((80, 24), (100, 30))
+"""The terminal sizes every screen must be readable at."""
+
+
+def screen_text(app) -> str:
+    """What the terminal shows now, as plain text lines (toasts and modals included)."""
+    return "\n".join(strip.text for strip in app.screen._compositor.render_strips())

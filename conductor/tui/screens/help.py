@@ -9,6 +9,7 @@ from textual.screen import ModalScreen
 from textual.widgets import Static
 
 from conductor.tui.widgets.key_bar import KeyBar
+from conductor.tui.widgets.progress_table import LEGEND
 
 HELP_TEXT = """\
 [b]Everywhere[/b]
@@ -20,6 +21,7 @@ HELP_TEXT = """\
 [b]Pre-flight[/b]  enter start (all required topics ok)  o override (logged)
             r re-check  escape back to the start
 [b]Trial[/b]       1 2 3 tick the checklist  enter start the trial  n note
+            marks: {legend}
 [b]Outcome[/b]     s success  f fall  i invalid (reason)  a aborted
             enter confirm (the monitor's detection is preselected)
 [b]Reset[/b]       enter once the lift has the robot back at the start line
@@ -35,7 +37,7 @@ class HelpScreen(ModalScreen[None]):
 
     def compose(self) -> ComposeResult:
         with VerticalScroll(id="help-dialog", classes="dialog"):
-            yield Static(HELP_TEXT)
+            yield Static(HELP_TEXT.format(legend=LEGEND.replace("\n", "\n                   ")))
         yield KeyBar()
 
     def action_close(self) -> None:

@@ -35,7 +35,7 @@ class OutcomeModal(ModalScreen[OutcomeEntry]):
         Binding("s", "choose('success')", "Success"),
         Binding("f", "choose('fall')", "Fall"),
         Binding("i", "choose('invalid')", "Invalid"),
-        Binding("a", "choose('aborted')", "Aborted", show=False),
+        Binding("a", "choose('aborted')", "Aborted"),
         Binding("enter", "confirm", "Confirm", priority=False),
     ]
 

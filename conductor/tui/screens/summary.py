@@ -18,7 +18,7 @@ from conductor.tui.services.analysis_job import (AnalysisOutcome, Table2Row, ran
                                                   table2_rows)
 from conductor.tui.services.records import LevelRow
 from conductor.tui.widgets.key_bar import KeyBar
-from conductor.tui.widgets.progress_table import ProgressTable
+from conductor.tui.widgets.progress_table import ProgressLegend, ProgressTable
 
 
 class SummaryScreen(Screen):
@@ -46,6 +46,7 @@ class SummaryScreen(Screen):
         with Horizontal(id="summary-main"):
             with Vertical(id="levels-box", classes="box"):
                 yield ProgressTable(id="summary-levels")
+                yield ProgressLegend()
             with Vertical(id="analysis-box", classes="box"):
                 yield ProgressBar(total=1, show_eta=False, id="analysis-progress")
                 yield Static("press a to analyse the recordings", id="analysis-status")

@@ -18,8 +18,12 @@ from conductor.tui.services.records import LevelRow
 from conductor.tui.widgets.checklist import Checklist
 from conductor.tui.widgets.key_bar import KeyBar
 from conductor.tui.widgets.live_panel import LivePanel
-from conductor.tui.widgets.progress_table import ProgressTable
+from conductor.tui.widgets.progress_table import ProgressLegend, ProgressTable
 from conductor.tui.widgets.topic_health import HealthLike, TopicHealthTable
+
+PHASE_TITLES = {"ready": "Next trial", "starting": "Starting trial", "recording": "Running", "ended": "Ended"}
+"""The title of the trial panel in each phase."""
+
 
 class TrialScreen(Screen):
     """One screen for the whole series of trials; `phase` says where the current trial is."""
@@ -44,6 +48,7 @@ class TrialScreen(Screen):
             with Vertical(id="trial-left"):
                 with Vertical(id="progress-box", classes="box"):
                     yield ProgressTable(id="progress")
+                    yield ProgressLegend()
                 with Vertical(id="next-box", classes="box"):
                     yield Static(id="next-trial")
                     yield Checklist(id="checklist")
@@ -56,7 +61,7 @@ class TrialScreen(Screen):
 
     def on_mount(self) -> None:
         self.query_one("#progress-box").border_title = f"Protocol — {self.robot_name}"
-        self.query_one("#next-box").border_title = "Next trial"
+        self.query_one("#next-box").border_title = PHASE_TITLES[self.phase]
         self.query_one("#live-box").border_title = "Live"
         self.query_one("#health-box").border_title = "Topics"
 
@@ -72,6 +77,7 @@ class TrialScreen(Screen):
     def set_phase(self, phase: str) -> None:
         """`ready` -> `starting` -> `recording` -> `ended`; the checklist is cleared for every new trial."""
         self.phase = phase
+        self.query_one("#next-box").border_title = PHASE_TITLES.get(phase, phase)
         self.query_one("#live", LivePanel).set_status(phase)
         checklist = self.query_one("#checklist", Checklist)
         checklist.disabled = phase != "ready"

@@ -4,9 +4,19 @@ from __future__ import annotations
 
 from textual.app import ComposeResult
 from textual.containers import Vertical
+from textual.content import Content
 from textual.widgets import Checkbox
 
 CHECKLIST_ITEMS = ("robot at the start line", "lift slack", "area clear")
+
+
+class TickBox(Checkbox):
+    """A checkbox that reads `[x]` ticked and `[ ]` unticked, without relying on colour."""
+
+    @property
+    def _button(self) -> Content:
+        """`[x]` or `[ ]`, bold when ticked."""
+        return Content.styled("[x]" if self.value else "[ ]", "bold" if self.value else "")
 
 
 class Checklist(Vertical):
@@ -14,7 +24,7 @@ class Checklist(Vertical):
 
     def compose(self) -> ComposeResult:
         for i, item in enumerate(CHECKLIST_ITEMS, 1):
-            box = Checkbox(f"{i} {item}", id=f"check-{i}")
+            box = TickBox(f"{i} {item}", id=f"check-{i}")
             box.can_focus = False
             yield box
 

@@ -1,15 +1,25 @@
-"""The protocol progress: levels as rows, each with its trials' outcome marks and whether it was passed."""
+"""The protocol progress: levels as rows with their outcome counts, the latest trials' marks and the status.
+
+The counts come first and have fixed widths, so they stay readable at any number of trials; the marks column
+shows the latest marks that fit, after `+k` for the k earlier ones.
+"""
 
 from __future__ import annotations
 
 from collections.abc import Sequence
 
 from rich.text import Text
-from textual.widgets import DataTable
+from textual.widgets import DataTable, Static
 
 from conductor.tui.services.records import LevelRow
 
 MARK_STYLES = {"✓": "bold green", "✗": "bold red", "∅": "yellow", "!": "magenta", "⊘": "magenta", "·": "dim"}
+UNCOUNTED = ("invalid", "aborted", "interrupted")
+LEGEND = "✓ success  ✗ fall  ∅ invalid  ⊘ aborted\n! interrupted  · open  (⊘ count: ∅ ⊘ !)"
+"""The marks and counts in words, shown under every progress table and in the help screen."""
+MARKS_WIDTH = 13
+COUNT_MARKS = ("✓", "✗", "⊘", "·")
+STATUS_STYLES = {"passed": "green", "failed": "red", "current": "bold reverse"}
 
 
 def level_status(row: LevelRow, current: int | None, successes_needed: int) -> str:
@@ -23,25 +33,56 @@ def level_status(row: LevelRow, current: int | None, successes_needed: int) -> s
     return ""
 
 
-def marks_text(row: LevelRow) -> Text:
-    """The outcome glyphs of a level's trials, coloured."""
-    text = Text()
-    for i, trial in enumerate(row.trials):
-        if i:
+def counts(row: LevelRow) -> tuple[int, int, int, int]:
+    """(successes, falls, not counted, open) of one level's trials."""
+    uncounted = sum(t.outcome in UNCOUNTED for t in row.trials)
+    pending = sum(t.outcome is None for t in row.trials)
+    return row.successes, row.falls, uncounted, pending
+
+
+def fitting_marks(marks: Sequence[str], width: int) -> tuple[int, list[str]]:
+    """(k hidden, shown marks): the latest marks that fit `width` cells as `+k m m m` (all of them if they fit)."""
+    if 2 * len(marks) - 1 <= width:
+        return 0, list(marks)
+    for shown in range(len(marks) - 1, -1, -1):
+        hidden = len(marks) - shown
+        if len(f"+{hidden}") + 2 * shown <= width:
+            return hidden, list(marks[hidden:])
+    return len(marks), []
+
+
+def marks_text(row: LevelRow, width: int = MARKS_WIDTH) -> Text:
+    """The latest outcome glyphs of a level's trials, coloured, after `+k` for the earlier ones."""
+    hidden, shown = fitting_marks([t.mark for t in row.trials], width)
+    text = Text(no_wrap=True)
+    if hidden:
+        text.append(f"+{hidden}", style="dim")
+    for i, mark in enumerate(shown):
+        if i or hidden:
             text.append(" ")
-        text.append(trial.mark, style=MARK_STYLES.get(trial.mark, ""))
+        text.append(mark, style=MARK_STYLES.get(mark, ""))
     return text
 
 
+def count_cell(value: int, mark: str) -> Text:
+    """A count, dim when zero."""
+    return Text(str(value), style=MARK_STYLES.get(mark, "") if value else "dim", justify="right")
+
+
 class ProgressTable(DataTable, can_focus=False):
-    """Levels run so far (and the current one) with attempts and outcomes; the current level highlighted."""
+    """Levels run so far (and the current one) with counts and outcomes; the current level highlighted."""
 
     def __init__(self, **kwargs) -> None:
-        super().__init__(cursor_type="row", zebra_stripes=False, **kwargs)
+        super().__init__(cursor_type="row", zebra_stripes=False, cell_padding=0, **kwargs)
 
     def _ensure_columns(self) -> None:
         if not self.columns:
-            self.add_columns("% leg", "step cm", "trials", "✓", "✗", "status")
+            self.add_column(Text("%", justify="right"), width=3)
+            self.add_column(Text("cm", justify="right"), width=6)
+            for mark in COUNT_MARKS:
+                self.add_column(Text(mark, justify="right", style=MARK_STYLES[mark]), width=3)
+            self.add_column(" status", width=8)
+            self.add_column(" latest", width=MARKS_WIDTH + 1)
 
     def on_mount(self) -> None:
         self._ensure_columns()
@@ -52,11 +93,18 @@ class ProgressTable(DataTable, can_focus=False):
         self.clear()
         for row in rows:
             status = level_status(row, current, successes_needed)
-            style = {"passed": "green", "failed": "red", "current": "bold reverse"}.get(status, "")
-            self.add_row(
-                Text(f"{row.level.percent}", style=style), f"{row.level.step_length_cm:.2f}",
-                marks_text(row), f"{row.successes}", f"{row.falls}",
-                Text(status, style=style), key=str(row.level.index),
-            )
+            style = STATUS_STYLES.get(status, "")
+            cells = [count_cell(n, mark) for n, mark in zip(counts(row), COUNT_MARKS)]
+            self.add_row(Text(f"{row.level.percent}", style=style, justify="right"),
+                         Text(f"{row.level.step_length_cm:.2f}", justify="right"), *cells,
+                         Text(f" {status}", style=style), Text(" ").append_text(marks_text(row)),
+                         key=str(row.level.index))
         if current is not None and any(r.level.index == current for r in rows):
             self.move_cursor(row=[r.level.index for r in rows].index(current))
+
+
+class ProgressLegend(Static):
+    """What the marks and the count columns of a progress table mean."""
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__(LEGEND, classes="legend", **kwargs)

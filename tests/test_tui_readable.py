@@ -1,0 +1,105 @@
+"""What the operator reads at 80x24 and 100x30: counts that stay visible, controls that say their state in
+text, messages that never cover a decision. Pilot tests that assert on the rendered terminal text."""
+
+from __future__ import annotations
+
+from datetime import datetime, timezone
+
+import pytest
+
+from conductor.protocol import schedule_for
+from conductor.tui.app import I3saApp
+from conductor.tui.screens.modals import OutcomeModal
+from conductor.tui.screens.start import StartScreen
+from conductor.tui.screens.trial import TrialScreen
+from conductor.tui.services.records import TrialRow, level_rows
+from conductor.tui.widgets.progress_table import fitting_marks
+from db.store import Store
+from robot_config import load_robot_config
+from tui_helpers import SIZES, screen_text, wait_for
+
+STAMP = datetime(2026, 12, 13, 10, 15, tzinfo=timezone.utc)
+AT_25 = ["success", "invalid", "aborted", "success", "invalid", "aborted", "interrupted", None]
+"""Eight trials at 25 %: 2 successes, 5 not counted, 1 still open."""
+
+
+@pytest.fixture
+def store(data_dir):
+    s = Store.open()
+    yield s
+    s.close()
+
+
+def levels():
+    return schedule_for(load_robot_config("sim-reemc").config)
+
+
+def many_trials() -> list[TrialRow]:
+    """Three successes at 20 %, then the eight trials of AT_25 at 25 %."""
+    lv, outcomes = levels(), [(0, "success")] * 3 + [(1, o) for o in AT_25]
+    return [TrialRow(i, index, lv[index].ratio, 1, i, "reset", o, o, "", "", "", STAMP)
+            for i, (index, o) in enumerate(outcomes, 1)]
+
+
+def row_line(text: str, percent: str) -> str:
+    """The progress table's line of one level (`  25 21.50 ...`)."""
+    return next(line for line in text.splitlines() if line.startswith(f"│  {percent} "))
+
+
+async def trial_screen(app, pilot) -> TrialScreen:
+    await wait_for(pilot, lambda: isinstance(app.screen, StartScreen), what="start screen")
+    screen = TrialScreen(robot_name="sim-reemc")
+    await app.switch_screen(screen)
+    screen.show_progress(level_rows(levels(), many_trials(), upto=1), 1, "Level 25 %\nattempt 2 (trial 9)", 19)
+    screen.set_phase("ready")
+    await pilot.pause()
+    return screen
+
+
+def test_marks_keep_the_latest_that_fit_after_a_count_of_the_earlier():
+    assert fitting_marks(list("✓✓✓"), 13) == (0, list("✓✓✓"))
+    assert fitting_marks(list("✓✗✓✓✓✓✓✓"), 13) == (3, list("✓✓✓✓✓"))
+    assert fitting_marks(list("✓" * 40), 13) == (35, list("✓" * 5))
+
+
+@pytest.mark.parametrize("size", SIZES)
+async def test_counts_stay_visible_with_eight_trials_at_a_level(store, size):
+    app = I3saApp(store=store)
+    async with app.run_test(size=size) as pilot:
+        await trial_screen(app, pilot)
+        text = screen_text(app)
+        header = next(line for line in text.splitlines() if " status" in line)
+        for column in ("✓", "✗", "⊘", "·", "status", "latest"):
+            assert column in header
+        line = row_line(text, "25")
+        assert line.split()[1:8] == ["25", "21.50", "2", "0", "5", "1", "current"], line
+        assert "+3 ✓ ∅ ⊘ ! ·" in line
+        assert "✓ success" in text and "∅ invalid" in text and "⊘ aborted" in text and "· open" in text
+
+
+@pytest.mark.parametrize("size", SIZES)
+async def test_checklist_reads_ticked_in_text_and_the_panel_follows_the_phase(store, size):
+    app = I3saApp(store=store)
+    async with app.run_test(size=size) as pilot:
+        screen = await trial_screen(app, pilot)
+        assert "─ Next trial " in screen_text(app)
+        await pilot.press("2")
+        await wait_for(pilot, lambda: "[x] 2 lift slack" in screen_text(app), what="item 2 ticked")
+        text = screen_text(app)
+        assert "[ ] 1 robot at the start line" in text and "[ ] 3 area clear" in text
+        for phase, title in (("recording", "Running"), ("ended", "Ended"), ("ready", "Next trial")):
+            screen.set_phase(phase)
+            await wait_for(pilot, lambda: f"─ {title} " in screen_text(app), what=f"title {title}")
+
+
+@pytest.mark.parametrize("size", SIZES)
+async def test_outcome_dialog_footer_names_every_outcome_key(store, size):
+    app = I3saApp(store=store)
+    async with app.run_test(size=size) as pilot:
+        await wait_for(pilot, lambda: isinstance(app.screen, StartScreen), what="start screen")
+        app.push_screen(OutcomeModal(detected="success"))
+        await wait_for(pilot, lambda: isinstance(app.screen, OutcomeModal), what="outcome dialog")
+        await pilot.pause()
+        footer = screen_text(app).splitlines()[-1]
+        for key in ("s Success", "f Fall", "i Invalid", "a Aborted", "⏎ Confirm", "STOP"):
+            assert key in footer, footer
