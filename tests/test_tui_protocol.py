@@ -242,9 +242,9 @@ async def test_preflight_override_is_logged_and_lets_the_trial_start(robot_dir, 
     async with app.run_test(notifications=True) as pilot:
         await wait_for(pilot, lambda: isinstance(app.screen, StartScreen), what="the start screen")
         await pilot.press("ctrl+n")
-        await wait_for(pilot, lambda: isinstance(app.screen, PreflightScreen) and bool(app.screen.view.topics), 30,
-                       "the first health report")
-        assert not app.screen.view.ready
+        await wait_for(pilot, lambda: isinstance(app.screen, PreflightScreen) and app.screen.view.checked, 30,
+                       "the first full check")
+        assert not app.screen.view.ready and app.screen.view.topics
         await pilot.press("enter")
         assert isinstance(app.screen, PreflightScreen), "enter must not pass a failed pre-flight"
         session_id = app.session.session_id

@@ -103,3 +103,88 @@ async def test_outcome_dialog_footer_names_every_outcome_key(store, size):
         footer = screen_text(app).splitlines()[-1]
         for key in ("s Success", "f Fall", "i Invalid", "a Aborted", "⏎ Confirm", "STOP"):
             assert key in footer, footer
+
+
+@pytest.mark.parametrize("size", SIZES)
+async def test_a_message_that_comes_while_a_dialog_is_up_waits_for_it_to_close(store, size):
+    app = I3saApp(store=store)
+    async with app.run_test(size=size, notifications=True) as pilot:
+        screen = await trial_screen(app, pilot)
+        app.notify("before the dialog", timeout=30)
+        await wait_for(pilot, lambda: "before the dialog" in screen_text(app), what="the first toast")
+        entries = []
+        app.push_screen(OutcomeModal(detected="success"), entries.append)
+        await wait_for(pilot, lambda: isinstance(app.screen, OutcomeModal), what="outcome dialog")
+        app.notify("robot confirmed: stopping at +3.42 s", title="STOP", timeout=30)
+        await wait_for(pilot, lambda: "shown when this closes" in screen_text(app), what="the held line")
+        text = screen_text(app)
+        assert "STOP: robot confirmed: stopping at +3.42 s" in text and "2 messages shown when this closes" in text
+        assert not list(app._notifications), "no toast while the dialog is up"
+        assert "s  success" in text and "a  aborted" in text, "the choices stay readable"
+        await pilot.press("enter")
+        await wait_for(pilot, lambda: app.screen is screen, what="back on the trial screen")
+        await wait_for(pilot, lambda: "stopping at +3.42 s" in screen_text(app), what="the held toast")
+        assert entries[0].outcome == "success"
+
+
+async def test_a_dialogs_own_warning_is_said_inside_it(store):
+    app = I3saApp(store=store)
+    async with app.run_test(notifications=True) as pilot:
+        await wait_for(pilot, lambda: isinstance(app.screen, StartScreen), what="start screen")
+        app.push_screen(OutcomeModal(detected=None))
+        await wait_for(pilot, lambda: isinstance(app.screen, OutcomeModal), what="outcome dialog")
+        await pilot.press("i", "enter")
+        await wait_for(pilot, lambda: "an invalid trial needs a reason" in screen_text(app), what="the warning")
+        assert not list(app._notifications)
+
+
+def test_robot_stamps_read_as_times_from_the_trial_start():
+    from conductor.tui.services.robot_text import first_stamp, readable
+
+    zero = first_stamp("walking from stamp 1797397147100640914: 6 steps of 0.215 m at 1.00 s")
+    assert zero == 1797397147100640914
+    text = readable("stopping at stamp 1797397150520640914: 6 steps in all, then at rest", zero)
+    assert text == "stopping at +3.42 s: 6 steps in all, then at rest"
+    assert readable("walking from stamp 1797397147100640914: 6 steps", zero) == "walking from +0.00 s: 6 steps"
+    assert "1797" not in readable("stopping at stamp 1797397150520640914", None)
+
+
+class SlowLink:
+    """A session whose pre-flight has not finished its first full check until `done` is set."""
+
+    robot_name = "sim-reemc"
+
+    def __init__(self) -> None:
+        self.done = False
+        self.levels = levels()
+
+    def preflight(self):
+        from conductor.tui.services.views import PreflightView
+
+        return PreflightView(checked=self.done, controller_detail="missing /walking_controller/start")
+
+    def close(self) -> None:
+        """Nothing to close."""
+
+
+@pytest.mark.parametrize("size", SIZES)
+async def test_preflight_says_connecting_and_offers_no_override_until_its_first_full_check(store, size):
+    from conductor.tui.screens.preflight import PreflightScreen
+    from conductor.tui.services.records import robot_choices  # noqa: F401 - the start screen's list
+
+    link = SlowLink()
+    app = I3saApp(store=store, session_factory=lambda request, store, post: link, robot="sim-reemc",
+                  operator="ana")
+    async with app.run_test(size=size) as pilot:
+        await wait_for(pilot, lambda: isinstance(app.screen, StartScreen), what="start screen")
+        await pilot.press("ctrl+n")
+        await wait_for(pilot, lambda: isinstance(app.screen, PreflightScreen), what="pre-flight")
+        await wait_for(pilot, lambda: "connecting…" in screen_text(app), what="connecting")
+        text = screen_text(app)
+        assert "NOT READY" not in text and "unreachable" not in text and "override" not in text.lower(), text
+        await pilot.press("o")
+        assert isinstance(app.screen, PreflightScreen), "no override before the first full check"
+        link.done = True
+        await wait_for(pilot, lambda: "o: override (logged)" in screen_text(app), what="the finished check")
+        text = screen_text(app)
+        assert "NOT READY" in text and "unreachable" in text and "o Override" in text.splitlines()[-1]

@@ -96,7 +96,8 @@ def test_preflight_screen(app, snap_compare):
     async def run_before(pilot):
         screen = PreflightScreen(robot_name="sim-reemc", levels=levels(), poll=False)
         await pilot.app.switch_screen(screen)
-        screen.show(PreflightView(topics(), False, "missing /walking_controller/start", 52_300_000_000, "/data"))
+        screen.show(PreflightView(topics(), False, "missing /walking_controller/start", 52_300_000_000, "/data",
+                                 checked=True))
         await _settle(pilot)
 
     assert snap_compare(app, run_before=run_before)

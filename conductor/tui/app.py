@@ -13,12 +13,15 @@ One key is always active and shown in the footer: ctrl+s sends the robot's stop 
 from __future__ import annotations
 
 import argparse
+import time
 from collections.abc import Callable
 from typing import Any
 
 from textual import work
 from textual.app import App
 from textual.binding import Binding
+from textual.notifications import Notify
+from textual.screen import ModalScreen, Screen
 
 from conductor.tui.screens.help import HelpScreen
 from conductor.tui.screens.modals import FaultModal, NoteModal, OutcomeEntry, OutcomeModal, ResetModal
@@ -28,6 +31,8 @@ from conductor.tui.screens.start import StartScreen
 from conductor.tui.screens.summary import SummaryScreen
 from conductor.tui.screens.trial import TrialScreen
 from conductor.tui.services import messages
+from conductor.tui.services.held_notes import HeldNote, HeldNotes
+from conductor.tui.services.robot_text import first_stamp, readable
 from conductor.tui.services.records import Progress
 from conductor.tui.services.session_request import SessionRequest
 from db.store import Store
@@ -69,13 +74,52 @@ class I3saApp(App):
         self._fault_open = False
         self._pending_outcome: messages.TrialEnded | None = None
         self._pending_reset: Progress | None = None
+        self._held = HeldNotes()
+        self._trial_zero_ns: int | None = None
 
     def on_mount(self) -> None:
+        self.screen_change_signal.subscribe(self, self._screen_changed)
         self.install_screen(HelpScreen(), name="help")  # built once: `?` then only shows it
         self.push_screen(StartScreen(robot=self.robot, operator=self.operator))
         self.set_interval(LIVE_PUMP_S, self._pump)
         if self.resume:
             self.begin_session(SessionRequest(robot_path=None, operator=self.operator, resume_id=self.resume))
+
+    # notifications: never a toast over a dialog
+
+    def _dialog_up(self) -> bool:
+        """Whether a modal screen (a dialog or the help) is on top."""
+        return bool(self.screen_stack) and isinstance(self.screen_stack[-1], ModalScreen)
+
+    def _on_notify(self, event: Notify) -> None:
+        """Hold a notification while a dialog is up (the dialog lists it); else Textual toasts it."""
+        if self._dialog_up():
+            event.prevent_default()
+            n = event.notification
+            self._held.hold(HeldNote(n.message, n.title, n.severity, n.timeout, n.markup))
+            self._show_held()
+
+    def _show_held(self) -> None:
+        screen = self.screen_stack[-1] if self.screen_stack else None
+        if hasattr(screen, "show_held"):
+            screen.show_held(len(self._held), self._held.latest())
+
+    def _screen_changed(self, _screen: Screen) -> None:
+        """A dialog opened: the toasts showing move behind it; the last dialog closed: the held ones show."""
+        if self._dialog_up():
+            showing = [HeldNote(n.message, n.title, n.severity, n.timeout, n.markup) for n in self._notifications]
+            self._held.hold_before(showing)
+            if len(self._notifications):
+                self.clear_notifications()
+            self.call_later(self._show_held)
+            return
+        for note in self._held.drain():
+            self.notify(note.message, title=note.title, severity=note.severity, timeout=note.timeout,
+                        markup=note.markup)
+
+    def robot_text(self, text: str) -> str:
+        """A robot's message with its nanosecond stamps as times relative to the current trial's start."""
+        return readable(text, self._trial_zero_ns)
 
     # session lifecycle
 
@@ -175,11 +219,12 @@ class I3saApp(App):
             self.call_from_thread(self._start_failed, str(exc))
 
     def _start_failed(self, message: str) -> None:
-        self.notify(f"trial not started: {message}", severity="error", timeout=10)
+        self.notify(f"trial not started: {self.robot_text(message)}", severity="error", timeout=10)
         if self.trial_screen is not None:
             self.trial_screen.set_phase("ready")
 
-    def on_trial_started(self, _message: messages.TrialStarted) -> None:
+    def on_trial_started(self, message: messages.TrialStarted) -> None:
+        self._trial_zero_ns = first_stamp(message.detail) or time.time_ns()
         if self.trial_screen is not None:
             self.trial_screen.set_phase("recording")
 
@@ -201,7 +246,7 @@ class I3saApp(App):
             return  # a late fault of a trial already reset: it belongs to that trial, not to this one
         self._fault_open = True
         self.bell()
-        modal = FaultModal(message.kind, message.message, trial_id=message.trial_id, stop_sent=message.stop_sent)
+        modal = FaultModal(message.kind, self.robot_text(message.message), trial_id=message.trial_id, stop_sent=message.stop_sent)
         self.push_screen(modal, lambda estopped, closed=modal: self._fault_acknowledged(closed, estopped))
 
     def _stale(self, trial_id: int | None) -> bool:
@@ -225,13 +270,13 @@ class I3saApp(App):
     def on_stop_answered(self, message: messages.StopAnswered) -> None:
         for screen in self.screen_stack:
             if isinstance(screen, FaultModal):
-                screen.show_stop(message.success, message.message)
+                screen.show_stop(message.success, self.robot_text(message.message))
         if message.success:
             again = f" (attempt {message.attempt})" if message.attempt > 1 else ""
-            self.notify(f"robot confirmed{again}: {message.message}", title="STOP", timeout=5)
+            self.notify(f"robot confirmed{again}: {self.robot_text(message.message)}", title="STOP", timeout=5)
 
     def on_link_warning(self, message: messages.LinkWarning) -> None:
-        self.notify(message.message, title=message.kind.replace("_", " "), severity="warning", timeout=6)
+        self.notify(self.robot_text(message.message), title=message.kind.replace("_", " "), severity="warning", timeout=6)
 
     def on_controller_status(self, message: messages.ControllerStatus) -> None:
         moving = message.status if message.status in ("planning", "walking", "stopping") else None
@@ -252,7 +297,7 @@ class I3saApp(App):
         for screen in self.screen_stack:
             if isinstance(screen, OutcomeModal):
                 screen.dismiss(None)
-        self.notify(f"trial recorded as {message.outcome}: {message.reason}", severity="warning", timeout=8)
+        self.notify(f"trial recorded as {message.outcome}: {self.robot_text(message.reason)}", severity="warning", timeout=8)
         self._progress_after_outcome()
 
     @work(thread=True, exclusive=True, group="progress")

@@ -12,7 +12,37 @@ from textual.screen import ModalScreen
 from textual.widgets import Input, Label, OptionList, Static
 from textual.widgets.option_list import Option
 
+from conductor.tui.services.held_notes import HeldNote
 from conductor.tui.widgets.key_bar import KeyBar
+
+
+class Dialog(ModalScreen):
+    """A modal dialog that shows its own warnings inside itself and lists the notifications held behind it."""
+
+    def dialog_lines(self) -> ComposeResult:
+        """The dialog's message lines (its own warnings; notifications waiting for it to close)."""
+        yield Static(id="dialog-says", classes="dialog-says")
+        yield Static(id="dialog-held", classes="dialog-held")
+
+    def on_mount(self) -> None:
+        for line in self.query(".dialog-says, .dialog-held").results(Static):
+            line.display = False
+
+    def notify(self, message: str, *, title: str = "", severity: str = "information", timeout: float | None = None,
+               markup: bool = True) -> None:
+        """Said inside the dialog, never as a toast over it."""
+        for line in self.query("#dialog-says").results(Static):
+            line.update(message)
+            line.set_class(severity == "warning", "-warning")
+            line.set_class(severity == "error", "-error")
+            line.display = True
+
+    def show_held(self, count: int, latest: HeldNote | None) -> None:
+        """Show how many notifications wait for this dialog to close, and the newest one."""
+        for line in self.query("#dialog-held").results(Static):
+            what = "1 message" if count == 1 else f"{count} messages"
+            line.update(f"{what} shown when this closes; the newest:\n{latest.line}" if latest is not None else "")
+            line.display = count > 0
 
 
 OUTCOME_CHOICES = (("success", "s  success"), ("fall", "f  fall"), ("invalid", "i  invalid (give a reason)"),
@@ -28,7 +58,7 @@ class OutcomeEntry:
     note: str
 
 
-class OutcomeModal(ModalScreen[OutcomeEntry]):
+class OutcomeModal(Dialog, ModalScreen[OutcomeEntry]):
     """Choose success / fall / invalid (prefilled with the monitor's detection), a reason, an optional note."""
 
     BINDINGS = [
@@ -54,9 +84,11 @@ class OutcomeModal(ModalScreen[OutcomeEntry]):
             yield OptionList(*[Option(label, id=key) for key, label in OUTCOME_CHOICES], id="outcome-choice")
             yield Input(placeholder="reason (required for invalid)", id="reason")
             yield Input(placeholder="note (optional)", id="note")
+            yield from self.dialog_lines()
         yield KeyBar()
 
     def on_mount(self) -> None:
+        super().on_mount()
         choice = self.query_one("#outcome-choice", OptionList)
         keys = [k for k, _ in OUTCOME_CHOICES]
         choice.highlighted = keys.index(self.detected) if self.detected else None
@@ -95,7 +127,7 @@ class OutcomeModal(ModalScreen[OutcomeEntry]):
         self.dismiss(OutcomeEntry(outcome, reason, self.query_one("#note", Input).value.strip()))
 
 
-class ResetModal(ModalScreen[bool]):
+class ResetModal(Dialog, ModalScreen[bool]):
     """The lift reset: the operator confirms the robot is back at the start line before the next trial.
 
     While the robot still reports that it moves (`moving`: its controller status), the reset cannot be confirmed.
@@ -114,6 +146,7 @@ class ResetModal(ModalScreen[bool]):
             yield Static("Return the robot to the start line with the lift, then press enter.\n"
                          f"Next: {self.next_trial}")
             yield Static(self._wait_text(), id="reset-wait")
+            yield from self.dialog_lines()
         yield KeyBar()
 
     def _wait_text(self) -> str:
@@ -142,7 +175,7 @@ def stop_text(success: bool | None, message: str = "") -> str:
             " Retrying.")
 
 
-class FaultModal(ModalScreen[bool]):
+class FaultModal(Dialog, ModalScreen[bool]):
     """A fault shown at once, with what became of the stop command the runner sent for it (if it sent one).
 
     Dismissed with True when the operator says the robot was stopped by its own emergency stop (`e`, offered
@@ -165,6 +198,7 @@ class FaultModal(ModalScreen[bool]):
             yield Label(f"FAULT: {self.kind}", classes="dialog-title")
             yield Static(self.message, id="fault-message")
             yield Static(stop_text(None) if self.stop_sent else "", id="fault-stop")
+            yield from self.dialog_lines()
         yield KeyBar()
 
     def show_stop(self, success: bool, message: str) -> None:
@@ -189,7 +223,7 @@ class FaultModal(ModalScreen[bool]):
         self.dismiss(False)
 
 
-class NoteModal(ModalScreen[str]):
+class NoteModal(Dialog, ModalScreen[str]):
     """A free-text operator note, stored as an event of the session (and of the current trial)."""
 
     BINDINGS = [Binding("escape", "cancel", "Cancel")]
@@ -198,6 +232,7 @@ class NoteModal(ModalScreen[str]):
         with Vertical(id="note-dialog", classes="dialog"):
             yield Label("Note", classes="dialog-title")
             yield Input(placeholder="type the note, enter to save", id="note-text")
+            yield from self.dialog_lines()
         yield KeyBar()
 
     @on(Input.Submitted)

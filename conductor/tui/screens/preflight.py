@@ -1,7 +1,8 @@
 """The pre-flight screen: topic health, controller reachability, free disk, and the schedule preview.
 
 Start is allowed when every required topic is healthy and the controller answers; otherwise `o` overrides,
-and the override (with what was wrong) is logged as an event of the session.
+and the override (with what was wrong) is logged as an event of the session. Until the first full check has
+finished the screen says `connecting…` and offers neither start nor override.
 """
 
 from __future__ import annotations
@@ -78,6 +79,13 @@ class PreflightScreen(Screen):
         """Display a pre-flight result."""
         self.view = view
         self.query_one("#preflight-topics", TopicHealthTable).update_health(view.topics)
+        self.refresh_bindings()
+        if not view.checked:
+            self.query_one("#topics-box").border_subtitle = "connecting…"
+            self.query_one("#checks", Static).update(Text(
+                "connecting…\n\nwaiting for the robot's topics\nand services to be discovered", style="bold"))
+            return
+        self.query_one("#topics-box").border_subtitle = ""
         text = Text()
         text.append("topics      ")
         text.append("ok\n" if view.topics_ok else "NOT READY\n", style="green" if view.topics_ok else "bold red")
@@ -104,6 +112,12 @@ class PreflightScreen(Screen):
         view = session.preflight()
         self.app.call_from_thread(self.show, view)
 
+    def check_action(self, action: str, parameters: tuple) -> bool | None:
+        """Start and override only once the first full check has finished (hidden before)."""
+        if action in ("start", "override"):
+            return self.view.checked
+        return True
+
     async def action_start(self) -> None:
         if not self.view.ready:
             self.notify("pre-flight not passed: press o to override (it is logged)", severity="warning")
@@ -111,6 +125,8 @@ class PreflightScreen(Screen):
         await self.app.preflight_passed(override=None)
 
     async def action_override(self) -> None:
+        if not self.view.checked:
+            return
         await self.app.preflight_passed(override=problems(self.view) or ["operator override"])
 
     def action_back(self) -> None:

@@ -7,9 +7,11 @@ The app calls the blocking methods here only from thread workers.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import shutil
 import threading
+import time
 from collections import deque
 from collections.abc import Callable, Sequence
 from typing import Any
@@ -26,6 +28,8 @@ from robot_config import load_robot_config
 
 CALL_TIMEOUT_S = 15.0
 LIVE_BUFFER = 600
+DISCOVERY_S = 2.0
+"""Time the robot's topics and services get to be discovered before a pre-flight may call them missing."""
 
 
 def live_reading(event: ev.Live) -> LiveReading:
@@ -60,6 +64,9 @@ class SessionAdapter:
         self._lock = threading.Lock()
         self._operator_outcome = threading.Event()
         self.overridden = False  # the operator overrode a failed pre-flight: trials start despite it
+        self._opened = time.monotonic()
+        silences = [t.max_silence for t in runner.config.topics.all() if t.required]
+        self._settle_s = DISCOVERY_S + max(silences, default=1.0)
         runner.subscribe(self._on_event)
 
     @property
@@ -137,9 +144,11 @@ class SessionAdapter:
         disk = shutil.disk_usage(self.runner.data_dir if self.runner.data_dir.exists() else "/")
         report = self.runner.preflight()
         rtf = link.real_time_factor
-        return PreflightView(self._health, controller_ok, detail, disk.free, str(self.runner.data_dir),
+        view = PreflightView(self._health, controller_ok, detail, disk.free, str(self.runner.data_dir),
                              report.duplicates,
                              None if rtf is None else (rtf.achieved, rtf.requested))
+        settled = bool(self._health) and time.monotonic() - self._opened >= self._settle_s
+        return dataclasses.replace(view, checked=view.ready or settled)
 
     def log_override(self, problems: Sequence[str]) -> None:
         """Store (and publish on /i3sa/events) that the operator overrode a failed pre-flight."""

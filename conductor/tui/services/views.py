@@ -33,6 +33,8 @@ class PreflightView:
     refusals: tuple[str, ...] = ()
     """What the runner refuses besides topics and controller: two robots answering, another conductor."""
     real_time_factor: tuple[float, float] | None = None
+    checked: bool = False
+    """The first full check has finished (discovery had its time); before it the screen says `connecting…`."""
 
     @property
     def topics_ok(self) -> bool:
