@@ -188,3 +188,59 @@ async def test_preflight_says_connecting_and_offers_no_override_until_its_first_
         await wait_for(pilot, lambda: "o: override (logged)" in screen_text(app), what="the finished check")
         text = screen_text(app)
         assert "NOT READY" in text and "unreachable" in text and "o Override" in text.splitlines()[-1]
+
+
+SI = {"min_d_bp": (0.0312, 0.0045), "min_d_bc": (-0.0150, 0.0021), "min_d_bf": (0.0825, 0.011),
+      "max_dd_bf": (0.41, 0.052), "max_abs_am_x": (0.012, 0.0031), "max_abs_am_y": (0.034, 0.0042),
+      "max_abs_am_z": (0.0056, 0.0009)}
+
+
+def analysed_session(store, robot: str, outcomes, ratios=(0.20,), shift: float = 0.0) -> str:
+    """A concluded session of `robot` with a stored analysis: Table II at each of `ratios`."""
+    import json
+
+    from conductor.result_keys import RUN_OK
+    from tui_helpers import stored_session
+
+    sid = stored_session(store, robot, outcomes, state="concluded")
+    store.update_session(sid, highest_ratio=0.20, ended_ratio=0.25)
+    run = store.create_analysis_run(sid, "0.1.0")
+    rows = []
+    for ratio in ratios:
+        rows += [{"scope": "level", "key": k, "ratio": ratio, "value": v + shift,
+                  "data": json.dumps({"sd": sd, "n": 12})} for k, (v, sd) in SI.items()]
+        rows.append({"scope": "level", "key": "cycles", "ratio": ratio, "value": 12.0})
+    store.add_results(run.id, rows)
+    store.finish_analysis_run(run.id, RUN_OK)
+    return sid
+
+
+@pytest.mark.parametrize("size", SIZES)
+async def test_summary_shows_table2_with_sd_and_units_and_the_ranking_values(store, size):
+    from conductor.tui.screens.summary import SummaryScreen
+    from conductor.tui.services.records import session_progress
+
+    sid = analysed_session(store, "sim-reemc", ["success"] * 3 + ["success", "fall"], ratios=(0.20, 0.25))
+    analysed_session(store, "sim-small", ["success"] * 3 + ["fall"], shift=0.01)
+    progress = session_progress(store, sid)
+    app = I3saApp(store=store)
+    async with app.run_test(size=size) as pilot:
+        await wait_for(pilot, lambda: isinstance(app.screen, StartScreen), what="start screen")
+        screen = SummaryScreen(session_id=sid, robot_name="sim-reemc", score=progress.score, rows=progress.rows)
+        await app.switch_screen(screen)
+        await wait_for(pilot, lambda: "−1.50" in screen_text(app) or "-1.50 ± 0.21" in screen_text(app),
+                       what="the stored Table II")
+        text = screen_text(app)
+        for label in ("min d_BP (cm)", "min d_BC (cm)", "max d/dt d_BF (cm/s)", "max abs AM_z (1/s)"):
+            assert label in text, label
+        assert "3.12 ± 0.45" in text and "0.00560 ± 0.00090" in text and "20 % (12 cyc.)" in text
+        lines = text.splitlines()
+        reemc = next(line for line in lines if " sim-reemc " in line and line.count("│") == 4)
+        small = next(line for line in lines if " sim-small " in line and line.count("│") == 4)
+        # score first (1 success at 25 % beats none), then d_BC/leg at the common level 20 %
+        assert reemc.split("│")[3].split() == ["1", "sim-reemc", "20", "%", "1✓", "25", "%", "-0.017"], reemc
+        assert small.split("│")[3].split() == ["2", "sim-small", "20", "%", "0✓", "25", "%", "-0.009"], small
+        assert "stored analysis" in text
+        assert "d_BC/leg at 20 %" in text
+        score_line = next(line for line in lines if line.startswith("│   %") or " status" in line)
+        assert "✓" in score_line and "status" in score_line

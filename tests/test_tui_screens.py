@@ -194,5 +194,6 @@ async def test_summary_shows_stored_table2_in_display_units(store):
         screen = SummaryScreen(session_id=sid, robot_name="sim-reemc", score=progress.score, rows=progress.rows)
         await app.switch_screen(screen)
         table = screen.query_one("#table2", DataTable)
-        await wait_for(pilot, lambda: table.row_count == 1, what="the stored Table II")
-        assert table.get_row_at(0) == ["20", "12", "3.12", "-1.50", "8.25", "41.00", "0.0120", "0.0340", "0.0056"]
+        await wait_for(pilot, lambda: len(table.columns) == 2, what="the stored Table II")
+        assert [str(table.get_row_at(i)[1]) for i in range(table.row_count)] == [
+            "3.12", "-1.50", "8.25", "41.00", "0.012", "0.034", "0.006"]

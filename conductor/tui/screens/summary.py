@@ -1,5 +1,5 @@
 """The summary screen: the score, trials per level, the analysis (run in a background worker with a progress
-bar), its Table II figures and the robot's place in the ranking where those exist."""
+bar), Table II as mean ± SD with units, and the ranking with the values it ranked by, where those exist."""
 
 from __future__ import annotations
 
@@ -11,14 +11,15 @@ from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
 from textual.screen import Screen
-from textual.widgets import DataTable, Header, ProgressBar, Static
+from textual.widgets import Header, ProgressBar, Static
 
-from analysis.names import TABLE2_KEYS, TABLE2_LABELS
-from conductor.tui.services.analysis_job import (AnalysisOutcome, Table2Row, ranking_place, run_analysis,
-                                                  table2_rows)
+from conductor.tui.services.analysis_job import (AnalysisOutcome, RankingView, Table2Row, ranking_view,
+                                                  run_analysis, table2_rows)
 from conductor.tui.services.records import LevelRow
 from conductor.tui.widgets.key_bar import KeyBar
 from conductor.tui.widgets.progress_table import ProgressLegend, ProgressTable
+from conductor.tui.widgets.ranking_table import RankingTable
+from conductor.tui.widgets.table2_grid import Table2Grid
 
 
 class SummaryScreen(Screen):
@@ -45,25 +46,25 @@ class SummaryScreen(Screen):
         yield Static(id="score")
         with Horizontal(id="summary-main"):
             with Vertical(id="levels-box", classes="box"):
-                yield ProgressTable(id="summary-levels")
-                yield ProgressLegend()
+                yield ProgressTable(marks=False, id="summary-levels")
+                yield ProgressLegend(short=True)
             with Vertical(id="analysis-box", classes="box"):
                 yield ProgressBar(total=1, show_eta=False, id="analysis-progress")
                 yield Static("press a to analyse the recordings", id="analysis-status")
-                yield Static("ranking: not available yet", id="ranking")
+                yield RankingTable(id="ranking")
         with Vertical(id="table2-box", classes="box"):
-            yield DataTable(id="table2", cursor_type="none")
+            yield Table2Grid(id="table2")
         yield KeyBar()
 
     def on_mount(self) -> None:
         self.query_one("#score", Static).update(
             f"[b]{self.robot_name}[/b]  session {self.session_id}\n[b]Score:[/b] {self.score}")
         self.query_one("#levels-box").border_title = "Trials per level"
-        self.query_one("#analysis-box").border_title = "Analysis"
-        self.query_one("#table2-box").border_title = "Table II (cm, cm/s, 1/s)"
+        self.query_one("#analysis-box").border_title = "Analysis and ranking"
+        self.query_one("#analysis-box").border_subtitle = "ranking: not available yet"
+        self.query_one("#table2-box").border_title = "Table II: mean ± SD over gait cycles"
         self.query_one("#summary-levels", ProgressTable).set_rows(self.rows, None, self.successes_needed)
-        table = self.query_one("#table2", DataTable)
-        table.add_columns("% leg", "cycles", *(TABLE2_LABELS[key] for key in TABLE2_KEYS))
+        self.query_one("#table2", Table2Grid).show(())
         self.query_one("#table2-box").border_subtitle = "not analysed yet: press a"
         self.load_stored()
 
@@ -71,14 +72,14 @@ class SummaryScreen(Screen):
     def load_stored(self) -> None:
         """Table II and ranking of an earlier analysis of this session, if any."""
         rows = table2_rows(self.app.store, self.session_id)
-        place = ranking_place(self.app.store, self.robot_name)
-        self.app.call_from_thread(self._show_stored, rows, place)
+        ranked = ranking_view(self.app.store)
+        self.app.call_from_thread(self._show_stored, rows, ranked)
 
-    def _show_stored(self, rows: Sequence[Table2Row], place: str) -> None:
+    def _show_stored(self, rows: Sequence[Table2Row], ranked: RankingView) -> None:
         if rows:
             self.show_table2(rows)
-        if place:
-            self.query_one("#ranking", Static).update(f"ranking: {place}")
+            self.query_one("#analysis-status", Static).update("stored analysis shown; a analyses again")
+        self.show_ranking(ranked)
 
     def action_analyse(self) -> None:
         self.query_one("#analysis-status", Static).update("analysing…")
@@ -108,19 +109,25 @@ class SummaryScreen(Screen):
         bar = self.query_one("#analysis-progress", ProgressBar)
         bar.update(total=1, progress=1)
         self.query_one("#analysis-status", Static).update(outcome.message)
-        self.query_one("#ranking", Static).update(f"ranking: {outcome.ranking or 'not available yet'}")
+        if outcome.ranked is not None:
+            self.show_ranking(outcome.ranked)
         if outcome.table2:
             self.show_table2(outcome.table2)
 
+    def show_ranking(self, view: RankingView) -> None:
+        """Every ranked robot with its score, successes at the end level and d_BC/leg at the common level."""
+        self.query_one("#ranking", RankingTable).show(view, self.robot_name)
+        box = self.query_one("#analysis-box")
+        if not view.lines:
+            box.border_subtitle = "ranking: not available yet"
+        else:
+            common = f"d_BC/leg at {view.common_percent} %" if view.common_percent is not None else "no common level"
+            box.border_subtitle = f"{len(view.lines)} robot(s) ranked; {common}"
+
     def show_table2(self, rows: Sequence[Table2Row]) -> None:
-        """Fill the Table II grid (distances cm, speeds cm/s, momenta 1/s)."""
-        table = self.query_one("#table2", DataTable)
-        table.clear()
-        self.query_one("#table2-box").border_subtitle = f"{len(rows)} level(s)"
-        for r in rows:
-            cycles = "–" if r.cycles is None else str(r.cycles)
-            table.add_row(f"{r.percent}", cycles, *[("–" if v is None else f"{v:.{2 if i < 4 else 4}f}")
-                                                    for i, v in enumerate(r.values)])
+        """Fill the Table II grid (distances cm, speeds cm/s, momenta 1/s; mean ± SD)."""
+        self.query_one("#table2", Table2Grid).show(rows)
+        self.query_one("#table2-box").border_subtitle = f"{len(rows)} level(s); tab, ← → to scroll"
 
     def action_results(self) -> None:
         self.app.open_results()

@@ -5,15 +5,16 @@ from the store. Shows what exists: without results it says so instead of inventi
 
 from __future__ import annotations
 
+import json
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from analysis.names import TABLE2_KEYS
+from analysis.names import TABLE2_KEYS, paper_unit
 from conductor.result_keys import CYCLES_KEY, RUN_FAILED, SCOPE_LEVEL
 from db.store import Store
 
-TO_DISPLAY = (100.0, 100.0, 100.0, 100.0, 1.0, 1.0, 1.0)
+TO_DISPLAY = tuple(paper_unit(key)[1] for key in TABLE2_KEYS)
 """Table II prints distances in cm, speeds in cm/s and normalised momenta in 1/s; the store holds SI."""
 
 POLL_S = 0.2
@@ -29,6 +30,28 @@ class Table2Row:
     percent: int
     values: tuple[float | None, ...]
     cycles: int | None = None
+    sds: tuple[float | None, ...] = ()
+    """The SD over gait cycles of each value, in the same units (empty or None where not stored)."""
+
+
+@dataclass(frozen=True)
+class RankLine:
+    """One robot of the ranking with the values it was ranked by."""
+
+    rank: int
+    robot: str
+    highest_percent: int | None
+    ended_percent: int | None
+    successes_at_end: int
+    d_bc_per_leg: float | None
+
+
+@dataclass(frozen=True)
+class RankingView:
+    """The whole ranking as the summary shows it: the common level of the margins, the robots in order."""
+
+    common_percent: int | None
+    lines: tuple[RankLine, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -39,6 +62,7 @@ class AnalysisOutcome:
     message: str
     table2: tuple[Table2Row, ...] = ()
     ranking: str = ""
+    ranked: RankingView | None = None
 
 
 def table2_rows(store: Store, session_id: str) -> tuple[Table2Row, ...]:
@@ -49,15 +73,45 @@ def table2_rows(store: Store, session_id: str) -> tuple[Table2Row, ...]:
     if run is None:
         return ()
     by_ratio: dict[float, dict[str, float | None]] = {}
+    sds: dict[float, dict[str, float | None]] = {}
     for res in run.results:
         if res.scope == SCOPE_LEVEL and res.ratio is not None and res.key in (*TABLE2_KEYS, CYCLES_KEY):
             by_ratio.setdefault(round(res.ratio, 6), {})[res.key] = res.value
+            sds.setdefault(round(res.ratio, 6), {})[res.key] = stored_sd(res.data)
     return tuple(
-        Table2Row(round(ratio * 100), tuple(None if figures.get(k) is None else figures[k] * f
-                                            for k, f in zip(TABLE2_KEYS, TO_DISPLAY)),
-                  None if figures.get(CYCLES_KEY) is None else int(figures[CYCLES_KEY]))
+        Table2Row(round(ratio * 100), scaled(figures), None if figures.get(CYCLES_KEY) is None
+                  else int(figures[CYCLES_KEY]), scaled(sds[ratio]))
         for ratio, figures in sorted(by_ratio.items())
     )
+
+
+def scaled(figures: dict[str, float | None]) -> tuple[float | None, ...]:
+    """The Table II figures in display units, in TABLE2_KEYS order (None where missing)."""
+    return tuple(None if figures.get(k) is None else figures[k] * f for k, f in zip(TABLE2_KEYS, TO_DISPLAY))
+
+
+def stored_sd(data: str | None) -> float | None:
+    """The SD a level result keeps in its JSON data (`{"sd", "n", "per_cycle"}`), None without one."""
+    try:
+        sd = json.loads(data or "{}").get("sd")
+    except (ValueError, AttributeError):
+        return None
+    return float(sd) if isinstance(sd, (int, float)) else None
+
+
+def percent(ratio: float | None) -> int | None:
+    """A ratio as a whole percentage."""
+    return None if ratio is None else round(ratio * 100)
+
+
+def ranking_view(store: Store) -> RankingView:
+    """Every ranked robot with its score, successes at the end level and d_BC/leg at the common level."""
+    from conductor.ranking import rank_store
+
+    ranking = rank_store(store)
+    return RankingView(percent(ranking.common_ratio), tuple(
+        RankLine(e.rank, e.robot, percent(e.highest_ratio), percent(e.ended_ratio), e.successes_at_end,
+                 e.margins.get("min_d_bc_per_leg")) for e in ranking.robots))
 
 
 def ranking_place(store: Store, robot: str) -> str:
@@ -97,12 +151,13 @@ def run_analysis(store: Store, session_id: str, robot: str, progress: Progress,
         time.sleep(POLL_S)
     table = table2_rows(store, session_id)
     place = ranking_place(store, robot)
+    ranked = ranking_view(store)
     if process.returncode != 0:
         tail = _log_tail(analysis_log_path(session_id))
         return AnalysisOutcome(False, f"analysis not available: {tail or last_run_message(store, session_id)}",
-                               table, place)
+                               table, place, ranked)
     return AnalysisOutcome(True, f"analysis done: {len(table)} level(s) in {time.monotonic() - started:.1f} s",
-                           table, place)
+                           table, place, ranked)
 
 
 def _log_tail(path) -> str:

@@ -16,6 +16,7 @@ from conductor.tui.services.records import LevelRow
 MARK_STYLES = {"✓": "bold green", "✗": "bold red", "∅": "yellow", "!": "magenta", "⊘": "magenta", "·": "dim"}
 UNCOUNTED = ("invalid", "aborted", "interrupted")
 LEGEND = "✓ success  ✗ fall  ∅ invalid  ⊘ aborted\n! interrupted  · open  (⊘ count: ∅ ⊘ !)"
+SHORT_LEGEND = "✓ success ✗ fall · open\n⊘ not counted: ∅ ⊘ !"
 """The marks and counts in words, shown under every progress table and in the help screen."""
 MARKS_WIDTH = 13
 COUNT_MARKS = ("✓", "✗", "⊘", "·")
@@ -72,8 +73,9 @@ def count_cell(value: int, mark: str) -> Text:
 class ProgressTable(DataTable, can_focus=False):
     """Levels run so far (and the current one) with counts and outcomes; the current level highlighted."""
 
-    def __init__(self, **kwargs) -> None:
+    def __init__(self, *, marks: bool = True, **kwargs) -> None:
         super().__init__(cursor_type="row", zebra_stripes=False, cell_padding=0, **kwargs)
+        self.marks = marks
 
     def _ensure_columns(self) -> None:
         if not self.columns:
@@ -82,7 +84,8 @@ class ProgressTable(DataTable, can_focus=False):
             for mark in COUNT_MARKS:
                 self.add_column(Text(mark, justify="right", style=MARK_STYLES[mark]), width=3)
             self.add_column(" status", width=8)
-            self.add_column(" latest", width=MARKS_WIDTH + 1)
+            if self.marks:
+                self.add_column(" latest", width=MARKS_WIDTH + 1)
 
     def on_mount(self) -> None:
         self._ensure_columns()
@@ -95,10 +98,10 @@ class ProgressTable(DataTable, can_focus=False):
             status = level_status(row, current, successes_needed)
             style = STATUS_STYLES.get(status, "")
             cells = [count_cell(n, mark) for n, mark in zip(counts(row), COUNT_MARKS)]
+            latest = [Text(" ").append_text(marks_text(row))] if self.marks else []
             self.add_row(Text(f"{row.level.percent}", style=style, justify="right"),
                          Text(f"{row.level.step_length_cm:.2f}", justify="right"), *cells,
-                         Text(f" {status}", style=style), Text(" ").append_text(marks_text(row)),
-                         key=str(row.level.index))
+                         Text(f" {status}", style=style), *latest, key=str(row.level.index))
         if current is not None and any(r.level.index == current for r in rows):
             self.move_cursor(row=[r.level.index for r in rows].index(current))
 
@@ -106,5 +109,5 @@ class ProgressTable(DataTable, can_focus=False):
 class ProgressLegend(Static):
     """What the marks and the count columns of a progress table mean."""
 
-    def __init__(self, **kwargs) -> None:
-        super().__init__(LEGEND, classes="legend", **kwargs)
+    def __init__(self, *, short: bool = False, **kwargs) -> None:
+        super().__init__(SHORT_LEGEND if short else LEGEND, classes="legend", **kwargs)
