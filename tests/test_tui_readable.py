@@ -244,3 +244,70 @@ async def test_summary_shows_table2_with_sd_and_units_and_the_ranking_values(sto
         assert "d_BC/leg at 20 %" in text
         score_line = next(line for line in lines if line.startswith("│   %") or " status" in line)
         assert "✓" in score_line and "status" in score_line
+
+
+def trial_with_events(store) -> tuple[str, int]:
+    """A concluded session whose second trial has the events a real run stores (reason and note in events)."""
+    from tui_helpers import stored_session
+
+    sid = stored_session(store, "sim-reemc", ["success"], state="concluded")
+    level = levels()[0]
+    trial = store.create_trial(sid, level_index=0, ratio=level.ratio, step_length=level.step_length,
+                               step_count=level.step_count, step_time=level.step_time, attempt=2, trial_number=2)
+    store.add_event(sid, "trial_started", {"level": 0, "ratio": 0.2, "attempt": 2, "trial_number": 2,
+                                           "preflight_overridden": []}, trial_id=trial.id)
+    store.add_event(sid, "command_sent", {"controller": "walk_steps", "nsteps": 24,
+                                          "step_length": 0.17200000000000001, "step_time": 1.0, "success": True,
+                                          "message": "walking from stamp 1797397147100640914: 24 steps"},
+                    trial_id=trial.id)
+    store.add_event(sid, "stop_confirmed", {"reason": "operator stop key", "attempt": 1, "confirmed": True,
+                                            "message": "stopping at stamp 1797397150520640914: 6 steps in all"},
+                    trial_id=trial.id)
+    store.add_event(sid, "trial_ended", {"detected": "aborted", "reason": "operator stop", "duration_s": 3.417,
+                                         "touchdowns": 6}, trial_id=trial.id)
+    store.add_event(sid, "outcome", {"outcome": "aborted", "detected": "aborted", "reason": "tether caught",
+                                     "note": ""}, trial_id=trial.id)
+    store.add_event(sid, "note", {"text": "lift rope snagged"}, trial_id=trial.id)
+    store.update_trial(trial.id, state="reset", outcome="aborted", detected_outcome="aborted")
+    return sid, trial.id
+
+
+@pytest.mark.parametrize("size", SIZES)
+async def test_results_trial_detail_is_a_readable_table(store, size):
+    from textual.widgets import DataTable
+
+    from conductor.tui.screens.results import ResultsScreen
+
+    trial_with_events(store)
+    for _ in range(5):
+        trial_with_events(store)
+    app = I3saApp(store=store)
+    async with app.run_test(size=size) as pilot:
+        await wait_for(pilot, lambda: isinstance(app.screen, StartScreen), what="start screen")
+        await pilot.press("f2")
+        await wait_for(pilot, lambda: isinstance(app.screen, ResultsScreen), what="results")
+        screen = app.screen
+        sessions = screen.query_one("#sessions", DataTable)
+        await wait_for(pilot, lambda: sessions.row_count == 6, what="the sessions")
+        await pilot.press("enter")
+        trials = screen.query_one("#trials", DataTable)
+        await wait_for(pilot, lambda: trials.row_count == 2, what="the trials")
+        assert "┏" in screen_text(app) or "┃" in screen_text(app), "the focused panel has a heavy border"
+        await pilot.press("down", "enter")
+        await wait_for(pilot, lambda: screen.shown_trial is not None, what="the trial detail")
+        text = screen_text(app)
+        for words in ("reason", "tether caught", "ended by", "operator stop", "lift rope snagged", "3.42 s",
+                      "6 of 24", "events"):
+            assert words in text, words
+        box = screen.query_one("#detail-box")
+        while box.scroll_y < box.max_scroll_y:  # read it all the way down, a page at a time
+            await pilot.press("pagedown")
+            await pilot.pause()
+            text += screen_text(app)
+        for words in ("+3.42 s", "stop confirmed", "lift rope snagged"):
+            assert words in text, words
+        stop = next(e for e in screen.shown_trial.events if e.kind == "stop confirmed")
+        assert "message stopping at +3.42 s: 6 steps in all" in stop.text
+        assert "0.17200000000000001" not in text and "1797397" not in text and "{" not in text
+        assert "reason: –" not in text
+        assert "0.172" in text

@@ -13,7 +13,7 @@ from conductor.tui.screens.start import StartScreen
 from conductor.tui.services.records import session_progress
 from db.store import Store
 from robot_config import list_configs
-from tui_helpers import stored_session, wait_for
+from tui_helpers import screen_text, stored_session, wait_for
 
 
 @pytest.fixture
@@ -79,11 +79,11 @@ async def test_results_browser_drills_into_session_trials_and_events(store):
         await wait_for(pilot, lambda: trials.row_count == 3, what="the session's trials")
         assert [trials.get_row_at(i)[3] for i in range(3)] == ["✓ success", "∅ invalid", "✗ fall"]
         await pilot.press("down", "enter")
-        detail = app.screen.query_one("#trial-detail")
-        await wait_for(pilot, lambda: "events:" in str(detail.render()), what="the trial detail")
-        text = str(detail.render())
+        screen = app.screen
+        await wait_for(pilot, lambda: screen.shown_trial is not None, what="the trial detail")
+        text = screen_text(app)
         second = store.trials(sid)[1]
-        assert f"note {second.id}" in text and "outcome" in text and "trial_started" in text
+        assert f"note {second.id}" in text and "outcome" in text and "started" in text and "events" in text
         await pilot.press("escape", "escape", "escape")
         await wait_for(pilot, lambda: isinstance(app.screen, StartScreen), what="back at the start")
 

@@ -1,20 +1,41 @@
 """The results browser: past sessions (robot, date, operator, score); enter drills into a session's levels
-and trials, and into one trial's notes and events; escape goes back up. Uses the lab-lead queries."""
+and trials, and into one trial's facts and timed events; escape goes back up. Uses the lab-lead queries."""
 
 from __future__ import annotations
 
+from rich.console import Group
+from rich.table import Table
 from rich.text import Text
 from textual import on, work
 from textual.app import ComposeResult
 from textual.binding import Binding
-from textual.containers import Vertical, VerticalScroll
+from textual.containers import Horizontal, Vertical, VerticalScroll
 from textual.screen import Screen
 from textual.widgets import DataTable, Header, Static
 
 from conductor import queries
 from conductor.tui.services.analysis_job import ranking_place
-from conductor.tui.services.records import OUTCOME_MARKS, trial_events
+from conductor.tui.services.records import OUTCOME_MARKS
+from conductor.tui.services.trial_detail import TrialDetail, trial_detail
 from conductor.tui.widgets.key_bar import KeyBar
+
+
+def detail_renderable(detail: TrialDetail) -> Group:
+    """The trial's facts as a two-column table, then its events as `+t s  what  details` lines."""
+    facts = Table.grid(padding=(0, 1))
+    facts.add_column(style="bold", no_wrap=True)
+    facts.add_column()
+    for label, value in detail.facts:
+        facts.add_row(label, value)
+    events = Table.grid(padding=(0, 1))
+    events.add_column(justify="right", no_wrap=True, style="dim")
+    events.add_column(style="bold", no_wrap=True)
+    events.add_column()
+    for e in detail.events:
+        events.add_row("" if e.offset_s is None else f"{e.offset_s:+.2f} s", e.kind, e.text)
+    if not detail.events:
+        events.add_row("", "no events", "")
+    return Group(Text(detail.title, style="bold underline"), facts, Text("events", style="bold underline"), events)
 
 
 def score_cell(s: queries.SessionSummary) -> str:
@@ -36,15 +57,17 @@ class ResultsScreen(Screen):
         super().__init__()
         self.summaries: list[queries.SessionSummary] = []
         self.detail: queries.SessionDetail | None = None
+        self.shown_trial: TrialDetail | None = None
 
     def compose(self) -> ComposeResult:
         yield Header()
         with Vertical(id="sessions-box", classes="box"):
             yield DataTable(id="sessions", cursor_type="row")
-        with Vertical(id="trials-box", classes="box"):
-            yield DataTable(id="trials", cursor_type="row")
-        with VerticalScroll(id="detail-box", classes="box"):
-            yield Static("enter on a trial shows its notes and events", id="trial-detail")
+        with Horizontal(id="results-bottom"):
+            with Vertical(id="trials-box", classes="box"):
+                yield DataTable(id="trials", cursor_type="row")
+            with VerticalScroll(id="detail-box", classes="box"):
+                yield Static("enter on a trial shows its facts and events", id="trial-detail")
         yield KeyBar()
 
     def on_mount(self) -> None:
@@ -52,7 +75,7 @@ class ResultsScreen(Screen):
         self.query_one("#trials-box").border_title = "Levels and trials"
         self.query_one("#detail-box").border_title = "Trial"
         self.query_one("#sessions", DataTable).add_columns("date", "robot", "operator", "state", "trials", "score")
-        self.query_one("#trials", DataTable).add_columns("% leg", "#", "att", "outcome", "detected", "notes")
+        self.query_one("#trials", DataTable).add_columns("%", "#", "att", "outcome")
         self.action_reload()
         self.query_one("#sessions", DataTable).focus()
 
@@ -87,9 +110,8 @@ class ResultsScreen(Screen):
         table.clear()
         for t in detail.trials:
             table.add_row(f"{round(t.ratio * 100)}", str(t.trial_number), str(t.attempt),
-                          f"{OUTCOME_MARKS.get(t.outcome, '?')} {t.outcome or t.state}", t.detected_outcome or "",
-                          (t.invalid_reason + " " + t.notes).strip()[:24], key=str(t.id))
-        levels = ", ".join(f"{round(lv.ratio * 100)} %: {lv.successes}✓ {lv.falls}✗" for lv in detail.levels)
+                          f"{OUTCOME_MARKS.get(t.outcome, '?')} {t.outcome or t.state}", key=str(t.id))
+        levels = " ".join(f"{round(lv.ratio * 100)}%:{lv.successes}✓{lv.falls}✗" for lv in detail.levels)
         self.query_one("#trials-box").border_subtitle = levels or "no trials"
         self.query_one("#trial-detail", Static).update(Text(
             f"session {detail.summary.id}  controller {detail.controller or '–'}\n"
@@ -107,17 +129,12 @@ class ResultsScreen(Screen):
         if self.detail is None:
             return
         trial = next(t for t in self.detail.trials if t.id == trial_id)
-        events = trial_events(self.app.store, self.detail.summary.id, trial_id)
-        lines = [f"trial {trial.trial_number} at {round(trial.ratio * 100)} % (attempt {trial.attempt}): "
-                 f"{trial.outcome or trial.state}",
-                 f"step {trial.step_length * 100:.2f} cm × {trial.step_count}, {trial.step_time:.2f} s",
-                 f"reason: {trial.invalid_reason or '–'}   notes: {trial.notes or '–'}",
-                 f"bag: {trial.bag_path or '–'}", "events:"]
-        lines += [f"  {e.at:%H:%M:%S} {e.kind} {e.payload}" for e in events] or ["  none"]
-        self.app.call_from_thread(self._show_trial, "\n".join(lines))
+        detail = trial_detail(self.app.store, self.detail.summary.id, trial)
+        self.app.call_from_thread(self._show_trial, detail)
 
-    def _show_trial(self, text: str) -> None:
-        self.query_one("#trial-detail", Static).update(Text(text))
+    def _show_trial(self, detail: TrialDetail) -> None:
+        self.shown_trial = detail
+        self.query_one("#trial-detail", Static).update(detail_renderable(detail))
         self.query_one("#detail-box").focus()
 
     def action_up(self) -> None:
