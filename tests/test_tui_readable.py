@@ -311,3 +311,47 @@ async def test_results_trial_detail_is_a_readable_table(store, size):
         assert "0.17200000000000001" not in text and "1797397" not in text and "{" not in text
         assert "reason: –" not in text
         assert "0.172" in text
+
+
+async def test_the_last_operator_is_remembered_between_sessions(store, data_dir):
+    opened = []
+    first = I3saApp(store=store, robot="sim-reemc", operator="")
+    first.session_factory = lambda request, store, post: opened.append(request) or (_ for _ in ()).throw(
+        RuntimeError("no robot in this test"))
+    async with first.run_test() as pilot:
+        await wait_for(pilot, lambda: isinstance(first.screen, StartScreen), what="start screen")
+        await pilot.press("ctrl+n", *"carla", "ctrl+n")
+        await wait_for(pilot, lambda: bool(opened), what="the session request")
+    assert (data_dir / "tui-state.json").is_file()
+    again = I3saApp(store=store, robot="sim-reemc")
+    async with again.run_test() as pilot:
+        await wait_for(pilot, lambda: isinstance(again.screen, StartScreen), what="start screen")
+        from textual.widgets import Input
+
+        assert again.screen.query_one("#operator", Input).value == "carla"
+    told = I3saApp(store=store, robot="sim-reemc", operator="dora")  # `--operator` still wins
+    assert told.operator == "dora"
+
+
+@pytest.mark.parametrize("size", SIZES)
+async def test_results_show_more_than_four_trials_at_once(store, size):
+    from textual.widgets import DataTable
+
+    from conductor.tui.screens.results import ResultsScreen
+    from tui_helpers import stored_session
+
+    stored_session(store, "sim-reemc", ["success"] * 3 + ["success", "invalid", "success", "aborted", "fall"],
+                   state="concluded")
+    app = I3saApp(store=store)
+    async with app.run_test(size=size) as pilot:
+        await wait_for(pilot, lambda: isinstance(app.screen, StartScreen), what="start screen")
+        await pilot.press("f2")
+        await wait_for(pilot, lambda: isinstance(app.screen, ResultsScreen), what="results")
+        await wait_for(pilot, lambda: app.screen.query_one("#sessions", DataTable).row_count == 1, what="session")
+        await pilot.press("enter")
+        trials = app.screen.query_one("#trials", DataTable)
+        await wait_for(pilot, lambda: trials.row_count == 8, what="the trials")
+        await pilot.pause()
+        shown = [line for line in screen_text(app).splitlines() if "success" in line or "invalid" in line
+                 or "aborted" in line or "fall" in line]
+        assert len(shown) == 8, shown

@@ -35,6 +35,7 @@ from conductor.tui.services.held_notes import HeldNote, HeldNotes
 from conductor.tui.services.robot_text import first_stamp, readable
 from conductor.tui.services.records import Progress
 from conductor.tui.services.session_request import SessionRequest
+from conductor.tui.services.ui_state import last_operator, remember_operator
 from db.store import Store
 
 SessionFactory = Callable[[SessionRequest, Store, Callable[[Any], None]], Any]
@@ -64,7 +65,7 @@ class I3saApp(App):
         self.store = store
         self.session_factory = session_factory or _default_factory
         self.robot = robot
-        self.operator = operator
+        self.operator = operator or last_operator()
         self.resume = resume
         self.session = None
         self.trial_screen: TrialScreen | None = None
@@ -126,6 +127,9 @@ class I3saApp(App):
     def begin_session(self, request: SessionRequest) -> None:
         """Open the session the start screen asked for, then show its pre-flight."""
         self.notify("connecting to the robot…", timeout=3)
+        if request.operator and not request.resume_id:
+            remember_operator(request.operator)
+            self.operator = request.operator
         self._open_session(request)
 
     @work(thread=True, exclusive=True, group="session-open")
