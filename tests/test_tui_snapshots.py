@@ -1,4 +1,6 @@
-"""Snapshots (pytest-textual-snapshot, 80x24) of the start, pre-flight, trial (live) and summary screens.
+"""Snapshots (pytest-textual-snapshot) at 80x24 and 100x30 of the start, pre-flight (connecting and ready),
+trial (live, and with 8 trials at its level), outcome dialog with a held notification, summary (with Table II
+and the ranking) and results browser screens.
 
 Live content is made deterministic by feeding fixed data through the same widget APIs the running app uses
 (`PreflightScreen.show`, `TrialScreen.show_progress`/`update_health`, `LivePanel.add_readings`).
@@ -18,8 +20,11 @@ from conductor.tui.app import I3saApp
 from conductor.tui.screens import start as start_screen
 from conductor.tui.screens.preflight import PreflightScreen
 from conductor.tui.screens.start import StartScreen
+from conductor.tui.screens.modals import OutcomeModal
+from conductor.tui.screens.results import ResultsScreen
 from conductor.tui.screens.summary import SummaryScreen
 from conductor.tui.screens.trial import TrialScreen
+from conductor.tui.services.analysis_job import RankingView, RankLine, Table2Row
 from conductor.tui.services.records import TrialRow, level_rows, robot_choices
 from conductor.tui.services.views import PreflightView, TopicView
 from conductor.tui.widgets.live_panel import LiveReading
@@ -28,6 +33,7 @@ from robot_config import load_robot_config
 
 SHIPPED = ("reemc", "sim-reemc", "sim-small")
 STAMP = datetime(2026, 12, 13, 10, 15, tzinfo=timezone.utc)
+SIZES = pytest.mark.parametrize("size", [(80, 24), (100, 30)], ids=["80x24", "100x30"])
 
 
 @pytest.fixture
@@ -83,16 +89,18 @@ async def _settle(pilot) -> None:
     no_blink(pilot.app)
 
 
-def test_start_screen(app, snap_compare):
+@SIZES
+def test_start_screen(app, snap_compare, size):
     async def run_before(pilot):
         while not isinstance(pilot.app.screen, StartScreen):
             await pilot.pause(0.02)
         await _settle(pilot)
 
-    assert snap_compare(app, run_before=run_before)
+    assert snap_compare(app, run_before=run_before, terminal_size=size)
 
 
-def test_preflight_screen(app, snap_compare):
+@SIZES
+def test_preflight_screen(app, snap_compare, size):
     async def run_before(pilot):
         screen = PreflightScreen(robot_name="sim-reemc", levels=levels(), poll=False)
         await pilot.app.switch_screen(screen)
@@ -100,10 +108,11 @@ def test_preflight_screen(app, snap_compare):
                                  checked=True))
         await _settle(pilot)
 
-    assert snap_compare(app, run_before=run_before)
+    assert snap_compare(app, run_before=run_before, terminal_size=size)
 
 
-def test_trial_screen_live(app, snap_compare):
+@SIZES
+def test_trial_screen_live(app, snap_compare, size):
     async def run_before(pilot):
         screen = TrialScreen(robot_name="sim-reemc")
         await pilot.app.switch_screen(screen)
@@ -115,10 +124,11 @@ def test_trial_screen_live(app, snap_compare):
         screen.live.add_readings(readings())
         await _settle(pilot)
 
-    assert snap_compare(app, run_before=run_before)
+    assert snap_compare(app, run_before=run_before, terminal_size=size)
 
 
-def test_summary_screen(app, snap_compare):
+@SIZES
+def test_summary_screen(app, snap_compare, size):
     async def run_before(pilot):
         lv = levels()
         rows = level_rows(lv, trials() + [TrialRow(7, 1, lv[1].ratio, 3, 3, "reset", "fall", "fall", "", "", "",
@@ -127,5 +137,114 @@ def test_summary_screen(app, snap_compare):
                                score="best 20 %; ended 25 % attempt 3", rows=rows)
         await pilot.app.switch_screen(screen)
         await _settle(pilot)
+        screen.show_table2(table2())
+        screen.show_ranking(RankingView(20, (RankLine(1, "sim-small", 30, 35, 2, 0.0312),
+                                             RankLine(2, "sim-reemc", 20, 25, 2, -0.0174))))
+        await pilot.pause()
 
-    assert snap_compare(app, run_before=run_before)
+    assert snap_compare(app, run_before=run_before, terminal_size=size)
+
+
+def table2() -> tuple[Table2Row, ...]:
+    """Two levels of Table II in display units, with SDs."""
+    values = (3.12, -1.50, 8.25, 41.0, 0.012, 0.034, 0.0056)
+    sds = (0.45, 0.21, 1.1, 5.2, 0.0031, 0.0042, 0.0009)
+    return (Table2Row(20, values, 12, sds), Table2Row(25, tuple(v * 0.8 for v in values), 9, sds))
+
+
+def many_trials() -> list[TrialRow]:
+    """Three successes at 20 %, then eight trials at 25 %: 2 successes, 5 not counted, 1 open."""
+    lv = levels()
+    at_25 = ["success", "invalid", "aborted", "success", "invalid", "aborted", "interrupted", None]
+    outcomes = [(0, "success")] * 3 + [(1, o) for o in at_25]
+    return [TrialRow(i, index, lv[index].ratio, 1, i, "reset", o, o, "", "", "", STAMP)
+            for i, (index, o) in enumerate(outcomes, 1)]
+
+
+async def _many_trials_screen(pilot) -> TrialScreen:
+    screen = TrialScreen(robot_name="sim-reemc")
+    await pilot.app.switch_screen(screen)
+    screen.show_progress(level_rows(levels(), many_trials(), upto=1), 1,
+                         "Level 25 %  ·  21.46 cm × 19  ·  1.00 s\nattempt 2 (trial 9)", 19)
+    screen.set_phase("ready")
+    screen.update_health(topics())
+    return screen
+
+
+@SIZES
+def test_preflight_connecting(app, snap_compare, size):
+    async def run_before(pilot):
+        screen = PreflightScreen(robot_name="sim-reemc", levels=levels(), poll=False)
+        await pilot.app.switch_screen(screen)
+        screen.show(PreflightView())
+        await _settle(pilot)
+
+    assert snap_compare(app, run_before=run_before, terminal_size=size)
+
+
+@SIZES
+def test_preflight_ready(app, snap_compare, size):
+    async def run_before(pilot):
+        screen = PreflightScreen(robot_name="sim-reemc", levels=levels(), poll=False)
+        await pilot.app.switch_screen(screen)
+        healthy = tuple(t for t in topics() if t.rate_hz > 0 and not t.duplicated)
+        screen.show(PreflightView(healthy, True, "walk_steps at /walking_controller", 52_300_000_000, "/data",
+                                  checked=True))
+        await _settle(pilot)
+
+    assert snap_compare(app, run_before=run_before, terminal_size=size)
+
+
+@SIZES
+def test_trial_screen_eight_trials_at_a_level(app, snap_compare, size):
+    async def run_before(pilot):
+        screen = await _many_trials_screen(pilot)
+        await pilot.press("1", "3")
+        await _settle(pilot)
+
+    assert snap_compare(app, run_before=run_before, terminal_size=size)
+
+
+@SIZES
+def test_outcome_dialog_with_a_held_notification(app, snap_compare, size):
+    async def run_before(pilot):
+        await _many_trials_screen(pilot)
+        pilot.app.trial_screen = None
+        pilot.app.push_screen(OutcomeModal(detected="success", detail="completed; 19.3 s, 61234 messages"))
+        while not isinstance(pilot.app.screen, OutcomeModal):
+            await pilot.pause(0.02)
+        pilot.app.notify("robot confirmed: stopping at +3.42 s: 6 steps in all", title="STOP")
+        while not any(line.display for line in pilot.app.screen.query("#dialog-held")):
+            await pilot.pause(0.02)
+        await _settle(pilot)
+
+    assert snap_compare(app, run_before=run_before, terminal_size=size)
+
+
+@SIZES
+def test_results_browser(app, snap_compare, size):
+    async def run_before(pilot):
+        from tui_helpers import stored_session
+
+        store = pilot.app.store
+        sid = stored_session(store, "sim-reemc", ["success"] * 3 + ["success", "invalid", "fall"],
+                             state="concluded")
+        store.update_session(sid, started_at=STAMP.replace(tzinfo=None))
+        from sqlalchemy import update
+
+        from db.models import Event
+
+        with store.unit() as orm:  # fixed event times: the detail's offsets must not depend on the machine's speed
+            orm.execute(update(Event).where(Event.session_id == sid).values(at=STAMP.replace(tzinfo=None)))
+        screen = ResultsScreen()
+        await pilot.app.push_screen(screen)
+        await _settle(pilot)
+        await pilot.press("enter")
+        await _settle(pilot)
+        await pilot.press("down", "down", "down", "down", "enter")  # the invalid trial: its detail, no session id
+        await _settle(pilot)
+        while screen.shown_trial is None:
+            await pilot.pause(0.02)
+        await _settle(pilot)
+
+    assert snap_compare(app, run_before=run_before, terminal_size=size)
