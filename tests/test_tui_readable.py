@@ -355,3 +355,44 @@ async def test_results_show_more_than_four_trials_at_once(store, size):
         shown = [line for line in screen_text(app).splitlines() if "success" in line or "invalid" in line
                  or "aborted" in line or "fall" in line]
         assert len(shown) == 8, shown
+
+
+class StoredSession:
+    """The app's view of a session that only lives in the store (no robot): enough for outcome -> reset."""
+
+    robot_name = "sim-reemc"
+    robot_moving = None
+
+    def __init__(self, session_id: str, trial_id: int) -> None:
+        self.session_id = session_id
+        self.current_trial_id = trial_id
+
+    def close(self) -> None:
+        """Nothing to close."""
+
+
+@pytest.mark.parametrize("size", SIZES)
+async def test_reset_dialog_shows_the_trials_analysis_beside_the_level_means(store, size):
+    from conductor.tui.screens.modals import ResetModal
+    from conductor.tui.services.records import session_progress
+    from tui_helpers import FakeAnalysis, stored_session
+
+    sid = stored_session(store, "sim-reemc", ["success"] * 3 + ["success"])
+    last = store.trials(sid)[-1]
+    si = {k: v for k, (v, _sd) in SI.items()}
+    analysis = FakeAnalysis(store, sid, {0.2: si, round(last.ratio, 6): {k: v * 2 for k, v in si.items()}})
+    app = I3saApp(store=store)
+    app.analysis_starter = analysis
+    async with app.run_test(size=size) as pilot:
+        await trial_screen(app, pilot)
+        app.session = StoredSession(sid, last.id)
+        app._analysed_trial = last.id
+        app._after_outcome(session_progress(store, sid))  # what follows an entered outcome
+        await wait_for(pilot, lambda: isinstance(app.screen, ResetModal), what="the reset dialog")
+        await wait_for(pilot, lambda: "trial analysed" in screen_text(app), what="the trial's analysis")
+        text = screen_text(app)
+        assert analysis.started == 1
+        assert "25 % mean" in text and "20 % mean" in text
+        d_bc = next(line for line in text.splitlines() if "min d_BC (cm)" in line)
+        assert d_bc.split("█")[1].split()[-3:] == ["-3.30", "-3.00", "-1.50"], d_bc  # trial (10 % over), level, previous level
+        assert "Lift reset" in text and "press enter" in text

@@ -60,3 +60,40 @@ SIZES = ((80, 24), (100, 30))
 def screen_text(app) -> str:
     """What the terminal shows now, as plain text lines (toasts and modals included)."""
     return "\n".join(strip.text for strip in app.screen._compositor.render_strips())
+
+
+class FakeAnalysis:
+    """Stands in for the `i3sa analyze` process: on its first poll it stores an analysis run (Table II per
+    trial and per level, in SI) and exits 0. `values[ratio]` are the level figures; a trial's are 10 % higher."""
+
+    def __init__(self, store: Store, session_id: str, values: dict[float, dict[str, float]]) -> None:
+        self.store, self.session_id, self.values = store, session_id, values
+        self.started = 0
+        self.returncode: int | None = None
+
+    def __call__(self, session_id: str) -> "FakeAnalysis":
+        assert session_id == self.session_id
+        self.started += 1
+        self.returncode = None
+        return self
+
+    def poll(self) -> int | None:
+        """Store the results and exit."""
+        if self.returncode is None:
+            from conductor.result_keys import RUN_OK
+
+            run = self.store.create_analysis_run(self.session_id, "0.1.0")
+            rows = []
+            for trial in self.store.trials(self.session_id):
+                figures = self.values.get(round(trial.ratio, 6), {})
+                rows += [{"scope": "trial", "trial_id": trial.id, "ratio": trial.ratio, "key": k, "value": v * 1.1}
+                         for k, v in figures.items()]
+            for ratio, figures in self.values.items():
+                rows += [{"scope": "level", "ratio": ratio, "key": k, "value": v} for k, v in figures.items()]
+            self.store.add_results(run.id, rows)
+            self.store.finish_analysis_run(run.id, RUN_OK)
+            self.returncode = 0
+        return self.returncode
+
+    def terminate(self) -> None:
+        """Nothing runs."""

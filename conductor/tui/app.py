@@ -34,7 +34,9 @@ from conductor.tui.services import messages
 from conductor.tui.services.held_notes import HeldNote, HeldNotes
 from conductor.tui.services.robot_text import first_stamp, readable
 from conductor.tui.services.records import Progress
+from conductor.tui.services.analysis_job import run_analysis
 from conductor.tui.services.session_request import SessionRequest
+from conductor.tui.services.trial_analysis import TrialFigures, trial_figures
 from conductor.tui.services.ui_state import last_operator, remember_operator
 from db.store import Store
 
@@ -77,6 +79,12 @@ class I3saApp(App):
         self._pending_reset: Progress | None = None
         self._held = HeldNotes()
         self._trial_zero_ns: int | None = None
+        self.analysis_starter: Callable[[str], Any] | None = None
+        """Starts a session's analysis process (None: `i3sa analyze` in the background); injectable for tests."""
+        self.analysing = False
+        self._analyse_again = False
+        self._analysed_trial: int | None = None
+        self.figures: TrialFigures | None = None
 
     def on_mount(self) -> None:
         self.screen_change_signal.subscribe(self, self._screen_changed)
@@ -197,7 +205,8 @@ class I3saApp(App):
             self.pop_screen()
         self.switch_screen(SummaryScreen(session_id=self.session.session_id, robot_name=self.session.robot_name,
                                          score=progress.score, rows=progress.rows,
-                                         successes_needed=progress.successes_needed))
+                                         successes_needed=progress.successes_needed,
+                                         analysing=self.analysing))
 
     def new_session(self) -> None:
         """From the summary back to the start screen."""
@@ -250,7 +259,8 @@ class I3saApp(App):
             return  # a late fault of a trial already reset: it belongs to that trial, not to this one
         self._fault_open = True
         self.bell()
-        modal = FaultModal(message.kind, self.robot_text(message.message), trial_id=message.trial_id, stop_sent=message.stop_sent)
+        modal = FaultModal(message.kind, self.robot_text(message.message), trial_id=message.trial_id,
+                           stop_sent=message.stop_sent)
         self.push_screen(modal, lambda estopped, closed=modal: self._fault_acknowledged(closed, estopped))
 
     def _stale(self, trial_id: int | None) -> bool:
@@ -280,7 +290,8 @@ class I3saApp(App):
             self.notify(f"robot confirmed{again}: {self.robot_text(message.message)}", title="STOP", timeout=5)
 
     def on_link_warning(self, message: messages.LinkWarning) -> None:
-        self.notify(self.robot_text(message.message), title=message.kind.replace("_", " "), severity="warning", timeout=6)
+        self.notify(self.robot_text(message.message), title=message.kind.replace("_", " "), severity="warning",
+                    timeout=6)
 
     def on_controller_status(self, message: messages.ControllerStatus) -> None:
         moving = message.status if message.status in ("planning", "walking", "stopping") else None
@@ -301,7 +312,9 @@ class I3saApp(App):
         for screen in self.screen_stack:
             if isinstance(screen, OutcomeModal):
                 screen.dismiss(None)
-        self.notify(f"trial recorded as {message.outcome}: {self.robot_text(message.reason)}", severity="warning", timeout=8)
+        self._analysed_trial = getattr(self.session, "current_trial_id", None)
+        self.notify(f"trial recorded as {message.outcome}: {self.robot_text(message.reason)}", severity="warning",
+                    timeout=8)
         self._progress_after_outcome()
 
     @work(thread=True, exclusive=True, group="progress")
@@ -311,6 +324,7 @@ class I3saApp(App):
 
     def _outcome_entered(self, entry: OutcomeEntry | None) -> None:
         if entry is not None:
+            self._analysed_trial = getattr(self.session, "current_trial_id", None)
             self._record_outcome(entry)
 
     @work(thread=True, exclusive=True, group="session-call")
@@ -325,6 +339,7 @@ class I3saApp(App):
 
     def _after_outcome(self, progress: Progress) -> None:
         self.progress = progress
+        self.analyse_in_background()
         if self._quit_pending:
             self._close_and_exit()
             return
@@ -342,7 +357,9 @@ class I3saApp(App):
             return
         if not any(isinstance(s, ResetModal) for s in self.screen_stack):
             moving = self.session.robot_moving if self.session is not None else None
-            self.push_screen(ResetModal(progress.heading.replace("\n", ", "), moving), self._reset_confirmed)
+            figures = self.figures if self.figures and self.figures.trial_id == self._analysed_trial else None
+            modal = ResetModal(progress.heading.replace("\n", ", "), moving, figures)
+            self.push_screen(modal, self._reset_confirmed)
 
     def _reset_confirmed(self, _ok: bool | None) -> None:
         self._confirm_reset()
@@ -380,6 +397,39 @@ class I3saApp(App):
             self.call_from_thread(self.notify, f"note not saved: {exc}", severity="error", timeout=10)
             return
         self.call_from_thread(self.notify, "note saved")
+
+    # background analysis: each trial as soon as its bag is closed
+
+    def analyse_in_background(self) -> None:
+        """Analyse the session's recordings so far in a child process (again after it, if one is running)."""
+        if self.session is None or getattr(self.session, "session_id", None) is None:
+            return
+        if self.analysing:
+            self._analyse_again = True
+            return
+        self.analysing = True
+        self._analyse_session(self.session.session_id, self.session.robot_name, self._analysed_trial)
+
+    @work(thread=True, group="trial-analysis")
+    def _analyse_session(self, session_id: str, robot: str, trial_id: int | None) -> None:
+        outcome = run_analysis(self.store, session_id, robot, lambda _elapsed: None, start=self.analysis_starter)
+        figures = trial_figures(self.store, session_id, trial_id) if trial_id is not None else None
+        self.call_from_thread(self._analysed, outcome, figures)
+
+    def _analysed(self, outcome, figures: TrialFigures | None) -> None:
+        """A background analysis finished: the reset dialog shows the trial's row, the summary its tables."""
+        self.analysing = False
+        self.figures = figures or self.figures
+        message = outcome.message if figures is None else ""
+        for screen in self.screen_stack:
+            if isinstance(screen, ResetModal):
+                screen.show_figures(figures, message)
+            if isinstance(screen, SummaryScreen):
+                screen.background_done(outcome)
+        if self._analyse_again and self.session is not None:
+            self._analyse_again = False
+            self.analysing = True
+            self._analyse_session(self.session.session_id, self.session.robot_name, self._analysed_trial)
 
     # live data
 

@@ -13,6 +13,8 @@ from textual.widgets import Input, Label, OptionList, Static
 from textual.widgets.option_list import Option
 
 from conductor.tui.services.held_notes import HeldNote
+from conductor.tui.services.trial_analysis import TrialFigures
+from conductor.tui.widgets.trial_figures import TrialFiguresTable
 from conductor.tui.widgets.key_bar import KeyBar
 
 
@@ -88,7 +90,6 @@ class OutcomeModal(Dialog, ModalScreen[OutcomeEntry]):
         yield KeyBar()
 
     def on_mount(self) -> None:
-        super().on_mount()
         choice = self.query_one("#outcome-choice", OptionList)
         keys = [k for k, _ in OUTCOME_CHOICES]
         choice.highlighted = keys.index(self.detected) if self.detected else None
@@ -135,10 +136,11 @@ class ResetModal(Dialog, ModalScreen[bool]):
 
     BINDINGS = [Binding("enter", "confirm", "Reset done")]
 
-    def __init__(self, next_trial: str, moving: str | None = None) -> None:
+    def __init__(self, next_trial: str, moving: str | None = None, figures: TrialFigures | None = None) -> None:
         super().__init__()
         self.next_trial = next_trial
         self.moving = moving
+        self.figures = figures
 
     def compose(self) -> ComposeResult:
         with Vertical(id="reset-dialog", classes="dialog"):
@@ -146,11 +148,28 @@ class ResetModal(Dialog, ModalScreen[bool]):
             yield Static("Return the robot to the start line with the lift, then press enter.\n"
                          f"Next: {self.next_trial}")
             yield Static(self._wait_text(), id="reset-wait")
+            yield Static("analysing the trial in the background…", id="reset-analysis")
+            yield TrialFiguresTable(id="reset-figures")
             yield from self.dialog_lines()
         yield KeyBar()
 
     def _wait_text(self) -> str:
         return f"waiting for the robot to stop (status {self.moving})…" if self.moving else ""
+
+    def on_mount(self) -> None:
+        self.query_one("#reset-figures").display = False
+        if self.figures is not None:
+            self.show_figures(self.figures)
+
+    def show_figures(self, figures: TrialFigures | None, message: str = "") -> None:
+        """The trial's Table II row beside its level's running mean and the previous level's (or why not)."""
+        self.figures = figures
+        for line in self.query("#reset-analysis").results(Static):
+            line.update(message if figures is None else f"trial analysed (Table II at {figures.percent} %):")
+        for table in self.query("#reset-figures").results(TrialFiguresTable):
+            if figures is not None:
+                table.show(figures)
+            table.display = figures is not None
 
     def set_moving(self, status: str | None) -> None:
         """Show (or clear) that the robot has not come to rest yet."""

@@ -32,8 +32,9 @@ class SummaryScreen(Screen):
     ]
 
     def __init__(self, *, session_id: str, robot_name: str, score: str, rows: Sequence[LevelRow],
-                 successes_needed: int = 3) -> None:
+                 successes_needed: int = 3, analysing: bool = False) -> None:
         super().__init__()
+        self.analysing = analysing
         self.session_id = session_id
         self.robot_name = robot_name
         self.score = score
@@ -66,6 +67,9 @@ class SummaryScreen(Screen):
         self.query_one("#summary-levels", ProgressTable).set_rows(self.rows, None, self.successes_needed)
         self.query_one("#table2", Table2Grid).show(())
         self.query_one("#table2-box").border_subtitle = "not analysed yet: press a"
+        if self.analysing:
+            self.query_one("#analysis-status", Static).update("analysing the last trials in the background…")
+            self.query_one("#analysis-progress", ProgressBar).update(total=None)
         self.load_stored()
 
     @work(thread=True, exclusive=True, group="summary-stored")
@@ -78,7 +82,8 @@ class SummaryScreen(Screen):
     def _show_stored(self, rows: Sequence[Table2Row], ranked: RankingView) -> None:
         if rows:
             self.show_table2(rows)
-            self.query_one("#analysis-status", Static).update("stored analysis shown; a analyses again")
+            if not self.analysing:
+                self.query_one("#analysis-status", Static).update("stored analysis shown; a analyses again")
         self.show_ranking(ranked)
 
     def action_analyse(self) -> None:
@@ -113,6 +118,11 @@ class SummaryScreen(Screen):
             self.show_ranking(outcome.ranked)
         if outcome.table2:
             self.show_table2(outcome.table2)
+
+    def background_done(self, outcome: AnalysisOutcome) -> None:
+        """The background analysis that ran at the conclusion has finished: show what it stored."""
+        self.analysing = False
+        self.show_analysis(outcome)
 
     def show_ranking(self, view: RankingView) -> None:
         """Every ranked robot with its score, successes at the end level and d_BC/leg at the common level."""

@@ -135,14 +135,15 @@ def last_run_message(store: Store, session_id: str) -> str:
 
 
 def run_analysis(store: Store, session_id: str, robot: str, progress: Progress,
-                 is_cancelled: Callable[[], bool] = lambda: False) -> AnalysisOutcome:
-    """Analyse the session in a child process and collect what it stored (blocking: call from a worker)."""
+                 is_cancelled: Callable[[], bool] = lambda: False, start: Callable | None = None) -> AnalysisOutcome:
+    """Analyse the session in a child process and collect what it stored (blocking: call from a worker);
+    `start(session_id)` starts the process (default `conductor.analysis_service.start_background_analysis`)."""
     try:
         from conductor.analysis_service import analysis_log_path, start_background_analysis
     except ImportError as exc:
         return AnalysisOutcome(False, f"analysis not available ({exc})")
     started = time.monotonic()
-    process = start_background_analysis(session_id)
+    process = (start or start_background_analysis)(session_id)
     while process.poll() is None:
         if is_cancelled():
             process.terminate()
