@@ -389,10 +389,36 @@ async def test_reset_dialog_shows_the_trials_analysis_beside_the_level_means(sto
         app._analysed_trial = last.id
         app._after_outcome(session_progress(store, sid))  # what follows an entered outcome
         await wait_for(pilot, lambda: isinstance(app.screen, ResetModal), what="the reset dialog")
-        await wait_for(pilot, lambda: "trial analysed" in screen_text(app), what="the trial's analysis")
+        await wait_for(pilot, lambda: "trial analysed" in screen_text(app) and "20 % mean" in screen_text(app),
+                       what="the trial's analysis")
         text = screen_text(app)
         assert analysis.started == 1
         assert "25 % mean" in text and "20 % mean" in text
         d_bc = next(line for line in text.splitlines() if "min d_BC (cm)" in line)
         assert d_bc.split("█")[1].split()[-3:] == ["-3.30", "-3.00", "-1.50"], d_bc  # trial (10 % over), level, previous level
         assert "Lift reset" in text and "press enter" in text
+
+
+async def test_the_summary_at_the_conclusion_shows_the_background_analysis(store):
+    from conductor.tui.screens.summary import SummaryScreen
+    from conductor.tui.services.records import session_progress
+    from tui_helpers import FakeAnalysis, stored_session
+
+    sid = stored_session(store, "sim-reemc", ["success"] * 3 + ["success", "fall"])
+    last = store.trials(sid)[-1]
+    si = {k: v for k, (v, _sd) in SI.items()}
+    analysis = FakeAnalysis(store, sid, {0.2: si, round(last.ratio, 6): si})
+    app = I3saApp(store=store)
+    app.analysis_starter = analysis
+    async with app.run_test() as pilot:
+        await trial_screen(app, pilot)
+        app.session = StoredSession(sid, last.id)
+        app._analysed_trial = last.id
+        progress = session_progress(store, sid)
+        assert progress.concluded
+        app._after_outcome(progress)
+        await wait_for(pilot, lambda: isinstance(app.screen, SummaryScreen), what="the summary")
+        await wait_for(pilot, lambda: "3.12" in screen_text(app), what="Table II from the background analysis")
+        assert analysis.started == 1 and not app.analysing
+        text = screen_text(app)
+        assert "analysis done" in text or "stored analysis shown" in text  # it may finish before the summary opens

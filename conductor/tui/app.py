@@ -18,6 +18,7 @@ from collections.abc import Callable
 from typing import Any
 
 from textual import work
+from textual.worker import get_current_worker
 from textual.app import App
 from textual.binding import Binding
 from textual.notifications import Notify
@@ -412,7 +413,11 @@ class I3saApp(App):
 
     @work(thread=True, group="trial-analysis")
     def _analyse_session(self, session_id: str, robot: str, trial_id: int | None) -> None:
-        outcome = run_analysis(self.store, session_id, robot, lambda _elapsed: None, start=self.analysis_starter)
+        worker = get_current_worker()  # cancelled when the app exits: the analysis process is then terminated
+        outcome = run_analysis(self.store, session_id, robot, lambda _elapsed: None, lambda: worker.is_cancelled,
+                               start=self.analysis_starter)
+        if worker.is_cancelled:
+            return
         figures = trial_figures(self.store, session_id, trial_id) if trial_id is not None else None
         self.call_from_thread(self._analysed, outcome, figures)
 
