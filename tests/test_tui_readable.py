@@ -389,7 +389,7 @@ async def test_reset_dialog_shows_the_trials_analysis_beside_the_level_means(sto
         app._analysed_trial = last.id
         app._after_outcome(session_progress(store, sid))  # what follows an entered outcome
         await wait_for(pilot, lambda: isinstance(app.screen, ResetModal), what="the reset dialog")
-        await wait_for(pilot, lambda: "trial analysed" in screen_text(app) and "20 % mean" in screen_text(app),
+        await wait_for(pilot, lambda: "trial analysed" in screen_text(app) and "max abs AM_z" in screen_text(app),
                        what="the trial's analysis")
         text = screen_text(app)
         assert analysis.started == 1

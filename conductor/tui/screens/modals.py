@@ -14,7 +14,7 @@ from textual.widgets.option_list import Option
 
 from conductor.tui.services.held_notes import HeldNote
 from conductor.tui.services.trial_analysis import TrialFigures
-from conductor.tui.widgets.trial_figures import TrialFiguresTable
+from conductor.tui.widgets.trial_figures import figures_table
 from conductor.tui.widgets.key_bar import KeyBar
 
 
@@ -141,6 +141,7 @@ class ResetModal(Dialog, ModalScreen[bool]):
         self.next_trial = next_trial
         self.moving = moving
         self.figures = figures
+        self.analysis_message = "analysing the trial in the background…"
 
     def compose(self) -> ComposeResult:
         with Vertical(id="reset-dialog", classes="dialog"):
@@ -149,7 +150,7 @@ class ResetModal(Dialog, ModalScreen[bool]):
                          f"Next: {self.next_trial}")
             yield Static(self._wait_text(), id="reset-wait")
             yield Static("analysing the trial in the background…", id="reset-analysis")
-            yield TrialFiguresTable(id="reset-figures")
+            yield Static(id="reset-figures")
             yield from self.dialog_lines()
         yield KeyBar()
 
@@ -157,18 +158,18 @@ class ResetModal(Dialog, ModalScreen[bool]):
         return f"waiting for the robot to stop (status {self.moving})…" if self.moving else ""
 
     def on_mount(self) -> None:
-        self.query_one("#reset-figures").display = False
-        if self.figures is not None:
-            self.show_figures(self.figures)
+        self.show_figures(self.figures, self.analysis_message)
 
     def show_figures(self, figures: TrialFigures | None, message: str = "") -> None:
         """The trial's Table II row beside its level's running mean and the previous level's (or why not)."""
         self.figures = figures
+        self.analysis_message = message
+        if not self.is_mounted:
+            return  # on_mount shows them
         for line in self.query("#reset-analysis").results(Static):
-            line.update(message if figures is None else f"trial analysed (Table II at {figures.percent} %):")
-        for table in self.query("#reset-figures").results(TrialFiguresTable):
-            if figures is not None:
-                table.show(figures)
+            line.update(message or "" if figures is None else f"trial analysed (Table II at {figures.percent} %):")
+        for table in self.query("#reset-figures").results(Static):
+            table.update(figures_table(figures) if figures is not None else "")
             table.display = figures is not None
 
     def set_moving(self, status: str | None) -> None:

@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
+from rich.table import Table
 from rich.text import Text
-from textual.widgets import DataTable
 
 from analysis.names import TABLE2_KEYS, paper_unit
 from conductor.reports.numbers import fixed
@@ -16,21 +16,16 @@ def value_cell(key: str, value: float | None) -> Text:
     return Text(MISSING if value is None else fixed(value, paper_unit(key)[2]), justify="right")
 
 
-class TrialFiguresTable(DataTable, can_focus=False):
+def figures_table(figures: TrialFigures) -> Table:
     """Figures as rows; this trial, its level's mean, the previous level's mean as columns."""
-
-    def __init__(self, **kwargs) -> None:
-        super().__init__(cursor_type="none", zebra_stripes=True, **kwargs)
-
-    def show(self, figures: TrialFigures) -> None:
-        """Fill the table from the figures."""
-        self.clear(columns=True)
-        self.add_column("figure (unit)")
-        self.add_column(Text("trial", justify="right"))
-        self.add_column(Text(f"{figures.percent} % mean", justify="right"))
-        previous = f"{figures.previous_percent} % mean" if figures.previous_percent is not None else "prev. level"
-        self.add_column(Text(previous, justify="right"))
-        for i, key in enumerate(TABLE2_KEYS):
-            before = figures.previous[i] if figures.previous else None
-            self.add_row(figure_label(key), value_cell(key, figures.trial[i]), value_cell(key, figures.level[i]),
-                         value_cell(key, before))
+    table = Table(box=None, padding=(0, 1), show_edge=False, row_styles=["", "on #202830"])
+    table.add_column("figure (unit)", style="bold", no_wrap=True)
+    table.add_column("trial", justify="right")
+    table.add_column(f"{figures.percent} % mean", justify="right")
+    previous = f"{figures.previous_percent} % mean" if figures.previous_percent is not None else "prev. level"
+    table.add_column(previous, justify="right")
+    for i, key in enumerate(TABLE2_KEYS):
+        before = figures.previous[i] if figures.previous else None
+        table.add_row(figure_label(key), value_cell(key, figures.trial[i]), value_cell(key, figures.level[i]),
+                      value_cell(key, before))
+    return table
