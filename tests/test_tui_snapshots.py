@@ -248,3 +248,21 @@ def test_results_browser(app, snap_compare, size):
         await _settle(pilot)
 
     assert snap_compare(app, run_before=run_before, terminal_size=size)
+
+
+@SIZES
+def test_reset_dialog_with_the_trials_analysis(app, snap_compare, size):
+    async def run_before(pilot):
+        from conductor.tui.screens.modals import ResetModal
+        from conductor.tui.services.trial_analysis import TrialFigures
+
+        await _many_trials_screen(pilot)
+        values = (3.12, -1.50, 8.25, 41.0, 0.012, 0.034, 0.0056)
+        figures = TrialFigures(9, 25, tuple(v * 1.1 for v in values), tuple(v * 0.9 for v in values), 20, values)
+        pilot.app.push_screen(ResetModal("Level 25 %  ·  21.46 cm × 19  ·  1.00 s, attempt 3 (trial 10)",
+                                         None, figures))
+        while not isinstance(pilot.app.screen, ResetModal):
+            await pilot.pause(0.02)
+        await _settle(pilot)
+
+    assert snap_compare(app, run_before=run_before, terminal_size=size)

@@ -142,6 +142,7 @@ class ResetModal(Dialog, ModalScreen[bool]):
         self.moving = moving
         self.figures = figures
         self.analysis_message = "analysing the trial in the background…"
+        self._composed = False
 
     def compose(self) -> ComposeResult:
         with Vertical(id="reset-dialog", classes="dialog"):
@@ -158,13 +159,14 @@ class ResetModal(Dialog, ModalScreen[bool]):
         return f"waiting for the robot to stop (status {self.moving})…" if self.moving else ""
 
     def on_mount(self) -> None:
+        self._composed = True
         self.show_figures(self.figures, self.analysis_message)
 
     def show_figures(self, figures: TrialFigures | None, message: str = "") -> None:
         """The trial's Table II row beside its level's running mean and the previous level's (or why not)."""
         self.figures = figures
         self.analysis_message = message
-        if not self.is_mounted:
+        if not self._composed:
             return  # on_mount shows them
         for line in self.query("#reset-analysis").results(Static):
             line.update(message or "" if figures is None else f"trial analysed (Table II at {figures.percent} %):")
