@@ -422,3 +422,18 @@ async def test_the_summary_at_the_conclusion_shows_the_background_analysis(store
         assert analysis.started == 1 and not app.analysing
         text = screen_text(app)
         assert "analysis done" in text or "stored analysis shown" in text  # it may finish before the summary opens
+
+
+@pytest.mark.parametrize("size", SIZES)
+async def test_the_help_screen_has_the_legend_of_the_marks(store, size):
+    from conductor.tui.screens.help import HelpScreen
+
+    app = I3saApp(store=store)
+    async with app.run_test(size=size) as pilot:
+        await trial_screen(app, pilot)
+        await pilot.press("question_mark")
+        await wait_for(pilot, lambda: isinstance(app.screen, HelpScreen), what="help")
+        await pilot.pause()
+        text = screen_text(app)
+        for words in ("marks:", "✓ success", "✗ fall", "∅ invalid", "⊘ aborted", "! interrupted", "· open"):
+            assert words in text, words
