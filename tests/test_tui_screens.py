@@ -13,7 +13,7 @@ from conductor.tui.screens.start import StartScreen
 from conductor.tui.services.records import session_progress
 from db.store import Store
 from robot_config import list_configs
-from tui_helpers import stored_session, wait_for
+from tui_helpers import screen_text, stored_session, wait_for
 
 
 @pytest.fixture
@@ -79,11 +79,11 @@ async def test_results_browser_drills_into_session_trials_and_events(store):
         await wait_for(pilot, lambda: trials.row_count == 3, what="the session's trials")
         assert [trials.get_row_at(i)[3] for i in range(3)] == ["✓ success", "∅ invalid", "✗ fall"]
         await pilot.press("down", "enter")
-        detail = app.screen.query_one("#trial-detail")
-        await wait_for(pilot, lambda: "events:" in str(detail.render()), what="the trial detail")
-        text = str(detail.render())
+        screen = app.screen
+        await wait_for(pilot, lambda: screen.shown_trial is not None, what="the trial detail")
+        text = screen_text(app)
         second = store.trials(sid)[1]
-        assert f"note {second.id}" in text and "outcome" in text and "trial_started" in text
+        assert f"note {second.id}" in text and "outcome" in text and "started" in text and "events" in text
         await pilot.press("escape", "escape", "escape")
         await wait_for(pilot, lambda: isinstance(app.screen, StartScreen), what="back at the start")
 
@@ -194,5 +194,6 @@ async def test_summary_shows_stored_table2_in_display_units(store):
         screen = SummaryScreen(session_id=sid, robot_name="sim-reemc", score=progress.score, rows=progress.rows)
         await app.switch_screen(screen)
         table = screen.query_one("#table2", DataTable)
-        await wait_for(pilot, lambda: table.row_count == 1, what="the stored Table II")
-        assert table.get_row_at(0) == ["20", "12", "3.12", "-1.50", "8.25", "41.00", "0.0120", "0.0340", "0.0056"]
+        await wait_for(pilot, lambda: len(table.columns) == 2, what="the stored Table II")
+        assert [str(table.get_row_at(i)[1]) for i in range(table.row_count)] == [
+            "3.12", "-1.50", "8.25", "41.00", "0.012", "0.034", "0.006"]

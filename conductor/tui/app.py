@@ -13,12 +13,16 @@ One key is always active and shown in the footer: ctrl+s sends the robot's stop 
 from __future__ import annotations
 
 import argparse
+import time
 from collections.abc import Callable
 from typing import Any
 
 from textual import work
+from textual.worker import get_current_worker
 from textual.app import App
 from textual.binding import Binding
+from textual.notifications import Notify
+from textual.screen import ModalScreen, Screen
 
 from conductor.tui.screens.help import HelpScreen
 from conductor.tui.screens.modals import FaultModal, NoteModal, OutcomeEntry, OutcomeModal, ResetModal
@@ -28,8 +32,13 @@ from conductor.tui.screens.start import StartScreen
 from conductor.tui.screens.summary import SummaryScreen
 from conductor.tui.screens.trial import TrialScreen
 from conductor.tui.services import messages
+from conductor.tui.services.held_notes import HeldNote, HeldNotes
+from conductor.tui.services.robot_text import first_stamp, readable
 from conductor.tui.services.records import Progress
+from conductor.tui.services.analysis_job import run_analysis
 from conductor.tui.services.session_request import SessionRequest
+from conductor.tui.services.trial_analysis import TrialFigures, trial_figures
+from conductor.tui.services.ui_state import last_operator, remember_operator
 from db.store import Store
 
 SessionFactory = Callable[[SessionRequest, Store, Callable[[Any], None]], Any]
@@ -59,7 +68,7 @@ class I3saApp(App):
         self.store = store
         self.session_factory = session_factory or _default_factory
         self.robot = robot
-        self.operator = operator
+        self.operator = operator or last_operator()
         self.resume = resume
         self.session = None
         self.trial_screen: TrialScreen | None = None
@@ -69,19 +78,67 @@ class I3saApp(App):
         self._fault_open = False
         self._pending_outcome: messages.TrialEnded | None = None
         self._pending_reset: Progress | None = None
+        self._held = HeldNotes()
+        self._trial_zero_ns: int | None = None
+        self.analysis_starter: Callable[[str], Any] | None = None
+        """Starts a session's analysis process (None: `i3sa analyze` in the background); injectable for tests."""
+        self.analysing = False
+        self._analyse_again = False
+        self._analysed_trial: int | None = None
+        self.figures: TrialFigures | None = None
 
     def on_mount(self) -> None:
+        self.screen_change_signal.subscribe(self, self._screen_changed)
         self.install_screen(HelpScreen(), name="help")  # built once: `?` then only shows it
         self.push_screen(StartScreen(robot=self.robot, operator=self.operator))
         self.set_interval(LIVE_PUMP_S, self._pump)
         if self.resume:
             self.begin_session(SessionRequest(robot_path=None, operator=self.operator, resume_id=self.resume))
 
+    # notifications: never a toast over a dialog
+
+    def _dialog_up(self) -> bool:
+        """Whether a modal screen (a dialog or the help) is on top."""
+        return bool(self.screen_stack) and isinstance(self.screen_stack[-1], ModalScreen)
+
+    def _on_notify(self, event: Notify) -> None:
+        """Hold a notification while a dialog is up (the dialog lists it); else Textual toasts it."""
+        if self._dialog_up():
+            event.prevent_default()
+            n = event.notification
+            self._held.hold(HeldNote(n.message, n.title, n.severity, n.timeout, n.markup))
+            self._show_held()
+
+    def _show_held(self) -> None:
+        screen = self.screen_stack[-1] if self.screen_stack else None
+        if hasattr(screen, "show_held"):
+            screen.show_held(len(self._held), self._held.latest())
+
+    def _screen_changed(self, _screen: Screen) -> None:
+        """A dialog opened: the toasts showing move behind it; the last dialog closed: the held ones show."""
+        if self._dialog_up():
+            showing = [HeldNote(n.message, n.title, n.severity, n.timeout, n.markup) for n in self._notifications]
+            self._held.hold_before(showing)
+            if len(self._notifications):
+                self.clear_notifications()
+            self.call_later(self._show_held)
+            return
+        for note in self._held.drain():
+            self.notify(note.message, title=note.title, severity=note.severity, timeout=note.timeout,
+                        markup=note.markup)
+
+    def robot_text(self, text: str) -> str:
+        """A robot's message with its nanosecond stamps as times relative to the current trial's start."""
+        return readable(text, self._trial_zero_ns)
+
     # session lifecycle
 
     def begin_session(self, request: SessionRequest) -> None:
         """Open the session the start screen asked for, then show its pre-flight."""
         self.notify("connecting to the robot…", timeout=3)
+        if request.operator and not request.resume_id:
+            remember_operator(request.operator)
+            self.operator = request.operator
         self._open_session(request)
 
     @work(thread=True, exclusive=True, group="session-open")
@@ -149,7 +206,8 @@ class I3saApp(App):
             self.pop_screen()
         self.switch_screen(SummaryScreen(session_id=self.session.session_id, robot_name=self.session.robot_name,
                                          score=progress.score, rows=progress.rows,
-                                         successes_needed=progress.successes_needed))
+                                         successes_needed=progress.successes_needed,
+                                         analysing=self.analysing))
 
     def new_session(self) -> None:
         """From the summary back to the start screen."""
@@ -175,11 +233,12 @@ class I3saApp(App):
             self.call_from_thread(self._start_failed, str(exc))
 
     def _start_failed(self, message: str) -> None:
-        self.notify(f"trial not started: {message}", severity="error", timeout=10)
+        self.notify(f"trial not started: {self.robot_text(message)}", severity="error", timeout=10)
         if self.trial_screen is not None:
             self.trial_screen.set_phase("ready")
 
-    def on_trial_started(self, _message: messages.TrialStarted) -> None:
+    def on_trial_started(self, message: messages.TrialStarted) -> None:
+        self._trial_zero_ns = first_stamp(message.detail) or time.time_ns()
         if self.trial_screen is not None:
             self.trial_screen.set_phase("recording")
 
@@ -201,7 +260,8 @@ class I3saApp(App):
             return  # a late fault of a trial already reset: it belongs to that trial, not to this one
         self._fault_open = True
         self.bell()
-        modal = FaultModal(message.kind, message.message, trial_id=message.trial_id, stop_sent=message.stop_sent)
+        modal = FaultModal(message.kind, self.robot_text(message.message), trial_id=message.trial_id,
+                           stop_sent=message.stop_sent)
         self.push_screen(modal, lambda estopped, closed=modal: self._fault_acknowledged(closed, estopped))
 
     def _stale(self, trial_id: int | None) -> bool:
@@ -226,13 +286,14 @@ class I3saApp(App):
     def on_stop_answered(self, message: messages.StopAnswered) -> None:
         for screen in self.screen_stack:
             if isinstance(screen, FaultModal):
-                screen.show_stop(message.success, message.message)
+                screen.show_stop(message.success, self.robot_text(message.message))
         if message.success:
             again = f" (attempt {message.attempt})" if message.attempt > 1 else ""
-            self.notify(f"robot confirmed{again}: {message.message}", title="STOP", timeout=5)
+            self.notify(f"robot confirmed{again}: {self.robot_text(message.message)}", title="STOP", timeout=5)
 
     def on_link_warning(self, message: messages.LinkWarning) -> None:
-        self.notify(message.message, title=message.kind.replace("_", " "), severity="warning", timeout=6)
+        self.notify(self.robot_text(message.message), title=message.kind.replace("_", " "), severity="warning",
+                    timeout=6)
 
     def on_controller_status(self, _message: messages.ControllerStatus) -> None:
         self._refresh_moving()
@@ -257,7 +318,9 @@ class I3saApp(App):
         for screen in self.screen_stack:
             if isinstance(screen, OutcomeModal):
                 screen.dismiss(None)
-        self.notify(f"trial recorded as {message.outcome}: {message.reason}", severity="warning", timeout=8)
+        self._analysed_trial = getattr(self.session, "current_trial_id", None)
+        self.notify(f"trial recorded as {message.outcome}: {self.robot_text(message.reason)}", severity="warning",
+                    timeout=8)
         self._progress_after_outcome()
 
     @work(thread=True, exclusive=True, group="progress")
@@ -267,6 +330,7 @@ class I3saApp(App):
 
     def _outcome_entered(self, entry: OutcomeEntry | None) -> None:
         if entry is not None:
+            self._analysed_trial = getattr(self.session, "current_trial_id", None)
             self._record_outcome(entry)
 
     @work(thread=True, exclusive=True, group="session-call")
@@ -281,6 +345,7 @@ class I3saApp(App):
 
     def _after_outcome(self, progress: Progress) -> None:
         self.progress = progress
+        self.analyse_in_background()
         if self._quit_pending:
             self._close_and_exit()
             return
@@ -298,7 +363,9 @@ class I3saApp(App):
             return
         if not any(isinstance(s, ResetModal) for s in self.screen_stack):
             moving = self.session.robot_moving if self.session is not None else None
-            self.push_screen(ResetModal(progress.heading.replace("\n", ", "), moving), self._reset_confirmed)
+            figures = self.figures if self.figures and self.figures.trial_id == self._analysed_trial else None
+            modal = ResetModal(progress.heading.replace("\n", ", "), moving, figures)
+            self.push_screen(modal, self._reset_confirmed)
 
     def _reset_confirmed(self, _ok: bool | None) -> None:
         self._confirm_reset()
@@ -336,6 +403,43 @@ class I3saApp(App):
             self.call_from_thread(self.notify, f"note not saved: {exc}", severity="error", timeout=10)
             return
         self.call_from_thread(self.notify, "note saved")
+
+    # background analysis: each trial as soon as its bag is closed
+
+    def analyse_in_background(self) -> None:
+        """Analyse the session's recordings so far in a child process (again after it, if one is running)."""
+        if self.session is None or getattr(self.session, "session_id", None) is None:
+            return
+        if self.analysing:
+            self._analyse_again = True
+            return
+        self.analysing = True
+        self._analyse_session(self.session.session_id, self.session.robot_name, self._analysed_trial)
+
+    @work(thread=True, group="trial-analysis")
+    def _analyse_session(self, session_id: str, robot: str, trial_id: int | None) -> None:
+        worker = get_current_worker()  # cancelled when the app exits: the analysis process is then terminated
+        outcome = run_analysis(self.store, session_id, robot, lambda _elapsed: None, lambda: worker.is_cancelled,
+                               start=self.analysis_starter)
+        if worker.is_cancelled:
+            return
+        figures = trial_figures(self.store, session_id, trial_id) if trial_id is not None else None
+        self.call_from_thread(self._analysed, outcome, figures)
+
+    def _analysed(self, outcome, figures: TrialFigures | None) -> None:
+        """A background analysis finished: the reset dialog shows the trial's row, the summary its tables."""
+        self.analysing = False
+        self.figures = figures or self.figures
+        message = outcome.message if figures is None else ""
+        for screen in self.screen_stack:
+            if isinstance(screen, ResetModal):
+                screen.show_figures(figures, message)
+            if isinstance(screen, SummaryScreen):
+                screen.background_done(outcome)
+        if self._analyse_again and self.session is not None:
+            self._analyse_again = False
+            self.analysing = True
+            self._analyse_session(self.session.session_id, self.session.robot_name, self._analysed_trial)
 
     # live data
 

@@ -12,7 +12,39 @@ from textual.screen import ModalScreen
 from textual.widgets import Input, Label, OptionList, Static
 from textual.widgets.option_list import Option
 
+from conductor.tui.services.held_notes import HeldNote
+from conductor.tui.services.trial_analysis import TrialFigures
+from conductor.tui.widgets.trial_figures import figures_table
 from conductor.tui.widgets.key_bar import KeyBar
+
+
+class Dialog(ModalScreen):
+    """A modal dialog that shows its own warnings inside itself and lists the notifications held behind it."""
+
+    def dialog_lines(self) -> ComposeResult:
+        """The dialog's message lines (its own warnings; notifications waiting for it to close)."""
+        yield Static(id="dialog-says", classes="dialog-says")
+        yield Static(id="dialog-held", classes="dialog-held")
+
+    def on_mount(self) -> None:
+        for line in self.query(".dialog-says, .dialog-held").results(Static):
+            line.display = False
+
+    def notify(self, message: str, *, title: str = "", severity: str = "information", timeout: float | None = None,
+               markup: bool = True) -> None:
+        """Said inside the dialog, never as a toast over it."""
+        for line in self.query("#dialog-says").results(Static):
+            line.update(message)
+            line.set_class(severity == "warning", "-warning")
+            line.set_class(severity == "error", "-error")
+            line.display = True
+
+    def show_held(self, count: int, latest: HeldNote | None) -> None:
+        """Show how many notifications wait for this dialog to close, and the newest one."""
+        for line in self.query("#dialog-held").results(Static):
+            what = "1 message" if count == 1 else f"{count} messages"
+            line.update(f"{what} shown when this closes; the newest:\n{latest.line}" if latest is not None else "")
+            line.display = count > 0
 
 
 OUTCOME_CHOICES = (("success", "s  success"), ("fall", "f  fall"), ("invalid", "i  invalid (give a reason)"),
@@ -28,14 +60,14 @@ class OutcomeEntry:
     note: str
 
 
-class OutcomeModal(ModalScreen[OutcomeEntry]):
+class OutcomeModal(Dialog, ModalScreen[OutcomeEntry]):
     """Choose success / fall / invalid (prefilled with the monitor's detection), a reason, an optional note."""
 
     BINDINGS = [
         Binding("s", "choose('success')", "Success"),
         Binding("f", "choose('fall')", "Fall"),
         Binding("i", "choose('invalid')", "Invalid"),
-        Binding("a", "choose('aborted')", "Aborted", show=False),
+        Binding("a", "choose('aborted')", "Aborted"),
         Binding("enter", "confirm", "Confirm", priority=False),
     ]
 
@@ -54,6 +86,7 @@ class OutcomeModal(ModalScreen[OutcomeEntry]):
             yield OptionList(*[Option(label, id=key) for key, label in OUTCOME_CHOICES], id="outcome-choice")
             yield Input(placeholder="reason (required for invalid)", id="reason")
             yield Input(placeholder="note (optional)", id="note")
+            yield from self.dialog_lines()
         yield KeyBar()
 
     def on_mount(self) -> None:
@@ -95,7 +128,7 @@ class OutcomeModal(ModalScreen[OutcomeEntry]):
         self.dismiss(OutcomeEntry(outcome, reason, self.query_one("#note", Input).value.strip()))
 
 
-class ResetModal(ModalScreen[bool]):
+class ResetModal(Dialog, ModalScreen[bool]):
     """The lift reset: the operator confirms the robot is back at the start line before the next trial.
 
     While the robot still reports that it moves (`moving`: its controller status), the reset cannot be confirmed.
@@ -103,10 +136,13 @@ class ResetModal(ModalScreen[bool]):
 
     BINDINGS = [Binding("enter", "confirm", "Reset done")]
 
-    def __init__(self, next_trial: str, moving: str | None = None) -> None:
+    def __init__(self, next_trial: str, moving: str | None = None, figures: TrialFigures | None = None) -> None:
         super().__init__()
         self.next_trial = next_trial
         self.moving = moving
+        self.figures = figures
+        self.analysis_message = "analysing the trial in the background…"
+        self._composed = False
 
     def compose(self) -> ComposeResult:
         with Vertical(id="reset-dialog", classes="dialog"):
@@ -114,10 +150,29 @@ class ResetModal(ModalScreen[bool]):
             yield Static("Return the robot to the start line with the lift, then press enter.\n"
                          f"Next: {self.next_trial}")
             yield Static(self._wait_text(), id="reset-wait")
+            yield Static("analysing the trial in the background…", id="reset-analysis")
+            yield Static(id="reset-figures")
+            yield from self.dialog_lines()
         yield KeyBar()
 
     def _wait_text(self) -> str:
         return f"waiting for the robot to stop (status {self.moving})…" if self.moving else ""
+
+    def on_mount(self) -> None:
+        self._composed = True
+        self.show_figures(self.figures, self.analysis_message)
+
+    def show_figures(self, figures: TrialFigures | None, message: str = "") -> None:
+        """The trial's Table II row beside its level's running mean and the previous level's (or why not)."""
+        self.figures = figures
+        self.analysis_message = message
+        if not self._composed:
+            return  # on_mount shows them
+        for line in self.query("#reset-analysis").results(Static):
+            line.update(message or "" if figures is None else f"trial analysed (Table II at {figures.percent} %):")
+        for table in self.query("#reset-figures").results(Static):
+            table.update(figures_table(figures) if figures is not None else "")
+            table.display = figures is not None
 
     def set_moving(self, status: str | None) -> None:
         """Show (or clear) that the robot has not come to rest yet."""
@@ -142,7 +197,7 @@ def stop_text(success: bool | None, message: str = "") -> str:
             " Retrying.")
 
 
-class FaultModal(ModalScreen[bool]):
+class FaultModal(Dialog, ModalScreen[bool]):
     """A fault shown at once, with what became of the stop command the runner sent for it (if it sent one).
 
     Dismissed with True when the operator says the robot was stopped by its own emergency stop (`e`, offered
@@ -165,6 +220,7 @@ class FaultModal(ModalScreen[bool]):
             yield Label(f"FAULT: {self.kind}", classes="dialog-title")
             yield Static(self.message, id="fault-message")
             yield Static(stop_text(None) if self.stop_sent else "", id="fault-stop")
+            yield from self.dialog_lines()
         yield KeyBar()
 
     def show_stop(self, success: bool, message: str) -> None:
@@ -189,7 +245,7 @@ class FaultModal(ModalScreen[bool]):
         self.dismiss(False)
 
 
-class NoteModal(ModalScreen[str]):
+class NoteModal(Dialog, ModalScreen[str]):
     """A free-text operator note, stored as an event of the session (and of the current trial)."""
 
     BINDINGS = [Binding("escape", "cancel", "Cancel")]
@@ -198,6 +254,7 @@ class NoteModal(ModalScreen[str]):
         with Vertical(id="note-dialog", classes="dialog"):
             yield Label("Note", classes="dialog-title")
             yield Input(placeholder="type the note, enter to save", id="note-text")
+            yield from self.dialog_lines()
         yield KeyBar()
 
     @on(Input.Submitted)
