@@ -306,7 +306,7 @@ def test_without_controller_status_completion_comes_from_the_sensors(tmp_path: P
             proc.wait(timeout=20)
     assert rc == 0, log.read_text()
     _sid, trials = only_trials(data_dir)
-    assert [t.outcome for t in trials] == ["success"] * 3
+    assert [t.outcome for t in trials] == ["success"] * 3, log.read_text()
     for trial in trials:
         _stamps, events, _tilt, _rx = read_bag(Path(trial.bag_path))
         [done] = [e for e in events if e["kind"] == "completed_detected"]

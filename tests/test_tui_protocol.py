@@ -13,6 +13,7 @@ from pathlib import Path
 import pytest
 import yaml
 
+from conductor.session import MOVING
 from conductor.session_events import StopSent
 from conductor.sim_process import SimProcess
 from conductor.tui.app import I3saApp
@@ -141,6 +142,11 @@ async def test_whole_protocol_to_the_fall_stores_exactly_the_entered_trials(robo
     assert session.state == "concluded" and session.highest_ratio == pytest.approx(0.30)
 
 
+def stopped_message(message: str) -> bool:
+    """The sim's answer to a stop: mid-walk (`stopping at stamp ...`) or before it (the plan cancelled)."""
+    return message.startswith("stopping at stamp") or "the walk being planned was cancelled" in message
+
+
 async def test_stop_key_from_any_screen_reaches_the_sim_and_quit_stops_first(robot_dir, store, ros_env, tmp_path):
     config = short_robot(robot_dir, "sim-tui-stop", distance=2.5, capability=0.60)
     with sim_for(config, ros_env, tmp_path, speed=1.0):  # a 10 s walk: the stop always lands mid-walk
@@ -157,14 +163,14 @@ async def test_stop_key_from_any_screen_reaches_the_sim_and_quit_stops_first(rob
                 await wait_for(pilot, lambda: isinstance(app.screen, screen_type), 10, f"{screen_type.__name__}")
                 await pilot.press("ctrl+s")
                 stop = await next_stop(pilot, events)
-                assert stop.success and stop.message.startswith("stopping at stamp"), stop.message
+                assert stop.success and stopped_message(stop.message), stop.message
                 await wait_for(pilot, lambda: isinstance(app.screen, OutcomeModal) and app.screen.prefilled, 20,
                                "the outcome modal, over whatever screen was open")
                 assert app.screen.detected == "aborted" and app.screen.chosen == "aborted"
                 await pilot.press("enter")
                 await wait_for(pilot, lambda: isinstance(app.screen, ResetModal), 20, "the reset confirmation")
                 # the sim finishes the step it is on before it stands still; the lift comes after that
-                await wait_for(pilot, lambda: app.session.runner.link.controller_status != "walking", 20,
+                await wait_for(pilot, lambda: app.session.runner.link.controller_status not in MOVING, 20,
                                "the robot at rest after the stop")
                 await pilot.press("enter")
                 await wait_for(pilot, lambda: isinstance(app.screen, screen_type), 10, "the screen open before")
@@ -175,7 +181,7 @@ async def test_stop_key_from_any_screen_reaches_the_sim_and_quit_stops_first(rob
             await start_trial(pilot, app)
             await pilot.press("ctrl+q")
             stop = await next_stop(pilot, events)
-            assert stop.success and stop.message.startswith("stopping at stamp"), stop.message
+            assert stop.success and stopped_message(stop.message), stop.message
             await wait_for(pilot, lambda: isinstance(app.screen, OutcomeModal), 20, "the outcome asked before quit")
             await pilot.press("enter")
             await wait_for(pilot, lambda: not app.is_running, 30, "the app to quit")

@@ -72,6 +72,7 @@ class I3saApp(App):
         self.resume = resume
         self.session = None
         self.trial_screen: TrialScreen | None = None
+        self._summary_session: str | None = None  # the session whose summary is showing (shown once)
         self.progress: Progress | None = None
         self.stops_sent = 0
         self._quit_pending = False
@@ -201,6 +202,9 @@ class I3saApp(App):
             self.trial_screen.set_phase("ready")
 
     def _show_summary(self, progress: Progress) -> None:
+        if self._summary_session == self.session.session_id:
+            return  # the conclusion is reported twice (the outcome's answer, a progress refresh): one summary
+        self._summary_session = self.session.session_id
         self.trial_screen = None
         while len(self.screen_stack) > 2:
             self.pop_screen()
