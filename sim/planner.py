@@ -81,11 +81,14 @@ class Planner:
     def _wait(self, token: int, work: Callable[[], Any], done: Done) -> None:
         receive, send = _FORK.Pipe(duplex=False)
         proc = _FORK.Process(target=_child, args=(work, send), daemon=True)
+        if not self.current(token):
+            return
+        proc.start()  # outside the lock: a slow fork must not hold up cancel() (and the command holding the sim)
         with self._lock:
-            if token != self.token:
-                return
-            proc.start()
+            stale = token != self.token
             self._running[token] = proc
+        if stale:
+            proc.kill()
         send.close()
         try:
             kind, payload = receive.recv()
