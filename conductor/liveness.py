@@ -4,7 +4,11 @@ A topic is silent only for the time the conductor was actually watching it: the 
 message, then calls `SilenceClock.cycle`, and each cycle adds at most `credit_cap` seconds of silence, however
 long the conductor itself was held up (a starved process, a busy interpreter). A robot that stops publishing
 while the conductor runs is therefore silent at wall-clock rate, and a conductor that stalls for a second
-accumulates at most one cycle's credit.
+accumulates at most one cycle's credit. After such a stall (a cycle longer than `STALL_S`) a topic accrues no
+silence until it is heard again, for up to `RECOVERY_S`: what the robot sent meanwhile may still be on its way
+(a reliable reader that lost samples while it was not reading waits for the writer's next heartbeat to have
+them re-sent, and delivers nothing newer before that). An outage that began during the stall is then caught
+within `RECOVERY_S` plus the topic's max silence after the conductor runs again.
 
 When messages arrive after a long receive gap, `classify_gap` compares that gap with the robot's own clocks:
 the middleware's source timestamps (when the publisher wrote each message) and the header stamps. A burst
@@ -21,6 +25,12 @@ from dataclasses import dataclass
 CREDIT_CAP_S = 0.1
 """Silence one watch cycle can add at most: a conductor held up longer than this is not watching."""
 
+STALL_S = 0.25
+"""A watch cycle this much later than the previous one means the conductor itself was held up."""
+
+RECOVERY_S = 3.0
+"""After a stall, how long a topic not yet heard again accrues no silence (Fast DDS's heartbeat period)."""
+
 GAP_S = 0.2
 """A receive gap at least this long is compared with the robot's stamps."""
 
@@ -35,6 +45,7 @@ class SilenceClock:
         self.credit_cap = credit_cap
         self._silence = {name: 0.0 for name in topics}
         self._heard = {name: False for name in self._silence}
+        self._recovering: dict[str, float] = {}  # topic -> until when it accrues no silence after a stall
         self._last_cycle: float | None = None
         self.longest_cycle_s = 0.0
 
@@ -43,13 +54,19 @@ class SilenceClock:
         dt = 0.0 if self._last_cycle is None else max(0.0, now - self._last_cycle)
         self._last_cycle = now
         self.longest_cycle_s = max(self.longest_cycle_s, dt)
+        if dt > STALL_S:
+            self._recovering = {name: now + RECOVERY_S for name in self._silence}
         credit = min(dt, self.credit_cap)
         fresh = set(arrived)
         for name in self._silence:
             if name in fresh:
                 self._silence[name] = 0.0
                 self._heard[name] = True
+                self._recovering.pop(name, None)
+            elif now < self._recovering.get(name, now):
+                continue
             else:
+                self._recovering.pop(name, None)
                 self._silence[name] += credit
 
     def silence(self) -> dict[str, float]:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import struct
 
-from conductor.liveness import CREDIT_CAP_S, SilenceClock, classify_gap, header_stamp_ns, summarize_gaps
+from conductor.liveness import CREDIT_CAP_S, RECOVERY_S, SilenceClock, classify_gap, header_stamp_ns, summarize_gaps
 
 
 def test_silence_grows_at_wall_rate_while_the_conductor_watches() -> None:
@@ -17,13 +17,27 @@ def test_silence_grows_at_wall_rate_while_the_conductor_watches() -> None:
     assert silence["/b"] == 0.0
 
 
-def test_a_stalled_conductor_accumulates_at_most_one_cycle_of_credit() -> None:
+def test_a_slow_cycle_adds_at_most_its_credit() -> None:
     clock = SilenceClock(["/a"])
     clock.cycle(0.0, ["/a"])
-    clock.cycle(2.0, [])  # the conductor did not run for 2 s; nothing was queued either
+    clock.cycle(0.2, [])  # a slow cycle, not yet a stall
     assert clock.silence()["/a"] == CREDIT_CAP_S
-    assert clock.longest_cycle_s == 2.0
-    clock.cycle(2.05, ["/a"])  # the burst that was waiting arrives: the robot was never silent
+
+
+def test_after_a_stall_a_topic_is_not_silent_until_heard_again_or_the_recovery_ends() -> None:
+    clock = SilenceClock(["/a", "/b"])
+    clock.cycle(0.0, ["/a", "/b"])
+    clock.cycle(2.0, [])  # the conductor did not run for 2 s; nothing was queued either
+    assert clock.silence() == {"/a": 0.0, "/b": 0.0} and clock.longest_cycle_s == 2.0
+    t = 2.0
+    while t < 2.0 + RECOVERY_S - 0.05:  # /a's backlog is still being re-sent; /b is flowing again
+        t += 0.05
+        clock.cycle(t, ["/b"])
+    assert clock.silence()["/a"] == 0.0
+    clock.cycle(2.0 + RECOVERY_S + 0.05, [])  # the recovery is over: /a really is silent now
+    clock.cycle(2.0 + RECOVERY_S + 0.10, [])
+    assert clock.silence()["/a"] > 0.0
+    clock.cycle(2.0 + RECOVERY_S + 0.15, ["/a"])
     assert clock.silence()["/a"] == 0.0
 
 

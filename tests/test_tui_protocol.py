@@ -7,7 +7,9 @@ run's private ROS 2 domain; the database is checked afterwards for exactly the t
 from __future__ import annotations
 
 import json
+import os
 import queue
+import signal
 from pathlib import Path
 
 import pytest
@@ -218,7 +220,7 @@ async def test_link_loss_shows_a_fault_at_once_and_the_trial_is_recorded_aborted
             await open_session(pilot, app)
             session_id = app.session.session_id
             await start_trial(pilot, app)
-            sim.stop()
+            os.killpg(sim.process.pid, signal.SIGKILL)  # the robot is gone at once: nothing answers the stop
             await wait_for(pilot, lambda: isinstance(app.screen, FaultModal), 20, "the fault modal")
             assert app.screen.kind == "link_lost"
             shown = []

@@ -41,6 +41,7 @@ class TrialScreen(Screen):
         self.robot_name = robot_name
         self.successes_needed = successes_needed
         self.phase = "ready"
+        self._progress: tuple | None = None
 
     def compose(self) -> ComposeResult:
         yield Header()
@@ -61,15 +62,24 @@ class TrialScreen(Screen):
 
     def on_mount(self) -> None:
         self.query_one("#progress-box").border_title = f"Protocol — {self.robot_name}"
-        self.query_one("#next-box").border_title = PHASE_TITLES[self.phase]
         self.query_one("#live-box").border_title = "Live"
         self.query_one("#health-box").border_title = "Topics"
+        if self._progress is not None:
+            self.show_progress(*self._progress)
+        self.set_phase(self.phase)
 
-    # what the app tells the screen
+    def _composed(self) -> bool:
+        """Whether the widgets are there (the app may report before the screen is composed, or after it left)."""
+        return bool(self.query("#next-box"))
+
+    # what the app tells the screen (kept and shown once composed)
 
     def show_progress(self, rows: Sequence[LevelRow], current: int | None, heading: str,
                       expected_steps: int) -> None:
         """The progress table, the next trial's heading, and a fresh live panel for it."""
+        self._progress = (rows, current, heading, expected_steps)
+        if not self._composed():
+            return
         self.query_one("#progress", ProgressTable).set_rows(rows, current, self.successes_needed)
         self.query_one("#next-trial", Static).update(heading)
         self.query_one("#live", LivePanel).reset(expected_steps, status="ready")
@@ -77,6 +87,8 @@ class TrialScreen(Screen):
     def set_phase(self, phase: str) -> None:
         """`ready` -> `starting` -> `recording` -> `ended`; the checklist is cleared for every new trial."""
         self.phase = phase
+        if not self._composed():
+            return
         self.query_one("#next-box").border_title = PHASE_TITLES.get(phase, phase)
         self.query_one("#live", LivePanel).set_status(phase)
         checklist = self.query_one("#checklist", Checklist)
@@ -87,7 +99,8 @@ class TrialScreen(Screen):
 
     def update_health(self, health: Sequence[HealthLike]) -> None:
         """Show a topic health snapshot in the compact table."""
-        self.query_one("#trial-topics", TopicHealthTable).update_health(health)
+        for table in self.query("#trial-topics").results(TopicHealthTable):
+            table.update_health(health)
 
     @property
     def live(self) -> LivePanel:
