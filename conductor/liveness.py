@@ -4,11 +4,11 @@ A topic is silent only for the time the conductor was actually watching it: the 
 message, then calls `SilenceClock.cycle`, and each cycle adds at most `credit_cap` seconds of silence, however
 long the conductor itself was held up (a starved process, a busy interpreter). A robot that stops publishing
 while the conductor runs is therefore silent at wall-clock rate, and a conductor that stalls for a second
-accumulates at most one cycle's credit. After such a stall (a cycle longer than `STALL_S`) a topic accrues no
-silence until it is heard again, for up to `RECOVERY_S`: what the robot sent meanwhile may still be on its way
-(a reliable reader that lost samples while it was not reading waits for the writer's next heartbeat to have
-them re-sent, and delivers nothing newer before that). An outage that began during the stall is then caught
-within `RECOVERY_S` plus the topic's max silence after the conductor runs again.
+accumulates at most one cycle's credit. For `RECOVERY_S` after such a stall (a cycle longer than `STALL_S`) no
+topic accrues silence: what the robot sent meanwhile may still be on its way (a reliable reader that lost
+samples while it was not reading delivers what its socket kept, then nothing until the writer's next heartbeat
+has the rest re-sent). An outage that began during the stall is then caught within `RECOVERY_S` plus the
+topic's max silence after the conductor runs again; one while the conductor runs, within the max silence.
 
 When messages arrive after a long receive gap, `classify_gap` compares that gap with the robot's own clocks:
 the middleware's source timestamps (when the publisher wrote each message) and the header stamps. A burst
@@ -29,7 +29,7 @@ STALL_S = 0.25
 """A watch cycle this much later than the previous one means the conductor itself was held up."""
 
 RECOVERY_S = 3.0
-"""After a stall, how long a topic not yet heard again accrues no silence (Fast DDS's heartbeat period)."""
+"""After a stall, how long no topic accrues silence (Fast DDS's default heartbeat period)."""
 
 GAP_S = 0.2
 """A receive gap at least this long is compared with the robot's stamps."""
@@ -62,7 +62,6 @@ class SilenceClock:
             if name in fresh:
                 self._silence[name] = 0.0
                 self._heard[name] = True
-                self._recovering.pop(name, None)
             elif now < self._recovering.get(name, now):
                 continue
             else:

@@ -34,7 +34,7 @@ from conductor.bag_writer import FlushingWriter, default_compression, rosbags_qo
 METADATA = "metadata.yaml"
 EVENTS_TYPE = "std_msgs/msg/String"
 FLUSH_PERIOD_S = 0.25
-MAX_QUEUED = 100_000  # messages waiting for the writer: ~20 s of a 5 kHz robot, tens of MB at most
+MAX_QUEUED = 1_000_000  # messages waiting for the writer: ~40 s of a sim at 8x (25,000 msgs/s), a few hundred MB at most
 _STOP = object()
 _FLUSH = object()
 _CAUSES = {errno.ENOSPC: "disk full", errno.EDQUOT: "disk quota exceeded", errno.EIO: "disk I/O error",

@@ -24,13 +24,14 @@ def test_a_slow_cycle_adds_at_most_its_credit() -> None:
     assert clock.silence()["/a"] == CREDIT_CAP_S
 
 
-def test_after_a_stall_a_topic_is_not_silent_until_heard_again_or_the_recovery_ends() -> None:
+def test_after_a_stall_no_topic_is_silent_until_the_recovery_ends() -> None:
     clock = SilenceClock(["/a", "/b"])
     clock.cycle(0.0, ["/a", "/b"])
     clock.cycle(2.0, [])  # the conductor did not run for 2 s; nothing was queued either
     assert clock.silence() == {"/a": 0.0, "/b": 0.0} and clock.longest_cycle_s == 2.0
     t = 2.0
-    while t < 2.0 + RECOVERY_S - 0.05:  # /a's backlog is still being re-sent; /b is flowing again
+    clock.cycle(2.05, ["/a", "/b"])  # what the socket kept arrives in a burst, then /a waits for its repair
+    while t < 2.0 + RECOVERY_S - 0.1:
         t += 0.05
         clock.cycle(t, ["/b"])
     assert clock.silence()["/a"] == 0.0
