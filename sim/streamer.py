@@ -25,6 +25,9 @@ TICK = 0.01
 # commands gets the GIL without a convoy (a busy Python thread otherwise hands it over only every switch interval).
 MIN_REST = 0.002
 BACKLOG = 0.1  # most sim seconds published in one cycle; further behind, the clock slips
+# Most messages a second the sim sends, whatever the speed: about what a recording conductor on a small shared
+# machine takes (its recorder and monitor share the CPU with the sim). Faster speeds slip to this.
+MAX_MESSAGES_PER_S = 20_000.0
 RTF_PERIOD = 1.0
 SLOW = 0.9
 WARN_EVERY = 10.0
@@ -86,6 +89,8 @@ class Streamer:
         self._finished, self._after, self._report, self._log = finished, after, report, log
         self.rng = np.random.default_rng([seed, 0x5EED])
         self.max_backlog = max(1, int(round(BACKLOG * params.base_rate)))
+        self.max_samples_per_s = MAX_MESSAGES_PER_S / messages_per_sample(params)
+        self._budget_wall: float | None = None
         self.slipped = 0
         self.rt = RealTime(time.monotonic(), self.g_last, clock.speed)
         self._stop = threading.Event()
@@ -115,15 +120,23 @@ class Streamer:
 
     def cycle(self) -> None:
         """One streaming cycle: pick the due stretch (slipping the clock when behind), publish it."""
+        budget = self._budget(time.monotonic())
         with self.lock:
-            pieces = self._pick(self.clock.now_index())
+            pieces = self._pick(self.clock.now_index(), budget)
         for p in pieces:
             self._publish(p)
         with self.lock:
             self._after()
 
-    def _pick(self, g_now: int) -> list[Piece]:
-        limit = self.g_last + self.max_backlog
+    def _budget(self, now: float) -> int:
+        """Grid samples this cycle may send under `MAX_MESSAGES_PER_S` (the time since the last cycle's)."""
+        last, self._budget_wall = self._budget_wall, now
+        dt = TICK if last is None else min(max(now - last, 0.0), BACKLOG)
+        return max(1, int(dt * self.max_samples_per_s))
+
+    def _pick(self, g_now: int, budget: int | None = None) -> list[Piece]:
+        """The stretches due up to `g_now`, at most `max_backlog` (and `budget`) samples; the clock slips past it."""
+        limit = self.g_last + (self.max_backlog if budget is None else min(self.max_backlog, budget))
         if g_now > limit:
             self._slip(g_now - limit)
             g_now = limit
@@ -170,3 +183,11 @@ class Streamer:
         elif rt.slow and not slow:
             self._log(f"sim clock keeping up again: {rt.achieved:.2f}x real time (requested {requested:g}x)")
         rt.slow = slow
+
+
+def messages_per_sample(params: SimParams) -> float:
+    """Messages the sensors send per sample of the base grid (ground truth included when it is on)."""
+    per_s = params.rate_joint_states + 2 * params.rate_wrench + params.rate_imu
+    if params.ground_truth:
+        per_s += 2 * params.rate_joint_states + params.rate_wrench
+    return per_s / params.base_rate

@@ -7,7 +7,7 @@ import threading
 
 from sim.params import SimParams
 from sim.stream import SimClock
-from sim.streamer import Barrier, Segment, Streamer
+from sim.streamer import MAX_MESSAGES_PER_S, Barrier, Segment, Streamer, messages_per_sample
 
 
 class _Trial:
@@ -60,3 +60,13 @@ def test_indices_stay_contiguous_across_the_end_of_a_trial():
     pieces = st._pick(60)
     assert [(p.first, p.last) for p in pieces] == [(0, 29), (30, 60)]
     assert ended == [walk] and pieces[1].segment.g0 == 30
+
+
+def test_the_message_budget_caps_the_samples_of_a_cycle_and_the_clock_slips_past_it():
+    st, _ = _streamer(Segment(_Trial(1), 0), speed=8.0)
+    budget = st._budget(10.0)  # the first cycle: one tick's worth
+    assert budget == int(0.01 * MAX_MESSAGES_PER_S / messages_per_sample(SimParams())) == 40
+    pieces = st._pick(st.clock.index_at(0.01), budget)  # 8x asks for 80 samples in 10 ms
+    assert [(p.first, p.last) for p in pieces] == [(0, 39)]
+    assert st.slipped == 41
+    assert st._budget(10.05) == 200  # 50 ms later: five ticks' worth (the backlog cap still applies)
