@@ -631,6 +631,9 @@ class SessionRunner:
         if moving:
             raise RunnerError(f"the robot has not stopped yet (status {moving}): wait for it to stop, then confirm"
                               " the reset")
+        if self.stop_unconfirmed:  # a retried stop would otherwise reach the robot during the next trial
+            raise RunnerError("the robot has not confirmed the stop yet (it is being retried): wait for its answer,"
+                              " or say that it was stopped by its emergency stop, then confirm the reset")
         result = send_reset(self.link, self.config.controller, self.timeouts.reset)
         if not result.success:
             self.store.add_event(self.session_id, "reset_failed", {"message": result.message},

@@ -1,7 +1,7 @@
 """The rclpy node `walking_controller`: the simulated robot's ROS 2 interface (DESIGN section 4).
 
 Commands (parameters nsteps/step_length/step_time + Trigger start, a nav_msgs/Path of footsteps, Trigger
-stop and reset) are answered at once: a walk is planned in a forked worker (`sim.planner`, status
+stop and reset) are answered at once: a walk is planned in a worker process (`sim.planner`, status
 `planning`) and streamed from the next sample once ready (status `walking`); a stop is re-planned the
 same way while the streamer holds at the point it takes effect from. The streamer (`sim.streamer`) publishes joint states, ankle
 wrenches, base IMU and optional ground truth from its own thread; between trials the robot stands still.
@@ -81,6 +81,9 @@ class WalkingController:
 
     def __init__(self, context: Context, sm: SimModel, params: SimParams, speed: float, seed: int) -> None:
         self.sm, self.params, self.seed = sm, params, seed
+        # the workers are forked first, before this process has a node or streams anything (sim.planner)
+        self.walks = Planner((sm, params), "sim-walk-planner")
+        self.stops = Planner((sm, params), "sim-stop-planner")
         self.node = Node("walking_controller", context=context)
         dyn = ParameterDescriptor(dynamic_typing=True)
         self.node.declare_parameter("nsteps", 10, dyn)
@@ -94,7 +97,6 @@ class WalkingController:
         self.pub_status = n.create_publisher(String, t.status, LATCHED_QOS)
         self.pub_rtf = n.create_publisher(Float64MultiArray, n.get_fully_qualified_name() + RTF_SUFFIX, LATCHED_QOS)
         self.lock = threading.Lock()
-        self.walks, self.stops = Planner("sim-walk-planner"), Planner("sim-stop-planner")
         self.trials = 0
         self.start_stance = standing_stance(0.0, params.step_width)
         self.rest = standing(sm, params, self.start_stance)
@@ -190,7 +192,7 @@ class WalkingController:
             self._announce()
             what = (f"{len(steps)} steps of {step_length:.3f} m at {step_time:.2f} s (ratio {ratio:.3f},"
                     f" trial {trial_no})")
-            self.walks.submit(lambda: _plan_walk(self.sm, self.params, stance, steps, step_time, fall, start_q),
+            self.walks.submit(_plan_walk, (stance, steps, step_time, fall, start_q),
                               lambda token, trial, error: self._planned(token, trial, error, what))
         return True, f"planning {what}"
 
@@ -241,8 +243,7 @@ class WalkingController:
             return f"stopping at stamp {stamp}: already on the last step"
         st.barrier = Barrier(seg, g_stop)
         trial = seg.trial
-        self.stops.submit(lambda: stop_walk(self.sm, self.params, trial, t_stop),
-                          lambda token, new, error: self._stop_planned(seg, new, error))
+        self.stops.submit(stop_walk, (trial, t_stop), lambda token, new, error: self._stop_planned(seg, new, error))
         return (f"stopping at stamp {stamp}: the step under way is finished, then at rest (re-planned from"
                 f" stamp {int(st.clock.stamp_ns(g_stop))})")
 

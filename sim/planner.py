@@ -1,10 +1,12 @@
-"""Planning off the command path: slow jobs (generating a walk, re-planning a stop) in forked processes.
+"""Planning off the command path: slow jobs (generating a walk, re-planning a stop) in a worker process.
 
-A command answers at once and submits the slow part. The job runs in a child forked from the sim (so it
-needs no pickling of the model and does not hold the sim's GIL: the streamer and the command services keep
-running on the other core); its result comes back pickled through a pipe and is handed to
-`done(token, result, error)` on a waiting thread. `cancel()` kills the jobs in flight: nothing of theirs is
-delivered and they stop costing CPU.
+A command answers at once and submits the slow part. The worker is forked once, when the planner is made
+(before the sim streams), and keeps the model it was forked with: a job is a module-level function and its
+plain arguments, sent through a pipe and run as `fn(*context, *args)`; its result comes back pickled and is
+handed to `done(token, result, error)` on the planner's waiting thread. The worker runs beside the sim (it
+does not hold the sim's GIL), and no fork happens while the sim streams: a fork of a large running process
+costs it a pause (page-table copies and copy-on-write faults) that a robot must not show. `cancel()` makes
+the jobs in flight stale: their results are dropped when they arrive.
 """
 
 from __future__ import annotations
@@ -12,8 +14,8 @@ from __future__ import annotations
 import ctypes
 import multiprocessing as mp
 import os
-import signal
 import queue
+import signal
 import threading
 from collections.abc import Callable
 from multiprocessing.connection import Connection
@@ -27,89 +29,83 @@ _FORK = mp.get_context("fork")
 
 
 def _die_with_parent() -> None:
-    """Ask the kernel to kill this child when the thread that forked it (the waiting thread) ends."""
+    """Ask the kernel to kill this worker when the thread that forked it (the sim's main thread) ends."""
     try:
         ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0)
     except (OSError, AttributeError):
         pass
 
 
-def _child(work: Callable[[], Any], conn: Connection) -> None:
-    """The forked job: run `work()`, send ("ok", result) or ("error", reason)."""
+def _worker(context: tuple, conn: Connection) -> None:
+    """The worker loop: run each (fn, args) as fn(*context, *args), send ("ok", result) or ("error", reason)."""
     _die_with_parent()
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the process group's SIGINT is for the sim itself
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)  # not the sim's handler, inherited by the fork: end here
     os.nice(PLAN_NICE)
-    try:
-        reply = ("ok", work())
-    except Exception as exc:  # noqa: BLE001 - the reason travels back to the sim, which logs it
-        reply = ("error", f"{type(exc).__name__}: {exc}")
-    try:
-        conn.send(reply)
-    except (BrokenPipeError, OSError):
-        pass
-    finally:
-        conn.close()
+    while True:
+        try:
+            fn, args = conn.recv()
+        except (EOFError, OSError):
+            return
+        try:
+            reply = ("ok", fn(*context, *args))
+        except Exception as exc:  # noqa: BLE001 - the reason travels back to the sim, which logs it
+            reply = ("error", f"{type(exc).__name__}: {exc}")
+        try:
+            conn.send(reply)
+        except (BrokenPipeError, OSError):
+            return
 
 
 class Planner:
-    """Runs planning jobs in forked children; `cancel()` kills every job in flight."""
+    """Runs planning jobs in one forked worker, in order; `cancel()` drops the results of jobs in flight."""
 
-    def __init__(self, name: str = "sim-planner") -> None:
+    def __init__(self, context: tuple, name: str = "sim-planner") -> None:
+        self._context = context
         self._lock = threading.Lock()
         self.token = 0
-        self._running: dict[int, Any] = {}
         self._jobs: queue.SimpleQueue = queue.SimpleQueue()
+        self._conn, self._proc = self._fork()
         threading.Thread(target=self._serve, name=name, daemon=True).start()
 
-    def submit(self, work: Callable[[], Any], done: Done) -> int:
-        """Queue `work()` for a forked child; `done(token, result, error)` is called unless it is cancelled.
+    def _fork(self) -> tuple[Connection, Any]:
+        """A fresh worker holding the context, and the pipe to it."""
+        ours, theirs = _FORK.Pipe(duplex=True)
+        proc = _FORK.Process(target=_worker, args=(self._context, theirs), daemon=True)
+        proc.start()
+        theirs.close()
+        return ours, proc
 
-        Only a queue put on the caller's thread (a command callback): no thread start, no fork there.
+    def submit(self, fn: Callable[..., Any], args: tuple, done: Done) -> int:
+        """Queue `fn(*context, *args)` for the worker; `done(token, result, error)` unless it is cancelled.
+
+        Only a queue put on the caller's thread (a command callback): no pickling, no waiting there.
         """
         with self._lock:
             self.token += 1
             token = self.token
-        self._jobs.put((token, work, done))
+        self._jobs.put((token, fn, args, done))
         return token
 
     def _serve(self) -> None:
         while True:
-            token, work, done = self._jobs.get()
+            token, fn, args, done = self._jobs.get()
+            if not self.current(token):
+                continue
+            try:
+                self._conn.send((fn, args))
+                kind, payload = self._conn.recv()
+            except (EOFError, OSError) as exc:
+                kind, payload = "error", f"the planning process ended ({type(exc).__name__}); started anew"
+                self._conn.close()
+                self._conn, self._proc = self._fork()
             if self.current(token):
-                self._wait(token, work, done)
-
-    def _wait(self, token: int, work: Callable[[], Any], done: Done) -> None:
-        receive, send = _FORK.Pipe(duplex=False)
-        proc = _FORK.Process(target=_child, args=(work, send), daemon=True)
-        if not self.current(token):
-            return
-        proc.start()  # outside the lock: a slow fork must not hold up cancel() (and the command holding the sim)
-        with self._lock:
-            stale = token != self.token
-            self._running[token] = proc
-        if stale:
-            proc.kill()
-        send.close()
-        try:
-            kind, payload = receive.recv()
-        except (EOFError, OSError):
-            kind, payload = "error", f"the planning process ended with status {proc.exitcode}"
-        finally:
-            receive.close()
-            proc.join(timeout=1.0)
-            with self._lock:
-                self._running.pop(token, None)
-        if self.current(token):
-            done(token, payload if kind == "ok" else None, None if kind == "ok" else payload)
+                done(token, payload if kind == "ok" else None, None if kind == "ok" else payload)
 
     def cancel(self) -> None:
-        """Make every job in flight stale and kill its process."""
+        """Make every job in flight stale: nothing of theirs is delivered."""
         with self._lock:
             self.token += 1
-            procs = list(self._running.values())
-        for proc in procs:
-            if proc.is_alive():
-                proc.kill()
 
     def current(self, token: int) -> bool:
         """Whether `token` is the newest job (not cancelled, not superseded)."""

@@ -140,6 +140,7 @@ def test_link_loss_sends_stop_and_records_aborted(tmp_path: Path, data_dir: Path
         assert runner.phase is Phase.AWAITING_RESET
         link.silent = False  # the robot is back, at rest
         link._status("done")
+        wait_for(lambda: not runner.stop_unconfirmed)  # the retried stop is answered
         runner.confirm_reset().result(5)
         assert runner.phase is Phase.READY
         assert (runner.current.attempt, runner.current.trial_number) == (1, 2)

@@ -255,10 +255,13 @@ def test_small_robot_walks_a_footstep_path(tmp_path, ros_env):
             _, b = listener.snapshot("/sim/ground_truth/base", start)
             return b[-1, 0] > 0.3 and not np.any(b[-1, 7:13])
         listener.wait_for(arrived, 60.0, "the robot held still at the end of the path")
+        held = listener.latest_stamp("/sim/ground_truth/base")
+        listener.wait_for(lambda: min(listener.latest_stamp(t) for t in ("/left_ankle_ft", "/right_ankle_ft"))
+                          >= held, 30.0, "both wrenches up to the base's last stamp")  # topics arrive apart
         ls, left = listener.snapshot("/left_ankle_ft", start)
         rs, right = listener.snapshot("/right_ankle_ft", start)
         n = min(len(ls), len(rs))
-        assert touch_downs(left[:n, 2]) == 2 and touch_downs(right[:n, 2]) == 2
+        assert touch_downs(left[:, 2]) == 2 and touch_downs(right[:, 2]) == 2
         _, base = listener.snapshot("/sim/ground_truth/base", start)
         assert base[-1, 0] - base0[0, 0] == pytest.approx((0.33 + 0.44) / 2, abs=0.01)
         weight = 30.0 * 9.81

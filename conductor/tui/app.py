@@ -291,6 +291,7 @@ class I3saApp(App):
         for screen in self.screen_stack:
             if isinstance(screen, FaultModal):
                 screen.show_stop(message.success, self.robot_text(message.message))
+        self._refresh_moving()
         if message.success:
             again = f" (attempt {message.attempt})" if message.attempt > 1 else ""
             self.notify(f"robot confirmed{again}: {self.robot_text(message.message)}", title="STOP", timeout=5)
@@ -304,10 +305,16 @@ class I3saApp(App):
 
     def _refresh_moving(self) -> None:
         """Tell an open reset dialog whether the robot still moves (the session weighs an acknowledged e-stop)."""
-        moving = self.session.robot_moving if self.session is not None else None
+        moving = self._reset_blocker()
         for screen in self.screen_stack:
             if isinstance(screen, ResetModal):
                 screen.set_moving(moving)
+
+    def _reset_blocker(self) -> str | None:
+        """What the reset waits for: the robot's moving status, or its confirmation of the stop."""
+        if self.session is None:
+            return None
+        return self.session.robot_moving or ("stop not confirmed" if self.session.stop_unconfirmed else None)
 
     def on_health_update(self, message: messages.HealthUpdate) -> None:
         if self.trial_screen is not None:
@@ -366,7 +373,7 @@ class I3saApp(App):
             self._pending_reset = progress  # the operator reads the fault first
             return
         if not any(isinstance(s, ResetModal) for s in self.screen_stack):
-            moving = self.session.robot_moving if self.session is not None else None
+            moving = self._reset_blocker()
             figures = self.figures if self.figures and self.figures.trial_id == self._analysed_trial else None
             modal = ResetModal(progress.heading.replace("\n", ", "), moving, figures)
             self.push_screen(modal, self._reset_confirmed)

@@ -95,6 +95,11 @@ class SessionAdapter:
         return self.runner.robot_moving
 
     @property
+    def stop_unconfirmed(self) -> bool:
+        """Whether a stop is still waiting for the robot's confirmation (the reset waits for it)."""
+        return self.runner.stop_unconfirmed
+
+    @property
     def trial_running(self) -> bool:
         """Whether a trial is being recorded now."""
         return self.runner.phase is Phase.RECORDING
