@@ -54,6 +54,7 @@ class StopLine:
         self._pending: list[Future] = []
         self._threads: list[threading.Thread] = []
         self._retrying = 0
+        self._requested_at = float("-inf")
 
     def request(self, reason: str) -> Future:
         """Send stop now and keep retrying (module docstring); Future of the first attempt's `CallResult`."""
@@ -64,6 +65,7 @@ class StopLine:
             self._pending.append(future)
             self._threads = [t for t in self._threads if t.is_alive()] + [thread]
             self._retrying += 1
+            self._requested_at = time.monotonic()
         thread.start()
         return future
 
@@ -73,9 +75,10 @@ class StopLine:
 
     @property
     def unconfirmed(self) -> bool:
-        """Whether a request is still on its way or retrying."""
+        """Whether a request is still on its way or retrying, and nothing settled it since the latest one (a
+        confirmation, or the operator's acknowledgement of the e-stop, which ends the retries at their next turn)."""
         with self._lock:
-            return self._retrying > 0
+            return self._retrying > 0 and not self._settled_since(self._requested_at)
 
     def close(self, timeout: float) -> None:
         """Wait up to `timeout` s for the first answer of requests on their way, then end all retrying."""

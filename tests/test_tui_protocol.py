@@ -223,9 +223,11 @@ async def test_link_loss_shows_a_fault_at_once_and_the_trial_is_recorded_aborted
             os.killpg(sim.process.pid, signal.SIGKILL)  # the robot is gone at once: nothing answers the stop
             await wait_for(pilot, lambda: isinstance(app.screen, FaultModal), 20, "the fault modal")
             assert app.screen.kind == "link_lost"
-            shown = []
-            while not isinstance(app.screen, ResetModal):
-                await wait_for(pilot, lambda: isinstance(app.screen, (FaultModal, ResetModal)), 20,
+            shown: list[str] = []
+            # the unconfirmed stop's fault comes a second after the link loss, before or over the reset dialog
+            while "stop_failed" not in shown or not isinstance(app.screen, ResetModal):
+                await wait_for(pilot, lambda: isinstance(app.screen, FaultModal)
+                               or ("stop_failed" in shown and isinstance(app.screen, ResetModal)), 20,
                                "the next fault or the reset")
                 if isinstance(app.screen, FaultModal):
                     modal = app.screen
