@@ -26,8 +26,8 @@ Sim time runs --speed times faster than the wall clock. When the CPU cannot keep
 would mean more than 20,000 messages a second (what a recording conductor on a small machine takes; 4x at
 the default rates), the sim clock slips: stamps stay continuous on the sensor grid, sim time falls behind,
 and the achieved real-time factor is published about once a second on /walking_controller/real_time_factor
-(std_msgs/Float64MultiArray, [achieved, requested]) and warned about in the log. Exits with 3 when another walking_controller
-is running on the ROS domain (ROS_DOMAIN_ID)."""
+(std_msgs/Float64MultiArray, [achieved, requested]) and warned about in the log. Exits with 3 when
+another walking_controller is running on the ROS domain (ROS_DOMAIN_ID)."""
 
 
 def build_parser() -> argparse.ArgumentParser:
