@@ -362,6 +362,7 @@ class StoredSession:
 
     robot_name = "sim-reemc"
     robot_moving = None
+    stop_unconfirmed = False
 
     def __init__(self, session_id: str, trial_id: int) -> None:
         self.session_id = session_id
