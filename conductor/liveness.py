@@ -45,7 +45,7 @@ class SilenceClock:
         self.credit_cap = credit_cap
         self._silence = {name: 0.0 for name in topics}
         self._heard = {name: False for name in self._silence}
-        self._recovering: dict[str, float] = {}  # topic -> until when it accrues no silence after a stall
+        self._recovering_until = float("-inf")  # after a stall, no topic accrues silence before this time
         self._last_cycle: float | None = None
         self.longest_cycle_s = 0.0
 
@@ -55,17 +55,14 @@ class SilenceClock:
         self._last_cycle = now
         self.longest_cycle_s = max(self.longest_cycle_s, dt)
         if dt > STALL_S:
-            self._recovering = {name: now + RECOVERY_S for name in self._silence}
-        credit = min(dt, self.credit_cap)
+            self._recovering_until = now + RECOVERY_S
+        credit = 0.0 if now < self._recovering_until else min(dt, self.credit_cap)
         fresh = set(arrived)
         for name in self._silence:
             if name in fresh:
                 self._silence[name] = 0.0
                 self._heard[name] = True
-            elif now < self._recovering.get(name, now):
-                continue
             else:
-                self._recovering.pop(name, None)
                 self._silence[name] += credit
 
     def silence(self) -> dict[str, float]:

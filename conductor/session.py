@@ -55,9 +55,9 @@ from conductor.live_metrics import foot_cop, support_margin, tilt_deg
 from conductor.liveness import GapSummary, summarize_gaps
 from conductor.monitor import MonitorEvent, TrialMonitor
 from conductor.protocol import Level, Outcome
+from conductor.disk_space import expected_bag_bytes, free_bytes, space_problem
 from conductor.recorder import (RecordedTopic, TrialRecorder, WriteFailure, qos_from_plain, stamp_closed_bag,
                                 trial_bag_path)
-from conductor.disk_space import expected_bag_bytes, free_bytes, space_problem
 from conductor.recovery import RecoveryError, recover_all
 from conductor.session_events import (
     ControllerStatus, Fault, LinkWarning, Live, NoteAdded, OutcomeRecorded, PreflightReport, ProtocolConcluded,
@@ -483,10 +483,8 @@ class SessionRunner:
         self._emit(Fault("database", self._halted, running.info.trial_id if running else None, stop_sent=walking))
         if running is not None:
             running.ended = True
-            self.link.remove_sink(self._on_message)
-            self._running = None
-            running.recorder.close(final=outcome_record(Outcome.ABORTED.value, Outcome.ABORTED.value,
-                                                        f"database write failed: {exc}", "", None))
+            self._close_recorder(outcome_record(Outcome.ABORTED.value, Outcome.ABORTED.value,
+                                                f"database write failed: {exc}", "", None))
 
     @staticmethod
     def _recorded_s(running: _Running) -> float:
