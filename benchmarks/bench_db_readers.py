@@ -3,7 +3,7 @@
 A SQLite store (WAL, the app's pragmas) holds 20 sessions of 12 trials (11 successes, a fall). One writer
 process commits analysis-result batches in a loop (2000 rows per transaction, as `i3sa analyze --session`
 stores a session's results); three reader processes run `sessions` and `show latest` queries back to back
-(`conductor.queries`), as the query commands and the TUI's results browser do beside a running session. Two
+(`conductor.results.queries`), as the query commands and the TUI's results browser do beside a running session. Two
 configurations, same process layout: `immediate` reads the way the store did before (every read transaction
 began with BEGIN IMMEDIATE, taking the write lock), `deferred` is `Store.open(readonly=True)` now (a WAL
 snapshot, no lock). Reported per configuration: queries answered, worst and 99th-percentile query latency,
@@ -37,7 +37,7 @@ def _seed(url: str) -> None:
 
 
 def _reader(url: str, mode: str, go, out) -> None:
-    from conductor import queries
+    from conductor.results import queries
     from db.errors import DatabaseUnavailable
     from db.store import Store
 

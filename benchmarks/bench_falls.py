@@ -56,7 +56,7 @@ def errors(falls, results, truth, what: str):
 
 def session_falls(tmp: Path, k: int, wanted: int, env: dict):
     """One session of `wanted` falls: (config, its falls whose bags are whole, their export folders, the others)."""
-    from conductor.eurobench.dataset import export_session
+    from conductor.results.eurobench.dataset import export_session
     from db.store import Store
     from tests.sim_sessions import run_headless, small_sim_config
 

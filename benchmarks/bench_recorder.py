@@ -43,7 +43,7 @@ def publish(rate: float, count: int) -> None:
     from rclpy.qos import QoSProfile, ReliabilityPolicy
     from rclpy.serialization import serialize_message
 
-    from conductor.ros_link import message_class
+    from conductor.run.ros_link import message_class
 
     rclpy.init()
     node = rclpy.create_node("bench_publisher")
@@ -85,7 +85,7 @@ class BareCounter:
         from rclpy.context import Context
         from rclpy.executors import SingleThreadedExecutor
 
-        from conductor.ros_link import SUBSCRIPTION_DEPTH, _drain, _reliable, message_class
+        from conductor.run.ros_link import SUBSCRIPTION_DEPTH, _drain, _reliable, message_class
 
         self.drain = _drain if drain else None
 
@@ -131,8 +131,8 @@ class RecorderReceiver:
     """What the conductor runs: the robot link feeding a trial recorder (counts = messages written)."""
 
     def __init__(self, bag: Path, compression: str = "none") -> None:
-        from conductor.recorder import RecordedTopic, TrialRecorder
-        from conductor.ros_link import RosLink
+        from conductor.run.recorder import RecordedTopic, TrialRecorder
+        from conductor.run.ros_link import RosLink
         from robot_config import load_robot_config
 
         self.link = RosLink(load_robot_config("sim-reemc").config, node_name="bench_recorder")

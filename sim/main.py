@@ -89,7 +89,7 @@ def main(argv: list[str] | None = None) -> int:
     context = Context()
     rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
     other = find_other(context)
-    if other is not None:  # the line must not contain "ready" (conductor/sim_process.py waits for that word)
+    if other is not None:  # the line must not contain "ready" (conductor/run/sim_process.py waits for that word)
         domain = os.environ.get("ROS_DOMAIN_ID", "0")
         print(f"i3sa sim: another walking_controller is running on ROS_DOMAIN_ID={domain}"
               f" ({other.describe()}) — stop it or use another domain", file=sys.stderr, flush=True)

@@ -1,4 +1,4 @@
-"""An in-process stand-in for `conductor.ros_link.RosLink`: scripted walks, no ROS, for session-runner tests.
+"""An in-process stand-in for `conductor.run.ros_link.RosLink`: scripted walks, no ROS, for session-runner tests.
 
 Each start call pops the next scripted result: `success` (status walking, then done), `fall` (walking, then
 fallen), `silent` (every sensor stops: link loss), `refuse` (the start service says no), `long` (walking until
@@ -12,8 +12,8 @@ import threading
 import time
 from types import SimpleNamespace
 
-from conductor.bag_writer import typestore
-from conductor.walking import CallResult
+from conductor.run.bag_writer import typestore
+from conductor.run.walking import CallResult
 
 WALK_S = 0.15
 

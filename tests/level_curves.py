@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from conductor.session_analysis import Band, FallCurve, LevelAnalysis
+from conductor.results.session_analysis import Band, FallCurve, LevelAnalysis
 
 CURVE_NAMES = ("d_bp", "d_bc", "d_bf", "dd_bf", "am_x", "am_y", "am_z", "fpe_projection_error",
                "foot_omega_x", "foot_omega_y", "orbital_energy_x", "orbital_energy_y")

@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from datetime import datetime, timedelta, timezone
 
-from conductor.protocol import Outcome, Rules, ratio_of, record, score, start
+from conductor.run.protocol import Outcome, Rules, ratio_of, record, score, start
 from db.store import Store
 
 START = datetime(2026, 12, 1, 9, 0, tzinfo=timezone.utc)

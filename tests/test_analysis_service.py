@@ -8,11 +8,11 @@ import sys
 
 import pytest
 
-from conductor import queries
-from conductor.analysis_service import AnalysisError, analyze_session, trial_inputs
-from conductor.ranking import rank_store
-from conductor.result_keys import RUN_FAILED, RUN_OK
-from conductor.session_analysis import (
+from conductor.results import queries
+from conductor.results.analysis_service import AnalysisError, analyze_session, trial_inputs
+from conductor.results.ranking import rank_store
+from conductor.results.result_keys import RUN_FAILED, RUN_OK
+from conductor.results.session_analysis import (
     Band, FallCurve, LevelAnalysis, SessionAnalysis, TrialAnalysis, mean_sd, stored_levels, stored_trials,
 )
 from db.store import Store
@@ -129,8 +129,8 @@ def test_cli_session_without_recordings_exits_2(db_url):
 
 
 def test_a_concluded_protocol_starts_the_analysis_of_its_session():
-    from conductor.protocol import Rules, score, start
-    from conductor.session_events import ProtocolConcluded, SessionEvent
+    from conductor.run.protocol import Rules, score, start
+    from conductor.run.session_events import ProtocolConcluded, SessionEvent
 
     class Runner:
         session_id = "s-1"
@@ -142,7 +142,7 @@ def test_a_concluded_protocol_starts_the_analysis_of_its_session():
             self.callbacks.append(callback)
 
     runner, started = Runner(), []
-    from conductor.analysis_service import analyze_when_concluded
+    from conductor.results.analysis_service import analyze_when_concluded
 
     analyze_when_concluded(runner, start=started.append)
     runner.callbacks[0](SessionEvent())
@@ -152,7 +152,7 @@ def test_a_concluded_protocol_starts_the_analysis_of_its_session():
 
 
 def test_background_analysis_runs_the_cli_and_logs(db_url, data_dir):
-    from conductor.analysis_service import analysis_log_path, start_background_analysis
+    from conductor.results.analysis_service import analysis_log_path, start_background_analysis
 
     store = Store.open(db_url)
     session = make_session(store, make_robot(store, "r", 0.5), ["invalid"])

@@ -11,11 +11,11 @@ from pathlib import Path
 
 from analysis.outcomes import stated_in_recording
 from analysis.sources.bag import recording_meta
-from conductor.autopilot import Autopilot
-from conductor.protocol import Outcome
-from conductor.recorder import RecordedTopic, TrialRecorder, stamp_closed_bag
-from conductor.recovery import recover_all
-from conductor.session import Phase, SessionRunner
+from conductor.run.autopilot import Autopilot
+from conductor.run.protocol import Outcome
+from conductor.run.recorder import RecordedTopic, TrialRecorder, stamp_closed_bag
+from conductor.run.recovery import recover_all
+from conductor.run.session import Phase, SessionRunner
 from db.store import Store
 from tests.fake_link import FakeLink
 from tests.test_session import short_config, wait_for

@@ -15,9 +15,9 @@ import pytest
 
 import analysis
 from conductor import log_setup
-from conductor.autopilot import Autopilot
+from conductor.run.autopilot import Autopilot
 from conductor.cli import main
-from conductor.session import SessionRunner
+from conductor.run.session import SessionRunner
 from tests.fake_link import FakeLink
 from tests.test_session import short_config
 

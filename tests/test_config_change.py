@@ -8,8 +8,8 @@ from pathlib import Path
 import pytest
 
 from conductor.cli import main
-from conductor.config_change import ConfigChangeRefused
-from conductor.session import Phase, SessionRunner
+from conductor.run.config_change import ConfigChangeRefused
+from conductor.run.session import Phase, SessionRunner
 from db.store import Store
 from robot_config.config_diff import WHOLE_FILE, changed_keys
 from robot_config.loader import parse_robot_config

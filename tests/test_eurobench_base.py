@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from analysis import base_coordinates as bc
-from conductor.eurobench import base_coordinates as inv
+from conductor.results.eurobench import base_coordinates as inv
 
 
 def test_round_trip_through_rbdl_coordinates():

@@ -17,11 +17,11 @@ from analysis.base_coordinates import BASE_COLUMNS
 from analysis.gait_events import KEYS as GAIT_KEYS
 from analysis.names import TABLE2_KEYS
 from analysis.pipeline import load_model
-from conductor.analysis_service import analyze_session
-from conductor.eurobench.csv_files import table
-from conductor.eurobench.dataset import ExportError, export_session
-from conductor.ranking import latest_run
-from conductor.session_analysis import stored_levels
+from conductor.results.analysis_service import analyze_session
+from conductor.results.eurobench.csv_files import table
+from conductor.results.eurobench.dataset import ExportError, export_session
+from conductor.results.ranking import latest_run
+from conductor.results.session_analysis import stored_levels
 from db.store import Store
 from robot_config import load_robot_config
 

@@ -17,10 +17,10 @@ import pytest
 import yaml
 
 from analysis.names import TABLE2_KEYS
-from conductor.analysis_service import analyze_session
-from conductor.eurobench.dataset import export_session
-from conductor.reports.tables import table2_csv, table2_markdown
-from conductor.session_analysis import latest_run, stored_levels, stored_trials
+from conductor.results.analysis_service import analyze_session
+from conductor.results.eurobench.dataset import export_session
+from conductor.results.reports.tables import table2_csv, table2_markdown
+from conductor.results.session_analysis import latest_run, stored_levels, stored_trials
 from db.store import Store
 from robot_config import load_robot_config
 

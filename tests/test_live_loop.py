@@ -15,7 +15,7 @@ from pathlib import Path
 
 import pytest
 
-from conductor.sim_process import SimProcess
+from conductor.run.sim_process import SimProcess
 from cpu_hogs import cpu_hogs
 from db.store import Store
 from test_run_headless import SPEED, conductor, env_for, event_kinds, only_trials, sim_config, wait_for

@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from conductor.live_metrics import foot_cop, polygon_margin, support_margin, tilt_deg
+from conductor.run.live_metrics import foot_cop, polygon_margin, support_margin, tilt_deg
 
 SQUARE = [(-0.1, -0.05), (0.1, -0.05), (0.1, 0.05), (-0.1, 0.05)]
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import struct
 
-from conductor.liveness import CREDIT_CAP_S, RECOVERY_S, SilenceClock, classify_gap, header_stamp_ns, summarize_gaps
+from conductor.run.liveness import CREDIT_CAP_S, RECOVERY_S, SilenceClock, classify_gap, header_stamp_ns, summarize_gaps
 
 
 def test_silence_grows_at_wall_rate_while_the_conductor_watches() -> None:
@@ -62,7 +62,7 @@ def test_a_gap_in_what_the_robot_sent_is_the_robots() -> None:
 
 
 def test_header_stamp_of_raw_cdr() -> None:
-    from conductor.bag_writer import typestore
+    from conductor.run.bag_writer import typestore
 
     store = typestore()
     cls = store.types["geometry_msgs/msg/PointStamped"]

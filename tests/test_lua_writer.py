@@ -7,7 +7,7 @@ import pinocchio as pin
 
 from analysis.lua_model import load_lua_model
 from analysis.pipeline import load_model
-from conductor.eurobench.lua_writer import lua_model_text
+from conductor.results.eurobench.lua_writer import lua_model_text
 from robot_config import load_robot_config
 
 

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from conductor.monitor import TrialMonitor
+from conductor.run.monitor import TrialMonitor
 from robot_config.schema import FallDetectionSpec
 
 FALL = FallDetectionSpec(tilt_threshold_deg=45, rest_time=0.5)

@@ -11,8 +11,8 @@ from pathlib import Path
 
 import pytest
 
-from conductor.ros_link import RosLink
-from conductor.session import SessionRunner
+from conductor.run.ros_link import RosLink
+from conductor.run.session import SessionRunner
 from robot_config.loader import parse_robot_config
 from test_ros_link import FakeRobotProcess, load_config
 

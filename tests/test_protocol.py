@@ -8,7 +8,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from conductor.protocol import Outcome, Rules, record, replay, schedule, score, start
+from conductor.run.protocol import Outcome, Rules, record, replay, schedule, score, start
 
 S, F, I = Outcome.SUCCESS, Outcome.FALL, Outcome.INVALID
 REEMC_TIMES = {0.20: 1.00, 0.25: 1.00, 0.30: 1.00, 0.35: 1.04, 0.40: 1.15}

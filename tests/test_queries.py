@@ -9,7 +9,7 @@ import sys
 
 import pytest
 
-from conductor import queries
+from conductor.results import queries
 from db.store import Store
 from session_rows import make_robot, make_session
 

@@ -9,8 +9,8 @@ import sys
 
 import pytest
 
-from conductor.ranking import LevelMargin, RobotRecord, SessionRecord, common_ratio, rank, rank_store
-from conductor.result_keys import RUN_FAILED, RUN_OK, version_key
+from conductor.results.ranking import LevelMargin, RobotRecord, SessionRecord, common_ratio, rank, rank_store
+from conductor.results.result_keys import RUN_FAILED, RUN_OK, version_key
 from db.store import Store
 from session_rows import make_robot, make_session
 

@@ -10,9 +10,9 @@ import pytest
 from rosbags.highlevel import AnyReader
 from rosbags.interfaces import QosReliability
 
-from conductor.bag_writer import typestore
-from conductor.recorder import EVENTS_TOPIC, RecordedTopic, TrialRecorder, qos_from_plain, trial_bag_path
-from conductor.ros_link import PublisherQos
+from conductor.run.bag_writer import typestore
+from conductor.run.recorder import EVENTS_TOPIC, RecordedTopic, TrialRecorder, qos_from_plain, trial_bag_path
+from conductor.run.ros_link import PublisherQos
 
 WRENCH = "geometry_msgs/msg/WrenchStamped"
 

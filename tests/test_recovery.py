@@ -18,9 +18,9 @@ from mcap.records import Chunk
 from mcap.stream_reader import StreamReader
 from rosbags.highlevel import AnyReader
 
-from conductor.bag_writer import typestore
-from conductor.recorder import EVENTS_TOPIC, RecordedTopic, TrialRecorder
-from conductor.recovery import find_unclosed_bags, is_unclosed, recover_all, recover_bag
+from conductor.run.bag_writer import typestore
+from conductor.run.recorder import EVENTS_TOPIC, RecordedTopic, TrialRecorder
+from conductor.run.recovery import find_unclosed_bags, is_unclosed, recover_all, recover_bag
 from db.store import Store
 from tests.test_recorder import WRENCH, wrench_bytes
 
@@ -144,7 +144,7 @@ def chunk_compressions(mcap: Path) -> set[str]:
 CHILD = """
 import sys, time
 from pathlib import Path
-from conductor.recorder import RecordedTopic, TrialRecorder
+from conductor.run.recorder import RecordedTopic, TrialRecorder
 from tests.test_recorder import WRENCH, wrench_bytes
 
 bag, flushed, unflushed = Path(sys.argv[1]), int(sys.argv[2]), int(sys.argv[3])
@@ -189,8 +189,8 @@ def test_a_bag_cut_by_sigkill_is_recovered(tmp_path: Path, compression: str) -> 
 
 def test_recovery_skips_and_counts_a_chunk_whose_crc_fails(tmp_path: Path) -> None:
     """A bit flipped inside one flushed chunk of an unclosed bag: that chunk is dropped, the others are kept."""
-    from conductor.bag_writer import FlushingWriter
-    from conductor.recorder import encode_string
+    from conductor.run.bag_writer import FlushingWriter
+    from conductor.run.recorder import encode_string
 
     bag = tmp_path / "sessions" / "s1" / "0.20" / "1"
     writer = FlushingWriter(bag)

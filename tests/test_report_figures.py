@@ -12,7 +12,7 @@ import pytest
 from matplotlib.lines import Line2D
 from matplotlib.text import Annotation, Text
 
-from conductor.reports.figures import INDICATORS, indicator_figure
+from conductor.results.reports.figures import INDICATORS, indicator_figure
 from level_curves import S, level
 
 NEGATIVE_ZERO = re.compile(r"[-\u2212]0(?:\.0+)?(?![0-9.])")

@@ -13,11 +13,11 @@ import numpy as np
 import pytest
 from matplotlib.image import imread
 
-from conductor.analysis_service import analyze_session
-from conductor.reports.figures import INDICATORS
-from conductor.reports.report import ReportError, write_report
-from conductor.reports.tables import table2_csv, table2_markdown
-from conductor.session_analysis import SessionAnalysis, TrialAnalysis
+from conductor.results.analysis_service import analyze_session
+from conductor.results.reports.figures import INDICATORS
+from conductor.results.reports.report import ReportError, write_report
+from conductor.results.reports.tables import table2_csv, table2_markdown
+from conductor.results.session_analysis import SessionAnalysis, TrialAnalysis
 from db.store import Store
 from level_curves import level
 from session_rows import make_robot, make_session

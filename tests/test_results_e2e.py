@@ -17,7 +17,7 @@ from pathlib import Path
 
 import pytest
 
-from conductor.result_keys import RUN_OK, RUN_RUNNING
+from conductor.results.result_keys import RUN_OK, RUN_RUNNING
 from db.store import Store
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]

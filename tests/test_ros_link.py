@@ -12,10 +12,10 @@ from pathlib import Path
 import pytest
 from rosbags.highlevel import AnyReader
 
-from conductor.bag_writer import typestore
-from conductor.recorder import RecordedTopic, TrialRecorder, qos_from_plain
-from conductor.ros_link import RosLink
-from conductor.walking import WalkCommand, send_walk
+from conductor.run.bag_writer import typestore
+from conductor.run.recorder import RecordedTopic, TrialRecorder, qos_from_plain
+from conductor.run.ros_link import RosLink
+from conductor.run.walking import WalkCommand, send_walk
 from robot_config.loader import parse_robot_config
 from robot_config.schema import ControllerSpec
 

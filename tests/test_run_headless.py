@@ -19,12 +19,12 @@ from pathlib import Path
 import pytest
 from rosbags.highlevel import AnyReader
 
-from conductor import protocol
-from conductor.bag_writer import typestore
-from conductor.live_metrics import tilt_deg
-from conductor.protocol import Outcome
-from conductor.recorder import EVENTS_TOPIC
-from conductor.sim_process import SimProcess
+from conductor.run import protocol
+from conductor.run.bag_writer import typestore
+from conductor.run.live_metrics import tilt_deg
+from conductor.run.protocol import Outcome
+from conductor.run.recorder import EVENTS_TOPIC
+from conductor.run.sim_process import SimProcess
 from db.store import Store
 from robot_config.loader import parse_robot_config
 

@@ -9,12 +9,12 @@ from pathlib import Path
 import pytest
 from rosbags.highlevel import AnyReader
 
-from conductor.autopilot import Autopilot
-from conductor.bag_writer import typestore
-from conductor.protocol import Outcome
-from conductor.recorder import EVENTS_TOPIC, RecordedTopic, TrialRecorder
-from conductor.session import Phase, RunnerError, SessionRunner
-from conductor.session_events import Fault, StopSent, TrialEnded
+from conductor.run.autopilot import Autopilot
+from conductor.run.bag_writer import typestore
+from conductor.run.protocol import Outcome
+from conductor.run.recorder import EVENTS_TOPIC, RecordedTopic, TrialRecorder
+from conductor.run.session import Phase, RunnerError, SessionRunner
+from conductor.run.session_events import Fault, StopSent, TrialEnded
 from db.store import Store
 from robot_config.loader import parse_robot_config
 from tests.fake_link import FakeLink

@@ -5,8 +5,8 @@ from __future__ import annotations
 import queue
 import threading
 
-from conductor.stop_line import StopLine, unconfirmed_message
-from conductor.walking import CallResult
+from conductor.run.stop_line import StopLine, unconfirmed_message
+from conductor.run.walking import CallResult
 
 
 def scripted(*answers: bool):

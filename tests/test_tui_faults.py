@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from conductor.session import SessionRunner
+from conductor.run.session import SessionRunner
 from conductor.tui.app import I3saApp
 from conductor.tui.screens.modals import FaultModal, OutcomeModal, ResetModal
 from conductor.tui.screens.preflight import PreflightScreen

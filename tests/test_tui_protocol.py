@@ -15,9 +15,9 @@ from pathlib import Path
 import pytest
 import yaml
 
-from conductor.session import MOVING
-from conductor.session_events import StopSent
-from conductor.sim_process import SimProcess
+from conductor.run.session import MOVING
+from conductor.run.session_events import StopSent
+from conductor.run.sim_process import SimProcess
 from conductor.tui.app import I3saApp
 from conductor.tui.screens.help import HelpScreen
 from conductor.tui.screens.modals import FaultModal, NoteModal, OutcomeModal, ResetModal

@@ -7,7 +7,7 @@ from datetime import datetime, timezone
 
 import pytest
 
-from conductor.protocol import schedule_for
+from conductor.run.protocol import schedule_for
 from conductor.tui.app import I3saApp
 from conductor.tui.screens.modals import OutcomeModal
 from conductor.tui.screens.start import StartScreen
@@ -199,7 +199,7 @@ def analysed_session(store, robot: str, outcomes, ratios=(0.20,), shift: float =
     """A concluded session of `robot` with a stored analysis: Table II at each of `ratios`."""
     import json
 
-    from conductor.result_keys import RUN_OK
+    from conductor.results.result_keys import RUN_OK
     from tui_helpers import stored_session
 
     sid = stored_session(store, robot, outcomes, state="concluded")

@@ -169,7 +169,7 @@ async def test_summary_analysis_key_runs_the_analysis_process_and_reports(store)
 
 
 async def test_summary_shows_stored_table2_in_display_units(store):
-    from conductor.result_keys import RUN_OK
+    from conductor.results.result_keys import RUN_OK
     from analysis.names import TABLE2_KEYS
     from conductor.tui.screens.summary import SummaryScreen
     from conductor.tui.services.analysis_job import table2_rows

@@ -15,7 +15,7 @@ from datetime import datetime, timezone
 import pytest
 from textual.widgets import Input
 
-from conductor.protocol import schedule_for
+from conductor.run.protocol import schedule_for
 from conductor.tui.app import I3saApp
 from conductor.tui.screens import start as start_screen
 from conductor.tui.screens.preflight import PreflightScreen

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from conductor.walking import CallResult, WalkCommand, footstep_plan, send_reset, send_stop, send_walk
+from conductor.run.walking import CallResult, WalkCommand, footstep_plan, send_reset, send_stop, send_walk
 from robot_config.schema import ControllerSpec
 
 

@@ -107,8 +107,8 @@ def test_analyze_a_csv_trial_folder(installed, tmp_path):
     from analysis import synthetic_trial as st
     from analysis.gait_events import write_gait_events
     from analysis.pipeline import AnalysisSettings, load_model
-    from conductor.eurobench.csv_files import reference_tables
-    from conductor.eurobench.trial_series import trial_series
+    from conductor.results.eurobench.csv_files import reference_tables
+    from conductor.results.eurobench.trial_series import trial_series
     from robot_config import load_robot_config
 
     config = st.write_config(tmp_path)

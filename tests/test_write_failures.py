@@ -14,13 +14,13 @@ from pathlib import Path
 
 import pytest
 
-from conductor.autopilot import Autopilot
-from conductor.disk_space import expected_bag_bytes, space_problem
-from conductor.protocol import Outcome
-from conductor.recorder import RecordedTopic, TrialRecorder
-from conductor.recovery import RecoveryError, find_unclosed_bags, recover_bag
-from conductor.session import SessionRunner
-from conductor.session_events import Fault, StopSent
+from conductor.run.autopilot import Autopilot
+from conductor.run.disk_space import expected_bag_bytes, space_problem
+from conductor.run.protocol import Outcome
+from conductor.run.recorder import RecordedTopic, TrialRecorder
+from conductor.run.recovery import RecoveryError, find_unclosed_bags, recover_bag
+from conductor.run.session import SessionRunner
+from conductor.run.session_events import Fault, StopSent
 from db.store import Store
 from tests.fake_link import FakeLink, sample_bytes
 from tests.test_session import short_config, wait_for
@@ -124,7 +124,7 @@ def test_the_space_needed_is_twice_the_topics_rates_times_their_sizes() -> None:
 
 
 def test_recovery_on_a_full_disk_reports_and_leaves_the_recording_as_it_was(small_disk: Path) -> None:
-    from conductor.bag_writer import FlushingWriter, typestore
+    from conductor.run.bag_writer import FlushingWriter, typestore
 
     bag = small_disk / "sessions" / "s1" / "0.20" / "1"
     writer = FlushingWriter(bag, "none")

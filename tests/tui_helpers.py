@@ -6,7 +6,7 @@ import asyncio
 import time
 from collections.abc import Callable, Sequence
 
-from conductor.protocol import schedule_for
+from conductor.run.protocol import schedule_for
 from db.store import Store
 from robot_config import load_robot_config
 
@@ -28,7 +28,7 @@ async def wait_for(pilot, condition: Callable[[], bool], timeout: float = 20.0, 
 def stored_session(store: Store, robot: str, outcomes: Sequence[str | None], *, operator: str = "ana",
                    state: str = "active") -> str:
     """A session of `robot` with one trial per outcome, at the levels the protocol rules put them."""
-    from conductor.protocol import Outcome, record, rules_from_config, start
+    from conductor.run.protocol import Outcome, record, rules_from_config, start
 
     loaded = load_robot_config(robot)
     cfg = loaded.config
@@ -80,7 +80,7 @@ class FakeAnalysis:
     def poll(self) -> int | None:
         """Store the results and exit."""
         if self.returncode is None:
-            from conductor.result_keys import RUN_OK
+            from conductor.results.result_keys import RUN_OK
 
             run = self.store.create_analysis_run(self.session_id, "0.1.0")
             rows = []

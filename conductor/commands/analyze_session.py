@@ -10,9 +10,9 @@ import argparse
 import os
 import sys
 
-from conductor.analysis_service import AnalysisError, analyze_session
-from conductor.queries import find_session_id
-from conductor.session_analysis import stored_trials
+from conductor.results.analysis_service import AnalysisError, analyze_session
+from conductor.results.queries import find_session_id
+from conductor.results.session_analysis import stored_trials
 from db.errors import DatabaseUnavailable
 from db.store import Store
 

@@ -33,7 +33,7 @@ def _workers(text: str) -> int:
 
 def run(args: argparse.Namespace) -> int:
     """Write the dataset; exit status 2 when the session cannot be exported."""
-    from conductor.eurobench.dataset import ExportError, export_session  # loads Pinocchio: only for this command
+    from conductor.results.eurobench.dataset import ExportError, export_session  # loads Pinocchio: only for this command
 
     try:
         with Store.open(readonly=True) as store:

@@ -1,4 +1,4 @@
-"""`i3sa rank [--json]`: robots ranked across all their sessions (the rule is in conductor/ranking.py and the README)."""
+"""`i3sa rank [--json]`: robots ranked across all their sessions (the rule is in conductor/results/ranking.py and the README)."""
 
 from __future__ import annotations
 
@@ -6,8 +6,8 @@ import argparse
 import json
 
 from analysis.names import LABELS
-from conductor.queries import as_json
-from conductor.ranking import rank_store
+from conductor.results.queries import as_json
+from conductor.results.ranking import rank_store
 from db.store import Store
 
 

@@ -24,7 +24,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Write the report; exit status 2 when the session is unknown or not analysed."""
-    from conductor.reports.report import ReportError, write_report  # matplotlib: loaded only for this command
+    from conductor.results.reports.report import ReportError, write_report  # matplotlib: loaded only for this command
 
     try:
         with Store.open(readonly=True) as store:

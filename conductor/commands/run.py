@@ -66,7 +66,7 @@ def refuse_before_session(args: argparse.Namespace, loaded) -> int:
     """Exit status 2 with one line for what would fail later (0 when all is well): a model that does not fit the
     config, a database or data directory that cannot take records, a resume with a changed config not accepted."""
     from analysis.model_check import check_model
-    from conductor.config_change import ConfigChangeRefused, check_resume_config
+    from conductor.run.config_change import ConfigChangeRefused, check_resume_config
     from db.engine import not_writable
     from db.errors import ReadOnlyDatabase
     from db.store import Store
@@ -90,7 +90,7 @@ def refuse_before_session(args: argparse.Namespace, loaded) -> int:
 
 
 def _sim(args, loaded):
-    from conductor.sim_process import SimProcess
+    from conductor.run.sim_process import SimProcess
 
     log = data_dir() / "logs" / "sim.log"
     log.parent.mkdir(parents=True, exist_ok=True)
@@ -135,14 +135,14 @@ def _run_tui(args: argparse.Namespace, loaded) -> int:
 
 
 def _run_headless(args: argparse.Namespace, loaded) -> int:
-    from conductor.autopilot import Autopilot, summary_lines
-    from conductor.session import RunnerError, SessionRunner
+    from conductor.run.autopilot import Autopilot, summary_lines
+    from conductor.run.session import RunnerError, SessionRunner
 
     stop = threading.Event()
     runner = SessionRunner(loaded, args.operator, session_id=args.session,
                            accept_config_change=args.accept_config_change)
     if not args.no_analysis:
-        from conductor.analysis_service import analyze_when_concluded
+        from conductor.results.analysis_service import analyze_when_concluded
 
         analyze_when_concluded(runner)
 

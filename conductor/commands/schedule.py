@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from conductor.protocol import schedule_for
+from conductor.run.protocol import schedule_for
 from robot_config import load_robot_config
 from robot_config.paths import DEFAULT_ROBOT
 

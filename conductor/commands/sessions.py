@@ -7,7 +7,7 @@ import json
 import sys
 
 from analysis.names import TABLE2_KEYS, TABLE2_LABELS, paper_unit
-from conductor import queries
+from conductor.results import queries
 from conductor.commands import SESSION_HELP
 from db.store import Store
 

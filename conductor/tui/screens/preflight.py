@@ -17,7 +17,7 @@ from textual.containers import Horizontal, Vertical
 from textual.screen import Screen
 from textual.widgets import Header, Static
 
-from conductor.protocol import Level
+from conductor.run.protocol import Level
 from conductor.tui.services.views import PreflightView, format_bytes
 from conductor.tui.widgets.key_bar import KeyBar
 from conductor.tui.widgets.live_panel import clock_text

@@ -13,7 +13,7 @@ from textual.containers import Horizontal, Vertical, VerticalScroll
 from textual.screen import Screen
 from textual.widgets import DataTable, Header, Static
 
-from conductor import queries
+from conductor.results import queries
 from conductor.tui.services.analysis_job import ranking_place
 from conductor.tui.services.records import OUTCOME_MARKS
 from conductor.tui.services.trial_detail import TrialDetail, trial_detail

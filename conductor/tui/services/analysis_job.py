@@ -11,7 +11,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from analysis.names import TABLE2_KEYS, paper_unit
-from conductor.result_keys import CYCLES_KEY, RUN_FAILED, SCOPE_LEVEL
+from conductor.results.result_keys import CYCLES_KEY, RUN_FAILED, SCOPE_LEVEL
 from db.store import Store
 
 TO_DISPLAY = tuple(paper_unit(key)[1] for key in TABLE2_KEYS)
@@ -67,7 +67,7 @@ class AnalysisOutcome:
 
 def table2_rows(store: Store, session_id: str) -> tuple[Table2Row, ...]:
     """Table II of the session's latest successful analysis run, from its stored level results."""
-    from conductor.ranking import latest_run
+    from conductor.results.ranking import latest_run
 
     run = latest_run(store.analysis_runs(session_id))
     if run is None:
@@ -106,7 +106,7 @@ def percent(ratio: float | None) -> int | None:
 
 def ranking_view(store: Store) -> RankingView:
     """Every ranked robot with its score, successes at the end level and d_BC/leg at the common level."""
-    from conductor.ranking import rank_store
+    from conductor.results.ranking import rank_store
 
     ranking = rank_store(store)
     return RankingView(percent(ranking.common_ratio), tuple(
@@ -116,7 +116,7 @@ def ranking_view(store: Store) -> RankingView:
 
 def ranking_place(store: Store, robot: str) -> str:
     """`1 of 2 robots (ranked over concluded sessions)`, or '' when the robot is not ranked yet."""
-    from conductor.ranking import rank_store
+    from conductor.results.ranking import rank_store
 
     ranking = rank_store(store)
     for entry in ranking.robots:
@@ -137,9 +137,9 @@ def last_run_message(store: Store, session_id: str) -> str:
 def run_analysis(store: Store, session_id: str, robot: str, progress: Progress,
                  is_cancelled: Callable[[], bool] = lambda: False, start: Callable | None = None) -> AnalysisOutcome:
     """Analyse the session in a child process and collect what it stored (blocking: call from a worker);
-    `start(session_id)` starts the process (default `conductor.analysis_service.start_background_analysis`)."""
+    `start(session_id)` starts the process (default `conductor.results.analysis_service.start_background_analysis`)."""
     try:
-        from conductor.analysis_service import analysis_log_path, start_background_analysis
+        from conductor.results.analysis_service import analysis_log_path, start_background_analysis
     except ImportError as exc:
         return AnalysisOutcome(False, f"analysis not available ({exc})")
     started = time.monotonic()

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import yaml
 
-from conductor.protocol import Level, Outcome, State, replay, rules_from_config, schedule_for, score
+from conductor.run.protocol import Level, Outcome, State, replay, rules_from_config, schedule_for, score
 from db.store import Store
 from robot_config import ConfigError, RobotConfig, list_configs, load_robot_config
 

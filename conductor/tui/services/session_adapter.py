@@ -1,4 +1,4 @@
-"""The bridge between `conductor.session.SessionRunner` and the app: runner events (emitted on the runner's
+"""The bridge between `conductor.run.session.SessionRunner` and the app: runner events (emitted on the runner's
 and the ROS link's threads) become Textual messages posted with the thread-safe `post_message`; live samples
 (about 10 Hz) are buffered in a deque that the app drains on its own timer, so the UI loop is never flooded.
 
@@ -16,8 +16,8 @@ from collections import deque
 from collections.abc import Callable, Sequence
 from typing import Any
 
-from conductor import session_events as ev
-from conductor.session import Phase, SessionRunner
+from conductor.run import session_events as ev
+from conductor.run.session import Phase, SessionRunner
 from conductor.tui.services import messages
 from conductor.tui.services.records import Progress, session_progress
 from conductor.tui.services.session_request import SessionRequest

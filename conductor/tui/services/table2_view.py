@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from analysis.names import TABLE2_LABELS, paper_unit
-from conductor.reports.numbers import fixed, mean_sd
+from conductor.results.reports.numbers import fixed, mean_sd
 
 MISSING = "–"
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from analysis.names import TABLE2_KEYS
-from conductor.result_keys import SCOPE_LEVEL, SCOPE_TRIAL
+from conductor.results.result_keys import SCOPE_LEVEL, SCOPE_TRIAL
 from conductor.tui.services.analysis_job import TO_DISPLAY
 from db.store import Store
 
@@ -30,7 +30,7 @@ def _values(rows, keep) -> tuple[float | None, ...]:
 
 def trial_figures(store: Store, session_id: str, trial_id: int) -> TrialFigures | None:
     """The trial's figures, its level's and the previous level's means; None until an analysis has the trial."""
-    from conductor.session_analysis import latest_run
+    from conductor.results.session_analysis import latest_run
 
     run = latest_run(store.analysis_runs(session_id))
     if run is None:

@@ -2,7 +2,7 @@
 timed lines relative to the trial start; numbers rounded, robot stamps as times, no raw JSON.
 
 Reason and notes come from where they are stored: the trial row and its `trial_ended`, `outcome` and `note`
-events (through `conductor.queries`); duration and touch-downs from `trial_ended`; the message count from the
+events (through `conductor.results.queries`); duration and touch-downs from `trial_ended`; the message count from the
 bag's metadata.
 """
 
@@ -15,7 +15,7 @@ from pathlib import Path
 
 import yaml
 
-from conductor import queries
+from conductor.results import queries
 from conductor.tui.services.robot_text import first_stamp, readable
 from db.store import Store
 

@@ -6,7 +6,7 @@ from collections.abc import Sequence
 
 from textual.widgets import DataTable
 
-from conductor.protocol import Level
+from conductor.run.protocol import Level
 
 
 class ScheduleTable(DataTable, can_focus=False):

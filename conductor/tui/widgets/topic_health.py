@@ -11,7 +11,7 @@ from textual.widgets import DataTable
 
 
 class HealthLike(Protocol):
-    """What the table reads from a topic health snapshot (conductor.ros_link.TopicHealth has it)."""
+    """What the table reads from a topic health snapshot (conductor.run.ros_link.TopicHealth has it)."""
 
     name: str
     type: str

@@ -6,7 +6,7 @@ from rich.table import Table
 from rich.text import Text
 
 from analysis.names import TABLE2_KEYS, paper_unit
-from conductor.reports.numbers import fixed
+from conductor.results.reports.numbers import fixed
 from conductor.tui.services.table2_view import MISSING, figure_label
 from conductor.tui.services.trial_analysis import TrialFigures
 

@@ -29,7 +29,7 @@ from pathlib import Path
 import yaml
 
 from analysis.outcomes import EVENTS_TOPIC, custom_data_of
-from conductor.bag_writer import FlushingWriter, default_compression, rosbags_qos, typestore
+from conductor.run.bag_writer import FlushingWriter, default_compression, rosbags_qos, typestore
 
 METADATA = "metadata.yaml"
 EVENTS_TYPE = "std_msgs/msg/String"

@@ -14,7 +14,7 @@ import numpy as np
 from analysis.base_coordinates import BASE_COLUMNS
 from analysis.number_format import cell
 from analysis.trial_data import Wrench
-from conductor.eurobench.trial_series import TrialSeries
+from conductor.results.eurobench.trial_series import TrialSeries
 
 SEPARATOR = ";"
 WRENCH_HEADER = ("force_x", "force_y", "force_z", "torque_x", "torque_y", "torque_z")

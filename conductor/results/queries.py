@@ -15,7 +15,7 @@ from dataclasses import dataclass, fields, is_dataclass
 from datetime import datetime, timezone
 from typing import Any
 
-from conductor.session_analysis import latest_run, stored_levels
+from conductor.results.session_analysis import latest_run, stored_levels
 from db.models import AnalysisRun, Event, Session, Trial
 from db.store import Store
 

@@ -28,8 +28,8 @@ from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 
-from conductor.liveness import GAP_S, Gap, SilenceClock, classify_gap, header_stamp_ns
-from conductor.walking import CallResult
+from conductor.run.liveness import GAP_S, Gap, SilenceClock, classify_gap, header_stamp_ns
+from conductor.run.walking import CallResult
 from robot_config.schema import RobotConfig, TopicSpec
 
 Sink = Callable[[str, int, bytes], None]
@@ -346,7 +346,7 @@ class RosLink:
         return out
 
     def silence(self) -> dict[str, float]:
-        """Seconds each topic has been silent while the link watched it, after draining (`conductor.liveness`)."""
+        """Seconds each topic has been silent while the link watched it, after draining (`conductor.run.liveness`)."""
         with self._lock:
             return self._silence.silence()
 

@@ -33,13 +33,13 @@ from analysis.names import TABLE2_KEYS
 from analysis.number_format import tidy
 from analysis.pi_export import level_pi, trial_pi_values, write_pi
 from analysis.pipeline import AnalysisSettings, load_model
-from conductor.analysis_service import robot_config_ref, trial_inputs
-from conductor.eurobench.csv_files import eurobench_tables, reference_tables
-from conductor.eurobench.lua_writer import lua_model_text
-from conductor.eurobench.robot_files import FRAME, UNITS, reference_robot_yaml, robot_info_yaml
-from conductor.eurobench.trial_series import trial_series
-from conductor.queries import load_session
-from conductor.session_analysis import latest_run, stored_levels, stored_trials
+from conductor.results.analysis_service import robot_config_ref, trial_inputs
+from conductor.results.eurobench.csv_files import eurobench_tables, reference_tables
+from conductor.results.eurobench.lua_writer import lua_model_text
+from conductor.results.eurobench.robot_files import FRAME, UNITS, reference_robot_yaml, robot_info_yaml
+from conductor.results.eurobench.trial_series import trial_series
+from conductor.results.queries import load_session
+from conductor.results.session_analysis import latest_run, stored_levels, stored_trials
 from robot_config import load_robot_config
 
 REFERENCE_DIR = "eb_hum_bench"

@@ -26,9 +26,9 @@ from matplotlib.patches import Patch
 from matplotlib.text import Text
 
 from analysis.names import LABELS
-from conductor.reports import conventions
-from conductor.reports.numbers import on_scale, step_cm
-from conductor.session_analysis import FallCurve, LevelAnalysis
+from conductor.results.reports import conventions
+from conductor.results.reports.numbers import on_scale, step_cm
+from conductor.results.session_analysis import FallCurve, LevelAnalysis
 
 S = np.linspace(0.0, 1.0, 101)
 PAD = 0.06  # margin above and below the data, as a share of the shown range

@@ -29,8 +29,8 @@ from rosbags.rosbag2.metadata import parse_qos
 from zstandard import ZstdError
 
 from analysis.outcomes import INTERRUPTED, OUTCOME_EVENT, custom_data_of, outcome_record
-from conductor.bag_writer import FlushingWriter, typestore
-from conductor.recorder import EVENTS_TOPIC, EVENTS_TYPE, encode_string, write_cause
+from conductor.run.bag_writer import FlushingWriter, typestore
+from conductor.run.recorder import EVENTS_TOPIC, EVENTS_TYPE, encode_string, write_cause
 
 MCAP_MAGIC = b"\x89MCAP0\r\n"
 BROKEN_SUFFIX = ".broken"

@@ -105,7 +105,7 @@ class TrialMonitor:
         """Link loss: a watched topic silent for longer than its max silence.
 
         `silence` is each topic's silence as the link measured it (after draining, counted only while the
-        conductor was watching: `conductor.liveness`); `watched_s` is how long the watch has run (it begins when
+        conductor was watching: `conductor.run.liveness`); `watched_s` is how long the watch has run (it begins when
         the walk command is acknowledged: a controller may stall its sensors while it answers), so silence
         before it does not count.
         """

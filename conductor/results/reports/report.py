@@ -6,10 +6,10 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-from conductor.queries import load_session, session_detail
-from conductor.reports.figures import write_figures
-from conductor.reports.tables import table1_csv, table1_markdown, table2_csv, table2_markdown
-from conductor.session_analysis import latest_run, stored_levels
+from conductor.results.queries import load_session, session_detail
+from conductor.results.reports.figures import write_figures
+from conductor.results.reports.tables import table1_csv, table1_markdown, table2_csv, table2_markdown
+from conductor.results.session_analysis import latest_run, stored_levels
 
 
 class ReportError(RuntimeError):

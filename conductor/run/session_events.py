@@ -9,7 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from conductor.protocol import Level, Outcome, Score
+from conductor.run.protocol import Level, Outcome, Score
 
 
 @dataclass(frozen=True)

@@ -3,7 +3,7 @@
 UI-agnostic; a Textual app, `i3sa run --headless` and tests all drive it the same way::
 
     runner = SessionRunner(load_robot_config("sim-reemc"), operator="ana")   # or session_id=... to resume
-    runner.subscribe(callback)          # or q = runner.event_queue(); events of conductor.session_events
+    runner.subscribe(callback)          # or q = runner.event_queue(); events of conductor.run.session_events
     runner.open()                       # recovers crashed bags, creates/resumes the session, starts the link
     runner.preflight()                  # -> PreflightReport(ok, problems): can a trial start now?
     runner.start_trial()                # READY -> RECORDING: bag opened, walk command sent, monitor armed
@@ -21,8 +21,8 @@ Apart from `open`, `close` and `wait_until_ready`, every method returns at once.
 `enter_outcome`, `confirm_reset` and `note` run on the runner's actor thread, in order, and return a
 `concurrent.futures.Future` (its result is the event emitted, or it raises `RunnerError` for a call that does
 not fit the phase). `stop` sends the stop service call from its own thread at once and returns a Future of the
-first `CallResult`; a stop the robot does not confirm is reported as such and retried (`conductor.stop_line`).
-Link loss is judged by `conductor.liveness` (silence while the conductor watched, after draining); a late burst
+first `CallResult`; a stop the robot does not confirm is reported as such and retried (`conductor.run.stop_line`).
+Link loss is judged by `conductor.run.liveness` (silence while the conductor watched, after draining); a late burst
 the robot sent on time is a `LinkWarning`, not a fault. Each trial state change is committed to the store when it happens: `recording` before the walk
 command goes out, `reset` once the robot's reset service has answered. The monitor ends a trial by itself:
 `completed` (detected success), `fall` (stop sent, detected fall), `link_lost` (stop sent, outcome `aborted`
@@ -48,24 +48,24 @@ from enum import Enum
 from pathlib import Path
 
 from analysis.outcomes import outcome_record
-from conductor import protocol
-from conductor.bag_writer import typestore
-from conductor.config_change import check_resume_config
-from conductor.live_metrics import foot_cop, support_margin, tilt_deg
-from conductor.liveness import GapSummary, summarize_gaps
-from conductor.monitor import MonitorEvent, TrialMonitor
-from conductor.protocol import Level, Outcome
-from conductor.disk_space import expected_bag_bytes, free_bytes, space_problem
-from conductor.recorder import (RecordedTopic, TrialRecorder, WriteFailure, qos_from_plain, stamp_closed_bag,
+from conductor.run import protocol
+from conductor.run.bag_writer import typestore
+from conductor.run.config_change import check_resume_config
+from conductor.run.live_metrics import foot_cop, support_margin, tilt_deg
+from conductor.run.liveness import GapSummary, summarize_gaps
+from conductor.run.monitor import MonitorEvent, TrialMonitor
+from conductor.run.protocol import Level, Outcome
+from conductor.run.disk_space import expected_bag_bytes, free_bytes, space_problem
+from conductor.run.recorder import (RecordedTopic, TrialRecorder, WriteFailure, qos_from_plain, stamp_closed_bag,
                                 trial_bag_path)
-from conductor.recovery import RecoveryError, recover_all
-from conductor.session_events import (
+from conductor.run.recovery import RecoveryError, recover_all
+from conductor.run.session_events import (
     ControllerStatus, Fault, LinkWarning, Live, NoteAdded, OutcomeRecorded, PreflightReport, ProtocolConcluded,
     ResetConfirmed, SessionEvent, SessionOpened, StopSent, TopicHealth, TopicStatus, TrialEnded, TrialInfo, TrialReady,
     TrialStarted,
 )
-from conductor.stop_line import StopAttempt, StopLine, unconfirmed_message
-from conductor.walking import WalkCommand, send_reset, send_stop, send_walk
+from conductor.run.stop_line import StopAttempt, StopLine, unconfirmed_message
+from conductor.run.walking import WalkCommand, send_reset, send_stop, send_walk
 from db.errors import DatabaseUnavailable
 from db.models import utcnow
 from db.store import Store
@@ -205,7 +205,7 @@ class SessionRunner:
         else:
             self._create()
         if self.link is None:
-            from conductor.ros_link import RosLink
+            from conductor.run.ros_link import RosLink
 
             self.link = RosLink(self.config)
         self.link.start()
@@ -653,7 +653,7 @@ class SessionRunner:
     # stop
 
     def _send_stop(self, reason: str) -> Future:
-        """Send stop now and retry until confirmed (`conductor.stop_line`); Future of the first answer."""
+        """Send stop now and retry until confirmed (`conductor.run.stop_line`); Future of the first answer."""
         return self._stop_line.request(reason)
 
     def _on_stop_attempt(self, attempt: StopAttempt) -> None:

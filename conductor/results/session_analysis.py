@@ -1,7 +1,7 @@
 """What the analysis of one session yields, as the store keeps it: per-trial and per-level results -> result rows.
 
-The analyzer (`conductor.analysis_service`) produces a `SessionAnalysis`; `result_rows()` turns it into the rows
-of `Store.add_results` (keys in `conductor.result_keys`), and `stored_levels()` / `stored_trials()` read them back
+The analyzer (`conductor.results.analysis_service`) produces a `SessionAnalysis`; `result_rows()` turns it into the rows
+of `Store.add_results` (keys in `conductor.results.result_keys`), and `stored_levels()` / `stored_trials()` read them back
 for reports, ranking and the TUI results browser. Pure: no I/O.
 """
 
@@ -13,7 +13,7 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 
 from analysis.names import TABLE2_KEYS
-from conductor.result_keys import CURVES_KEY, CYCLES_KEY, FALL_CURVES_KEY, RUN_OK, SCOPE_LEVEL, SCOPE_TRIAL, version_key
+from conductor.results.result_keys import CURVES_KEY, CYCLES_KEY, FALL_CURVES_KEY, RUN_OK, SCOPE_LEVEL, SCOPE_TRIAL, version_key
 
 Curve = tuple[float, ...]
 
@@ -65,7 +65,7 @@ class FallCurve:
 class LevelAnalysis:
     """One level (step size): its Table II (mean, SD over the cycles of the successful trials) and its curves.
 
-    `curves` maps an indicator name (see `conductor.reports.INDICATORS`) to its band; `double_support` lists the
+    `curves` maps an indicator name (see `conductor.results.reports.INDICATORS`) to its band; `double_support` lists the
     double-support windows of the normalised cycle as (start, end) fractions.
     """
 

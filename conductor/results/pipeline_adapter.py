@@ -1,4 +1,4 @@
-"""The default analyzer of `conductor.analysis_service`: `analysis.pipeline` over a session's bags -> `SessionAnalysis`.
+"""The default analyzer of `conductor.results.analysis_service`: `analysis.pipeline` over a session's bags -> `SessionAnalysis`.
 
 The database is the authority on each trial's level and outcome (the operator's word), so they override what the
 bag says: the level through the bag's metadata, the outcome as the stated outcome of source `database`; the fall
@@ -26,7 +26,7 @@ from analysis.pipeline import AnalysisSettings, LevelResult, TrialResult, analyz
 from analysis.preprocess import PreprocessError
 from analysis.sources import read_source
 from analysis.sources.bag import BagTopics
-from conductor.session_analysis import Band, FallCurve, LevelAnalysis, SessionAnalysis, TrialAnalysis
+from conductor.results.session_analysis import Band, FallCurve, LevelAnalysis, SessionAnalysis, TrialAnalysis
 
 PARTIAL = (ABORTED, INTERRUPTED)
 

@@ -9,7 +9,7 @@ levels short of the ones it already reached is refused either way (its trials wo
 
 from __future__ import annotations
 
-from conductor import protocol
+from conductor.run import protocol
 from db.store import Store
 from robot_config.config_diff import changed_keys
 from robot_config.loader import LoadedConfig

@@ -14,7 +14,7 @@ from collections.abc import Callable
 from concurrent.futures import Future
 from dataclasses import dataclass
 
-from conductor.walking import CallResult
+from conductor.run.walking import CallResult
 
 
 @dataclass(frozen=True)

@@ -14,9 +14,9 @@ import time
 from collections import Counter
 from collections.abc import Callable
 
-from conductor.protocol import Outcome
-from conductor.session import Phase, RunnerError, SessionRunner
-from conductor.session_events import Fault, LinkWarning, OutcomeRecorded, SessionEvent, SessionOpened, StopSent
+from conductor.run.protocol import Outcome
+from conductor.run.session import Phase, RunnerError, SessionRunner
+from conductor.run.session_events import Fault, LinkWarning, OutcomeRecorded, SessionEvent, SessionOpened, StopSent
 
 Print = Callable[[str], None]
 # A process killed without closing stays in DDS discovery until its lease runs out (20 s by default): a second

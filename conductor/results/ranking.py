@@ -16,9 +16,9 @@ import json
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 
-from conductor.queries import same_ratio
-from conductor.result_keys import MARGIN_KEYS, SCOPE_LEVEL
-from conductor.session_analysis import latest_run
+from conductor.results.queries import same_ratio
+from conductor.results.result_keys import MARGIN_KEYS, SCOPE_LEVEL
+from conductor.results.session_analysis import latest_run
 from db.models import AnalysisRun, Session
 
 

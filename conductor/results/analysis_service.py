@@ -2,7 +2,7 @@
 
 `analyze_session(store, id)` runs the analyzer over the session's successful and fall trials, and its aborted
 and interrupted ones for their per-cycle values (never pooled into a level), and stores per-trial and per-level
-rows (`conductor.session_analysis`); a failure is kept as a failed run with its message.
+rows (`conductor.results.session_analysis`); a failure is kept as a failed run with its message.
 `start_background_analysis(id)` is what the runner/TUI call when a protocol concludes: it starts
 `i3sa analyze --session ID` as a separate process (the analysis is CPU-bound; the TUI stays responsive).
 """
@@ -16,8 +16,8 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from conductor.result_keys import RUN_FAILED, RUN_OK
-from conductor.session_analysis import SessionAnalysis, result_rows
+from conductor.results.result_keys import RUN_FAILED, RUN_OK
+from conductor.results.session_analysis import SessionAnalysis, result_rows
 from db.models import AnalysisRun, Session
 from db.store import Store
 from robot_config.paths import data_dir
@@ -76,7 +76,7 @@ def robot_config_ref(session: Session) -> str:
 def pipeline_analyzer(config: str, trials: Sequence[TrialInput]) -> SessionAnalysis:
     """The default analyzer: `analysis.pipeline` over the trials' bags (imported lazily: it loads Pinocchio)."""
     try:
-        from conductor.pipeline_adapter import analyze_trials
+        from conductor.results.pipeline_adapter import analyze_trials
     except ImportError as exc:
         raise AnalysisError(f"the analysis pipeline is not available ({exc})") from exc
     return analyze_trials(config, trials)
@@ -132,11 +132,11 @@ def start_background_analysis(session_id: str, *, env: dict[str, str] | None = N
 
 
 def analyze_when_concluded(runner, start: Callable[[str], object] = start_background_analysis) -> Callable:
-    """Subscribe to a `conductor.session.SessionRunner`: when its protocol concludes, start the session's analysis.
+    """Subscribe to a `conductor.run.session.SessionRunner`: when its protocol concludes, start the session's analysis.
 
     For the headless runner and the TUI; returns the callback (to unsubscribe). `start` is injectable for tests.
     """
-    from conductor.session_events import ProtocolConcluded
+    from conductor.run.session_events import ProtocolConcluded
 
     def on_event(event) -> None:
         if isinstance(event, ProtocolConcluded):

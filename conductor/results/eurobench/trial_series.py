@@ -20,7 +20,7 @@ from analysis.model import RobotModel
 from analysis.pipeline import AnalysisSettings, prepare_trial, wrench_convention
 from analysis.preprocess import preprocess
 from analysis.trial_data import Wrench
-from conductor.eurobench import base_coordinates as rbdl
+from conductor.results.eurobench import base_coordinates as rbdl
 
 
 @dataclass(frozen=True)
