@@ -142,7 +142,7 @@ def test_a_concluded_protocol_starts_the_analysis_of_its_session():
             self.callbacks.append(callback)
 
     runner, started = Runner(), []
-    from conductor.results.analysis_service import analyze_when_concluded
+    from conductor.commands.run import analyze_when_concluded
 
     analyze_when_concluded(runner, start=started.append)
     runner.callbacks[0](SessionEvent())

@@ -8,6 +8,7 @@ import os
 import signal
 import sys
 import threading
+from collections.abc import Callable
 
 from conductor.commands.extras import require_ros
 from robot_config.paths import DEFAULT_ROBOT, data_dir
@@ -142,8 +143,6 @@ def _run_headless(args: argparse.Namespace, loaded) -> int:
     runner = SessionRunner(loaded, args.operator, session_id=args.session,
                            accept_config_change=args.accept_config_change)
     if not args.no_analysis:
-        from conductor.results.analysis_service import analyze_when_concluded
-
         analyze_when_concluded(runner)
 
     def on_signal(signum, _frame) -> None:
@@ -197,3 +196,21 @@ def _watch_sim(sim, stop: threading.Event, runner) -> None:
             runner.stop("simulator exited")
             return
         stop.wait(0.5)
+
+
+def analyze_when_concluded(runner, start: Callable[[str], object] | None = None) -> Callable:
+    """Subscribe to a `conductor.run.session.SessionRunner`: when its protocol concludes, start the session's analysis.
+
+    The headless runner's glue between the two rooms; returns the callback (to unsubscribe). `start` is injectable for tests.
+    """
+    from conductor.results.analysis_service import start_background_analysis
+    from conductor.run.session_events import ProtocolConcluded
+
+    start = start or start_background_analysis
+
+    def on_event(event) -> None:
+        if isinstance(event, ProtocolConcluded):
+            start(runner.session_id)
+
+    runner.subscribe(on_event)
+    return on_event

@@ -129,18 +129,3 @@ def start_background_analysis(session_id: str, *, env: dict[str, str] | None = N
             stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, env=env or dict(os.environ),
             start_new_session=True,
         )
-
-
-def analyze_when_concluded(runner, start: Callable[[str], object] = start_background_analysis) -> Callable:
-    """Subscribe to a `conductor.run.session.SessionRunner`: when its protocol concludes, start the session's analysis.
-
-    For the headless runner and the TUI; returns the callback (to unsubscribe). `start` is injectable for tests.
-    """
-    from conductor.run.session_events import ProtocolConcluded
-
-    def on_event(event) -> None:
-        if isinstance(event, ProtocolConcluded):
-            start(runner.session_id)
-
-    runner.subscribe(on_event)
-    return on_event
