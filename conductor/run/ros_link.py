@@ -7,6 +7,11 @@ be made from any thread; no rclpy object escapes this module.
 
 Subscriptions start reliable with a deep queue; if a publisher turns out to offer best-effort only, the
 subscription is re-created best-effort so that it receives anything at all (checked once a second).
+
+Commands (service calls, footsteps) go through a second node on their own executor thread, so that their
+answers never wait behind the sensor streams: a conductor behind on a busy machine still hears the robot's
+reply to stop within milliseconds of its arrival. How late the streams are taken is published on
+`INTAKE_LAG_TOPIC` (seconds, ten times a second): the simulator slows down while the conductor falls behind.
 """
 
 from __future__ import annotations
@@ -42,6 +47,9 @@ WATCH_PERIOD_S = 0.05
 EVENTS_TOPIC = "/i3sa/events"
 RTF_SUFFIX = "/real_time_factor"
 CONDUCTOR_NODE = "i3sa_conductor"
+COMMANDS_SUFFIX = "_commands"  # the node that calls the robot's services, on its own executor thread
+INTAKE_LAG_TOPIC = "/i3sa/intake_lag"  # how late (s) the conductor takes the streams; sim/intake.py reads it
+INTAKE_PERIOD_S = 0.1
 
 
 @dataclass(frozen=True)
@@ -155,6 +163,9 @@ class RosLink:
         self._node: Node | None = None
         self._executor: SingleThreadedExecutor | None = None
         self._thread: threading.Thread | None = None
+        self._commands: Node | None = None
+        self._commands_executor: SingleThreadedExecutor | None = None
+        self._commands_thread: threading.Thread | None = None
         self._running = threading.Event()
         self._clients: dict[tuple[str, str], object] = {}
         self._publishers: dict[str, object] = {}
@@ -162,6 +173,9 @@ class RosLink:
         self._silence = SilenceClock(self._topics)
         self._gaps: deque[Gap] = deque(maxlen=1000)
         self._rtf: tuple[float, float, float] | None = None
+        self._intake_pub = None
+        self._intake_lag_ns = -1
+        self._intake_next = 0.0
 
     # lifecycle
 
@@ -185,26 +199,37 @@ class RosLink:
                              durability=DurabilityPolicy.TRANSIENT_LOCAL)
         self._node.create_subscription(Float64MultiArray, ctrl.node.rstrip("/") + RTF_SUFFIX, self._on_rtf, rtf_qos)
         self._events_pub = self._node.create_publisher(String, EVENTS_TOPIC, _reliable(100))
+        from std_msgs.msg import Float64
+
+        self._intake_pub = self._node.create_publisher(Float64, INTAKE_LAG_TOPIC, 1)
         self._node.create_timer(1.0, self._refresh_graph)
         self._executor = SingleThreadedExecutor(context=self._context)
         self._executor.add_node(self._node)
+        self._commands = Node(self.node_name + COMMANDS_SUFFIX, context=self._context)
+        self._commands_executor = SingleThreadedExecutor(context=self._context)
+        self._commands_executor.add_node(self._commands)
         self._running.set()
         self._thread = threading.Thread(target=self._spin, name="ros-link", daemon=True)
         self._thread.start()
+        self._commands_thread = threading.Thread(target=self._spin_commands, name="ros-commands", daemon=True)
+        self._commands_thread.start()
 
     def close(self) -> None:
         """Stop the executor thread and shut the context down (idempotent)."""
         if self._node is None:
             return
         self._running.clear()
-        if self._thread:
-            self._thread.join(timeout=2.0)
+        for thread in (self._thread, self._commands_thread):
+            if thread:
+                thread.join(timeout=2.0)
         try:
+            self._commands_executor.shutdown(timeout_sec=1.0)
+            self._commands.destroy_node()
             self._executor.shutdown(timeout_sec=1.0)
             self._node.destroy_node()
         finally:
             self._context.try_shutdown()
-            self._node = None
+            self._node = self._commands = None
 
     def __enter__(self) -> RosLink:
         self.start()
@@ -226,6 +251,14 @@ class RosLink:
                 if not self._running.is_set():
                     break
 
+    def _spin_commands(self) -> None:
+        while self._running.is_set() and self._context.ok():
+            try:
+                self._commands_executor.spin_once(timeout_sec=WATCH_PERIOD_S)
+            except Exception:  # noqa: BLE001 - a failing callback must not kill the command thread
+                if not self._running.is_set():
+                    break
+
     def _watch_cycle(self, now: float) -> None:
         """Drain every subscription, then count silence (on the executor thread, so callbacks never overlap)."""
         for state in self._topics.values():
@@ -237,6 +270,17 @@ class RosLink:
                 arrived.append(name)
         with self._lock:
             self._silence.cycle(now, arrived)
+        if now >= self._intake_next:
+            self._publish_intake()
+            self._intake_next = now + INTAKE_PERIOD_S
+
+    def _publish_intake(self) -> None:
+        """Publish the latest lag (receive time minus the robot's send time) seen since the last report."""
+        from std_msgs.msg import Float64
+
+        lag, self._intake_lag_ns = self._intake_lag_ns, -1
+        if lag >= 0 and self._intake_pub is not None:
+            self._intake_pub.publish(Float64(data=lag / 1e9))
 
     # data
 
@@ -280,6 +324,8 @@ class RosLink:
         source = info.get("source_timestamp") or None
         if state.last_ns and now - state.last_ns > GAP_S * 1e9:
             self._note_gap(state, now, raw, source)
+        if source and now - source > self._intake_lag_ns:
+            self._intake_lag_ns = now - source
         state.count += 1
         state.last_ns = now
         state.last_raw = raw
@@ -449,7 +495,7 @@ class RosLink:
             if pub is None:
                 qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                                  durability=DurabilityPolicy.TRANSIENT_LOCAL)
-                pub = self._publishers[topic] = self._node.create_publisher(Path, topic, qos)
+                pub = self._publishers[topic] = self._commands.create_publisher(Path, topic, qos)
         path = Path()
         path.header.frame_id = frame_id
         path.header.stamp = self._node.get_clock().now().to_msg()
@@ -469,7 +515,7 @@ class RosLink:
         with self._lock:
             client = self._clients.get((name, srv_type.__name__))
             if client is None:
-                client = self._clients[(name, srv_type.__name__)] = self._node.create_client(srv_type, name)
+                client = self._clients[(name, srv_type.__name__)] = self._commands.create_client(srv_type, name)
         while not client.service_is_ready():
             if time.monotonic() >= deadline:
                 return CallResult(False, f"service {name} not available")
