@@ -21,12 +21,13 @@ from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.context import Context
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-from std_msgs.msg import Float64MultiArray, String
+from std_msgs.msg import Float64, Float64MultiArray, String
 from std_srvs.srv import Trigger
 
 from sim.fall import FallDecision, decide_fall, trial_rng
 from sim.footsteps import LEFT, RIGHT, FootPose, Footstep, FootstepError, Stance, plan_walk_steps, standing_stance
 from sim.ik import IKError
+from sim.intake import LAG_TOPIC
 from sim.model import SimModel
 from sim.params import SimParams
 from sim.planner import Planner
@@ -116,6 +117,7 @@ class WalkingController:
         n.create_service(Trigger, t.stop, self._on_stop, callback_group=commands)
         n.create_service(Trigger, t.reset, self._on_reset, callback_group=commands)
         n.create_subscription(Path, t.footsteps, self._on_footsteps, 10, callback_group=commands)
+        n.create_subscription(Float64, LAG_TOPIC, lambda m: self.streamer.listener_lag(float(m.data)), 1)
 
     def start(self) -> None:
         """Start streaming (from the current wall-clock time)."""

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from sim.intake import IntakeThrottle
 from sim.params import SimParams
 from sim.sensors import SensorPublishers
 from sim.stream import SimClock, take
@@ -90,6 +91,7 @@ class Streamer:
         self.rng = np.random.default_rng([seed, 0x5EED])
         self.max_backlog = max(1, int(round(BACKLOG * params.base_rate)))
         self.max_samples_per_s = MAX_MESSAGES_PER_S / messages_per_sample(params)
+        self.throttle = IntakeThrottle(ceiling=self.max_samples_per_s, floor=params.base_rate)
         self._budget_wall: float | None = None
         self.slipped = 0
         self.rt = RealTime(time.monotonic(), self.g_last, clock.speed)
@@ -132,7 +134,13 @@ class Streamer:
         """Grid samples this cycle may send under `MAX_MESSAGES_PER_S` (the time since the last cycle's)."""
         last, self._budget_wall = self._budget_wall, now
         dt = TICK if last is None else min(max(now - last, 0.0), BACKLOG)
-        return max(1, int(dt * self.max_samples_per_s))
+        return max(1, int(dt * self.throttle.cap))
+
+    def listener_lag(self, lag_s: float) -> None:
+        """A listener's report of how late it takes the streams (sim.intake): slow down while it is behind."""
+        change = self.throttle.observe(lag_s, time.monotonic(), self.rt.achieved * self.params.base_rate)
+        if change:
+            self._log(change)
 
     def _pick(self, g_now: int, budget: int | None = None) -> list[Piece]:
         """The stretches due up to `g_now`, at most `max_backlog` (and `budget`) samples; the clock slips past it."""

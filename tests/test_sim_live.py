@@ -73,6 +73,35 @@ def test_stamps_never_run_ahead_of_the_wall_clock_at_speed_1(tmp_path, ros_env):
         assert proc.stop() == 0, "\n".join(proc.lines)
 
 
+def test_a_listener_falling_behind_slows_the_sim_to_real_time_and_it_speeds_up_again(tmp_path, ros_env):
+    from std_msgs.msg import Float64
+
+    from sim.intake import LAG_TOPIC
+
+    proc = SimProcess(sim_config(tmp_path, rates=RATES, seed=3), ros_env, speed=6.0)
+    listener = None
+    try:
+        proc.wait_ready()
+        listener = StampListener(proc.domain, ("/joint_states",))
+        lag = listener.node.create_publisher(Float64, LAG_TOPIC, 1)
+        wait_until(lambda: listener.rtf and listener.rtf[-1][0] > 4.0, 60.0, "the sim at speed 6")
+
+        def reports_after(lag_s: float, done) -> None:
+            def check() -> bool:
+                lag.publish(Float64(data=lag_s))
+                return done(listener.rtf[-1][0])
+            wait_until(check, 60.0, f"a real-time factor answering a listener {lag_s} s behind: {listener.rtf[-3:]}")
+
+        reports_after(1.0, lambda achieved: achieved < 1.3)
+        assert any("a listener is 1.00 s behind" in line for line in proc.lines), "\n".join(proc.lines)
+        assert min(a for a, _ in listener.rtf) > 0.8, f"slowed below real time: {listener.rtf}"
+        reports_after(0.0, lambda achieved: achieved > 4.0)
+    finally:
+        if listener is not None:
+            listener.close()
+        assert proc.stop() == 0, "\n".join(proc.lines)
+
+
 @pytest.fixture(scope="module")
 def sim(tmp_path_factory):
     """One sim (reduced rates, speed 3) and a listener for the command tests."""
