@@ -303,6 +303,10 @@ class SessionRunner:
             self._submit(self._close_recorder).result(timeout=timeout)
         except (RunnerError, DatabaseUnavailable):
             pass  # halted: the bag was closed when the write failed; or its last write failed, said by a fault
+        except TimeoutError:
+            trial = self.current.trial_id if self.current else None
+            self._emit(Fault("recorder", f"the trial's bag did not close within {timeout:g} s (a busy machine):"
+                             " it is left as it is and rebuilt from its flushed chunks at the next start", trial))
         self._stop_line.close(timeout=self.timeouts.stop + 1.0)  # the last stop must reach the robot first
         self._closing.set()
         self._actions.put(None)
