@@ -50,6 +50,7 @@ from pathlib import Path
 from analysis.outcomes import outcome_record
 from conductor.run import protocol
 from conductor.run.bag_writer import typestore
+from conductor.run.cdr_fields import imu_fields, wrench_fields
 from conductor.run.config_change import check_resume_config
 from conductor.run.live_metrics import foot_cop, support_margin, tilt_deg
 from conductor.run.liveness import GapSummary, summarize_gaps
@@ -739,16 +740,24 @@ class SessionRunner:
         if topic == "status":
             return monitor.controller_status(t, data)
         if topic == self._imu_topic:
-            msg = store.deserialize_cdr(data, "sensor_msgs/msg/Imu")
-            q, w = msg.orientation, msg.angular_velocity
-            return monitor.imu(t, tilt_deg(q.x, q.y, q.z, q.w) if (q.x or q.y or q.z or q.w) else 0.0,
-                               math.sqrt(w.x * w.x + w.y * w.y + w.z * w.z))
+            fields = imu_fields(data)
+            if fields is None:
+                msg = store.deserialize_cdr(data, "sensor_msgs/msg/Imu")
+                o, v = msg.orientation, msg.angular_velocity
+                fields = (o.x, o.y, o.z, o.w), (v.x, v.y, v.z)
+            (qx, qy, qz, qw), (wx, wy, wz) = fields
+            return monitor.imu(t, tilt_deg(qx, qy, qz, qw) if (qx or qy or qz or qw) else 0.0,
+                               math.sqrt(wx * wx + wy * wy + wz * wz))
         side = self._wrench_topics[topic]
-        msg = store.deserialize_cdr(data, "geometry_msgs/msg/WrenchStamped")
-        f, tq = msg.wrench.force, msg.wrench.torque
-        cop = foot_cop((f.x, f.y, f.z), (tq.x, tq.y, tq.z), self._side_specs[side].sole_offset)
-        self._last_wrench[side] = (f.z, cop)
-        return monitor.wrench(side, t, f.z)
+        fields = wrench_fields(data)
+        if fields is None:
+            msg = store.deserialize_cdr(data, "geometry_msgs/msg/WrenchStamped")
+            f, tq = msg.wrench.force, msg.wrench.torque
+            fields = (f.x, f.y, f.z), (tq.x, tq.y, tq.z)
+        force, torque = fields
+        cop = foot_cop(force, torque, self._side_specs[side].sole_offset)
+        self._last_wrench[side] = (force[2], cop)
+        return monitor.wrench(side, t, force[2])
 
     def _emit_live(self, running: _Running) -> None:
         margin = support_margin(self._last_wrench["left"], self._last_wrench["right"], self.config.sole.left,
