@@ -106,7 +106,8 @@ class TrialRecorder:
         self.custom_data = {k: str(v) for k, v in custom_data.items()}
         self.flush_period = flush_period
         self.on_error = on_error
-        self._queue: queue.Queue = queue.Queue(maxsize=max_queued)
+        self._queue: queue.SimpleQueue = queue.SimpleQueue()  # a C queue: put costs a tenth of queue.Queue's
+        self.max_queued = max_queued
         self._counts: dict[str, int] = {}
         self._error: str | None = None
         self._failure: WriteFailure | None = None
@@ -143,11 +144,11 @@ class TrialRecorder:
         if self._failure is not None:
             self.dropped += 1
             return
-        try:
-            self._queue.put_nowait(item)
-        except queue.Full:
+        if self._queue.qsize() >= self.max_queued:
             self.dropped += 1
-            self._fail("the recorder fell behind", f"{self._queue.maxsize} messages waiting for the disk")
+            self._fail("the recorder fell behind", f"{self.max_queued} messages waiting for the disk")
+            return
+        self._queue.put(item)
 
     def _fail(self, cause: str, error: str) -> None:
         """Stop recording (once): keep the cause, drop what is queued, tell `on_error`."""
@@ -171,10 +172,7 @@ class TrialRecorder:
         done = threading.Event()
         if self._failure is not None or self._thread is None:
             return False
-        try:
-            self._queue.put((_FLUSH, 0, done), timeout=timeout)
-        except queue.Full:
-            return False
+        self._queue.put((_FLUSH, 0, done))
         return done.wait(timeout) and self._failure is None
 
     @property
@@ -205,11 +203,7 @@ class TrialRecorder:
             return self._summary
         self._final = custom_data_of(final or {})
         if self._thread is not None:
-            try:
-                self._queue.put(_STOP, timeout=timeout)
-            except queue.Full:
-                self._fail("the recorder fell behind", "it could not take the close request")
-                self._queue.put(_STOP)
+            self._queue.put(_STOP)
             self._thread.join(timeout)
         self._summary = RecordingSummary(self.path, dict(self._counts), self._error)
         return self._summary
