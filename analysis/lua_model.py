@@ -19,6 +19,8 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
+from i3sa_errors import I3saError
+
 EMULATED_BASE_ROWS = np.array(
     [
         [0, 0, 0, 1, 0, 0],
@@ -33,7 +35,7 @@ EMULATED_BASE_ROWS = np.array(
 FREE_FLYER_NAME = "root_joint"
 
 
-class LuaModelError(ValueError):
+class LuaModelError(ValueError, I3saError):
     """A Lua model file that cannot be turned into a Pinocchio model; the message names the file and the key."""
 
 

@@ -14,11 +14,12 @@ import numpy as np
 import pinocchio as pin
 
 from analysis.lua_model import load_lua_model
+from i3sa_errors import I3saError
 
 SOLE_FRAME_NAMES = ("left_sole_link", "right_sole_link")
 
 
-class ModelError(ValueError):
+class ModelError(ValueError, I3saError):
     """A robot model or sole description that cannot be used; the message names the file/frame at fault."""
 
 

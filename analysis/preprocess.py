@@ -33,13 +33,14 @@ from analysis.model import RobotModel
 from analysis.phases import phases_from_contacts, stance_foot
 from analysis.smoothing import smoothed_derivative
 from analysis.trial_data import TrialData
+from i3sa_errors import I3saError
 
 REFERENCE_LAMBDA = (1 - 0.99) / 0.99  # csaps smooth=0.99, t in seconds (indicators.md §10)
 REFERENCE_RATE = 50.0  # Hz, the eb_hum_bench REEM-C logs
 CUTOFF = 6.0  # Hz
 
 
-class PreprocessError(ValueError):
+class PreprocessError(ValueError, I3saError):
     """The recording lacks what the indicators need and it cannot be reconstructed; names the source."""
 
 

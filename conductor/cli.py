@@ -10,8 +10,7 @@ from collections.abc import Sequence
 
 from conductor import log_setup
 from conductor.commands.extras import require_ros
-from db.errors import DatabaseUnavailable
-from robot_config import ConfigError
+from i3sa_errors import I3saError
 
 COMMANDS = (
     "conductor.commands.run",
@@ -70,8 +69,13 @@ def _sim_args(argv: list[str]) -> tuple[list[str], list[str]] | None:
     return None
 
 
+def command_name(args: argparse.Namespace) -> str:
+    """The command as typed, with its action when it has one (`db current`, `robots check`)."""
+    return " ".join(str(part) for part in (args.command, getattr(args, "action", None)) if part)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of the console script; returns the exit status (2 for bad input or a database that cannot serve)."""
+    """Entry point of the console script; returns the exit status (2 for bad input or any `I3saError`)."""
     argv = list(sys.argv[1:] if argv is None else argv)
     parser = build_parser()
     sim = _sim_args(argv)
@@ -88,12 +92,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     try:
         return int(args.func(args) or 0)
-    except ConfigError as exc:
-        print(f"i3sa: bad robot config\n{exc}", file=sys.stderr)
-        return 2
-    except DatabaseUnavailable as exc:
-        command = " ".join(str(part) for part in (args.command, getattr(args, "action", None)) if part)
-        print(f"i3sa {command}: {exc}", file=sys.stderr)
+    except I3saError as exc:
+        print(f"i3sa {command_name(args)}: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         return 130

@@ -12,8 +12,10 @@ import re
 from collections.abc import Iterator
 from contextlib import contextmanager
 
+from i3sa_errors import I3saError
 
-class DatabaseUnavailable(Exception):
+
+class DatabaseUnavailable(I3saError):
     """The database cannot serve this command; `str()` is the one line shown to the user."""
 
 

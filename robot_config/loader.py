@@ -16,6 +16,7 @@ from typing import Any
 import yaml
 from pydantic import ValidationError
 
+from i3sa_errors import I3saError
 from robot_config.paths import config_dirs
 from robot_config.schema import RobotConfig
 
@@ -35,7 +36,7 @@ class ConfigProblem:
     message: str
 
 
-class ConfigError(Exception):
+class ConfigError(I3saError):
     """A robot config that cannot be used; `str()` is the message shown to the user."""
 
     def __init__(self, path: Path | str, problems: list[ConfigProblem]) -> None:

@@ -1,7 +1,9 @@
-"""`i3sa` manners: --version, one line and exit 2 without ROS 2, logging levels and timestamps, read-only `db current`."""
+"""`i3sa` manners: --version, one line and exit 2 without ROS 2 or for any `I3saError`, logging levels and timestamps,
+read-only `db current`."""
 
 from __future__ import annotations
 
+import ast
 import io
 import os
 import json
@@ -14,10 +16,22 @@ from pathlib import Path
 import pytest
 
 import analysis
+from analysis.lua_model import LuaModelError
+from analysis.model import ModelError
+from analysis.preprocess import PreprocessError
+from analysis.sources.errors import SourceError
 from conductor import log_setup
-from conductor.run.autopilot import Autopilot
 from conductor.cli import main
-from conductor.run.session import SessionRunner
+from conductor.results.analysis_service import AnalysisError
+from conductor.results.eurobench.dataset import ExportError
+from conductor.results.reports.report import ReportError
+from conductor.run.autopilot import Autopilot
+from conductor.run.config_change import ConfigChangeRefused
+from conductor.run.recovery import RecoveryError
+from conductor.run.session import RunnerError, SessionRunner
+from db.errors import DatabaseUnavailable
+from i3sa_errors import I3saError
+from robot_config import ConfigError
 from tests.fake_link import FakeLink
 from tests.test_session import short_config
 
@@ -105,3 +119,41 @@ def test_db_current_of_an_unreachable_database_is_one_message(tmp_path: Path):
     assert result.stderr.startswith("i3sa db current: cannot reach the database server at 127.0.0.1:1")
     assert "I3SA_DATABASE_URL" in result.stderr and result.stderr.count("\n") == 1
     assert "Traceback" not in result.stderr
+
+
+def test_an_i3sa_error_from_a_command_is_its_message_and_exit_2(monkeypatch, capsys):
+    def refuse(args):
+        raise ReportError("no session 'nope'")
+
+    monkeypatch.setattr("conductor.commands.robots.run_check", refuse)
+    assert main(["robots", "check", "x.yaml"]) == 2
+    assert capsys.readouterr().err == "i3sa robots check: no session 'nope'\n"
+
+
+@pytest.mark.parametrize("command", ["export", "report"])
+def test_export_and_report_of_an_unknown_session_say_so_and_exit_2(command, data_dir, tmp_path, capsys):
+    assert main([command, "nope", "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"i3sa {command}: ") and "nope" in err and err.count("\n") == 1
+
+
+USER_FACING = ("ConfigError", "DatabaseUnavailable", "SourceError", "ModelError", "LuaModelError", "PreprocessError",
+               "AnalysisError", "ReportError", "ExportError", "RunnerError", "ConfigChangeRefused", "RecoveryError")
+INTERNAL = ("McapError",)  # a scan failure that analysis.sources.bag turns into a SourceError naming the file
+
+
+def test_every_user_facing_error_derives_from_i3sa_error_and_keeps_its_own_base():
+    own = {ConfigError: Exception, DatabaseUnavailable: Exception, SourceError: ValueError, ModelError: ValueError,
+           LuaModelError: ValueError, PreprocessError: ValueError, AnalysisError: RuntimeError,
+           ReportError: RuntimeError, ExportError: RuntimeError, RunnerError: RuntimeError,
+           ConfigChangeRefused: RuntimeError, RecoveryError: OSError}
+    assert sorted(cls.__name__ for cls in own) == sorted(USER_FACING)
+    assert [cls.__name__ for cls, base in own.items() if not (issubclass(cls, I3saError) and issubclass(cls, base))] == []
+
+
+def test_every_error_class_outside_sim_is_sorted_as_user_facing_or_internal():
+    root = Path(__file__).resolve().parents[1]
+    defined = {node.name for package in ("conductor", "analysis", "db", "robot_config")
+               for path in (root / package).rglob("*.py") for node in ast.walk(ast.parse(path.read_text()))
+               if isinstance(node, ast.ClassDef) and node.name.endswith(("Error", "Refused", "Unavailable"))}
+    assert sorted(defined) == sorted(USER_FACING + INTERNAL)

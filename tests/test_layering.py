@@ -16,6 +16,7 @@ FORBIDDEN: dict[str, tuple[str, ...]] = {
     "analysis": ("conductor", "sim", "db", "rclpy", "rosidl_runtime_py"),
     "db": ("conductor", "sim", "analysis"),
     "robot_config": ("conductor", "sim", "analysis", "db"),
+    "i3sa_errors": ("conductor", "sim", "analysis", "db", "robot_config"),
 }
 
 

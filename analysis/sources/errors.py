@@ -4,8 +4,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from i3sa_errors import I3saError
 
-class SourceError(ValueError):
+
+class SourceError(ValueError, I3saError):
     """Raised by every reader for unreadable input; the message names the file/topic and the problem."""
 
     def __init__(self, where: str | Path, problem: str) -> None:

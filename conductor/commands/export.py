@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 
 from analysis.progress import Progress
@@ -32,16 +31,12 @@ def _workers(text: str) -> int:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Write the dataset; exit status 2 when the session cannot be exported."""
-    from conductor.results.eurobench.dataset import ExportError, export_session  # loads Pinocchio: only for this command
+    """Write the dataset; a session that cannot be exported raises `ExportError` (exit status 2)."""
+    from conductor.results.eurobench.dataset import export_session  # loads Pinocchio: only for this command
 
-    try:
-        with Store.open(readonly=True) as store:
-            result = export_session(store, args.session, args.out, workers=args.workers,
-                                    progress=Progress(label="exporting runs"))
-    except ExportError as exc:
-        print(f"i3sa export: {exc}", file=sys.stderr)
-        return 2
+    with Store.open(readonly=True) as store:
+        result = export_session(store, args.session, args.out, workers=args.workers,
+                                progress=Progress(label="exporting runs"))
     version = result.analysis_version or "none stored (no PI files; run `i3sa analyze --session` first)"
     print(f"session {result.session_id}: {len(result.runs)} runs, {result.files} files in {result.out}; "
           f"analysis {version}")

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 
 from analysis.progress import Progress
@@ -23,15 +22,11 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Write the report; exit status 2 when the session is unknown or not analysed."""
-    from conductor.results.reports.report import ReportError, write_report  # matplotlib: loaded only for this command
+    """Write the report; a session unknown or not analysed raises `ReportError` (exit status 2)."""
+    from conductor.results.reports.report import write_report  # matplotlib: loaded only for this command
 
-    try:
-        with Store.open(readonly=True) as store:
-            report = write_report(store, args.session, args.out, progress=Progress(label="figures"))
-    except ReportError as exc:
-        print(f"i3sa report: {exc}", file=sys.stderr)
-        return 2
+    with Store.open(readonly=True) as store:
+        report = write_report(store, args.session, args.out, progress=Progress(label="figures"))
     print(f"session {report.session_id} (analysis {report.analysis_version}): {len(report.files)} files in {args.out}")
     for path in report.files:
         print(f"  {path}")

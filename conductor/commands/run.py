@@ -46,9 +46,7 @@ def run(args: argparse.Namespace) -> int:
     if args.bag_compression:
         os.environ["I3SA_BAG_COMPRESSION"] = args.bag_compression  # read by every TrialRecorder of this run
     loaded = load_robot_config(args.robot)
-    refused = refuse_before_session(args, loaded)
-    if refused:
-        return refused
+    refuse_before_session(args, loaded)
     if not args.headless:
         return _run_tui(args, loaded)
     if not args.auto:
@@ -63,11 +61,11 @@ def run(args: argparse.Namespace) -> int:
     return _run_headless(args, loaded)
 
 
-def refuse_before_session(args: argparse.Namespace, loaded) -> int:
-    """Exit status 2 with one line for what would fail later (0 when all is well): a model that does not fit the
+def refuse_before_session(args: argparse.Namespace, loaded) -> None:
+    """Raise now, as a one-line `I3saError` (exit status 2), what would fail later: a model that does not fit the
     config, a database or data directory that cannot take records, a resume with a changed config not accepted."""
     from analysis.model_check import check_model
-    from conductor.run.config_change import ConfigChangeRefused, check_resume_config
+    from conductor.run.config_change import check_resume_config
     from db.engine import not_writable
     from db.errors import ReadOnlyDatabase
     from db.store import Store
@@ -82,12 +80,8 @@ def refuse_before_session(args: argparse.Namespace, loaded) -> int:
         store.check_writable()
         if args.session and not args.accept_config_change:
             check_resume_config(store, args.session, loaded, accept=False)
-    except ConfigChangeRefused as exc:
-        print(f"i3sa run: {exc}", file=sys.stderr)
-        return 2
     finally:
         store.close()
-    return 0
 
 
 def _sim(args, loaded):
@@ -137,7 +131,7 @@ def _run_tui(args: argparse.Namespace, loaded) -> int:
 
 def _run_headless(args: argparse.Namespace, loaded) -> int:
     from conductor.run.autopilot import Autopilot, summary_lines
-    from conductor.run.session import RunnerError, SessionRunner
+    from conductor.run.session import SessionRunner
 
     stop = threading.Event()
     runner = SessionRunner(loaded, args.operator, session_id=args.session,
@@ -161,11 +155,7 @@ def _run_headless(args: argparse.Namespace, loaded) -> int:
     pilot = None
     try:
         pilot = Autopilot(runner, out=lambda line: print(line, flush=True), stop=stop, warn=log.warning)
-        try:
-            runner.open()
-        except RunnerError as exc:
-            print(f"i3sa run: {exc}", file=sys.stderr)
-            return 2
+        runner.open()  # a RunnerError (a session that cannot open) is exit status 2, after the cleanup below
         concluded = pilot.run()
         for line in summary_lines(runner):
             print(line, flush=True)

@@ -20,6 +20,7 @@ from conductor.results.result_keys import RUN_FAILED, RUN_OK
 from conductor.results.session_analysis import SessionAnalysis, result_rows
 from db.models import AnalysisRun, Session
 from db.store import Store
+from i3sa_errors import I3saError
 from robot_config.paths import data_dir
 
 ANALYSED_OUTCOMES = ("success", "fall")  # the trials a level and an export are made of
@@ -27,7 +28,7 @@ INSPECTED_OUTCOMES = ("aborted", "interrupted")  # partial trials: their complet
 BACKGROUND_NICE = 10  # the background analysis yields the CPU to the conductor, the recorder and a simulator
 
 
-class AnalysisError(RuntimeError):
+class AnalysisError(RuntimeError, I3saError):
     """The session cannot be analysed (unknown session, nothing recorded, analysis unavailable)."""
 
 

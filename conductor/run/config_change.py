@@ -11,11 +11,12 @@ from __future__ import annotations
 
 from conductor.run import protocol
 from db.store import Store
+from i3sa_errors import I3saError
 from robot_config.config_diff import changed_keys
 from robot_config.loader import LoadedConfig
 
 
-class ConfigChangeRefused(RuntimeError):
+class ConfigChangeRefused(RuntimeError, I3saError):
     """The config differs from the one the session was recorded with, and the change was not accepted."""
 
 

@@ -31,6 +31,7 @@ from zstandard import ZstdError
 from analysis.outcomes import INTERRUPTED, OUTCOME_EVENT, custom_data_of, outcome_record
 from conductor.run.bag_writer import FlushingWriter, typestore
 from conductor.run.recorder import EVENTS_TOPIC, EVENTS_TYPE, encode_string, write_cause
+from i3sa_errors import I3saError
 
 MCAP_MAGIC = b"\x89MCAP0\r\n"
 BROKEN_SUFFIX = ".broken"
@@ -163,7 +164,7 @@ def _outcome_fields(payload: dict) -> dict[str, object]:
     return {key: payload.get(key) for key in keys}
 
 
-class RecoveryError(OSError):
+class RecoveryError(OSError, I3saError):
     """An unclosed bag could not be rebuilt (a full or failing disk); the original was left as it was."""
 
 

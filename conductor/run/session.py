@@ -69,6 +69,7 @@ from conductor.run.walking import WalkCommand, send_reset, send_stop, send_walk
 from db.errors import DatabaseUnavailable
 from db.models import utcnow
 from db.store import Store
+from i3sa_errors import I3saError
 from robot_config.loader import LoadedConfig
 from robot_config.paths import data_dir as default_data_dir
 
@@ -85,7 +86,7 @@ class Phase(str, Enum):
     CLOSED = "closed"
 
 
-class RunnerError(RuntimeError):
+class RunnerError(RuntimeError, I3saError):
     """A runner call that does not fit the current phase, or a trial that cannot start."""
 
 

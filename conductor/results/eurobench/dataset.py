@@ -40,13 +40,14 @@ from conductor.results.eurobench.robot_files import FRAME, UNITS, reference_robo
 from conductor.results.eurobench.trial_series import trial_series
 from conductor.results.queries import load_session
 from conductor.results.session_analysis import latest_run, stored_levels, stored_trials
+from i3sa_errors import I3saError
 from robot_config import load_robot_config
 
 REFERENCE_DIR = "eb_hum_bench"
 REFERENCE_MODEL = "robot_model.lua"  # the name the EUROBENCH I3SA protocol's input_files give the model
 
 
-class ExportError(RuntimeError):
+class ExportError(RuntimeError, I3saError):
     """The session cannot be exported (unknown, nothing recorded, recordings missing)."""
 
 

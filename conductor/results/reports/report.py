@@ -10,9 +10,10 @@ from conductor.results.queries import load_session, session_detail
 from conductor.results.reports.figures import write_figures
 from conductor.results.reports.tables import table1_csv, table1_markdown, table2_csv, table2_markdown
 from conductor.results.session_analysis import latest_run, stored_levels
+from i3sa_errors import I3saError
 
 
-class ReportError(RuntimeError):
+class ReportError(RuntimeError, I3saError):
     """The report cannot be made (unknown session, no successful analysis)."""
 
 
