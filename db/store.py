@@ -28,7 +28,7 @@ from db.models import AnalysisResult, AnalysisRun, Event, Robot, Session, Trial,
 from robot_config.paths import database_url
 
 TRIAL_STATES = ("ready", "recording", "ended", "outcome", "reset")
-SESSION_STATES = ("active", "concluded", "abandoned")
+SESSION_STATES = ("active", "concluded")
 
 
 def new_session_id(now: datetime | None = None) -> str:

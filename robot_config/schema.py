@@ -22,7 +22,6 @@ from robot_config.message_types import is_known_type, normalise_type
 Real = Annotated[float, Strict(), AllowInfNan(False)]  # a finite number; an int is fine, a bool or a string is not
 Count = Annotated[int, Strict(), Field(ge=1, le=100)]
 Flag = Annotated[bool, Strict()]
-Positive = Annotated[Real, Field(gt=0)]
 Coordinate = Annotated[Real, Field(ge=-1.0, le=1.0)]  # m, a point of a foot in its own frame
 AxisComponent = Annotated[Real, Field(ge=-1.0, le=1.0)]
 Ratio = Annotated[Real, Field(gt=0, le=2.0)]  # step length / leg length
@@ -95,7 +94,6 @@ class ModelSpec(Section):
     """The robot's kinematic/dynamic model file and the frames the analysis needs."""
 
     file: str = Field(min_length=1, max_length=4096, description="URDF or RBDL Lua model, relative to the YAML file")
-    format: Literal["urdf", "lua"] | None = None
     base_frame: FrameName = "base_link"
     left_sole_frame: FrameName = "left_sole_link"
     right_sole_frame: FrameName = "right_sole_link"
@@ -107,12 +105,6 @@ class ModelSpec(Section):
         if "\x00" in file:
             raise ValueError("expected a file path, got one with a NUL character")
         return file
-
-    @property
-    def resolved_format(self) -> str:
-        """The explicit format, or the one implied by the file suffix."""
-        return self.format or ("lua" if self.file.endswith(".lua") else "urdf")
-
 
 def _polygon_problem(points: list[Point2]) -> str | None:
     """Why `points` is not a convex polygon with at least 3 corners, or None when it is one."""

@@ -5,7 +5,7 @@ A flat frozen dataclass so that the pure gait and sensor code depends on numbers
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -77,10 +77,6 @@ class SimParams:
     def decimation(self, rate: float) -> int:
         """Every how many grid samples a sensor of `rate` publishes."""
         return int(round(self.base_rate / rate))
-
-    def with_rates(self, joint_states: float, wrench: float, imu: float) -> SimParams:
-        """The same parameters at other rates (tests run at reduced rates)."""
-        return replace(self, rate_joint_states=joint_states, rate_wrench=wrench, rate_imu=imu).checked("rates")
 
     def checked(self, where: str = "sim") -> SimParams:
         """Self, after checking that every rate divides the fastest one."""

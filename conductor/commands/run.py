@@ -108,14 +108,8 @@ def _start_sim(args, loaded):
 
 
 def _run_tui(args: argparse.Namespace, loaded) -> int:
-    try:
-        from conductor.tui.app import run_app
-    except ModuleNotFoundError as exc:
-        if exc.name and exc.name.startswith("conductor.tui"):
-            print("i3sa run: the operator UI (conductor/tui) is not installed yet; use --headless --auto",
-                  file=sys.stderr)
-            return 2
-        raise
+    from conductor.tui.app import run_app
+
     sim = _start_sim(args, loaded) if args.with_sim else None
     if sim is False:
         return 2

@@ -9,9 +9,7 @@ import sys
 from analysis.names import TABLE2_KEYS, TABLE2_LABELS, paper_unit
 from conductor.results import queries
 from conductor.commands import SESSION_HELP
-from db.store import Store
-
-
+from db.store import SESSION_STATES, Store
 
 
 def _ratio(text: str) -> float:
@@ -27,7 +25,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                               description="List the sessions in the database with their robot, operator, state, "
                               "trial counts and I3SA score.")
     sessions.add_argument("--robot", help="only this robot's sessions")
-    sessions.add_argument("--state", choices=("active", "concluded", "abandoned"), help="only sessions in this state")
+    sessions.add_argument("--state", choices=SESSION_STATES, help="only sessions in this state")
     sessions.add_argument("--json", action="store_true", help="print JSON")
     sessions.set_defaults(func=run_sessions)
 

@@ -132,7 +132,7 @@ class SessionAdapter:
         elif isinstance(event, ev.ProtocolConcluded):
             self.post(messages.ProtocolConcluded(event.reason))
 
-    # what the app calls (worker threads, except drain_live/health)
+    # what the app calls (worker threads, except drain_live)
 
     def preflight(self) -> PreflightView:
         """Topic health (from the runner's last health event), controller services, free disk, and what the
@@ -193,10 +193,6 @@ class SessionAdapter:
     def note(self, text: str) -> None:
         """Store an operator note (in the bag too while recording)."""
         self.runner.note(text).result(timeout=CALL_TIMEOUT_S)
-
-    def health(self) -> tuple[TopicView, ...]:
-        """The latest topic health the runner reported."""
-        return self._health
 
     def drain_live(self) -> list[LiveReading]:
         """The live readings received since the last call, oldest first."""
