@@ -2,7 +2,7 @@
 
 Targets (issue 6): < 2 s per 25 s trial on one core, < 20 s for a 20-trial session on both cores. Bags: a
 `sim-reemc` walk recorded offline as `sim.node` publishes it (`benchmarks.sim_recording`, 22 joints), and the
-synthetic 12-joint biped (`analysis.synthetic_trial`); both at joint states 500 Hz, wrenches 1 kHz, IMU 500 Hz,
+synthetic 12-joint biped (`tests.synthetic_trial`); both at joint states 500 Hz, wrenches 1 kHz, IMU 500 Hz,
 without a base pose (reconstructed from IMU + stance kinematics). The session is 20 copies of the sim trial.
 """
 
@@ -18,11 +18,11 @@ from pathlib import Path
 from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_typestore
 
-from analysis import synthetic_trial as st
 from analysis.pipeline import AnalysisSettings, analyze_paths, analyze_trial, load_model
 from analysis.sources.csv_folder import read_csv_folder
 from analysis.sources.mcap_records import read_messages
 from robot_config import load_robot_config
+from tests import synthetic_trial as st
 
 ROOT = Path(__file__).resolve().parents[1]
 REEMC = ROOT / ".." / "shared" / "data" / "eb_hum_bench" / "tests"

@@ -4,7 +4,7 @@ Headless sessions (`i3sa run --with-sim --headless --auto`, speed 2) of sim-smal
 a capability of 10 %: every trial falls, in one of its first three steps, and a session of N + 2 attempts
 concludes after its N-th fall. Each bag is analysed alone (`analysis.pipeline`), and each fall run of the
 session's export as a CSV folder; the tipping time is compared with the simulator's ground truth
-(`analysis.ground_truth.fall_start`: where its true base starts to rotate). Target (issue 11): within 0.2 s.
+(`tests.ground_truth.fall_start`: where its true base starts to rotate). Target (issue 11): within 0.2 s.
 
 A bag whose sensor streams end more than `DAMAGE_S` apart (messages lost between the simulator and the recorder
 on a starved machine, issue 10) is a damaged recording, not a detector case: it is counted and replaced by a

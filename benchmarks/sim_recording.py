@@ -13,13 +13,13 @@ import numpy as np
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
-from analysis.ground_truth import COM_TOPIC, COP_TOPIC
 from sim.fall import FallDecision
 from sim.footsteps import plan_walk_steps, standing_stance
 from sim.model import load_sim_model
 from sim.params import params_from_config
 from sim.stream import take
 from sim.trajectory import generate_walk
+from tests.ground_truth import COM_TOPIC, COP_TOPIC
 
 STORE = get_typestore(Stores.ROS2_JAZZY)
 T = STORE.types

@@ -5,9 +5,9 @@ import json
 import numpy as np
 import pytest
 
-from analysis import synthetic_trial as st
 from analysis.sources.bag import BagTopics, read_bag
 from analysis.sources.errors import SourceError
+from tests import synthetic_trial as st
 
 
 def check_signals(trial, truth):

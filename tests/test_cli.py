@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 import yaml
 
-from analysis import synthetic_trial as st
 from analysis.cli import main
 from analysis.progress import Progress
 from analysis.names import TABLE2_KEYS
+from tests import synthetic_trial as st
 
 
 @pytest.fixture(scope="module")

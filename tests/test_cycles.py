@@ -4,10 +4,10 @@ import dataclasses
 
 import numpy as np
 
-from analysis import synthetic_trial as st
 from analysis.cycles import (fall_knots, fall_window, gait_cycles, layout_of, nominal_layout, normalise,
                              normalise_fall, phase_times)
 from analysis.events import detect_contacts
+from tests import synthetic_trial as st
 
 
 def schedule_events(duration=14.0, rate=200.0):

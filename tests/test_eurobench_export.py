@@ -12,7 +12,6 @@ import numpy as np
 import pytest
 import yaml
 
-from analysis import synthetic_trial as st
 from analysis.base_coordinates import BASE_COLUMNS
 from analysis.gait_events import KEYS as GAIT_KEYS
 from analysis.names import TABLE2_KEYS
@@ -24,6 +23,7 @@ from conductor.results.ranking import latest_run
 from conductor.results.session_analysis import stored_levels
 from db.store import Store
 from robot_config import load_robot_config
+from tests import synthetic_trial as st
 
 EUROBENCH_CSV = re.compile(r"^cond_(\d+)_run_(\d+)_(jointStates|wrench_left|wrench_right|com|angularMomentum)\.csv$")
 PLAN = [(0.25, "success"), (0.25, "success"), (0.30, "success"), (0.30, "fall")]

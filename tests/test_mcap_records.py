@@ -4,9 +4,9 @@ import pytest
 from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_typestore
 
-from analysis import synthetic_trial as st
 from analysis.sources.bag import read_bag
 from analysis.sources.mcap_records import McapError, read_messages
+from tests import synthetic_trial as st
 
 TOPICS = ("/joint_states", "/left_ankle_ft", "/base_imu", "/odom")
 

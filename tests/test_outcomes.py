@@ -12,13 +12,13 @@ import numpy as np
 import pytest
 import yaml
 
-from analysis import synthetic_trial as st
 from analysis.cli import main
 from analysis.outcomes import (EVENTS_TOPIC, SOURCE_CUSTOM_DATA, SOURCE_EVENTS, SOURCE_INDEX, DetectedOutcome,
                                StatedOutcome, decide, detected_outcome, outcome_record, stated_in_recording)
 from analysis.pipeline import AnalysisSettings, analyze_paths, analyze_trial, load_model
 from analysis.sources.bag import recording_meta
 from robot_config import load_robot_config
+from tests import synthetic_trial as st
 
 
 def outcome_event(outcome: str, **more) -> tuple[float, dict]:

@@ -6,7 +6,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from analysis import synthetic_trial as st
 from analysis.events import detect_contacts
 from analysis.indicators import IndicatorConfig, compute_indicators
 from analysis.pipeline import (AnalysisSettings, analyze_paths, analyze_trial, load_model, wrench_convention)
@@ -14,6 +13,7 @@ from analysis.preprocess import preprocess
 from analysis.sources.bag import BagTopics, read_bag
 from analysis.levels import analyze_level
 from robot_config import load_robot_config
+from tests import synthetic_trial as st
 from tests.conftest import SHARED_DATA
 
 DATA = SHARED_DATA / "tests"
@@ -104,7 +104,7 @@ def test_reemc_csv_through_the_pipeline(run):
 
 def test_cop_against_ground_truth_topic(tmp_path, setup):
     """The acceptance check of the simulated robot, on the synthetic bag's analytic ground-truth CoP topic."""
-    from analysis.ground_truth import COP_TOPIC, horizontal_error, truth_on
+    from tests.ground_truth import COP_TOPIC, horizontal_error, truth_on
 
     folder, loaded, model, truth = setup
     truth = st.write_bag(tmp_path / "gt", duration=8.0, extras=True)

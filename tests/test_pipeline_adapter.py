@@ -10,13 +10,13 @@ import sys
 import numpy as np
 import pytest
 
-from analysis import synthetic_trial as st
 from analysis.names import TABLE2_KEYS
 from analysis.pipeline import analyze_level, analyze_trial, load_model
 from conductor.results.ranking import latest_run
 from conductor.results.session_analysis import stored_levels, stored_trials
 from db.store import Store
 from robot_config import load_robot_config
+from tests import synthetic_trial as st
 
 
 @pytest.fixture(scope="module")

@@ -7,9 +7,9 @@ import pinocchio as pin
 import pytest
 from scipy.spatial.transform import Rotation
 
-from analysis import synthetic_trial as st
 from analysis.preprocess import PreprocessError, default_lambda, inverse_dynamics, preprocess, rates
 from analysis.trial_data import Imu, TrialData, Wrench
+from tests import synthetic_trial as st
 
 
 @pytest.fixture(scope="module")

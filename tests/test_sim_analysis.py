@@ -9,13 +9,13 @@ Checks: CoP from the wrenches within 5 mm of `/sim/ground_truth/cop` (95th perce
 import pytest
 
 from analysis.events import detect_contacts
-from analysis.ground_truth import COM_TOPIC, COP_TOPIC, horizontal_error, truth_on
 from analysis.indicators import IndicatorConfig, compute_indicators
 from analysis.pipeline import load_model, wrench_convention
 from analysis.preprocess import preprocess
 from analysis.sources.bag import BagTopics, read_bag
 from benchmarks.sim_recording import write_sim_bag
 from robot_config import load_robot_config
+from tests.ground_truth import COM_TOPIC, COP_TOPIC, horizontal_error, truth_on
 
 NSTEPS = 6
 
