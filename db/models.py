@@ -1,4 +1,4 @@
-"""The SQLAlchemy ORM models: robots, sessions, trials, events, analysis runs and their results (DESIGN section 6).
+"""The SQLAlchemy ORM models: robots, sessions, trials, events, analysis runs and their results.
 
 Times are timezone-aware UTC. JSON-ish payloads are stored as text so that SQLite and PostgreSQL behave alike.
 """

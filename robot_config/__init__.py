@@ -1,4 +1,4 @@
-"""The robot config shared by the conductor, the analysis and the simulator (DESIGN section 3)."""
+"""The robot config shared by the conductor, the analysis and the simulator: its schema, loader and paths."""
 
 from robot_config.loader import ConfigError, LoadedConfig, find_config, list_configs, load_robot_config
 from robot_config.schema import RobotConfig

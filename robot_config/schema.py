@@ -242,7 +242,7 @@ class TopicsSpec(Section):
 
 
 class ControllerSpec(Section):
-    """How the conductor commands the walking controller (DESIGN section 4)."""
+    """How the conductor commands the walking controller: its kind, node and services (conductor/run/walking.py)."""
 
     kind: Literal["walk_steps", "footsteps", "manual"]
     node: RosName = "/walking_controller"

@@ -1,6 +1,6 @@
 """A tiny stand-in robot for link-level tests, run as its own process: `python tests/fake_robot.py --rate 500`.
 
-It serves the walking-controller contract of DESIGN section 4 (node `walking_controller`, parameters, Trigger
+It serves the walking-controller contract of conductor/run/walking.py (node `walking_controller`, parameters, Trigger
 start/stop/reset, footsteps Path, String status) and publishes the four sensor topics at one rate. A walk is
 `nsteps` alternating touch-downs (F_z 0 -> 400 N) `step_time / speed` apart; `--fall-after K` tips the IMU to 60
 degrees after K steps and reports `fallen`. On SIGINT/SIGTERM it writes the header stamps it published per

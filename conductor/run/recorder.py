@@ -77,7 +77,7 @@ class RecordingSummary:
 
 
 def trial_bag_path(data_dir: Path, session_id: str, ratio: float, trial_number: int) -> Path:
-    """`<data dir>/sessions/<session>/<ratio, 2 decimals>/<trial number>` (DESIGN section 5)."""
+    """`<data dir>/sessions/<session>/<ratio, 2 decimals>/<trial number>`: the rosbag2 directory of one trial."""
     return Path(data_dir) / "sessions" / session_id / f"{ratio:.2f}" / str(trial_number)
 
 

@@ -1,4 +1,4 @@
-"""The walking-controller adapters of DESIGN section 4: how a level's walk, stop and lift reset reach the robot.
+"""The walking-controller adapters: how a level's walk, stop and lift reset reach the robot, per `controller.kind`.
 
 `walk_steps` sets `nsteps`, `step_length`, `step_time` on the controller node, then calls its start Trigger;
 `footsteps` publishes the whole plan as a nav_msgs/Path (pose frame ids `left`/`right`); `manual` sends nothing
