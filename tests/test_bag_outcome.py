@@ -6,7 +6,6 @@ with the analysis side's own reader and rules (`recording_meta`, `stated_in_reco
 
 from __future__ import annotations
 
-import time
 from pathlib import Path
 
 from analysis.outcomes import stated_in_recording
@@ -18,7 +17,8 @@ from conductor.run.recovery import recover_all
 from conductor.run.session import Phase, SessionRunner
 from db.store import Store
 from tests.fake_link import FakeLink
-from tests.test_session import short_config, wait_for
+from tests.test_session import short_config
+from tests.waiting import wait_until
 
 
 def stated(bag: Path):
@@ -59,7 +59,7 @@ def test_invalid_reason_and_notes_are_in_the_bag(tmp_path: Path, data_dir: Path)
         assert runner.wait_until_ready(5).ok
         runner.start_trial().result(5)
         runner.stop("operator key").result(5)
-        wait_for(lambda: runner.phase is Phase.ENDED)
+        wait_until(lambda: runner.phase is Phase.ENDED)
         runner.enter_outcome(Outcome.INVALID, reason="tether caught", note="retry with the tether taped").result(5)
         bag = runner.current.bag_path
     finally:

@@ -15,7 +15,8 @@ from robot_config.config_diff import WHOLE_FILE, changed_keys
 from robot_config.loader import parse_robot_config
 from robot_config.paths import SHIPPED_CONFIGS
 from tests.fake_link import FakeLink
-from tests.test_session import short_config, wait_for
+from tests.test_session import short_config
+from tests.waiting import wait_until
 
 
 def test_changed_keys_compares_values_not_text():
@@ -87,7 +88,7 @@ def test_a_change_that_drops_a_level_the_session_reached_is_refused_even_when_ac
         for _ in range(3):
             runner.wait_until_ready(5)
             runner.start_trial().result(5)
-            wait_for(lambda: runner.phase is Phase.ENDED)
+            wait_until(lambda: runner.phase is Phase.ENDED)
             runner.enter_outcome("success").result(5)
             runner.confirm_reset().result(5)
         assert runner.current.level.index == 1

@@ -23,13 +23,7 @@ from conductor.run.recorder import EVENTS_TOPIC, RecordedTopic, TrialRecorder
 from conductor.run.recovery import find_unclosed_bags, is_unclosed, recover_all, recover_bag
 from db.store import Store
 from tests.test_recorder import WRENCH, wrench_bytes
-
-
-def wait_until(condition, timeout: float = 10.0) -> None:
-    deadline = time.monotonic() + timeout
-    while not condition():
-        assert time.monotonic() < deadline, "condition not reached"
-        time.sleep(0.01)
+from tests.waiting import wait_until
 
 
 def abandoned_bag(bag: Path, flushed: int, unflushed: int, cut_bytes: int) -> int:
@@ -49,7 +43,7 @@ def abandoned_bag(bag: Path, flushed: int, unflushed: int, cut_bytes: int) -> in
     assert recorder.flush()
     for i in range(unflushed):
         recorder.put("/left_ankle_ft", t0 + flushed + i, wrench_bytes(float(flushed + i), t0 + flushed + i))
-    wait_until(lambda: recorder.counts.get("/left_ankle_ft", 0) == flushed + unflushed)
+    wait_until(lambda: recorder.counts.get("/left_ankle_ft", 0) == flushed + unflushed, what="every message queued")
     if cut_bytes:
         with mcap.open("r+b") as fh:
             fh.truncate(mcap.stat().st_size - cut_bytes)
@@ -146,6 +140,7 @@ import sys, time
 from pathlib import Path
 from conductor.run.recorder import RecordedTopic, TrialRecorder
 from tests.test_recorder import WRENCH, wrench_bytes
+from tests.waiting import wait_until
 
 bag, flushed, unflushed = Path(sys.argv[1]), int(sys.argv[2]), int(sys.argv[3])
 recorder = TrialRecorder(bag, [RecordedTopic("/left_ankle_ft", WRENCH)], {"session": "s1", "attempt": 1},
@@ -157,10 +152,9 @@ for i in range(flushed):
 assert recorder.flush()
 for i in range(flushed, flushed + unflushed):
     recorder.put("/left_ankle_ft", 1000 + i, wrench_bytes(float(i), 1000 + i))
-while recorder.counts.get("/left_ankle_ft", 0) < flushed + unflushed:
-    time.sleep(0.01)
+wait_until(lambda: recorder.counts.get("/left_ankle_ft", 0) == flushed + unflushed, 30, "every message queued")
 print("ready", flush=True)
-time.sleep(3600)
+time.sleep(3600)  # until the test's SIGKILL: the recorder dies holding an unclosed bag
 """
 
 

@@ -18,6 +18,7 @@ from conductor.run.ros_link import RosLink
 from conductor.run.walking import WalkCommand, send_walk
 from robot_config.loader import parse_robot_config
 from robot_config.schema import ControllerSpec
+from tests.waiting import wait_until
 
 pytestmark = pytest.mark.ros
 REPO = Path(__file__).resolve().parent.parent
@@ -61,14 +62,6 @@ def load_config(tmp_path: Path, swap: bool = False):
     return parse_robot_config(text, path).config
 
 
-def wait_for(predicate, timeout: float = 15.0) -> None:
-    deadline = time.monotonic() + timeout
-    while not predicate():
-        if time.monotonic() > deadline:
-            raise AssertionError("condition not reached")
-        time.sleep(0.02)
-
-
 def header_ns(msg) -> int:
     return msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
 
@@ -78,13 +71,14 @@ def test_records_four_topics_at_1khz_without_loss(tmp_path: Path, ros_env: dict,
     try:
         with RosLink(config) as link:
             assert link.wait_for_publishers(15)
-            wait_for(lambda: all(h.count > 100 for h in link.health() if h.name in SENSORS))
+            wait_until(lambda: all(h.count > 100 for h in link.health() if h.name in SENSORS), 15, "100 per sensor")
             topics = [RecordedTopic(s.name, s.type, qos_from_plain(link.publisher_qos(s.name)))
                       for s in config.topics.all()]
             recorder = TrialRecorder(tmp_path / "bag", topics, {"test": "1khz"})
             recorder.open()
             link.add_sink(recorder.put)
-            time.sleep(4.0)
+            # the recording under test: over 3000 messages per sensor (4 s at 1 kHz, longer on a loaded machine)
+            wait_until(lambda: all(recorder.counts.get(name, 0) > 3000 for name in SENSORS), 60, "3000 per sensor")
             link.remove_sink(recorder.put)
             summary = recorder.close()
             health = {h.name: h for h in link.health()}
@@ -113,10 +107,10 @@ def test_walk_steps_footsteps_stop_reset_and_status(tmp_path: Path, ros_env: dic
         with RosLink(config) as link:
             link.add_status_listener(statuses.append)
             assert link.wait_for_publishers(15)
-            wait_for(lambda: link.controller_status == "idle")
+            wait_until(lambda: link.controller_status == "idle", 15, "status idle")
             result = send_walk(link, config.controller, WalkCommand(3, 0.2, 1.0), 5.0)
             assert result.success, result.message
-            wait_for(lambda: link.controller_status == "done")
+            wait_until(lambda: link.controller_status == "done", 15, "status done")
             plan = WalkCommand(4, 0.2, 1.0)
             send_walk(link, ControllerSpec(kind="footsteps"), plan, 5.0)
             assert link.call_trigger("/walking_controller/stop", 5.0).success
@@ -135,7 +129,8 @@ def test_type_mismatch_is_reported(tmp_path: Path, ros_env: dict) -> None:
     robot = FakeRobotProcess(ros_env, tmp_path, "--rate", "100")
     try:
         with RosLink(config) as link:
-            wait_for(lambda: {h.name for h in link.health() if h.type_mismatch} == {"/base_imu", "/joint_states"})
+            wait_until(lambda: {h.name for h in link.health() if h.type_mismatch} == {"/base_imu", "/joint_states"}, 15,
+                       "both swapped topics flagged")
             imu = next(h for h in link.health() if h.name == "/joint_states")
             assert imu.published_types == ("sensor_msgs/msg/JointState",) and not imu.ok
     finally:
@@ -146,7 +141,7 @@ def test_a_best_effort_publisher_is_still_received(tmp_path: Path, ros_env: dict
     robot = FakeRobotProcess(ros_env, tmp_path, "--rate", "200", "--best-effort")
     try:
         with RosLink(config) as link:
-            wait_for(lambda: all(h.count > 50 for h in link.health() if h.name in SENSORS))
+            wait_until(lambda: all(h.count > 50 for h in link.health() if h.name in SENSORS), 15, "50 per sensor")
             assert link.publisher_qos("/base_imu")[0].reliability == "BEST_EFFORT"
     finally:
         robot.stop()

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import time
 from pathlib import Path
 
 import pytest
@@ -18,6 +17,7 @@ from conductor.run.session_events import Fault, StopSent, TrialEnded
 from db.store import Store
 from robot_config.loader import parse_robot_config
 from tests.fake_link import FakeLink
+from tests.waiting import wait_until
 
 REPO = Path(__file__).resolve().parent.parent
 
@@ -30,14 +30,6 @@ def short_config(tmp_path: Path, max_ratio: float = 0.30):
     path = tmp_path / "short.yaml"
     path.write_text(text)
     return parse_robot_config(text, path)
-
-
-def wait_for(predicate, timeout: float = 10.0) -> None:
-    deadline = time.monotonic() + timeout
-    while not predicate():
-        if time.monotonic() > deadline:
-            raise AssertionError("condition not reached")
-        time.sleep(0.01)
 
 
 def bag_events(bag: Path) -> list[dict]:
@@ -97,7 +89,7 @@ def test_operator_stop_ends_the_trial_and_invalid_is_repeated(tmp_path: Path, da
         assert runner.wait_until_ready(5).ok
         runner.start_trial().result(5)
         runner.stop("operator key").result(5)
-        wait_for(lambda: runner.phase is Phase.ENDED)
+        wait_until(lambda: runner.phase is Phase.ENDED, what="the trial ended")
         assert runner.detected is Outcome.ABORTED
         runner.enter_outcome(Outcome.INVALID, reason="tether caught", note="retry").result(5)
         runner.confirm_reset().result(5)
@@ -127,7 +119,7 @@ def test_link_loss_sends_stop_and_records_aborted(tmp_path: Path, data_dir: Path
     try:
         assert runner.wait_until_ready(5).ok
         runner.start_trial().result(5)
-        wait_for(lambda: runner.phase is Phase.AWAITING_RESET)
+        wait_until(lambda: runner.phase is Phase.AWAITING_RESET, what="awaiting the reset")
         seen = []
         while not events.empty():
             seen.append(events.get())
@@ -140,7 +132,7 @@ def test_link_loss_sends_stop_and_records_aborted(tmp_path: Path, data_dir: Path
         assert runner.phase is Phase.AWAITING_RESET
         link.silent = False  # the robot is back, at rest
         link._status("done")
-        wait_for(lambda: not runner.stop_unconfirmed)  # the retried stop is answered
+        wait_until(lambda: not runner.stop_unconfirmed, what="the stop confirmed")  # the retried stop is answered
         runner.confirm_reset().result(5)
         assert runner.phase is Phase.READY
         assert (runner.current.attempt, runner.current.trial_number) == (1, 2)
@@ -163,7 +155,7 @@ def test_resume_after_a_crash_continues_at_the_same_level_and_attempt(tmp_path: 
     for _ in range(4):
         runner.wait_until_ready(5)
         runner.start_trial().result(5)
-        wait_for(lambda: runner.phase is Phase.ENDED)
+        wait_until(lambda: runner.phase is Phase.ENDED, what="the trial ended")
         pilot.runner.enter_outcome(runner.detected).result(5)
         runner.confirm_reset().result(5)
     session_id = runner.session_id
@@ -254,13 +246,13 @@ def test_a_failed_preflight_refuses_the_start_unless_overridden(tmp_path: Path, 
     runner = SessionRunner(loaded, "op", link=link)
     runner.open()
     try:
-        wait_for(lambda: all(h.ok for h in link.health() if h.required))
+        wait_until(lambda: all(h.ok for h in link.health() if h.required), what="every required topic healthy")
         report = runner.preflight()
         assert not report.ok and "start service" in report.problems[0]
         with pytest.raises(RunnerError, match="preflight failed"):
             runner.start_trial().result(5)
         runner.start_trial(override=True).result(5)
-        wait_for(lambda: runner.phase is Phase.ENDED)
+        wait_until(lambda: runner.phase is Phase.ENDED, what="the trial ended")
         assert runner.detected is Outcome.SUCCESS
     finally:
         runner.close()

@@ -23,7 +23,8 @@ from conductor.run.session import SessionRunner
 from conductor.run.session_events import Fault, StopSent
 from db.store import Store
 from tests.fake_link import FakeLink, sample_bytes
-from tests.test_session import short_config, wait_for
+from tests.test_session import short_config
+from tests.waiting import wait_until
 
 WRENCH = "geometry_msgs/msg/WrenchStamped"
 
@@ -59,9 +60,9 @@ def walking_runner(tmp_path: Path, rate: float = 200.0) -> tuple[SessionRunner, 
     seen: list = []
     runner.subscribe(seen.append)
     runner.open()
-    wait_for(lambda: runner.preflight().ok)
+    wait_until(lambda: runner.preflight().ok)
     runner.start_trial().result(timeout=10)
-    wait_for(lambda: link.calls.count("start") == 1)
+    wait_until(lambda: link.calls.count("start") == 1)
     return runner, link, seen
 
 
@@ -82,8 +83,8 @@ def test_disk_full_during_a_trial_stops_the_robot_and_records_it_aborted(small_d
     runner, link, seen = walking_runner(tmp_path, rate=1000.0)
     try:
         fill(small_disk, 0)
-        wait_for(lambda: any(isinstance(e, Fault) and e.fault == "recorder" for e in seen), 15)
-        wait_for(lambda: runner.phase.value == "awaiting_reset", 15)
+        wait_until(lambda: any(isinstance(e, Fault) and e.fault == "recorder" for e in seen), 15)
+        wait_until(lambda: runner.phase.value == "awaiting_reset", 15)
     finally:
         runner.close()
     [fault] = [e for e in seen if isinstance(e, Fault) and e.fault == "recorder"]
@@ -107,9 +108,9 @@ def test_preflight_refuses_a_trial_without_room_for_twice_its_bag(small_disk: Pa
     runner = SessionRunner(loaded, "op", link=FakeLink(loaded.config, ["success"], rate=1000.0))
     runner.open()
     try:
-        wait_for(lambda: runner.preflight().ok)
+        wait_until(lambda: runner.preflight().ok)
         fill(small_disk, 200_000)
-        wait_for(lambda: any("MB free for recordings" in p for p in runner.preflight().problems))
+        wait_until(lambda: any("MB free for recordings" in p for p in runner.preflight().problems))
         [problem] = [p for p in runner.preflight().problems if "MB free" in p]
         assert str(small_disk) in problem and "free some space" in problem
     finally:
@@ -176,7 +177,7 @@ def test_a_failed_database_write_stops_the_robot_and_halts_the_runner(small_disk
         fill(small_disk, 0)
         with pytest.raises(Exception, match="full"):
             runner.note("tether touched the arm").result(timeout=10)
-        wait_for(lambda: runner.phase.value == "halted")
+        wait_until(lambda: runner.phase.value == "halted")
         with pytest.raises(Exception, match="database write failed"):
             runner.confirm_reset().result(timeout=10)
     finally:
