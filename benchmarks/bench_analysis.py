@@ -23,9 +23,9 @@ from analysis.sources.csv_folder import read_csv_folder
 from analysis.sources.mcap_records import read_messages
 from robot_config import load_robot_config
 from tests import synthetic_trial as st
+from tests.shared_data import SHARED_DATA
 
-ROOT = Path(__file__).resolve().parents[1]
-REEMC = ROOT / ".." / "shared" / "data" / "eb_hum_bench" / "tests"
+REEMC = SHARED_DATA / "tests"
 TOPICS = ("/joint_states", "/left_ankle_ft", "/right_ankle_ft", "/base_imu")
 
 

@@ -8,12 +8,7 @@ from pathlib import Path
 
 import pytest
 
-REPO = Path(__file__).resolve().parent.parent
-# ../shared beside the checkout, or two levels up for a git worktree; $I3SA_SHARED_DIR names it elsewhere.
-_SHARED_DIRS = [Path(os.environ["I3SA_SHARED_DIR"])] if os.environ.get("I3SA_SHARED_DIR") else \
-    [REPO.parent / "shared", REPO.parent.parent / "shared"]
-SHARED_DATA = next((d / "data" / "eb_hum_bench" for d in _SHARED_DIRS if (d / "data" / "eb_hum_bench").is_dir()),
-                   _SHARED_DIRS[0] / "data" / "eb_hum_bench")
+from shared_data import SHARED_DATA  # tests/ is on sys.path for its conftest, also under a bare `pytest`
 
 # One DDS domain per test run, localhost only, so parallel runs and other machines never cross-talk.
 os.environ.setdefault("ROS_DOMAIN_ID", str(random.Random(os.getpid()).randint(1, 100)))
@@ -42,7 +37,7 @@ def ros_env() -> dict[str, str]:
 
 @pytest.fixture
 def shared_data() -> Path:
-    """The real REEM-C recordings of ../shared; the test is skipped where they are absent."""
+    """The real REEM-C recordings (`SHARED_DATA`); the test is skipped where they are absent."""
     if not SHARED_DATA.is_dir():
         pytest.skip(f"shared REEM-C data not found at {SHARED_DATA}")
     return SHARED_DATA
