@@ -24,14 +24,6 @@ from analysis.results import FallCycle, LevelResult, TrialResult, level_key
 DEFAULT_STEP_TIME = 1.0  # s, for the nominal layout of a recording that does not say its step time
 
 
-def _step_time(result: TrialResult) -> float:
-    try:
-        value = float(result.meta.get("step_time", DEFAULT_STEP_TIME))
-    except ValueError:
-        return DEFAULT_STEP_TIME
-    return value if np.isfinite(value) and value > 0 else DEFAULT_STEP_TIME
-
-
 def success_layout(results: Sequence[TrialResult]) -> PhaseLayout | None:
     """The mean phase layout of the cycles of the successful trials, None without any."""
     return layout_of([p for r in results if r.outcome == SUCCESS for p in r.phase_times], "successful cycles")
@@ -61,7 +53,7 @@ def analyze_level(results: Sequence[TrialResult], fallback: PhaseLayout | None =
     cycle = None
     if fall is not None:
         frame = (layout or fallback or layout_of(list(fall.phase_times), "the fall trial's own cycles")
-                 or nominal_layout(_step_time(fall)))
+                 or nominal_layout(fall.facts.step_time or DEFAULT_STEP_TIME))
         cycle = fall_cycle(fall, frame)
     warnings = [f"{r.source}: {w}" for r in results for w in r.warnings]
     if fall is not None and cycle is None:

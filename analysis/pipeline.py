@@ -15,7 +15,6 @@ not used, and what is doubtful (gaps, a foot never in contact, no complete gait 
 from __future__ import annotations
 
 import dataclasses
-import math
 import os
 from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor
@@ -34,14 +33,14 @@ from analysis.gait_events import events_to_contacts
 from analysis.indicators import IndicatorConfig, WrenchConvention, compute_indicators
 from analysis.levels import analyze_level, analyze_levels
 from analysis.model import ModelError, RobotModel, eb_hum_bench_soles, robot_model_from_config
-from analysis.outcomes import (FALL, SOURCE_USER, SUCCESS, DetectedOutcome, StatedOutcome, decide,
-                               detected_outcome, stated_in_recording)
+from analysis.outcomes import FALL, SOURCE_USER, SUCCESS, DetectedOutcome, StatedOutcome, decide, detected_outcome
 from analysis.preprocess import imu_mounting, preprocess, reference_lambda
 from analysis.recording_checks import contact_problems, overlaps
 from analysis.results import FallCycle, FallSegment, LevelResult, TrialResult, level_key
 from analysis.sources import is_csv_folder, read_source
 from analysis.sources.bag import BagTopics
 from analysis.trial_data import TrialData
+from analysis.trial_facts import TrialFacts, recording_facts
 
 __all__ = ["FALL", "SUCCESS", "AnalysisSettings", "FallCycle", "LevelResult", "TrialResult", "analyze_level",
            "analyze_levels", "analyze_paths", "analyze_trial", "level_key", "load_model", "prepare_trial",
@@ -71,17 +70,6 @@ class AnalysisSettings:
     tilt_threshold_deg: float = LEAN_DEG
     derive_velocities: bool = False
     ratio: float | None = None  # level ratio for sources that do not carry one (CSV folders)
-
-
-def _float(meta: dict[str, str], *keys: str) -> float | None:
-    for key in keys:
-        try:
-            value = float(meta[key])
-        except (KeyError, ValueError):
-            continue
-        if math.isfinite(value):
-            return value
-    return None
 
 
 def load_model(loaded, model_path: str | Path | None = None) -> RobotModel:
@@ -145,16 +133,8 @@ def fall_segment(t: np.ndarray, events: ContactEvents, series: dict[str, np.ndar
                        agg.table2_figures(series, slice(start, max(end, start + 1))), label)
 
 
-def _expected_steps(meta: dict[str, str]) -> int | None:
-    try:
-        steps = int(meta["step_count"])
-    except (KeyError, ValueError):
-        return None
-    return steps if steps > 0 else None
-
-
 def detect(t: np.ndarray, q: np.ndarray, events: ContactEvents, d_bc: np.ndarray, cycles: int,
-           meta: dict[str, str], thresholds: FallThresholds) -> tuple[FallFinding, DetectedOutcome, int]:
+           expected_steps: int | None, thresholds: FallThresholds) -> tuple[FallFinding, DetectedOutcome, int]:
     """The fall detector's finding, the detected outcome and the walk's first toe-off sample."""
     tilt = base_tilt(q[:, 3:7])
     toes = np.concatenate([events.left_events.to_index, events.right_events.to_index])
@@ -162,18 +142,17 @@ def detect(t: np.ndarray, q: np.ndarray, events: ContactEvents, d_bc: np.ndarray
     finding = detect_fall(t, tilt, events.left | events.right, d_bc, walk_start, thresholds)
     at_rest, why = ends_at_rest(t, events.left, events.right, d_bc, tilt, thresholds)
     touchdowns = int(events.left_events.td_index.size + events.right_events.td_index.size)
-    detected = detected_outcome(finding.fell, finding.detail, at_rest, why, cycles, touchdowns, _expected_steps(meta))
+    detected = detected_outcome(finding.fell, finding.detail, at_rest, why, cycles, touchdowns, expected_steps)
     return finding, detected, walk_start
 
 
-def _level_of(meta: dict[str, str], settings: AnalysisSettings, leg_length: float) -> tuple[float | None, float | None]:
-    """(ratio, step length) from the recording's custom data, else the settings' ratio times the leg length."""
-    ratio = _float(meta, "ratio")
-    ratio = settings.ratio if ratio is None else ratio
-    step_length = _float(meta, "step_length")
+def with_level(facts: TrialFacts, settings: AnalysisSettings, leg_length: float) -> TrialFacts:
+    """`facts` with a ratio (else the settings' ratio) and a step length (else the ratio times the leg length)."""
+    ratio = settings.ratio if facts.ratio is None else facts.ratio
+    step_length = facts.step_length
     if step_length is None and ratio is not None:
         step_length = ratio * leg_length
-    return ratio, step_length
+    return dataclasses.replace(facts, ratio=ratio, step_length=step_length)
 
 
 @dataclass(frozen=True)
@@ -215,10 +194,10 @@ def prepare_trial(source: str | Path | TrialData, robot_config, model: RobotMode
 
 
 def analyze_trial(source: str | Path | TrialData, robot_config, model: RobotModel,
-                  settings: AnalysisSettings = AnalysisSettings(), stated: StatedOutcome | None = None) -> TrialResult:
+                  settings: AnalysisSettings = AnalysisSettings(), given: TrialFacts = TrialFacts()) -> TrialResult:
     """Analyse one recording (path or `TrialData`) with a `robot_config.LoadedConfig` and its `RobotModel`.
 
-    `stated` is an outcome given from outside (the user, the database); it wins over the recording's own.
+    `given` are facts stated from outside (the user, the database); they win over the recording's own.
     """
     config = robot_config.config
     prepared = prepare_trial(source, robot_config, model, settings)
@@ -234,12 +213,11 @@ def analyze_trial(source: str | Path | TrialData, robot_config, model: RobotMode
     cycles, cycle_notes = _usable_cycles(gait_cycles(events), t, trial.gaps)
     curves = {name: np.stack([normalise(t, s, c.start, c.stop) for c in cycles]) if cycles else np.zeros((0, SAMPLES))
               for name, s in series.items()}
-    meta = dict(trial.meta)
-    ratio, step_length = _level_of(meta, settings, config.leg_length)
+    recorded, notes = recording_facts(trial.meta)
+    facts = with_level(given.over(recorded), settings, config.leg_length)
     thresholds = FallThresholds.from_config(config.fall_detection, settings.tilt_threshold_deg)
-    finding, detected, walk_start = detect(t, full.q, events, ind.d_bc, len(cycles), meta, thresholds)
-    recorded, notes = stated_in_recording(meta)
-    verdict = decide(stated or recorded, detected, () if stated else notes)
+    finding, detected, walk_start = detect(t, full.q, events, ind.d_bc, len(cycles), facts.step_count, thresholds)
+    verdict = decide(facts.outcome, detected, () if given.outcome else notes)
     warnings = [*prepared.warnings, *cycle_notes, *verdict.warnings]
     if not cycles and verdict.outcome != FALL:  # a fall's figures come from its fall cycle
         warnings.append("no complete gait cycle (TO_R to the next TO_R, first and last half-steps cropped): "
@@ -254,7 +232,7 @@ def analyze_trial(source: str | Path | TrialData, robot_config, model: RobotMode
     times = tuple(phase_times(t, c) for c in cycles)
     own = layout_of(list(times), "this trial")
     return TrialResult(
-        source=str(trial.source), meta=meta, ratio=ratio, step_length=step_length, outcome=verdict.outcome,
+        source=str(trial.source), facts=facts, outcome=verdict.outcome,
         duration=float(t[-1] - t[0]), gait_events=events.gait_events(t),
         cycle_times=tuple((float(t[c.start]), float(t[c.stop])) for c in cycles),
         table2=tuple(agg.table2_row(series, c) for c in cycles), curves=curves,
@@ -281,10 +259,10 @@ def _worker_model(config_ref: str, model_path: str | None):
     return loaded, load_model(loaded, model_path)
 
 
-def _analyze_path(args: tuple[str, str, str | None, AnalysisSettings, StatedOutcome | None]) -> TrialResult:
-    path, config_ref, model_path, settings, stated = args
+def _analyze_path(args: tuple[str, str, str | None, AnalysisSettings, TrialFacts]) -> TrialResult:
+    path, config_ref, model_path, settings, given = args
     loaded, model = _worker_model(config_ref, model_path)
-    return analyze_trial(path, loaded, model, settings, stated)
+    return analyze_trial(path, loaded, model, settings, given)
 
 
 def same_recording(a: str | Path, b: str | Path) -> bool:
@@ -310,7 +288,7 @@ def analyze_paths(paths: Sequence[str | Path], config_ref: str, model_path: str 
     first trial's error (its message names the recording). Trials come back in the given order.
     """
     jobs = [(str(p), str(config_ref), None if model_path is None else str(model_path), settings,
-             stated_for(p, outcomes)) for p in paths]
+             TrialFacts(outcome=stated_for(p, outcomes))) for p in paths]
     workers = workers or len(os.sched_getaffinity(0))
     results: list[TrialResult | None] = [None] * len(jobs)
     if workers <= 1 or len(jobs) <= 1:

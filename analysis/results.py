@@ -14,6 +14,7 @@ from analysis import aggregate as agg
 from analysis.cycles import FallWindow, PhaseLayout
 from analysis.gait_events import GaitEvents
 from analysis.outcomes import SOURCE_DETECTED
+from analysis.trial_facts import TrialFacts
 
 
 @dataclass(frozen=True)
@@ -39,9 +40,7 @@ class TrialResult:
     """
 
     source: str
-    meta: dict[str, str]
-    ratio: float | None
-    step_length: float | None
+    facts: TrialFacts  # what it was analysed as: the given facts over the recording's, its level completed
     outcome: str
     duration: float
     gait_events: GaitEvents
@@ -56,6 +55,16 @@ class TrialResult:
     warnings: tuple[str, ...] = ()
     phase_times: tuple[tuple[float, float, float, float, float], ...] = ()  # per cycle: TO_R, TD_R, TO_L, TD_L, TO_R
     fall_segment: FallSegment | None = None
+
+    @property
+    def ratio(self) -> float | None:
+        """The trial's level ratio (None for a source without one)."""
+        return self.facts.ratio
+
+    @property
+    def step_length(self) -> float | None:
+        """The level's step length (m)."""
+        return self.facts.step_length
 
     @property
     def cycles(self) -> int:

@@ -1,8 +1,8 @@
 """The default analyzer of `conductor.results.analysis_service`: `analysis.pipeline` over a session's bags -> `SessionAnalysis`.
 
-The database is the authority on each trial's level and outcome (the operator's word), so they override what the
-bag says: the level through the bag's metadata, the outcome as the stated outcome of source `database`; the fall
-detector still cross-checks it (a warning, never an override). Trials run in parallel processes, one model load
+The database is the authority on each trial's level and outcome (the operator's word), so they are given to the
+pipeline as the trial's facts (`analysis.trial_facts`) and win over what the bag says, the outcome as a stated
+outcome of source `database`; the fall detector still cross-checks it (a warning, never an override). Trials run in parallel processes, one model load
 per worker; levels pool their successful trials with `analysis.levels.analyze_levels` (a fall aligned to the
 level's phases). Partial trials (aborted, interrupted) are analysed for their per-cycle values only: one whose
 recording cannot be analysed is kept with the reason as a warning instead of failing the session's analysis.
@@ -10,7 +10,6 @@ recording cannot be analysed is kept with the reason as a warning instead of fai
 
 from __future__ import annotations
 
-import dataclasses
 import os
 from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor
@@ -24,8 +23,7 @@ from analysis.names import TABLE2_KEYS
 from analysis.outcomes import ABORTED, INTERRUPTED, SOURCE_DATABASE, StatedOutcome
 from analysis.pipeline import AnalysisSettings, LevelResult, TrialResult, analyze_trial, load_model
 from analysis.preprocess import PreprocessError
-from analysis.sources import read_source
-from analysis.sources.bag import BagTopics
+from analysis.trial_facts import TrialFacts
 from conductor.results.session_analysis import Band, FallCurve, LevelAnalysis, SessionAnalysis, TrialAnalysis
 
 PARTIAL = (ABORTED, INTERRUPTED)
@@ -39,18 +37,21 @@ def _robot(config_ref: str):
     return loaded, load_model(loaded)
 
 
+def stored_facts(trial) -> TrialFacts:
+    """What the database states about a trial (`analysis_service.TrialInput`): its level and its outcome."""
+    return TrialFacts(trial.ratio, trial.step_length, outcome=StatedOutcome(trial.outcome, SOURCE_DATABASE))
+
+
 def analyze_one(job: tuple) -> TrialResult | str:
-    """Analyse one bag (`(config_ref, path, ratio, step_length, outcome, settings)`) with the stored level/outcome.
+    """Analyse one bag (`(config_ref, path, facts, settings)`) with the stored level/outcome.
 
     A partial trial whose recording cannot be analysed gives the reason (a string) instead of raising.
     """
-    config_ref, path, ratio, step_length, outcome, settings = job
+    config_ref, path, facts, settings = job
     loaded, model = _robot(config_ref)
+    outcome = facts.outcome.outcome
     try:
-        trial = read_source(path, model.joint_names, BagTopics.from_config(loaded.config), settings.rate)
-        meta = {**trial.meta, "ratio": repr(ratio), "step_length": repr(step_length)}
-        return analyze_trial(dataclasses.replace(trial, meta=meta), loaded, model, settings,
-                             StatedOutcome(outcome, SOURCE_DATABASE))
+        return analyze_trial(path, loaded, model, settings, facts)
     except (ValueError, ModelError, PreprocessError) as exc:  # SourceError is a ValueError
         if outcome in PARTIAL:
             return f"{outcome} trial not analysed: {exc}"
@@ -60,7 +61,7 @@ def analyze_one(job: tuple) -> TrialResult | str:
 def run_trials(config_ref: str, trials: Sequence, settings: AnalysisSettings, workers: int | None = None
                ) -> list[TrialResult | str]:
     """Every trial's `TrialResult` (or a partial trial's reason it has none), in order, in parallel processes."""
-    jobs = [(config_ref, str(t.bag_path), t.ratio, t.step_length, t.outcome, settings) for t in trials]
+    jobs = [(config_ref, str(t.bag_path), stored_facts(t), settings) for t in trials]
     workers = workers or len(os.sched_getaffinity(0))
     if workers <= 1 or len(jobs) <= 1:
         return [analyze_one(job) for job in jobs]
