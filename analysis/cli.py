@@ -202,7 +202,7 @@ def parse_outcomes(items: Sequence[str]) -> dict[str, str]:
 def run(args: argparse.Namespace) -> int:
     """Handle `i3sa analyze PATH...`; exit status 2 for unreadable input."""
     from analysis.model import ModelError
-    from analysis.pipeline import AnalysisSettings, analyze_paths, same_recording
+    from analysis.pipeline import AnalysisSettings, TrialFacts, analyze_paths, same_recording, stated_for
     from analysis.pi_export import export
     from analysis.preprocess import PreprocessError
     from analysis.sources.errors import SourceError
@@ -230,8 +230,9 @@ def run(args: argparse.Namespace) -> int:
                                 ratio=args.ratio)
     try:
         config_path = find_config(args.robot)
+        facts = [TrialFacts(outcome=stated_for(p, outcomes)) for p in paths]
         trials, levels = analyze_paths(paths, str(config_path), args.model, settings, workers=args.workers,
-                                       progress=Progress(), outcomes=outcomes)
+                                       progress=Progress(), facts=facts)
     except (SourceError, ModelError, PreprocessError, ValueError, FileNotFoundError) as exc:
         print(f"i3sa analyze: {exc}", file=sys.stderr)
         return 2

@@ -3,10 +3,12 @@
 `analyze_trial(source, robot_config, model)` reads one recording, completes it (`preprocess`), detects contact
 events at 10 N (or takes the recording's own gaitEvents.yaml when asked), computes the per-sample indicators
 (`analysis.indicators`), cuts complete gait cycles and normalises them. It decides the trial's outcome
-(`analysis.outcomes`: stated by the user, the database or the recording, else detected; the fall detector of
-`analysis.fall_detection` cross-checks it), and a fall trial gets its tipping time and its last cycle up to it.
+(`analysis.outcomes`: stated by the user, the database or the recording — `analysis.trial_facts` — else
+detected; the fall detector of `analysis.fall_detection` cross-checks it), and a fall trial gets its tipping time
+and its last cycle up to it.
 `analysis.levels.analyze_level` pools the cycles of a level's successful trials. `analyze_paths` does it all for
-many recordings in parallel processes (one model load per worker).
+many recordings in parallel processes; `map_recordings` is that one process pool (one model load per worker),
+for any per-recording task (the session analysis, the EUROBENCH export).
 A recording is refused when neither foot ever touches the ground; gait cycles overlapping a gap in the data are
 not used, and what is doubtful (gaps, a foot never in contact, no complete gait cycle, edited metadata) is in
 `TrialResult.warnings` (`analysis.recording_checks`).
@@ -21,6 +23,7 @@ from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
+from typing import TypeVar
 
 import numpy as np
 
@@ -42,9 +45,12 @@ from analysis.sources.bag import BagTopics
 from analysis.trial_data import TrialData
 from analysis.trial_facts import TrialFacts, recording_facts
 
-__all__ = ["FALL", "SUCCESS", "AnalysisSettings", "FallCycle", "LevelResult", "TrialResult", "analyze_level",
-           "analyze_levels", "analyze_paths", "analyze_trial", "level_key", "load_model", "prepare_trial",
-           "same_recording", "stated_for", "wrench_convention"]
+__all__ = ["FALL", "SUCCESS", "AnalysisSettings", "FallCycle", "LevelResult", "TrialFacts", "TrialResult",
+           "analyze_level", "analyze_levels", "analyze_paths", "analyze_trial", "cached_model", "level_key",
+           "load_model", "map_recordings", "prepare_trial", "same_recording", "stated_for", "wrench_convention"]
+
+J = TypeVar("J")
+R = TypeVar("R")
 
 
 @dataclass(frozen=True)
@@ -252,16 +258,43 @@ def _usable_cycles(cycles: list[Cycle], t: np.ndarray, gaps) -> tuple[list[Cycle
 
 
 @lru_cache(maxsize=4)
-def _worker_model(config_ref: str, model_path: str | None):
+def cached_model(config_ref: str, model_path: str | None = None):
+    """(`LoadedConfig`, `RobotModel`) of a robot config, loaded once per process."""
     from robot_config import load_robot_config
 
     loaded = load_robot_config(config_ref)
     return loaded, load_model(loaded, model_path)
 
 
-def _analyze_path(args: tuple[str, str, str | None, AnalysisSettings, TrialFacts]) -> TrialResult:
-    path, config_ref, model_path, settings, given = args
-    loaded, model = _worker_model(config_ref, model_path)
+def _run_task(task: Callable[..., R], config_ref: str, model_path: str | None, job: J) -> R:
+    loaded, model = cached_model(config_ref, model_path)
+    return task(loaded, model, job)
+
+
+def map_recordings(task: Callable[..., R], jobs: Sequence[J], config_ref: str, model_path: str | None = None,
+                   workers: int | None = None, progress: Callable[[int, int], None] | None = None) -> list[R]:
+    """`task(loaded, model, job)` for every job, in order, in parallel processes (`workers`, default: the usable
+    cores; `task` a module-level function), one model load per process; raises the first job's error."""
+    workers = min(workers or len(os.sched_getaffinity(0)), len(jobs))
+    if workers <= 1:
+        results = []
+        for done, job in enumerate(jobs, start=1):
+            results.append(_run_task(task, config_ref, model_path, job))
+            if progress:
+                progress(done, len(jobs))
+        return results
+    with ProcessPoolExecutor(max_workers=workers) as pool:
+        futures = [pool.submit(_run_task, task, config_ref, model_path, job) for job in jobs]
+        results = []
+        for done, future in enumerate(futures, start=1):
+            results.append(future.result())
+            if progress:
+                progress(done, len(jobs))
+        return results
+
+
+def _analyze_path(loaded, model: RobotModel, job: tuple[str, AnalysisSettings, TrialFacts]) -> TrialResult:
+    path, settings, given = job
     return analyze_trial(path, loaded, model, settings, given)
 
 
@@ -281,27 +314,17 @@ def stated_for(path: str | Path, outcomes: Mapping[str, str] | None) -> StatedOu
 def analyze_paths(paths: Sequence[str | Path], config_ref: str, model_path: str | None = None,
                   settings: AnalysisSettings = AnalysisSettings(), workers: int | None = None,
                   progress: Callable[[int, int], None] | None = None,
-                  outcomes: Mapping[str, str] | None = None) -> tuple[list[TrialResult], list[LevelResult]]:
-    """Analyse many recordings in parallel processes (`workers`, default: the usable cores) and group them by level.
+                  facts: Sequence[TrialFacts] | None = None) -> tuple[list[TrialResult], list[LevelResult]]:
+    """Analyse many recordings in parallel processes (`map_recordings`) and group them by level.
 
-    `outcomes` maps a path to the outcome the user states for it (it wins over the recording's). Raises the
-    first trial's error (its message names the recording). Trials come back in the given order.
+    `facts` (one per path) are what is stated about each trial from outside (the user, the database); they win
+    over the recording's. Raises the first trial's error (its message names the recording). Trials come back in
+    the given order.
     """
-    jobs = [(str(p), str(config_ref), None if model_path is None else str(model_path), settings,
-             TrialFacts(outcome=stated_for(p, outcomes))) for p in paths]
-    workers = workers or len(os.sched_getaffinity(0))
-    results: list[TrialResult | None] = [None] * len(jobs)
-    if workers <= 1 or len(jobs) <= 1:
-        for i, job in enumerate(jobs):
-            results[i] = _analyze_path(job)
-            if progress:
-                progress(i + 1, len(jobs))
-    else:
-        with ProcessPoolExecutor(max_workers=min(workers, len(jobs))) as pool:
-            futures = [pool.submit(_analyze_path, job) for job in jobs]
-            for done, future in enumerate(futures, start=1):
-                results[done - 1] = future.result()
-                if progress:
-                    progress(done, len(jobs))
-    trials = [r for r in results if r is not None]
+    given = list(facts) if facts is not None else [TrialFacts()] * len(paths)
+    if len(given) != len(paths):
+        raise ValueError(f"{len(given)} sets of trial facts for {len(paths)} recordings")
+    jobs = [(str(p), settings, f) for p, f in zip(paths, given)]
+    trials = map_recordings(_analyze_path, jobs, str(config_ref), None if model_path is None else str(model_path),
+                            workers, progress)
     return trials, analyze_levels(trials)

@@ -2,26 +2,24 @@
 
 The database is the authority on each trial's level and outcome (the operator's word), so they are given to the
 pipeline as the trial's facts (`analysis.trial_facts`) and win over what the bag says, the outcome as a stated
-outcome of source `database`; the fall detector still cross-checks it (a warning, never an override). Trials run in parallel processes, one model load
-per worker; levels pool their successful trials with `analysis.levels.analyze_levels` (a fall aligned to the
-level's phases). Partial trials (aborted, interrupted) are analysed for their per-cycle values only: one whose
-recording cannot be analysed is kept with the reason as a warning instead of failing the session's analysis.
+outcome of source `database`; the fall detector still cross-checks it (a warning, never an override). Trials run
+in the pipeline's processes (`analysis.pipeline.map_recordings`, one model load per worker); levels pool their
+successful trials with `analysis.levels.analyze_levels` (a fall aligned to the level's phases). Partial trials
+(aborted, interrupted) are analysed for their per-cycle values only: one whose recording cannot be analysed is
+kept with the reason as a warning instead of failing the session's analysis.
 """
 
 from __future__ import annotations
 
-import os
 from collections.abc import Sequence
-from concurrent.futures import ProcessPoolExecutor
-from functools import lru_cache
 
 import numpy as np
 
 from analysis.levels import analyze_levels
-from analysis.model import ModelError
+from analysis.model import ModelError, RobotModel
 from analysis.names import TABLE2_KEYS
 from analysis.outcomes import ABORTED, INTERRUPTED, SOURCE_DATABASE, StatedOutcome
-from analysis.pipeline import AnalysisSettings, LevelResult, TrialResult, analyze_trial, load_model
+from analysis.pipeline import AnalysisSettings, LevelResult, TrialResult, analyze_trial, map_recordings
 from analysis.preprocess import PreprocessError
 from analysis.trial_facts import TrialFacts
 from conductor.results.session_analysis import Band, FallCurve, LevelAnalysis, SessionAnalysis, TrialAnalysis
@@ -29,44 +27,30 @@ from conductor.results.session_analysis import Band, FallCurve, LevelAnalysis, S
 PARTIAL = (ABORTED, INTERRUPTED)
 
 
-@lru_cache(maxsize=4)
-def _robot(config_ref: str):
-    from robot_config import load_robot_config
-
-    loaded = load_robot_config(config_ref)
-    return loaded, load_model(loaded)
-
-
 def stored_facts(trial) -> TrialFacts:
     """What the database states about a trial (`analysis_service.TrialInput`): its level and its outcome."""
     return TrialFacts(trial.ratio, trial.step_length, outcome=StatedOutcome(trial.outcome, SOURCE_DATABASE))
 
 
-def analyze_one(job: tuple) -> TrialResult | str:
-    """Analyse one bag (`(config_ref, path, facts, settings)`) with the stored level/outcome.
+def analyze_one(loaded, model: RobotModel, job: tuple[str, TrialFacts, AnalysisSettings]) -> TrialResult | str:
+    """Analyse one bag (`(path, facts, settings)`) with the stored level and outcome (a `map_recordings` task).
 
     A partial trial whose recording cannot be analysed gives the reason (a string) instead of raising.
     """
-    config_ref, path, facts, settings = job
-    loaded, model = _robot(config_ref)
-    outcome = facts.outcome.outcome
+    path, facts, settings = job
     try:
         return analyze_trial(path, loaded, model, settings, facts)
     except (ValueError, ModelError, PreprocessError) as exc:  # SourceError is a ValueError
-        if outcome in PARTIAL:
-            return f"{outcome} trial not analysed: {exc}"
+        if facts.outcome.outcome in PARTIAL:
+            return f"{facts.outcome.outcome} trial not analysed: {exc}"
         raise
 
 
 def run_trials(config_ref: str, trials: Sequence, settings: AnalysisSettings, workers: int | None = None
                ) -> list[TrialResult | str]:
-    """Every trial's `TrialResult` (or a partial trial's reason it has none), in order, in parallel processes."""
-    jobs = [(config_ref, str(t.bag_path), stored_facts(t), settings) for t in trials]
-    workers = workers or len(os.sched_getaffinity(0))
-    if workers <= 1 or len(jobs) <= 1:
-        return [analyze_one(job) for job in jobs]
-    with ProcessPoolExecutor(max_workers=min(workers, len(jobs))) as pool:
-        return list(pool.map(analyze_one, jobs))
+    """Every trial's `TrialResult` (or a partial trial's reason it has none), in order, in the pipeline's processes."""
+    jobs = [(str(t.bag_path), stored_facts(t), settings) for t in trials]
+    return map_recordings(analyze_one, jobs, config_ref, workers=workers)
 
 
 def _tuple(values) -> tuple[float, ...]:

@@ -18,12 +18,9 @@ trials in order; fall trials included, see `index.yaml`):
 
 from __future__ import annotations
 
-import os
 import shutil
 from collections.abc import Callable
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
-from functools import lru_cache
 from pathlib import Path
 
 import yaml
@@ -32,7 +29,7 @@ from analysis.gait_events import write_gait_events
 from analysis.names import TABLE2_KEYS
 from analysis.number_format import tidy
 from analysis.pi_export import level_pi, trial_pi_values, write_pi
-from analysis.pipeline import AnalysisSettings, load_model
+from analysis.pipeline import AnalysisSettings, load_model, map_recordings
 from conductor.results.analysis_service import robot_config_ref, trial_inputs
 from conductor.results.eurobench.csv_files import eurobench_tables, reference_tables
 from conductor.results.eurobench.lua_writer import lua_model_text
@@ -108,16 +105,9 @@ def _model_files(loaded, robot) -> dict[str, str | Path]:
     return files
 
 
-@lru_cache(maxsize=4)
-def _robot(config_path: str):
-    loaded = load_robot_config(config_path)
-    return loaded, load_model(loaded)
-
-
-def export_run(job: tuple) -> int:
-    """Write one run's files (`(config path, recording, out dir, prefix, settings)`); returns how many."""
-    config_path, recording, out, prefix, settings = job
-    loaded, robot = _robot(config_path)
+def export_run(loaded, robot, job: tuple[str, str, str, AnalysisSettings]) -> int:
+    """Write one run's files (`(recording, out dir, prefix, settings)`, a `map_recordings` task); returns how many."""
+    recording, out, prefix, settings = job
     out = Path(out)
     series = trial_series(loaded, robot, Path(recording), settings)
     files = 0
@@ -137,7 +127,8 @@ def export_session(store, session_text: str, out: Path, *, settings: AnalysisSet
                    workers: int | None = None, progress: Callable[[int, int], None] | None = None) -> Export:
     """Write the dataset of a session (module docstring) into `out`; returns what was written.
 
-    Runs are written in parallel processes (`workers`, default: the usable cores).
+    Runs are written in the pipeline's parallel processes (`analysis.pipeline.map_recordings`; `workers`,
+    default: the usable cores).
     """
     try:
         session = load_session(store, session_text)
@@ -185,27 +176,13 @@ def export_session(store, session_text: str, out: Path, *, settings: AnalysisSet
         cond = condition_of[round(trial.ratio, 6)]
         run = run_counter[cond] = run_counter.get(cond, 0) + 1
         prefix = f"cond_{cond}_run_{run}"
-        jobs.append((str(loaded.path), str(trial.bag_path), str(out), prefix, settings))
+        jobs.append((str(trial.bag_path), str(out), prefix, settings))
         if run == 1:
             _yaml(out / f"condition_{cond}.yaml", condition_doc(trial, config.leg_length, config.protocol.distance),
                   flow=False)
             files += 1
         runs.append(ExportedRun(cond, run, trial.trial_id, trial.ratio, trial.outcome, ref / prefix))
-    workers = min(workers or len(os.sched_getaffinity(0)), len(jobs))
-    if workers <= 1:
-        counts = []
-        for done, job in enumerate(jobs, start=1):
-            counts.append(export_run(job))
-            if progress:
-                progress(done, len(jobs))
-    else:
-        with ProcessPoolExecutor(max_workers=workers) as pool:
-            counts = []
-            for done, count in enumerate(pool.map(export_run, jobs), start=1):
-                counts.append(count)
-                if progress:
-                    progress(done, len(jobs))
-    files += sum(counts)
+    files += sum(map_recordings(export_run, jobs, str(loaded.path), workers=workers, progress=progress))
 
     version, tipping = None, {}
     run_row = latest_run(store.analysis_runs(session.id))
