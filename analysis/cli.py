@@ -23,6 +23,7 @@ from analysis.names import TABLE2_KEYS, TABLE2_LABELS, paper_unit
 from analysis.outcomes import STATED
 from analysis.progress import Progress
 
+HELP = "analyse recordings (bags or EUROBENCH CSV folders) with the I3SA indicators"
 MAX_RATE_HZ = 10_000.0
 MAX_THRESHOLD_N = 10_000.0
 
@@ -55,12 +56,16 @@ def _workers(text: str) -> int:
     return value
 
 
-def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
-    """Register the `analyze` subcommand."""
-    parser = sub.add_parser("analyze", help="analyse recordings (bags or EUROBENCH CSV folders) with the I3SA indicators",
-                            description=__doc__.split("\n\n")[1] if __doc__ else None)
-    parser.add_argument("paths", nargs="+", metavar="PATH", help="rosbag2 directory, .mcap/.db3/.bag file or CSV trial folder")
-    parser.add_argument("--robot", required=True, metavar="CONFIG", help="robot config name or YAML path")
+def description() -> str:
+    """The command's description: the second paragraph of this module's docstring."""
+    return __doc__.split("\n\n")[1] if __doc__ else ""
+
+
+def add_arguments(parser: argparse.ArgumentParser, *, required: bool = True) -> None:
+    """The arguments of `analyze` (PATH... and --robot optional when not `required`: another mode exists)."""
+    parser.add_argument("paths", nargs="+" if required else "*", metavar="PATH",
+                        help="rosbag2 directory, .mcap/.db3/.bag file or CSV trial folder")
+    parser.add_argument("--robot", required=required, metavar="CONFIG", help="robot config name or YAML path")
     parser.add_argument("--model", metavar="FILE", help="model file (URDF or RBDL Lua) overriding the config's")
     parser.add_argument("--json", action="store_true", help="print one JSON object with `trials` and `levels`")
     parser.add_argument("--out", metavar="DIR", help="write EUROBENCH PI YAML files and curves CSV here")
@@ -81,6 +86,12 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
                         help=f"state a recording's outcome ({'|'.join(STATED)}); overrides the recording's own; "
                              "repeat for several")
     parser.add_argument("--workers", type=_workers, help="parallel processes (default: all usable cores)")
+
+
+def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
+    """Register the `analyze` subcommand."""
+    parser = sub.add_parser("analyze", help=HELP, description=description())
+    add_arguments(parser)
     parser.set_defaults(func=run)
     return parser
 

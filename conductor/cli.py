@@ -23,8 +23,7 @@ COMMANDS = (
     "conductor.commands.rank",
     "conductor.commands.report",
     "conductor.commands.export",
-    "analysis.cli",
-    "conductor.commands.analyze_session",
+    "conductor.commands.analyze",
 )
 
 

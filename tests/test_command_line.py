@@ -105,3 +105,18 @@ def test_db_current_of_an_unreachable_database_is_one_message(tmp_path: Path):
     assert result.stderr.startswith("i3sa db current: cannot reach the database server at 127.0.0.1:1")
     assert "I3SA_DATABASE_URL" in result.stderr and result.stderr.count("\n") == 1
     assert "Traceback" not in result.stderr
+
+
+def test_analyze_is_one_command_with_session_an_ordinary_option(capsys):
+    from conductor.cli import build_parser
+
+    parser = build_parser()
+    paths = parser.parse_args(["analyze", "a.mcap", "b.mcap", "--robot", "reemc", "--json"])
+    session = parser.parse_args(["analyze", "--session", "latest", "--nice", "10"])
+    assert (paths.paths, paths.robot, paths.session) == (["a.mcap", "b.mcap"], "reemc", None)
+    assert (session.paths, session.robot, session.session, session.nice) == ([], None, "latest", 10)
+    assert paths.func is session.func
+    with pytest.raises(SystemExit):
+        parser.parse_args(["analyze", "--help"])
+    text = capsys.readouterr().out
+    assert "--session ID" in text and "--outcome PATH=OUTCOME" in text and "With `--session ID`" in text

@@ -1,7 +1,8 @@
-"""`i3sa analyze --session ID`: analyse a stored session's recordings and keep the results in the database.
+"""`i3sa analyze`: analyse recordings (`analysis.cli`), or with `--session ID` a stored session into the database.
 
-Registered after `analysis.cli`: it adds `--session` to that `analyze` command (whose PATH arguments then become
-optional) and handles it, so that `analysis` itself never imports the conductor; alone it is the whole command.
+One command: `analysis.cli.add_arguments` gives it the recordings' arguments (PATH... and --robot optional here,
+since `--session` needs neither) and this module adds `--session` and `--nice`, so that `analysis` itself never
+imports the conductor.
 """
 
 from __future__ import annotations
@@ -10,45 +11,42 @@ import argparse
 import os
 import sys
 
+from analysis import cli as recordings
 from conductor.results.analysis_service import AnalysisError, analyze_session
 from conductor.results.queries import find_session_id
 from conductor.results.session_analysis import stored_trials
 from db.errors import DatabaseUnavailable
 from db.store import Store
 
+SESSION_MODE = ("With `--session ID` it analyses a stored session's recordings instead, each with the level and "
+                "outcome the database states, and keeps per-trial and per-level results in the database under the "
+                "analysis version (PATH... and the options other than --nice do not apply then).")
 
-def add_parser(sub: argparse._SubParsersAction) -> None:
-    """Add `--session` to `analyze` (or register `analyze` when analysis.cli is absent)."""
-    parser = sub.choices.get("analyze")
-    other = None
-    if parser is None:
-        parser = sub.add_parser("analyze", help="analyse a stored session and keep the results in the database",
-                                description="Analyse a stored session's recordings and store per-trial and "
-                                "per-level results with the analysis version.")
-    else:
-        other = parser.get_default("func")
-        for action in parser._actions:  # PATH... and --robot are not needed with --session
-            if action.required and action.dest not in ("help",):
-                action.required = False
-            if action.nargs == "+" and not action.option_strings:
-                action.nargs = "*"
+
+def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
+    """Register the `analyze` subcommand."""
+    parser = sub.add_parser("analyze", help=recordings.HELP, description=f"{recordings.description()} {SESSION_MODE}")
+    recordings.add_arguments(parser, required=False)
     parser.add_argument("--session", metavar="ID",
                         help="analyse this stored session (id, unique prefix or `latest`) into the database")
     parser.add_argument("--nice", type=int, default=0, metavar="N",
                         help="with --session: lower this process' CPU priority by N (background analyses use 10)")
-    parser.set_defaults(func=lambda args: run(args, other))
+    parser.set_defaults(func=run)
+    return parser
 
 
-def run(args: argparse.Namespace, other=None) -> int:
-    """Analyse a stored session, or hand PATH... over to analysis.cli's `analyze`."""
-    if not getattr(args, "session", None):
-        if other is None:
-            print("i3sa analyze: give --session ID", file=sys.stderr)
-            return 2
-        if not getattr(args, "paths", None) or not getattr(args, "robot", None):
+def run(args: argparse.Namespace) -> int:
+    """Analyse a stored session (`--session`), else the recordings PATH... (`analysis.cli.run`)."""
+    if not args.session:
+        if not args.paths or not args.robot:
             print("i3sa analyze: give PATH... and --robot CONFIG, or --session ID", file=sys.stderr)
             return 2
-        return other(args)
+        return recordings.run(args)
+    return run_session(args)
+
+
+def run_session(args: argparse.Namespace) -> int:
+    """Analyse the stored session `args.session` into the database; exit status 2 when it cannot be."""
     if args.nice > 0:
         os.nice(args.nice)
     try:
