@@ -40,7 +40,7 @@ from analysis.outcomes import FALL, SOURCE_USER, SUCCESS, DetectedOutcome, State
 from analysis.preprocess import imu_mounting, preprocess, reference_lambda
 from analysis.recording_checks import contact_problems, overlaps
 from analysis.results import FallCycle, FallSegment, LevelResult, TrialResult, level_key
-from analysis.sources import is_csv_folder, read_source
+from analysis.sources import read_source
 from analysis.sources.bag import BagTopics
 from analysis.trial_data import TrialData
 from analysis.trial_facts import TrialFacts, recording_facts
@@ -172,8 +172,12 @@ class PreparedTrial:
     raw: TrialData
     full: TrialData
     events: ContactEvents
-    csv: bool
     warnings: tuple[str, ...] = ()
+
+    @property
+    def csv(self) -> bool:
+        """Whether the recording is an EUROBENCH CSV folder (its wrenches world-aligned at the soles)."""
+        return self.raw.meta.get("format") == "eurobench_csv"
 
 
 def prepare_trial(source: str | Path | TrialData, robot_config, model: RobotModel,
@@ -181,9 +185,8 @@ def prepare_trial(source: str | Path | TrialData, robot_config, model: RobotMode
     """Read one recording (path or `TrialData`), detect its contacts and preprocess it (no torques)."""
     config = robot_config.config
     if isinstance(source, TrialData):
-        trial, csv = source, source.meta.get("format") == "eurobench_csv"
+        trial = source
     else:
-        csv = is_csv_folder(source)
         trial = read_source(source, model.joint_names, BagTopics.from_config(config, extras=False), settings.rate)
     if settings.derive_velocities:
         trial = dataclasses.replace(trial, v=None, a=None)
@@ -196,7 +199,7 @@ def prepare_trial(source: str | Path | TrialData, robot_config, model: RobotMode
     if trial.imu is not None and not trial.has_base_pose:
         mounting = imu_mounting(model, config.topics.imu.frame, config.model.base_frame)
     full = preprocess(model, trial, events.left, events.right, torques=False, imu_mounting=mounting)
-    return PreparedTrial(trial, full, events, csv, (*trial.warnings, *contact_notes))
+    return PreparedTrial(trial, full, events, (*trial.warnings, *contact_notes))
 
 
 def analyze_trial(source: str | Path | TrialData, robot_config, model: RobotModel,
