@@ -16,7 +16,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from analysis import aggregate as agg
-from analysis.cycles import SAMPLES, PhaseLayout, layout_of, nominal_layout, normalise_fall
+from analysis.cycles import SAMPLES, PhaseLayout, fall_knots, layout_of, nominal_layout, normalise_fall
 from analysis.names import CURVE_NAMES
 from analysis.outcomes import FALL, SUCCESS
 from analysis.results import FallCycle, LevelResult, TrialResult, level_key
@@ -34,10 +34,11 @@ def fall_cycle(result: TrialResult, layout: PhaseLayout) -> FallCycle | None:
     segment = result.fall_segment
     if segment is None:
         return None
-    curves, s = {}, np.zeros(0)
+    _, knots = fall_knots(segment.window, layout)
+    curves, s = {}, knots[-1:]
     for name, values in segment.series.items():
         s, curves[name] = normalise_fall(segment.t, values, segment.window, layout)
-    return FallCycle(result.source, segment.window.tipping_time, float(s[0]), float(s[-1]), s, curves,
+    return FallCycle(result.source, segment.window.tipping_time, float(s[0]), float(knots[-1]), s, curves,
                      dict(segment.table2), segment.table2_window, layout.source)
 
 
