@@ -16,20 +16,12 @@ from collections.abc import Sequence
 import numpy as np
 
 from analysis import aggregate as agg
-from analysis.cycles import SAMPLES, PhaseLayout, layout_of, nominal_layout, normalise_fall
+from analysis.cycles import SAMPLES, PhaseLayout, fall_knots, layout_of, nominal_layout, normalise_fall
 from analysis.names import CURVE_NAMES
 from analysis.outcomes import FALL, SUCCESS
 from analysis.results import FallCycle, LevelResult, TrialResult, level_key
 
 DEFAULT_STEP_TIME = 1.0  # s, for the nominal layout of a recording that does not say its step time
-
-
-def _step_time(result: TrialResult) -> float:
-    try:
-        value = float(result.meta.get("step_time", DEFAULT_STEP_TIME))
-    except ValueError:
-        return DEFAULT_STEP_TIME
-    return value if np.isfinite(value) and value > 0 else DEFAULT_STEP_TIME
 
 
 def success_layout(results: Sequence[TrialResult]) -> PhaseLayout | None:
@@ -42,10 +34,11 @@ def fall_cycle(result: TrialResult, layout: PhaseLayout) -> FallCycle | None:
     segment = result.fall_segment
     if segment is None:
         return None
-    curves, s = {}, np.zeros(0)
+    _, knots = fall_knots(segment.window, layout)
+    curves, s = {}, knots[-1:]
     for name, values in segment.series.items():
         s, curves[name] = normalise_fall(segment.t, values, segment.window, layout)
-    return FallCycle(result.source, segment.window.tipping_time, float(s[0]), float(s[-1]), s, curves,
+    return FallCycle(result.source, segment.window.tipping_time, float(s[0]), float(knots[-1]), s, curves,
                      dict(segment.table2), segment.table2_window, layout.source)
 
 
@@ -61,7 +54,7 @@ def analyze_level(results: Sequence[TrialResult], fallback: PhaseLayout | None =
     cycle = None
     if fall is not None:
         frame = (layout or fallback or layout_of(list(fall.phase_times), "the fall trial's own cycles")
-                 or nominal_layout(_step_time(fall)))
+                 or nominal_layout(fall.facts.step_time or DEFAULT_STEP_TIME))
         cycle = fall_cycle(fall, frame)
     warnings = [f"{r.source}: {w}" for r in results for w in r.warnings]
     if fall is not None and cycle is None:

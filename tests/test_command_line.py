@@ -157,3 +157,18 @@ def test_every_error_class_outside_sim_is_sorted_as_user_facing_or_internal():
                for path in (root / package).rglob("*.py") for node in ast.walk(ast.parse(path.read_text()))
                if isinstance(node, ast.ClassDef) and node.name.endswith(("Error", "Refused", "Unavailable"))}
     assert sorted(defined) == sorted(USER_FACING + INTERNAL)
+
+
+def test_analyze_is_one_command_with_session_an_ordinary_option(capsys):
+    from conductor.cli import build_parser
+
+    parser = build_parser()
+    paths = parser.parse_args(["analyze", "a.mcap", "b.mcap", "--robot", "reemc", "--json"])
+    session = parser.parse_args(["analyze", "--session", "latest", "--nice", "10"])
+    assert (paths.paths, paths.robot, paths.session) == (["a.mcap", "b.mcap"], "reemc", None)
+    assert (session.paths, session.robot, session.session, session.nice) == ([], None, "latest", 10)
+    assert paths.func is session.func
+    with pytest.raises(SystemExit):
+        parser.parse_args(["analyze", "--help"])
+    text = capsys.readouterr().out
+    assert "--session ID" in text and "--outcome PATH=OUTCOME" in text and "With `--session ID`" in text
