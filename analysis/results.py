@@ -14,6 +14,7 @@ from analysis import aggregate as agg
 from analysis.cycles import FallWindow, PhaseLayout
 from analysis.gait_events import GaitEvents
 from analysis.outcomes import SOURCE_DETECTED
+from analysis.ratios import ratio_key
 
 
 @dataclass(frozen=True)
@@ -103,5 +104,5 @@ class LevelResult:
 
 
 def level_key(result: TrialResult) -> float | None:
-    """Results of one level share a key: the ratio rounded to 1e-6 (None for sources without a ratio)."""
-    return None if result.ratio is None else round(result.ratio, 6)
+    """Results of one level share a key: `ratio_key` of the ratio (None for sources without a ratio)."""
+    return None if result.ratio is None else ratio_key(result.ratio)

@@ -9,19 +9,18 @@ from __future__ import annotations
 
 import json
 import logging
-import math
 from collections.abc import Collection, Iterable, Sequence
 from dataclasses import dataclass, fields, is_dataclass
 from datetime import datetime, timezone
 from typing import Any
 
+from analysis.ratios import same_ratio
 from conductor.results.session_analysis import latest_run, stored_levels
 from db.models import AnalysisRun, Event, Session, Trial
 from db.store import Store
 
 log = logging.getLogger("i3sa.queries")
 
-RATIO_TOLERANCE = 1e-6
 OUTCOMES = ("success", "fall", "invalid", "interrupted", "aborted")
 
 
@@ -144,11 +143,6 @@ def iso(value: datetime | None) -> str | None:
     if value is None:
         return None
     return (value if value.tzinfo is not None else value.replace(tzinfo=timezone.utc)).isoformat()
-
-
-def same_ratio(a: float, b: float) -> bool:
-    """Ratios are floats computed by the protocol; compare them with a tolerance."""
-    return math.isclose(a, b, abs_tol=RATIO_TOLERANCE)
 
 
 def parse_ratio(text: str) -> float:

@@ -16,7 +16,7 @@ import json
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 
-from conductor.results.queries import same_ratio
+from analysis.ratios import same_ratio
 from conductor.results.result_keys import MARGIN_KEYS, SCOPE_LEVEL
 from conductor.results.session_analysis import latest_run
 from db.models import AnalysisRun, Session

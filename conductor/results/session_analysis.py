@@ -13,6 +13,7 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 
 from analysis.names import TABLE2_KEYS
+from analysis.ratios import same_ratio
 from conductor.results.result_keys import CURVES_KEY, CYCLES_KEY, FALL_CURVES_KEY, RUN_OK, SCOPE_LEVEL, SCOPE_TRIAL, version_key
 
 Curve = tuple[float, ...]
@@ -174,7 +175,7 @@ def stored_levels(results: Iterable) -> list[LevelAnalysis]:
     for row in results:
         if row.scope != SCOPE_LEVEL or row.ratio is None:
             continue
-        key = next((r for r in by_ratio if math.isclose(r, row.ratio, abs_tol=1e-6)), row.ratio)
+        key = next((r for r in by_ratio if same_ratio(r, row.ratio)), row.ratio)
         by_ratio.setdefault(key, {})[row.key] = row
     levels = []
     for ratio in sorted(by_ratio):

@@ -33,6 +33,7 @@ from analysis.names import TABLE2_KEYS
 from analysis.number_format import tidy
 from analysis.pi_export import level_pi, trial_pi_values, write_pi
 from analysis.pipeline import AnalysisSettings, load_model
+from analysis.ratios import ratio_key
 from conductor.results.analysis_service import robot_config_ref, trial_inputs
 from conductor.results.eurobench.csv_files import eurobench_tables, reference_tables
 from conductor.results.eurobench.lua_writer import lua_model_text
@@ -176,13 +177,13 @@ def export_session(store, session_text: str, out: Path, *, settings: AnalysisSet
                                                    f"robot_info{Path(loaded.model_path).suffix}"))
     files += 3
 
-    ratios = sorted({round(t.ratio, 6) for t in trials})
+    ratios = sorted({ratio_key(t.ratio) for t in trials})
     condition_of = {r: i + 1 for i, r in enumerate(ratios)}
     runs: list[ExportedRun] = []
     run_counter: dict[int, int] = {}
     jobs = []
     for trial in trials:
-        cond = condition_of[round(trial.ratio, 6)]
+        cond = condition_of[ratio_key(trial.ratio)]
         run = run_counter[cond] = run_counter.get(cond, 0) + 1
         prefix = f"cond_{cond}_run_{run}"
         jobs.append((str(loaded.path), str(trial.bag_path), str(out), prefix, settings))
@@ -242,7 +243,7 @@ def _write_pis(out: Path, runs: list[ExportedRun], results, condition_of: dict[f
                 write_pi(out / "pi" / f"cond_{r.condition}_run_{r.run}" / f"{key}.yaml", doc)
                 count += 1
     for level in levels:
-        cond = condition_of.get(round(level.ratio, 6))
+        cond = condition_of.get(ratio_key(level.ratio))
         if cond is None or not level.cycles:
             continue
         for key, (mean, sd) in level.table2.items():

@@ -11,6 +11,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from analysis.names import TABLE2_KEYS, paper_unit
+from analysis.ratios import ratio_key
 from conductor.results.result_keys import CYCLES_KEY, RUN_FAILED, SCOPE_LEVEL
 from db.store import Store
 
@@ -76,8 +77,8 @@ def table2_rows(store: Store, session_id: str) -> tuple[Table2Row, ...]:
     sds: dict[float, dict[str, float | None]] = {}
     for res in run.results:
         if res.scope == SCOPE_LEVEL and res.ratio is not None and res.key in (*TABLE2_KEYS, CYCLES_KEY):
-            by_ratio.setdefault(round(res.ratio, 6), {})[res.key] = res.value
-            sds.setdefault(round(res.ratio, 6), {})[res.key] = stored_sd(res.data)
+            by_ratio.setdefault(ratio_key(res.ratio), {})[res.key] = res.value
+            sds.setdefault(ratio_key(res.ratio), {})[res.key] = stored_sd(res.data)
     return tuple(
         Table2Row(round(ratio * 100), scaled(figures), None if figures.get(CYCLES_KEY) is None
                   else int(figures[CYCLES_KEY]), scaled(sds[ratio]))

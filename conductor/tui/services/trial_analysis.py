@@ -6,6 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from analysis.names import TABLE2_KEYS
+from analysis.ratios import ratio_key
 from conductor.results.result_keys import SCOPE_LEVEL, SCOPE_TRIAL
 from conductor.tui.services.analysis_job import TO_DISPLAY
 from db.store import Store
@@ -40,11 +41,11 @@ def trial_figures(store: Store, session_id: str, trial_id: int) -> TrialFigures 
     if not mine:
         return None
     ratio = mine[0].ratio
-    levels = sorted({round(r.ratio, 6) for r in results if r.scope == SCOPE_LEVEL and r.ratio is not None})
-    below = [x for x in levels if x < round(ratio, 6)]
+    levels = sorted({ratio_key(r.ratio) for r in results if r.scope == SCOPE_LEVEL and r.ratio is not None})
+    below = [x for x in levels if x < ratio_key(ratio)]
     previous = below[-1] if below else None
-    at = lambda x: lambda r: r.scope == SCOPE_LEVEL and r.ratio is not None and round(r.ratio, 6) == x  # noqa: E731
+    at = lambda x: lambda r: r.scope == SCOPE_LEVEL and r.ratio is not None and ratio_key(r.ratio) == x  # noqa: E731
     return TrialFigures(
-        trial_id, round(ratio * 100), _values(mine, lambda r: True), _values(results, at(round(ratio, 6))),
+        trial_id, round(ratio * 100), _values(mine, lambda r: True), _values(results, at(ratio_key(ratio))),
         None if previous is None else round(previous * 100), () if previous is None else _values(results, at(previous)),
     )
