@@ -11,11 +11,10 @@ resampled ones, which can miss a peak) of the right swing plus the double suppor
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 from scipy.special import stdtrit
 
+from analysis.band import Band
 from analysis.cycles import SAMPLES, Cycle
 from analysis.names import TABLE2_KEYS
 
@@ -54,17 +53,6 @@ def table2_figures(series: dict[str, np.ndarray], w: slice) -> dict[str, float]:
     }
 
 
-@dataclass(frozen=True)
-class Band:
-    """Pointwise statistics over cycles at the 101 normalised times: mean, SD, 95 % CI of the mean, cycle count."""
-
-    mean: np.ndarray
-    sd: np.ndarray
-    low: np.ndarray
-    high: np.ndarray
-    n: np.ndarray
-
-
 def band(curves: np.ndarray, level: float = 0.95) -> Band:
     """(n_cycles, 101) curves -> `Band`; NaN samples are left out pointwise; fewer than 2 cycles give NaN SD/band."""
     curves = np.asarray(curves, dtype=float).reshape(-1, SAMPLES)
@@ -76,7 +64,7 @@ def band(curves: np.ndarray, level: float = 0.95) -> Band:
         sd = np.where(n > 1, np.sqrt(np.sum(dev**2, axis=0) / np.maximum(n - 1, 1)), np.nan)
         tq = np.where(n > 1, stdtrit(np.maximum(n - 1, 1), 0.5 + level / 2), np.nan)
         half = tq * sd / np.sqrt(np.maximum(n, 1))
-    return Band(mean, sd, mean - half, mean + half, n)
+    return Band(mean, mean - half, mean + half, sd, n)
 
 
 def summarise_table2(rows: list[dict[str, float]]) -> dict[str, dict[str, float]]:

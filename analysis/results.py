@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from analysis import aggregate as agg
+from analysis.band import Band
 from analysis.cycles import FallWindow, PhaseLayout
 from analysis.gait_events import GaitEvents
 from analysis.outcomes import SOURCE_DETECTED
@@ -94,7 +94,7 @@ class LevelResult:
     trials: tuple[str, ...]
     cycles: int
     table2: dict[str, dict[str, float]]
-    bands: dict[str, agg.Band]
+    bands: dict[str, Band]
     double_support: tuple[tuple[float, float], ...]
     fall: TrialResult | None = None
     fall_cycle: FallCycle | None = None

@@ -76,7 +76,7 @@ def test_results_are_stored_per_trial_and_level_and_read_back(recorded):
     assert first.cycles == 9 and first.step_length == pytest.approx(0.1)
     assert first.table2["min_d_bc"][0] == pytest.approx(0.03)
     assert first.table2["min_d_bc"][1] == pytest.approx(0.0086603, rel=1e-4)  # SD ddof=1 of 3 x (0.02, 0.03, 0.04)
-    assert first.curves["d_bc"].hi[100] == pytest.approx(0.02 + 1.0 + 0.01) and first.double_support == ((0.4, 0.5), (0.9, 1.0))
+    assert first.curves["d_bc"].high[100] == pytest.approx(0.02 + 1.0 + 0.01) and first.double_support == ((0.4, 0.5), (0.9, 1.0))
     assert first.fall is None and levels[1].fall.tipping == pytest.approx(0.6)
     assert levels[1].fall.trial_id == trials[-1].trial_id
 

@@ -129,8 +129,8 @@ def test_fall_values_past_the_tipping_fraction_are_not_drawn():
 
 
 def band_range(levels, name: str, scale: float) -> tuple[float, float]:
-    lo = min(np.nanmin(np.asarray(lv.curves[name].lo)) for lv in levels) * scale
-    hi = max(np.nanmax(np.asarray(lv.curves[name].hi)) for lv in levels) * scale
+    lo = min(np.nanmin(np.asarray(lv.curves[name].low)) for lv in levels) * scale
+    hi = max(np.nanmax(np.asarray(lv.curves[name].high)) for lv in levels) * scale
     return lo, hi
 
 

@@ -12,6 +12,7 @@ import math
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 
+from analysis.band import Band
 from analysis.names import TABLE2_KEYS
 from analysis.ratios import same_ratio
 from conductor.results.result_keys import CURVES_KEY, CYCLES_KEY, FALL_CURVES_KEY, RUN_OK, SCOPE_LEVEL, SCOPE_TRIAL, version_key
@@ -35,15 +36,6 @@ class TrialAnalysis:
     gait_events: Mapping[str, Sequence[float]] = field(default_factory=dict)
     detected_outcome: str = ""
     warnings: tuple[str, ...] = ()
-
-
-@dataclass(frozen=True)
-class Band:
-    """A normalised gait-cycle curve (101 samples over s = 0..1): the mean and its 95 % band."""
-
-    mean: Curve
-    lo: Curve
-    hi: Curve
 
 
 @dataclass(frozen=True)
@@ -140,7 +132,7 @@ def result_rows(analysis: SessionAnalysis) -> list[dict]:
         if level.curves:
             rows.append({"scope": SCOPE_LEVEL, "ratio": level.ratio, "key": CURVES_KEY, "data": {
                 "double_support": [list(w) for w in level.double_support],
-                "indicators": {name: {"mean": list(b.mean), "lo": list(b.lo), "hi": list(b.hi)}
+                "indicators": {name: {"mean": list(b.mean), "lo": list(b.low), "hi": list(b.high)}
                                for name, b in level.curves.items()},
             }})
         if level.fall is not None:

@@ -201,7 +201,7 @@ def _panel(ax: Axes, indicator: Indicator, name: str, levels: Sequence[LevelAnal
         band = lv.curves.get(name)
         if band is None:
             continue
-        lo, mean, hi = (np.asarray(v, dtype=float) * indicator.scale for v in (band.lo, band.mean, band.hi))
+        lo, mean, hi = (np.asarray(v, dtype=float) * indicator.scale for v in (band.low, band.mean, band.high))
         bands += [lo, hi]
         patch = ax.fill_between(S, lo, hi, color=colour, alpha=0.25, linewidth=0)
         for edge in (lo, hi):  # thin edges keep a narrow band visible
