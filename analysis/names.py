@@ -24,3 +24,8 @@ PAPER_UNITS = {"m": ("cm", 100.0, 2), "m/s": ("cm/s", 100.0, 2), "1/s": ("1/s", 
 def paper_unit(key: str) -> tuple[str, float, int]:
     """How the paper prints Table II figure `key`: (unit, scale from SI, decimals)."""
     return PAPER_UNITS[TABLE2_UNITS[key]]
+
+
+def in_paper_units(key: str, value: float | None) -> float | None:
+    """An SI value of Table II figure `key` on the paper's scale (None stays None)."""
+    return None if value is None else value * paper_unit(key)[1]

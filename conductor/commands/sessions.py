@@ -6,7 +6,7 @@ import argparse
 import json
 import sys
 
-from analysis.names import TABLE2_KEYS, TABLE2_LABELS, paper_unit
+from analysis.names import TABLE2_KEYS, TABLE2_LABELS, in_paper_units, paper_unit
 from conductor.results import queries
 from conductor.commands import SESSION_HELP
 from db.store import Store
@@ -107,8 +107,8 @@ def run_show(args: argparse.Namespace) -> int:
         for row in detail.table2:
             cells = []
             for key in TABLE2_KEYS:
-                value, (_unit, scale, digits) = row.mean.get(key), paper_unit(key)
-                cells.append("-" if value is None else f"{value * scale:.{digits}f}")
+                value = in_paper_units(key, row.mean.get(key))
+                cells.append("-" if value is None else f"{value:.{paper_unit(key)[2]}f}")
             print(f"{row.ratio * 100:>5.0f}  {row.cycles:>6}  " + "  ".join(f"{c:>{w}}" for c, w in zip(cells, widths)))
     print(f"\n{detail.events} events; analysis runs: "
           + (", ".join(f"#{r.id} v{r.version} {r.status} ({r.results} results)" for r in detail.analysis_runs) or "none"))

@@ -25,7 +25,7 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 from matplotlib.text import Text
 
-from analysis.names import LABELS
+from analysis.names import LABELS, PAPER_UNITS
 from conductor.results.reports import conventions
 from conductor.results.reports.numbers import on_scale, step_cm
 from conductor.results.session_analysis import FallCurve, LevelAnalysis
@@ -52,23 +52,29 @@ class Indicator:
     note: str = ""
 
 
+def _paper(si_unit: str) -> tuple[str, float]:
+    """The unit and SI scale Table II prints quantities of `si_unit` in (`analysis.names.PAPER_UNITS`)."""
+    unit, scale, _digits = PAPER_UNITS[si_unit]
+    return unit, scale
+
+
 INDICATORS = (
-    Indicator("d_bp", f"{LABELS['d_bp']}: CoP to base-of-support edge", ("d_bp",), "cm", 100.0,
+    Indicator("d_bp", f"{LABELS['d_bp']}: CoP to base-of-support edge", ("d_bp",), *_paper("m"),
               conventions.DISTANCE_NOTE),
-    Indicator("d_bf", f"{LABELS['d_bf']}: FPE to base-of-support edge", ("d_bf",), "cm", 100.0,
+    Indicator("d_bf", f"{LABELS['d_bf']}: FPE to base-of-support edge", ("d_bf",), *_paper("m"),
               conventions.DISTANCE_NOTE),
-    Indicator("d_bc", f"{LABELS['d_bc']}: capture point to base-of-support edge", ("d_bc",), "cm", 100.0,
+    Indicator("d_bc", f"{LABELS['d_bc']}: capture point to base-of-support edge", ("d_bc",), *_paper("m"),
               conventions.DISTANCE_NOTE),
-    Indicator("am_x", f"{LABELS['am_x']}: centroidal angular momentum / (m l²)", ("am_x",), "1/s", 1.0),
-    Indicator("am_y", f"{LABELS['am_y']}: centroidal angular momentum / (m l²)", ("am_y",), "1/s", 1.0),
-    Indicator("am_z", f"{LABELS['am_z']}: centroidal angular momentum / (m l²)", ("am_z",), "1/s", 1.0),
+    Indicator("am_x", f"{LABELS['am_x']}: centroidal angular momentum / (m l²)", ("am_x",), *_paper("1/s")),
+    Indicator("am_y", f"{LABELS['am_y']}: centroidal angular momentum / (m l²)", ("am_y",), *_paper("1/s")),
+    Indicator("am_z", f"{LABELS['am_z']}: centroidal angular momentum / (m l²)", ("am_z",), *_paper("1/s")),
     Indicator("foot_omega", "stance-foot angular velocity", ("foot_omega_x", "foot_omega_y"), "°/s", 180.0 / math.pi,
               conventions.FOOT_OMEGA_NOTE),
     Indicator("projection_error", "FPE projection error", ("fpe_projection_error",), "%", 100.0,
               conventions.PROJECTION_ERROR_NOTE),
     Indicator("orbital_energy", "LIPM orbital energy", ("orbital_energy_x", "orbital_energy_y"), "m²/s²", 1.0,
               conventions.ORBITAL_ENERGY_NOTE),
-    Indicator("dd_bf", LABELS["dd_bf"], ("dd_bf",), "cm/s", 100.0, conventions.dd_bf_note()),
+    Indicator("dd_bf", LABELS["dd_bf"], ("dd_bf",), *_paper("m/s"), conventions.dd_bf_note()),
 )
 PANEL_LABELS = {"foot_omega_x": "about x", "foot_omega_y": "about y", "orbital_energy_x": "sagittal (x)",
                 "orbital_energy_y": "lateral (y)"}

@@ -13,18 +13,19 @@ import io
 import math
 from collections.abc import Sequence
 
-from analysis.names import TABLE2_KEYS, TABLE2_LABELS, paper_unit
+from analysis.names import TABLE2_KEYS, TABLE2_LABELS, in_paper_units, paper_unit
 from conductor.results.queries import LevelRow
 from conductor.results.reports.conventions import DISTANCE_NOTE, dd_bf_note
 from conductor.results.reports.numbers import fixed, mean_sd, step_cm
 from conductor.results.session_analysis import LevelAnalysis
 
 
-def _cell(mean: float | None, sd: float | None, scale: float, digits: int) -> str:
-    """`mean ± SD` in display units (SD to two significant figures), `mean` alone without an SD, `-` without a mean."""
+def _cell(key: str, mean: float | None, sd: float | None) -> str:
+    """`mean ± SD` of figure `key` in the paper's units and decimals (SD to two significant figures), `mean` alone
+    without an SD, `-` without a mean."""
     if mean is None or not math.isfinite(mean):
         return "-"
-    return mean_sd(mean * scale, None if sd is None else sd * scale, digits)
+    return mean_sd(in_paper_units(key, mean), in_paper_units(key, sd), paper_unit(key)[2])
 
 
 def _si(value: float | None) -> str:
@@ -67,9 +68,8 @@ def _has_fall_entry(lv: LevelAnalysis) -> bool:
 def _md_cells(figures) -> list[str]:
     cells = []
     for key in TABLE2_KEYS:
-        _unit, scale, digits = paper_unit(key)
         mean, sd = figures.get(key, (None, None))
-        cells.append(_cell(mean, sd, scale, digits))
+        cells.append(_cell(key, mean, sd))
     return cells
 
 

@@ -10,13 +10,10 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from analysis.names import TABLE2_KEYS, paper_unit
+from analysis.names import TABLE2_KEYS, in_paper_units
 from analysis.ratios import ratio_key
 from conductor.results.result_keys import CYCLES_KEY, RUN_FAILED, SCOPE_LEVEL
 from db.store import Store
-
-TO_DISPLAY = tuple(paper_unit(key)[1] for key in TABLE2_KEYS)
-"""Table II prints distances in cm, speeds in cm/s and normalised momenta in 1/s; the store holds SI."""
 
 POLL_S = 0.2
 
@@ -88,7 +85,7 @@ def table2_rows(store: Store, session_id: str) -> tuple[Table2Row, ...]:
 
 def scaled(figures: dict[str, float | None]) -> tuple[float | None, ...]:
     """The Table II figures in display units, in TABLE2_KEYS order (None where missing)."""
-    return tuple(None if figures.get(k) is None else figures[k] * f for k, f in zip(TABLE2_KEYS, TO_DISPLAY))
+    return tuple(in_paper_units(k, figures.get(k)) for k in TABLE2_KEYS)
 
 
 def stored_sd(data: str | None) -> float | None:

@@ -5,10 +5,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from analysis.names import TABLE2_KEYS
+from analysis.names import TABLE2_KEYS, in_paper_units
 from analysis.ratios import ratio_key
 from conductor.results.result_keys import SCOPE_LEVEL, SCOPE_TRIAL
-from conductor.tui.services.analysis_job import TO_DISPLAY
 from db.store import Store
 
 
@@ -26,7 +25,7 @@ class TrialFigures:
 
 def _values(rows, keep) -> tuple[float | None, ...]:
     found = {r.key: r.value for r in rows if keep(r)}
-    return tuple(None if found.get(k) is None else found[k] * f for k, f in zip(TABLE2_KEYS, TO_DISPLAY))
+    return tuple(in_paper_units(k, found.get(k)) for k in TABLE2_KEYS)
 
 
 def trial_figures(store: Store, session_id: str, trial_id: int) -> TrialFigures | None:
