@@ -17,3 +17,8 @@ def ratio_key(ratio: float) -> float:
 def same_ratio(a: float, b: float) -> bool:
     """Whether two ratios name the same level (their keys are equal)."""
     return ratio_key(a) == ratio_key(b)
+
+
+def percent(ratio: float | None) -> int | None:
+    """A ratio as a whole percentage of the leg length (None stays None)."""
+    return None if ratio is None else round(ratio * 100)

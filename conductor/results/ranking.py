@@ -12,13 +12,12 @@ and the TUI summary/results browser).
 
 from __future__ import annotations
 
-import json
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 
 from analysis.ratios import same_ratio
-from conductor.results.result_keys import MARGIN_KEYS, SCOPE_LEVEL
-from conductor.results.session_analysis import latest_run
+from conductor.results.result_keys import MARGIN_KEYS
+from conductor.results.session_analysis import latest_run, level_results, stored_data
 from db.models import AnalysisRun, Session
 
 
@@ -170,12 +169,10 @@ def successes_at_end(session: Session) -> int:
 def session_record(session: Session, runs: Iterable[AnalysisRun]) -> SessionRecord:
     """The ranking record of a session (loaded with its trials) from its analysis runs."""
     run = latest_run(runs)
-    margins = []
-    if run is not None:
-        for row in run.results:
-            if row.scope == SCOPE_LEVEL and row.key in MARGIN_KEYS and row.value is not None and row.ratio is not None:
-                n = int(json.loads(row.data or "{}").get("n", 1))
-                margins.append(LevelMargin(row.ratio, row.key, row.value, n))
+    levels = level_results(run.results) if run is not None else {}
+    margins = [LevelMargin(ratio, key, rows[key].value, int(stored_data(rows[key]).get("n", 1)))
+               for ratio, rows in levels.items() for key in MARGIN_KEYS
+               if key in rows and rows[key].value is not None]
     return SessionRecord(
         session_id=session.id, highest_ratio=session.highest_ratio, ended_ratio=session.ended_ratio,
         successes_at_end=successes_at_end(session), margins=tuple(margins),

@@ -2,7 +2,8 @@
 
 The analyzer (`conductor.results.analysis_service`) produces a `SessionAnalysis`; `result_rows()` turns it into the rows
 of `Store.add_results` (keys in `conductor.results.result_keys`), and `stored_levels()` / `stored_trials()` read them back
-for reports, ranking and the TUI results browser. Pure: no I/O.
+for reports, ranking and the TUI (the one reader of stored rows: `level_results()` / `trial_results()` group them,
+`stored_data()` / `stored_sd()` decode a row's JSON). Pure: no I/O.
 """
 
 from __future__ import annotations
@@ -11,10 +12,11 @@ import json
 import math
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 from analysis.band import Band
 from analysis.names import TABLE2_KEYS
-from analysis.ratios import same_ratio
+from analysis.ratios import ratio_key
 from conductor.results.result_keys import CURVES_KEY, CYCLES_KEY, FALL_CURVES_KEY, RUN_OK, SCOPE_LEVEL, SCOPE_TRIAL, version_key
 
 Curve = tuple[float, ...]
@@ -161,33 +163,54 @@ def _curve(values) -> Curve:
     return tuple(float("nan") if v is None else float(v) for v in values)
 
 
+def stored_data(row) -> dict:
+    """The JSON `data` of a stored result row (`AnalysisResult`), {} when it has none."""
+    return json.loads(row.data or "{}")
+
+
+def stored_sd(row) -> float | None:
+    """The SD a figure's row keeps in its data (`{"sd", "n", "per_cycle"}`), None without a readable one."""
+    try:
+        sd = stored_data(row).get("sd")
+    except (ValueError, AttributeError):
+        return None
+    return float(sd) if isinstance(sd, (int, float)) else None
+
+
+def level_results(results: Iterable) -> dict[float, dict[str, Any]]:
+    """One run's level rows by level in ascending ratio (each under the ratio first stored for it), then by key."""
+    by_key: dict[float, tuple[float, dict[str, Any]]] = {}
+    for row in results:
+        if row.scope == SCOPE_LEVEL and row.ratio is not None:
+            by_key.setdefault(ratio_key(row.ratio), (row.ratio, {}))[1][row.key] = row
+    return dict(sorted(by_key.values(), key=lambda item: item[0]))
+
+
+def trial_results(results: Iterable) -> dict[int, dict[str, Any]]:
+    """One run's trial rows by trial id in ascending order, then by key."""
+    by_trial: dict[int, dict[str, Any]] = {}
+    for row in results:
+        if row.scope == SCOPE_TRIAL and row.trial_id is not None:
+            by_trial.setdefault(row.trial_id, {})[row.key] = row
+    return dict(sorted(by_trial.items()))
+
+
 def stored_levels(results: Iterable) -> list[LevelAnalysis]:
     """The levels of one analysis run's result rows (`AnalysisResult`s), in ascending ratio."""
-    by_ratio: dict[float, dict[str, object]] = {}
-    for row in results:
-        if row.scope != SCOPE_LEVEL or row.ratio is None:
-            continue
-        key = next((r for r in by_ratio if same_ratio(r, row.ratio)), row.ratio)
-        by_ratio.setdefault(key, {})[row.key] = row
     levels = []
-    for ratio in sorted(by_ratio):
-        rows = by_ratio[ratio]
+    for ratio, rows in level_results(results).items():
         cyc = rows.get(CYCLES_KEY)
-        meta = json.loads(cyc.data or "{}") if cyc is not None else {}
-        table2 = {}
-        for key in TABLE2_KEYS:
-            if key in rows:
-                sd = json.loads(rows[key].data or "{}").get("sd")
-                table2[key] = (rows[key].value, sd)
+        meta = stored_data(cyc) if cyc is not None else {}
+        table2 = {key: (rows[key].value, stored_sd(rows[key])) for key in TABLE2_KEYS if key in rows}
         curves, ds, fall = {}, (), None
         if CURVES_KEY in rows:
-            doc = json.loads(rows[CURVES_KEY].data)
+            doc = stored_data(rows[CURVES_KEY])
             ds = tuple((float(a), float(b)) for a, b in doc.get("double_support", []))
             curves = {name: Band(_curve(b["mean"]), _curve(b["lo"]), _curve(b["hi"]))
                       for name, b in doc.get("indicators", {}).items()}
         if FALL_CURVES_KEY in rows:
             row = rows[FALL_CURVES_KEY]
-            doc = json.loads(row.data)
+            doc = stored_data(row)
             fall = FallCurve(row.trial_id, row.value, _curve(doc["s"]),
                              {k: _curve(v) for k, v in doc.get("indicators", {}).items()},
                              dict(doc.get("table2", {})), doc.get("tipping_time"), doc.get("table2_window", ""),
@@ -202,15 +225,10 @@ def stored_levels(results: Iterable) -> list[LevelAnalysis]:
 
 def stored_trials(results: Iterable) -> list[TrialAnalysis]:
     """The trials of one analysis run's result rows, in trial id order."""
-    by_trial: dict[int, dict[str, object]] = {}
-    for row in results:
-        if row.scope == SCOPE_TRIAL and row.trial_id is not None:
-            by_trial.setdefault(row.trial_id, {})[row.key] = row
     out = []
-    for trial_id in sorted(by_trial):
-        rows = by_trial[trial_id]
-        meta = json.loads(rows[CYCLES_KEY].data or "{}") if CYCLES_KEY in rows else {}
-        per_cycle = {k: tuple(float("nan") if v is None else v for v in json.loads(rows[k].data).get("per_cycle", []))
+    for trial_id, rows in trial_results(results).items():
+        meta = stored_data(rows[CYCLES_KEY]) if CYCLES_KEY in rows else {}
+        per_cycle = {k: tuple(float("nan") if v is None else v for v in stored_data(rows[k]).get("per_cycle", []))
                      for k in TABLE2_KEYS if k in rows}
         ratio = next(iter(rows.values())).ratio
         out.append(TrialAnalysis(trial_id, ratio, meta.get("outcome", ""), per_cycle, meta.get("tipping_time"),

@@ -11,7 +11,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from analysis.names import TABLE2_KEYS, in_paper_units
-from analysis.ratios import ratio_key
+from analysis.ratios import percent, ratio_key
 from conductor.results.result_keys import CYCLES_KEY, RUN_FAILED, SCOPE_LEVEL
 from db.store import Store
 
@@ -95,11 +95,6 @@ def stored_sd(data: str | None) -> float | None:
     except (ValueError, AttributeError):
         return None
     return float(sd) if isinstance(sd, (int, float)) else None
-
-
-def percent(ratio: float | None) -> int | None:
-    """A ratio as a whole percentage."""
-    return None if ratio is None else round(ratio * 100)
 
 
 def ranking_view(store: Store) -> RankingView:

@@ -3,11 +3,12 @@ analysis run of the session (the background analysis that starts as soon as a tr
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import Any
 
 from analysis.names import TABLE2_KEYS, in_paper_units
-from analysis.ratios import ratio_key
-from conductor.results.result_keys import SCOPE_LEVEL, SCOPE_TRIAL
+from analysis.ratios import percent, ratio_key, same_ratio
 from db.store import Store
 
 
@@ -23,28 +24,24 @@ class TrialFigures:
     previous: tuple[float | None, ...] = ()
 
 
-def _values(rows, keep) -> tuple[float | None, ...]:
-    found = {r.key: r.value for r in rows if keep(r)}
-    return tuple(in_paper_units(k, found.get(k)) for k in TABLE2_KEYS)
+def _values(rows: Mapping[str, Any]) -> tuple[float | None, ...]:
+    return tuple(in_paper_units(k, rows[k].value if k in rows else None) for k in TABLE2_KEYS)
 
 
 def trial_figures(store: Store, session_id: str, trial_id: int) -> TrialFigures | None:
     """The trial's figures, its level's and the previous level's means; None until an analysis has the trial."""
-    from conductor.results.session_analysis import latest_run
+    from conductor.results.session_analysis import latest_run, level_results, trial_results
 
     run = latest_run(store.analysis_runs(session_id))
     if run is None:
         return None
-    results = list(run.results)
-    mine = [r for r in results if r.scope == SCOPE_TRIAL and r.trial_id == trial_id and r.ratio is not None]
+    mine = {k: r for k, r in trial_results(run.results).get(trial_id, {}).items() if r.ratio is not None}
     if not mine:
         return None
-    ratio = mine[0].ratio
-    levels = sorted({ratio_key(r.ratio) for r in results if r.scope == SCOPE_LEVEL and r.ratio is not None})
-    below = [x for x in levels if x < ratio_key(ratio)]
+    ratio = next(iter(mine.values())).ratio
+    levels = level_results(run.results)
+    level = next((rows for r, rows in levels.items() if same_ratio(r, ratio)), {})
+    below = [r for r in levels if ratio_key(r) < ratio_key(ratio)]
     previous = below[-1] if below else None
-    at = lambda x: lambda r: r.scope == SCOPE_LEVEL and r.ratio is not None and ratio_key(r.ratio) == x  # noqa: E731
-    return TrialFigures(
-        trial_id, round(ratio * 100), _values(mine, lambda r: True), _values(results, at(ratio_key(ratio))),
-        None if previous is None else round(previous * 100), () if previous is None else _values(results, at(previous)),
-    )
+    return TrialFigures(trial_id, percent(ratio), _values(mine), _values(level), percent(previous),
+                        () if previous is None else _values(levels[previous]))
