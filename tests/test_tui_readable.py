@@ -3,22 +3,20 @@ text, messages that never cover a decision. Pilot tests that assert on the rende
 
 from __future__ import annotations
 
-from datetime import datetime, timezone
-
 import pytest
 
+from conductor.results.rows import TrialRow
 from conductor.run.protocol import schedule_for
 from conductor.tui.app import I3saApp
 from conductor.tui.screens.modals import OutcomeModal
 from conductor.tui.screens.start import StartScreen
 from conductor.tui.screens.trial import TrialScreen
-from conductor.tui.services.records import TrialRow, level_rows
+from conductor.tui.services.records import progress_rows
 from conductor.tui.widgets.progress_table import fitting_marks
 from db.store import Store
 from robot_config import load_robot_config
-from tui_helpers import SIZES, screen_text, wait_for
+from tui_helpers import SIZES, screen_text, trial_at, wait_for
 
-STAMP = datetime(2026, 12, 13, 10, 15, tzinfo=timezone.utc)
 AT_25 = ["success", "invalid", "aborted", "success", "invalid", "aborted", "interrupted", None]
 """Eight trials at 25 %: 2 successes, 5 not counted, 1 still open."""
 
@@ -37,8 +35,7 @@ def levels():
 def many_trials() -> list[TrialRow]:
     """Three successes at 20 %, then the eight trials of AT_25 at 25 %."""
     lv, outcomes = levels(), [(0, "success")] * 3 + [(1, o) for o in AT_25]
-    return [TrialRow(i, index, lv[index].ratio, 1, i, "reset", o, o, "", "", "", STAMP)
-            for i, (index, o) in enumerate(outcomes, 1)]
+    return [trial_at(i, lv[index], o) for i, (index, o) in enumerate(outcomes, 1)]
 
 
 def row_line(text: str, percent: str) -> str:
@@ -50,7 +47,7 @@ async def trial_screen(app, pilot) -> TrialScreen:
     await wait_for(pilot, lambda: isinstance(app.screen, StartScreen), what="start screen")
     screen = TrialScreen(robot_name="sim-reemc")
     await app.switch_screen(screen)
-    screen.show_progress(level_rows(levels(), many_trials(), upto=1), 1, "Level 25 %\nattempt 2 (trial 9)", 19)
+    screen.show_progress(progress_rows(levels(), many_trials(), upto=1), 1, "Level 25 %\nattempt 2 (trial 9)", 19)
     screen.set_phase("ready")
     await pilot.pause()
     return screen

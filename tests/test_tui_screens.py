@@ -10,7 +10,7 @@ from conductor.tui.screens.help import HelpScreen
 from conductor.tui.screens.modals import OutcomeEntry, OutcomeModal
 from conductor.tui.screens.results import ResultsScreen
 from conductor.tui.screens.start import StartScreen
-from conductor.tui.services.records import session_progress
+from conductor.tui.services.records import level_marks, session_progress
 from db.store import Store
 from robot_config import list_configs
 from tui_helpers import screen_text, stored_session, wait_for
@@ -127,7 +127,7 @@ def test_progress_of_a_stored_session_follows_the_protocol_rules(store):
     sid = stored_session(store, "sim-reemc", ["success", "invalid", "success", "success", "success"])
     progress = session_progress(store, sid)
     assert progress.current == 1 and not progress.concluded
-    assert [r.marks for r in progress.rows] == ["✓ ∅ ✓ ✓", "✓"]
+    assert [level_marks(r) for r in progress.rows] == ["✓ ∅ ✓ ✓", "✓"]
     assert progress.expected_steps == 19  # 25 % of 0.86 m: ceil(4 / 0.215)
     assert "attempt 2 (trial 2)" in progress.heading
     assert progress.score == "best 20 %; running at 25 %"
@@ -170,7 +170,8 @@ async def test_summary_analysis_key_runs_the_analysis_process_and_reports(store)
 
 async def test_summary_shows_stored_table2_in_display_units(store):
     from conductor.results.result_keys import RUN_OK
-    from analysis.names import TABLE2_KEYS
+    from analysis.names import TABLE2_KEYS, in_paper_units
+    from analysis.ratios import percent
     from conductor.tui.screens.summary import SummaryScreen
     from conductor.tui.services.analysis_job import table2_rows
     from conductor.tui.services.records import session_progress
@@ -184,9 +185,10 @@ async def test_summary_shows_stored_table2_in_display_units(store):
     store.add_results(run.id, rows)
     store.finish_analysis_run(run.id, RUN_OK)
     (row,) = table2_rows(store, sid)
-    assert row.percent == 20 and row.cycles == 12
-    assert row.values == pytest.approx((3.12, -1.50, 8.25, 41.0, 0.012, 0.034, 0.0056))
-    assert len(row.values) == len(TABLE2_KEYS)
+    assert percent(row.ratio) == 20 and row.cycles == 12
+    shown = tuple(in_paper_units(k, row.mean.get(k)) for k in TABLE2_KEYS)
+    assert shown == pytest.approx((3.12, -1.50, 8.25, 41.0, 0.012, 0.034, 0.0056))
+    assert len(row.mean) == len(TABLE2_KEYS)
     progress = session_progress(store, sid)
     app = I3saApp(store=store)
     async with app.run_test() as pilot:

@@ -15,6 +15,8 @@ from datetime import datetime, timezone
 import pytest
 from textual.widgets import Input
 
+from analysis.names import TABLE2_KEYS, paper_unit
+from conductor.results.rows import Table2Row, TrialRow
 from conductor.run.protocol import schedule_for
 from conductor.tui.app import I3saApp
 from conductor.tui.screens import start as start_screen
@@ -24,12 +26,13 @@ from conductor.tui.screens.modals import OutcomeModal
 from conductor.tui.screens.results import ResultsScreen
 from conductor.tui.screens.summary import SummaryScreen
 from conductor.tui.screens.trial import TrialScreen
-from conductor.tui.services.analysis_job import RankingView, RankLine, Table2Row
-from conductor.tui.services.records import TrialRow, level_rows, robot_choices
+from conductor.tui.services.analysis_job import RankingView, RankLine
+from conductor.tui.services.records import progress_rows, robot_choices
 from conductor.tui.services.views import PreflightView, TopicView
 from conductor.tui.widgets.live_panel import LiveReading
 from db.store import Store
 from robot_config import load_robot_config
+from tui_helpers import trial_at
 
 SHIPPED = ("reemc", "sim-reemc", "sim-small")
 STAMP = datetime(2026, 12, 13, 10, 15, tzinfo=timezone.utc)
@@ -69,7 +72,7 @@ def trials() -> list[TrialRow]:
     outcomes = [(0, "success"), (0, "invalid"), (0, "success"), (0, "success"), (1, "success"), (1, "success")]
     rows, lv = [], levels()
     for i, (index, outcome) in enumerate(outcomes, 1):
-        rows.append(TrialRow(i, index, lv[index].ratio, 1, i, "reset", outcome, outcome, "", "", "", STAMP))
+        rows.append(trial_at(i, lv[index], outcome))
     return rows
 
 
@@ -117,7 +120,7 @@ def test_trial_screen_live(app, snap_compare, size):
         screen = TrialScreen(robot_name="sim-reemc")
         await pilot.app.switch_screen(screen)
         lv = levels()
-        rows = level_rows(lv, trials(), upto=1)
+        rows = progress_rows(lv, trials(), upto=1)
         screen.show_progress(rows, 1, "Level 25 %  ·  21.50 cm × 19  ·  1.00 s\nattempt 3 (trial 3)", 19)
         screen.set_phase("recording")
         screen.update_health(topics())
@@ -131,8 +134,7 @@ def test_trial_screen_live(app, snap_compare, size):
 def test_summary_screen(app, snap_compare, size):
     async def run_before(pilot):
         lv = levels()
-        rows = level_rows(lv, trials() + [TrialRow(7, 1, lv[1].ratio, 3, 3, "reset", "fall", "fall", "", "", "",
-                                                    STAMP)], upto=1)
+        rows = progress_rows(lv, trials() + [trial_at(7, lv[1], "fall", attempt=3, trial_number=3)], upto=1)
         screen = SummaryScreen(session_id="20261213-101500-ab12", robot_name="sim-reemc",
                                score="best 20 %; ended 25 % attempt 3", rows=rows)
         await pilot.app.switch_screen(screen)
@@ -146,10 +148,16 @@ def test_summary_screen(app, snap_compare, size):
 
 
 def table2() -> tuple[Table2Row, ...]:
-    """Two levels of Table II in display units, with SDs."""
+    """Two levels of Table II (given in display units, stored in SI), with SDs."""
     values = (3.12, -1.50, 8.25, 41.0, 0.012, 0.034, 0.0056)
     sds = (0.45, 0.21, 1.1, 5.2, 0.0031, 0.0042, 0.0009)
-    return (Table2Row(20, values, 12, sds), Table2Row(25, tuple(v * 0.8 for v in values), 9, sds))
+    return (table2_row(0.20, values, 12, sds), table2_row(0.25, tuple(v * 0.8 for v in values), 9, sds))
+
+
+def table2_row(ratio: float, values: tuple[float, ...], cycles: int, sds: tuple[float, ...]) -> Table2Row:
+    """A Table II row from display-unit values and SDs in TABLE2_KEYS order."""
+    si = lambda shown: {k: v / paper_unit(k)[1] for k, v in zip(TABLE2_KEYS, shown)}  # noqa: E731
+    return Table2Row(ratio, ratio * 0.86, cycles, si(values), si(sds))
 
 
 def many_trials() -> list[TrialRow]:
@@ -157,14 +165,13 @@ def many_trials() -> list[TrialRow]:
     lv = levels()
     at_25 = ["success", "invalid", "aborted", "success", "invalid", "aborted", "interrupted", None]
     outcomes = [(0, "success")] * 3 + [(1, o) for o in at_25]
-    return [TrialRow(i, index, lv[index].ratio, 1, i, "reset", o, o, "", "", "", STAMP)
-            for i, (index, o) in enumerate(outcomes, 1)]
+    return [trial_at(i, lv[index], o) for i, (index, o) in enumerate(outcomes, 1)]
 
 
 async def _many_trials_screen(pilot) -> TrialScreen:
     screen = TrialScreen(robot_name="sim-reemc")
     await pilot.app.switch_screen(screen)
-    screen.show_progress(level_rows(levels(), many_trials(), upto=1), 1,
+    screen.show_progress(progress_rows(levels(), many_trials(), upto=1), 1,
                          "Level 25 %  ·  21.46 cm × 19  ·  1.00 s\nattempt 2 (trial 9)", 19)
     screen.set_phase("ready")
     screen.update_health(topics())

@@ -6,7 +6,8 @@ import asyncio
 import time
 from collections.abc import Callable, Sequence
 
-from conductor.run.protocol import schedule_for
+from conductor.results.rows import TrialRow
+from conductor.run.protocol import Level, schedule_for
 from db.store import Store
 from robot_config import load_robot_config
 
@@ -97,3 +98,13 @@ class FakeAnalysis:
 
     def terminate(self) -> None:
         """Nothing runs."""
+
+
+def trial_at(number: int, level: Level, outcome: str | None, *, attempt: int = 1,
+             trial_number: int | None = None) -> TrialRow:
+    """Trial `number` at schedule `level`, stored and reset, as the progress tables list it."""
+    return TrialRow(id=number, session_id="20261213-101500-ab12", robot="sim-reemc", level_index=level.index,
+                    ratio=level.ratio, step_length=level.step_length, step_count=level.step_count,
+                    step_time=level.step_time, attempt=attempt, trial_number=trial_number or number, state="reset",
+                    outcome=outcome, detected_outcome=outcome, invalid_reason="", notes="", bag_path="",
+                    started_at=None, ended_at=None)

@@ -1,7 +1,7 @@
 """The lab lead's queries over the store: session summaries, one session in detail, trials across sessions.
 
-API for the CLI (`i3sa sessions/show/trials`) and the TUI results browser: `list_sessions(store, ...)`,
-`show_session(store, id)` and `find_trials(store, ...)` load rows; everything else here is pure over the
+API for the CLI (`i3sa sessions/show/trials`) and the TUI: `list_sessions(store, ...)`, `show_session(store, id)`
+and `find_trials(store, ...)` load the rows of `conductor.results.rows`; everything else here is pure over the
 loaded rows and returns frozen dataclasses that `as_json()` turns into plain JSON-able dicts.
 """
 
@@ -15,45 +15,14 @@ from datetime import datetime, timezone
 from typing import Any
 
 from analysis.ratios import same_ratio
-from conductor.results.session_analysis import latest_run, stored_levels
+from conductor.results.rows import LevelRow, SessionSummary, Table2Row, TrialRow, level_rows, table2_rows
+from conductor.results.session_analysis import latest_run
 from db.models import AnalysisRun, Event, Session, Trial
 from db.store import Store
 
 log = logging.getLogger("i3sa.queries")
 
 OUTCOMES = ("success", "fall", "invalid", "interrupted", "aborted")
-
-
-@dataclass(frozen=True)
-class TrialRow:
-    """One trial as the lab lead sees it (times ISO 8601 UTC, lengths m, times s)."""
-
-    id: int
-    session_id: str
-    robot: str
-    level_index: int
-    ratio: float
-    step_length: float
-    step_count: int
-    step_time: float
-    attempt: int
-    trial_number: int
-    state: str
-    outcome: str | None
-    detected_outcome: str | None
-    invalid_reason: str
-    notes: str
-    bag_path: str
-    started_at: str | None
-    ended_at: str | None
-    abort_reason: str = ""
-    end_reason: str = ""
-    outcome_reason: str = ""
-
-    @property
-    def reason(self) -> str:
-        """The reason a lab lead asks about: why it was aborted/interrupted, or why it was voided."""
-        return self.invalid_reason if self.outcome == "invalid" else self.abort_reason
 
 
 @dataclass(frozen=True)
@@ -67,38 +36,6 @@ class TrialRecord:
 
 
 @dataclass(frozen=True)
-class LevelRow:
-    """What happened at one level of a session: counts of each outcome."""
-
-    ratio: float
-    step_length: float
-    step_count: int
-    step_time: float
-    successes: int
-    falls: int
-    uncounted: int
-
-
-@dataclass(frozen=True)
-class SessionSummary:
-    """One session in a line: robot, operator, state, trial counts and the I3SA score fields."""
-
-    id: str
-    robot: str
-    leg_length: float
-    operator: str
-    state: str
-    started_at: str | None
-    ended_at: str | None
-    trials: int
-    successes: int
-    falls: int
-    highest_ratio: float | None
-    ended_ratio: float | None
-    ended_attempt: int | None
-
-
-@dataclass(frozen=True)
 class AnalysisRunRow:
     """One analysis run of a session: its version, status and how many results it stored."""
 
@@ -109,17 +46,6 @@ class AnalysisRunRow:
     started_at: str | None
     finished_at: str | None
     results: int
-
-
-@dataclass(frozen=True)
-class Table2Row:
-    """One level of the latest analysis: Table II as measured (SI units: m, m/s, 1/s) over its gait cycles."""
-
-    ratio: float
-    step_length: float
-    cycles: int
-    mean: dict[str, float | None]
-    sd: dict[str, float | None]
 
 
 @dataclass(frozen=True)
@@ -207,23 +133,6 @@ def trial_row(trial: Trial, robot: str, record: TrialRecord = TrialRecord()) -> 
     )
 
 
-def level_rows(trials: Iterable[TrialRow]) -> tuple[LevelRow, ...]:
-    """Per-level outcome counts, in ascending ratio (Table I as run)."""
-    levels: dict[int, list[TrialRow]] = {}
-    for row in trials:
-        levels.setdefault(row.level_index, []).append(row)
-    out = []
-    for index in sorted(levels):
-        rows = levels[index]
-        first = rows[0]
-        out.append(LevelRow(
-            ratio=first.ratio, step_length=first.step_length, step_count=first.step_count, step_time=first.step_time,
-            successes=sum(r.outcome == "success" for r in rows), falls=sum(r.outcome == "fall" for r in rows),
-            uncounted=sum(r.outcome not in ("success", "fall") for r in rows),
-        ))
-    return tuple(out)
-
-
 def session_summary(session: Session) -> SessionSummary:
     """The summary of a session loaded with its robot and trials."""
     trials = session.trials
@@ -253,11 +162,7 @@ def session_detail(session: Session, events: Sequence[Event], runs: Sequence[Ana
         protocol = {"unreadable": session.protocol}
     controller = " ".join(p for p in (session.controller_name, session.controller_version) if p)
     latest = latest_run(runs)
-    table2 = () if latest is None else tuple(
-        Table2Row(lv.ratio, lv.step_length, lv.cycles, {k: v[0] for k, v in lv.table2.items()},
-                  {k: v[1] for k, v in lv.table2.items()})
-        for lv in stored_levels(latest.results)
-    )
+    table2 = () if latest is None else table2_rows(latest.results)
     return SessionDetail(
         summary=session_summary(session), operator_notes=session.notes, controller=controller, protocol=protocol,
         levels=level_rows(trials), trials=trials, events=len(events), analysis_runs=tuple(run_row(r) for r in runs),
@@ -302,8 +207,16 @@ def resolve_session_id(ids: Iterable[str], text: str, with_trials: Collection[st
     raise LookupError(f"session {text!r} is ambiguous: {', '.join(sorted(matches))}")
 
 
+def level_json(row: LevelRow) -> dict[str, Any]:
+    """A level as the JSON output has it: its step and outcome counts (its trials are listed once, under `trials`)."""
+    return {"ratio": row.ratio, "step_length": row.step_length, "step_count": row.step_count,
+            "step_time": row.step_time, "successes": row.successes, "falls": row.falls, "uncounted": row.uncounted}
+
+
 def as_json(value: Any) -> Any:
     """Dataclasses (nested, in tuples/lists) as plain dicts and lists, ready for `json.dumps`."""
+    if isinstance(value, LevelRow):
+        return level_json(value)
     if is_dataclass(value) and not isinstance(value, type):
         return {f.name: as_json(getattr(value, f.name)) for f in fields(value)}
     if isinstance(value, (list, tuple)):

@@ -1,6 +1,6 @@
 """Table I (the protocol as run) and Table II (the stability figures as measured), as Markdown and CSV text.
 
-Pure: built from `conductor.results.queries.LevelRow`s and `conductor.results.session_analysis.LevelAnalysis`es. Markdown uses
+Pure: built from `conductor.results.rows.LevelRow`s and `conductor.results.session_analysis.LevelAnalysis`es. Markdown uses
 the paper's units (cm, cm/s, 1/s); CSV keeps SI units (m, m/s, 1/s), `,`-separated, one row per level. A level
 with a fall has a second row, the fall trial's own entry: its figures up to the tipping point (the successful
 trials' statistics stay as they are); the CSV's `entry` column says which row is which.
@@ -14,9 +14,9 @@ import math
 from collections.abc import Sequence
 
 from analysis.names import TABLE2_KEYS, TABLE2_LABELS, in_paper_units, paper_unit
-from conductor.results.queries import LevelRow
 from conductor.results.reports.conventions import DISTANCE_NOTE, dd_bf_note
 from conductor.results.reports.numbers import fixed, mean_sd, step_cm
+from conductor.results.rows import LevelRow
 from conductor.results.session_analysis import LevelAnalysis
 
 

@@ -10,7 +10,7 @@ from textual.screen import Screen
 from textual.widgets import DataTable, Header, Input, Label, OptionList, Static
 from textual.widgets.option_list import Option
 
-from conductor.tui.services.records import RobotChoice, SessionRow, resumable_sessions, robot_choices
+from conductor.tui.services.records import Resumable, RobotChoice, resumable_sessions, robot_choices
 from conductor.tui.services.session_request import SessionRequest
 from conductor.tui.widgets.key_bar import KeyBar
 
@@ -29,7 +29,7 @@ class StartScreen(Screen):
         self.preselect = robot
         self.operator = operator
         self.choices: list[RobotChoice] = []
-        self.resumable: list[SessionRow] = []
+        self.resumable: list[Resumable] = []
 
     def compose(self) -> ComposeResult:
         yield Header()
@@ -82,13 +82,14 @@ class StartScreen(Screen):
         rows = resumable_sessions(self.app.store)
         self.app.call_from_thread(self._show_resumable, rows)
 
-    def _show_resumable(self, rows: list[SessionRow]) -> None:
+    def _show_resumable(self, rows: list[Resumable]) -> None:
         self.resumable = rows
         table = self.query_one("#resumable", DataTable)
         table.clear()
         for r in rows:
             level = f"{r.level_percent} %" if r.level_percent is not None else "?"
-            table.add_row(r.id, r.robot, r.operator, level, str(r.attempt), str(r.n_trials), key=r.id)
+            s = r.session
+            table.add_row(s.id, s.robot, s.operator, level, str(r.attempt), str(s.trials), key=s.id)
         if not rows:
             self.query_one("#resume-box").border_subtitle = "none"
 
@@ -146,8 +147,8 @@ class StartScreen(Screen):
         if not self.resumable or table.cursor_row is None:
             self.notify("no unfinished session to resume", severity="warning")
             return
-        row = self.resumable[table.cursor_row]
-        self.app.begin_session(SessionRequest(robot_path=None, operator=row.operator, resume_id=row.id))
+        session = self.resumable[table.cursor_row].session
+        self.app.begin_session(SessionRequest(robot_path=None, operator=session.operator, resume_id=session.id))
 
     def action_results(self) -> None:
         self.app.open_results()

@@ -5,31 +5,19 @@ from the store. Shows what exists: without results it says so instead of inventi
 
 from __future__ import annotations
 
-import json
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from analysis.names import TABLE2_KEYS, in_paper_units
-from analysis.ratios import percent, ratio_key
-from conductor.results.result_keys import CYCLES_KEY, RUN_FAILED, SCOPE_LEVEL
+from analysis.ratios import percent
+from conductor.results.result_keys import RUN_FAILED
+from conductor.results.rows import Table2Row
 from db.store import Store
 
 POLL_S = 0.2
 
 Progress = Callable[[float], None]
 """Told the elapsed seconds while the analysis process runs."""
-
-
-@dataclass(frozen=True)
-class Table2Row:
-    """One level of Table II in display units (None where the analysis has no figure)."""
-
-    percent: int
-    values: tuple[float | None, ...]
-    cycles: int | None = None
-    sds: tuple[float | None, ...] = ()
-    """The SD over gait cycles of each value, in the same units (empty or None where not stored)."""
 
 
 @dataclass(frozen=True)
@@ -65,36 +53,11 @@ class AnalysisOutcome:
 
 def table2_rows(store: Store, session_id: str) -> tuple[Table2Row, ...]:
     """Table II of the session's latest successful analysis run, from its stored level results."""
-    from conductor.results.ranking import latest_run
+    from conductor.results import rows
+    from conductor.results.session_analysis import latest_run
 
     run = latest_run(store.analysis_runs(session_id))
-    if run is None:
-        return ()
-    by_ratio: dict[float, dict[str, float | None]] = {}
-    sds: dict[float, dict[str, float | None]] = {}
-    for res in run.results:
-        if res.scope == SCOPE_LEVEL and res.ratio is not None and res.key in (*TABLE2_KEYS, CYCLES_KEY):
-            by_ratio.setdefault(ratio_key(res.ratio), {})[res.key] = res.value
-            sds.setdefault(ratio_key(res.ratio), {})[res.key] = stored_sd(res.data)
-    return tuple(
-        Table2Row(round(ratio * 100), scaled(figures), None if figures.get(CYCLES_KEY) is None
-                  else int(figures[CYCLES_KEY]), scaled(sds[ratio]))
-        for ratio, figures in sorted(by_ratio.items())
-    )
-
-
-def scaled(figures: dict[str, float | None]) -> tuple[float | None, ...]:
-    """The Table II figures in display units, in TABLE2_KEYS order (None where missing)."""
-    return tuple(in_paper_units(k, figures.get(k)) for k in TABLE2_KEYS)
-
-
-def stored_sd(data: str | None) -> float | None:
-    """The SD a level result keeps in its JSON data (`{"sd", "n", "per_cycle"}`), None without one."""
-    try:
-        sd = json.loads(data or "{}").get("sd")
-    except (ValueError, AttributeError):
-        return None
-    return float(sd) if isinstance(sd, (int, float)) else None
+    return () if run is None else rows.table2_rows(run.results)
 
 
 def ranking_view(store: Store) -> RankingView:

@@ -1,7 +1,7 @@
-"""Read models over the store for the TUI: robot choices, resumable sessions, session/level/trial summaries.
+"""Read models over the store for the TUI: robot choices, resumable sessions, where a session's protocol stands.
 
-Everything returned is a frozen dataclass of plain values so that screens never touch ORM objects and the
-queries can run in a worker thread.
+Rows are the lab lead's (`conductor.results.rows`), so that screens never touch ORM objects and the queries can
+run in a worker thread; this module adds what only the operator's screens need (protocol position, glyphs).
 """
 
 from __future__ import annotations
@@ -14,19 +14,32 @@ from pathlib import Path
 
 import yaml
 
+from analysis.outcomes import ABORTED, FALL, INTERRUPTED, INVALID, SUCCESS
+from conductor.results.queries import session_summary, trial_row
+from conductor.results.rows import LevelRow, SessionSummary, TrialRow
 from conductor.run.protocol import Level, Outcome, State, replay, rules_from_config, schedule_for, score
 from db.store import Store
 from robot_config import ConfigError, RobotConfig, list_configs, load_robot_config
 
 OUTCOME_MARKS = {
-    "success": "✓",
-    "fall": "✗",
-    "invalid": "∅",
-    "interrupted": "!",
-    "aborted": "⊘",
+    SUCCESS: "✓",
+    FALL: "✗",
+    INVALID: "∅",
+    INTERRUPTED: "!",
+    ABORTED: "⊘",
     None: "·",
 }
 """One glyph per trial outcome (None: not entered yet), used in progress tables."""
+
+
+def outcome_mark(outcome: str | None) -> str:
+    """The glyph of a trial outcome (`?` for one this UI does not know)."""
+    return OUTCOME_MARKS.get(outcome, "?")
+
+
+def level_marks(row: LevelRow) -> str:
+    """The outcome glyphs of a level's trials, in order."""
+    return " ".join(outcome_mark(t.outcome) for t in row.trials)
 
 
 @dataclass(frozen=True)
@@ -41,66 +54,12 @@ class RobotChoice:
 
 
 @dataclass(frozen=True)
-class TrialRow:
-    """One trial as the UI lists it."""
+class Resumable:
+    """An unfinished session on the start screen and where its protocol would continue (None: unreadable config)."""
 
-    id: int
-    level_index: int
-    ratio: float
-    attempt: int
-    trial_number: int
-    state: str
-    outcome: str | None
-    detected_outcome: str | None
-    invalid_reason: str
-    notes: str
-    bag_path: str
-    started_at: datetime | None
-
-    @property
-    def mark(self) -> str:
-        """The outcome glyph of this trial."""
-        return OUTCOME_MARKS.get(self.outcome, "?")
-
-
-@dataclass(frozen=True)
-class LevelRow:
-    """One protocol level with the trials run at it."""
-
-    level: Level
-    trials: tuple[TrialRow, ...]
-
-    @property
-    def successes(self) -> int:
-        """Successful trials at this level."""
-        return sum(t.outcome == "success" for t in self.trials)
-
-    @property
-    def falls(self) -> int:
-        """Falls at this level."""
-        return sum(t.outcome == "fall" for t in self.trials)
-
-    @property
-    def marks(self) -> str:
-        """The outcome glyphs of the level's trials, in order."""
-        return " ".join(t.mark for t in self.trials)
-
-
-@dataclass(frozen=True)
-class SessionRow:
-    """A session as listed on the start screen and in the results browser."""
-
-    id: str
-    robot: str
-    operator: str
-    controller: str
-    state: str
-    started_at: datetime
-    n_trials: int
+    session: SessionSummary
     level_percent: int | None
     attempt: int
-    score_text: str
-    notes: str
 
 
 @dataclass(frozen=True)
@@ -165,48 +124,28 @@ def score_text(state: State, levels: Sequence[Level]) -> str:
     return f"best {best}; ended {round(s.ended_ratio * 100)} % attempt {s.ended_attempt}"
 
 
-def _trial_row(t) -> TrialRow:
-    return TrialRow(
-        id=t.id, level_index=t.level_index, ratio=t.ratio, attempt=t.attempt, trial_number=t.trial_number,
-        state=t.state, outcome=t.outcome, detected_outcome=t.detected_outcome, invalid_reason=t.invalid_reason,
-        notes=t.notes, bag_path=t.bag_path, started_at=t.started_at,
-    )
-
-
-def _session_row(session) -> SessionRow:
-    trials = list(session.trials)
+def resumable(session) -> Resumable:
+    """A stored session (loaded with its robot and trials) with the level and attempt it would continue at."""
     try:
         cfg = config_from_snapshot(session.robot.config_snapshot)
-        levels = schedule_for(cfg)
-        state = protocol_state(cfg, [t.outcome for t in trials])
-        text = score_text(state, levels)
-        percent = levels[state.level_index].percent
-        attempt = state.attempt
+        state = protocol_state(cfg, [t.outcome for t in session.trials])
+        percent, attempt = schedule_for(cfg)[state.level_index].percent, state.attempt
     except (ValueError, TypeError, yaml.YAMLError):
-        text, percent, attempt = "unreadable config snapshot", None, 0
-    controller = " ".join(x for x in (session.controller_name, session.controller_version) if x)
-    return SessionRow(
-        id=session.id, robot=session.robot.name, operator=session.operator, controller=controller,
-        state=session.state, started_at=session.started_at, n_trials=len(trials), level_percent=percent,
-        attempt=attempt, score_text=text, notes=session.notes,
-    )
+        percent, attempt = None, 0
+    return Resumable(session_summary(session), percent, attempt)
 
 
-def sessions(store: Store, *, state: str | None = None) -> list[SessionRow]:
-    """Sessions newest first (optionally only those in `state`, e.g. `active` for the resumable ones)."""
-    return [_session_row(s) for s in store.list_sessions(state=state)]
+def resumable_sessions(store: Store) -> list[Resumable]:
+    """Unfinished sessions, newest first, with the level and attempt at which they would continue."""
+    return [resumable(s) for s in store.list_sessions(state="active")]
 
 
-def resumable_sessions(store: Store) -> list[SessionRow]:
-    """Unfinished sessions, with the level and attempt at which they would continue."""
-    return sessions(store, state="active")
-
-
-def level_rows(levels: Sequence[Level], trials: Sequence[TrialRow], *, upto: int | None = None) -> list[LevelRow]:
-    """Levels as rows with their trials; shows levels up to `upto` (default: the last one with a trial)."""
+def progress_rows(levels: Sequence[Level], trials: Sequence[TrialRow], *, upto: int | None = None) -> list[LevelRow]:
+    """The schedule's levels as rows with their trials; up to `upto` (default: the last one with a trial)."""
     last = max((t.level_index for t in trials), default=0)
     shown = max(last, upto if upto is not None else last)
-    return [LevelRow(lv, tuple(t for t in trials if t.level_index == lv.index)) for lv in levels[: shown + 1]]
+    return [LevelRow(lv.index, lv.ratio, lv.step_length, lv.step_count, lv.step_time,
+                     tuple(t for t in trials if t.level_index == lv.index)) for lv in levels[: shown + 1]]
 
 
 def trial_events(store: Store, session_id: str, trial_id: int) -> list[EventRow]:
@@ -234,10 +173,10 @@ def session_progress(store: Store, session_id: str) -> Progress:
         raise KeyError(f"no session {session_id}")
     cfg = config_from_snapshot(session.robot.config_snapshot)
     levels = schedule_for(cfg)
-    trials = [_trial_row(t) for t in session.trials]
+    trials = [trial_row(t, session.robot.name) for t in session.trials]
     state = protocol_state(cfg, [t.outcome for t in trials])
     current = None if state.concluded else state.level_index
-    rows = level_rows(levels, trials, upto=state.level_index)
+    rows = progress_rows(levels, trials, upto=state.level_index)
     level = levels[state.level_index]
     heading = "Protocol concluded: " + state.reason if state.concluded else next_heading(level, state)
     return Progress(rows, current, heading, level.step_count, state.concluded, score_text(state, levels),

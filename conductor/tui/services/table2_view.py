@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from analysis.names import TABLE2_LABELS, paper_unit
+from analysis.names import TABLE2_LABELS, in_paper_units, paper_unit
+from conductor.results.rows import Table2Row
 from conductor.results.reports.numbers import fixed, mean_sd
 
 MISSING = "–"
@@ -18,6 +19,11 @@ def figure_cell(key: str, value: float | None, sd: float | None) -> str:
     if value is None:
         return MISSING
     return mean_sd(value, sd, paper_unit(key)[2])
+
+
+def table2_cell(key: str, row: Table2Row) -> str:
+    """The `mean ± SD` cell of figure `key` in a Table II row (SI), in the paper's units and decimals."""
+    return figure_cell(key, in_paper_units(key, row.mean.get(key)), in_paper_units(key, row.sd.get(key)))
 
 
 def level_header(percent: int, cycles: int | None) -> str:

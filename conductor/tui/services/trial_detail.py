@@ -15,7 +15,7 @@ from pathlib import Path
 
 import yaml
 
-from conductor.results import queries
+from conductor.results.rows import TrialRow
 from conductor.tui.services.robot_text import first_stamp, readable
 from db.store import Store
 
@@ -103,7 +103,7 @@ def timed_events(events, started: datetime | None) -> tuple[tuple[TimedEvent, ..
     return tuple(lines), last
 
 
-def trial_detail(store: Store, session_id: str, trial: queries.TrialRow) -> TrialDetail:
+def trial_detail(store: Store, session_id: str, trial: TrialRow) -> TrialDetail:
     """The facts and timed events of one trial of a session."""
     events = store.events(session_id, trial.id)
     started = datetime.fromisoformat(trial.started_at) if trial.started_at else None

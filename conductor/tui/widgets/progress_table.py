@@ -11,10 +11,14 @@ from collections.abc import Sequence
 from rich.text import Text
 from textual.widgets import DataTable, Static
 
-from conductor.tui.services.records import LevelRow
+from analysis.outcomes import ABORTED, INTERRUPTED, INVALID
+from analysis.ratios import percent
+from conductor.results.reports.numbers import step_cm
+from conductor.results.rows import LevelRow
+from conductor.tui.services.records import outcome_mark
 
 MARK_STYLES = {"✓": "bold green", "✗": "bold red", "∅": "yellow", "!": "magenta", "⊘": "magenta", "·": "dim"}
-UNCOUNTED = ("invalid", "aborted", "interrupted")
+UNCOUNTED = (INVALID, ABORTED, INTERRUPTED)
 LEGEND = "✓ success  ✗ fall  ∅ invalid  ⊘ aborted\n! interrupted  · open  (⊘ count: ∅ ⊘ !)"
 SHORT_LEGEND = "✓ success ✗ fall · open\n⊘ not counted: ∅ ⊘ !"
 """The marks and counts in words, shown under every progress table and in the help screen."""
@@ -27,7 +31,7 @@ def level_status(row: LevelRow, current: int | None, successes_needed: int) -> s
     """`passed`, `failed`, `current` or blank for one level row."""
     if row.successes >= successes_needed:
         return "passed"
-    if current is not None and row.level.index == current:
+    if current is not None and row.index == current:
         return "current"
     if row.falls:
         return "failed"
@@ -54,7 +58,7 @@ def fitting_marks(marks: Sequence[str], width: int) -> tuple[int, list[str]]:
 
 def marks_text(row: LevelRow, width: int = MARKS_WIDTH) -> Text:
     """The latest outcome glyphs of a level's trials, coloured, after `+k` for the earlier ones."""
-    hidden, shown = fitting_marks([t.mark for t in row.trials], width)
+    hidden, shown = fitting_marks([outcome_mark(t.outcome) for t in row.trials], width)
     text = Text(no_wrap=True)
     if hidden:
         text.append(f"+{hidden}", style="dim")
@@ -99,11 +103,11 @@ class ProgressTable(DataTable, can_focus=False):
             style = STATUS_STYLES.get(status, "")
             cells = [count_cell(n, mark) for n, mark in zip(counts(row), COUNT_MARKS)]
             latest = [Text(" ").append_text(marks_text(row))] if self.marks else []
-            self.add_row(Text(f"{row.level.percent}", style=style, justify="right"),
-                         Text(f"{row.level.step_length_cm:.2f}", justify="right"), *cells,
-                         Text(f" {status}", style=style), *latest, key=str(row.level.index))
-        if current is not None and any(r.level.index == current for r in rows):
-            self.move_cursor(row=[r.level.index for r in rows].index(current))
+            self.add_row(Text(f"{percent(row.ratio)}", style=style, justify="right"),
+                         Text(step_cm(row.step_length), justify="right"), *cells,
+                         Text(f" {status}", style=style), *latest, key=str(row.index))
+        if current is not None and any(r.index == current for r in rows):
+            self.move_cursor(row=[r.index for r in rows].index(current))
 
 
 class ProgressLegend(Static):

@@ -8,8 +8,9 @@ from rich.text import Text
 from textual.widgets import DataTable
 
 from analysis.names import TABLE2_KEYS
-from conductor.tui.services.analysis_job import Table2Row
-from conductor.tui.services.table2_view import figure_cell, figure_label, level_header
+from analysis.ratios import percent
+from conductor.results.rows import Table2Row
+from conductor.tui.services.table2_view import figure_label, level_header, table2_cell
 
 
 class Table2Grid(DataTable):
@@ -19,12 +20,12 @@ class Table2Grid(DataTable):
         super().__init__(cursor_type="none", zebra_stripes=True, **kwargs)
 
     def show(self, rows: Sequence[Table2Row]) -> None:
-        """Fill the grid from the level rows (display units already)."""
+        """Fill the grid from the level rows (SI), shown in the paper's units."""
         self.clear(columns=True)
         self.add_column("figure (unit)", key="figure")
         for row in rows:
-            self.add_column(Text(level_header(row.percent, row.cycles), justify="right"), key=str(row.percent))
-        for i, key in enumerate(TABLE2_KEYS):
-            cells = [Text(figure_cell(key, r.values[i], r.sds[i] if i < len(r.sds) else None), justify="right")
-                     for r in rows]
+            self.add_column(Text(level_header(percent(row.ratio), row.cycles), justify="right"),
+                            key=str(percent(row.ratio)))
+        for key in TABLE2_KEYS:
+            cells = [Text(table2_cell(key, r), justify="right") for r in rows]
             self.add_row(figure_label(key), *cells, key=key)
