@@ -136,6 +136,6 @@ def run_trials(args: argparse.Namespace) -> int:
 def _why(t: queries.TrialRow) -> None:
     """The lines under a trial: why it was aborted, interrupted or voided, and the operator's notes."""
     if t.reason:
-        print(f"{'':>8}{'invalid' if t.outcome == 'invalid' else t.outcome}: {t.reason}")
+        print(f"{'':>8}{t.outcome}: {t.reason}")
     if t.notes:
         print(f"{'':>8}notes: {t.notes}")

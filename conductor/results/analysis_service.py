@@ -16,14 +16,15 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+from analysis.outcomes import ABORTED, FALL, INTERRUPTED, SUCCESS
 from conductor.results.result_keys import RUN_FAILED, RUN_OK
 from conductor.results.session_analysis import SessionAnalysis, result_rows
 from db.models import AnalysisRun, Session
 from db.store import Store
 from robot_config.paths import data_dir
 
-ANALYSED_OUTCOMES = ("success", "fall")  # the trials a level and an export are made of
-INSPECTED_OUTCOMES = ("aborted", "interrupted")  # partial trials: their complete cycles, for inspection only
+ANALYSED_OUTCOMES = (SUCCESS, FALL)  # the trials a level and an export are made of
+INSPECTED_OUTCOMES = (ABORTED, INTERRUPTED)  # partial trials: their complete cycles, for inspection only
 BACKGROUND_NICE = 10  # the background analysis yields the CPU to the conductor, the recorder and a simulator
 
 

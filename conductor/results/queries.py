@@ -14,6 +14,7 @@ from dataclasses import dataclass, fields, is_dataclass
 from datetime import datetime, timezone
 from typing import Any
 
+from analysis.outcomes import ABORTED, FALL, INTERRUPTED, STATED, SUCCESS
 from analysis.ratios import same_ratio
 from conductor.results.rows import LevelRow, SessionSummary, Table2Row, TrialRow, level_rows, table2_rows
 from conductor.results.session_analysis import latest_run
@@ -22,7 +23,7 @@ from db.store import Store
 
 log = logging.getLogger("i3sa.queries")
 
-OUTCOMES = ("success", "fall", "invalid", "interrupted", "aborted")
+OUTCOMES = STATED
 
 
 @dataclass(frozen=True)
@@ -112,9 +113,9 @@ def trial_records(events: Iterable[Event]) -> dict[int, TrialRecord]:
 def abort_reason(outcome: str | None, record: TrialRecord) -> str:
     """Why an aborted or interrupted trial ended: what ended the recording (link lost, a stop, a refused
     command), else the reason entered with the outcome; a crash for an interrupted trial whose bag was recovered."""
-    if outcome == "interrupted" and not record.end_reason:
+    if outcome == INTERRUPTED and not record.end_reason:
         return "conductor crashed; bag recovered" if record.recovered else record.outcome_reason or "interrupted"
-    if outcome in ("aborted", "interrupted"):
+    if outcome in (ABORTED, INTERRUPTED):
         return record.end_reason or record.outcome_reason
     return ""
 
@@ -139,7 +140,7 @@ def session_summary(session: Session) -> SessionSummary:
     return SessionSummary(
         id=session.id, robot=session.robot.name, leg_length=session.robot.leg_length, operator=session.operator,
         state=session.state, started_at=iso(session.started_at), ended_at=iso(session.ended_at), trials=len(trials),
-        successes=sum(t.outcome == "success" for t in trials), falls=sum(t.outcome == "fall" for t in trials),
+        successes=sum(t.outcome == SUCCESS for t in trials), falls=sum(t.outcome == FALL for t in trials),
         highest_ratio=session.highest_ratio, ended_ratio=session.ended_ratio, ended_attempt=session.ended_attempt,
     )
 

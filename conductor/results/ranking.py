@@ -15,6 +15,7 @@ from __future__ import annotations
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 
+from analysis.outcomes import SUCCESS
 from analysis.ratios import same_ratio
 from conductor.results.result_keys import MARGIN_KEYS
 from conductor.results.session_analysis import latest_run, level_results, stored_data
@@ -163,7 +164,7 @@ def successes_at_end(session: Session) -> int:
         if not trials:
             return 0
         ratio = trials[-1].ratio
-    return sum(t.outcome == "success" and same_ratio(t.ratio, ratio) for t in trials)
+    return sum(t.outcome == SUCCESS and same_ratio(t.ratio, ratio) for t in trials)
 
 
 def session_record(session: Session, runs: Iterable[AnalysisRun]) -> SessionRecord:
