@@ -10,10 +10,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from analysis import aggregate as agg
+from analysis.band import Band
 from analysis.cycles import FallWindow, PhaseLayout
 from analysis.gait_events import GaitEvents
 from analysis.outcomes import SOURCE_DETECTED
+from analysis.ratios import ratio_key
 from analysis.trial_facts import TrialFacts
 
 
@@ -102,7 +103,7 @@ class LevelResult:
     trials: tuple[str, ...]
     cycles: int
     table2: dict[str, dict[str, float]]
-    bands: dict[str, agg.Band]
+    bands: dict[str, Band]
     double_support: tuple[tuple[float, float], ...]
     fall: TrialResult | None = None
     fall_cycle: FallCycle | None = None
@@ -112,5 +113,5 @@ class LevelResult:
 
 
 def level_key(result: TrialResult) -> float | None:
-    """Results of one level share a key: the ratio rounded to 1e-6 (None for sources without a ratio)."""
-    return None if result.ratio is None else round(result.ratio, 6)
+    """Results of one level share a key: `ratio_key` of the ratio (None for sources without a ratio)."""
+    return None if result.ratio is None else ratio_key(result.ratio)

@@ -1,7 +1,7 @@
 """The lab lead's queries over the store: session summaries, one session in detail, trials across sessions.
 
-API for the CLI (`i3sa sessions/show/trials`) and the TUI results browser: `list_sessions(store, ...)`,
-`show_session(store, id)` and `find_trials(store, ...)` load rows; everything else here is pure over the
+API for the CLI (`i3sa sessions/show/trials`) and the TUI: `list_sessions(store, ...)`, `show_session(store, id)`
+and `find_trials(store, ...)` load the rows of `conductor.results.rows`; everything else here is pure over the
 loaded rows and returns frozen dataclasses that `as_json()` turns into plain JSON-able dicts.
 """
 
@@ -9,52 +9,21 @@ from __future__ import annotations
 
 import json
 import logging
-import math
 from collections.abc import Collection, Iterable, Sequence
 from dataclasses import dataclass, fields, is_dataclass
 from datetime import datetime, timezone
 from typing import Any
 
-from conductor.results.session_analysis import latest_run, stored_levels
+from analysis.outcomes import ABORTED, FALL, INTERRUPTED, STATED, SUCCESS
+from analysis.ratios import same_ratio
+from conductor.results.rows import LevelRow, SessionSummary, Table2Row, TrialRow, level_rows, table2_rows
+from conductor.results.session_analysis import latest_run
 from db.models import AnalysisRun, Event, Session, Trial
 from db.store import Store
 
 log = logging.getLogger("i3sa.queries")
 
-RATIO_TOLERANCE = 1e-6
-OUTCOMES = ("success", "fall", "invalid", "interrupted", "aborted")
-
-
-@dataclass(frozen=True)
-class TrialRow:
-    """One trial as the lab lead sees it (times ISO 8601 UTC, lengths m, times s)."""
-
-    id: int
-    session_id: str
-    robot: str
-    level_index: int
-    ratio: float
-    step_length: float
-    step_count: int
-    step_time: float
-    attempt: int
-    trial_number: int
-    state: str
-    outcome: str | None
-    detected_outcome: str | None
-    invalid_reason: str
-    notes: str
-    bag_path: str
-    started_at: str | None
-    ended_at: str | None
-    abort_reason: str = ""
-    end_reason: str = ""
-    outcome_reason: str = ""
-
-    @property
-    def reason(self) -> str:
-        """The reason a lab lead asks about: why it was aborted/interrupted, or why it was voided."""
-        return self.invalid_reason if self.outcome == "invalid" else self.abort_reason
+OUTCOMES = STATED
 
 
 @dataclass(frozen=True)
@@ -68,38 +37,6 @@ class TrialRecord:
 
 
 @dataclass(frozen=True)
-class LevelRow:
-    """What happened at one level of a session: counts of each outcome."""
-
-    ratio: float
-    step_length: float
-    step_count: int
-    step_time: float
-    successes: int
-    falls: int
-    uncounted: int
-
-
-@dataclass(frozen=True)
-class SessionSummary:
-    """One session in a line: robot, operator, state, trial counts and the I3SA score fields."""
-
-    id: str
-    robot: str
-    leg_length: float
-    operator: str
-    state: str
-    started_at: str | None
-    ended_at: str | None
-    trials: int
-    successes: int
-    falls: int
-    highest_ratio: float | None
-    ended_ratio: float | None
-    ended_attempt: int | None
-
-
-@dataclass(frozen=True)
 class AnalysisRunRow:
     """One analysis run of a session: its version, status and how many results it stored."""
 
@@ -110,17 +47,6 @@ class AnalysisRunRow:
     started_at: str | None
     finished_at: str | None
     results: int
-
-
-@dataclass(frozen=True)
-class Table2Row:
-    """One level of the latest analysis: Table II as measured (SI units: m, m/s, 1/s) over its gait cycles."""
-
-    ratio: float
-    step_length: float
-    cycles: int
-    mean: dict[str, float | None]
-    sd: dict[str, float | None]
 
 
 @dataclass(frozen=True)
@@ -144,11 +70,6 @@ def iso(value: datetime | None) -> str | None:
     if value is None:
         return None
     return (value if value.tzinfo is not None else value.replace(tzinfo=timezone.utc)).isoformat()
-
-
-def same_ratio(a: float, b: float) -> bool:
-    """Ratios are floats computed by the protocol; compare them with a tolerance."""
-    return math.isclose(a, b, abs_tol=RATIO_TOLERANCE)
 
 
 def parse_ratio(text: str) -> float:
@@ -192,9 +113,9 @@ def trial_records(events: Iterable[Event]) -> dict[int, TrialRecord]:
 def abort_reason(outcome: str | None, record: TrialRecord) -> str:
     """Why an aborted or interrupted trial ended: what ended the recording (link lost, a stop, a refused
     command), else the reason entered with the outcome; a crash for an interrupted trial whose bag was recovered."""
-    if outcome == "interrupted" and not record.end_reason:
+    if outcome == INTERRUPTED and not record.end_reason:
         return "conductor crashed; bag recovered" if record.recovered else record.outcome_reason or "interrupted"
-    if outcome in ("aborted", "interrupted"):
+    if outcome in (ABORTED, INTERRUPTED):
         return record.end_reason or record.outcome_reason
     return ""
 
@@ -213,30 +134,13 @@ def trial_row(trial: Trial, robot: str, record: TrialRecord = TrialRecord()) -> 
     )
 
 
-def level_rows(trials: Iterable[TrialRow]) -> tuple[LevelRow, ...]:
-    """Per-level outcome counts, in ascending ratio (Table I as run)."""
-    levels: dict[int, list[TrialRow]] = {}
-    for row in trials:
-        levels.setdefault(row.level_index, []).append(row)
-    out = []
-    for index in sorted(levels):
-        rows = levels[index]
-        first = rows[0]
-        out.append(LevelRow(
-            ratio=first.ratio, step_length=first.step_length, step_count=first.step_count, step_time=first.step_time,
-            successes=sum(r.outcome == "success" for r in rows), falls=sum(r.outcome == "fall" for r in rows),
-            uncounted=sum(r.outcome not in ("success", "fall") for r in rows),
-        ))
-    return tuple(out)
-
-
 def session_summary(session: Session) -> SessionSummary:
     """The summary of a session loaded with its robot and trials."""
     trials = session.trials
     return SessionSummary(
         id=session.id, robot=session.robot.name, leg_length=session.robot.leg_length, operator=session.operator,
         state=session.state, started_at=iso(session.started_at), ended_at=iso(session.ended_at), trials=len(trials),
-        successes=sum(t.outcome == "success" for t in trials), falls=sum(t.outcome == "fall" for t in trials),
+        successes=sum(t.outcome == SUCCESS for t in trials), falls=sum(t.outcome == FALL for t in trials),
         highest_ratio=session.highest_ratio, ended_ratio=session.ended_ratio, ended_attempt=session.ended_attempt,
     )
 
@@ -259,11 +163,7 @@ def session_detail(session: Session, events: Sequence[Event], runs: Sequence[Ana
         protocol = {"unreadable": session.protocol}
     controller = " ".join(p for p in (session.controller_name, session.controller_version) if p)
     latest = latest_run(runs)
-    table2 = () if latest is None else tuple(
-        Table2Row(lv.ratio, lv.step_length, lv.cycles, {k: v[0] for k, v in lv.table2.items()},
-                  {k: v[1] for k, v in lv.table2.items()})
-        for lv in stored_levels(latest.results)
-    )
+    table2 = () if latest is None else table2_rows(latest.results)
     return SessionDetail(
         summary=session_summary(session), operator_notes=session.notes, controller=controller, protocol=protocol,
         levels=level_rows(trials), trials=trials, events=len(events), analysis_runs=tuple(run_row(r) for r in runs),
@@ -308,8 +208,16 @@ def resolve_session_id(ids: Iterable[str], text: str, with_trials: Collection[st
     raise LookupError(f"session {text!r} is ambiguous: {', '.join(sorted(matches))}")
 
 
+def level_json(row: LevelRow) -> dict[str, Any]:
+    """A level as the JSON output has it: its step and outcome counts (its trials are listed once, under `trials`)."""
+    return {"ratio": row.ratio, "step_length": row.step_length, "step_count": row.step_count,
+            "step_time": row.step_time, "successes": row.successes, "falls": row.falls, "uncounted": row.uncounted}
+
+
 def as_json(value: Any) -> Any:
     """Dataclasses (nested, in tuples/lists) as plain dicts and lists, ready for `json.dumps`."""
+    if isinstance(value, LevelRow):
+        return level_json(value)
     if is_dataclass(value) and not isinstance(value, type):
         return {f.name: as_json(getattr(value, f.name)) for f in fields(value)}
     if isinstance(value, (list, tuple)):

@@ -1,6 +1,6 @@
 """Table I (the protocol as run) and Table II (the stability figures as measured), as Markdown and CSV text.
 
-Pure: built from `conductor.results.queries.LevelRow`s and `conductor.results.session_analysis.LevelAnalysis`es. Markdown uses
+Pure: built from `conductor.results.rows.LevelRow`s and `conductor.results.session_analysis.LevelAnalysis`es. Markdown uses
 the paper's units (cm, cm/s, 1/s); CSV keeps SI units (m, m/s, 1/s), `,`-separated, one row per level. A level
 with a fall has a second row, the fall trial's own entry: its figures up to the tipping point (the successful
 trials' statistics stay as they are); the CSV's `entry` column says which row is which.
@@ -13,18 +13,19 @@ import io
 import math
 from collections.abc import Sequence
 
-from analysis.names import TABLE2_KEYS, TABLE2_LABELS, paper_unit
-from conductor.results.queries import LevelRow
+from analysis.names import TABLE2_KEYS, TABLE2_LABELS, in_paper_units, paper_unit
 from conductor.results.reports.conventions import DISTANCE_NOTE, dd_bf_note
 from conductor.results.reports.numbers import fixed, mean_sd, step_cm
+from conductor.results.rows import LevelRow
 from conductor.results.session_analysis import LevelAnalysis
 
 
-def _cell(mean: float | None, sd: float | None, scale: float, digits: int) -> str:
-    """`mean ± SD` in display units (SD to two significant figures), `mean` alone without an SD, `-` without a mean."""
+def _cell(key: str, mean: float | None, sd: float | None) -> str:
+    """`mean ± SD` of figure `key` in the paper's units and decimals (SD to two significant figures), `mean` alone
+    without an SD, `-` without a mean."""
     if mean is None or not math.isfinite(mean):
         return "-"
-    return mean_sd(mean * scale, None if sd is None else sd * scale, digits)
+    return mean_sd(in_paper_units(key, mean), in_paper_units(key, sd), paper_unit(key)[2])
 
 
 def _si(value: float | None) -> str:
@@ -67,9 +68,8 @@ def _has_fall_entry(lv: LevelAnalysis) -> bool:
 def _md_cells(figures) -> list[str]:
     cells = []
     for key in TABLE2_KEYS:
-        _unit, scale, digits = paper_unit(key)
         mean, sd = figures.get(key, (None, None))
-        cells.append(_cell(mean, sd, scale, digits))
+        cells.append(_cell(key, mean, sd))
     return cells
 
 
