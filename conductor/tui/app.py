@@ -25,7 +25,7 @@ from textual.notifications import Notify
 from textual.screen import ModalScreen, Screen
 
 from conductor.tui.screens.help import HelpScreen
-from conductor.tui.screens.modals import FaultModal, NoteModal, OutcomeEntry, OutcomeModal, ResetModal
+from conductor.tui.screens.modals import FaultModal, NoteModal, OutcomeEntry, OutcomeModal, OutcomeQuestion, ResetModal
 from conductor.tui.screens.preflight import PreflightScreen
 from conductor.tui.screens.results import ResultsScreen
 from conductor.tui.screens.start import StartScreen
@@ -77,7 +77,7 @@ class I3saApp(App):
         self.stops_sent = 0
         self._quit_pending = False
         self._fault_open = False
-        self._pending_outcome: messages.TrialEnded | None = None
+        self._pending_outcome: OutcomeQuestion | None = None
         self._pending_reset: Progress | None = None
         self._held = HeldNotes()
         self._trial_zero_ns: int | None = None
@@ -193,8 +193,7 @@ class I3saApp(App):
         phase = getattr(phase, "value", phase)
         if phase == "ended":
             self.trial_screen.set_phase("ended")
-            self._ask_outcome(messages.TrialEnded(self.session.detected,
-                                                  "resumed: the trial ended before the restart"))
+            self._ask_outcome(OutcomeQuestion(self.session.detected, "resumed: the trial ended before the restart"))
         elif phase == "awaiting_reset":
             self.trial_screen.set_phase("ended")
             self._ask_reset(progress)
@@ -242,30 +241,32 @@ class I3saApp(App):
             self.trial_screen.set_phase("ready")
 
     def on_trial_started(self, message: messages.TrialStarted) -> None:
-        self._trial_zero_ns = first_stamp(message.detail) or time.time_ns()
+        self._trial_zero_ns = first_stamp(message.event.command) or time.time_ns()
         if self.trial_screen is not None:
             self.trial_screen.set_phase("recording")
 
     def on_trial_ended(self, message: messages.TrialEnded) -> None:
         if self.trial_screen is not None:
             self.trial_screen.set_phase("ended")
+        question = OutcomeQuestion(message.event.detected.value, messages.ended_detail(message.event))
         if self._fault_open:
-            self._pending_outcome = message
+            self._pending_outcome = question
             return
-        self._ask_outcome(message)
+        self._ask_outcome(question)
 
-    def _ask_outcome(self, message: messages.TrialEnded) -> None:
+    def _ask_outcome(self, question: OutcomeQuestion) -> None:
         if any(isinstance(s, OutcomeModal) for s in self.screen_stack):
             return
-        self.push_screen(OutcomeModal(detected=message.detected, detail=message.detail), self._outcome_entered)
+        self.push_screen(OutcomeModal(detected=question.detected, detail=question.detail), self._outcome_entered)
 
     def on_fault(self, message: messages.Fault) -> None:
-        if self._stale(message.trial_id) and message.kind != "stop_failed":
+        fault = message.event
+        if self._stale(fault.trial_id) and fault.fault != "stop_failed":
             return  # a late fault of a trial already reset: it belongs to that trial, not to this one
         self._fault_open = True
         self.bell()
-        modal = FaultModal(message.kind, self.robot_text(message.message), trial_id=message.trial_id,
-                           stop_sent=message.stop_sent)
+        modal = FaultModal(fault.fault, self.robot_text(fault.message), trial_id=fault.trial_id,
+                           stop_sent=fault.stop_sent)
         self.push_screen(modal, lambda estopped, closed=modal: self._fault_acknowledged(closed, estopped))
 
     def _stale(self, trial_id: int | None) -> bool:
@@ -288,16 +289,18 @@ class I3saApp(App):
             self._ask_reset(progress)
 
     def on_stop_answered(self, message: messages.StopAnswered) -> None:
+        answer = message.event
         for screen in self.screen_stack:
             if isinstance(screen, FaultModal):
-                screen.show_stop(message.success, self.robot_text(message.message))
+                screen.show_stop(answer.success, self.robot_text(answer.message))
         self._refresh_moving()
-        if message.success:
-            again = f" (attempt {message.attempt})" if message.attempt > 1 else ""
-            self.notify(f"robot confirmed{again}: {self.robot_text(message.message)}", title="STOP", timeout=5)
+        if answer.success:
+            again = f" (attempt {answer.attempt})" if answer.attempt > 1 else ""
+            self.notify(f"robot confirmed{again}: {self.robot_text(answer.message)}", title="STOP", timeout=5)
 
     def on_link_warning(self, message: messages.LinkWarning) -> None:
-        self.notify(self.robot_text(message.message), title=message.kind.replace("_", " "), severity="warning",
+        warning = message.event
+        self.notify(self.robot_text(warning.message), title=warning.warning.replace("_", " "), severity="warning",
                     timeout=6)
 
     def on_controller_status(self, _message: messages.ControllerStatus) -> None:
@@ -330,8 +333,9 @@ class I3saApp(App):
             if isinstance(screen, OutcomeModal):
                 screen.dismiss(None)
         self._analysed_trial = getattr(self.session, "current_trial_id", None)
-        self.notify(f"trial recorded as {message.outcome}: {self.robot_text(message.reason)}", severity="warning",
-                    timeout=8)
+        recorded = message.event
+        self.notify(f"trial recorded as {recorded.outcome.value}: {self.robot_text(recorded.reason)}",
+                    severity="warning", timeout=8)
         self._progress_after_outcome()
 
     @work(thread=True, exclusive=True, group="progress")

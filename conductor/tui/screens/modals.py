@@ -52,6 +52,14 @@ OUTCOME_CHOICES = (("success", "s  success"), ("fall", "f  fall"), ("invalid", "
 
 
 @dataclass(frozen=True)
+class OutcomeQuestion:
+    """What the outcome dialog asks about: the monitor's detection and how the trial ended."""
+
+    detected: str | None
+    detail: str = ""
+
+
+@dataclass(frozen=True)
 class OutcomeEntry:
     """What the operator entered for a trial."""
 

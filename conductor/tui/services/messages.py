@@ -1,57 +1,48 @@
-"""Textual messages that carry the session runner's events into the app (posted from any thread)."""
+"""Textual messages that carry the session runner's events into the app (posted from any thread).
+
+Each wraps one `conductor.run.session_events` event as `.event`; the class only names the handler
+(`on_fault`, `on_trial_ended`, ...), the fields are the event's.
+"""
 
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Generic, TypeVar
 
 from textual.message import Message
 
+from conductor.run import session_events as ev
 from conductor.tui.widgets.topic_health import HealthLike
 
+E = TypeVar("E", bound=ev.SessionEvent)
 
-class TrialStarted(Message):
+
+class SessionEventMessage(Message, Generic[E]):
+    """A runner event delivered to the app."""
+
+    def __init__(self, event: E) -> None:
+        super().__init__()
+        self.event = event
+
+
+class TrialStarted(SessionEventMessage[ev.TrialStarted]):
     """The recording runs and the walking command was sent."""
 
-    def __init__(self, detail: str = "") -> None:
-        super().__init__()
-        self.detail = detail
+
+class TrialEnded(SessionEventMessage[ev.TrialEnded]):
+    """The trial ended (completion, fall, stop, link loss); the event's `detected` is the monitor's outcome."""
 
 
-class TrialEnded(Message):
-    """The trial ended (completion, fall, stop, link loss); `detected` is the monitor's outcome."""
-
-    def __init__(self, detected: str | None, detail: str = "") -> None:
-        super().__init__()
-        self.detected = detected
-        self.detail = detail
+class Fault(SessionEventMessage[ev.Fault]):
+    """A fault the operator must see at once (link loss, fall)."""
 
 
-class Fault(Message):
-    """A fault the operator must see at once (link loss, fall); `stop_sent` when the runner sent stop for it."""
-
-    def __init__(self, kind: str, message: str, trial_id: int | None = None, stop_sent: bool = False) -> None:
-        super().__init__()
-        self.kind = kind
-        self.message = message
-        self.trial_id = trial_id
-        self.stop_sent = stop_sent
-
-
-class LinkWarning(Message):
+class LinkWarning(SessionEventMessage[ev.LinkWarning]):
     """A warning that is not a fault (the conductor's own lag, a brief pause of the robot's sensors)."""
 
-    def __init__(self, kind: str, message: str) -> None:
-        super().__init__()
-        self.kind = kind
-        self.message = message
 
-
-class ControllerStatus(Message):
+class ControllerStatus(SessionEventMessage[ev.ControllerStatus]):
     """The walking controller's new status."""
-
-    def __init__(self, status: str) -> None:
-        super().__init__()
-        self.status = status
 
 
 class HealthUpdate(Message):
@@ -62,29 +53,31 @@ class HealthUpdate(Message):
         self.topics = topics
 
 
-class ProtocolConcluded(Message):
+class ProtocolConcluded(SessionEventMessage[ev.ProtocolConcluded]):
     """The protocol has ended (level failed or all levels completed)."""
 
-    def __init__(self, reason: str) -> None:
-        super().__init__()
-        self.reason = reason
 
-
-class OutcomeRecordedByRunner(Message):
+class OutcomeRecordedByRunner(SessionEventMessage[ev.OutcomeRecorded]):
     """The runner recorded a trial's outcome itself (link loss, failed command): no operator entry needed."""
 
-    def __init__(self, outcome: str, reason: str) -> None:
-        super().__init__()
-        self.outcome = outcome
-        self.reason = reason
 
-
-class StopAnswered(Message):
+class StopAnswered(SessionEventMessage[ev.StopSent]):
     """The robot's answer to one stop call (a request's first failure also comes as a Fault; it is retried)."""
 
-    def __init__(self, success: bool, message: str, attempt: int = 1, final: bool = True) -> None:
-        super().__init__()
-        self.success = success
-        self.message = message
-        self.attempt = attempt
-        self.final = final
+
+FORWARDED: dict[type[ev.SessionEvent], type[SessionEventMessage]] = {
+    ev.TrialStarted: TrialStarted,
+    ev.TrialEnded: TrialEnded,
+    ev.Fault: Fault,
+    ev.LinkWarning: LinkWarning,
+    ev.ControllerStatus: ControllerStatus,
+    ev.ProtocolConcluded: ProtocolConcluded,
+    ev.StopSent: StopAnswered,
+}
+"""The runner events the app hears, by type, with the message each arrives as (`OutcomeRecorded` only when
+the runner recorded it by itself: the adapter decides)."""
+
+
+def ended_detail(event: ev.TrialEnded) -> str:
+    """What the outcome dialog says about how the trial ended: the reason, its length, the messages recorded."""
+    return f"{event.reason}; {event.duration_s:.1f} s, {sum(event.counts.values())} messages recorded"

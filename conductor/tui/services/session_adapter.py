@@ -112,25 +112,11 @@ class SessionAdapter:
         elif isinstance(event, ev.TopicHealth):
             self._health = topic_views(event, self._types)
             self.post(messages.HealthUpdate(self._health))
-        elif isinstance(event, ev.TrialStarted):
-            self.post(messages.TrialStarted(event.command))
-        elif isinstance(event, ev.TrialEnded):
-            recorded = sum(event.counts.values())
-            self.post(messages.TrialEnded(event.detected.value,
-                                          f"{event.reason}; {event.duration_s:.1f} s, {recorded} messages recorded"))
-        elif isinstance(event, ev.StopSent):
-            self.post(messages.StopAnswered(event.success, event.message, event.attempt, event.final))
-        elif isinstance(event, ev.Fault):
-            self.post(messages.Fault(event.fault, event.message, event.trial_id, event.stop_sent))
-        elif isinstance(event, ev.LinkWarning):
-            self.post(messages.LinkWarning(event.warning, event.message))
-        elif isinstance(event, ev.ControllerStatus):
-            self.post(messages.ControllerStatus(event.status))
         elif isinstance(event, ev.OutcomeRecorded):
             if not self._operator_outcome.is_set():
-                self.post(messages.OutcomeRecordedByRunner(event.outcome.value, event.reason))
-        elif isinstance(event, ev.ProtocolConcluded):
-            self.post(messages.ProtocolConcluded(event.reason))
+                self.post(messages.OutcomeRecordedByRunner(event))
+        elif type(event) in messages.FORWARDED:
+            self.post(messages.FORWARDED[type(event)](event))
 
     # what the app calls (worker threads, except drain_live/health)
 
