@@ -10,9 +10,9 @@ from __future__ import annotations
 
 import threading
 import time
-from types import SimpleNamespace
 
 from conductor.run.bag_writer import typestore
+from conductor.run.topic_health import TopicHealth
 from conductor.run.walking import CallResult
 
 WALK_S = 0.15
@@ -105,17 +105,15 @@ class FakeLink:
         for listener in self.status_listeners:
             listener(text)
 
-    def health(self):
+    def health(self) -> list[TopicHealth]:
         now = time.time_ns()
         out = []
         for name, spec in self.topics.items():
             age = (now - self.last[name]) / 1e9 if self.last[name] else None
-            silent = age is None or age > spec.max_silence
-            out.append(SimpleNamespace(name=name, type=spec.type, required=spec.required, rate_hz=self.rate,
-                                       age_s=age, silent=silent, type_mismatch=False, published_types=(),
-                                       duplicated=False, publishers=1, publisher_nodes=("/fake",),
-                                       ok=not silent, heard=age is not None,
-                                       message_bytes=len(self.payload.get(name, b""))))
+            out.append(TopicHealth(name, spec.type, spec.required, spec.max_silence, count=0, rate_hz=self.rate,
+                                   age_s=age, publishers=1, published_types=(), silence_s=age or 0.0,
+                                   heard=age is not None, publisher_nodes=("/fake",),
+                                   message_bytes=len(self.payload.get(name, b""))))
         return out
 
     def silence(self):

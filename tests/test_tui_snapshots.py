@@ -16,6 +16,7 @@ import pytest
 from textual.widgets import Input
 
 from conductor.run.protocol import schedule_for
+from conductor.run.topic_health import TopicHealth
 from conductor.tui.app import I3saApp
 from conductor.tui.screens import start as start_screen
 from conductor.tui.screens.preflight import PreflightScreen
@@ -26,7 +27,7 @@ from conductor.tui.screens.summary import SummaryScreen
 from conductor.tui.screens.trial import TrialScreen
 from conductor.tui.services.analysis_job import RankingView, RankLine, Table2Row
 from conductor.tui.services.records import TrialRow, level_rows, robot_choices
-from conductor.tui.services.views import PreflightView, TopicView
+from conductor.tui.services.views import PreflightView
 from conductor.tui.widgets.live_panel import LiveReading
 from db.store import Store
 from robot_config import load_robot_config
@@ -55,13 +56,19 @@ def levels():
     return schedule_for(load_robot_config("sim-reemc").config)
 
 
-def topics(rate_scale: float = 1.0) -> tuple[TopicView, ...]:
+def topic(name: str, msgtype: str, required: bool, rate_hz: float, silent: bool, type_mismatch: bool) -> TopicHealth:
+    """A topic's health as the link would measure it: heard unless `silent`, another type when mismatched."""
+    return TopicHealth(name, msgtype, required, max_silence=0.5, count=0, rate_hz=rate_hz, age_s=None, publishers=1,
+                       published_types=("std_msgs/msg/String",) if type_mismatch else (msgtype,), heard=not silent)
+
+
+def topics(rate_scale: float = 1.0) -> tuple[TopicHealth, ...]:
     return (
-        TopicView("/joint_states", "sensor_msgs/msg/JointState", True, 500.0 * rate_scale, False, False),
-        TopicView("/left_ankle_ft", "geometry_msgs/msg/WrenchStamped", True, 1000.0 * rate_scale, False, False),
-        TopicView("/right_ankle_ft", "geometry_msgs/msg/WrenchStamped", True, 0.0, True, False),
-        TopicView("/base_imu", "sensor_msgs/msg/Imu", True, 500.0 * rate_scale, False, True),
-        TopicView("/sim/ground_truth/com", "geometry_msgs/msg/PointStamped", False, 0.0, True, False),
+        topic("/joint_states", "sensor_msgs/msg/JointState", True, 500.0 * rate_scale, False, False),
+        topic("/left_ankle_ft", "geometry_msgs/msg/WrenchStamped", True, 1000.0 * rate_scale, False, False),
+        topic("/right_ankle_ft", "geometry_msgs/msg/WrenchStamped", True, 0.0, True, False),
+        topic("/base_imu", "sensor_msgs/msg/Imu", True, 500.0 * rate_scale, False, True),
+        topic("/sim/ground_truth/com", "geometry_msgs/msg/PointStamped", False, 0.0, True, False),
     )
 
 

@@ -29,6 +29,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from rclpy.signals import SignalHandlerOptions
 
 from conductor.run.liveness import GAP_S, Gap, SilenceClock, classify_gap, header_stamp_ns
+from conductor.run.topic_health import TopicHealth
 from conductor.run.walking import CallResult
 from robot_config.schema import RobotConfig, TopicSpec
 
@@ -57,45 +58,6 @@ class PublisherQos:
     liveliness: str
     liveliness_lease_ns: int
     avoid_ros_namespace_conventions: bool
-
-
-@dataclass(frozen=True)
-class TopicHealth:
-    """How one configured topic is doing: rate over the last second, age of its last message, type check."""
-
-    name: str
-    type: str
-    required: bool
-    max_silence: float
-    count: int
-    rate_hz: float
-    age_s: float | None
-    publishers: int
-    published_types: tuple[str, ...]
-    silence_s: float = 0.0
-    heard: bool = False
-    publisher_nodes: tuple[str, ...] = ()
-    message_bytes: int = 0  # size of the last message (CDR), 0 before the first
-
-    @property
-    def type_mismatch(self) -> bool:
-        """A publisher offers the topic with another message type than the config names."""
-        return any(t != self.type for t in self.published_types)
-
-    @property
-    def silent(self) -> bool:
-        """No message yet, or none for longer than `max_silence` while the conductor watched (after draining)."""
-        return not self.heard or self.silence_s > self.max_silence
-
-    @property
-    def duplicated(self) -> bool:
-        """More than one publisher: two robots (or a robot and a replay) answer on this topic."""
-        return self.publishers > 1
-
-    @property
-    def ok(self) -> bool:
-        """Alive and of the configured type."""
-        return not self.type_mismatch and not self.silent and not self.duplicated
 
 
 @dataclass(frozen=True)

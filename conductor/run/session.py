@@ -60,8 +60,8 @@ from conductor.run.recorder import (RecordedTopic, TrialRecorder, WriteFailure, 
                                 trial_bag_path)
 from conductor.run.recovery import RecoveryError, recover_all
 from conductor.run.session_events import (
-    ControllerStatus, Fault, LinkWarning, Live, NoteAdded, OutcomeRecorded, PreflightReport, ProtocolConcluded,
-    ResetConfirmed, SessionEvent, SessionOpened, StopSent, TopicHealth, TopicStatus, TrialEnded, TrialInfo, TrialReady,
+    ControllerStatus, Fault, HealthReport, LinkWarning, Live, NoteAdded, OutcomeRecorded, PreflightReport,
+    ProtocolConcluded, ResetConfirmed, SessionEvent, SessionOpened, StopSent, TrialEnded, TrialInfo, TrialReady,
     TrialStarted,
 )
 from conductor.run.stop_line import StopAttempt, StopLine, unconfirmed_message
@@ -716,8 +716,7 @@ class SessionRunner:
                     self._emit_live(running)
             if now - last_health >= self.timeouts.health_period:
                 last_health = now
-                self._emit(TopicHealth(tuple(TopicStatus(h.name, h.required, h.rate_hz, h.age_s, h.type_mismatch,
-                                                         h.ok, h.duplicated) for h in self.link.health())))
+                self._emit(HealthReport(tuple(self.link.health())))
 
     def _on_gaps(self, running: _Running, summary: GapSummary) -> None:
         """Receive gaps of a recording trial: the conductor's lag is a warning, the robot's pause is noted."""

@@ -10,6 +10,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from conductor.run.protocol import Level, Outcome, Score
+from conductor.run.topic_health import TopicHealth
 
 
 @dataclass(frozen=True)
@@ -46,23 +47,10 @@ class SessionOpened(SessionEvent):
 
 
 @dataclass(frozen=True)
-class TopicStatus:
-    """One topic's health as the UI shows it."""
-
-    name: str
-    required: bool
-    rate_hz: float
-    age_s: float | None
-    type_mismatch: bool
-    ok: bool
-    duplicated: bool = False
-
-
-@dataclass(frozen=True)
-class TopicHealth(SessionEvent):
+class HealthReport(SessionEvent):
     """Health of every configured topic (about once a second)."""
 
-    topics: tuple[TopicStatus, ...]
+    topics: tuple[TopicHealth, ...]
 
 
 @dataclass(frozen=True)

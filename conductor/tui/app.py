@@ -321,7 +321,7 @@ class I3saApp(App):
 
     def on_health_update(self, message: messages.HealthUpdate) -> None:
         if self.trial_screen is not None:
-            self.trial_screen.update_health(message.topics)
+            self.trial_screen.update_health(message.event.topics)
 
     def on_protocol_concluded(self, _message: messages.ProtocolConcluded) -> None:
         """The runner says the protocol ended; the summary follows once the outcome is in the store."""

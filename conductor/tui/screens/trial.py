@@ -14,12 +14,13 @@ from textual.containers import Horizontal, Vertical
 from textual.screen import Screen
 from textual.widgets import Header, Static
 
+from conductor.run.topic_health import TopicHealth
 from conductor.tui.services.records import LevelRow
 from conductor.tui.widgets.checklist import Checklist
 from conductor.tui.widgets.key_bar import KeyBar
 from conductor.tui.widgets.live_panel import LivePanel
 from conductor.tui.widgets.progress_table import ProgressLegend, ProgressTable
-from conductor.tui.widgets.topic_health import HealthLike, TopicHealthTable
+from conductor.tui.widgets.topic_health import TopicHealthTable
 
 PHASE_TITLES = {"ready": "Next trial", "starting": "Starting trial", "recording": "Running", "ended": "Ended"}
 """The title of the trial panel in each phase."""
@@ -97,7 +98,7 @@ class TrialScreen(Screen):
             checklist.clear()
         self.refresh_bindings()
 
-    def update_health(self, health: Sequence[HealthLike]) -> None:
+    def update_health(self, health: Sequence[TopicHealth]) -> None:
         """Show a topic health snapshot in the compact table."""
         for table in self.query("#trial-topics").results(TopicHealthTable):
             table.update_health(health)

@@ -6,13 +6,11 @@ Each wraps one `conductor.run.session_events` event as `.event`; the class only 
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from typing import Generic, TypeVar
 
 from textual.message import Message
 
 from conductor.run import session_events as ev
-from conductor.tui.widgets.topic_health import HealthLike
 
 E = TypeVar("E", bound=ev.SessionEvent)
 
@@ -45,12 +43,8 @@ class ControllerStatus(SessionEventMessage[ev.ControllerStatus]):
     """The walking controller's new status."""
 
 
-class HealthUpdate(Message):
+class HealthUpdate(SessionEventMessage[ev.HealthReport]):
     """A fresh topic health snapshot."""
-
-    def __init__(self, topics: Sequence[HealthLike]) -> None:
-        super().__init__()
-        self.topics = topics
 
 
 class ProtocolConcluded(SessionEventMessage[ev.ProtocolConcluded]):
@@ -71,6 +65,7 @@ FORWARDED: dict[type[ev.SessionEvent], type[SessionEventMessage]] = {
     ev.Fault: Fault,
     ev.LinkWarning: LinkWarning,
     ev.ControllerStatus: ControllerStatus,
+    ev.HealthReport: HealthUpdate,
     ev.ProtocolConcluded: ProtocolConcluded,
     ev.StopSent: StopAnswered,
 }

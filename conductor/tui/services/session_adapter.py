@@ -18,10 +18,11 @@ from typing import Any
 
 from conductor.run import session_events as ev
 from conductor.run.session import Phase, SessionRunner
+from conductor.run.topic_health import TopicHealth
 from conductor.tui.services import messages
 from conductor.tui.services.records import Progress, session_progress
 from conductor.tui.services.session_request import SessionRequest
-from conductor.tui.services.views import PreflightView, TopicView
+from conductor.tui.services.views import PreflightView
 from conductor.tui.widgets.live_panel import LiveReading
 from db.store import Store
 from robot_config import load_robot_config
@@ -38,16 +39,6 @@ def live_reading(event: ev.Live) -> LiveReading:
                        event.real_time_factor)
 
 
-def topic_views(event: ev.TopicHealth, types: dict[str, str]) -> tuple[TopicView, ...]:
-    """The runner's topic statuses with the configured message types."""
-    return tuple(
-        TopicView(t.name, types.get(t.name, "?"), t.required, t.rate_hz,
-                  silent=not t.ok and not t.type_mismatch and not t.duplicated, type_mismatch=t.type_mismatch,
-                  duplicated=t.duplicated)
-        for t in event.topics
-    )
-
-
 class SessionAdapter:
     """One open session as the app drives it (see the module docstring)."""
 
@@ -58,9 +49,8 @@ class SessionAdapter:
         self.robot_name = runner.config.name
         self.levels = runner.levels
         self.successes_needed = runner.rules.successes_to_advance
-        self._types = {t.name: t.type for t in runner.config.topics.all()}
         self._live: deque[LiveReading] = deque(maxlen=LIVE_BUFFER)
-        self._health: tuple[TopicView, ...] = ()
+        self._health: tuple[TopicHealth, ...] = ()
         self._lock = threading.Lock()
         self._operator_outcome = threading.Event()
         self.overridden = False  # the operator overrode a failed pre-flight: trials start despite it
@@ -109,10 +99,10 @@ class SessionAdapter:
     def _on_event(self, event: ev.SessionEvent) -> None:
         if isinstance(event, ev.Live):
             self._live.append(live_reading(event))
-        elif isinstance(event, ev.TopicHealth):
-            self._health = topic_views(event, self._types)
-            self.post(messages.HealthUpdate(self._health))
-        elif isinstance(event, ev.OutcomeRecorded):
+            return
+        if isinstance(event, ev.HealthReport):
+            self._health = event.topics
+        if isinstance(event, ev.OutcomeRecorded):
             if not self._operator_outcome.is_set():
                 self.post(messages.OutcomeRecordedByRunner(event))
         elif type(event) in messages.FORWARDED:
@@ -180,7 +170,7 @@ class SessionAdapter:
         """Store an operator note (in the bag too while recording)."""
         self.runner.note(text).result(timeout=CALL_TIMEOUT_S)
 
-    def health(self) -> tuple[TopicView, ...]:
+    def health(self) -> tuple[TopicHealth, ...]:
         """The latest topic health the runner reported."""
         return self._health
 

@@ -5,27 +5,15 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
-from conductor.tui.widgets.topic_health import HealthLike, required_healthy
-
-
-@dataclass(frozen=True)
-class TopicView:
-    """One topic's health as the pre-flight and trial screens show it."""
-
-    name: str
-    type: str
-    required: bool
-    rate_hz: float
-    silent: bool
-    type_mismatch: bool
-    duplicated: bool = False
+from conductor.run.topic_health import TopicHealth
+from conductor.tui.widgets.topic_health import required_healthy
 
 
 @dataclass(frozen=True)
 class PreflightView:
     """The pre-flight check: topics, controller reachability, free disk space."""
 
-    topics: Sequence[HealthLike] = field(default_factory=tuple)
+    topics: Sequence[TopicHealth] = field(default_factory=tuple)
     controller_ok: bool = False
     controller_detail: str = "not checked yet"
     disk_free_bytes: int | None = None

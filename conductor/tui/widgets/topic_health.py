@@ -4,31 +4,11 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Protocol
 
 from rich.text import Text
 from textual.widgets import DataTable
 
-
-class HealthLike(Protocol):
-    """What the table reads from a topic health snapshot (conductor.run.ros_link.TopicHealth has it)."""
-
-    name: str
-    type: str
-    required: bool
-    rate_hz: float
-
-    @property
-    def silent(self) -> bool:
-        """No message for longer than the topic allows."""
-
-    @property
-    def type_mismatch(self) -> bool:
-        """Published with another message type than configured."""
-
-    @property
-    def duplicated(self) -> bool:
-        """More than one publisher (two robots answer)."""
+from conductor.run.topic_health import TopicHealth
 
 
 @dataclass(frozen=True)
@@ -39,18 +19,18 @@ class HealthState:
     style: str
 
 
-def health_state(h: HealthLike) -> HealthState:
+def health_state(h: TopicHealth) -> HealthState:
     """ok, silent or wrong type (wrong type wins: it never fixes itself)."""
     if h.type_mismatch:
         return HealthState("wrong type", "bold red")
-    if getattr(h, "duplicated", False):
+    if h.duplicated:
         return HealthState("2+ publishers", "bold red")
     if h.silent:
         return HealthState("silent", "bold red" if h.required else "yellow")
     return HealthState("ok", "green")
 
 
-def required_healthy(health: Sequence[HealthLike]) -> bool:
+def required_healthy(health: Sequence[TopicHealth]) -> bool:
     """Whether every required topic is ok (the pre-flight start condition)."""
     return bool(health) and all(health_state(h).word == "ok" for h in health if h.required)
 
@@ -86,7 +66,7 @@ class TopicHealthTable(DataTable, can_focus=False):
     def on_mount(self) -> None:
         self._ensure_columns()
 
-    def update_health(self, health: Sequence[HealthLike]) -> None:
+    def update_health(self, health: Sequence[TopicHealth]) -> None:
         """Show the latest snapshot (rows are updated in place, so the table does not flicker).
 
         Optional topics are dimmed; the compact form (trial screen) shows the rate when ok, else the state.
