@@ -12,8 +12,9 @@ import math
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, replace
 from enum import Enum
+from typing import TypeAlias
 
-from robot_config.schema import RobotConfig
+from robot_config.schema import ProtocolSpec, RobotConfig
 
 
 class Outcome(str, Enum):
@@ -31,16 +32,8 @@ class Outcome(str, Enum):
         return self in (Outcome.SUCCESS, Outcome.FALL)
 
 
-@dataclass(frozen=True)
-class Rules:
-    """The protocol parameters; the defaults are the paper's."""
-
-    distance: float = 4.0
-    start_ratio: float = 0.20
-    ratio_increment: float = 0.05
-    max_ratio: float = 1.00
-    successes_to_advance: int = 3
-    attempts_per_level: int = 3
+Rules: TypeAlias = ProtocolSpec
+"""The protocol parameters: a robot config's `protocol:` section (`Rules()` holds the paper's defaults)."""
 
 
 @dataclass(frozen=True)
@@ -190,8 +183,7 @@ def score(state: State) -> Score:
 
 def rules_from_config(config: RobotConfig) -> Rules:
     """The protocol rules a robot config asks for (its `protocol:` overrides on the paper's defaults)."""
-    p = config.protocol
-    return Rules(p.distance, p.start_ratio, p.ratio_increment, p.max_ratio, p.successes_to_advance, p.attempts_per_level)
+    return config.protocol
 
 
 def schedule_for(config: RobotConfig) -> list[Level]:

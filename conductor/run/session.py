@@ -224,7 +224,7 @@ class SessionRunner:
         robot = self.store.robot_for_config(self.config.name, self.loaded.text, str(self.loaded.path),
                                             self.config.leg_length, self.config.mass)
         session = self.store.create_session(robot.id, self.operator, controller_name=self.config.controller.kind,
-                                            protocol=dataclasses.asdict(self.rules))
+                                            protocol=self.rules.model_dump())
         self.session_id = session.id
         self.store.add_event(self.session_id, "session_opened", {"operator": self.operator})
         self._prepare_trial()
