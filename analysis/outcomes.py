@@ -22,14 +22,31 @@ import json
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
+from enum import Enum
 
-SUCCESS = "success"
-FALL = "fall"
-INVALID = "invalid"
-INTERRUPTED = "interrupted"
-ABORTED = "aborted"
+
+class Outcome(str, Enum):
+    """How a trial ended, as stated (by the operator, the runner or a recovery)."""
+
+    SUCCESS = "success"
+    FALL = "fall"
+    INVALID = "invalid"
+    INTERRUPTED = "interrupted"
+    ABORTED = "aborted"
+
+    @property
+    def counts(self) -> bool:
+        """Whether the trial uses up one of the level's attempts."""
+        return self in (Outcome.SUCCESS, Outcome.FALL)
+
+
+SUCCESS = Outcome.SUCCESS.value
+FALL = Outcome.FALL.value
+INVALID = Outcome.INVALID.value
+INTERRUPTED = Outcome.INTERRUPTED.value
+ABORTED = Outcome.ABORTED.value
 UNKNOWN = "unknown"
-STATED = (SUCCESS, FALL, INVALID, INTERRUPTED, ABORTED)
+STATED = tuple(o.value for o in Outcome)
 EVENTS_TOPIC = "/i3sa/events"
 OUTCOME_EVENT = "outcome"
 

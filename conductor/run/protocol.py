@@ -11,25 +11,10 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, replace
-from enum import Enum
 from typing import TypeAlias
 
+from analysis.outcomes import Outcome
 from robot_config.schema import ProtocolSpec, RobotConfig
-
-
-class Outcome(str, Enum):
-    """How a trial ended."""
-
-    SUCCESS = "success"
-    FALL = "fall"
-    INVALID = "invalid"
-    INTERRUPTED = "interrupted"
-    ABORTED = "aborted"
-
-    @property
-    def counts(self) -> bool:
-        """Whether the trial uses up one of the level's attempts."""
-        return self in (Outcome.SUCCESS, Outcome.FALL)
 
 
 Rules: TypeAlias = ProtocolSpec

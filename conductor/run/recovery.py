@@ -261,8 +261,8 @@ def recover_all(data_dir: Path, store=None) -> list[RecoveredBag]:
         if trial is not None:
             result = RecoveredBag(**{**result.__dict__, "trial_id": trial.id})
             if trial.outcome is None and trial.state == "recording":
-                store.update_trial(trial.id, state="outcome", outcome="interrupted",
-                                   detected_outcome=trial.detected_outcome or "interrupted")
+                store.update_trial(trial.id, state="outcome", outcome=INTERRUPTED,
+                                   detected_outcome=trial.detected_outcome or INTERRUPTED)
             store.add_event(trial.session_id, "bag_recovered", {
                 "bag": str(bag), "broken": str(result.broken_path), "counts": result.counts,
                 "truncated": result.truncated, "corrupt_chunks": result.corrupt_chunks}, trial_id=trial.id)

@@ -12,6 +12,7 @@ from textual.screen import ModalScreen
 from textual.widgets import Input, Label, OptionList, Static
 from textual.widgets.option_list import Option
 
+from analysis.outcomes import Outcome
 from conductor.tui.services.held_notes import HeldNote
 from conductor.tui.services.trial_analysis import TrialFigures
 from conductor.tui.widgets.trial_figures import figures_table
@@ -47,8 +48,9 @@ class Dialog(ModalScreen):
             line.display = count > 0
 
 
-OUTCOME_CHOICES = (("success", "s  success"), ("fall", "f  fall"), ("invalid", "i  invalid (give a reason)"),
-                   ("aborted", "a  aborted (stopped; repeated, not counted)"))
+OUTCOME_CHOICES = ((Outcome.SUCCESS.value, "s  success"), (Outcome.FALL.value, "f  fall"),
+                   (Outcome.INVALID.value, "i  invalid (give a reason)"),
+                   (Outcome.ABORTED.value, "a  aborted (stopped; repeated, not counted)"))
 
 
 @dataclass(frozen=True)
@@ -63,7 +65,7 @@ class OutcomeQuestion:
 class OutcomeEntry:
     """What the operator entered for a trial."""
 
-    outcome: str
+    outcome: Outcome
     reason: str
     note: str
 
@@ -112,7 +114,7 @@ class OutcomeModal(Dialog, ModalScreen[OutcomeEntry]):
 
     def action_choose(self, outcome: str) -> None:
         self.query_one("#outcome-choice", OptionList).highlighted = [k for k, _ in OUTCOME_CHOICES].index(outcome)
-        if outcome == "invalid":
+        if outcome == Outcome.INVALID:
             self.query_one("#reason", Input).focus()
 
     @on(OptionList.OptionSelected, "#outcome-choice")
@@ -129,11 +131,11 @@ class OutcomeModal(Dialog, ModalScreen[OutcomeEntry]):
         if outcome is None:
             self.notify("choose an outcome: s, f, i or a", severity="warning")
             return
-        if outcome == "invalid" and not reason:
+        if outcome == Outcome.INVALID and not reason:
             self.notify("an invalid trial needs a reason", severity="warning")
             self.query_one("#reason", Input).focus()
             return
-        self.dismiss(OutcomeEntry(outcome, reason, self.query_one("#note", Input).value.strip()))
+        self.dismiss(OutcomeEntry(Outcome(outcome), reason, self.query_one("#note", Input).value.strip()))
 
 
 class ResetModal(Dialog, ModalScreen[bool]):

@@ -16,6 +16,7 @@ from collections import deque
 from collections.abc import Callable, Sequence
 from typing import Any
 
+from analysis.outcomes import Outcome
 from conductor.run import session_events as ev
 from conductor.run.session import Phase, SessionRunner
 from conductor.run.topic_health import TopicHealth
@@ -154,7 +155,7 @@ class SessionAdapter:
         """The operator stopped the robot with its own emergency stop: the runner stops retrying."""
         self.runner.acknowledge_stop()
 
-    def enter_outcome(self, outcome: str, reason: str, note: str) -> None:
+    def enter_outcome(self, outcome: Outcome, reason: str, note: str) -> None:
         """Store the operator's outcome of the ended trial."""
         self._operator_outcome.set()
         try:

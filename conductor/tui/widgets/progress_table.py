@@ -11,10 +11,11 @@ from collections.abc import Sequence
 from rich.text import Text
 from textual.widgets import DataTable, Static
 
+from analysis.outcomes import Outcome
 from conductor.tui.services.records import LevelRow
 
 MARK_STYLES = {"✓": "bold green", "✗": "bold red", "∅": "yellow", "!": "magenta", "⊘": "magenta", "·": "dim"}
-UNCOUNTED = ("invalid", "aborted", "interrupted")
+UNCOUNTED = tuple(o.value for o in Outcome if not o.counts)
 LEGEND = "✓ success  ✗ fall  ∅ invalid  ⊘ aborted\n! interrupted  · open  (⊘ count: ∅ ⊘ !)"
 SHORT_LEGEND = "✓ success ✗ fall · open\n⊘ not counted: ∅ ⊘ !"
 """The marks and counts in words, shown under every progress table and in the help screen."""
