@@ -49,9 +49,8 @@ from pathlib import Path
 
 from analysis.outcomes import outcome_record
 from conductor.run import protocol
-from conductor.run.bag_writer import typestore
 from conductor.run.config_change import check_resume_config
-from conductor.run.live_metrics import foot_cop, support_margin, tilt_deg
+from conductor.run.live_tap import LiveTap
 from conductor.run.liveness import GapSummary, summarize_gaps
 from conductor.run.monitor import MonitorEvent, TrialMonitor
 from conductor.run.protocol import Level, Outcome
@@ -148,7 +147,7 @@ class SessionRunner:
         self._running: _Running | None = None
         self._subscribers: list[Callable[[SessionEvent], None]] = []
         self._actions: queue.SimpleQueue = queue.SimpleQueue()
-        self._tap: queue.SimpleQueue = queue.SimpleQueue()
+        self._tap = LiveTap(self.config)
         self._closing = threading.Event()
         self._threads: list[threading.Thread] = []
         self._stop_line = StopLine(lambda: send_stop(self.link, self.config.controller, self.timeouts.stop),
@@ -158,12 +157,6 @@ class SessionRunner:
         self._halted: str | None = None  # why the runner takes no more commands (a failed database write)
         self.lag_events = 0
         self._lock = threading.RLock()
-        topics = self.config.topics
-        self._wrench_topics = {topics.left_wrench.name: "left", topics.right_wrench.name: "right"}
-        self._imu_topic = topics.imu.name
-        self._side_specs = {"left": topics.left_wrench, "right": topics.right_wrench}
-        self._last_wrench: dict[str, tuple[float, tuple[float, float] | None]] = {"left": (0.0, None),
-                                                                                   "right": (0.0, None)}
 
     # events
 
@@ -675,31 +668,22 @@ class SessionRunner:
         running = self._running
         if running is not None:
             running.recorder.put(topic, t_ns, raw)
-            if topic in self._wrench_topics or topic == self._imu_topic:
-                self._tap.put((topic, t_ns, raw))
+            self._tap.put(topic, t_ns, raw)
 
     def _on_status(self, status: str) -> None:
-        self._tap.put(("status", time.time_ns(), status))
+        self._tap.put_status(status)
         self._emit(ControllerStatus(status))
 
     def _watch(self) -> None:
         """Decode the monitored samples, check the link, emit live and health events."""
-        store = typestore()
         last_live = last_health = 0.0
         while not self._closing.is_set():
-            try:
-                item = self._tap.get(timeout=self.timeouts.watch_period)
-            except queue.Empty:
-                item = None
+            samples = self._tap.drain(self.timeouts.watch_period)
             running = self._running
             findings: list[MonitorEvent] = []
-            while item is not None:
+            for sample in samples:
                 if running is not None and not running.ended:
-                    findings += self._feed(running, store, *item)
-                try:
-                    item = self._tap.get_nowait()
-                except queue.Empty:
-                    item = None
+                    findings += self._tap.feed(running.monitor, sample)
             now = time.monotonic()
             gaps = self.link.take_gaps()
             if running is not None and not running.ended:
@@ -728,26 +712,8 @@ class SessionRunner:
             self._lag_warned[summary.kind] = now
             self._emit(LinkWarning(summary.kind, summary.describe(), running.info.trial_id))
 
-    def _feed(self, running: _Running, store, topic: str, t_ns: int, data) -> list[MonitorEvent]:
-        t = t_ns / 1e9
-        monitor = running.monitor
-        if topic == "status":
-            return monitor.controller_status(t, data)
-        if topic == self._imu_topic:
-            msg = store.deserialize_cdr(data, "sensor_msgs/msg/Imu")
-            q, w = msg.orientation, msg.angular_velocity
-            return monitor.imu(t, tilt_deg(q.x, q.y, q.z, q.w) if (q.x or q.y or q.z or q.w) else 0.0,
-                               math.sqrt(w.x * w.x + w.y * w.y + w.z * w.z))
-        side = self._wrench_topics[topic]
-        msg = store.deserialize_cdr(data, "geometry_msgs/msg/WrenchStamped")
-        f, tq = msg.wrench.force, msg.wrench.torque
-        cop = foot_cop((f.x, f.y, f.z), (tq.x, tq.y, tq.z), self._side_specs[side].sole_offset)
-        self._last_wrench[side] = (f.z, cop)
-        return monitor.wrench(side, t, f.z)
-
     def _emit_live(self, running: _Running) -> None:
-        margin = support_margin(self._last_wrench["left"], self._last_wrench["right"], self.config.sole.left,
-                                self.config.sole.right)
+        margin = self._tap.support_margin()
         monitor = running.monitor
         rtf = self.link.real_time_factor
         self._emit(Live(running.info.trial_id, time.monotonic() - running.started, monitor.touchdowns,
