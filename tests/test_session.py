@@ -270,6 +270,26 @@ def test_a_failed_preflight_refuses_the_start_unless_overridden(tmp_path: Path, 
     store.close()
 
 
+def test_the_operators_override_is_logged_once_and_lets_every_trial_start(tmp_path: Path, data_dir: Path) -> None:
+    loaded = short_config(tmp_path)
+    link = FakeLink(loaded.config, ["success"])
+    link.has_service = lambda name: False
+    runner = SessionRunner(loaded, "op", link=link)
+    runner.open()
+    try:
+        wait_for(lambda: all(h.ok for h in link.health() if h.required))
+        runner.override_preflight(["no start service"]).result(5)
+        runner.start_trial().result(5)
+        wait_for(lambda: runner.phase is Phase.ENDED)
+    finally:
+        runner.close()
+    store = Store.open()
+    overrides = [e for e in store.events(runner.session_id) if e.kind == "preflight_override"]
+    assert [json.loads(e.payload) for e in overrides] == [{"problems": ["no start service"]}]
+    assert sum('"preflight_override"' in text for text in link.published) == 1
+    store.close()
+
+
 def test_autopilot_gives_up_on_a_robot_that_keeps_refusing(tmp_path: Path, data_dir: Path) -> None:
     loaded = short_config(tmp_path)
     link = FakeLink(loaded.config, ["refuse"] * 5)

@@ -8,6 +8,7 @@ UI-agnostic; a Textual app, `i3sa run --headless` and tests all drive it the sam
     runner.preflight()                  # -> PreflightReport(ok, problems): can a trial start now?
     runner.start_trial()                # READY -> RECORDING: bag opened, walk command sent, monitor armed
                                         #   (override=True starts despite a failed pre-flight, annotated)
+    runner.override_preflight(problems) # the operator's override for the rest of the session (logged)
     runner.stop()                       # stop now (any thread, never blocks); a recording trial ends
     runner.enter_outcome(Outcome.SUCCESS, reason="", note="")   # ENDED -> AWAITING_RESET (or CONCLUDED)
     runner.confirm_reset()              # AWAITING_RESET -> READY: reset service called, next trial set up
@@ -18,7 +19,7 @@ UI-agnostic; a Textual app, `i3sa run --headless` and tests all drive it the sam
     runner.close()                      # sends stop (a running trial: aborted), closes bag, link and store
 
 Apart from `open`, `close` and `wait_until_ready`, every method returns at once. `start_trial`,
-`enter_outcome`, `confirm_reset` and `note` run on the runner's actor thread, in order, and return a
+`override_preflight`, `enter_outcome`, `confirm_reset` and `note` run on the runner's actor thread, in order, and return a
 `concurrent.futures.Future` (its result is the event emitted, or it raises `RunnerError` for a call that does
 not fit the phase). `stop` sends the stop service call from its own thread at once and returns a Future of the
 first `CallResult`; a stop the robot does not confirm is reported as such and retried (`conductor.run.stop_line`).
@@ -41,7 +42,7 @@ import math
 import queue
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from concurrent.futures import Future
 from dataclasses import dataclass
 from enum import Enum
@@ -155,6 +156,7 @@ class SessionRunner:
         self._lag_warned: dict[str, float] = {}
         self._estopped_ns = 0
         self._halted: str | None = None  # why the runner takes no more commands (a failed database write)
+        self._overridden = False  # the operator overrode a failed pre-flight: trials start despite it
         self.lag_events = 0
         self._lock = threading.RLock()
 
@@ -373,9 +375,14 @@ class SessionRunner:
     def start_trial(self, *, override: bool = False) -> Future:
         """Open the bag, send the walk command and arm the monitor; Future of `TrialStarted`.
 
-        A failed pre-flight refuses the start unless `override` (the operator's decision, annotated).
+        A failed pre-flight refuses the start unless `override` or `override_preflight` was called (the
+        operator's decision; each trial started despite it is annotated with what was wrong).
         """
         return self._submit(lambda: self._start_trial(override))
+
+    def override_preflight(self, problems: Sequence[str]) -> Future:
+        """The operator overrides a failed pre-flight for the rest of the session; logged once, here."""
+        return self._submit(lambda: self._override_preflight(list(problems)))
 
     def stop(self, reason: str = "operator") -> Future:
         """Send stop now from another thread; a recording trial then ends (detected `aborted`)."""
@@ -516,10 +523,16 @@ class SessionRunner:
         except Exception:  # noqa: BLE001 - a publishing hiccup must not break the trial
             pass
 
+    def _override_preflight(self, problems: list[str]) -> None:
+        self._overridden = True
+        self.store.add_event(self.session_id, "preflight_override", {"problems": problems})
+        self.link.publish_event(json.dumps({"kind": "preflight_override", "session": self.session_id,
+                                            "problems": problems}))
+
     def _start_trial(self, override: bool = False) -> TrialStarted:
         self._require(Phase.READY, "start a trial")
         report = self.preflight()
-        if not report.ok and not override:
+        if not report.ok and not (override or self._overridden):
             raise RunnerError("preflight failed: " + "; ".join(report.problems))
         info = self.current
         level = info.level

@@ -8,7 +8,6 @@ The app calls the blocking methods here only from thread workers.
 from __future__ import annotations
 
 import dataclasses
-import json
 import shutil
 import threading
 import time
@@ -54,7 +53,6 @@ class SessionAdapter:
         self._health: tuple[TopicHealth, ...] = ()
         self._lock = threading.Lock()
         self._operator_outcome = threading.Event()
-        self.overridden = False  # the operator overrode a failed pre-flight: trials start despite it
         self._opened = time.monotonic()
         silences = [t.max_silence for t in runner.config.topics.all() if t.required]
         self._settle_s = DISCOVERY_S + max(silences, default=1.0)
@@ -133,11 +131,8 @@ class SessionAdapter:
         return dataclasses.replace(view, checked=view.ready or settled)
 
     def log_override(self, problems: Sequence[str]) -> None:
-        """Store (and publish on /i3sa/events) that the operator overrode a failed pre-flight."""
-        self.overridden = True
-        self.store.add_event(self.session_id, "preflight_override", {"problems": list(problems)})
-        self.runner.link.publish_event(json.dumps({"kind": "preflight_override", "session": self.session_id,
-                                                   "problems": list(problems)}))
+        """The operator overrode a failed pre-flight: the runner logs it and starts trials despite it."""
+        self.runner.override_preflight(problems).result(timeout=CALL_TIMEOUT_S)
 
     def progress(self) -> Progress:
         """The protocol progress as the store now holds it."""
@@ -145,7 +140,7 @@ class SessionAdapter:
 
     def start_trial(self) -> None:
         """Open the bag and send the walk command; raises the runner's refusal (none after an override)."""
-        self.runner.start_trial(override=self.overridden).result(timeout=CALL_TIMEOUT_S)
+        self.runner.start_trial().result(timeout=CALL_TIMEOUT_S)
 
     def stop(self, reason: str) -> None:
         """Send the stop command now (returns at once; the runner ends a recording trial)."""
