@@ -11,36 +11,14 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, replace
-from enum import Enum
+from typing import TypeAlias
 
-from robot_config.schema import RobotConfig
-
-
-class Outcome(str, Enum):
-    """How a trial ended."""
-
-    SUCCESS = "success"
-    FALL = "fall"
-    INVALID = "invalid"
-    INTERRUPTED = "interrupted"
-    ABORTED = "aborted"
-
-    @property
-    def counts(self) -> bool:
-        """Whether the trial uses up one of the level's attempts."""
-        return self in (Outcome.SUCCESS, Outcome.FALL)
+from analysis.outcomes import Outcome
+from robot_config.schema import ProtocolSpec, RobotConfig
 
 
-@dataclass(frozen=True)
-class Rules:
-    """The protocol parameters; the defaults are the paper's."""
-
-    distance: float = 4.0
-    start_ratio: float = 0.20
-    ratio_increment: float = 0.05
-    max_ratio: float = 1.00
-    successes_to_advance: int = 3
-    attempts_per_level: int = 3
+Rules: TypeAlias = ProtocolSpec
+"""The protocol parameters: a robot config's `protocol:` section (`Rules()` holds the paper's defaults)."""
 
 
 @dataclass(frozen=True)
@@ -190,8 +168,7 @@ def score(state: State) -> Score:
 
 def rules_from_config(config: RobotConfig) -> Rules:
     """The protocol rules a robot config asks for (its `protocol:` overrides on the paper's defaults)."""
-    p = config.protocol
-    return Rules(p.distance, p.start_ratio, p.ratio_increment, p.max_ratio, p.successes_to_advance, p.attempts_per_level)
+    return config.protocol
 
 
 def schedule_for(config: RobotConfig) -> list[Level]:

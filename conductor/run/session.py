@@ -8,6 +8,7 @@ UI-agnostic; a Textual app, `i3sa run --headless` and tests all drive it the sam
     runner.preflight()                  # -> PreflightReport(ok, problems): can a trial start now?
     runner.start_trial()                # READY -> RECORDING: bag opened, walk command sent, monitor armed
                                         #   (override=True starts despite a failed pre-flight, annotated)
+    runner.override_preflight(problems) # the operator's override for the rest of the session (logged)
     runner.stop()                       # stop now (any thread, never blocks); a recording trial ends
     runner.enter_outcome(Outcome.SUCCESS, reason="", note="")   # ENDED -> AWAITING_RESET (or CONCLUDED)
     runner.confirm_reset()              # AWAITING_RESET -> READY: reset service called, next trial set up
@@ -18,7 +19,7 @@ UI-agnostic; a Textual app, `i3sa run --headless` and tests all drive it the sam
     runner.close()                      # sends stop (a running trial: aborted), closes bag, link and store
 
 Apart from `open`, `close` and `wait_until_ready`, every method returns at once. `start_trial`,
-`enter_outcome`, `confirm_reset` and `note` run on the runner's actor thread, in order, and return a
+`override_preflight`, `enter_outcome`, `confirm_reset` and `note` run on the runner's actor thread, in order, and return a
 `concurrent.futures.Future` (its result is the event emitted, or it raises `RunnerError` for a call that does
 not fit the phase). `stop` sends the stop service call from its own thread at once and returns a Future of the
 first `CallResult`; a stop the robot does not confirm is reported as such and retried (`conductor.run.stop_line`).
@@ -41,7 +42,7 @@ import math
 import queue
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from concurrent.futures import Future
 from dataclasses import dataclass
 from enum import Enum
@@ -49,10 +50,8 @@ from pathlib import Path
 
 from analysis.outcomes import outcome_record
 from conductor.run import protocol
-from conductor.run.bag_writer import typestore
-from conductor.run.cdr_fields import imu_fields, wrench_fields
 from conductor.run.config_change import check_resume_config
-from conductor.run.live_metrics import foot_cop, support_margin, tilt_deg
+from conductor.run.live_tap import LiveTap
 from conductor.run.liveness import GapSummary, summarize_gaps
 from conductor.run.monitor import MonitorEvent, TrialMonitor
 from conductor.run.protocol import Level, Outcome
@@ -61,8 +60,8 @@ from conductor.run.recorder import (RecordedTopic, TrialRecorder, WriteFailure, 
                                 trial_bag_path)
 from conductor.run.recovery import RecoveryError, recover_all
 from conductor.run.session_events import (
-    ControllerStatus, Fault, LinkWarning, Live, NoteAdded, OutcomeRecorded, PreflightReport, ProtocolConcluded,
-    ResetConfirmed, SessionEvent, SessionOpened, StopSent, TopicHealth, TopicStatus, TrialEnded, TrialInfo, TrialReady,
+    ControllerStatus, Fault, HealthReport, LinkWarning, Live, NoteAdded, OutcomeRecorded, PreflightReport,
+    ProtocolConcluded, ResetConfirmed, SessionEvent, SessionOpened, StopSent, TrialEnded, TrialInfo, TrialReady,
     TrialStarted,
 )
 from conductor.run.stop_line import StopAttempt, StopLine, unconfirmed_message
@@ -150,7 +149,7 @@ class SessionRunner:
         self._running: _Running | None = None
         self._subscribers: list[Callable[[SessionEvent], None]] = []
         self._actions: queue.SimpleQueue = queue.SimpleQueue()
-        self._tap: queue.SimpleQueue = queue.SimpleQueue()
+        self._tap = LiveTap(self.config)
         self._closing = threading.Event()
         self._threads: list[threading.Thread] = []
         self._stop_line = StopLine(lambda: send_stop(self.link, self.config.controller, self.timeouts.stop),
@@ -158,14 +157,9 @@ class SessionRunner:
         self._lag_warned: dict[str, float] = {}
         self._estopped_ns = 0
         self._halted: str | None = None  # why the runner takes no more commands (a failed database write)
+        self._overridden = False  # the operator overrode a failed pre-flight: trials start despite it
         self.lag_events = 0
         self._lock = threading.RLock()
-        topics = self.config.topics
-        self._wrench_topics = {topics.left_wrench.name: "left", topics.right_wrench.name: "right"}
-        self._imu_topic = topics.imu.name
-        self._side_specs = {"left": topics.left_wrench, "right": topics.right_wrench}
-        self._last_wrench: dict[str, tuple[float, tuple[float, float] | None]] = {"left": (0.0, None),
-                                                                                   "right": (0.0, None)}
 
     # events
 
@@ -226,7 +220,7 @@ class SessionRunner:
         robot = self.store.robot_for_config(self.config.name, self.loaded.text, str(self.loaded.path),
                                             self.config.leg_length, self.config.mass)
         session = self.store.create_session(robot.id, self.operator, controller_name=self.config.controller.kind,
-                                            protocol=dataclasses.asdict(self.rules))
+                                            protocol=self.rules.model_dump())
         self.session_id = session.id
         self.store.add_event(self.session_id, "session_opened", {"operator": self.operator})
         self._prepare_trial()
@@ -386,9 +380,14 @@ class SessionRunner:
     def start_trial(self, *, override: bool = False) -> Future:
         """Open the bag, send the walk command and arm the monitor; Future of `TrialStarted`.
 
-        A failed pre-flight refuses the start unless `override` (the operator's decision, annotated).
+        A failed pre-flight refuses the start unless `override` or `override_preflight` was called (the
+        operator's decision; each trial started despite it is annotated with what was wrong).
         """
         return self._submit(lambda: self._start_trial(override))
+
+    def override_preflight(self, problems: Sequence[str]) -> Future:
+        """The operator overrides a failed pre-flight for the rest of the session; logged once, here."""
+        return self._submit(lambda: self._override_preflight(list(problems)))
 
     def stop(self, reason: str = "operator") -> Future:
         """Send stop now from another thread; a recording trial then ends (detected `aborted`)."""
@@ -529,10 +528,16 @@ class SessionRunner:
         except Exception:  # noqa: BLE001 - a publishing hiccup must not break the trial
             pass
 
+    def _override_preflight(self, problems: list[str]) -> None:
+        self._overridden = True
+        self.store.add_event(self.session_id, "preflight_override", {"problems": problems})
+        self.link.publish_event(json.dumps({"kind": "preflight_override", "session": self.session_id,
+                                            "problems": problems}))
+
     def _start_trial(self, override: bool = False) -> TrialStarted:
         self._require(Phase.READY, "start a trial")
         report = self.preflight()
-        if not report.ok and not override:
+        if not report.ok and not (override or self._overridden):
             raise RunnerError("preflight failed: " + "; ".join(report.problems))
         info = self.current
         level = info.level
@@ -681,31 +686,22 @@ class SessionRunner:
         running = self._running
         if running is not None:
             running.recorder.put(topic, t_ns, raw)
-            if topic in self._wrench_topics or topic == self._imu_topic:
-                self._tap.put((topic, t_ns, raw))
+            self._tap.put(topic, t_ns, raw)
 
     def _on_status(self, status: str) -> None:
-        self._tap.put(("status", time.time_ns(), status))
+        self._tap.put_status(status)
         self._emit(ControllerStatus(status))
 
     def _watch(self) -> None:
         """Decode the monitored samples, check the link, emit live and health events."""
-        store = typestore()
         last_live = last_health = 0.0
         while not self._closing.is_set():
-            try:
-                item = self._tap.get(timeout=self.timeouts.watch_period)
-            except queue.Empty:
-                item = None
+            samples = self._tap.drain(self.timeouts.watch_period)
             running = self._running
             findings: list[MonitorEvent] = []
-            while item is not None:
+            for sample in samples:
                 if running is not None and not running.ended:
-                    findings += self._feed(running, store, *item)
-                try:
-                    item = self._tap.get_nowait()
-                except queue.Empty:
-                    item = None
+                    findings += self._tap.feed(running.monitor, sample)
             now = time.monotonic()
             gaps = self.link.take_gaps()
             if running is not None and not running.ended:
@@ -722,8 +718,7 @@ class SessionRunner:
                     self._emit_live(running)
             if now - last_health >= self.timeouts.health_period:
                 last_health = now
-                self._emit(TopicHealth(tuple(TopicStatus(h.name, h.required, h.rate_hz, h.age_s, h.type_mismatch,
-                                                         h.ok, h.duplicated) for h in self.link.health())))
+                self._emit(HealthReport(tuple(self.link.health())))
 
     def _on_gaps(self, running: _Running, summary: GapSummary) -> None:
         """Receive gaps of a recording trial: the conductor's lag is a warning, the robot's pause is noted."""
@@ -735,34 +730,8 @@ class SessionRunner:
             self._lag_warned[summary.kind] = now
             self._emit(LinkWarning(summary.kind, summary.describe(), running.info.trial_id))
 
-    def _feed(self, running: _Running, store, topic: str, t_ns: int, data) -> list[MonitorEvent]:
-        t = t_ns / 1e9
-        monitor = running.monitor
-        if topic == "status":
-            return monitor.controller_status(t, data)
-        if topic == self._imu_topic:
-            fields = imu_fields(data)
-            if fields is None:
-                msg = store.deserialize_cdr(data, "sensor_msgs/msg/Imu")
-                o, v = msg.orientation, msg.angular_velocity
-                fields = (o.x, o.y, o.z, o.w), (v.x, v.y, v.z)
-            (qx, qy, qz, qw), (wx, wy, wz) = fields
-            return monitor.imu(t, tilt_deg(qx, qy, qz, qw) if (qx or qy or qz or qw) else 0.0,
-                               math.sqrt(wx * wx + wy * wy + wz * wz))
-        side = self._wrench_topics[topic]
-        fields = wrench_fields(data)
-        if fields is None:
-            msg = store.deserialize_cdr(data, "geometry_msgs/msg/WrenchStamped")
-            f, tq = msg.wrench.force, msg.wrench.torque
-            fields = (f.x, f.y, f.z), (tq.x, tq.y, tq.z)
-        force, torque = fields
-        cop = foot_cop(force, torque, self._side_specs[side].sole_offset)
-        self._last_wrench[side] = (force[2], cop)
-        return monitor.wrench(side, t, force[2])
-
     def _emit_live(self, running: _Running) -> None:
-        margin = support_margin(self._last_wrench["left"], self._last_wrench["right"], self.config.sole.left,
-                                self.config.sole.right)
+        margin = self._tap.support_margin()
         monitor = running.monitor
         rtf = self.link.real_time_factor
         self._emit(Live(running.info.trial_id, time.monotonic() - running.started, monitor.touchdowns,

@@ -8,7 +8,6 @@ The app calls the blocking methods here only from thread workers.
 from __future__ import annotations
 
 import dataclasses
-import json
 import shutil
 import threading
 import time
@@ -16,12 +15,14 @@ from collections import deque
 from collections.abc import Callable, Sequence
 from typing import Any
 
+from analysis.outcomes import Outcome
 from conductor.run import session_events as ev
 from conductor.run.session import Phase, SessionRunner
+from conductor.run.topic_health import TopicHealth
 from conductor.tui.services import messages
 from conductor.tui.services.records import Progress, session_progress
 from conductor.tui.services.session_request import SessionRequest
-from conductor.tui.services.views import PreflightView, TopicView
+from conductor.tui.services.views import PreflightView
 from conductor.tui.widgets.live_panel import LiveReading
 from db.store import Store
 from robot_config import load_robot_config
@@ -38,16 +39,6 @@ def live_reading(event: ev.Live) -> LiveReading:
                        event.real_time_factor)
 
 
-def topic_views(event: ev.TopicHealth, types: dict[str, str]) -> tuple[TopicView, ...]:
-    """The runner's topic statuses with the configured message types."""
-    return tuple(
-        TopicView(t.name, types.get(t.name, "?"), t.required, t.rate_hz,
-                  silent=not t.ok and not t.type_mismatch and not t.duplicated, type_mismatch=t.type_mismatch,
-                  duplicated=t.duplicated)
-        for t in event.topics
-    )
-
-
 class SessionAdapter:
     """One open session as the app drives it (see the module docstring)."""
 
@@ -58,12 +49,10 @@ class SessionAdapter:
         self.robot_name = runner.config.name
         self.levels = runner.levels
         self.successes_needed = runner.rules.successes_to_advance
-        self._types = {t.name: t.type for t in runner.config.topics.all()}
         self._live: deque[LiveReading] = deque(maxlen=LIVE_BUFFER)
-        self._health: tuple[TopicView, ...] = ()
+        self._health: tuple[TopicHealth, ...] = ()
         self._lock = threading.Lock()
         self._operator_outcome = threading.Event()
-        self.overridden = False  # the operator overrode a failed pre-flight: trials start despite it
         self._opened = time.monotonic()
         silences = [t.max_silence for t in runner.config.topics.all() if t.required]
         self._settle_s = DISCOVERY_S + max(silences, default=1.0)
@@ -109,28 +98,14 @@ class SessionAdapter:
     def _on_event(self, event: ev.SessionEvent) -> None:
         if isinstance(event, ev.Live):
             self._live.append(live_reading(event))
-        elif isinstance(event, ev.TopicHealth):
-            self._health = topic_views(event, self._types)
-            self.post(messages.HealthUpdate(self._health))
-        elif isinstance(event, ev.TrialStarted):
-            self.post(messages.TrialStarted(event.command))
-        elif isinstance(event, ev.TrialEnded):
-            recorded = sum(event.counts.values())
-            self.post(messages.TrialEnded(event.detected.value,
-                                          f"{event.reason}; {event.duration_s:.1f} s, {recorded} messages recorded"))
-        elif isinstance(event, ev.StopSent):
-            self.post(messages.StopAnswered(event.success, event.message, event.attempt, event.final))
-        elif isinstance(event, ev.Fault):
-            self.post(messages.Fault(event.fault, event.message, event.trial_id, event.stop_sent))
-        elif isinstance(event, ev.LinkWarning):
-            self.post(messages.LinkWarning(event.warning, event.message))
-        elif isinstance(event, ev.ControllerStatus):
-            self.post(messages.ControllerStatus(event.status))
-        elif isinstance(event, ev.OutcomeRecorded):
+            return
+        if isinstance(event, ev.HealthReport):
+            self._health = event.topics
+        if isinstance(event, ev.OutcomeRecorded):
             if not self._operator_outcome.is_set():
-                self.post(messages.OutcomeRecordedByRunner(event.outcome.value, event.reason))
-        elif isinstance(event, ev.ProtocolConcluded):
-            self.post(messages.ProtocolConcluded(event.reason))
+                self.post(messages.OutcomeRecordedByRunner(event))
+        elif type(event) in messages.FORWARDED:
+            self.post(messages.FORWARDED[type(event)](event))
 
     # what the app calls (worker threads, except drain_live)
 
@@ -156,11 +131,8 @@ class SessionAdapter:
         return dataclasses.replace(view, checked=view.ready or settled)
 
     def log_override(self, problems: Sequence[str]) -> None:
-        """Store (and publish on /i3sa/events) that the operator overrode a failed pre-flight."""
-        self.overridden = True
-        self.store.add_event(self.session_id, "preflight_override", {"problems": list(problems)})
-        self.runner.link.publish_event(json.dumps({"kind": "preflight_override", "session": self.session_id,
-                                                   "problems": list(problems)}))
+        """The operator overrode a failed pre-flight: the runner logs it and starts trials despite it."""
+        self.runner.override_preflight(problems).result(timeout=CALL_TIMEOUT_S)
 
     def progress(self) -> Progress:
         """The protocol progress as the store now holds it."""
@@ -168,7 +140,7 @@ class SessionAdapter:
 
     def start_trial(self) -> None:
         """Open the bag and send the walk command; raises the runner's refusal (none after an override)."""
-        self.runner.start_trial(override=self.overridden).result(timeout=CALL_TIMEOUT_S)
+        self.runner.start_trial().result(timeout=CALL_TIMEOUT_S)
 
     def stop(self, reason: str) -> None:
         """Send the stop command now (returns at once; the runner ends a recording trial)."""
@@ -178,7 +150,7 @@ class SessionAdapter:
         """The operator stopped the robot with its own emergency stop: the runner stops retrying."""
         self.runner.acknowledge_stop()
 
-    def enter_outcome(self, outcome: str, reason: str, note: str) -> None:
+    def enter_outcome(self, outcome: Outcome, reason: str, note: str) -> None:
         """Store the operator's outcome of the ended trial."""
         self._operator_outcome.set()
         try:
