@@ -7,13 +7,13 @@ import os
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
 
 from db.store import Store
 from tests.sim_sessions import REPO, small_sim_config
+from tests.waiting import wait_until
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
@@ -53,17 +53,6 @@ def alive(pid: int) -> bool:
     return state not in ("Z", "X")
 
 
-def wait_for(predicate, timeout: float, what: str):
-    deadline = time.monotonic() + timeout
-    while True:
-        value = predicate()
-        if value:
-            return value
-        if time.monotonic() > deadline:
-            raise AssertionError(f"timed out waiting for {what}")
-        time.sleep(0.1)
-
-
 def recording(data_dir: Path) -> bool:
     if not (data_dir / "i3sa.db").exists():
         return False
@@ -84,11 +73,11 @@ def test_kill_9_of_the_conductor_takes_its_simulator_with_it(tmp_path: Path, dat
                                      env=env, stdout=out, stderr=subprocess.STDOUT, cwd=REPO)
     sims: list[int] = []
     try:
-        wait_for(lambda: recording(data_dir), 120, "the first trial recording")
-        sims[:] = wait_for(lambda: children(conductor.pid), 10, "the simulator child")
+        wait_until(lambda: recording(data_dir), 120, "the first trial recording")
+        sims[:] = wait_until(lambda: children(conductor.pid), 10, "the simulator child")
         conductor.send_signal(signal.SIGKILL)
         conductor.wait(timeout=10)
-        wait_for(lambda: not any(alive(pid) for pid in sims), 15, f"the simulator {sims} to end with its parent")
+        wait_until(lambda: not any(alive(pid) for pid in sims), 15, f"the simulator {sims} to end with its parent")
     finally:
         if conductor.poll() is None:
             conductor.kill()

@@ -269,10 +269,10 @@ def test_the_operators_override_is_logged_once_and_lets_every_trial_start(tmp_pa
     runner = SessionRunner(loaded, "op", link=link)
     runner.open()
     try:
-        wait_for(lambda: all(h.ok for h in link.health() if h.required))
+        wait_until(lambda: all(h.ok for h in link.health() if h.required), what="every required topic healthy")
         runner.override_preflight(["no start service"]).result(5)
         runner.start_trial().result(5)
-        wait_for(lambda: runner.phase is Phase.ENDED)
+        wait_until(lambda: runner.phase is Phase.ENDED, what="the trial ended")
     finally:
         runner.close()
     store = Store.open()
