@@ -262,6 +262,23 @@ def test_a_failed_preflight_refuses_the_start_unless_overridden(tmp_path: Path, 
     store.close()
 
 
+def test_preflight_refuses_a_robot_whose_stop_service_is_missing(tmp_path: Path, data_dir: Path) -> None:
+    loaded = short_config(tmp_path)
+    link = FakeLink(loaded.config, ["success"])
+    stop = loaded.config.controller.stop_service
+    link.has_service = lambda name: name != stop
+    runner = SessionRunner(loaded, "op", link=link)
+    runner.open()
+    try:
+        wait_until(lambda: all(h.ok for h in link.health() if h.required), what="every required topic healthy")
+        report = runner.preflight()
+        assert not report.ok
+        assert [p for p in report.problems if "service" in p] == [
+            f"the stop service {stop} is not available: the robot could not be stopped from here"]
+    finally:
+        runner.close()
+
+
 def test_the_operators_override_is_logged_once_and_lets_every_trial_start(tmp_path: Path, data_dir: Path) -> None:
     loaded = short_config(tmp_path)
     link = FakeLink(loaded.config, ["success"])

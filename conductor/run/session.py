@@ -338,6 +338,9 @@ class SessionRunner:
         ctrl = self.config.controller
         if ctrl.kind == "walk_steps" and not self.link.has_service(ctrl.start_service):
             problems.append(f"the start service {ctrl.start_service} is not available")
+        if not self.link.has_service(ctrl.stop_service):
+            problems.append(f"the stop service {ctrl.stop_service} is not available: the robot could not be stopped"
+                            " from here")
         duplicates = self._duplicates()
         problems += duplicates
         return self._emit(PreflightReport(not problems, tuple(problems), tuple(duplicates)))
