@@ -239,14 +239,24 @@ def test_a_bag_that_cannot_be_created_leaves_the_trial_ready(tmp_path: Path, dat
     store.close()
 
 
-def test_a_failed_preflight_refuses_the_start_unless_overridden(tmp_path: Path, data_dir: Path) -> None:
+def healthy_runner(tmp_path: Path, has_service) -> tuple[SessionRunner, FakeLink]:
+    """An opened runner over a fake link whose topics are all healthy and whose services are `has_service`."""
     loaded = short_config(tmp_path)
     link = FakeLink(loaded.config, ["success"])
-    link.has_service = lambda name: False
+    link.has_service = has_service
     runner = SessionRunner(loaded, "op", link=link)
     runner.open()
     try:
         wait_until(lambda: all(h.ok for h in link.health() if h.required), what="every required topic healthy")
+    except AssertionError:
+        runner.close()
+        raise
+    return runner, link
+
+
+def test_a_failed_preflight_refuses_the_start_unless_overridden(tmp_path: Path, data_dir: Path) -> None:
+    runner, link = healthy_runner(tmp_path, lambda name: False)
+    try:
         report = runner.preflight()
         assert not report.ok and "start service" in report.problems[0]
         with pytest.raises(RunnerError, match="preflight failed"):
@@ -263,14 +273,9 @@ def test_a_failed_preflight_refuses_the_start_unless_overridden(tmp_path: Path, 
 
 
 def test_preflight_refuses_a_robot_whose_stop_service_is_missing(tmp_path: Path, data_dir: Path) -> None:
-    loaded = short_config(tmp_path)
-    link = FakeLink(loaded.config, ["success"])
-    stop = loaded.config.controller.stop_service
-    link.has_service = lambda name: name != stop
-    runner = SessionRunner(loaded, "op", link=link)
-    runner.open()
+    stop = short_config(tmp_path).config.controller.stop_service
+    runner, _link = healthy_runner(tmp_path, lambda name: name != stop)
     try:
-        wait_until(lambda: all(h.ok for h in link.health() if h.required), what="every required topic healthy")
         report = runner.preflight()
         assert not report.ok
         assert [p for p in report.problems if "service" in p] == [
@@ -280,13 +285,8 @@ def test_preflight_refuses_a_robot_whose_stop_service_is_missing(tmp_path: Path,
 
 
 def test_the_operators_override_is_logged_once_and_lets_every_trial_start(tmp_path: Path, data_dir: Path) -> None:
-    loaded = short_config(tmp_path)
-    link = FakeLink(loaded.config, ["success"])
-    link.has_service = lambda name: False
-    runner = SessionRunner(loaded, "op", link=link)
-    runner.open()
+    runner, link = healthy_runner(tmp_path, lambda name: False)
     try:
-        wait_until(lambda: all(h.ok for h in link.health() if h.required), what="every required topic healthy")
         runner.override_preflight(["no start service"]).result(5)
         runner.start_trial().result(5)
         wait_until(lambda: runner.phase is Phase.ENDED, what="the trial ended")
