@@ -145,8 +145,9 @@ class FakeLink:
         self.calls.append("params")
         return CallResult(True, "set")
 
-    def publish_path(self, topic, frame_id, poses):
+    def publish_path(self, topic, frame_id, poses, timeout):
         self.calls.append("path")
+        return CallResult(True, "received")
 
     def call_trigger(self, service: str, timeout: float) -> CallResult:
         action = service.rsplit("/", 1)[-1]

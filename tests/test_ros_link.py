@@ -112,7 +112,8 @@ def test_walk_steps_footsteps_stop_reset_and_status(tmp_path: Path, ros_env: dic
             assert result.success, result.message
             wait_until(lambda: link.controller_status == "done", 15, "status done")
             plan = WalkCommand(4, 0.2, 1.0)
-            send_walk(link, ControllerSpec(kind="footsteps"), plan, 5.0)
+            received = send_walk(link, ControllerSpec(kind="footsteps"), plan, 5.0)
+            assert received.success and "received a plan of 4 footsteps" in received.message
             assert link.call_trigger("/walking_controller/stop", 5.0).success
             assert link.call_trigger("/walking_controller/reset", 5.0).success
             missing = link.call_trigger("/walking_controller/missing", 0.3)
@@ -122,6 +123,13 @@ def test_walk_steps_footsteps_stop_reset_and_status(tmp_path: Path, ros_env: dic
         calls = robot.stop()["calls"]
     assert "walking" in statuses and "done" in statuses
     assert calls == ["start", "footsteps:right,left,right,left", "stop", "reset"]
+
+
+def test_a_footstep_plan_nobody_subscribes_to_is_a_failed_start(ros_env: dict, config) -> None:
+    with RosLink(config) as link:
+        result = send_walk(link, ControllerSpec(kind="footsteps", footsteps_topic="/nobody/footsteps"),
+                           WalkCommand(2, 0.2, 1.0), 0.5)
+    assert not result.success and "nothing subscribes to /nobody/footsteps" in result.message
 
 
 def test_type_mismatch_is_reported(tmp_path: Path, ros_env: dict) -> None:

@@ -23,8 +23,9 @@ class RecordingPort:
         self.calls.append(("params", node, dict(values)))
         return self.answer
 
-    def publish_path(self, topic, frame_id, poses):
+    def publish_path(self, topic, frame_id, poses, timeout):
         self.calls.append(("path", topic, list(poses)))
+        return self.answer
 
 
 COMMAND = WalkCommand(nsteps=3, step_length=0.25, step_time=1.1)

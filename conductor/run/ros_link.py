@@ -445,19 +445,31 @@ class RosLink:
 
         return self._call(SetParameters, f"{node.rstrip('/')}/set_parameters", request, timeout, summary)
 
-    def publish_path(self, topic: str, frame_id: str, poses: Sequence[tuple[float, float, float, str]]) -> None:
-        """Publish a nav_msgs/Path whose poses are (x, y, yaw, frame_id) footsteps."""
+    def publish_path(self, topic: str, frame_id: str, poses: Sequence[tuple[float, float, float, str]],
+                     timeout: float) -> CallResult:
+        """Publish a nav_msgs/Path of (x, y, yaw, frame_id) footsteps; success once every subscriber acked it.
+
+        A plan nobody received must not read as a walk started, and a stop sent next must not overtake it.
+        """
         import math
 
         from geometry_msgs.msg import PoseStamped
         from nav_msgs.msg import Path
+        from rclpy.duration import Duration
 
+        if self._node is None:
+            return CallResult(False, "link not started")
+        deadline = time.monotonic() + timeout
         with self._lock:
             pub = self._publishers.get(topic)
             if pub is None:
                 qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                                  durability=DurabilityPolicy.TRANSIENT_LOCAL)
                 pub = self._publishers[topic] = self._commands.create_publisher(Path, topic, qos)
+        while pub.get_subscription_count() == 0:
+            if time.monotonic() >= deadline:
+                return CallResult(False, f"nothing subscribes to {topic} after {timeout:g} s: the plan was not sent")
+            time.sleep(0.02)
         path = Path()
         path.header.frame_id = frame_id
         path.header.stamp = self._node.get_clock().now().to_msg()
@@ -469,6 +481,11 @@ class RosLink:
             pose.pose.orientation.z, pose.pose.orientation.w = math.sin(yaw / 2), math.cos(yaw / 2)
             path.poses.append(pose)
         pub.publish(path)
+        left = max(0.0, deadline - time.monotonic())
+        if not pub.wait_for_all_acked(Duration(seconds=left)):
+            return CallResult(False, f"the plan of {len(poses)} footsteps on {topic} was not acknowledged "
+                                     f"within {timeout:g} s: it may or may not have reached the robot")
+        return CallResult(True, f"the robot received a plan of {len(poses)} footsteps on {topic}")
 
     def _call(self, srv_type, name: str, request, timeout: float, convert) -> CallResult:
         if self._node is None:

@@ -50,8 +50,9 @@ class CommandPort(Protocol):
     def set_parameters(self, node: str, values: dict[str, int | float], timeout: float) -> CallResult:
         """Set parameters on a node."""
 
-    def publish_path(self, topic: str, frame_id: str, poses: list[tuple[float, float, float, str]]) -> None:
-        """Publish footsteps (x, y, yaw, side) as a nav_msgs/Path."""
+    def publish_path(self, topic: str, frame_id: str, poses: list[tuple[float, float, float, str]],
+                     timeout: float) -> CallResult:
+        """Publish footsteps (x, y, yaw, side) as a nav_msgs/Path; success once the robot has received it."""
 
 
 def footstep_plan(command: WalkCommand, step_width: float, first: str = "right") -> list[Footstep]:
@@ -73,8 +74,8 @@ def send_walk(port: CommandPort, controller: ControllerSpec, command: WalkComman
         return CallResult(True, "manual controller: start the walk on the robot")
     if controller.kind == "footsteps":
         plan = footstep_plan(command, controller.step_width)
-        port.publish_path(controller.footsteps_topic, "start", [(f.x, f.y, f.yaw, f.side) for f in plan])
-        return CallResult(True, f"published a plan of {len(plan)} footsteps on {controller.footsteps_topic}")
+        poses = [(f.x, f.y, f.yaw, f.side) for f in plan]
+        return port.publish_path(controller.footsteps_topic, "start", poses, timeout)
     params = {"nsteps": int(command.nsteps), "step_length": float(command.step_length),
               "step_time": float(command.step_time)}
     result = port.set_parameters(controller.node, params, timeout)
