@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from conductor.run.monitor import TrialMonitor
+from conductor.run.monitor import ALIVE_S, LONE_SILENCE_S, TrialMonitor, link_lost_message
 from robot_config.schema import FallDetectionSpec
 
 FALL = FallDetectionSpec(tilt_threshold_deg=45, rest_time=0.5)
@@ -69,7 +69,24 @@ def test_link_loss_after_max_silence_of_a_watched_topic() -> None:
     assert monitor.check_link(10.0, {"/a": 0.4, "/b": 0.1}, watched_s=1.0) == []
     [event] = monitor.check_link(10.25, {"/a": 0.45, "/b": 0.25}, watched_s=1.25)
     assert event.kind == "link_lost" and event.detail["topic"] == "/b" and event.detail["silent_s"] == 0.25
+    assert "arriving" not in event.detail
+    assert "every other required topic" in link_lost_message(event.detail)
     assert monitor.check_link(10.3, {"/a": 0.9, "/b": 0.3}, watched_s=1.3) == []  # reported once
+
+
+def test_one_topic_silent_while_the_others_arrive_is_lost_only_after_the_lone_silence() -> None:
+    monitor = TrialMonitor(6, FALL, {"/imu": 0.5, "/joints": 0.5, "/ft": 0.5})
+    assert monitor.check_link(10.0, {"/imu": 1.2, "/joints": 0.01, "/ft": 0.3}, watched_s=5.0) == []
+    assert monitor.check_link(11.0, {"/imu": LONE_SILENCE_S, "/joints": 0.01, "/ft": 0.3}, watched_s=6.0) == []
+    [event] = monitor.check_link(11.1, {"/imu": LONE_SILENCE_S + 0.1, "/joints": 0.02, "/ft": 0.3}, watched_s=6.1)
+    assert event.detail == {"topic": "/imu", "silent_s": round(LONE_SILENCE_S + 0.1, 3), "arriving": "/joints"}
+    assert "though /joints kept arriving" in link_lost_message(event.detail)
+
+
+def test_a_topic_slower_than_alive_does_not_excuse_another_silence() -> None:
+    monitor = TrialMonitor(6, FALL, {"/imu": 0.5, "/joints": 0.5})
+    [event] = monitor.check_link(10.0, {"/imu": 0.6, "/joints": ALIVE_S + 0.05}, watched_s=5.0)
+    assert event.kind == "link_lost" and event.detail["topic"] == "/imu"
 
 
 def test_a_topic_never_heard_is_silent_for_the_whole_watch() -> None:

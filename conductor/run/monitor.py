@@ -5,7 +5,9 @@ touch-downs (F_z rising through 10 N, with hysteresis) and emits each finding on
 - `completed`: status `done` after `walking` was seen, or, without a status, both feet loaded and no contact
   change for `rest_time` with a still base after at least the expected number of touch-downs;
 - `fall`: status `fallen`, or base tilt past `tilt_threshold_deg`;
-- `link_lost`: a required topic silent for longer than its `max_silence` while the conductor watched it;
+- `link_lost`: a required topic silent for longer than its `max_silence` while the conductor watched it, and
+  every other required topic silent too; a topic silent alone while the others keep arriving is lost only
+  after `LONE_SILENCE_S` (on a busy machine one topic's delivery can stall for a second while the robot sends);
 - `plan_failed`: status `idle` after `planning` with no `walking` between: the controller could not plan the walk.
 The first of these ends the trial (`finished`); the caller sends stop on `fall` and `link_lost`.
 """
@@ -20,6 +22,12 @@ from robot_config.schema import FallDetectionSpec
 CONTACT_N = 10.0
 HYSTERESIS_N = 2.0
 STILL_RATE = 0.2
+LONE_SILENCE_S = 3.0
+"""How long one required topic may be silent while another keeps arriving: a busy machine's DDS can hold one
+topic back for ~1 s (a lost sample waits for its repair, Fast DDS's heartbeat period is 3 s), and a robot
+whose other topics arrive is still there; a sensor silent for longer than this is lost all the same."""
+ALIVE_S = 0.2
+"""A topic heard within this long counts as still arriving."""
 
 
 @dataclass(frozen=True)
@@ -34,6 +42,14 @@ class MonitorEvent:
     def terminal(self) -> bool:
         """Whether this finding ends the trial."""
         return self.kind in ("completed", "fall", "link_lost", "plan_failed")
+
+
+def link_lost_message(detail: Mapping[str, object]) -> str:
+    """What the operator reads about a `link_lost` finding: which topic, how long, and whether others arrived."""
+    text = f"{detail.get('topic')} silent for {detail.get('silent_s')} s while the conductor was watching"
+    if detail.get("arriving"):
+        return f"{text}, though {detail['arriving']} kept arriving: that sensor's stream is lost"
+    return f"{text}, and every other required topic with it"
 
 
 class TrialMonitor:
@@ -109,10 +125,17 @@ class TrialMonitor:
         the walk command is acknowledged: a controller may stall its sensors while it answers), so silence
         before it does not count.
         """
+        silent = {topic: min(silence.get(topic, watched_s), watched_s) for topic in self.max_silence}
         for topic, limit in self.max_silence.items():
-            silent = min(silence.get(topic, watched_s), watched_s)
-            if silent > limit:
-                return self._finish(MonitorEvent("link_lost", now, {"topic": topic, "silent_s": round(silent, 3)}))
+            if silent[topic] <= limit:
+                continue
+            arriving = sorted(t for t, s in silent.items() if t != topic and s <= ALIVE_S)
+            if arriving and silent[topic] <= max(limit, LONE_SILENCE_S):
+                continue
+            detail = {"topic": topic, "silent_s": round(silent[topic], 3)}
+            if arriving:
+                detail["arriving"] = ", ".join(arriving)
+            return self._finish(MonitorEvent("link_lost", now, detail))
         return []
 
     def _check_rest(self, t: float) -> list[MonitorEvent]:

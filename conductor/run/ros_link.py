@@ -42,7 +42,10 @@ Sink = Callable[[str, int, bytes], None]
 """Receives (topic, receive time ns, raw CDR bytes) on the executor thread; must only enqueue."""
 
 SUBSCRIPTION_DEPTH = 5000
-DRAIN_LIMIT = 1000
+DRAIN_LIMIT = 100
+"""Messages one callback takes off its topic before the executor turns to the next topic: the topics take
+turns, so a backlog on one delays another by ~topics x DRAIN_LIMIT messages, not by seconds (1000 made a
+conductor behind under load leave single topics unread for 0.5-0.9 s, which the watch read as silence)."""
 HEALTH_WINDOW_S = 1.0
 WATCH_PERIOD_S = 0.05
 EVENTS_TOPIC = "/i3sa/events"

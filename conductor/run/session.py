@@ -53,7 +53,7 @@ from conductor.run import protocol
 from conductor.run.config_change import check_resume_config
 from conductor.run.live_tap import LiveTap
 from conductor.run.liveness import GapSummary, summarize_gaps
-from conductor.run.monitor import MonitorEvent, TrialMonitor
+from conductor.run.monitor import MonitorEvent, TrialMonitor, link_lost_message
 from conductor.run.protocol import Level, Outcome
 from conductor.run.disk_space import expected_bag_bytes, free_bytes, space_problem
 from conductor.run.recorder import (RecordedTopic, TrialRecorder, WriteFailure, qos_from_plain, stamp_closed_bag,
@@ -751,9 +751,7 @@ class SessionRunner:
             self._send_stop("fall detected")
             self._submit(lambda: self._finding_ends(running, Outcome.FALL, finding))
         elif finding.kind == "link_lost":
-            self._emit(Fault("link_lost", f"{finding.detail.get('topic')} silent for "
-                                          f"{finding.detail.get('silent_s')} s while the conductor was watching",
-                             trial_id, stop_sent=True))
+            self._emit(Fault("link_lost", link_lost_message(finding.detail), trial_id, stop_sent=True))
             self._send_stop("link lost")
             self._submit(lambda: self._finding_ends(running, Outcome.ABORTED, finding, record=True))
         elif finding.kind == "plan_failed":
