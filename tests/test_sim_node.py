@@ -177,7 +177,9 @@ def test_stop_halts_within_one_step_and_reset_returns_to_start(sim):
     assert (bs[still[0]] - stop_at) / 1e9 < 2 * 1.0 + 3.0, "not at rest within the step and the final settling"
 
     _, base = listener.snapshot("/sim/ground_truth/base", since)
-    start_x = base[0, 0]
+    moving = np.nonzero(np.any(base[:, 7:13] != 0.0, axis=1))[0]
+    assert len(moving) and moving[0] > 0, "no sample of the robot standing before the walk"
+    start_x = base[moving[0] - 1, 0]
     reply = listener.trigger("/walking_controller/reset")
     assert reply.success, reply.message
     listener.wait_status("idle", 10.0)
