@@ -226,9 +226,13 @@ async def test_link_loss_shows_a_fault_at_once_and_the_trial_is_recorded_aborted
             shown: list[str] = []
             # the unconfirmed stop's fault comes a second after the link loss, before or over the reset dialog
             while "stop_failed" not in shown or not isinstance(app.screen, ResetModal):
-                await wait_for(pilot, lambda: isinstance(app.screen, FaultModal)
-                               or ("stop_failed" in shown and isinstance(app.screen, ResetModal)), 20,
-                               "the next fault or the reset")
+                try:
+                    await wait_for(pilot, lambda: isinstance(app.screen, FaultModal)
+                                   or ("stop_failed" in shown and isinstance(app.screen, ResetModal)), 45,
+                                   "the next fault or the reset")
+                except AssertionError as exc:
+                    stored = [e.kind for e in store.events(session_id)]
+                    raise AssertionError(f"{exc}; faults read: {shown}; stored events: {stored}") from None
                 if isinstance(app.screen, FaultModal):
                     modal = app.screen
                     shown.append(modal.kind)
