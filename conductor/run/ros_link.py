@@ -43,9 +43,9 @@ Sink = Callable[[str, int, bytes], None]
 
 SUBSCRIPTION_DEPTH = 5000
 DRAIN_LIMIT = 100
-"""Messages one callback takes off its topic before the executor turns to the next topic: the topics take
-turns, so a backlog on one delays another by ~topics x DRAIN_LIMIT messages, not by seconds (1000 made a
-conductor behind under load leave single topics unread for 0.5-0.9 s, which the watch read as silence)."""
+"""Messages one drain takes off a topic before turning to the next: the topics take turns in short slices, so
+no topic's messages wait behind a long drain of another (beside two CPU hogs the receive gaps of 0.5 s or more
+per sim-small session went from 23 with 1000 to 1-7 with 100)."""
 HEALTH_WINDOW_S = 1.0
 WATCH_PERIOD_S = 0.05
 EVENTS_TOPIC = "/i3sa/events"
