@@ -75,14 +75,14 @@ def _walking_sim(speed: float, sensors: bool, nsteps: int | None = None, pinned:
     """A started sim walking at `speed` and a listener on its domain (caller closes both)."""
     sys.path.insert(0, str(ROOT))
     from benchmarks.sim_client import RawListener
-    from tests.sim_process import SimProcess
+    from tests.sim_process import cpu_seconds, ready, start_sim
 
-    proc = SimProcess(ROOT / "configs" / "robots" / "sim-reemc.yaml", _env(), speed=speed)
+    proc = start_sim(ROOT / "configs" / "robots" / "sim-reemc.yaml", _env(), speed=speed)
     listener = None
     try:
-        proc.wait_ready()
+        ready(proc)
         if pinned:
-            pin(proc.proc.pid, max(os.sched_getaffinity(0)))
+            pin(proc.pid, max(os.sched_getaffinity(0)))
         listener = RawListener(proc.domain, sensors=sensors)
         listener.wait_for(lambda: listener.status == "idle", 30.0, "idle")
         listener.set_walk(nsteps or min(80, math.ceil(speed * (WINDOW + 4))), STEP_LENGTH)
@@ -102,9 +102,9 @@ def streaming(speed: float, sensors: bool, pinned: bool = False) -> Streaming:
     proc, listener = _walking_sim(speed, sensors, pinned=pinned)
     try:
         time.sleep(1.0)
-        c0, t0, n0 = proc.cpu_seconds(), time.monotonic(), listener.count
+        c0, t0, n0 = cpu_seconds(proc.pid), time.monotonic(), listener.count
         time.sleep(WINDOW)
-        c1, t1, n1 = proc.cpu_seconds(), time.monotonic(), listener.count
+        c1, t1, n1 = cpu_seconds(proc.pid), time.monotonic(), listener.count
         walking = listener.status == "walking"
         reports = [a for t, a, _ in listener.rtf if t0 + 1.0 <= t <= t1 + 0.5]
     finally:

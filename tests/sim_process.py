@@ -1,7 +1,7 @@
 """Test helpers for the simulated robot: run `python -m sim` as a child process and listen to it over DDS.
 
 `sim_config` writes a variant of a shipped robot config (other rates, capability, seed) to a temp dir;
-`SimProcess` starts/stops the sim; `SimListener` records every sensor and ground-truth topic with its
+`start_sim` starts the sim with the conductor's `SimProcess` on a private ROS domain; `SimListener` records every sensor and ground-truth topic with its
 header stamp, calls the Trigger services and sets the walking parameters.
 """
 
@@ -9,9 +9,7 @@ from __future__ import annotations
 
 import os
 import random
-import signal
-import subprocess
-import sys
+import tempfile
 import threading
 import time
 from dataclasses import dataclass, field
@@ -19,6 +17,8 @@ from pathlib import Path
 
 import numpy as np
 import yaml
+
+from conductor.run.sim_process import SimProcess
 
 REPO = Path(__file__).resolve().parent.parent
 CONFIGS = REPO / "configs" / "robots"
@@ -40,53 +40,33 @@ def private_domain() -> int:
     return random.Random(time.time_ns() ^ os.getpid()).randint(102, 166)
 
 
-class SimProcess:
-    """`python -m sim --robot CONFIG --speed F` in its own process, on ROS domain `domain`."""
+STOP_GRACE_S = 20.0
+"""How long a test sim gets to exit on SIGINT (a busy machine slows its shutdown) before SIGTERM."""
 
-    def __init__(self, config: Path, env: dict[str, str], speed: float = 4.0, seed: int | None = None,
-                 domain: int | None = None) -> None:
-        args = [sys.executable, "-m", "sim", "--robot", str(config), "--speed", str(speed)]
-        if seed is not None:
-            args += ["--seed", str(seed)]
-        env = dict(env)
-        self.domain = private_domain() if domain is None else domain
-        env["ROS_DOMAIN_ID"] = str(self.domain)
-        self.proc = subprocess.Popen(args, cwd=REPO, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                                     text=True)
-        self.lines: list[str] = []
-        self.ready = threading.Event()
-        self._reader = threading.Thread(target=self._read, daemon=True)
-        self._reader.start()
 
-    def _read(self) -> None:
-        assert self.proc.stdout is not None
-        for line in self.proc.stdout:
-            self.lines.append(line.rstrip())
-            if "ready" in line:
-                self.ready.set()
+def start_sim(config: Path, env: dict[str, str], speed: float = 4.0, seed: int | None = None,
+              domain: int | None = None, log_path: Path | None = None) -> SimProcess:
+    """`python -m sim --robot CONFIG --speed F` started on ROS domain `domain` (a private one by default),
+    logging to `log_path` (a temp file by default): the conductor's own `SimProcess`."""
+    env = dict(env, ROS_DOMAIN_ID=str(private_domain() if domain is None else domain))
+    if log_path is None:
+        log_path = Path(tempfile.mkdtemp(prefix="i3sa-sim-")) / "sim.log"
+    extra = ("--seed", str(seed)) if seed is not None else ()
+    return SimProcess(config, speed, extra, env=env, log_path=log_path).start()
 
-    def wait_ready(self, timeout: float = 60.0) -> None:
-        """Wait for the sim's ready line; fail with its output."""
-        if not self.ready.wait(timeout):
-            self.stop()
-            raise RuntimeError("sim did not start:\n" + "\n".join(self.lines))
 
-    def stop(self, timeout: float = 20.0) -> int:
-        """SIGINT, then wait; returns the exit code."""
-        if self.proc.poll() is None:
-            self.proc.send_signal(signal.SIGINT)
-            try:
-                self.proc.wait(timeout)
-            except subprocess.TimeoutExpired:
-                self.proc.kill()
-                self.proc.wait()
-        self._reader.join(timeout=5)
-        return self.proc.returncode
+def ready(proc: SimProcess, timeout: float = 60.0) -> None:
+    """Wait for the sim's ready line; fail with its log."""
+    problem = proc.wait_ready(timeout)
+    if problem is not None:
+        proc.stop()
+        raise RuntimeError(f"sim did not start ({problem}):\n" + "\n".join(proc.lines()))
 
-    def cpu_seconds(self) -> float:
-        """User + system CPU time of the child so far, from /proc/<pid>/stat."""
-        fields = Path(f"/proc/{self.proc.pid}/stat").read_text().rsplit(")", 1)[1].split()
-        return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+def cpu_seconds(pid: int) -> float:
+    """User + system CPU time of process `pid` so far, from /proc/<pid>/stat."""
+    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
 @dataclass

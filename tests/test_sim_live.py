@@ -12,7 +12,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from tests.sim_process import REPO, SimListener, SimProcess, StampListener, private_domain, sim_config, wait_until
+from tests.sim_process import (REPO, STOP_GRACE_S, SimListener, StampListener, private_domain, ready, sim_config,
+                                start_sim, wait_until)
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
@@ -33,10 +34,10 @@ def _gone(pid: int) -> bool:
 
 def test_clock_slips_with_continuous_stamps_and_reports_the_achieved_rate(tmp_path, ros_env):
     config = sim_config(tmp_path, rates=HEAVY, seed=2)
-    proc = SimProcess(config, ros_env, speed=50.0)
+    proc = start_sim(config, ros_env, speed=50.0)
     listener = None
     try:
-        proc.wait_ready()
+        ready(proc)
         listener = StampListener(proc.domain, CHECKED)
         wait_until(lambda: len(listener.rtf) >= 4, 60.0, "four real-time-factor reports")
         wait_until(lambda: all(len(s) > 200 for s in listener.stamps.values()), 60.0, "stamps on every topic")
@@ -50,18 +51,18 @@ def test_clock_slips_with_continuous_stamps_and_reports_the_achieved_rate(tmp_pa
             assert steps.min() > 0, f"{topic}: stamps not increasing"
             assert steps.max() <= 3 * period, f"{topic}: a gap of {steps.max() / 1e6:.1f} ms"
             assert np.all((stamps - stamps[0]) % period == 0), f"{topic}: stamps off the sensor grid"
-        assert any("sim clock slipping" in line for line in proc.lines), "\n".join(proc.lines)
+        assert any("sim clock slipping" in line for line in proc.lines()), "\n".join(proc.lines())
     finally:
         if listener is not None:
             listener.close()
-        assert proc.stop() == 0, "\n".join(proc.lines)
+        assert proc.stop(STOP_GRACE_S) == 0, "\n".join(proc.lines())
 
 
 def test_stamps_never_run_ahead_of_the_wall_clock_at_speed_1(tmp_path, ros_env):
-    proc = SimProcess(sim_config(tmp_path, rates=RATES), ros_env, speed=1.0)
+    proc = start_sim(sim_config(tmp_path, rates=RATES), ros_env, speed=1.0)
     listener = None
     try:
-        proc.wait_ready()
+        ready(proc)
         listener = StampListener(proc.domain, ("/left_ankle_ft", "/joint_states"))
         wait_until(lambda: len(listener.rtf) >= 3, 60.0, "three real-time-factor reports")
         assert len(listener.stamps["/left_ankle_ft"]) > 100
@@ -70,7 +71,7 @@ def test_stamps_never_run_ahead_of_the_wall_clock_at_speed_1(tmp_path, ros_env):
     finally:
         if listener is not None:
             listener.close()
-        assert proc.stop() == 0, "\n".join(proc.lines)
+        assert proc.stop(STOP_GRACE_S) == 0, "\n".join(proc.lines())
 
 
 def test_a_listener_falling_behind_slows_the_sim_to_real_time_and_it_speeds_up_again(tmp_path, ros_env):
@@ -78,10 +79,10 @@ def test_a_listener_falling_behind_slows_the_sim_to_real_time_and_it_speeds_up_a
 
     from sim.intake import LAG_TOPIC
 
-    proc = SimProcess(sim_config(tmp_path, rates=RATES, seed=3), ros_env, speed=6.0)
+    proc = start_sim(sim_config(tmp_path, rates=RATES, seed=3), ros_env, speed=6.0)
     listener = None
     try:
-        proc.wait_ready()
+        ready(proc)
         listener = StampListener(proc.domain, ("/joint_states",))
         lag = listener.node.create_publisher(Float64, LAG_TOPIC, 1)
         wait_until(lambda: listener.rtf and listener.rtf[-1][0] > 4.0, 60.0, "the sim at speed 6")
@@ -93,26 +94,26 @@ def test_a_listener_falling_behind_slows_the_sim_to_real_time_and_it_speeds_up_a
             wait_until(check, 60.0, f"a real-time factor answering a listener {lag_s} s behind: {listener.rtf[-3:]}")
 
         reports_after(1.0, lambda achieved: achieved < 1.3)
-        assert any("a listener is 1.00 s behind" in line for line in proc.lines), "\n".join(proc.lines)
+        assert any("a listener is 1.00 s behind" in line for line in proc.lines()), "\n".join(proc.lines())
         assert min(a for a, _ in listener.rtf) > 0.8, f"slowed below real time: {listener.rtf}"
         reports_after(0.0, lambda achieved: achieved > 4.0)
     finally:
         if listener is not None:
             listener.close()
-        assert proc.stop() == 0, "\n".join(proc.lines)
+        assert proc.stop(STOP_GRACE_S) == 0, "\n".join(proc.lines())
 
 
 @pytest.fixture(scope="module")
 def sim(tmp_path_factory):
     """One sim (reduced rates, speed 3) and a listener for the command tests."""
     env = dict(os.environ, PYTHONUNBUFFERED="1")
-    proc = SimProcess(sim_config(tmp_path_factory.mktemp("sim"), rates=RATES, seed=4), env, speed=3.0)
-    proc.wait_ready()
+    proc = start_sim(sim_config(tmp_path_factory.mktemp("sim"), rates=RATES, seed=4), env, speed=3.0)
+    ready(proc)
     listener = SimListener(proc.domain)
     listener.wait_status("idle", 30.0)
     yield proc, listener
     listener.close()
-    assert proc.stop() == 0, "\n".join(proc.lines)
+    assert proc.stop(STOP_GRACE_S) == 0, "\n".join(proc.lines())
 
 
 def test_start_answers_planning_then_walks(sim):
@@ -144,24 +145,24 @@ def test_stop_during_planning_cancels_the_plan(sim):
     listener.wait_for(lambda: listener.latest_stamp("/joint_states") > since + int(8e9), 30.0, "8 s of sim time")
     seen = [s for _, s in listener.statuses[before:]]
     assert "walking" not in seen and seen[-1] == "idle", seen
-    assert any("cancelled" in line for line in proc.lines)
+    assert any("cancelled" in line for line in proc.lines())
 
 
 def test_a_second_sim_on_the_domain_exits_3(sim, tmp_path):
     proc, _ = sim
     env = dict(os.environ, PYTHONUNBUFFERED="1")
-    second = SimProcess(sim_config(tmp_path, rates=RATES), env, speed=1.0, domain=proc.domain)
+    second = start_sim(sim_config(tmp_path, rates=RATES), env, speed=1.0, domain=proc.domain)
     try:
-        code = second.proc.wait(timeout=60)
+        code = second.process.wait(timeout=60)
     except subprocess.TimeoutExpired:
         code = None
     finally:
         second.stop()
-    assert code is not None, "the second sim kept running:\n" + "\n".join(second.lines + ["--- first:"] + proc.lines)
-    assert code == 3, "\n".join(second.lines)
-    text = "\n".join(second.lines)
+    assert code is not None, "the second sim kept running:\n" + "\n".join(second.lines() + ["--- first:"] + proc.lines())
+    assert code == 3, "\n".join(second.lines())
+    text = "\n".join(second.lines())
     assert f"another walking_controller is running on ROS_DOMAIN_ID={proc.domain}" in text
-    assert f"pid {proc.proc.pid}" in text and "ready" not in text
+    assert f"pid {proc.pid}" in text and "ready" not in text
 
 
 PARENT = """

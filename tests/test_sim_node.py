@@ -13,7 +13,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from tests.sim_process import CONFIGS, SimListener, SimProcess, sim_config
+from tests.sim_process import CONFIGS, STOP_GRACE_S, SimListener, ready, sim_config, start_sim
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
@@ -28,14 +28,14 @@ def sim(tmp_path_factory, request):
     """One sim process (sim-reemc at reduced rates) and one listener for the module."""
     env = request.getfixturevalue("ros_env_module")
     config = sim_config(tmp_path_factory.mktemp("sim"), rates=RATES, seed=3)
-    proc = SimProcess(config, env, speed=SPEED)
-    proc.wait_ready()
+    proc = start_sim(config, env, speed=SPEED)
+    ready(proc)
     listener = SimListener(proc.domain)
     listener.check_alone()
     listener.wait_status("idle", 30.0)
     yield proc, listener
     listener.close()
-    assert proc.stop() == 0, "\n".join(proc.lines)
+    assert proc.stop(STOP_GRACE_S) == 0, "\n".join(proc.lines())
 
 
 @pytest.fixture(scope="module")
@@ -205,10 +205,10 @@ def test_stop_and_reset_when_idle_are_harmless(sim):
 
 def test_fall_end_to_end(tmp_path, ros_env):
     config = sim_config(tmp_path, rates=RATES, capability=0.2, seed=1)
-    proc = SimProcess(config, ros_env, speed=SPEED)
+    proc = start_sim(config, ros_env, speed=SPEED)
     listener = None
     try:
-        proc.wait_ready()
+        ready(proc)
         listener = SimListener(proc.domain)
         listener.check_alone()
         listener.wait_status("idle", 30.0)
@@ -233,15 +233,15 @@ def test_fall_end_to_end(tmp_path, ros_env):
     finally:
         if listener is not None:
             listener.close()
-        assert proc.stop() == 0, "\n".join(proc.lines)
+        assert proc.stop(STOP_GRACE_S) == 0, "\n".join(proc.lines())
 
 
 def test_small_robot_walks_a_footstep_path(tmp_path, ros_env):
     config = sim_config(tmp_path, base="sim-small", rates=RATES)
-    proc = SimProcess(config, ros_env, speed=SPEED)
+    proc = start_sim(config, ros_env, speed=SPEED)
     listener = None
     try:
-        proc.wait_ready()
+        ready(proc)
         listener = SimListener(proc.domain)
         listener.check_alone()
         listener.wait_status("idle", 30.0)
@@ -271,4 +271,4 @@ def test_small_robot_walks_a_footstep_path(tmp_path, ros_env):
     finally:
         if listener is not None:
             listener.close()
-        assert proc.stop() == 0, "\n".join(proc.lines)
+        assert proc.stop(STOP_GRACE_S) == 0, "\n".join(proc.lines())

@@ -49,17 +49,33 @@ class SimProcess:
         """
         deadline = time.monotonic() + timeout
         while True:
-            exists = self.log_path is not None and self.log_path.exists()
-            text = self.log_path.read_bytes()[self._log_start:].decode(errors="replace") if exists else ""
-            if READY_MARK in text:
+            lines = self.lines()
+            if any(READY_MARK in line for line in lines):
                 return None
             code = self.process.poll() if self.process else None
             if code is not None:
-                lines = [line for line in text.splitlines() if line.strip()]
-                return f"exited with status {code}: {lines[-1] if lines else '(no output)'}"
+                said = [line for line in lines if line.strip()]
+                return f"exited with status {code}: {said[-1] if said else '(no output)'}"
             if time.monotonic() >= deadline:
                 return f"not ready after {timeout:g} s (log: {self.log_path})"
             time.sleep(poll)
+
+    def lines(self) -> list[str]:
+        """What the simulator has logged since this start (empty without a `log_path`)."""
+        if self.log_path is None or not self.log_path.exists():
+            return []
+        return self.log_path.read_bytes()[self._log_start:].decode(errors="replace").splitlines()
+
+    @property
+    def pid(self) -> int | None:
+        """The simulator's process id (None before `start`)."""
+        return self.process.pid if self.process else None
+
+    @property
+    def domain(self) -> int | None:
+        """The ROS domain the simulator is on (from its environment), None for the default."""
+        value = (os.environ if self.env is None else self.env).get("ROS_DOMAIN_ID")
+        return int(value) if value else None
 
     @property
     def running(self) -> bool:
