@@ -24,6 +24,7 @@ from textual.binding import Binding
 from textual.notifications import Notify
 from textual.screen import ModalScreen, Screen
 
+from conductor.tui.screens import requests
 from conductor.tui.screens.help import HelpScreen
 from conductor.tui.screens.modals import FaultModal, NoteModal, OutcomeEntry, OutcomeModal, OutcomeQuestion, ResetModal
 from conductor.tui.screens.preflight import PreflightScreen
@@ -228,6 +229,9 @@ class I3saApp(App):
         self.trial_screen.set_phase("starting")
         self._start_trial()
 
+    def on_start_trial(self, _message: requests.StartTrial) -> None:
+        self.start_trial()
+
     @work(thread=True, exclusive=True, group="session-call")
     def _start_trial(self) -> None:
         try:
@@ -405,6 +409,9 @@ class I3saApp(App):
     def add_note(self) -> None:
         """Ask for an operator note (stored as an event of the session and the current trial)."""
         self.push_screen(NoteModal(), self._note_entered)
+
+    def on_add_note(self, _message: requests.AddNote) -> None:
+        self.add_note()
 
     def _note_entered(self, text: str | None) -> None:
         if text:

@@ -15,6 +15,7 @@ from textual.screen import Screen
 from textual.widgets import Header, Static
 
 from conductor.run.topic_health import TopicHealth
+from conductor.tui.screens.requests import AddNote, StartTrial
 from conductor.tui.services.records import LevelRow
 from conductor.tui.widgets.checklist import Checklist
 from conductor.tui.widgets.key_bar import KeyBar
@@ -128,7 +129,7 @@ class TrialScreen(Screen):
         if not self.query_one("#checklist", Checklist).complete:
             self.notify("tick the checklist first: 1 start line, 2 lift slack, 3 area clear", severity="warning")
             return
-        self.app.start_trial()
+        self.post_message(StartTrial())
 
     def action_note(self) -> None:
-        self.app.add_note()
+        self.post_message(AddNote())
