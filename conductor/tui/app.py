@@ -92,7 +92,7 @@ class I3saApp(App):
     def on_mount(self) -> None:
         self.screen_change_signal.subscribe(self, self._screen_changed)
         self.install_screen(HelpScreen(), name="help")  # built once: `?` then only shows it
-        self.push_screen(StartScreen(robot=self.robot, operator=self.operator))
+        self.push_screen(StartScreen(store=self.store, robot=self.robot, operator=self.operator))
         self.set_interval(LIVE_PUMP_S, self._pump)
         if self.resume:
             self.begin_session(SessionRequest(robot_path=None, operator=self.operator, resume_id=self.resume))
@@ -143,6 +143,9 @@ class I3saApp(App):
             self.operator = request.operator
         self._open_session(request)
 
+    def on_begin_session(self, message: requests.BeginSession) -> None:
+        self.begin_session(message.request)
+
     @work(thread=True, exclusive=True, group="session-open")
     def _open_session(self, request: SessionRequest) -> None:
         try:
@@ -159,7 +162,7 @@ class I3saApp(App):
     def abandon_setup(self) -> None:
         """Back from the pre-flight to the start screen (the session stays resumable)."""
         self._close_session()
-        self.switch_screen(StartScreen(robot=self.robot, operator=self.operator))
+        self.switch_screen(StartScreen(store=self.store, robot=self.robot, operator=self.operator))
 
     async def preflight_passed(self, override: list[str] | None) -> None:
         """Go to the trial screen; an override is logged with what was wrong."""
@@ -216,11 +219,14 @@ class I3saApp(App):
     def new_session(self) -> None:
         """From the summary back to the start screen."""
         self._close_session()
-        self.switch_screen(StartScreen(robot=self.robot, operator=self.operator))
+        self.switch_screen(StartScreen(store=self.store, robot=self.robot, operator=self.operator))
 
     def open_results(self) -> None:
         """Push the results browser over the current screen."""
         self.push_screen(ResultsScreen())
+
+    def on_open_results(self, _message: requests.OpenResults) -> None:
+        self.open_results()
 
     # the trial
 

@@ -10,9 +10,11 @@ from textual.screen import Screen
 from textual.widgets import DataTable, Header, Input, Label, OptionList, Static
 from textual.widgets.option_list import Option
 
+from conductor.tui.screens.requests import BeginSession, OpenResults
 from conductor.tui.services.records import Resumable, RobotChoice, resumable_sessions, robot_choices
 from conductor.tui.services.session_request import SessionRequest
 from conductor.tui.widgets.key_bar import KeyBar
+from db.store import Store
 
 
 class StartScreen(Screen):
@@ -24,8 +26,9 @@ class StartScreen(Screen):
         Binding("f2", "results", "Results"),
     ]
 
-    def __init__(self, *, robot: str | None = None, operator: str = "") -> None:
+    def __init__(self, *, store: Store, robot: str | None = None, operator: str = "") -> None:
         super().__init__()
+        self.store = store
         self.preselect = robot
         self.operator = operator
         self.choices: list[RobotChoice] = []
@@ -79,7 +82,7 @@ class StartScreen(Screen):
     @work(thread=True, exclusive=True, group="start-resumable")
     def load_resumable(self) -> None:
         """Read the unfinished sessions from the store off the UI thread."""
-        rows = resumable_sessions(self.app.store)
+        rows = resumable_sessions(self.store)
         self.app.call_from_thread(self._show_resumable, rows)
 
     def _show_resumable(self, rows: list[Resumable]) -> None:
@@ -140,7 +143,7 @@ class StartScreen(Screen):
             if request.robot_path is not None:
                 self.query_one("#operator", Input).focus()
             return
-        self.app.begin_session(request)
+        self.post_message(BeginSession(request))
 
     def action_resume(self) -> None:
         table = self.query_one("#resumable", DataTable)
@@ -148,7 +151,8 @@ class StartScreen(Screen):
             self.notify("no unfinished session to resume", severity="warning")
             return
         session = self.resumable[table.cursor_row].session
-        self.app.begin_session(SessionRequest(robot_path=None, operator=session.operator, resume_id=session.id))
+        self.post_message(BeginSession(SessionRequest(robot_path=None, operator=session.operator,
+                                                     resume_id=session.id)))
 
     def action_results(self) -> None:
-        self.app.open_results()
+        self.post_message(OpenResults())
