@@ -38,6 +38,7 @@ from conductor.tui.services.robot_text import first_stamp, readable
 from conductor.tui.services.records import Progress
 from conductor.tui.services.analysis_job import run_analysis
 from conductor.tui.services.session_request import SessionRequest
+from conductor.tui.services.views import PreflightView
 from conductor.tui.services.trial_analysis import TrialFigures, trial_figures
 from conductor.tui.services.ui_state import last_operator, remember_operator
 from db.store import Store
@@ -157,12 +158,21 @@ class I3saApp(App):
 
     def _session_opened(self, session) -> None:
         self.session = session
-        self.switch_screen(PreflightScreen(robot_name=session.robot_name, levels=session.levels))
+        self.switch_screen(PreflightScreen(robot_name=session.robot_name, levels=session.levels,
+                                           run_preflight=self._preflight_check))
+
+    def _preflight_check(self) -> PreflightView | None:
+        """The open session's pre-flight (run in the screen's thread worker), None once it is closed."""
+        session = self.session
+        return session.preflight() if session is not None else None
 
     def abandon_setup(self) -> None:
         """Back from the pre-flight to the start screen (the session stays resumable)."""
         self._close_session()
         self.switch_screen(StartScreen(store=self.store, robot=self.robot, operator=self.operator))
+
+    def on_abandon_setup(self, _message: requests.AbandonSetup) -> None:
+        self.abandon_setup()
 
     async def preflight_passed(self, override: list[str] | None) -> None:
         """Go to the trial screen; an override is logged with what was wrong."""
@@ -172,6 +182,9 @@ class I3saApp(App):
                                         successes_needed=self.session.successes_needed)
         await self.switch_screen(self.trial_screen)
         self._refresh_progress()
+
+    async def on_preflight_passed(self, message: requests.PreflightPassed) -> None:
+        await self.preflight_passed(message.override)
 
     @work(thread=True, group="session-call")
     def _log_override(self, problems: list[str]) -> None:

@@ -7,7 +7,7 @@ finished the screen says `connecting…` and offers neither start nor override.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 from rich.text import Text
 from textual import work
@@ -18,6 +18,7 @@ from textual.screen import Screen
 from textual.widgets import Header, Static
 
 from conductor.run.protocol import Level
+from conductor.tui.screens.requests import AbandonSetup, PreflightPassed
 from conductor.tui.services.views import PreflightView, format_bytes
 from conductor.tui.widgets.key_bar import KeyBar
 from conductor.tui.widgets.live_panel import clock_text
@@ -47,11 +48,14 @@ class PreflightScreen(Screen):
         Binding("escape", "back", "Back"),
     ]
 
-    def __init__(self, *, robot_name: str, levels: Sequence[Level], poll: bool = True) -> None:
+    def __init__(self, *, robot_name: str, levels: Sequence[Level], poll: bool = True,
+                 run_preflight: Callable[[], PreflightView | None] | None = None) -> None:
         super().__init__()
         self.robot_name = robot_name
         self.levels = list(levels)
         self.poll = poll
+        self.run_preflight = run_preflight
+        """Runs the session's pre-flight (None once the session is closed); None: nothing to check."""
         self.view = PreflightView()
 
     def compose(self) -> ComposeResult:
@@ -106,10 +110,9 @@ class PreflightScreen(Screen):
     @work(thread=True, exclusive=True, group="preflight")
     def action_recheck(self) -> None:
         """Run the runner's pre-flight off the UI thread and show it."""
-        session = self.app.session
-        if session is None:
+        view = self.run_preflight() if self.run_preflight is not None else None
+        if view is None:
             return
-        view = session.preflight()
         self.app.call_from_thread(self.show, view)
 
     def check_action(self, action: str, parameters: tuple) -> bool | None:
@@ -118,16 +121,16 @@ class PreflightScreen(Screen):
             return self.view.checked
         return True
 
-    async def action_start(self) -> None:
+    def action_start(self) -> None:
         if not self.view.ready:
             self.notify("pre-flight not passed: press o to override (it is logged)", severity="warning")
             return
-        await self.app.preflight_passed(override=None)
+        self.post_message(PreflightPassed(override=None))
 
-    async def action_override(self) -> None:
+    def action_override(self) -> None:
         if not self.view.checked:
             return
-        await self.app.preflight_passed(override=problems(self.view) or ["operator override"])
+        self.post_message(PreflightPassed(override=problems(self.view) or ["operator override"]))
 
     def action_back(self) -> None:
-        self.app.abandon_setup()
+        self.post_message(AbandonSetup())
