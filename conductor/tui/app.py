@@ -227,16 +227,19 @@ class I3saApp(App):
         self.switch_screen(SummaryScreen(session_id=self.session.session_id, robot_name=self.session.robot_name,
                                          score=progress.score, rows=progress.rows,
                                          successes_needed=progress.successes_needed,
-                                         analysing=self.analysing))
+                                         analysing=self.analysing, store=self.store))
 
     def new_session(self) -> None:
         """From the summary back to the start screen."""
         self._close_session()
         self.switch_screen(StartScreen(store=self.store, robot=self.robot, operator=self.operator))
 
+    def on_new_session(self, _message: requests.NewSession) -> None:
+        self.new_session()
+
     def open_results(self) -> None:
         """Push the results browser over the current screen."""
-        self.push_screen(ResultsScreen())
+        self.push_screen(ResultsScreen(store=self.store))
 
     def on_open_results(self, _message: requests.OpenResults) -> None:
         self.open_results()

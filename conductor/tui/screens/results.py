@@ -18,6 +18,7 @@ from conductor.tui.services.analysis_job import ranking_place
 from conductor.tui.services.records import OUTCOME_MARKS
 from conductor.tui.services.trial_detail import TrialDetail, trial_detail
 from conductor.tui.widgets.key_bar import KeyBar
+from db.store import Store
 
 
 def detail_renderable(detail: TrialDetail) -> Group:
@@ -53,11 +54,17 @@ class ResultsScreen(Screen):
         Binding("f5", "reload", "Reload"),
     ]
 
-    def __init__(self) -> None:
+    def __init__(self, *, store: Store | None = None) -> None:
         super().__init__()
+        self._store = store
         self.summaries: list[queries.SessionSummary] = []
         self.detail: queries.SessionDetail | None = None
         self.shown_trial: TrialDetail | None = None
+
+    @property
+    def store(self) -> Store:
+        """The store the app passed in; the app's own when a test builds the screen without one."""
+        return self._store if self._store is not None else self.app.store
 
     def compose(self) -> ComposeResult:
         yield Header()
@@ -81,7 +88,7 @@ class ResultsScreen(Screen):
 
     @work(thread=True, exclusive=True, group="results")
     def action_reload(self) -> None:
-        rows = queries.list_sessions(self.app.store)
+        rows = queries.list_sessions(self.store)
         self.app.call_from_thread(self._show_sessions, rows)
 
     def _show_sessions(self, rows: list[queries.SessionSummary]) -> None:
@@ -100,8 +107,8 @@ class ResultsScreen(Screen):
     @work(thread=True, exclusive=True, group="results")
     def load_session(self, session_id: str) -> None:
         """Read one session's detail and the robot's ranking place off the UI thread."""
-        detail = queries.show_session(self.app.store, session_id)
-        place = ranking_place(self.app.store, detail.summary.robot)
+        detail = queries.show_session(self.store, session_id)
+        place = ranking_place(self.store, detail.summary.robot)
         self.app.call_from_thread(self._show_session, detail, place)
 
     def _show_session(self, detail: queries.SessionDetail, place: str) -> None:
@@ -129,7 +136,7 @@ class ResultsScreen(Screen):
         if self.detail is None:
             return
         trial = next(t for t in self.detail.trials if t.id == trial_id)
-        detail = trial_detail(self.app.store, self.detail.summary.id, trial)
+        detail = trial_detail(self.store, self.detail.summary.id, trial)
         self.app.call_from_thread(self._show_trial, detail)
 
     def _show_trial(self, detail: TrialDetail) -> None:

@@ -13,6 +13,7 @@ from textual.containers import Horizontal, Vertical
 from textual.screen import Screen
 from textual.widgets import Header, ProgressBar, Static
 
+from conductor.tui.screens.requests import NewSession, OpenResults
 from conductor.tui.services.analysis_job import (AnalysisOutcome, RankingView, Table2Row, ranking_view,
                                                   run_analysis, table2_rows)
 from conductor.tui.services.records import LevelRow
@@ -20,6 +21,7 @@ from conductor.tui.widgets.key_bar import KeyBar
 from conductor.tui.widgets.progress_table import ProgressLegend, ProgressTable
 from conductor.tui.widgets.ranking_table import RankingTable
 from conductor.tui.widgets.table2_grid import Table2Grid
+from db.store import Store
 
 
 class SummaryScreen(Screen):
@@ -32,8 +34,9 @@ class SummaryScreen(Screen):
     ]
 
     def __init__(self, *, session_id: str, robot_name: str, score: str, rows: Sequence[LevelRow],
-                 successes_needed: int = 3, analysing: bool = False) -> None:
+                 successes_needed: int = 3, analysing: bool = False, store: Store | None = None) -> None:
         super().__init__()
+        self._store = store
         self.analysing = analysing
         self.session_id = session_id
         self.robot_name = robot_name
@@ -41,6 +44,11 @@ class SummaryScreen(Screen):
         self.rows = list(rows)
         self.successes_needed = successes_needed
         self.outcome: AnalysisOutcome | None = None
+
+    @property
+    def store(self) -> Store:
+        """The store the app passed in; the app's own when a test builds the screen without one."""
+        return self._store if self._store is not None else self.app.store
 
     def compose(self) -> ComposeResult:
         yield Header()
@@ -75,8 +83,8 @@ class SummaryScreen(Screen):
     @work(thread=True, exclusive=True, group="summary-stored")
     def load_stored(self) -> None:
         """Table II and ranking of an earlier analysis of this session, if any."""
-        rows = table2_rows(self.app.store, self.session_id)
-        ranked = ranking_view(self.app.store)
+        rows = table2_rows(self.store, self.session_id)
+        ranked = ranking_view(self.store)
         self.app.call_from_thread(self._show_stored, rows, ranked)
 
     def _show_stored(self, rows: Sequence[Table2Row], ranked: RankingView) -> None:
@@ -100,7 +108,7 @@ class SummaryScreen(Screen):
             """Show the elapsed time of the analysis process (thread-safe)."""
             self.app.call_from_thread(self._progress, elapsed)
 
-        outcome = run_analysis(self.app.store, self.session_id, self.robot_name, progress,
+        outcome = run_analysis(self.store, self.session_id, self.robot_name, progress,
                                lambda: worker.is_cancelled)
         self.app.call_from_thread(self.show_analysis, outcome)
         return outcome
@@ -140,7 +148,7 @@ class SummaryScreen(Screen):
         self.query_one("#table2-box").border_subtitle = f"{len(rows)} level(s); tab, ← → to scroll"
 
     def action_results(self) -> None:
-        self.app.open_results()
+        self.post_message(OpenResults())
 
     def action_new_session(self) -> None:
-        self.app.new_session()
+        self.post_message(NewSession())
