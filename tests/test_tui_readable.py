@@ -223,7 +223,8 @@ async def test_summary_shows_table2_with_sd_and_units_and_the_ranking_values(sto
     app = I3saApp(store=store)
     async with app.run_test(size=size) as pilot:
         await wait_for(pilot, lambda: isinstance(app.screen, StartScreen), what="start screen")
-        screen = SummaryScreen(session_id=sid, robot_name="sim-reemc", score=progress.score, rows=progress.rows)
+        screen = SummaryScreen(session_id=sid, robot_name="sim-reemc", score=progress.score, rows=progress.rows,
+                               store=store)
         await app.switch_screen(screen)
         await wait_for(pilot, lambda: "−1.50" in screen_text(app) or "-1.50 ± 0.21" in screen_text(app),
                        what="the stored Table II")

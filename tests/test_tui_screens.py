@@ -159,7 +159,8 @@ async def test_summary_analysis_key_runs_the_analysis_process_and_reports(store)
     app = I3saApp(store=store)
     async with app.run_test() as pilot:
         await wait_for(pilot, lambda: isinstance(app.screen, StartScreen), what="start screen")
-        screen = SummaryScreen(session_id=sid, robot_name="sim-reemc", score=progress.score, rows=progress.rows)
+        screen = SummaryScreen(session_id=sid, robot_name="sim-reemc", score=progress.score, rows=progress.rows,
+                               store=store)
         await app.switch_screen(screen)
         await pilot.press("a")
         await wait_for(pilot, lambda: screen.outcome is not None, 120, "the analysis job")
@@ -193,7 +194,8 @@ async def test_summary_shows_stored_table2_in_display_units(store):
     app = I3saApp(store=store)
     async with app.run_test() as pilot:
         await wait_for(pilot, lambda: isinstance(app.screen, StartScreen), what="start screen")
-        screen = SummaryScreen(session_id=sid, robot_name="sim-reemc", score=progress.score, rows=progress.rows)
+        screen = SummaryScreen(session_id=sid, robot_name="sim-reemc", score=progress.score, rows=progress.rows,
+                               store=store)
         await app.switch_screen(screen)
         table = screen.query_one("#table2", DataTable)
         await wait_for(pilot, lambda: len(table.columns) == 2, what="the stored Table II")

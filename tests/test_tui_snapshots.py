@@ -143,7 +143,7 @@ def test_summary_screen(app, snap_compare, size):
         lv = levels()
         rows = progress_rows(lv, trials() + [trial_at(7, lv[1], "fall", attempt=3, trial_number=3)], upto=1)
         screen = SummaryScreen(session_id="20261213-101500-ab12", robot_name="sim-reemc",
-                               score="best 20 %; ended 25 % attempt 3", rows=rows)
+                               score="best 20 %; ended 25 % attempt 3", rows=rows, store=pilot.app.store)
         await pilot.app.switch_screen(screen)
         await _settle(pilot)
         screen.show_table2(table2())
@@ -250,7 +250,7 @@ def test_results_browser(app, snap_compare, size):
 
         with store.unit() as orm:  # fixed event times: the detail's offsets must not depend on the machine's speed
             orm.execute(update(Event).where(Event.session_id == sid).values(at=STAMP.replace(tzinfo=None)))
-        screen = ResultsScreen()
+        screen = ResultsScreen(store=store)
         await pilot.app.push_screen(screen)
         await _settle(pilot)
         await pilot.press("enter")

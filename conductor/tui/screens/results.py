@@ -54,7 +54,7 @@ class ResultsScreen(Screen):
         Binding("f5", "reload", "Reload"),
     ]
 
-    def __init__(self, *, store: Store | None = None) -> None:
+    def __init__(self, *, store: Store) -> None:
         super().__init__()
         self._store = store
         self.summaries: list[queries.SessionSummary] = []
@@ -63,8 +63,8 @@ class ResultsScreen(Screen):
 
     @property
     def store(self) -> Store:
-        """The store the app passed in; the app's own when a test builds the screen without one."""
-        return self._store if self._store is not None else self.app.store
+        """The store the app passed in."""
+        return self._store
 
     def compose(self) -> ComposeResult:
         yield Header()

@@ -34,7 +34,7 @@ class SummaryScreen(Screen):
     ]
 
     def __init__(self, *, session_id: str, robot_name: str, score: str, rows: Sequence[LevelRow],
-                 successes_needed: int = 3, analysing: bool = False, store: Store | None = None) -> None:
+                 successes_needed: int = 3, analysing: bool = False, store: Store) -> None:
         super().__init__()
         self._store = store
         self.analysing = analysing
@@ -47,8 +47,8 @@ class SummaryScreen(Screen):
 
     @property
     def store(self) -> Store:
-        """The store the app passed in; the app's own when a test builds the screen without one."""
-        return self._store if self._store is not None else self.app.store
+        """The store the app passed in."""
+        return self._store
 
     def compose(self) -> ComposeResult:
         yield Header()
