@@ -24,6 +24,7 @@ from textual.binding import Binding
 from textual.notifications import Notify
 from textual.screen import ModalScreen, Screen
 
+from conductor.tui.screens import requests
 from conductor.tui.screens.help import HelpScreen
 from conductor.tui.screens.modals import FaultModal, NoteModal, OutcomeEntry, OutcomeModal, OutcomeQuestion, ResetModal
 from conductor.tui.screens.preflight import PreflightScreen
@@ -37,6 +38,7 @@ from conductor.tui.services.robot_text import first_stamp, readable
 from conductor.tui.services.records import Progress
 from conductor.tui.services.analysis_job import run_analysis
 from conductor.tui.services.session_request import SessionRequest
+from conductor.tui.services.views import PreflightView
 from conductor.tui.services.trial_analysis import TrialFigures, trial_figures
 from conductor.tui.services.ui_state import last_operator, remember_operator
 from db.store import Store
@@ -91,7 +93,7 @@ class I3saApp(App):
     def on_mount(self) -> None:
         self.screen_change_signal.subscribe(self, self._screen_changed)
         self.install_screen(HelpScreen(), name="help")  # built once: `?` then only shows it
-        self.push_screen(StartScreen(robot=self.robot, operator=self.operator))
+        self.push_screen(StartScreen(store=self.store, robot=self.robot, operator=self.operator))
         self.set_interval(LIVE_PUMP_S, self._pump)
         if self.resume:
             self.begin_session(SessionRequest(robot_path=None, operator=self.operator, resume_id=self.resume))
@@ -142,6 +144,9 @@ class I3saApp(App):
             self.operator = request.operator
         self._open_session(request)
 
+    def on_begin_session(self, message: requests.BeginSession) -> None:
+        self.begin_session(message.request)
+
     @work(thread=True, exclusive=True, group="session-open")
     def _open_session(self, request: SessionRequest) -> None:
         try:
@@ -153,12 +158,21 @@ class I3saApp(App):
 
     def _session_opened(self, session) -> None:
         self.session = session
-        self.switch_screen(PreflightScreen(robot_name=session.robot_name, levels=session.levels))
+        self.switch_screen(PreflightScreen(robot_name=session.robot_name, levels=session.levels,
+                                           run_preflight=self._preflight_check))
+
+    def _preflight_check(self) -> PreflightView | None:
+        """The open session's pre-flight (run in the screen's thread worker), None once it is closed."""
+        session = self.session
+        return session.preflight() if session is not None else None
 
     def abandon_setup(self) -> None:
         """Back from the pre-flight to the start screen (the session stays resumable)."""
         self._close_session()
-        self.switch_screen(StartScreen(robot=self.robot, operator=self.operator))
+        self.switch_screen(StartScreen(store=self.store, robot=self.robot, operator=self.operator))
+
+    def on_abandon_setup(self, _message: requests.AbandonSetup) -> None:
+        self.abandon_setup()
 
     async def preflight_passed(self, override: list[str] | None) -> None:
         """Go to the trial screen; an override is logged with what was wrong."""
@@ -168,6 +182,9 @@ class I3saApp(App):
                                         successes_needed=self.session.successes_needed)
         await self.switch_screen(self.trial_screen)
         self._refresh_progress()
+
+    async def on_preflight_passed(self, message: requests.PreflightPassed) -> None:
+        await self.preflight_passed(message.override)
 
     @work(thread=True, group="session-call")
     def _log_override(self, problems: list[str]) -> None:
@@ -210,16 +227,22 @@ class I3saApp(App):
         self.switch_screen(SummaryScreen(session_id=self.session.session_id, robot_name=self.session.robot_name,
                                          score=progress.score, rows=progress.rows,
                                          successes_needed=progress.successes_needed,
-                                         analysing=self.analysing))
+                                         analysing=self.analysing, store=self.store))
 
     def new_session(self) -> None:
         """From the summary back to the start screen."""
         self._close_session()
-        self.switch_screen(StartScreen(robot=self.robot, operator=self.operator))
+        self.switch_screen(StartScreen(store=self.store, robot=self.robot, operator=self.operator))
+
+    def on_new_session(self, _message: requests.NewSession) -> None:
+        self.new_session()
 
     def open_results(self) -> None:
         """Push the results browser over the current screen."""
-        self.push_screen(ResultsScreen())
+        self.push_screen(ResultsScreen(store=self.store))
+
+    def on_open_results(self, _message: requests.OpenResults) -> None:
+        self.open_results()
 
     # the trial
 
@@ -227,6 +250,9 @@ class I3saApp(App):
         """Start recording and send the walking command (the checklist was ticked)."""
         self.trial_screen.set_phase("starting")
         self._start_trial()
+
+    def on_start_trial(self, _message: requests.StartTrial) -> None:
+        self.start_trial()
 
     @work(thread=True, exclusive=True, group="session-call")
     def _start_trial(self) -> None:
@@ -405,6 +431,9 @@ class I3saApp(App):
     def add_note(self) -> None:
         """Ask for an operator note (stored as an event of the session and the current trial)."""
         self.push_screen(NoteModal(), self._note_entered)
+
+    def on_add_note(self, _message: requests.AddNote) -> None:
+        self.add_note()
 
     def _note_entered(self, text: str | None) -> None:
         if text:
