@@ -42,10 +42,7 @@ Sink = Callable[[str, int, bytes], None]
 """Receives (topic, receive time ns, raw CDR bytes) on the executor thread; must only enqueue."""
 
 SUBSCRIPTION_DEPTH = 5000
-DRAIN_LIMIT = 100
-"""Messages one drain takes off a topic before turning to the next: a watch cycle drains every topic, and short
-slices keep that cycle to ~topics x 100 messages however far behind the conductor is (beside two CPU hogs the
-receive gaps were the same with 1000 and 100: 22 and 68 gaps of 0.5 s or more per session before, 35 and 6 after)."""
+DRAIN_LIMIT = 1000
 HEALTH_WINDOW_S = 1.0
 WATCH_PERIOD_S = 0.05
 EVENTS_TOPIC = "/i3sa/events"
