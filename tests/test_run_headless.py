@@ -205,7 +205,12 @@ def test_sigkill_mid_trial_then_resume(tmp_path: Path, data_dir: Path, ros_env: 
 
         log = tmp_path / "second.log"
         second = conductor(env, loaded.path, "--session", session_id, log=log)
-        rc = second.wait(timeout=150)
+        try:
+            rc = second.wait(timeout=150)
+        finally:
+            if second.poll() is None:  # left running it would be "another conductor" to the tests after it
+                second.kill()
+                second.wait(timeout=10)
     assert rc == 0, log.read_text()
     _sid, trials = only_trials(data_dir)
     assert [(t.attempt, t.trial_number, t.outcome) for t in trials] == [
