@@ -466,10 +466,8 @@ class RosLink:
                 qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                                  durability=DurabilityPolicy.TRANSIENT_LOCAL)
                 pub = self._publishers[topic] = self._commands.create_publisher(Path, topic, qos)
-        while pub.get_subscription_count() == 0:
-            if time.monotonic() >= deadline:
-                return CallResult(False, f"nothing subscribes to {topic} after {timeout:g} s: the plan was not sent")
-            time.sleep(0.02)
+        if not _wait_for(lambda: pub.get_subscription_count() > 0, deadline):
+            return CallResult(False, f"nothing subscribes to {topic} after {timeout:g} s: the plan was not sent")
         path = Path()
         path.header.frame_id = frame_id
         path.header.stamp = self._node.get_clock().now().to_msg()
@@ -495,10 +493,8 @@ class RosLink:
             client = self._clients.get((name, srv_type.__name__))
             if client is None:
                 client = self._clients[(name, srv_type.__name__)] = self._commands.create_client(srv_type, name)
-        while not client.service_is_ready():
-            if time.monotonic() >= deadline:
-                return CallResult(False, f"service {name} not available")
-            time.sleep(0.02)
+        if not _wait_for(client.service_is_ready, deadline):
+            return CallResult(False, f"service {name} not available")
         done = threading.Event()
         future = client.call_async(request)
         future.add_done_callback(lambda _f: done.set())
@@ -509,6 +505,15 @@ class RosLink:
         if future.exception() is not None:
             return CallResult(False, f"service {name} failed: {future.exception()}")
         return convert(future.result())
+
+
+def _wait_for(condition: Callable[[], bool], deadline: float, poll: float = 0.02) -> bool:
+    """Poll `condition()` until it holds (True) or monotonic time passes `deadline` (False)."""
+    while not condition():
+        if time.monotonic() >= deadline:
+            return False
+        time.sleep(poll)
+    return True
 
 
 def _drain(subscription, deliver: Callable[[bytes, dict], None]) -> None:
