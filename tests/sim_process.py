@@ -367,12 +367,3 @@ class StampListener:
         self.executor.shutdown()
         self.node.destroy_node()
         self.context.try_shutdown()
-
-
-def wait_until(predicate, timeout: float, what: str, poll: float = 0.02) -> None:
-    """Poll `predicate()` until true; fail with `what` after `timeout` s."""
-    end = time.monotonic() + timeout
-    while not predicate():
-        if time.monotonic() > end:
-            raise AssertionError(f"timed out after {timeout} s waiting for {what}")
-        time.sleep(poll)

@@ -13,7 +13,8 @@ import numpy as np
 import pytest
 
 from tests.sim_process import (REPO, STOP_GRACE_S, SimListener, StampListener, private_domain, ready, sim_config,
-                                start_sim, wait_until)
+                                start_sim)
+from tests.waiting import wait_until
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
