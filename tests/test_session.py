@@ -280,7 +280,32 @@ def test_preflight_refuses_a_robot_whose_stop_service_is_missing(tmp_path: Path,
         assert not report.ok
         assert [p for p in report.problems if "service" in p] == [
             f"the stop service {stop} is not available: the robot could not be stopped from here"]
+        assert not report.controller_ok and stop in report.controller_detail
     finally:
+        runner.close()
+
+
+def test_the_preflight_screen_shows_the_runners_decision_and_nothing_else(tmp_path: Path, data_dir: Path) -> None:
+    from conductor.tui.services.session_adapter import SessionAdapter
+
+    stop = short_config(tmp_path).config.controller.stop_service
+    runner, _link = healthy_runner(tmp_path, lambda name: name != stop)
+    store = Store.open()
+    try:
+        view = SessionAdapter(runner, store, lambda message: None).preflight()
+        report = runner.preflight()
+        assert not report.ok and (view.ready, view.report.problems) == (report.ok, report.problems)
+        assert view.report.topics and view.topics_ok, "every topic is healthy: only the stop service is missing"
+        assert view.report.disk_path == str(runner.data_dir) and view.report.disk_free_bytes > 0
+        (tmp_path / "2").mkdir()
+        runner2, _ = healthy_runner(tmp_path / "2", lambda name: True)
+        try:
+            ready = SessionAdapter(runner2, store, lambda message: None).preflight()
+            assert ready.ready and ready.checked and ready.report.controller_detail.startswith("walk_steps at ")
+        finally:
+            runner2.close()
+    finally:
+        store.close()
         runner.close()
 
 

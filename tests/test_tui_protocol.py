@@ -258,7 +258,7 @@ async def test_preflight_override_is_logged_and_lets_the_trial_start(robot_dir, 
         await pilot.press("ctrl+n")
         await wait_for(pilot, lambda: isinstance(app.screen, PreflightScreen) and app.screen.view.checked, 30,
                        "the first full check")
-        assert not app.screen.view.ready and app.screen.view.topics
+        assert not app.screen.view.ready and app.screen.view.report.topics
         await pilot.press("enter")
         assert isinstance(app.screen, PreflightScreen), "enter must not pass a failed pre-flight"
         session_id = app.session.session_id
@@ -269,7 +269,7 @@ async def test_preflight_override_is_logged_and_lets_the_trial_start(robot_dir, 
         await pilot.press("1", "2", "3", "enter")
         await wait_for(pilot, lambda: isinstance(app.screen, FaultModal), 30, "the fault of the absent robot")
     override = next(e for e in store.events(session_id) if e.kind == "preflight_override")
-    assert "/joint_states: silent" in override.payload
+    assert "/joint_states is silent" in override.payload, "the runner's own words are logged"
     started = [e for e in store.events(session_id) if e.kind == "trial_started"]
     assert started and "/joint_states" in started[0].payload, "the trial must record what was overridden"
     assert store.trials(session_id)[0].state != "ready"

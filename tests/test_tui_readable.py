@@ -156,9 +156,12 @@ class SlowLink:
         self.levels = levels()
 
     def preflight(self):
+        from conductor.run.session_events import PreflightReport
         from conductor.tui.services.views import PreflightView
 
-        return PreflightView(checked=self.done, controller_detail="missing /walking_controller/start")
+        report = PreflightReport(False, ("the start service /walking_controller/start is not available",),
+                                 controller_detail="missing /walking_controller/start")
+        return PreflightView(report, checked=self.done)
 
     def close(self) -> None:
         """Nothing to close."""

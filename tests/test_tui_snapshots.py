@@ -29,6 +29,7 @@ from conductor.tui.screens.summary import SummaryScreen
 from conductor.tui.screens.trial import TrialScreen
 from conductor.tui.services.analysis_job import RankingView, RankLine
 from conductor.tui.services.records import progress_rows, robot_choices
+from conductor.run.session_events import PreflightReport
 from conductor.tui.services.views import PreflightView
 from conductor.tui.widgets.live_panel import LiveReading
 from db.store import Store
@@ -114,8 +115,11 @@ def test_preflight_screen(app, snap_compare, size):
     async def run_before(pilot):
         screen = PreflightScreen(robot_name="sim-reemc", levels=levels(), poll=False)
         await pilot.app.switch_screen(screen)
-        screen.show(PreflightView(topics(), False, "missing /walking_controller/start", 52_300_000_000, "/data",
-                                 checked=True))
+        report = PreflightReport(False, ("the start service /walking_controller/start is not available",),
+                                 topics=topics(), controller_ok=False,
+                                 controller_detail="missing /walking_controller/start", disk_free_bytes=52_300_000_000,
+                                 disk_path="/data")
+        screen.show(PreflightView(report, checked=True))
         await _settle(pilot)
 
     assert snap_compare(app, run_before=run_before, terminal_size=size)
@@ -202,8 +206,11 @@ def test_preflight_ready(app, snap_compare, size):
         screen = PreflightScreen(robot_name="sim-reemc", levels=levels(), poll=False)
         await pilot.app.switch_screen(screen)
         healthy = tuple(t for t in topics() if t.rate_hz > 0 and not t.duplicated)
-        screen.show(PreflightView(healthy, True, "walk_steps at /walking_controller", 52_300_000_000, "/data",
-                                  checked=True))
+        wrong = [f"{t.name} is published as {t.published_types[0]}" for t in healthy if t.type_mismatch]
+        report = PreflightReport(not wrong, tuple(wrong), topics=healthy, controller_ok=True,
+                                 controller_detail="walk_steps at /walking_controller", disk_free_bytes=52_300_000_000,
+                                 disk_path="/data")
+        screen.show(PreflightView(report, checked=True))
         await _settle(pilot)
 
     assert snap_compare(app, run_before=run_before, terminal_size=size)

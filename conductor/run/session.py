@@ -322,11 +322,12 @@ class SessionRunner:
     # public commands
 
     def preflight(self) -> PreflightReport:
-        """Check that a trial can start: the phase, every required topic alive with the right type, services."""
+        """Whether a trial can start, decided here alone: the phase, every required topic alive with the right
+        type, the controller's services, disk space, and no second robot or conductor on the domain."""
         problems = []
         if self.phase is not Phase.READY:
             problems.append(f"the runner is {self.phase.value}, not ready for a trial")
-        health = self.link.health()
+        health = tuple(self.link.health())
         for h in health:
             if h.type_mismatch:
                 problems.append(f"{h.name} is published as {', '.join(h.published_types)}, expected {h.type}")
@@ -335,15 +336,35 @@ class SessionRunner:
         space = self._space_problem(health)
         if space:
             problems.append(space)
-        ctrl = self.config.controller
-        if ctrl.kind == "walk_steps" and not self.link.has_service(ctrl.start_service):
-            problems.append(f"the start service {ctrl.start_service} is not available")
-        if not self.link.has_service(ctrl.stop_service):
-            problems.append(f"the stop service {ctrl.stop_service} is not available: the robot could not be stopped"
-                            " from here")
+        missing = self._missing_services()
+        problems += missing
         duplicates = self._duplicates()
         problems += duplicates
-        return self._emit(PreflightReport(not problems, tuple(problems), tuple(duplicates)))
+        rtf = self.link.real_time_factor
+        return self._emit(PreflightReport(
+            not problems, tuple(problems), tuple(duplicates), health, not missing, self._controller_detail(missing),
+            free_bytes(self.data_dir), str(self.data_dir), space,
+            None if rtf is None else (rtf.achieved, rtf.requested)))
+
+    def _missing_services(self) -> list[str]:
+        """The controller's services not offered (stop for every kind: the robot must be stoppable from here)."""
+        ctrl = self.config.controller
+        missing = []
+        if ctrl.kind == "walk_steps" and not self.link.has_service(ctrl.start_service):
+            missing.append(f"the start service {ctrl.start_service} is not available")
+        if not self.link.has_service(ctrl.stop_service):
+            missing.append(f"the stop service {ctrl.stop_service} is not available: the robot could not be stopped"
+                           " from here")
+        return missing
+
+    def _controller_detail(self, missing: list[str]) -> str:
+        """One line on the controller for the pre-flight screen."""
+        ctrl = self.config.controller
+        if missing:
+            return "; ".join(missing)
+        if ctrl.kind == "manual":
+            return f"manual: the operator starts the walk; stop at {ctrl.stop_service}"
+        return f"{ctrl.kind} at {ctrl.node}"
 
     def _space_problem(self, health) -> str | None:
         """Whether the data directory lacks room for twice the next trial's expected bag (`disk_space`)."""

@@ -61,6 +61,14 @@ class PreflightReport(SessionEvent):
     ok: bool
     problems: tuple[str, ...]
     duplicates: tuple[str, ...] = ()
+    topics: tuple[TopicHealth, ...] = ()
+    controller_ok: bool = False
+    controller_detail: str = "not checked yet"
+    disk_free_bytes: int | None = None
+    disk_path: str = ""
+    space_problem: str | None = None
+    real_time_factor: tuple[float, float] | None = None
+    """The simulator's [achieved, requested] clock report; None from a real robot."""
 
 
 @dataclass(frozen=True)

@@ -1,7 +1,8 @@
 """The pre-flight screen: topic health, controller reachability, free disk, and the schedule preview.
 
-Start is allowed when every required topic is healthy and the controller answers; otherwise `o` overrides,
-and the override (with what was wrong) is logged as an event of the session. Until the first full check has
+Start is allowed when the runner's pre-flight passes (required topics healthy, the controller's services
+offered, disk space, no second robot or conductor); otherwise `o` overrides, and the override (with the
+runner's list of what was wrong) is logged as an event of the session. Until the first full check has
 finished the screen says `connecting…` and offers neither start nor override.
 """
 
@@ -29,13 +30,8 @@ REFRESH_S = 1.0
 
 
 def problems(view: PreflightView) -> list[str]:
-    """What keeps the pre-flight from passing, in words (logged with an override)."""
-    out = [f"{t.name}: {health_state(t).word}" for t in view.topics if t.required and health_state(t).word != "ok"]
-    if not view.topics:
-        out.append("no topic health yet")
-    if not view.controller_ok:
-        out.append(f"controller: {view.controller_detail}")
-    return out + list(view.refusals)
+    """What keeps the pre-flight from passing, in the runner's words (logged with an override)."""
+    return list(view.report.problems)
 
 
 class PreflightScreen(Screen):
@@ -82,7 +78,8 @@ class PreflightScreen(Screen):
     def show(self, view: PreflightView) -> None:
         """Display a pre-flight result."""
         self.view = view
-        self.query_one("#preflight-topics", TopicHealthTable).update_health(view.topics)
+        report = view.report
+        self.query_one("#preflight-topics", TopicHealthTable).update_health(report.topics)
         self.refresh_bindings()
         if not view.checked:
             self.query_one("#topics-box").border_subtitle = "connecting…"
@@ -94,13 +91,15 @@ class PreflightScreen(Screen):
         text.append("topics      ")
         text.append("ok\n" if view.topics_ok else "NOT READY\n", style="green" if view.topics_ok else "bold red")
         text.append("controller  ")
-        text.append(f"{'ok' if view.controller_ok else 'unreachable'}\n",
-                    style="green" if view.controller_ok else "bold red")
-        text.append(f"  {view.controller_detail}\n", style="dim")
-        text.append(f"disk free   {format_bytes(view.disk_free_bytes)}\n")
-        if view.real_time_factor is not None:
-            text.append(f"sim clock   {clock_text(view.real_time_factor)}\n")
-        for refusal in view.refusals:
+        text.append(f"{'ok' if report.controller_ok else 'unreachable'}\n",
+                    style="green" if report.controller_ok else "bold red")
+        text.append(f"  {report.controller_detail}\n", style="dim")
+        text.append(f"disk free   {format_bytes(report.disk_free_bytes)}\n")
+        if report.space_problem:
+            text.append(f"  {report.space_problem}\n", style="bold red")
+        if report.real_time_factor is not None:
+            text.append(f"sim clock   {clock_text(report.real_time_factor)}\n")
+        for refusal in report.duplicates:
             text.append(f"REFUSED  {refusal}\n", style="bold red")
         text.append("\n")
         text.append("enter: start" if view.ready else "o: override (logged)",

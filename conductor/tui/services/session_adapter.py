@@ -7,8 +7,6 @@ The app calls the blocking methods here only from thread workers.
 
 from __future__ import annotations
 
-import dataclasses
-import shutil
 import threading
 import time
 from collections import deque
@@ -18,7 +16,6 @@ from typing import Any
 from analysis.outcomes import Outcome
 from conductor.run import session_events as ev
 from conductor.run.session import Phase, SessionRunner
-from conductor.run.topic_health import TopicHealth
 from conductor.tui.services import messages
 from conductor.tui.services.records import Progress, session_progress
 from conductor.tui.services.session_request import SessionRequest
@@ -50,7 +47,6 @@ class SessionAdapter:
         self.levels = runner.levels
         self.successes_needed = runner.rules.successes_to_advance
         self._live: deque[LiveReading] = deque(maxlen=LIVE_BUFFER)
-        self._health: tuple[TopicHealth, ...] = ()
         self._lock = threading.Lock()
         self._operator_outcome = threading.Event()
         self._opened = time.monotonic()
@@ -99,8 +95,6 @@ class SessionAdapter:
         if isinstance(event, ev.Live):
             self._live.append(live_reading(event))
             return
-        if isinstance(event, ev.HealthReport):
-            self._health = event.topics
         if isinstance(event, ev.OutcomeRecorded):
             if not self._operator_outcome.is_set():
                 self.post(messages.OutcomeRecordedByRunner(event))
@@ -110,25 +104,11 @@ class SessionAdapter:
     # what the app calls (worker threads, except drain_live)
 
     def preflight(self) -> PreflightView:
-        """Topic health (from the runner's last health event), controller services, free disk, and what the
-        runner's own pre-flight refuses (two robots answering, another conductor)."""
-        ctrl = self.runner.config.controller
-        link = self.runner.link
-        if ctrl.kind == "manual":
-            controller_ok, detail = True, "manual controller: the operator starts the walk"
-        else:
-            names = [ctrl.start_service, ctrl.stop_service] if ctrl.kind == "walk_steps" else [ctrl.stop_service]
-            missing = [n for n in names if not link.has_service(n)]
-            controller_ok = not missing
-            detail = "missing " + ", ".join(missing) if missing else f"{ctrl.kind} at {ctrl.node}"
-        disk = shutil.disk_usage(self.runner.data_dir if self.runner.data_dir.exists() else "/")
+        """The runner's pre-flight (it alone decides readiness), marked checked once it passed or discovery had
+        its time."""
         report = self.runner.preflight()
-        rtf = link.real_time_factor
-        view = PreflightView(self._health, controller_ok, detail, disk.free, str(self.runner.data_dir),
-                             report.duplicates,
-                             None if rtf is None else (rtf.achieved, rtf.requested))
-        settled = bool(self._health) and time.monotonic() - self._opened >= self._settle_s
-        return dataclasses.replace(view, checked=view.ready or settled)
+        settled = time.monotonic() - self._opened >= self._settle_s
+        return PreflightView(report, checked=report.ok or settled)
 
     def log_override(self, problems: Sequence[str]) -> None:
         """The operator overrode a failed pre-flight: the runner logs it and starts trials despite it."""

@@ -2,37 +2,32 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
-from conductor.run.topic_health import TopicHealth
+from conductor.run.session_events import PreflightReport
 from conductor.tui.widgets.topic_health import required_healthy
+
+
+NOT_CHECKED = PreflightReport(False, ("not checked yet",))
 
 
 @dataclass(frozen=True)
 class PreflightView:
-    """The pre-flight check: topics, controller reachability, free disk space."""
+    """The pre-flight screen's input: the runner's report, which alone decides whether a trial may start, and
+    whether the first full check has finished (before it the screen says `connecting…`)."""
 
-    topics: Sequence[TopicHealth] = field(default_factory=tuple)
-    controller_ok: bool = False
-    controller_detail: str = "not checked yet"
-    disk_free_bytes: int | None = None
-    disk_path: str = ""
-    refusals: tuple[str, ...] = ()
-    """What the runner refuses besides topics and controller: two robots answering, another conductor."""
-    real_time_factor: tuple[float, float] | None = None
+    report: PreflightReport = NOT_CHECKED
     checked: bool = False
-    """The first full check has finished (discovery had its time); before it the screen says `connecting…`."""
 
     @property
     def topics_ok(self) -> bool:
-        """Every required topic healthy."""
-        return required_healthy(self.topics)
+        """Every required topic healthy (the screen's `topics` line)."""
+        return required_healthy(self.report.topics)
 
     @property
     def ready(self) -> bool:
-        """Every required topic healthy, the controller reachable, and nothing the runner refuses."""
-        return self.topics_ok and self.controller_ok and not self.refusals
+        """The runner's pre-flight passed."""
+        return self.report.ok
 
 
 def format_bytes(n: int | None) -> str:
