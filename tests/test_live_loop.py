@@ -7,6 +7,7 @@ answering; whole protocols run beside CPU hogs at the same priority.
 
 from __future__ import annotations
 
+import json
 import os
 import signal
 import time
@@ -104,6 +105,9 @@ def test_a_frozen_robot_is_caught_and_the_stop_retried_until_it_answers(tmp_path
     _sid, trials = only_trials(data_dir)
     assert [(t.attempt, t.outcome) for t in trials] == [(1, "aborted"), (1, "success"), (2, "success"),
                                                        (3, "success")]
+    [cause] = events_of(data_dir, "link_loss_cause")
+    assert json.loads(cause.payload)["cause"] == "robot_gap" and cause.trial_id == trials[0].id, cause.payload
+    assert "warning link_loss_cause: the link came back: the robot paused sending" in output, output
 
 
 def headless_with_sim(tmp_path: Path, data_dir: Path, ros_env: dict, robot: str, speed: float,

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import struct
 
-from conductor.run.liveness import CREDIT_CAP_S, RECOVERY_S, SilenceClock, classify_gap, header_stamp_ns, summarize_gaps
+from conductor.run.liveness import (CREDIT_CAP_S, RECOVERY_S, SilenceClock, classify_gap, header_stamp_ns,
+                                    link_loss_cause, summarize_gaps)
 
 
 def test_silence_grows_at_wall_rate_while_the_conductor_watches() -> None:
@@ -84,3 +85,13 @@ def test_one_burst_over_every_topic_is_one_line_per_kind() -> None:
     assert "2 topics arrived up to 0.60 s late" in lag.describe() and "nothing was lost" in lag.describe()
     assert pause.kind == "robot_gap" and "/c for up to 0.55 s" in pause.describe()
     assert set(lag.payload()["topics"]) == {"/a", "/b"}
+
+
+def test_the_burst_after_a_link_loss_says_whether_the_loss_was_real() -> None:
+    late = summarize_gaps([classify_gap("/a", 0.7, 0.01, 0.01), classify_gap("/b", 0.6, 0.02, 0.02)])
+    cause, message = link_loss_cause(late)
+    assert cause == "conductor_lag" and "this machine's delay, not the robot's" in message
+    assert "stays aborted" in message and "run it again" in message
+    paused = summarize_gaps([classify_gap("/a", 2.1, 0.01, 0.01), classify_gap("/b", 2.1, 2.05, 2.05)])
+    cause, message = link_loss_cause(paused)
+    assert cause == "robot_gap" and "/b for up to 2.05 s" in message and "the link loss was real" in message

@@ -13,7 +13,8 @@ topic's max silence after the conductor runs again; one while the conductor runs
 When messages arrive after a long receive gap, `classify_gap` compares that gap with the robot's own clocks:
 the middleware's source timestamps (when the publisher wrote each message) and the header stamps. A burst
 whose source timestamps are continuous was sent on time and received late: `conductor_lag`, a warning, not a
-fault. A gap in the source timestamps too means the robot itself went quiet: `robot_gap`.
+fault. A gap in the source timestamps too means the robot itself went quiet: `robot_gap`. The first burst after
+a link loss says the same about the loss (`link_loss_cause`): the operator learns whether it was real.
 """
 
 from __future__ import annotations
@@ -122,6 +123,18 @@ def summarize_gaps(gaps: Sequence[Gap]) -> list[GapSummary]:
     """The gaps grouped by kind, conductor lag first."""
     kinds = sorted({g.kind for g in gaps}, key=lambda k: k != "conductor_lag")
     return [GapSummary(k, tuple(g for g in gaps if g.kind == k)) for k in kinds]
+
+
+def link_loss_cause(summaries: Sequence[GapSummary]) -> tuple[str, str]:
+    """What the first burst after a link loss says about it: (`robot_gap` or `conductor_lag`, a line for the
+    operator). Any gap in what the robot sent makes the loss the robot's own, the cautious reading."""
+    robot = [s for s in summaries if s.kind == "robot_gap"]
+    if robot:
+        return "robot_gap", (f"the link came back: {robot[0].describe()}, so the link loss was real;"
+                             " the trial stays aborted")
+    lag = summaries[0].describe()
+    return "conductor_lag", (f"the link came back: {lag}. That link loss was this machine's delay, not the"
+                             " robot's; the trial stays aborted (the robot was stopped): run it again")
 
 
 def classify_gap(topic: str, receive_gap_s: float, source_gap_s: float | None,

@@ -52,7 +52,7 @@ from analysis.outcomes import outcome_record
 from conductor.run import protocol
 from conductor.run.config_change import check_resume_config
 from conductor.run.live_tap import LiveTap
-from conductor.run.liveness import GapSummary, summarize_gaps
+from conductor.run.liveness import GapSummary, link_loss_cause, summarize_gaps
 from conductor.run.monitor import MonitorEvent, TrialMonitor, link_lost_message
 from conductor.run.protocol import Level, Outcome
 from conductor.run.disk_space import expected_bag_bytes, free_bytes, space_problem
@@ -94,6 +94,8 @@ MOVING = ("planning", "walking", "stopping")
 """Controller statuses of a robot that has not come to rest."""
 
 LAG_WARNING_PERIOD_S = 5.0
+LOSS_CAUSE_WINDOW_S = 30.0
+"""How long after a link loss the first burst that arrives is taken to say what the loss was."""
 """At most one warning of each gap kind this often (every gap is still recorded as an event)."""
 
 
@@ -155,6 +157,7 @@ class SessionRunner:
         self._stop_line = StopLine(lambda: send_stop(self.link, self.config.controller, self.timeouts.stop),
                                    self._on_stop_attempt, retry_period=self.timeouts.stop_retry)
         self._lag_warned: dict[str, float] = {}
+        self._lost: tuple[int | None, float] | None = None  # (trial, monotonic time) of the last link loss
         self._estopped_ns = 0
         self._halted: str | None = None  # why the runner takes no more commands (a failed database write)
         self._overridden = False  # the operator overrode a failed pre-flight: trials start despite it
@@ -728,9 +731,15 @@ class SessionRunner:
                     findings += self._tap.feed(running.monitor, sample)
             now = time.monotonic()
             gaps = self.link.take_gaps()
-            if running is not None and not running.ended:
+            lost = self._lost
+            if lost is not None and (gaps or now - lost[1] > LOSS_CAUSE_WINDOW_S):
+                self._lost = None
+                if gaps and now - lost[1] <= LOSS_CAUSE_WINDOW_S:
+                    self._explain_loss(lost[0], summarize_gaps(gaps))
+            elif running is not None and not running.ended:
                 for summary in summarize_gaps(gaps):
                     self._on_gaps(running, summary)
+            if running is not None and not running.ended:
                 if running.since_ns is not None:
                     watched = (time.time_ns() - running.since_ns) / 1e9
                     findings += running.monitor.check_link(time.time_ns() / 1e9, self.link.silence(), watched)
@@ -754,6 +763,13 @@ class SessionRunner:
             self._lag_warned[summary.kind] = now
             self._emit(LinkWarning(summary.kind, summary.describe(), running.info.trial_id))
 
+    def _explain_loss(self, trial_id: int | None, summaries: list[GapSummary]) -> None:
+        """The first burst after a link loss: recorded with the aborted trial, and the operator told its cause."""
+        cause, message = link_loss_cause(summaries)
+        payload = {"cause": cause, **{k: v for s in summaries for k, v in s.payload().items()}}
+        self._submit(lambda: self.store.add_event(self.session_id, "link_loss_cause", payload, trial_id=trial_id))
+        self._emit(LinkWarning("link_loss_cause", message, trial_id))
+
     def _emit_live(self, running: _Running) -> None:
         margin = self._tap.support_margin()
         monitor = running.monitor
@@ -772,6 +788,7 @@ class SessionRunner:
             self._send_stop("fall detected")
             self._submit(lambda: self._finding_ends(running, Outcome.FALL, finding))
         elif finding.kind == "link_lost":
+            self._lost = (trial_id, time.monotonic())
             self._emit(Fault("link_lost", link_lost_message(finding.detail), trial_id, stop_sent=True))
             self._send_stop("link lost")
             self._submit(lambda: self._finding_ends(running, Outcome.ABORTED, finding, record=True))
