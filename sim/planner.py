@@ -2,11 +2,12 @@
 
 A command answers at once and submits the slow part. The worker is forked once, when the planner is made
 (before the sim streams), and keeps the model it was forked with: a job is a module-level function and its
-plain arguments, sent through a pipe and run as `fn(*context, *args)`; its result comes back pickled and is
-handed to `done(token, result, error)` on the planner's waiting thread. The worker runs beside the sim (it
-does not hold the sim's GIL), and no fork happens while the sim streams: a fork of a large running process
-costs it a pause (page-table copies and copy-on-write faults) that a robot must not show. `cancel()` makes
-the jobs in flight stale: their results are dropped when they arrive.
+plain arguments, sent over a pipe (their arrays through a memory file, `sim.handoff`) and run as
+`fn(*context, *args)`; its result comes back the same way and is handed to `done(token, result, error)` on
+the planner's waiting thread. The worker runs beside the sim (it does not hold the sim's GIL), and no fork
+happens while the sim streams: a fork of a large running process costs it a pause (page-table copies and
+copy-on-write faults) that a robot must not show. `cancel()` makes the jobs in flight stale: their results are
+dropped when they arrive.
 """
 
 from __future__ import annotations
@@ -20,6 +21,8 @@ import threading
 from collections.abc import Callable
 from multiprocessing.connection import Connection
 from typing import Any
+
+from sim import handoff
 
 Done = Callable[[int, Any, str | None], None]
 PR_SET_PDEATHSIG = 1
@@ -44,7 +47,7 @@ def _worker(context: tuple, conn: Connection) -> None:
     os.nice(PLAN_NICE)
     while True:
         try:
-            fn, args = conn.recv()
+            fn, args = handoff.recv(conn)
         except (EOFError, OSError):
             return
         try:
@@ -52,7 +55,7 @@ def _worker(context: tuple, conn: Connection) -> None:
         except Exception as exc:  # noqa: BLE001 - the reason travels back to the sim, which logs it
             reply = ("error", f"{type(exc).__name__}: {exc}")
         try:
-            conn.send(reply)
+            handoff.send(conn, reply)
         except (BrokenPipeError, OSError):
             return
 
@@ -93,8 +96,8 @@ class Planner:
             if not self.current(token):
                 continue
             try:
-                self._conn.send((fn, args))
-                kind, payload = self._conn.recv()
+                handoff.send(self._conn, (fn, args))
+                kind, payload = handoff.recv(self._conn)
             except (EOFError, OSError) as exc:
                 kind, payload = "error", f"the planning process ended ({type(exc).__name__}); started anew"
                 self._conn.close()
