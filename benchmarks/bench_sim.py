@@ -99,6 +99,8 @@ def _walking_sim(speed: float, sensors: bool, nsteps: int | None = None, pinned:
 
 def streaming(speed: float, sensors: bool, pinned: bool = False) -> Streaming:
     """CPU share, achieved RTF and messages heard per second while the sim walks at `speed` (on one CPU)."""
+    from tests.sim_process import cpu_seconds
+
     proc, listener = _walking_sim(speed, sensors, pinned=pinned)
     try:
         time.sleep(1.0)

@@ -144,6 +144,8 @@ def command_rounds(domain: int, rounds: int) -> dict[str, list[float]]:
         client.set_walk(10, 0.2)
         for _ in range(rounds):
             for name in ("start", "stop", "reset"):
+                if name == "reset":  # a late reply to start may find the walk begun: the stop then takes a while
+                    client.wait_for(lambda: client.status not in ("planning", "walking"), 120.0, "the robot at rest")
                 ok, message, elapsed = client.trigger(f"{NODE}/{name}")
                 if not ok:
                     raise RuntimeError(f"{name} refused: {message}")
