@@ -49,13 +49,12 @@ from enum import Enum
 from pathlib import Path
 
 from analysis.outcomes import outcome_record
-from conductor.run import protocol
+from conductor.run import preflight, protocol
 from conductor.run.config_change import check_resume_config
 from conductor.run.live_tap import LiveTap
 from conductor.run.liveness import GapSummary, link_loss_cause, summarize_gaps
 from conductor.run.monitor import MonitorEvent, TrialMonitor, link_lost_message
 from conductor.run.protocol import Level, Outcome
-from conductor.run.disk_space import expected_bag_bytes, free_bytes, space_problem
 from conductor.run.recorder import (RecordedTopic, TrialRecorder, WriteFailure, qos_from_plain, stamp_closed_bag,
                                 trial_bag_path)
 from conductor.run.recovery import RecoveryError, recover_all
@@ -325,75 +324,11 @@ class SessionRunner:
     # public commands
 
     def preflight(self) -> PreflightReport:
-        """Whether a trial can start, decided here alone: the phase, every required topic alive with the right
-        type, the controller's services, disk space, and no second robot or conductor on the domain."""
-        problems = []
-        if self.phase is not Phase.READY:
-            problems.append(f"the runner is {self.phase.value}, not ready for a trial")
-        health = tuple(self.link.health())
-        for h in health:
-            if h.type_mismatch:
-                problems.append(f"{h.name} is published as {', '.join(h.published_types)}, expected {h.type}")
-            elif h.required and h.silent:
-                problems.append(f"{h.name} is silent" + (f" for {h.silence_s:.1f} s" if h.heard else ""))
-        space = self._space_problem(health)
-        if space:
-            problems.append(space)
-        missing = self._missing_services()
-        problems += missing
-        duplicates = self._duplicates()
-        problems += duplicates
-        rtf = self.link.real_time_factor
-        return self._emit(PreflightReport(
-            not problems, tuple(problems), tuple(duplicates), health, not missing, self._controller_detail(missing),
-            free_bytes(self.data_dir), str(self.data_dir), space,
-            None if rtf is None else (rtf.achieved, rtf.requested)))
-
-    def _missing_services(self) -> list[str]:
-        """The controller's services not offered (stop for every kind: the robot must be stoppable from here)."""
-        ctrl = self.config.controller
-        missing = []
-        if ctrl.kind == "walk_steps" and not self.link.has_service(ctrl.start_service):
-            missing.append(f"the start service {ctrl.start_service} is not available")
-        if not self.link.has_service(ctrl.stop_service):
-            missing.append(f"the stop service {ctrl.stop_service} is not available: the robot could not be stopped"
-                           " from here")
-        return missing
-
-    def _controller_detail(self, missing: list[str]) -> str:
-        """One line on the controller for the pre-flight screen."""
-        ctrl = self.config.controller
-        if missing:
-            return "; ".join(missing)
-        if ctrl.kind == "manual":
-            return f"manual: the operator starts the walk; stop at {ctrl.stop_service}"
-        return f"{ctrl.kind} at {ctrl.node}"
-
-    def _space_problem(self, health) -> str | None:
-        """Whether the data directory lacks room for twice the next trial's expected bag (`disk_space`)."""
-        if self.current is None:
-            return None
-        level = self.current.level
-        needed = expected_bag_bytes(((h.rate_hz, h.message_bytes) for h in health if h.heard),
-                                    level.step_count * level.step_time)
-        return space_problem(free_bytes(self.data_dir), needed, self.data_dir)
-
-    def _duplicates(self) -> list[str]:
-        """More than one robot (a topic's publishers, the controller's services) or conductor on the domain."""
-        out = [f"{h.name} has {h.publishers} publishers ({', '.join(h.publisher_nodes)}):"
-               " more than one robot answers on this ROS domain" for h in self.link.health() if h.duplicated]
-        ctrl = self.config.controller
-        services = [ctrl.start_service, ctrl.stop_service] if ctrl.kind == "walk_steps" else [ctrl.stop_service]
-        for name in services:
-            servers = self.link.service_servers(name)
-            if len(servers) > 1:
-                out.append(f"{name} is offered by {len(servers)} nodes ({', '.join(servers)}):"
-                           " more than one robot answers on this ROS domain")
-        others = self.link.other_conductors()
-        if others:
-            out.append(f"another i3sa conductor is on this ROS domain ({', '.join(others)}):"
-                       " two conductors would command the same robot")
-        return out
+        """Whether a trial can start, decided here alone (`conductor.run.preflight`): the phase, the topics, the
+        controller's services, disk space, and no second robot or conductor on the domain."""
+        not_ready = None if self.phase is Phase.READY else f"the runner is {self.phase.value}, not ready for a trial"
+        level = self.current.level if self.current is not None else None
+        return self._emit(preflight.check(self.link, self.config.controller, self.data_dir, level, not_ready))
 
     def wait_until_ready(self, timeout: float, poll: float = 0.2) -> PreflightReport:
         """Poll `preflight()` until it passes or `timeout` seconds pass (for scripts)."""
