@@ -107,20 +107,14 @@ class RawListener:
 
     def set_walk(self, nsteps: int, step_length: float, step_time: float = 1.0) -> None:
         """Set the walking parameters on the controller (SetParameters)."""
-        from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
         from rcl_interfaces.srv import SetParameters
+
+        from tests.sim_process import walk_parameters
 
         client = self.node.create_client(SetParameters, NODE + "/set_parameters")
         try:
             client.wait_for_service(timeout_sec=30.0)
-            req = SetParameters.Request(parameters=[
-                Parameter(name="nsteps", value=ParameterValue(type=ParameterType.PARAMETER_INTEGER,
-                                                              integer_value=nsteps)),
-                Parameter(name="step_length", value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE,
-                                                                   double_value=step_length)),
-                Parameter(name="step_time", value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE,
-                                                                 double_value=step_time)),
-            ])
+            req = SetParameters.Request(parameters=walk_parameters(nsteps, step_length, step_time))
             future = client.call_async(req)
             self.wait_for(future.done, 30.0, "set_parameters")
         finally:

@@ -69,6 +69,19 @@ def cpu_seconds(pid: int) -> float:
     return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
+def walk_parameters(nsteps: int, step_length: float, step_time: float) -> list:
+    """The controller's walking parameters as rcl_interfaces/Parameter messages (for SetParameters)."""
+    from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+
+    return [
+        Parameter(name="nsteps", value=ParameterValue(type=ParameterType.PARAMETER_INTEGER, integer_value=nsteps)),
+        Parameter(name="step_length", value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE,
+                                                           double_value=step_length)),
+        Parameter(name="step_time", value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE,
+                                                         double_value=step_time)),
+    ]
+
+
 @dataclass
 class Recording:
     """Messages of one topic: header stamps (ns) and one row of numbers per message."""
@@ -230,22 +243,13 @@ class SimListener:
 
     def set_walk(self, nsteps: int, step_length: float, step_time: float, timeout: float = 30.0) -> None:
         """Set nsteps/step_length/step_time on /walking_controller through rcl_interfaces SetParameters."""
-        from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
         from rcl_interfaces.srv import SetParameters
 
         client = self.node.create_client(SetParameters, "/walking_controller/set_parameters")
         try:
             if not client.wait_for_service(timeout_sec=timeout):
                 raise AssertionError("/walking_controller/set_parameters not available")
-            req = SetParameters.Request()
-            req.parameters = [
-                Parameter(name="nsteps", value=ParameterValue(type=ParameterType.PARAMETER_INTEGER,
-                                                              integer_value=nsteps)),
-                Parameter(name="step_length", value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE,
-                                                                   double_value=step_length)),
-                Parameter(name="step_time", value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE,
-                                                                 double_value=step_time)),
-            ]
+            req = SetParameters.Request(parameters=walk_parameters(nsteps, step_length, step_time))
             future = client.call_async(req)
             self.wait_for(future.done, timeout, "set_parameters")
             results = future.result().results

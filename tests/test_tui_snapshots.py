@@ -110,17 +110,23 @@ def test_start_screen(app, snap_compare, size):
     assert snap_compare(app, run_before=run_before, terminal_size=size)
 
 
+DISK = {"disk_free_bytes": 52_300_000_000, "disk_path": "/data"}
+
+
+async def _show_preflight(pilot, report: PreflightReport) -> None:
+    """The pre-flight screen showing `report` as a finished check."""
+    screen = PreflightScreen(robot_name="sim-reemc", levels=levels(), poll=False)
+    await pilot.app.switch_screen(screen)
+    screen.show(PreflightView(report, checked=True))
+    await _settle(pilot)
+
+
 @SIZES
 def test_preflight_screen(app, snap_compare, size):
     async def run_before(pilot):
-        screen = PreflightScreen(robot_name="sim-reemc", levels=levels(), poll=False)
-        await pilot.app.switch_screen(screen)
-        report = PreflightReport(False, ("the start service /walking_controller/start is not available",),
-                                 topics=topics(), controller_ok=False,
-                                 controller_detail="missing /walking_controller/start", disk_free_bytes=52_300_000_000,
-                                 disk_path="/data")
-        screen.show(PreflightView(report, checked=True))
-        await _settle(pilot)
+        await _show_preflight(pilot, PreflightReport(
+            False, ("the start service /walking_controller/start is not available",), topics=topics(),
+            controller_ok=False, controller_detail="missing /walking_controller/start", **DISK))
 
     assert snap_compare(app, run_before=run_before, terminal_size=size)
 
@@ -203,15 +209,10 @@ def test_preflight_connecting(app, snap_compare, size):
 @SIZES
 def test_preflight_ready(app, snap_compare, size):
     async def run_before(pilot):
-        screen = PreflightScreen(robot_name="sim-reemc", levels=levels(), poll=False)
-        await pilot.app.switch_screen(screen)
         healthy = tuple(t for t in topics() if t.rate_hz > 0 and not t.duplicated)
         wrong = [f"{t.name} is published as {t.published_types[0]}" for t in healthy if t.type_mismatch]
-        report = PreflightReport(not wrong, tuple(wrong), topics=healthy, controller_ok=True,
-                                 controller_detail="walk_steps at /walking_controller", disk_free_bytes=52_300_000_000,
-                                 disk_path="/data")
-        screen.show(PreflightView(report, checked=True))
-        await _settle(pilot)
+        await _show_preflight(pilot, PreflightReport(not wrong, tuple(wrong), topics=healthy, controller_ok=True,
+                                                     controller_detail="walk_steps at /walking_controller", **DISK))
 
     assert snap_compare(app, run_before=run_before, terminal_size=size)
 
