@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import random
+import sys
 from pathlib import Path
 
 import pytest
@@ -15,6 +16,16 @@ os.environ.setdefault("ROS_DOMAIN_ID", str(random.Random(os.getpid()).randint(1,
 os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
 os.environ.setdefault("ROS_STATIC_PEERS", "127.0.0.1")
 os.environ.pop("ROS_LOCALHOST_ONLY", None)
+
+
+@pytest.fixture(autouse=True)
+def _no_fake_link_left_publishing():
+    """Close the fake links a test left open: a runner does not close a link it was given, and each one left
+    would keep a thread publishing at 200 Hz for the rest of the run (load that later tests under load feel)."""
+    yield
+    module = sys.modules.get("tests.fake_link")
+    if module is not None:
+        module.close_all()
 
 
 @pytest.fixture

@@ -52,6 +52,20 @@ def _default(store, msgtype: str):
     return cls(**values)
 
 
+_RUNNING: set[FakeLink] = set()
+
+
+def close_all() -> int:
+    """Close every fake link still publishing (a runner does not close a link it was given); how many were."""
+    links = list(_RUNNING)
+    for link in links:
+        link.close()
+    for link in links:
+        if link.thread is not None:
+            link.thread.join(timeout=5)
+    return len(links)
+
+
 class FakeLink:
     """Duck-typed RosLink (see the module docstring)."""
 
@@ -75,10 +89,12 @@ class FakeLink:
 
     def start(self) -> None:
         self.thread = threading.Thread(target=self._publish, daemon=True)
+        _RUNNING.add(self)
         self.thread.start()
 
     def close(self) -> None:
         self.closed.set()
+        _RUNNING.discard(self)
 
     def _publish(self) -> None:
         while not self.closed.is_set():

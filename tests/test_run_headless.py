@@ -27,6 +27,7 @@ from conductor.run.recorder import EVENTS_TOPIC
 from conductor.run.sim_process import SimProcess
 from db.store import Store
 from robot_config.loader import parse_robot_config
+from tests.sim_process import private_domain
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 REPO = Path(__file__).resolve().parent.parent
@@ -47,7 +48,9 @@ def sim_config(tmp_path: Path, distance: float, max_ratio: float = 0.60):
 
 
 def env_for(ros_env: dict, data_dir: Path) -> dict:
-    return {**ros_env, "I3SA_DATA_DIR": str(data_dir)}
+    """The test's data directory and a ROS domain of its own: what earlier tests' processes left in DDS on the
+    run's domain (participants still in discovery, killed processes' transport state) stays out of this one."""
+    return {**ros_env, "I3SA_DATA_DIR": str(data_dir), "ROS_DOMAIN_ID": str(private_domain())}
 
 
 def conductor(env: dict, config: Path, *extra: str, log: Path) -> subprocess.Popen:

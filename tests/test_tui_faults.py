@@ -18,7 +18,7 @@ from conductor.tui.screens.start import StartScreen
 from conductor.tui.screens.trial import TrialScreen
 from conductor.tui.services.session_adapter import SessionAdapter
 from db.store import Store
-from fake_link import FakeLink
+from tests.fake_link import FakeLink
 from test_session import short_config
 from tui_helpers import wait_for
 
