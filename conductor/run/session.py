@@ -93,9 +93,9 @@ MOVING = ("planning", "walking", "stopping")
 """Controller statuses of a robot that has not come to rest."""
 
 LAG_WARNING_PERIOD_S = 5.0
+"""At most one warning of each gap kind this often (every gap is still recorded as an event)."""
 LOSS_CAUSE_WINDOW_S = 30.0
 """How long after a link loss the first burst that arrives is taken to say what the loss was."""
-"""At most one warning of each gap kind this often (every gap is still recorded as an event)."""
 
 
 @dataclass(frozen=True)
@@ -666,11 +666,11 @@ class SessionRunner:
                     findings += self._tap.feed(running.monitor, sample)
             now = time.monotonic()
             gaps = self.link.take_gaps()
-            lost = self._lost
-            if lost is not None and (gaps or now - lost[1] > LOSS_CAUSE_WINDOW_S):
+            if self._lost is not None and now - self._lost[1] > LOSS_CAUSE_WINDOW_S:
                 self._lost = None
-                if gaps and now - lost[1] <= LOSS_CAUSE_WINDOW_S:
-                    self._explain_loss(lost[0], summarize_gaps(gaps))
+            if self._lost is not None and gaps:
+                trial_id, self._lost = self._lost[0], None
+                self._explain_loss(trial_id, summarize_gaps(gaps))
             elif running is not None and not running.ended:
                 for summary in summarize_gaps(gaps):
                     self._on_gaps(running, summary)
@@ -701,7 +701,7 @@ class SessionRunner:
     def _explain_loss(self, trial_id: int | None, summaries: list[GapSummary]) -> None:
         """The first burst after a link loss: recorded with the aborted trial, and the operator told its cause."""
         cause, message = link_loss_cause(summaries)
-        payload = {"cause": cause, **{k: v for s in summaries for k, v in s.payload().items()}}
+        payload = {"cause": cause, "topics": {t: g for s in summaries for t, g in s.payload()["topics"].items()}}
         self._submit(lambda: self.store.add_event(self.session_id, "link_loss_cause", payload, trial_id=trial_id))
         self._emit(LinkWarning("link_loss_cause", message, trial_id))
 
