@@ -46,7 +46,8 @@ def check(link: LinkFacts, controller: ControllerSpec, data_dir: Path, level: Le
     problems = [not_ready] if not_ready else []
     health = tuple(link.health())
     problems += topic_problems(health)
-    space = None if level is None else space_problem(free_bytes(data_dir), needed_bytes(health, level), data_dir)
+    free = free_bytes(data_dir)
+    space = None if level is None else space_problem(free, needed_bytes(health, level), data_dir)
     if space:
         problems.append(space)
     missing = missing_services(link, controller)
@@ -55,7 +56,7 @@ def check(link: LinkFacts, controller: ControllerSpec, data_dir: Path, level: Le
     problems += duplicates
     rtf = link.real_time_factor
     return PreflightReport(not problems, tuple(problems), tuple(duplicates), health, not missing,
-                           controller_detail(controller, missing), free_bytes(data_dir), str(data_dir), space,
+                           controller_detail(controller, missing), free, str(data_dir), space,
                            None if rtf is None else (rtf.achieved, rtf.requested))
 
 
