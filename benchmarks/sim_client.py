@@ -131,6 +131,8 @@ class RawListener:
 
 def command_rounds(domain: int, rounds: int) -> dict[str, list[float]]:
     """Latencies (ms) of start / stop / reset, `rounds` each: start (plans), stop (cancels), reset (idle)."""
+    from sim.node import MOVING
+
     client = RawListener(domain, sensors=False, name="sim_bench_commands")
     out: dict[str, list[float]] = {"start": [], "stop": [], "reset": []}
     try:
@@ -139,7 +141,7 @@ def command_rounds(domain: int, rounds: int) -> dict[str, list[float]]:
         for _ in range(rounds):
             for name in ("start", "stop", "reset"):
                 if name == "reset":  # a late reply to start may find the walk begun: the stop then takes a while
-                    client.wait_for(lambda: client.status not in ("planning", "walking"), 120.0, "the robot at rest")
+                    client.wait_for(lambda: client.status not in MOVING, 120.0, "the robot at rest")
                 ok, message, elapsed = client.trigger(f"{NODE}/{name}")
                 if not ok:
                     raise RuntimeError(f"{name} refused: {message}")
