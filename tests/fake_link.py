@@ -80,6 +80,7 @@ class FakeLink:
         self.status_listeners: list = []
         self.calls: list[str] = []
         self.published: list[str] = []
+        self.gaps: list = []  # receive gaps (conductor.run.liveness.Gap) the next take_gaps() hands over
         self.silent = False
         self.controller_status: str | None = None
         self.controller_status_ns = 0
@@ -138,7 +139,8 @@ class FakeLink:
         return {name: (now - t) / 1e9 for name, t in self.last.items() if t}
 
     def take_gaps(self):
-        return []
+        gaps, self.gaps = self.gaps, []
+        return gaps
 
     real_time_factor = None
 

@@ -9,6 +9,7 @@ import pytest
 from rosbags.highlevel import AnyReader
 
 from conductor.run.autopilot import Autopilot
+from conductor.run.liveness import classify_gap
 from conductor.run.bag_writer import typestore
 from conductor.run.protocol import Outcome
 from conductor.run.recorder import EVENTS_TOPIC, RecordedTopic, TrialRecorder
@@ -144,6 +145,31 @@ def test_link_loss_sends_stop_and_records_aborted(tmp_path: Path, data_dir: Path
     kinds = [e.kind for e in store.events(runner.session_id, trial.id)]
     assert "link_lost_detected" in kinds and kinds[-1] == "reset_confirmed"
     assert "stop_unconfirmed" in kinds  # the silent robot could not confirm the stop, and the record says so
+    store.close()
+
+
+def test_the_cause_of_a_link_loss_is_recorded_and_published_with_the_aborted_trial(tmp_path: Path,
+                                                                                   data_dir: Path) -> None:
+    loaded = short_config(tmp_path)
+    link = FakeLink(loaded.config, ["silent"])
+    runner = SessionRunner(loaded, "op", link=link)
+    runner.open()
+    try:
+        assert runner.wait_until_ready(5).ok
+        runner.start_trial().result(5)
+        wait_until(lambda: runner.phase is Phase.AWAITING_RESET, what="awaiting the reset")
+        aborted = runner.current.trial_id
+        link.gaps = [classify_gap("/joint_states", 0.9, 0.85, 0.85)]  # the burst after the loss: a real pause
+        wait_until(lambda: any('"link_loss_cause"' in t for t in link.published), what="the cause published")
+    finally:
+        runner.close()
+    [text] = [t for t in link.published if '"link_loss_cause"' in t]
+    body = json.loads(text)
+    assert (body["trial_id"], body["cause"]) == (aborted, "robot_gap")
+    assert body["topics"]["/joint_states"]["source_gap_s"] == pytest.approx(0.85)
+    store = Store.open()
+    [event] = [e for e in store.events(runner.session_id, aborted) if e.kind == "link_loss_cause"]
+    assert json.loads(event.payload)["cause"] == "robot_gap"
     store.close()
 
 

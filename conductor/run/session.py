@@ -478,13 +478,17 @@ class SessionRunner:
             raise RunnerError(f"cannot {action}: the runner is {self.phase.value}, expected {phase.value}")
 
     def _annotate(self, kind: str, **payload) -> None:
-        """One annotation: into the database, into the open bag and onto /i3sa/events."""
-        trial_id = self.current.trial_id if self.current else None
+        """One annotation of the current trial (or of the session between trials)."""
+        self._record(kind, self.current.trial_id if self.current else None, payload)
+
+    def _record(self, kind: str, trial_id: int | None, payload: dict) -> None:
+        """An event of trial `trial_id`: into the database, into its bag while it records, onto /i3sa/events."""
         body = {"kind": kind, "session": self.session_id, "trial_id": trial_id,
                 "wall_time": time.time(), **payload}
         self.store.add_event(self.session_id, kind, payload, trial_id=trial_id)
         running = self._running
-        text = running.recorder.annotate(body) if running else None
+        recording = running is not None and running.info.trial_id == trial_id
+        text = running.recorder.annotate(body) if recording else None
         try:
             self.link.publish_event(text or _json(body))
         except Exception:  # noqa: BLE001 - a publishing hiccup must not break the trial
@@ -702,7 +706,7 @@ class SessionRunner:
         """The first burst after a link loss: recorded with the aborted trial, and the operator told its cause."""
         cause, message = link_loss_cause(summaries)
         payload = {"cause": cause, "topics": {t: g for s in summaries for t, g in s.payload()["topics"].items()}}
-        self._submit(lambda: self.store.add_event(self.session_id, "link_loss_cause", payload, trial_id=trial_id))
+        self._submit(lambda: self._record("link_loss_cause", trial_id, payload))
         self._emit(LinkWarning("link_loss_cause", message, trial_id))
 
     def _emit_live(self, running: _Running) -> None:
