@@ -100,7 +100,8 @@ def test_operator_stop_ends_the_trial_and_invalid_is_repeated(tmp_path: Path, da
         while not events.empty():
             seen.append(events.get())
         assert any(isinstance(e, StopSent) and e.reason == "operator key" for e in seen)
-        assert any(isinstance(e, TrialEnded) and e.detected is Outcome.ABORTED for e in seen)
+        assert any(isinstance(e, TrialEnded) and e.detected is Outcome.ABORTED and not e.recorded_by_runner
+                   for e in seen)
     finally:
         runner.close()
     store = Store.open()
@@ -126,6 +127,7 @@ def test_link_loss_sends_stop_and_records_aborted(tmp_path: Path, data_dir: Path
             seen.append(events.get())
         faults = [e for e in seen if isinstance(e, Fault)]
         assert faults and faults[0].fault == "link_lost"
+        assert [e.recorded_by_runner for e in seen if isinstance(e, TrialEnded)] == [True]  # nobody is asked
         assert "stop" in link.calls
         assert runner.state.attempt == 1
         with pytest.raises(RunnerError, match="not stopped yet"):  # its last word was `walking`

@@ -2,14 +2,19 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 from textual.widgets import DataTable, Input, OptionList
 
+from conductor.run.protocol import Level, Outcome
+from conductor.run.session_events import TrialEnded, TrialInfo
 from conductor.tui.app import I3saApp
 from conductor.tui.screens.help import HelpScreen
 from conductor.tui.screens.modals import OutcomeEntry, OutcomeModal
 from conductor.tui.screens.results import ResultsScreen
 from conductor.tui.screens.start import StartScreen
+from conductor.tui.services import messages
 from conductor.tui.services.records import level_marks, session_progress
 from db.store import Store
 from robot_config import list_configs
@@ -201,3 +206,18 @@ async def test_summary_shows_stored_table2_in_display_units(store):
         await wait_for(pilot, lambda: len(table.columns) == 2, what="the stored Table II")
         assert [str(table.get_row_at(i)[1]) for i in range(table.row_count)] == [
             "3.12", "-1.50", "8.25", "41.00", "0.012", "0.034", "0.006"]
+
+
+async def test_a_trial_whose_outcome_the_runner_records_asks_the_operator_nothing(store):
+    # a link loss: the runner records `aborted` itself; an outcome dialog would only race its record
+    app = I3saApp(store=store, robot="sim-small", operator="ana")
+    info = TrialInfo(1, Level(0, 0.2, 0.17, 24, 1.0), 1, 1, Path("trial.mcap"))
+    async with app.run_test() as pilot:
+        await wait_for(pilot, lambda: isinstance(app.screen, StartScreen), what="start screen")
+        app.post_message(messages.TrialEnded(TrialEnded(info, Outcome.ABORTED, "link lost", 2.0, {},
+                                                        recorded_by_runner=True)))
+        await pilot.pause()
+        assert isinstance(app.screen, StartScreen)
+        app.post_message(messages.TrialEnded(TrialEnded(info, Outcome.ABORTED, "operator key", 2.0, {})))
+        await wait_for(pilot, lambda: isinstance(app.screen, OutcomeModal), what="the outcome asked for")
+        assert app.screen.detected == "aborted"

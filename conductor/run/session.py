@@ -558,7 +558,7 @@ class SessionRunner:
         self.phase = Phase.ENDED
         self._annotate("trial_ended", detected=detected.value, reason=reason, duration_s=round(duration, 3),
                        touchdowns=running.monitor.touchdowns)
-        event = self._emit(TrialEnded(running.info, detected, reason, duration, running.recorder.counts))
+        event = self._emit(TrialEnded(running.info, detected, reason, duration, running.recorder.counts, record))
         if record:
             self._enter_outcome(detected, reason, "")
         return event

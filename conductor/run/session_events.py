@@ -148,13 +148,15 @@ class ControllerStatus(SessionEvent):
 
 @dataclass(frozen=True)
 class TrialEnded(SessionEvent):
-    """The trial ended; `detected` is the conductor's proposal for the operator's outcome."""
+    """The trial ended; `detected` is the conductor's proposal for the operator's outcome, unless
+    `recorded_by_runner`: then the runner records that outcome itself (a link loss) and nobody is asked."""
 
     trial: TrialInfo
     detected: Outcome
     reason: str
     duration_s: float
     counts: dict[str, int] = field(default_factory=dict)
+    recorded_by_runner: bool = False
 
 
 @dataclass(frozen=True)

@@ -274,6 +274,8 @@ class I3saApp(App):
     def on_trial_ended(self, message: messages.TrialEnded) -> None:
         if self.trial_screen is not None:
             self.trial_screen.set_phase("ended")
+        if message.event.recorded_by_runner:
+            return  # its outcome follows (OutcomeRecordedByRunner): nothing to ask
         question = OutcomeQuestion(message.event.detected.value, messages.ended_detail(message.event))
         if self._fault_open:
             self._pending_outcome = question
@@ -355,9 +357,8 @@ class I3saApp(App):
     def on_outcome_recorded_by_runner(self, message: messages.OutcomeRecordedByRunner) -> None:
         """The runner recorded the outcome itself (link loss): no entry, straight on to the reset."""
         self._pending_outcome = None
-        for screen in self.screen_stack:
-            if isinstance(screen, OutcomeModal):
-                screen.dismiss(None)
+        if isinstance(self.screen, OutcomeModal):  # only from the top: dismiss pops the top screen, a fault's too
+            self.screen.dismiss(None)
         self._analysed_trial = getattr(self.session, "current_trial_id", None)
         recorded = message.event
         self.notify(f"trial recorded as {recorded.outcome.value}: {self.robot_text(recorded.reason)}",
