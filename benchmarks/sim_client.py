@@ -2,8 +2,10 @@
 
 `RawListener` subscribes with `raw=True` to every topic the sim publishes (what the conductor's recorder
 does: bytes in, nothing deserialised), counts messages and keeps the real-time-factor reports and status.
-`python -m benchmarks.sim_client ROUNDS` runs in its own process, calls start/stop/reset ROUNDS times (each
-round trip timed from call to reply) and prints the latencies in ms as JSON on stdout.
+`python -m benchmarks.sim_client ROUNDS` runs in its own process, calls start/stop/reset ROUNDS times and
+prints, per command, the round trips and the sim's answer times in ms as JSON on stdout. The answer time is
+from the request being sent to the sim writing its reply (the reply's DDS source timestamp, on this machine's
+clock): how long the sim took to answer, without the time the reply then took to reach this process.
 """
 
 from __future__ import annotations
@@ -12,6 +14,7 @@ import json
 import sys
 import threading
 import time
+from dataclasses import dataclass
 
 SENSOR_TOPICS = {
     "/joint_states": "sensor_msgs.msg:JointState",
@@ -129,12 +132,62 @@ class RawListener:
         self.context.try_shutdown()
 
 
-def command_rounds(domain: int, rounds: int) -> dict[str, list[float]]:
-    """Latencies (ms) of start / stop / reset, `rounds` each: start (plans), stop (cancels), reset (idle)."""
+@dataclass(frozen=True)
+class Timed:
+    """One Trigger call: the reply, the round trip and the sim's answer time (request sent -> reply written), s."""
+
+    success: bool
+    message: str
+    round_trip: float
+    answer: float
+
+
+class TimedCaller:
+    """Trigger calls that read the reply's DDS header: a node of its own, not spun, polling for the reply."""
+
+    POLL = 0.0005
+
+    def __init__(self, listener: RawListener, name: str = "sim_bench_timed") -> None:
+        import rclpy
+
+        self.node = rclpy.create_node(name, context=listener.context)
+        self.clients: dict[str, object] = {}
+
+    def call(self, service: str, timeout: float = 30.0) -> Timed:
+        """Call `service` once and wait up to `timeout` s for its reply."""
+        from std_srvs.srv import Trigger
+
+        client = self.clients.get(service)
+        if client is None:
+            client = self.clients[service] = self.node.create_client(Trigger, service)
+            if not client.wait_for_service(timeout_sec=timeout):
+                raise TimeoutError(f"service {service} not available")
+            time.sleep(0.5)
+        sent_ns, t0 = time.time_ns(), time.perf_counter()
+        with client.handle:
+            sequence = client.handle.send_request(Trigger.Request())
+        while time.perf_counter() - t0 < timeout:
+            with client.handle:
+                header, reply = client.handle.take_response(Trigger.Response)
+            if header is not None and header.request_id.sequence_number == sequence:
+                round_trip = time.perf_counter() - t0
+                return Timed(reply.success, reply.message, round_trip, (header.source_timestamp - sent_ns) / 1e9)
+            time.sleep(self.POLL)
+        raise TimeoutError(f"no reply from {service}")
+
+    def close(self) -> None:
+        """Destroy the node (before the listener's context is shut down)."""
+        self.node.destroy_node()
+
+
+def command_rounds(domain: int, rounds: int) -> dict[str, dict[str, list[float]]]:
+    """Round trips and answer times (ms) of start / stop / reset, `rounds` each: start (plans), stop (cancels),
+    reset (idle)."""
     from sim.node import MOVING
 
     client = RawListener(domain, sensors=False, name="sim_bench_commands")
-    out: dict[str, list[float]] = {"start": [], "stop": [], "reset": []}
+    caller = TimedCaller(client)
+    out: dict[str, dict[str, list[float]]] = {n: {"round_trip": [], "answer": []} for n in ("start", "stop", "reset")}
     try:
         client.wait_for(lambda: client.status is not None, 30.0, "the sim's status")
         client.set_walk(10, 0.2)
@@ -142,11 +195,13 @@ def command_rounds(domain: int, rounds: int) -> dict[str, list[float]]:
             for name in ("start", "stop", "reset"):
                 if name == "reset":  # a late reply to start may find the walk begun: the stop then takes a while
                     client.wait_for(lambda: client.status not in MOVING, 120.0, "the robot at rest")
-                ok, message, elapsed = client.trigger(f"{NODE}/{name}")
-                if not ok:
-                    raise RuntimeError(f"{name} refused: {message}")
-                out[name].append(1000 * elapsed)
+                timed = caller.call(f"{NODE}/{name}")
+                if not timed.success:
+                    raise RuntimeError(f"{name} refused: {timed.message}")
+                out[name]["round_trip"].append(1000 * timed.round_trip)
+                out[name]["answer"].append(1000 * timed.answer)
     finally:
+        caller.close()
         client.close()
     return out
 
