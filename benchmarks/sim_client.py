@@ -35,6 +35,19 @@ def _type(spec: str):
     return getattr(importlib.import_module(module), name)
 
 
+def trigger_client(node, clients: dict[str, object], service: str, timeout: float):
+    """The Trigger client of `service` on `node`, made once (kept in `clients`) and matched with its server."""
+    from std_srvs.srv import Trigger
+
+    client = clients.get(service)
+    if client is None:
+        client = clients[service] = node.create_client(Trigger, service)
+        if not client.wait_for_service(timeout_sec=timeout):
+            raise TimeoutError(f"service {service} not available")
+        time.sleep(0.5)  # the server may not have matched this client's reply reader yet: a first reply can be lost
+    return client
+
+
 class RawListener:
     """A spinning rclpy node on `domain`: raw subscriptions to every sensor (optional), status and RTF."""
 
@@ -92,12 +105,7 @@ class RawListener:
         """Call a Trigger service (its client made once and kept): (success, message, round trip in s)."""
         from std_srvs.srv import Trigger
 
-        client = self.clients.get(service)
-        if client is None:
-            client = self.clients[service] = self.node.create_client(Trigger, service)
-            if not client.wait_for_service(timeout_sec=timeout):
-                raise TimeoutError(f"service {service} not available")
-            time.sleep(0.5)
+        client = trigger_client(self.node, self.clients, service, timeout)
         t0 = time.perf_counter()
         future = client.call_async(Trigger.Request())
         done = threading.Event()
@@ -157,12 +165,7 @@ class TimedCaller:
         """Call `service` once and wait up to `timeout` s for its reply."""
         from std_srvs.srv import Trigger
 
-        client = self.clients.get(service)
-        if client is None:
-            client = self.clients[service] = self.node.create_client(Trigger, service)
-            if not client.wait_for_service(timeout_sec=timeout):
-                raise TimeoutError(f"service {service} not available")
-            time.sleep(0.5)
+        client = trigger_client(self.node, self.clients, service, timeout)
         sent_ns, t0 = time.time_ns(), time.perf_counter()
         with client.handle:
             sequence = client.handle.send_request(Trigger.Request())
