@@ -55,15 +55,14 @@ def _default(store, msgtype: str):
 _RUNNING: set[FakeLink] = set()
 
 
-def close_all() -> int:
-    """Close every fake link still publishing (a runner does not close a link it was given); how many were."""
+def close_all() -> None:
+    """Close every fake link still publishing (a runner does not close a link it was given)."""
     links = list(_RUNNING)
     for link in links:
         link.close()
     for link in links:
         if link.thread is not None:
             link.thread.join(timeout=5)
-    return len(links)
 
 
 class FakeLink:
