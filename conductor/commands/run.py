@@ -170,9 +170,15 @@ def sim_failed(sim) -> bool:
 
 
 def _watch_sim(sim, stop: threading.Event, runner) -> None:
-    """End the headless run if the simulator child dies (a bad config would otherwise make us wait forever)."""
+    """End the headless run if the simulator child dies (a bad config would otherwise make us wait forever).
+
+    An exit that the conductor asked for (`SimProcess.stop`, at the end of the run) is not a death: it is
+    neither logged as an error nor followed by a stop the sim can no longer confirm.
+    """
     while not stop.is_set():
         code = sim.process.poll()
+        if code is not None and sim.stopping:
+            return
         if code is not None:
             sim.exited_early = True
             log.error("the simulator exited with status %s (log: %s)", code, sim.log_path)

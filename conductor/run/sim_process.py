@@ -29,10 +29,12 @@ class SimProcess:
         self.log_path = log_path
         self.process: subprocess.Popen | None = None
         self.exited_early = False
+        self.stopping = False  # set by `stop` before its first signal: an exit after it is ours, not the sim's
         self._log_start = 0
 
     def start(self) -> SimProcess:
         """Launch the simulator in a new session (own process group)."""
+        self.stopping = False
         self._log_start = self.log_path.stat().st_size if self.log_path and self.log_path.exists() else 0
         log = open(self.log_path, "ab") if self.log_path else subprocess.DEVNULL  # noqa: SIM115
         self.process = subprocess.Popen(self.command, env=self.env, stdout=log, stderr=subprocess.STDOUT,
@@ -86,6 +88,7 @@ class SimProcess:
         """SIGINT, then SIGTERM, then SIGKILL to the simulator's process group; returns its exit status."""
         if self.process is None:
             return None
+        self.stopping = True
         for sig, wait in ((signal.SIGINT, grace), (signal.SIGTERM, 2.0), (signal.SIGKILL, 2.0)):
             if self.process.poll() is not None:
                 break
