@@ -8,6 +8,7 @@ walking_controller is on the ROS domain (exit 3 otherwise) and serves until SIGI
 from __future__ import annotations
 
 import argparse
+import gc
 import os
 import signal
 import sys
@@ -100,6 +101,10 @@ def main(argv: list[str] | None = None) -> int:
     executor = SingleThreadedExecutor(context=context)
     controller = WalkingController(context, sm, params, args.speed, seed)
     executor.add_node(controller.node)
+    # Everything made so far (the model, rclpy, numpy) lives as long as the sim: out of the collector's sight,
+    # a full collection no longer walks it while holding the GIL (~38 ms every ~13 s of streaming, measured,
+    # in which neither a sample nor a command answer went out).
+    gc.freeze()
     controller.start()
     print(f"i3sa sim: walking_controller ready ({args.robot}, {params.base_rate:g} Hz grid, speed {args.speed:g},"
           f" seed {seed})", flush=True)
