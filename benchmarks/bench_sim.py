@@ -28,7 +28,7 @@ ROOT = Path(__file__).resolve().parents[1]
 WINDOW = 8.0
 SPEEDS = (1.0, 2.0, 4.0, 8.0)
 LATENCY_SPEED = 8.0
-ROUNDS = 40
+ROUNDS = 150  # calls per command: a p99 needs well over 100 (of 40 it is all but the largest one)
 STEP_LENGTH = 0.172
 
 
