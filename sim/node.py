@@ -32,6 +32,7 @@ from sim.model import SimModel
 from sim.params import SimParams
 from sim.planner import Planner
 from sim.sensors import SensorPublishers
+from sim.stopping import StopKind, stop_point
 from sim.stream import SimClock
 from sim.streamer import Barrier, Segment, Streamer
 from sim.trajectory import Trial, generate_walk, held, standing, stop_walk
@@ -106,6 +107,7 @@ class WalkingController:
         self.announced: str | None = None
         self.announced_at = 0.0
         self.closing = False
+        self.halting: Segment | None = None  # the walk re-planned by a stop, once it streams
         clock = SimClock(params.base_rate, speed)
         self.streamer = Streamer(sensors, params, clock, self.lock, Segment(self.rest, clock.now_index() + 1),
                                  self._finished, self._announce, self._report_rtf,
@@ -232,17 +234,24 @@ class WalkingController:
         return response
 
     def _stop_walking(self) -> str:
-        """Hold the stream where the stop takes effect and re-plan the walk from there (lock held)."""
+        """Hold the stream where the stop takes effect and re-plan the walk from there (lock held); the reply
+        says what the robot will do (`sim.stopping`)."""
         st = self.streamer
         if st.barrier is not None:
             return "already stopping"
         seg = st.segment
         g_next = st.next_index()
-        t_stop = (g_next - seg.g0) / self.params.base_rate + STOP_MARGIN * st.clock.speed
-        g_stop = seg.g0 + int(math.ceil(t_stop * self.params.base_rate))
+        point = stop_point(seg, g_next, self.params.base_rate, STOP_MARGIN * st.clock.speed, seg is self.halting)
         stamp = int(st.clock.stamp_ns(g_next))
-        if seg.end is None or g_stop >= seg.end or seg.trial.plan is None:
+        if point.kind is StopKind.FALLING:
+            return (f"stopping at stamp {stamp}: too late, the robot is falling (from stamp"
+                    f" {int(st.clock.stamp_ns(point.g_fall))}); it cannot stop walking and comes to rest on the"
+                    " ground (then reset, the lift)")
+        if point.kind is StopKind.HALTING:
+            return f"already stopping: at rest from stamp {int(st.clock.stamp_ns(seg.end))}"
+        if point.kind is StopKind.LAST_STEP:
             return f"stopping at stamp {stamp}: already on the last step"
+        t_stop, g_stop = point.t_stop, point.g_stop
         st.barrier = Barrier(seg, g_stop)
         trial = seg.trial
         self.stops.submit(stop_walk, (trial, t_stop), lambda token, new, error: self._stop_planned(seg, new, error))
@@ -256,7 +265,7 @@ class WalkingController:
             if st.barrier is not None and st.barrier.segment is seg:
                 st.barrier = None
             if new is not None and st.segment is seg and not self.closing:
-                st.segment = Segment(new, seg.g0)
+                st.segment = self.halting = Segment(new, seg.g0)
         if error is not None:
             self.node.get_logger().error(f"cannot re-plan the stop, walking the plan to its end: {error}")
         elif new is not None:

@@ -75,6 +75,17 @@ def wait_held(listener: SimListener, after: int) -> None:
     listener.wait_for(held, 60.0, "the robot held still")
 
 
+def stop_again_until_at_rest(listener: SimListener, period: float = 0.05) -> list[str]:
+    """Call stop every `period` s while the robot walks (a stop is under way): the replies."""
+    replies = []
+    while listener.status == "walking":
+        reply = listener.trigger("/walking_controller/stop")
+        assert reply.success, reply.message
+        replies.append(reply.message)
+        time.sleep(period)
+    return replies
+
+
 def common(a_stamps: np.ndarray, b_stamps: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Indices into a and b of the stamps both have."""
     _, ia, ib = np.intersect1d(a_stamps, b_stamps, return_indices=True)
@@ -161,6 +172,11 @@ def test_stop_halts_within_one_step_and_reset_returns_to_start(sim):
     reply = listener.trigger("/walking_controller/stop")
     assert reply.success, reply.message
     stop_at = stamp_in(reply.message)
+    again = stop_again_until_at_rest(listener)
+    assert not any("re-planned" in m for m in again), again
+    for m in again:
+        if m.startswith("already stopping: at rest from stamp"):
+            assert stamp_in(m) > stop_at
     listener.wait_status("done", 30.0)
     wait_held(listener, stop_at)
     ls, left = listener.snapshot("/left_ankle_ft", since)
@@ -203,6 +219,13 @@ def test_stop_and_reset_when_idle_are_harmless(sim):
     assert reply.success and "not walking" in reply.message
 
 
+def tilt_of(listener: SimListener, since: int) -> tuple[np.ndarray, np.ndarray]:
+    """Stamps and base tilts (degrees from upright) of the IMU samples heard after stamp `since`."""
+    stamps, imu = listener.snapshot("/base_imu", since)
+    rot = np.array([pin.Quaternion(np.array(r[:4])).toRotationMatrix() for r in imu]).reshape(-1, 3, 3)
+    return stamps, np.degrees(np.arccos(np.clip(rot[:, 2, 2], -1.0, 1.0)))
+
+
 def test_fall_end_to_end(tmp_path, ros_env):
     config = sim_config(tmp_path, rates=RATES, capability=0.2, seed=1)
     proc = start_sim(config, ros_env, speed=SPEED)
@@ -213,17 +236,18 @@ def test_fall_end_to_end(tmp_path, ros_env):
         listener.check_alone()
         listener.wait_status("idle", 30.0)
         since = walk(listener, 6, 0.40, 1.0)
+        listener.wait_status("walking", 60.0)
+        listener.wait_for(lambda: tilt_of(listener, since)[1][-1:].max(initial=0.0) > 3.0, 60.0, "the fall begun")
+        reply = listener.trigger("/walking_controller/stop")
+        assert reply.success, reply.message
+        assert "re-planned" not in reply.message and "then at rest" not in reply.message, reply.message
+        assert "too late, the robot is falling" in reply.message or "not walking" in reply.message, reply.message
         listener.wait_status("fallen", 60.0)
         refused = listener.trigger("/walking_controller/start")
         assert not refused.success and "fallen" in refused.message
 
-        def tilts() -> tuple[np.ndarray, np.ndarray]:
-            stamps, imu = listener.snapshot("/base_imu", since)
-            rot = np.array([pin.Quaternion(np.array(r[:4])).toRotationMatrix() for r in imu])
-            return stamps, np.degrees(np.arccos(np.clip(rot[:, 2, 2], -1.0, 1.0)))
-
-        listener.wait_for(lambda: tilts()[1][-1] > 45.0, 30.0, "the IMU lying down")
-        stamps, tilt = tilts()
+        listener.wait_for(lambda: tilt_of(listener, since)[1][-1] > 45.0, 30.0, "the IMU lying down")
+        stamps, tilt = tilt_of(listener, since)
         start = int(np.argmax(tilt > 3.0))
         assert tilt[start] > 3.0
         past = np.nonzero(tilt > 45.0)[0]
