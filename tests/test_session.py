@@ -367,3 +367,22 @@ def test_autopilot_gives_up_on_a_robot_that_keeps_refusing(tmp_path: Path, data_
     store = Store.open()
     assert [t.outcome for t in store.trials(runner.session_id)] == ["aborted"] * 3
     store.close()
+
+
+def test_what_exists_when_a_session_opens_is_kept_out_of_the_garbage_collectors_walk(tmp_path: Path,
+                                                                                     data_dir: Path) -> None:
+    """A full collection walks every tracked object under the GIL (40-90 ms in a conductor, measured): the
+    model, the engine and rclpy, made before the session opens, must not be walked again."""
+    import gc
+
+    loaded = short_config(tmp_path)
+    runner = SessionRunner(loaded, "op", link=FakeLink(loaded.config, ["success"]))
+    made_before = [runner]
+    gc.unfreeze()
+    assert any(o is made_before for o in gc.get_objects())
+    try:
+        runner.open()
+        assert not any(o is made_before for o in gc.get_objects()), "still walked by every full collection"
+    finally:
+        runner.close()
+        gc.unfreeze()

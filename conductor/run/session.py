@@ -37,6 +37,7 @@ Phases: READY -> RECORDING -> ENDED -> AWAITING_RESET -> READY ..., and CONCLUDE
 from __future__ import annotations
 
 import dataclasses
+import gc
 import json
 import math
 import queue
@@ -208,6 +209,9 @@ class SessionRunner:
             self.link = RosLink(self.config)
         self.link.start()
         self.link.add_status_listener(self._on_status)
+        # What exists now (the app, the model, the database engine, rclpy) lasts the session: out of the garbage
+        # collector's sight, a full collection no longer walks it under the GIL while the robot's streams arrive.
+        gc.freeze()
         for target, name in ((self._act, "runner-actor"), (self._watch, "runner-watch")):
             thread = threading.Thread(target=target, name=name, daemon=True)
             thread.start()
