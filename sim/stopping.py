@@ -40,9 +40,8 @@ def stop_point(seg: Segment, g_next: int, rate: float, margin_s: float, halting:
     trial = seg.trial
     t_stop = (g_next - seg.g0) / rate + margin_s
     g_stop = seg.g0 + int(math.ceil(t_stop * rate))
-    fall = trial.fall_start
-    if fall is not None and trial.final_status == "fallen" and t_stop >= fall:
-        return StopPoint(StopKind.FALLING, t_stop, g_stop, seg.g0 + int(math.ceil(fall * rate)))
+    if trial.falling_by(t_stop):
+        return StopPoint(StopKind.FALLING, t_stop, g_stop, seg.g0 + int(math.ceil(trial.fall_start * rate)))
     if halting and seg.end is not None:
         return StopPoint(StopKind.HALTING, t_stop, g_stop)
     if seg.end is None or g_stop >= seg.end or trial.plan is None:

@@ -78,6 +78,10 @@ class Trial:
         """Number of grid samples."""
         return len(self.t)
 
+    def falling_by(self, t: float) -> bool:
+        """Whether the robot is falling at `t` s into the trial (a fall that begins at or before it)."""
+        return self.final_status == "fallen" and self.fall_start is not None and t >= self.fall_start
+
 
 def base_height(sm: SimModel, max_gap: float) -> float:
     """A base height that keeps both knees bent with the feet `max_gap` apart in double support."""
@@ -186,7 +190,7 @@ def stop_walk(sm: SimModel, params: SimParams, trial: Trial, t_now: float) -> Tr
     Returns None when there is nothing to change (not walking any more, or already on the last step).
     """
     plan = trial.plan
-    if plan is None or trial.final_status == "fallen" and trial.fall_start is not None and t_now >= trial.fall_start:
+    if plan is None or trial.falling_by(t_now):
         return None
     i_s = int(np.searchsorted(plan.knot_t, t_now + STOP_LEAD))
     if i_s >= len(plan.knot_t) - 2:

@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 from sim.stopping import StopKind, stop_point
 from sim.streamer import Segment
+from sim.trajectory import Trial
 
 RATE = 1000.0
 MARGIN = 0.1
@@ -19,6 +20,8 @@ class _Trial:
     final_status: str = "done"
     fall_start: float | None = None
     plan: object | None = "plan"
+
+    falling_by = Trial.falling_by
 
     def __len__(self) -> int:
         return self.n
