@@ -13,10 +13,11 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from analysis.lua_model import load_lua_model
+from analysis.lua_model import MAX_MODEL_BYTES, link_name, load_lua_model
 from i3sa_errors import I3saError
 
 SOLE_FRAME_NAMES = ("left_sole_link", "right_sole_link")
+MAX_JOINTS = 1000
 
 
 class ModelError(ValueError, I3saError):
@@ -94,22 +95,66 @@ class RobotModel:
 
 
 def load_pinocchio_model(path: str | Path) -> pin.Model:
-    """Load `path` (.urdf or .lua) as a Pinocchio model with a free-flyer root."""
+    """Load `path` (.urdf or .lua) as a Pinocchio model with a free-flyer root; a model that is not a physical
+    body of bounded size is refused (`check_physical`)."""
     path = Path(path)
     if not path.is_file():
         raise ModelError(f"{path}: model file not found")
+    size = path.stat().st_size
+    if size > MAX_MODEL_BYTES:
+        raise ModelError(f"{path}: expected a model file of at most {MAX_MODEL_BYTES >> 20} MiB, got {size} bytes")
     suffix = path.suffix.lower()
     if suffix == ".urdf":
+        _check_urdf_masses(path)
         try:
-            return pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer())
+            model = pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer())
         except (RuntimeError, ValueError) as exc:
             raise ModelError(f"{path}: cannot parse URDF ({exc})") from exc
-    if suffix == ".lua":
+    elif suffix == ".lua":
         model = load_lua_model(path)
         if model.njoints < 2 or model.joints[1].shortname() != "JointModelFreeFlyer":
             raise ModelError(f"{path}: the Lua model has no floating base (6-row emulated base or JointTypeFloatingBase)")
-        return model
-    raise ModelError(f"{path}: unknown model format '{suffix}' (expected .urdf or .lua)")
+    else:
+        raise ModelError(f"{path}: unknown model format '{suffix}' (expected .urdf or .lua)")
+    check_physical(model, path)
+    return model
+
+
+def check_physical(model: pin.Model, path: str | Path) -> None:
+    """Refuse a model with more than `MAX_JOINTS` joints, a non-finite placement or inertia, a negative mass, or
+    no mass at all (every number downstream would be NaN or meaningless)."""
+    if model.njoints > MAX_JOINTS:
+        raise ModelError(f"{path}: expected at most {MAX_JOINTS} joints, got {model.njoints}")
+    for j in range(model.njoints):
+        placement, inertia = model.jointPlacements[j], model.inertias[j]
+        if not (np.isfinite(placement.homogeneous).all() and np.isfinite(inertia.toDynamicParameters()).all()):
+            raise ModelError(f"{path}: joint '{model.names[j]}' has a non-finite placement or inertia")
+        if inertia.mass < 0:
+            raise ModelError(f"{path}: joint '{model.names[j]}' carries a negative mass ({inertia.mass} kg)")
+    for frame in model.frames:
+        if not np.isfinite(frame.placement.homogeneous).all():
+            raise ModelError(f"{path}: frame '{frame.name}' has a non-finite placement")
+    if not sum(inertia.mass for inertia in model.inertias) > 0:
+        raise ModelError(f"{path}: the model has no mass")
+
+
+def _check_urdf_masses(path: Path) -> None:
+    """Every `<mass value>` of a URDF a finite number >= 0 (Pinocchio merges fixed links, hiding one)."""
+    import xml.etree.ElementTree as ET
+
+    try:
+        root = ET.parse(path).getroot()
+    except (ET.ParseError, OSError) as exc:
+        raise ModelError(f"{path}: cannot parse URDF ({exc})") from exc
+    for link in root.iter("link"):
+        for mass in link.iter("mass"):
+            text = mass.get("value", "")
+            try:
+                value = float(text)
+            except ValueError:
+                value = float("nan")
+            if not np.isfinite(value) or value < 0:
+                raise ModelError(f"{path}: link '{link.get('name')}': expected a mass of kg >= 0, got {text[:40]!r}")
 
 
 def _polygon(spec: SoleSpec, rot: np.ndarray) -> np.ndarray:
@@ -188,8 +233,7 @@ def eb_hum_bench_soles(robot_yaml: str | Path) -> tuple[SoleSpec, SoleSpec]:
         for key in (f"foot_{side}", f"sole_shape_{side}", "sole_pos"):
             if key not in conf:
                 raise ModelError(f"{path}: missing key '{key}'")
-        foot = str(conf[f"foot_{side}"])
-        foot = foot[: -len("_joint")] + "_link" if foot.endswith("_joint") else foot
+        foot = link_name(str(conf[f"foot_{side}"]))
         corners = tuple(tuple(float(x) for x in c) for c in conf[f"sole_shape_{side}"])
         specs.append(SoleSpec(foot, tuple(float(x) for x in conf["sole_pos"]), corners, up=(-1.0, 0.0, 0.0), forward=(0.0, 0.0, 1.0)))
     return specs[0], specs[1]

@@ -8,6 +8,7 @@ robot walks or any analysis runs. Problems name the config's file, line and key,
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -63,7 +64,7 @@ def check_model(loaded: LoadedConfig, model_path: str | Path | None = None) -> M
     except (ModelError, LuaModelError, RuntimeError, ValueError) as exc:
         raise fail(("model",), f"expected a model with usable sole frames: {exc}") from None
     measured = model_leg_length(robot, config.model.base_frame)
-    if measured <= 0 or abs(config.leg_length - measured) > LEG_LENGTH_TOLERANCE * measured:
+    if not math.isfinite(measured) or measured <= 0 or abs(config.leg_length - measured) > LEG_LENGTH_TOLERANCE * measured:
         raise fail(("leg_length",), f"expected the model's leg length {measured:.4f} m within "
                                     f"{LEG_LENGTH_TOLERANCE:.0%} (sole to {config.model.base_frame} in the null pose), "
                                     f"got {config.leg_length} m")

@@ -39,6 +39,14 @@ class DatabaseBusy(DatabaseUnavailable):
     """Another process held the SQLite write lock for longer than the busy timeout."""
 
 
+class NoDatabase(DatabaseUnavailable):
+    """A query command was pointed at a SQLite file that does not exist (a mistyped path is not an empty store)."""
+
+
+class UnusableSchema(DatabaseUnavailable):
+    """The database's schema revision is unknown to this i3sa (a newer i3sa wrote it), or the migrations are missing."""
+
+
 def display_url(url: str) -> str:
     """The URL with any password hidden (for messages)."""
     from sqlalchemy.engine import make_url
@@ -110,6 +118,12 @@ def _sqlite_fault(path: str, reason: str) -> DatabaseUnavailable:
     if "unable to open" in low:
         return DatabaseUnavailable(f"cannot open {path} ({reason}): check that its directory exists and is readable")
     return DatabaseUnavailable(f"{path}: {reason}")
+
+
+def no_database_message(path: str) -> str:
+    """Why a query command refuses a SQLite file that is not there, and how to make one."""
+    return (f"no database at {path}: nothing has been recorded there (check I3SA_DATA_DIR or I3SA_DATABASE_URL); "
+            "`i3sa run` records into it, `i3sa db upgrade` creates an empty one")
 
 
 def read_only_message(path: str, why: str) -> str:

@@ -15,6 +15,7 @@ import secrets
 from collections.abc import Iterator
 from contextlib import contextmanager
 from datetime import datetime
+from pathlib import Path
 from typing import Any
 
 from sqlalchemy import Engine, select
@@ -23,12 +24,11 @@ from sqlalchemy.orm import selectinload, sessionmaker
 
 from db import migrate
 from db.engine import READ_OPTION, make_engine, make_read_engine, require_writable
-from db.errors import DatabaseUnavailable, ReadOnlyDatabase, database_faults, display_url
+from db.errors import (DatabaseUnavailable, NoDatabase, ReadOnlyDatabase, database_faults, display_url,
+                       no_database_message, sqlite_path)
 from db.models import AnalysisResult, AnalysisRun, Event, Robot, Session, Trial, utcnow
+from db.states import SESSION_STATES, TRIAL_STATES
 from robot_config.paths import database_url
-
-TRIAL_STATES = ("ready", "recording", "ended", "outcome", "reset")
-SESSION_STATES = ("active", "concluded")
 
 
 def new_session_id(now: datetime | None = None) -> str:
@@ -40,6 +40,16 @@ def new_session_id(now: datetime | None = None) -> str:
 def config_hash(text: str) -> str:
     """SHA-256 of a config file's text: two sessions share a robot row only when the config is identical."""
     return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+@contextmanager
+def _disposed_on_error(engine: Engine) -> Iterator[None]:
+    """Close `engine`'s connections when opening the store fails (the caller gets an error, not a store)."""
+    try:
+        yield
+    except BaseException:
+        engine.dispose()
+        raise
 
 
 class Store:
@@ -56,26 +66,30 @@ class Store:
     def open(cls, url: str | None = None, *, migrate_to_head: bool = True, readonly: bool = False) -> Store:
         """Open the database at `url` (default: `$I3SA_DATABASE_URL` or the data dir's SQLite) and migrate it if behind.
 
-        `readonly=True` (the query commands) gives a store that only reads: a SQLite file that cannot be written
-        is opened read-only, and only a database that is behind and writable is migrated. Raises
-        `DatabaseUnavailable` when the database cannot serve.
+        `readonly=True` (the query commands) gives a store that only reads: a SQLite file that does not exist is
+        refused (`NoDatabase`: a mistyped path is not an empty store), one that cannot be written is opened
+        read-only, and only a database that is behind and writable is migrated. Raises `DatabaseUnavailable`
+        when the database cannot serve (`UnusableSchema` at a revision a newer i3sa wrote).
         """
         url = url or database_url()
         if readonly:
             return cls._open_for_reading(url)
         require_writable(url)
         engine = make_engine(url)
-        with database_faults(url, engine):
-            behind = migrate.current_revision(engine) != migrate.head_revision(engine)
-            if migrate_to_head and behind:
+        with database_faults(url, engine), _disposed_on_error(engine):
+            current = migrate.check_schema(engine, display_url(url))
+            if migrate_to_head and current != migrate.head_revision(engine):
                 migrate.upgrade(engine)
         return cls(engine, url=url)
 
     @classmethod
     def _open_for_reading(cls, url: str) -> Store:
+        path = sqlite_path(url)
+        if path is not None and not Path(path).expanduser().exists():
+            raise NoDatabase(no_database_message(path))
         engine, readonly = make_read_engine(url)
-        with database_faults(url, engine):
-            current, head = migrate.current_revision(engine), migrate.head_revision(engine)
+        with database_faults(url, engine), _disposed_on_error(engine):
+            current, head = migrate.check_schema(engine, display_url(url)), migrate.head_revision(engine)
             if current != head:
                 if readonly:
                     raise DatabaseUnavailable(

@@ -3,7 +3,9 @@
 Before the schema sees the data, the file itself is checked: at most `MAX_BYTES`, UTF-8 text (a binary or
 otherwise encoded file is refused with the line of the first bad byte), YAML without duplicate keys, with at
 most `MAX_ALIASES` aliases, `MAX_NODES` values once aliases are expanded and `MAX_DEPTH` levels of nesting (so
-that an alias bomb cannot hang the loader). Numbers follow YAML 1.2 (`1e-4` is a number, not a string).
+that an alias bomb cannot hang the loader), numbers of at most `MAX_NUMBER_CHARS` characters. Numbers follow
+YAML 1.2 (`1e-4` is a number, not a string); two keys of one mapping that are the same number (`0.2` and `0.20`)
+are a duplicate.
 """
 
 from __future__ import annotations
@@ -24,6 +26,8 @@ MAX_BYTES = 1 << 20
 MAX_ALIASES = 16
 MAX_NODES = 20_000
 MAX_DEPTH = 32
+MAX_NUMBER_CHARS = 64  # a longer number is no measurement (and Python refuses ints past 4300 digits)
+NUMBER_TAGS = ("tag:yaml.org,2002:int", "tag:yaml.org,2002:float")
 BOMS = {b"\xff\xfe\x00\x00": "UTF-32", b"\x00\x00\xfe\xff": "UTF-32", b"\xff\xfe": "UTF-16", b"\xfe\xff": "UTF-16"}
 
 
@@ -71,15 +75,20 @@ class LoadedConfig:
 def find_config(name_or_path: str | Path) -> Path:
     """A config file from a path, or from a robot name looked up in the config directories."""
     candidate = Path(name_or_path).expanduser()
-    if candidate.suffix in (".yaml", ".yml") or candidate.exists():
-        if not candidate.is_file():
-            raise ConfigError(candidate, [ConfigProblem("", None, "no such config file")])
-        return candidate
-    for directory in config_dirs():
-        for suffix in (".yaml", ".yml"):
-            path = directory / f"{name_or_path}{suffix}"
-            if path.is_file():
-                return path
+    try:
+        if candidate.suffix in (".yaml", ".yml") or candidate.exists():
+            if not candidate.is_file():
+                raise ConfigError(candidate, [ConfigProblem("", None, "no such config file")])
+            return candidate
+        for directory in config_dirs():
+            for suffix in (".yaml", ".yml"):
+                path = directory / f"{name_or_path}{suffix}"
+                if path.is_file():
+                    return path
+    except (OSError, ValueError) as exc:  # a name too long for the file system, a NUL byte
+        why = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
+        shown = str(name_or_path) if len(str(name_or_path)) <= 200 else f"{str(name_or_path)[:200]}…"
+        raise ConfigError(Path(shown), [ConfigProblem("", None, f"not a usable config path ({why})")]) from None
     known = ", ".join(sorted(p.stem for p in list_configs())) or "none"
     raise ConfigError(Path(str(name_or_path)), [ConfigProblem("", None, f"no robot config of that name (known: {known})")])
 
@@ -145,6 +154,14 @@ class _ConfigLoader(yaml.SafeLoader):
                 mark = self.peek_event().start_mark
                 raise yaml.composer.ComposerError(None, None, f"expected at most {MAX_ALIASES} aliases (*name)", mark)
         return super().compose_node(parent, index)
+
+    def construct_object(self, node, deep=False):
+        """A value PyYAML cannot build (`2001-13-45`, `!!float abc`) is a YAML error at its line, not a crash."""
+        try:
+            return super().construct_object(node, deep=deep)
+        except (ValueError, TypeError, OverflowError) as exc:
+            raise yaml.constructor.ConstructorError(None, None, f"cannot read the value {str(node.value)[:80]!r} "
+                                                    f"({exc})", node.start_mark) from None
 
 
 _ConfigLoader.add_implicit_resolver(
@@ -220,11 +237,16 @@ def parse_robot_config(text: str, path: Path) -> LoadedConfig:
     except ValidationError as exc:
         raise ConfigError(path, [_problem(err, lines) for err in exc.errors()]) from None
     loaded = LoadedConfig(path=path, text=text, config=config, lines=lines)
-    if not loaded.model_path.is_file():
-        raise ConfigError(
-            path,
-            [ConfigProblem("model.file", lines.get(("model", "file")), f"expected an existing model file, {loaded.model_path} does not exist")],
-        )
+    where = ("model.file", lines.get(("model", "file")))
+    try:
+        model = loaded.model_path
+    except (OSError, RuntimeError) as exc:  # a symlink loop (RuntimeError before Python 3.13), a name too long
+        why = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
+        raise ConfigError(path, [ConfigProblem(*where, f"expected an existing model file, {config.model.file!r} "
+                                                       f"cannot be resolved ({why})")]) from None
+    if not model.is_file():
+        what = "is not a regular file" if model.exists() else "does not exist"
+        raise ConfigError(path, [ConfigProblem(*where, f"expected an existing model file, {model} {what}")])
     return loaded
 
 
@@ -238,7 +260,8 @@ def _yaml_problem(exc: yaml.YAMLError, text: str) -> ConfigProblem:
     else:
         line = None
     problem = getattr(exc, "problem", None) or getattr(exc, "reason", None) or str(exc)
-    return ConfigProblem("", line, f"YAML syntax error: {problem}")
+    kind = "value" if isinstance(exc, yaml.constructor.ConstructorError) else "syntax"
+    return ConfigProblem("", line, f"YAML {kind} error: {problem}")
 
 
 def _problem(err: dict[str, Any], lines: dict[tuple, int]) -> ConfigProblem:
@@ -289,22 +312,39 @@ def _index(root: yaml.Node | None, path: Path) -> tuple[dict[tuple, int], list[C
         if len(prefix) > MAX_DEPTH:
             raise ConfigError(path, [ConfigProblem("", line, f"expected at most {MAX_DEPTH} levels of nesting")])
         index.setdefault(prefix, line)
+        if isinstance(node, yaml.ScalarNode) and node.tag in NUMBER_TAGS and len(node.value) > MAX_NUMBER_CHARS:
+            raise ConfigError(path, [ConfigProblem(".".join(prefix), line, f"expected a number of at most "
+                                                   f"{MAX_NUMBER_CHARS} characters, got one of {len(node.value)}")])
         if isinstance(node, yaml.MappingNode):
-            seen: dict[str, int] = {}
+            seen: dict[object, tuple[str, int]] = {}
             for key_node, value_node in node.value:
                 key = str(key_node.value)
                 key_line = key_node.start_mark.line + 1
-                if key in seen and key != "<<":
+                same = _key_identity(key_node)
+                if same in seen and key != "<<":
                     dotted = ".".join(prefix + (key,))
-                    problems.append(ConfigProblem(dotted, key_line, f"duplicate key (first given at line {seen[key]}); "
-                                                                    "expected every key once"))
-                seen.setdefault(key, key_line)
+                    first, first_line = seen[same]
+                    spelled = "" if first == key else f" as {first}"
+                    problems.append(ConfigProblem(dotted, key_line, f"duplicate key (first given at line {first_line}"
+                                                                    f"{spelled}); expected every key once"))
+                seen.setdefault(same, (key, key_line))
                 for spelling in _key_spellings(key_node):
                     index.setdefault(prefix + (spelling,), key_line)
                 stack.append((value_node, prefix + (key,)))
         elif isinstance(node, yaml.SequenceNode):
             stack.extend((item, prefix + (str(i),)) for i, item in enumerate(node.value))
     return index, problems
+
+
+def _key_identity(key_node: yaml.Node) -> object:
+    """What a mapping key means: a number's value (`0.2`, `0.20` and `2e-1` are one key), else its text."""
+    key = str(key_node.value)
+    if key_node.tag in NUMBER_TAGS and len(key) <= MAX_NUMBER_CHARS:
+        try:
+            return float(yaml.constructor.SafeConstructor().construct_object(key_node))
+        except (ValueError, OverflowError, yaml.YAMLError):
+            pass
+    return key
 
 
 def _key_spellings(key_node: yaml.Node) -> list[str]:

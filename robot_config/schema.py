@@ -15,7 +15,8 @@ import math
 import re
 from typing import Annotated, Literal
 
-from pydantic import AfterValidator, AllowInfNan, BaseModel, ConfigDict, Field, Strict, field_validator, model_validator
+from pydantic import (AfterValidator, AllowInfNan, BaseModel, ConfigDict, Field, Strict, ValidationInfo,
+                      field_validator, model_validator)
 
 from robot_config.message_types import is_known_type, normalise_type
 
@@ -25,13 +26,16 @@ Flag = Annotated[bool, Strict()]
 Coordinate = Annotated[Real, Field(ge=-1.0, le=1.0)]  # m, a point of a foot in its own frame
 AxisComponent = Annotated[Real, Field(ge=-1.0, le=1.0)]
 Ratio = Annotated[Real, Field(gt=0, le=2.0)]  # step length / leg length
-Seconds = Annotated[Real, Field(gt=0, le=60.0)]
-Rate = Annotated[Real, Field(gt=0, le=10_000.0)]  # Hz
+Seconds = Annotated[Real, Field(ge=0.01, le=60.0)]
+Rate = Annotated[Real, Field(ge=10.0, le=10_000.0)]  # Hz: slower than 10 Hz no sensor stream is usable
 Point2 = tuple[Coordinate, Coordinate]
 Point3 = tuple[Coordinate, Coordinate, Coordinate]
 Axis = tuple[AxisComponent, AxisComponent, AxisComponent]
 MAX_LEVELS = 200
 MAX_STEPS = 10_000
+MAX_ROS_NAME = 247  # rmw's RMW_TOPIC_MAX_NAME_LENGTH (255 less 8 for the DDS prefixes), for topics and services
+MAX_SOLE_CORNERS = 64
+MAX_SOLE_REACH = 0.5  # m: every sole corner this close to its sole frame's origin
 
 ROBOT_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]{0,63}")
 ROS_NAME = re.compile(r"/[A-Za-z_][A-Za-z0-9_]*(/[A-Za-z_][A-Za-z0-9_]*)*")
@@ -42,6 +46,13 @@ def _ros_name(name: str) -> str:
     if not ROS_NAME.fullmatch(name):
         raise ValueError(f"expected an absolute ROS name such as /walking_controller/start (letters, digits, _ "
                          f"and /), got {name!r}")
+    return _ros_length(name)
+
+
+def _ros_length(name: str) -> str:
+    if len(name) > MAX_ROS_NAME:
+        raise ValueError(f"expected a ROS name of at most {MAX_ROS_NAME} characters (the rmw limit), got "
+                         f"{len(name)} characters")
     return name
 
 
@@ -106,30 +117,47 @@ class ModelSpec(Section):
             raise ValueError("expected a file path, got one with a NUL character")
         return file
 
+
 def _polygon_problem(points: list[Point2]) -> str | None:
-    """Why `points` is not a convex polygon with at least 3 corners, or None when it is one."""
+    """Why `points` is not a simple convex polygon of 3 or more corners near its sole frame, or None when it is.
+
+    Convex and simple: every turn the same way and the turns adding up to one full turn (a pentagram turns the
+    same way at every corner but twice around; a corner that doubles back turns by half a turn).
+    """
     if len(points) < 3:
         return f"a polygon of at least 3 corners, got {len(points)}"
+    far = max(points, key=lambda p: math.hypot(*p))
+    if math.hypot(*far) > MAX_SOLE_REACH:
+        return (f"every corner within {MAX_SOLE_REACH} m of the sole frame, got {list(far)} "
+                f"({math.hypot(*far):.3f} m away)")
     signs = set()
+    turning = 0.0
     n = len(points)
     for i in range(n):
         (ax, ay), (bx, by), (cx, cy) = points[i], points[(i + 1) % n], points[(i + 2) % n]
         cross = (bx - ax) * (cy - by) - (by - ay) * (cx - bx)
+        dot = (bx - ax) * (cx - bx) + (by - ay) * (cy - by)
         if abs(cross) > 1e-12:
             signs.add(cross > 0)
+        turning += math.atan2(cross, dot)
     area2 = sum(points[i][0] * points[(i + 1) % n][1] - points[(i + 1) % n][0] * points[i][1] for i in range(n))
-    if abs(area2) < 1e-9:
+    if not signs:
         return "a polygon with a non-zero area, got collinear corners"
+    if abs(abs(turning) - 2 * math.pi) > 1e-6:
+        return (f"a simple polygon (its edges do not cross), got one that winds {abs(turning) / (2 * math.pi):.1f} "
+                "times around")
     if len(signs) > 1:
         return "a convex polygon with corners in order, got a non-convex one"
+    if abs(area2) < 1e-9:
+        return "a polygon with a non-zero area, got one of almost none"
     return None
 
 
 class SoleSpec(Section):
     """Sole polygons (x forward, y left, metres) of each foot in its sole frame."""
 
-    left: list[Point2]
-    right: list[Point2]
+    left: list[Point2] = Field(max_length=MAX_SOLE_CORNERS)
+    right: list[Point2] = Field(max_length=MAX_SOLE_CORNERS)
 
     @field_validator("left", "right")
     @classmethod
@@ -154,7 +182,7 @@ class TopicSpec(Section):
     def _absolute(cls, name: str) -> str:
         if not ROS_NAME.fullmatch(name):
             raise ValueError(f"expected an absolute ROS topic name such as /joint_states, got {name!r}")
-        return name
+        return _ros_length(name)
 
     @field_validator("type")
     @classmethod
@@ -251,14 +279,25 @@ class ControllerSpec(Section):
     reset_service: RosName | None = "/walking_controller/reset"
     footsteps_topic: RosName = "/walking_controller/footsteps"
     status_topic: RosName | None = "/walking_controller/status"
-    step_width: Annotated[Real, Field(gt=0, le=1.0)] = Field(
+    step_width: Annotated[Real, Field(ge=0.02, le=1.0)] = Field(
         0.15, description="lateral distance between the feet of a footstep plan, m")
+
+    @field_validator("stop_service", "reset_service")
+    @classmethod
+    def _distinct(cls, service: str | None, info: ValidationInfo) -> str | None:
+        """Start, stop and reset are three services: a stop that is the start service would start a walk."""
+        earlier = ("start_service",) if info.field_name == "stop_service" else ("start_service", "stop_service")
+        for key in earlier:
+            if service is not None and info.data.get(key) == service:
+                raise ValueError(f"expected a service other than {key} ({service}): start, stop and reset must "
+                                 "be distinct services")
+        return service
 
 
 class ProtocolSpec(Section):
     """The I3SA protocol parameters; the defaults are the paper's."""
 
-    distance: Annotated[Real, Field(gt=0, le=100.0)] = 4.0
+    distance: Annotated[Real, Field(ge=0.1, le=100.0)] = 4.0  # m; 0.1 m is at least one step at any ratio
     start_ratio: Annotated[Real, Field(ge=0.01, le=2.0)] = 0.20
     ratio_increment: Annotated[Real, Field(ge=0.001, le=1.0)] = 0.05
     max_ratio: Ratio = 1.00
@@ -284,8 +323,8 @@ class ProtocolSpec(Section):
 class FallDetectionSpec(Section):
     """Thresholds the trial monitor uses when the controller reports no status."""
 
-    tilt_threshold_deg: Annotated[Real, Field(gt=0, lt=90)] = 45.0
-    rest_speed: Annotated[Real, Field(gt=0, le=1.0)] = Field(
+    tilt_threshold_deg: Annotated[Real, Field(ge=5, lt=90)] = 45.0
+    rest_speed: Annotated[Real, Field(ge=0.001, le=1.0)] = Field(
         0.02, description="base speed (m/s) below which the robot is at rest")
     rest_time: Seconds = Field(0.5, description="seconds at rest after the last touch-down to call a trial done")
 
@@ -329,12 +368,12 @@ class RobotConfig(Section):
     description: str = Field("", max_length=1000)
     model: ModelSpec
     leg_length: Annotated[Real, Field(gt=0.05, le=3.0)] = Field(description="sole to base link in the null pose, m")
-    mass: Annotated[Real, Field(gt=0, le=1000.0)] = Field(description="normalisation mass for the angular momentum, kg")
-    gravity: Annotated[Real, Field(gt=0, le=30.0)] = 9.81
+    mass: Annotated[Real, Field(ge=0.1, le=1000.0)] = Field(description="normalisation mass for the angular momentum, kg")
+    gravity: Annotated[Real, Field(ge=1.0, le=30.0)] = 9.81
     sole: SoleSpec
     topics: TopicsSpec
     controller: ControllerSpec
-    step_times: dict[Real, Annotated[Real, Field(gt=0, le=10)]] = Field(
+    step_times: dict[Real, Annotated[Real, Field(ge=0.1, le=10)]] = Field(
         description="step time (s) per step-length ratio; a level uses the entry of the largest ratio <= its own"
     )
     protocol: ProtocolSpec = Field(default_factory=ProtocolSpec)
@@ -360,6 +399,22 @@ class RobotConfig(Section):
             if not 0 < ratio <= 2 or math.isnan(ratio):
                 raise ValueError(f"expected step-length ratios in (0, 2], got {ratio}")
         return dict(sorted(table.items()))
+
+    @field_validator("sim")
+    @classmethod
+    def _sim_rates_within_silence(cls, sim: SimSettings | None, info: ValidationInfo) -> SimSettings | None:
+        """A simulated stream must publish more often than its topic may stay silent, or the link counts as lost."""
+        topics = info.data.get("topics")
+        if sim is None or topics is None:
+            return sim
+        streams = (("joint_states", topics.joint_states), ("wrench", topics.left_wrench),
+                   ("wrench", topics.right_wrench), ("imu", topics.imu))
+        for rate_key, topic in streams:
+            rate = getattr(sim.rates, rate_key)
+            if 1.0 / rate >= topic.max_silence:
+                raise ValueError(f"expected sim.rates.{rate_key} faster than once per max_silence of {topic.name} "
+                                 f"({topic.max_silence} s), got {rate} Hz")
+        return sim
 
     @model_validator(mode="after")
     def _steps_bounded(self) -> RobotConfig:

@@ -159,3 +159,14 @@ def test_cli_robots_lists_shipped():
     assert result.returncode == 0, result.stderr
     for name in ("sim-reemc", "reemc", "sim-small"):
         assert name in result.stdout
+
+
+def test_the_known_message_types_are_the_jazzy_store_as_rosbags_builds_it():
+    """The names read from the store's source (no classes built) are exactly those of the built store."""
+    from robot_config import message_types
+
+    source = message_types.store_source()
+    assert source is not None
+    names = message_types.names_in_store_source(source.read_text(encoding="utf-8"))
+    assert names == message_types.built_store_names()
+    assert "sensor_msgs/msg/JointState" in names and "geometry_msgs/msg/WrenchStamped" in names

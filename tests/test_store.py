@@ -30,6 +30,28 @@ def test_upgrade_to_head_and_back_to_base(db_url):
     engine.dispose()
 
 
+def test_the_revisions_read_without_alembic_are_alembics(db_url, tmp_path):
+    """current_revision and head_revision read the table and the scripts themselves; alembic agrees at every step."""
+    from alembic.script import ScriptDirectory
+
+    engine = make_engine(db_url)
+
+    def alembics() -> str | None:
+        with engine.connect() as conn:
+            return MigrationContext.configure(conn).get_current_revision()
+
+    assert migrate.head_revision() == ScriptDirectory.from_config(migrate.alembic_config()).get_heads()[0]
+    assert migrate.current_revision(engine) is None is alembics()
+    migrate.upgrade(engine)
+    assert migrate.current_revision(engine) == alembics() == migrate.head_revision()
+    migrate.downgrade(engine, "base")
+    assert migrate.current_revision(engine) is None is alembics()
+    engine.dispose()
+    (tmp_path / "0001_a.py").write_text("revision = '0001'\ndown_revision = None\n")
+    (tmp_path / "0002_b.py").write_text("revision: str = '0002'\ndown_revision: str | None = '0001'\n")
+    assert migrate.script_revisions(tmp_path) == {"0001": (), "0002": ("0001",)}
+
+
 def test_models_and_migrations_agree(db_url):
     engine = make_engine(db_url)
     migrate.upgrade(engine)

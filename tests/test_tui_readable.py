@@ -190,6 +190,38 @@ async def test_preflight_says_connecting_and_offers_no_override_until_its_first_
         assert "NOT READY" in text and "unreachable" in text and "o Override" in text.splitlines()[-1]
 
 
+@pytest.mark.parametrize("size", SIZES)
+async def test_preflight_says_cannot_start_for_what_waiting_will_not_fix(store, tmp_path, size):
+    """The runner's own check over a stand-in link: a bag of hundreds of terabytes fits no disk; a silent topic
+    is waited for. Each reads as such, to its last line, at 80x24."""
+    from dataclasses import replace
+
+    from conductor.run.preflight import check
+    from conductor.tui.screens.preflight import PreflightScreen
+    from conductor.tui.services.views import PreflightView
+    from test_preflight import BOTH, LEVEL, WALK, Link, topic
+
+    app = I3saApp(store=store, robot="sim-reemc", operator="ana")
+    async with app.run_test(size=size) as pilot:
+        await wait_for(pilot, lambda: isinstance(app.screen, StartScreen), what="start screen")
+        screen = PreflightScreen(robot_name="sim-reemc", levels=levels(), poll=False)
+        await app.switch_screen(screen)
+        huge = replace(topic(), rate_hz=1e9, message_bytes=10_000)
+        screen.show(PreflightView(check(Link([huge], BOTH), WALK, tmp_path, LEVEL, trial_number=1), checked=True))
+        await wait_for(pilot, lambda: "cannot start: low disk" in screen_text(app), what="cannot start")
+        text = screen_text(app)
+        assert "(waiting will not fix it)" in text and "o: override (logged)" in text, text
+        assert "waiting for the robot" not in text and "needs " in text, text
+        screen.show(PreflightView(check(Link([topic(heard=False)], BOTH), WALK, tmp_path, LEVEL), checked=True))
+        await wait_for(pilot, lambda: "waiting for the robot…" in screen_text(app), what="waiting")
+        assert "cannot start" not in screen_text(app)
+        two = check(Link([topic(publishers=2)], BOTH, ["/i3sa_conductor_2"]), WALK, tmp_path, LEVEL)
+        screen.show(PreflightView(two, checked=True))
+        await wait_for(pilot, lambda: "REFUSED" in screen_text(app), what="two robots")
+        text = screen_text(app)  # the verdict first: each refusal's sentence takes several lines of the box
+        assert "cannot start: 2 robots, 2" in text and "o: override (logged)" in text, text
+
+
 SI = {"min_d_bp": (0.0312, 0.0045), "min_d_bc": (-0.0150, 0.0021), "min_d_bf": (0.0825, 0.011),
       "max_dd_bf": (0.41, 0.052), "max_abs_am_x": (0.012, 0.0031), "max_abs_am_y": (0.034, 0.0042),
       "max_abs_am_z": (0.0056, 0.0009)}

@@ -1,7 +1,8 @@
 # PAL Robotics REEM-C as run in the I3SA paper (Aller et al., IROS 2021).
-# The model is PAL's RBDL Lua model of REEM-C as shipped with the EUROBENCH reference PI (eb_hum_bench,
-# tests/reemc_conf/reemc.lua, BSD-2-Clause: models/reemc.lua.LICENSE); it has no sole frames, so `sole_mount`
-# places the soles on the ankle links. Another model: `i3sa analyze BAG --robot reemc --model FILE`.
+# The model, models/reemc.lua, comes from the EUROBENCH reference PI eb_hum_bench (tests/reemc_conf/reemc.lua,
+# BSD-2-Clause, "Copyright (c) 2020, Felix Aller": models/reemc.lua.LICENSE), derived from PAL Robotics' REEM-C
+# description; it has no sole frames, so `sole_mount` places the soles on the ankle links.
+# Another model: `i3sa analyze BAG --robot reemc --model FILE`.
 name: reemc
 description: PAL Robotics REEM-C (real robot), PAL walking controller (WalkSteps)
 model:
