@@ -11,12 +11,14 @@ interpolated. Every file must span the same time as `pos.csv` (`analysis.recordi
 time column in milliseconds is named as such) or the folder is refused naming both files; gaps in a file's time
 column become `TrialData.gaps` and warnings. A `gaitEvents.yaml` next to the files is read into
 `TrialData.gait_events`; a folder of an i3sa export gets its run's outcome and level from the export's
-`index.yaml` (`analysis.sources.export_index`).
+`index.yaml` (`analysis.sources.export_index`). `read_trial_files` reads the same files named one by one, wherever
+they are (the reference PI's call, `analysis.eurobench_pi`).
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -112,12 +114,50 @@ def joint_columns(header: list[str]) -> list[str]:
     return [name for name in header if name != "time" and name not in bc.BASE_COLUMNS]
 
 
+@dataclass(frozen=True)
+class TrialFiles:
+    """The files of one run, each where it is: `pos` required, the others optional (None when not given)."""
+
+    pos: Path
+    vel: Path | None = None
+    acc: Path | None = None
+    trq: Path | None = None
+    ftl: Path | None = None
+    ftr: Path | None = None
+    gait_events: Path | None = None
+
+
+def folder_files(folder: Path) -> TrialFiles:
+    """The files of a trial folder: `pos`, `ftl`, `ftr` required, `vel/acc/trq` and the gait events if present."""
+    return TrialFiles(
+        pos=find_file(folder, "pos"),
+        vel=find_file(folder, "vel", required=False),
+        acc=find_file(folder, "acc", required=False),
+        trq=find_file(folder, "trq", required=False),
+        ftl=find_file(folder, "ftl"),
+        ftr=find_file(folder, "ftr"),
+        gait_events=find_file_yaml(folder),
+    )
+
+
 def read_csv_folder(folder: str | Path, joint_names: Sequence[str] | None = None) -> TrialData:
     """Read a trial folder into `TrialData`; `joint_names` is the model's joint order (default: pos.csv order)."""
     folder = Path(folder)
     if not folder.is_dir():
         raise SourceError(folder, "not a directory")
-    pos_path = find_file(folder, "pos")
+    return read_trial_files(folder_files(folder), joint_names, folder, export_run_meta(folder))
+
+
+def read_trial_files(
+    files: TrialFiles, joint_names: Sequence[str] | None = None, source: str | Path | None = None,
+    meta: dict[str, str] | None = None,
+) -> TrialData:
+    """Read the files of one run into `TrialData` (`source` names it in errors; default: pos.csv's folder).
+
+    A run given without `ftl`/`ftr` (the reference PI's call allows it) gets NaN wrenches.
+    """
+    source = Path(source) if source is not None else files.pos.parent
+    pos_path = files.pos
     header, pos = read_table(pos_path)
     t = pos[:, header.index("time")]
     names = tuple(joint_names) if joint_names is not None else tuple(joint_columns(header))
@@ -133,23 +173,22 @@ def read_csv_folder(folder: str | Path, joint_names: Sequence[str] | None = None
     def on_pos_time(path: Path, t_file: np.ndarray, values: np.ndarray) -> np.ndarray:
         problems = span_problems(reference, [StreamTimes(path.name, t_file)])
         if problems:
-            raise SourceError(folder, problems[0])
+            raise SourceError(source, problems[0])
         gaps[path.name] = find_gaps(t_file)
         return on_time_base(t, t_file, values)
     coords = columns(pos_path, header, pos, bc.BASE_COLUMNS) if has_base else np.full((n, 6), np.nan)
     q = np.hstack([bc.base_configuration(coords) if has_base else np.full((n, 7), np.nan),
                    columns(pos_path, header, pos, names)])
 
-    def derivative_file(kind: str) -> np.ndarray | None:
-        path = find_file(folder, kind, required=False)
+    def derivative_file(path: Path | None) -> np.ndarray | None:
         if path is None:
             return None
         h, d = read_table(path)
         return on_pos_time(path, d[:, h.index("time")], columns(path, h, d, (*bc.BASE_COLUMNS, *names)))
 
-    rates = derivative_file("vel")
-    accels = derivative_file("acc")
-    forces = derivative_file("trq")
+    rates = derivative_file(files.vel)
+    accels = derivative_file(files.acc)
+    forces = derivative_file(files.trq)
     v = a = tau = None
     if rates is not None:
         base_v = bc.base_velocity(coords, rates[:, :6]) if has_base else np.full((n, 6), np.nan)
@@ -161,17 +200,17 @@ def read_csv_folder(folder: str | Path, joint_names: Sequence[str] | None = None
         base_f = bc.base_generalized_force(coords, forces[:, :6]) if has_base else np.full((n, 6), np.nan)
         tau = np.hstack([base_f, forces[:, 6:]])
 
-    def wrench(kind: str) -> Wrench:
-        path = find_file(folder, kind)
+    def wrench(path: Path | None) -> Wrench:
+        if path is None:
+            return Wrench(force=np.full((n, 3), np.nan), torque=np.full((n, 3), np.nan))
         h, d = read_table(path)
         w = on_pos_time(path, d[:, h.index("time")], columns(path, h, d, WRENCH_COLUMNS))
         return Wrench(force=w[:, :3].copy(), torque=w[:, 3:].copy())
 
-    left, right = wrench("ftl"), wrench("ftr")
-    events_path = find_file_yaml(folder)
+    left, right = wrench(files.ftl), wrench(files.ftr)
     gap_intervals, warnings = gap_warnings(gaps)
     return TrialData(
-        source=str(folder),
+        source=str(source),
         t=t.copy(),
         joint_names=names,
         q=q,
@@ -182,8 +221,8 @@ def read_csv_folder(folder: str | Path, joint_names: Sequence[str] | None = None
         right=right,
         imu=None,
         has_base_pose=has_base,
-        meta={"format": "eurobench_csv", **export_run_meta(folder)},
-        gait_events=read_gait_events(events_path) if events_path is not None else None,
+        meta={"format": "eurobench_csv", **(meta or {})},
+        gait_events=read_gait_events(files.gait_events) if files.gait_events is not None else None,
         gaps=tuple(gap_intervals),
         warnings=tuple(warnings),
     )

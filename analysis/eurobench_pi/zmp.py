@@ -1,0 +1,15 @@
+"""`zero_moment_point_*`: the whole-body ZMP (RBDL `CalcZeroMomentPoint`, `samples`) vs the base of support."""
+
+from __future__ import annotations
+
+from analysis.eurobench_pi import bos_distance
+from analysis.eurobench_pi.documents import PiDocument
+from analysis.eurobench_pi.run_inputs import RunInputs
+
+NAME = "zero_moment_point"
+NEEDS = ("vel", "acc")
+
+
+def documents(run: RunInputs) -> dict[str, PiDocument]:
+    """The 15 ZMP files."""
+    return bos_distance.documents(NAME, bos_distance.distances(run, run.samples.zmp), run)
