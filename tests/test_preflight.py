@@ -1,11 +1,16 @@
-"""The pre-flight check on its own: what it refuses, in which words, and what it hands the screen."""
+"""The pre-flight check on its own: what it refuses, in which words, whether waiting may fix it, and what it hands
+the screen. Plain logic over a stand-in link: no ROS."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
+import pytest
+
+from conductor.run import preflight
 from conductor.run.preflight import check
+from conductor.run.preflight_problem import ProblemKind as K
 from conductor.run.protocol import Level
 from conductor.run.topic_health import TopicHealth
 from robot_config.schema import ControllerSpec
@@ -83,3 +88,45 @@ def test_two_robots_or_two_conductors_are_refused_and_listed_apart(tmp_path: Pat
     assert report.duplicates[0].startswith("/joint_states has 2 publishers (/robot0, /robot1)")
     assert "is offered by 2 nodes" in report.duplicates[1] and "another i3sa conductor" in report.duplicates[2]
     assert set(report.duplicates) <= set(report.problems)
+
+
+def test_each_problem_has_a_kind_that_says_whether_waiting_may_fix_it(tmp_path: Path,
+                                                                      monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(preflight, "free_bytes", lambda _path: 10_000_000)  # the one place free space is read
+    topics = [topic(heard=False), topic("/base_imu", published="std_msgs/msg/String")]
+    services = {WALK.stop_service: ["/walking_controller", "/other/walking_controller"]}
+    report = check(Link(topics, services, ["/i3sa_conductor_2"]), WALK, tmp_path, LEVEL, trial_number=1)
+    assert [p.kind for p in report.issues] == [K.SILENT_TOPIC, K.WRONG_TYPE, K.DISK_SPACE, K.MISSING_SERVICE,
+                                               K.SECOND_ROBOT, K.SECOND_CONDUCTOR]
+    assert report.problems == tuple(p.text for p in report.issues)
+    assert [p.kind for p in report.waiting_on] == [K.SILENT_TOPIC, K.MISSING_SERVICE]
+    assert [p.kind for p in report.unresolvable] == [K.WRONG_TYPE, K.DISK_SPACE, K.SECOND_ROBOT, K.SECOND_CONDUCTOR]
+    # /base_imu alone is heard: 500 Hz x 400 B over 24 steps of 1.0 s and 10 s more is a bag of 6.8 MB
+    assert report.space_problem == report.issues[2].text == (
+        f"need 13.6 MB free for trial 1 at 0.20 (2 × the expected bag of 6.8 MB), 10.0 MB free on {tmp_path}")
+    assert report.disk_needed_bytes == 13_600_000 and report.disk_free_bytes == 10_000_000
+
+
+def test_a_rate_not_measured_yet_is_waited_for_instead_of_sizing_the_bag_from_zero(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The link's first snapshot reads every rate as 0: a bag sized from that would pass any disk."""
+    monkeypatch.setattr(preflight, "free_bytes", lambda _path: 10_000_000)
+    first = [replace(topic(), rate_hz=0.0, age_s=0.01), replace(topic("/base_imu"), rate_hz=0.0, age_s=0.02)]
+    report = check(Link(first, BOTH), WALK, tmp_path, LEVEL, trial_number=1)
+    assert [p.kind for p in report.issues] == [K.RATES_UNMEASURED] and report.issues[0].may_resolve
+    assert report.problems == ("the rates of /joint_states, /base_imu are not measured yet: the next trial's bag"
+                               " cannot be sized",)
+    assert report.space_problem is None and report.disk_needed_bytes is None
+    measured = check(Link([topic(), topic("/base_imu")], BOTH), WALK, tmp_path, LEVEL, trial_number=1)
+    assert [p.kind for p in measured.issues] == [K.DISK_SPACE]
+
+
+def test_a_topic_that_paused_is_not_a_rate_still_to_measure(tmp_path: Path) -> None:
+    paused = replace(topic("/cam", required=False), rate_hz=0.0, age_s=2.0)
+    report = check(Link([topic(), paused], BOTH), WALK, tmp_path, LEVEL)
+    assert report.ok, report.problems
+
+
+def test_the_runners_own_phase_is_something_to_wait_for(tmp_path: Path) -> None:
+    report = check(Link([topic()], BOTH), WALK, tmp_path, LEVEL, not_ready="the runner is recording")
+    assert [(p.kind, p.may_resolve) for p in report.issues] == [(K.BUSY, True)] and not report.unresolvable

@@ -2,7 +2,8 @@
 
 The session runner calls `check` before each trial and whenever a screen or script asks; the report carries
 what the pre-flight screen shows (topics, controller, disk, the sim's clock), so no front end decides
-readiness on its own. Problems are phrased for the operator: an override logs them as they are.
+readiness on its own. Problems are phrased for the operator (an override logs them as they are) and each has
+a `ProblemKind` that says whether waiting may fix it (`conductor.run.preflight_problem`).
 """
 
 from __future__ import annotations
@@ -11,7 +12,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Protocol
 
-from conductor.run.disk_space import expected_bag_bytes, free_bytes, space_problem
+from conductor.run.disk_space import expected_bag_bytes, free_bytes, required_free, space_problem
+from conductor.run.preflight_problem import Problem, ProblemKind
 from conductor.run.protocol import Level
 from conductor.run.session_events import PreflightReport
 from conductor.run.topic_health import TopicHealth
@@ -39,36 +41,64 @@ class LinkFacts(Protocol):
         """Other i3sa conductors on the ROS domain."""
 
 
+RATE_WINDOW_S = 1.0
+"""The window the link measures rates over (`ros_link.HEALTH_WINDOW_S`): a message younger than this while the
+rate reads 0 means the link has no window yet (its first health snapshot), not a topic that slowed down."""
+
+
 def check(link: LinkFacts, controller: ControllerSpec, data_dir: Path, level: Level | None,
-          not_ready: str | None = None) -> PreflightReport:
-    """The pre-flight of the next trial (at `level`, None before one is set up); `not_ready` is why the runner
-    itself cannot start one now (its phase)."""
-    problems = [not_ready] if not_ready else []
+          not_ready: str | None = None, trial_number: int | None = None) -> PreflightReport:
+    """The pre-flight of the next trial (number `trial_number` at `level`, None before one is set up);
+    `not_ready` is why the runner itself cannot start one now (its phase)."""
+    issues = [Problem(ProblemKind.BUSY, not_ready)] if not_ready else []
     health = tuple(link.health())
-    problems += topic_problems(health)
+    issues += topic_problems(health)
     free = free_bytes(data_dir)
-    space = None if level is None else space_problem(free, needed_bytes(health, level), data_dir)
+    unmeasured = unmeasured_rates(health)
+    space, needed = None, None
+    if unmeasured and level is not None:
+        issues.append(Problem(ProblemKind.RATES_UNMEASURED, f"the rates of {', '.join(unmeasured)} are not measured"
+                              " yet: the next trial's bag cannot be sized"))
+    elif level is not None:
+        expected = needed_bytes(health, level)
+        needed = required_free(expected)
+        space = space_problem(free, expected, data_dir, trial_label(level, trial_number))
     if space:
-        problems.append(space)
+        issues.append(Problem(ProblemKind.DISK_SPACE, space))
     missing = missing_services(link, controller)
-    problems += missing
+    issues += [Problem(ProblemKind.MISSING_SERVICE, text) for text in missing]
     duplicates = duplicate_problems(link, controller, health)
-    problems += duplicates
+    issues += duplicates
+    problems = tuple(p.text for p in issues)
     rtf = link.real_time_factor
-    return PreflightReport(not problems, tuple(problems), tuple(duplicates), health, not missing,
+    return PreflightReport(not problems, problems, tuple(p.text for p in duplicates), health, not missing,
                            controller_detail(controller, missing), free, str(data_dir), space,
-                           None if rtf is None else (rtf.achieved, rtf.requested))
+                           None if rtf is None else (rtf.achieved, rtf.requested), tuple(issues), needed)
 
 
-def topic_problems(health: Sequence[TopicHealth]) -> list[str]:
+def trial_label(level: Level, trial_number: int | None) -> str:
+    """`trial 3 at 0.20` (the bag's directory: ratio, then the trial's number at it)."""
+    return f"trial {trial_number} at {level.ratio:.2f}" if trial_number else f"the next trial at {level.ratio:.2f}"
+
+
+def topic_problems(health: Sequence[TopicHealth]) -> list[Problem]:
     """A topic published with the wrong type, or a required one silent."""
     out = []
     for h in health:
         if h.type_mismatch:
-            out.append(f"{h.name} is published as {', '.join(h.published_types)}, expected {h.type}")
+            out.append(Problem(ProblemKind.WRONG_TYPE,
+                               f"{h.name} is published as {', '.join(h.published_types)}, expected {h.type}"))
         elif h.required and h.silent:
-            out.append(f"{h.name} is silent" + (f" for {h.silence_s:.1f} s" if h.heard else ""))
+            out.append(Problem(ProblemKind.SILENT_TOPIC,
+                               f"{h.name} is silent" + (f" for {h.silence_s:.1f} s" if h.heard else "")))
     return out
+
+
+def unmeasured_rates(health: Sequence[TopicHealth]) -> list[str]:
+    """Topics heard a moment ago whose rate reads 0: the link has not measured them yet (its first snapshot), and
+    a bag sized from a rate of 0 would let a trial start on a disk too small for it."""
+    return [h.name for h in health
+            if h.heard and h.rate_hz == 0 and h.age_s is not None and h.age_s < RATE_WINDOW_S]
 
 
 def needed_bytes(health: Sequence[TopicHealth], level: Level) -> int:
@@ -97,19 +127,20 @@ def controller_detail(controller: ControllerSpec, missing: Sequence[str]) -> str
     return f"{controller.kind} at {controller.node}"
 
 
-def duplicate_problems(link: LinkFacts, controller: ControllerSpec, health: Sequence[TopicHealth]) -> list[str]:
+def duplicate_problems(link: LinkFacts, controller: ControllerSpec,
+                       health: Sequence[TopicHealth]) -> list[Problem]:
     """More than one robot (a topic's publishers, the controller's services) or conductor on the domain."""
-    out = [f"{h.name} has {h.publishers} publishers ({', '.join(h.publisher_nodes)}):"
-           " more than one robot answers on this ROS domain" for h in health if h.duplicated]
+    out = [Problem(ProblemKind.SECOND_ROBOT, f"{h.name} has {h.publishers} publishers ({', '.join(h.publisher_nodes)}):"
+                   " more than one robot answers on this ROS domain") for h in health if h.duplicated]
     services = ([controller.start_service, controller.stop_service] if controller.kind == "walk_steps"
                 else [controller.stop_service])
     for name in services:
         servers = link.service_servers(name)
         if len(servers) > 1:
-            out.append(f"{name} is offered by {len(servers)} nodes ({', '.join(servers)}):"
-                       " more than one robot answers on this ROS domain")
+            out.append(Problem(ProblemKind.SECOND_ROBOT, f"{name} is offered by {len(servers)} nodes"
+                               f" ({', '.join(servers)}): more than one robot answers on this ROS domain"))
     others = link.other_conductors()
     if others:
-        out.append(f"another i3sa conductor is on this ROS domain ({', '.join(others)}):"
-                   " two conductors would command the same robot")
+        out.append(Problem(ProblemKind.SECOND_CONDUCTOR, f"another i3sa conductor is on this ROS domain"
+                           f" ({', '.join(others)}): two conductors would command the same robot"))
     return out
