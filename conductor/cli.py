@@ -10,6 +10,7 @@ from collections.abc import Sequence
 
 from conductor import log_setup
 from conductor.commands.extras import require_ros
+from conductor.text_safety import safe_output
 from i3sa_errors import I3saError
 
 COMMANDS = (
@@ -23,6 +24,7 @@ COMMANDS = (
     "conductor.commands.report",
     "conductor.commands.export",
     "conductor.commands.analyze",
+    "conductor.commands.completion",
 )
 
 
@@ -81,14 +83,21 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(sim[0] + ["sim"] if sim else argv)
     log_setup.configure(-1 if args.quiet else args.verbose)
     if sim:
+        from sim.main import build_parser as sim_parser, main as sim_main
+
+        sim_parser().parse_args(sim[1])  # --help and bad options answered before asking for ROS
         if not require_ros("sim"):
             return 2
-        from sim.main import main as sim_main
-
         return sim_main(sim[1])
     if not getattr(args, "func", None):
         parser.print_help()
         return 2
+    with safe_output():  # whatever a command prints, a string from outside cannot steer the terminal
+        return _run(args)
+
+
+def _run(args: argparse.Namespace) -> int:
+    """Run the parsed command: an `I3saError` is its message and exit status 2."""
     try:
         return int(args.func(args) or 0)
     except I3saError as exc:

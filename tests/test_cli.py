@@ -1,6 +1,10 @@
 """`i3sa analyze` through `analysis.cli.main`: JSON shape and values, EUROBENCH files, errors, no bar off a tty."""
 
 import json
+import os
+import re
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -25,7 +29,7 @@ def test_json_output(recordings, capsys):
     folder, config = recordings
     assert main([str(folder / "a"), str(folder / "b"), "--robot", str(config), "--json", "--workers", "1"]) == 0
     doc = json.loads(capsys.readouterr().out)
-    assert set(doc) == {"trials", "levels", "warnings"} and doc["warnings"] == []
+    assert set(doc) == {"trials", "levels", "refused", "warnings"} and doc["warnings"] == [] == doc["refused"]
     assert [t["cycles"] for t in doc["trials"]] == [3, 3]
     assert [(t["outcome"], t["outcome_source"], t["detected"], t["pooled"]) for t in doc["trials"]] == [
         ("success", "custom_data", False, True)] * 2
@@ -65,6 +69,46 @@ def test_bad_input_exit_codes(recordings, tmp_path, capsys):
     assert "junk.bag" in capsys.readouterr().err
 
 
+def _i3sa(*argv: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "conductor.cli", *argv], capture_output=True, text=True,
+                          env=dict(os.environ, PYTHONPATH=os.getcwd()), timeout=600)
+
+
+PYTHON_NAMES = re.compile(r"Traceback|BrokenProcessPool|[A-Z][a-z]+(Error|Exception)\b")
+"""What never reaches the user of a refusal: a traceback, a Python exception class name."""
+
+
+def test_one_bad_recording_among_three_is_refused_and_the_others_analysed(recordings, tmp_path):
+    """Two workers, as in the field: the refused bag is named with why on stderr and in --json, exit status 1."""
+    folder, config = recordings
+    half = tmp_path / "half"
+    st.write_bag(half, duration=12.0, mutate=lambda name, stamps, rows:
+                 (stamps[: len(stamps) // 2], rows[: len(rows) // 2]) if name == "/left_ankle_ft" else (stamps, rows))
+    done = _i3sa("analyze", str(folder / "a"), str(half), str(folder / "b"), "--robot", str(config), "--json",
+                 "--workers", "2")
+    assert done.returncode == 1, done.stderr
+    assert not PYTHON_NAMES.search(done.stderr), done.stderr
+    refusals = [line for line in done.stderr.splitlines() if line.startswith("i3sa analyze: refused: ")]
+    assert refusals == [f"i3sa analyze: refused: {half}: /left_ankle_ft covers 0.00..6.00 s but /joint_states "
+                        "0.00..12.00 s: the streams are out of step or of different lengths (tolerance 3.0 s)"]
+    doc = json.loads(done.stdout)
+    assert [t["source"] for t in doc["trials"]] == [str(folder / "a"), str(folder / "b")]
+    assert doc["refused"] == [{"source": str(half), "reason": refusals[0].removeprefix("i3sa analyze: refused: ")}]
+    assert doc["levels"][0]["cycles"] == 6
+
+
+def test_every_recording_refused_exits_2_naming_each(recordings, tmp_path, capsys):
+    folder, config = recordings
+    (tmp_path / "junk.bag").write_bytes(b"junk")
+    (tmp_path / "trash.bag").write_bytes(b"trash")
+    assert main([str(tmp_path / "junk.bag"), str(tmp_path / "trash.bag"), "--robot", str(config), "--json"]) == 2
+    out, err = capsys.readouterr()
+    assert [line.split(":")[1].strip() for line in err.splitlines()] == ["refused"] * 2
+    assert "junk.bag" in err and "trash.bag" in err and not PYTHON_NAMES.search(err)
+    doc = json.loads(out)
+    assert doc["trials"] == [] and [r["source"] for r in doc["refused"]] == [str(tmp_path / n) for n in ("junk.bag", "trash.bag")]
+
+
 def test_progress_bar_only_on_a_terminal():
     class Stream:
         def __init__(self, tty):
@@ -95,13 +139,16 @@ def test_contact_threshold_option(recordings, capsys):
 
 @pytest.mark.slow
 def test_reemc_analyses_with_the_shipped_pal_model(shared_data, capsys):
-    """`--robot reemc` without `--model` uses the shipped copy of PAL's Lua model: the same Table II as `--model`."""
+    """`--robot reemc` without `--model` uses the shipped copy of eb_hum_bench's REEM-C Lua model: the same Table II as
+    `--model` with the reference's file; its licence file attributes it as it came."""
     from robot_config import load_robot_config
 
     pal = shared_data / "tests" / "reemc_conf" / "reemc.lua"
     loaded = load_robot_config("reemc")
     assert loaded.model_path.read_bytes() == pal.read_bytes()
-    assert "Felix Aller" in loaded.model_path.with_name("reemc.lua.LICENSE").read_text()
+    licence = loaded.model_path.with_name("reemc.lua.LICENSE").read_text()
+    assert "Copyright (c) 2020, Felix Aller" in licence and "eb_hum_bench" in licence
+    assert "derived from PAL Robotics' REEM-C robot description" in licence
     run = str(shared_data / "tests" / "input" / "2021_02_19" / "14" / "1")
     common = [run, "--robot", "reemc", "--ratio", "0.35", "--json", "--workers", "1"]
     assert main(common) == 0

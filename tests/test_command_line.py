@@ -18,10 +18,14 @@ import pytest
 import analysis
 from analysis.lua_model import LuaModelError
 from analysis.model import ModelError
+from analysis.pipeline import WorkerDiedError
 from analysis.preprocess import PreprocessError
+from analysis.refusals import RecordingRefused
 from analysis.sources.errors import SourceError
 from conductor import log_setup
 from conductor.cli import main
+from conductor.commands.export import ExportFolderRefused
+from db.store import Store
 from conductor.results.analysis_service import AnalysisError
 from conductor.results.eurobench.dataset import ExportError
 from conductor.results.reports.report import ReportError
@@ -76,12 +80,14 @@ def test_log_lines_are_timestamped_and_levels_follow_v_and_q():
 
 
 def test_headless_trial_lines_on_out_faults_and_stops_on_warn(tmp_path: Path, data_dir: Path):
-    """What `i3sa run --headless` prints on stdout (per trial) and logs on stderr (faults, stops, giving up)."""
+    """What `i3sa run --headless` prints on stdout (per trial) and logs on stderr (faults and stops as warnings,
+    giving up as an error)."""
     loaded = short_config(tmp_path)
     runner = SessionRunner(loaded, "op", link=FakeLink(loaded.config, ["refuse"] * 5))
     out: list[str] = []
     warn: list[str] = []
-    pilot = Autopilot(runner, out=out.append, warn=warn.append)
+    fail: list[str] = []
+    pilot = Autopilot(runner, out=out.append, warn=warn.append, fail=fail.append)
     runner.open()
     try:
         assert not pilot.run()
@@ -92,7 +98,12 @@ def test_headless_trial_lines_on_out_faults_and_stops_on_warn(tmp_path: Path, da
     assert not [line for line in out if line.startswith(("fault", "stop ", "giving up"))]
     assert any(line.startswith("fault ") for line in warn)
     assert any(line.startswith("stop confirmed by the robot (command failed)") for line in warn)
-    assert any(line.startswith("giving up: 3 trials") for line in warn)
+    assert fail == ["giving up: 3 trials in a row were aborted"] and not any("giving up" in line for line in warn)
+
+
+def test_a_wait_that_is_not_positive_is_refused(capsys, data_dir):
+    assert main(["run", "--robot", "sim-small", "--headless", "--auto", "--operator", "t", "--wait", "0"]) == 2
+    assert capsys.readouterr().err == "i3sa run: --wait must be positive, got 0\n"
 
 
 def test_db_current_creates_nothing_and_speaks_json(tmp_path: Path, monkeypatch):
@@ -104,7 +115,8 @@ def test_db_current_creates_nothing_and_speaks_json(tmp_path: Path, monkeypatch)
     doc = json.loads(result.stdout)
     assert doc["exists"] is False and doc["revision"] is None and doc["up_to_date"] is False and doc["head"]
     assert not data.exists()
-    assert "no database yet" in i3sa("db", "current", env=env).stdout and not data.exists()
+    refused = i3sa("db", "current", env=env)
+    assert refused.returncode == 2 and f"no database at {data / 'i3sa.db'}" in refused.stderr and not data.exists()
     assert i3sa("db", "upgrade", env=env).returncode == 0
     before = {p.name: p.stat().st_mtime_ns for p in data.iterdir() if p.name == "i3sa.db"}
     doc = json.loads(i3sa("db", "current", "--json", env=env).stdout)
@@ -132,21 +144,25 @@ def test_an_i3sa_error_from_a_command_is_its_message_and_exit_2(monkeypatch, cap
 
 @pytest.mark.parametrize("command", ["export", "report"])
 def test_export_and_report_of_an_unknown_session_say_so_and_exit_2(command, data_dir, tmp_path, capsys):
+    Store.open().close()  # a database, without that session (no database at all is its own refusal)
     assert main([command, "nope", "--out", str(tmp_path / "out")]) == 2
     err = capsys.readouterr().err
     assert err.startswith(f"i3sa {command}: ") and "nope" in err and err.count("\n") == 1
 
 
 USER_FACING = ("ConfigError", "DatabaseUnavailable", "SourceError", "ModelError", "LuaModelError", "PreprocessError",
-               "AnalysisError", "ReportError", "ExportError", "RunnerError", "ConfigChangeRefused", "RecoveryError")
-INTERNAL = ("McapError",)  # a scan failure that analysis.sources.bag turns into a SourceError naming the file
+               "RecordingRefused", "WorkerDiedError", "AnalysisError", "ReportError", "ExportError", "RunnerError",
+               "ConfigChangeRefused", "RecoveryError", "ExportFolderRefused")
+INTERNAL = ("McapError",  # a scan failure that analysis.sources.bag turns into a SourceError naming the file
+            "LuaSandboxError")  # why a Lua model was refused, which analysis.lua_model turns into a LuaModelError
 
 
 def test_every_user_facing_error_derives_from_i3sa_error_and_keeps_its_own_base():
     own = {ConfigError: Exception, DatabaseUnavailable: Exception, SourceError: ValueError, ModelError: ValueError,
-           LuaModelError: ValueError, PreprocessError: ValueError, AnalysisError: RuntimeError,
+           LuaModelError: ValueError, PreprocessError: ValueError, RecordingRefused: ValueError,
+           WorkerDiedError: RuntimeError, AnalysisError: RuntimeError,
            ReportError: RuntimeError, ExportError: RuntimeError, RunnerError: RuntimeError,
-           ConfigChangeRefused: RuntimeError, RecoveryError: OSError}
+           ConfigChangeRefused: RuntimeError, RecoveryError: OSError, ExportFolderRefused: ValueError}
     assert sorted(cls.__name__ for cls in own) == sorted(USER_FACING)
     assert [cls.__name__ for cls, base in own.items() if not (issubclass(cls, I3saError) and issubclass(cls, base))] == []
 

@@ -6,9 +6,7 @@ import argparse
 import json
 from pathlib import Path
 
-from db import migrate
-from db.engine import make_engine, make_read_engine, require_writable, sqlite_path
-from db.errors import database_faults
+from db.errors import NoDatabase, database_faults, no_database_message, sqlite_path
 from robot_config.paths import database_url
 
 
@@ -17,22 +15,28 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                             description="Manage the i3sa database ($I3SA_DATABASE_URL, default "
                             "SQLite at $I3SA_DATA_DIR/i3sa.db).")
     actions = parser.add_subparsers(dest="action", metavar="ACTION", required=True)
-    up = actions.add_parser("upgrade", help="apply all migrations (the app also does this at start-up)")
+    up = actions.add_parser("upgrade", help="apply all migrations, creating the database if there is none "
+                            "(the app also does this at start-up)")
     up.add_argument("revision", nargs="?", default="head")
     up.set_defaults(func=run_upgrade)
     cur = actions.add_parser("current", help="print the database's revision and the newest one (read-only)",
                              description="Print the database's schema revision and the newest one. Read-only: "
-                             "a database that does not exist is reported, not created.")
+                             "a database that does not exist is refused (exit status 2; with --json reported as "
+                             "exists: false), not created.")
     cur.add_argument("--json", action="store_true", help="print JSON: url, exists, revision, head, up_to_date")
     cur.set_defaults(func=run_current)
 
 
 def run_upgrade(args: argparse.Namespace) -> int:
     """Migrate to `args.revision`; a read-only or unreachable database is one line and exit status 2."""
+    from db import migrate
+    from db.engine import make_engine, require_writable
+
     url = database_url()
     require_writable(url)
     engine = make_engine(url)
     with database_faults(url, engine):
+        migrate.check_schema(engine, _safe(url))
         migrate.upgrade(engine, args.revision)
         print(f"{_safe(url)}: at revision {migrate.current_revision(engine)}")
     return 0
@@ -41,6 +45,9 @@ def run_upgrade(args: argparse.Namespace) -> int:
 def run_current(args: argparse.Namespace) -> int:
     """Print the revision without writing anything (a read-only archive works); a database that cannot be
     reached is one line and exit status 2 (`db.errors`)."""
+    from db import migrate
+    from db.engine import make_read_engine
+
     url = database_url()
     head = migrate.head_revision()
     path = sqlite_path(url)
@@ -50,7 +57,7 @@ def run_current(args: argparse.Namespace) -> int:
         engine, _readonly = make_read_engine(url)
         try:
             with database_faults(url, engine):
-                current = migrate.current_revision(engine)
+                current = migrate.check_schema(engine, _safe(url))
         finally:
             engine.dispose()
     if args.json:
@@ -58,8 +65,7 @@ def run_current(args: argparse.Namespace) -> int:
                           "up_to_date": current == head}, indent=2))
         return 0
     if not exists:
-        print(f"{_safe(url)}: no database yet (`i3sa db upgrade` or the app creates it); newest revision {head}")
-        return 0
+        raise NoDatabase(f"{no_database_message(path)}; newest revision {head}")
     state = "up to date" if current == head else f"behind (head is {head})"
     print(f"{_safe(url)}: revision {current or 'none (empty database)'}, {state}")
     return 0

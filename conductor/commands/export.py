@@ -1,13 +1,26 @@
-"""`i3sa export SESSION --out DIR`: the session as an EUROBENCH dataset, with the reference PI's input layout."""
+"""`i3sa export SESSION --out DIR`: the session as an EUROBENCH dataset, with the reference PI's input layout.
+
+`--out` names a directory (an empty path or a file is refused); an earlier export of the same session there is
+replaced, another session's only with `--force` (the dataset itself is written whole or not at all:
+`conductor/results/eurobench/output_dir.py`).
+"""
 
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 from analysis.progress import Progress
-from conductor.commands import SESSION_HELP
-from db.store import Store
+from analysis.writable import require_writable
+from conductor.commands import SESSION_HELP, out_dir, written_into
+from i3sa_errors import I3saError
+
+INDEX = "index.yaml"
+
+
+class ExportFolderRefused(ValueError, I3saError):
+    """`--out` holds the export of another session, and `--force` was not given."""
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -16,9 +29,15 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                             description="Write a session's successful and fall trials as an EUROBENCH dataset: "
                             "cond_Y_run_Z_<type>.csv, gait events, condition_Y.yaml, robot_info.yaml and the model, "
                             "one PI YAML per indicator and trial, and eb_hum_bench/ (pos/vel/acc/trq/ftl/ftr.csv, "
-                            "robot.yaml, gaitEvents.yaml) for the EUROBENCH reference code.")
+                            "robot.yaml, gaitEvents.yaml) for the EUROBENCH reference code. A trial whose recording "
+                            "is missing or refused is left out and named, with why, on stderr and in index.yaml. The "
+                            "dataset is built beside DIR and renamed into place when complete, so a failed export "
+                            "leaves nothing; DIR must be new, empty or a previous export of this session (then "
+                            "replaced; another session's only with --force). Exit status 0, or 1 when trials were "
+                            "left out, 2 when nothing was exported.")
     parser.add_argument("session", help=SESSION_HELP)
-    parser.add_argument("--out", required=True, type=Path, help="output directory")
+    parser.add_argument("--out", required=True, type=out_dir, help="output directory")
+    parser.add_argument("--force", action="store_true", help="replace an export of another session in --out")
     parser.add_argument("--workers", type=_workers, help="parallel processes (default: all usable cores)")
     parser.set_defaults(func=run)
 
@@ -30,16 +49,47 @@ def _workers(text: str) -> int:
     return value
 
 
-def run(args: argparse.Namespace) -> int:
-    """Write the dataset; a session that cannot be exported raises `ExportError` (exit status 2)."""
-    from conductor.results.eurobench.dataset import export_session  # loads Pinocchio: only for this command
+def exported_session(folder: Path) -> str | None:
+    """The session id of the i3sa export in `folder`, None when it holds none (or an index that does not say)."""
+    import yaml
 
-    with Store.open(readonly=True) as store:
-        result = export_session(store, args.session, args.out, workers=args.workers,
+    index = folder / INDEX
+    try:
+        doc = yaml.safe_load(index.read_text(encoding="utf-8")) if index.is_file() else None
+    except (OSError, UnicodeDecodeError, yaml.YAMLError):
+        return None
+    return doc["session"] if isinstance(doc, dict) and isinstance(doc.get("session"), str) else None
+
+
+def check_replaced_session(out: Path, session_id: str, force: bool) -> None:
+    """Raise `ExportFolderRefused` when `out` holds another session's export and `force` is not given."""
+    previous = exported_session(out) if out.is_dir() else None
+    if previous is not None and previous != session_id and not force:
+        raise ExportFolderRefused(f"--out {out} holds the export of session {previous}, not of session "
+                                  f"{session_id}: choose another directory, or give --force to replace it")
+
+
+def run(args: argparse.Namespace) -> int:
+    """Write the dataset; a session that cannot be exported raises `ExportError` (exit status 2), trials left out
+    give exit status 1."""
+    from conductor.results.eurobench.dataset import ExportError, export_session  # loads Pinocchio
+    from conductor.results.queries import load_session
+    from db.store import Store
+
+    require_writable(args.out)
+    with Store.open(readonly=True) as store, written_into(args.out):
+        try:
+            session_id = load_session(store, args.session).id
+        except LookupError as exc:
+            raise ExportError(str(exc.args[0])) from None
+        check_replaced_session(args.out, session_id, args.force)
+        result = export_session(store, session_id, args.out, workers=args.workers,
                                 progress=Progress(label="exporting runs"))
     version = result.analysis_version or "none stored (no PI files; run `i3sa analyze --session` first)"
     print(f"session {result.session_id}: {len(result.runs)} runs, {result.files} files in {result.out}; "
           f"analysis {version}")
     for r in result.runs:
         print(f"  cond_{r.condition}_run_{r.run}: trial {r.trial_id}, {r.ratio * 100:.0f} %, {r.outcome}")
-    return 0
+    for line in result.left_out:
+        print(f"i3sa export: left out: {line}", file=sys.stderr)
+    return 1 if result.left_out else 0

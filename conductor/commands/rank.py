@@ -6,9 +6,6 @@ import argparse
 import json
 
 from analysis.names import LABELS
-from conductor.results.queries import as_json
-from conductor.results.ranking import rank_store
-from db.store import Store
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -31,8 +28,36 @@ def _pct(ratio: float | None) -> str:
     return "-" if ratio is None else f"{ratio * 100:.0f} %"
 
 
+MARGINS = ("d_bc", "d_bf", "d_bp")
+
+
+def margins_line(common_ratio: float | None) -> str:
+    """What the margin columns are: min d_BC, d_BF, d_BP over leg length at the level every robot has analysed."""
+    if common_ratio is None:
+        return "margins / leg length (/l): no level that every robot has analysed"
+    return f"margins / leg length (/l) at {common_ratio * 100:.0f} %, the highest level all robots have analysed"
+
+
+def table_lines(ranking) -> list[str]:
+    """The ranking as text: what the margins are, the header, one row per robot (the robot column as wide as
+    the longest name)."""
+    width = max(14, *(len(r.robot) for r in ranking.robots))
+    lines = [margins_line(ranking.common_ratio),
+             f"{'#':>2}  {'robot':<{width}} {'sessions':>8}  {'highest':>7}  {'ended':>5}  {'ok@end':>6}  "
+             + "  ".join(f"{LABELS[k] + '/l':>7}" for k in MARGINS)]
+    for r in ranking.robots:
+        margins = "  ".join(f"{_fmt(r.margins.get(f'min_{k}_per_leg')):>7}" for k in MARGINS)
+        lines.append(f"{r.rank:>2}  {r.robot:<{width}} {r.sessions:>8}  {_pct(r.highest_ratio):>7}  "
+                     f"{_pct(r.ended_ratio):>5}  {r.successes_at_end:>6}  {margins}")
+    return lines
+
+
 def run(args: argparse.Namespace) -> int:
     """Print the ranking (text table or JSON)."""
+    from conductor.results.queries import as_json
+    from conductor.results.ranking import rank_store
+    from db.store import Store
+
     with Store.open(readonly=True) as store:
         ranking = rank_store(store, robots=args.robot, include_active=args.include_active)
     if args.json:
@@ -41,13 +66,6 @@ def run(args: argparse.Namespace) -> int:
     if not ranking.robots:
         print("no concluded sessions to rank")
         return 0
-    common = "none" if ranking.common_ratio is None else f"{ranking.common_ratio * 100:.0f} %"
-    print(f"margins at the common level: {common} of leg length (margin / leg length)")
-    print(f"{'#':>2}  {'robot':<14} {'sessions':>8}  {'highest':>7}  {'ended':>5}  {'ok@end':>6}  "
-          + "  ".join(f"{LABELS[k] + '/l':>7}" for k in ("d_bc", "d_bf", "d_bp")))
-    for r in ranking.robots:
-        m = r.margins
-        print(f"{r.rank:>2}  {r.robot:<14} {r.sessions:>8}  {_pct(r.highest_ratio):>7}  "
-              f"{_pct(r.ended_ratio):>5}  {r.successes_at_end:>6}  {_fmt(m.get('min_d_bc_per_leg')):>7}  "
-              f"{_fmt(m.get('min_d_bf_per_leg')):>7}  {_fmt(m.get('min_d_bp_per_leg')):>7}")
+    for line in table_lines(ranking):
+        print(line)
     return 0

@@ -5,8 +5,6 @@ from __future__ import annotations
 import argparse
 import json
 
-from robot_config import ConfigError, list_configs, load_robot_config
-
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     parser = sub.add_parser("robots", help="list the robot configs, or check one",
@@ -24,6 +22,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def run_list(args: argparse.Namespace) -> int:
+    """One line (or JSON object) per config found, INVALID for one that does not load."""
+    from conductor.text_safety import terminal_safe
+    from robot_config import ConfigError, list_configs, load_robot_config
+
     rows = []
     for path in list_configs():
         try:
@@ -42,15 +44,17 @@ def run_list(args: argparse.Namespace) -> int:
         else:
             kind = "sim" if row["simulated"] else "robot"
             print(f"{row['name']:<14} {kind:<5} leg {row['leg_length']:.4f} m  mass {row['mass']:.1f} kg  "
-                  f"{row['controller']:<10} {row['description']}")
+                  f"{row['controller']:<10} {terminal_safe(row['description'])}")
     return 0
 
 
 def run_check(args: argparse.Namespace) -> int:
     """Validate the file, then its model (parsed, frames found, leg length within 5 %); exit status 2 if bad."""
-    from analysis.model_check import check_model  # loads Pinocchio: only for this command
+    from robot_config import load_robot_config
 
-    loaded = load_robot_config(args.file)
+    loaded = load_robot_config(args.file)  # a bad file is refused before Pinocchio is loaded
+    from analysis.model_check import check_model
+
     facts = check_model(loaded)
     cfg = loaded.config
     print(f"{loaded.path}: ok ({cfg.name}, {len(cfg.topics.all())} topics, controller {cfg.controller.kind}, "

@@ -11,6 +11,7 @@ import threading
 from collections.abc import Callable
 
 from conductor.commands.extras import require_ros
+from conductor.run.preflight_wait import DUPLICATE_GRACE_S, REPORT_EVERY_S, WAIT_S
 from robot_config.paths import DEFAULT_ROBOT, data_dir
 
 log = logging.getLogger("i3sa.run")
@@ -26,6 +27,13 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--sim-speed", type=float, default=1.0, help="speed factor of the simulator")
     parser.add_argument("--headless", action="store_true", help="no UI (needs --auto)")
     parser.add_argument("--auto", action="store_true", help="accept detected outcomes and confirm resets")
+    parser.add_argument("--wait", type=float, default=WAIT_S, metavar="SECONDS",
+                        help="headless: before each trial, how long to wait for a robot that is not ready (topics "
+                        f"silent, services not offered yet), saying every {REPORT_EVERY_S:g} s what is missing, "
+                        "before ending with exit status 1 (default %(default)g). What waiting will not fix (too "
+                        "little free disk for the trial's bag, a topic of the wrong type) ends the run at once, a "
+                        f"second robot or conductor on the ROS domain after {DUPLICATE_GRACE_S:g} s (a robot killed "
+                        "a moment ago stays visible that long)")
     parser.add_argument("--session", default=None, help="resume this session id")
     parser.add_argument("--bag-compression", choices=("zstd", "none"),
                         help="MCAP chunk compression of the trial bags (default zstd, or $I3SA_BAG_COMPRESSION)")
@@ -51,6 +59,9 @@ def run(args: argparse.Namespace) -> int:
         return _run_tui(args, loaded)
     if not args.auto:
         print("i3sa run: --headless needs --auto (there is no other operator without the UI)", file=sys.stderr)
+        return 2
+    if args.wait <= 0:
+        print(f"i3sa run: --wait must be positive, got {args.wait:g}", file=sys.stderr)
         return 2
     if args.with_sim and args.sim_speed <= 0:
         print(f"i3sa run: --sim-speed must be positive, got {args.sim_speed}", file=sys.stderr)
@@ -113,11 +124,8 @@ def _run_tui(args: argparse.Namespace, loaded) -> int:
     sim = _start_sim(args, loaded) if args.with_sim else None
     if sim is False:
         return 2
-    from conductor import log_setup
-
-    log_setup.to_file(data_dir() / "logs" / "run.log")  # the UI owns the terminal
     try:
-        return run_app(args)
+        return run_app(args)  # it logs to <data dir>/logs/run.log: the UI owns the terminal
     finally:
         if sim:
             sim.stop()
@@ -148,7 +156,8 @@ def _run_headless(args: argparse.Namespace, loaded) -> int:
     concluded = False
     pilot = None
     try:
-        pilot = Autopilot(runner, out=lambda line: print(line, flush=True), stop=stop, warn=log.warning)
+        pilot = Autopilot(runner, out=lambda line: print(line, flush=True), stop=stop, warn=log.warning,
+                          fail=log.error, wait_s=args.wait)
         runner.open()  # a RunnerError (a session that cannot open) is exit status 2, after the cleanup below
         concluded = pilot.run()
         for line in summary_lines(runner):

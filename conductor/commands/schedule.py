@@ -5,8 +5,6 @@ from __future__ import annotations
 import argparse
 import json
 
-from conductor.run.protocol import schedule_for
-from robot_config import load_robot_config
 from robot_config.paths import DEFAULT_ROBOT
 
 
@@ -20,6 +18,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Print the level table of `args.robot` (text or JSON)."""
+    from conductor.run.protocol import schedule_for
+    from robot_config import load_robot_config
+
     cfg = load_robot_config(args.robot).config
     levels = schedule_for(cfg)
     if args.json:

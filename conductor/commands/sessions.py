@@ -6,15 +6,23 @@ import argparse
 import json
 import sys
 
+from typing import TYPE_CHECKING
+
 from analysis.names import TABLE2_KEYS, TABLE2_LABELS, in_paper_units, paper_unit
-from conductor.results import queries
+from analysis.outcomes import STATED
 from conductor.commands import SESSION_HELP
-from db.store import SESSION_STATES, Store
+from conductor.text_safety import terminal_safe as one_line
+from db.states import SESSION_STATES
+
+if TYPE_CHECKING:
+    from conductor.results.queries import TrialRow
 
 
 def _ratio(text: str) -> float:
+    from conductor.results.queries import parse_ratio
+
     try:
-        return queries.parse_ratio(text)
+        return parse_ratio(text)
     except ValueError as exc:
         raise argparse.ArgumentTypeError(str(exc)) from None
 
@@ -40,10 +48,11 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     trials = sub.add_parser("trials", help="trials across all sessions, filtered",
                             description="List trials across all sessions (oldest first), with why a trial was "
                             "aborted, interrupted or voided, and its notes (JSON: abort_reason, invalid_reason, "
-                            "notes, end_reason, outcome_reason).")
+                            "notes, end_reason, outcome_reason, messages: recorded/expected/missing by the header "
+                            "stamps).")
     trials.add_argument("--robot", help="only this robot's trials")
     trials.add_argument("--ratio", type=_ratio, help="only this step-length ratio (0.35, or 35 for percent)")
-    trials.add_argument("--outcome", choices=(*queries.OUTCOMES, "none"), help="only this outcome (none: not entered)")
+    trials.add_argument("--outcome", choices=(*STATED, "none"), help="only this outcome (none: not entered)")
     trials.add_argument("--json", action="store_true", help="print JSON")
     trials.set_defaults(func=run_trials)
 
@@ -54,6 +63,9 @@ def _pct(ratio: float | None) -> str:
 
 def run_sessions(args: argparse.Namespace) -> int:
     """Print the session summaries (text table or JSON)."""
+    from conductor.results import queries
+    from db.store import Store
+
     with Store.open(readonly=True) as store:
         rows = queries.list_sessions(store, robot=args.robot, state=args.state)
     if args.json:
@@ -66,13 +78,17 @@ def run_sessions(args: argparse.Namespace) -> int:
           f"{'highest':>7}  {'ended':>9}")
     for r in rows:
         ended = "-" if r.ended_ratio is None else f"{_pct(r.ended_ratio)} #{r.ended_attempt}"
-        print(f"{r.id:<22} {r.robot:<12} {r.operator:<10} {r.state:<10} {r.trials:>6} {r.successes:>3} {r.falls:>4}  "
+        print(f"{r.id:<22} {one_line(r.robot):<12} {one_line(r.operator):<10} {r.state:<10} {r.trials:>6} "
+              f"{r.successes:>3} {r.falls:>4}  "
               f"{_pct(r.highest_ratio):>7}  {ended:>9}")
     return 0
 
 
 def run_show(args: argparse.Namespace) -> int:
     """Print one session in detail; exit status 2 for an unknown or ambiguous id."""
+    from conductor.results import queries
+    from db.store import Store
+
     try:
         with Store.open(readonly=True) as store:
             detail = queries.show_session(store, args.session)
@@ -83,12 +99,13 @@ def run_show(args: argparse.Namespace) -> int:
         print(json.dumps(queries.as_json(detail), indent=2))
         return 0
     s = detail.summary
-    print(f"session {s.id}: robot {s.robot} (leg {s.leg_length} m), operator {s.operator}, {s.state}")
-    print(f"  started {s.started_at}, ended {s.ended_at or '-'}; controller {detail.controller or '-'}")
+    print(f"session {s.id}: robot {one_line(s.robot)} (leg {s.leg_length} m), operator {one_line(s.operator)}, "
+          f"{s.state}")
+    print(f"  started {s.started_at}, ended {s.ended_at or '-'}; controller {one_line(detail.controller or '-')}")
     print(f"  score: highest ratio completed {_pct(s.highest_ratio)}; ended at {_pct(s.ended_ratio)}"
           f"{'' if s.ended_attempt is None else f' attempt {s.ended_attempt}'}")
     if detail.operator_notes:
-        print(f"  notes: {detail.operator_notes}")
+        print(f"  notes: {one_line(detail.operator_notes)}")
     print(f"\n{'% leg':>5}  {'step length':>11}  {'steps':>5}  {'step time':>9}  {'ok':>3} {'fall':>4} {'other':>5}")
     for lv in detail.levels:
         print(f"{lv.ratio * 100:>5.0f}  {lv.step_length * 100:>8.2f} cm  {lv.step_count:>5}  {lv.step_time:>7.2f} s  "
@@ -96,7 +113,7 @@ def run_show(args: argparse.Namespace) -> int:
     print(f"\n{'trial':>6}  {'% leg':>5}  {'try':>3}  {'#':>2}  {'state':<9} {'outcome':<11} bag")
     for t in detail.trials:
         print(f"{t.id:>6}  {t.ratio * 100:>5.0f}  {t.attempt:>3}  {t.trial_number:>2}  {t.state:<9} "
-              f"{t.outcome or '-':<11} {t.bag_path or '-'}")
+              f"{t.outcome or '-':<11} {one_line(t.bag_path or '-')}")
         _why(t)
     if detail.table2:
         print(f"\nTable II (analysis {detail.analysis_version}; mean over gait cycles, cm, cm/s, 1/s)")
@@ -115,6 +132,9 @@ def run_show(args: argparse.Namespace) -> int:
 
 def run_trials(args: argparse.Namespace) -> int:
     """Print the filtered trials across sessions."""
+    from conductor.results import queries
+    from db.store import Store
+
     with Store.open(readonly=True) as store:
         rows = queries.find_trials(store, robot=args.robot, ratio=args.ratio, outcome=args.outcome)
     if args.json:
@@ -125,15 +145,20 @@ def run_trials(args: argparse.Namespace) -> int:
         return 0
     print(f"{'trial':>6}  {'session':<22} {'robot':<12} {'% leg':>5}  {'try':>3}  {'outcome':<11} bag")
     for t in rows:
-        print(f"{t.id:>6}  {t.session_id:<22} {t.robot:<12} {t.ratio * 100:>5.0f}  {t.attempt:>3}  "
-              f"{t.outcome or '-':<11} {t.bag_path or '-'}")
+        print(f"{t.id:>6}  {t.session_id:<22} {one_line(t.robot):<12} {t.ratio * 100:>5.0f}  {t.attempt:>3}  "
+              f"{t.outcome or '-':<11} {one_line(t.bag_path or '-')}")
         _why(t)
     return 0
 
 
-def _why(t: queries.TrialRow) -> None:
-    """The lines under a trial: why it was aborted, interrupted or voided, and the operator's notes."""
+def _why(t: TrialRow) -> None:
+    """The lines under a trial: why it was aborted, interrupted or voided, its recording's losses, and the
+    operator's notes (each one line: a robot's multi-line message cannot pose as another trial's row)."""
     if t.reason:
-        print(f"{'':>8}{t.outcome}: {t.reason}")
+        print(f"{'':>8}{t.outcome}: {one_line(t.reason)}")
+    if t.messages.get("missing"):
+        print(f"{'':>8}recording: {t.messages['missing']} of {t.messages['expected']} messages missing"
+              + "".join(f"; {one_line(name)} {c['missing']} of {c['expected']}"
+                        for name, c in t.messages["lossy_topics"].items()))
     if t.notes:
-        print(f"{'':>8}notes: {t.notes}")
+        print(f"{'':>8}notes: {one_line(t.notes)}")
