@@ -5,9 +5,13 @@ bag's custom data); CSV folders of an i3sa export carry theirs in the export's i
 given in one call form one level (`--ratio` names it). `--outcome PATH=OUTCOME` states a trial's outcome and wins
 over the recording's. A recording without one gets a detected outcome (fall, success at rest after complete
 cycles, else unknown), marked as detected; only successes are pooled into Table II, and a level's fall trial is
-its own entry, up to its tipping point. Warnings (unknown outcomes, outcomes the fall detector contradicts) go to
-stderr. `--json` prints one object with `trials`, `levels` and `warnings`; `--out` writes EUROBENCH PI YAML files
-and the normalised curves (`analysis.pi_export`). A progress bar goes to stderr when it is a terminal.
+its own entry, up to its tipping point. Warnings (unknown outcomes, outcomes the fall detector contradicts) and
+notes (the conductor's lag) go to stderr. A recording that cannot be analysed is refused and the others are
+analysed all the same: `i3sa analyze: refused: PATH: why` on stderr. Exit status: 0 when every recording was
+analysed, 1 when some were refused (the others are reported), 2 when none was (bad input, or every recording
+refused). `--json` prints one object with `trials`, `levels`, `refused` (`source`, `reason`) and `warnings`;
+`--out` writes EUROBENCH PI YAML files and the normalised curves (`analysis.pi_export`). A progress bar goes to
+stderr when it is a terminal.
 """
 
 from __future__ import annotations
@@ -123,6 +127,7 @@ def trial_json(result) -> dict:
         "tipping_time": _num(result.tipping_time),
         "fall_detector": result.fall_detail,
         "warnings": list(result.warnings),
+        "notes": list(result.notes),
     }
 
 
@@ -170,9 +175,10 @@ def _cells(figures, spread=None) -> list[str]:
     return cells
 
 
-def text_report(trials, levels) -> str:
-    """A human-readable summary in the paper's units (cm, cm/s, 1/s); the fall trial is its level's own row."""
-    lines = []
+def text_report(trials, levels, refused=()) -> str:
+    """A human-readable summary in the paper's units (cm, cm/s, 1/s); the fall trial is its level's own row, a
+    refused recording (`analysis.refusals.Refusal`) one line saying so (its reason is on stderr)."""
+    lines = [f"{r.source}: refused, not analysed" for r in refused]
     for r in trials:
         how = f"{r.outcome} (detected)" if r.outcome_detected else r.outcome
         lines.append(f"{r.source}: {how}, {r.duration:.1f} s, {r.cycles} cycles"
@@ -211,12 +217,13 @@ def parse_outcomes(items: Sequence[str]) -> dict[str, str]:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Handle `i3sa analyze PATH...`; exit status 2 for unreadable input."""
+    """Handle `i3sa analyze PATH...`: exit status 0 all analysed, 1 some refused, 2 none (module docstring)."""
     from analysis.model import ModelError
-    from analysis.pipeline import AnalysisSettings, TrialFacts, analyze_paths, same_recording, stated_for
+    from analysis.pipeline import AnalysisSettings, TrialFacts, analyze_recordings, same_recording, stated_for
     from analysis.pi_export import export
     from analysis.preprocess import PreprocessError
     from analysis.sources.errors import SourceError
+    from analysis.writable import unwritable_reason, write_failed
     from robot_config import find_config
 
     paths = list(getattr(args, "paths", None) or [])
@@ -236,33 +243,55 @@ def run(args: argparse.Namespace) -> int:
     if unmatched:
         print(f"i3sa analyze: --outcome names a recording not given: {', '.join(unmatched)}", file=sys.stderr)
         return 2
+    unwritable = unwritable_reason(Path(args.out)) if args.out else None
+    if unwritable:
+        print(f"i3sa analyze: --out {unwritable}", file=sys.stderr)
+        return 2
+    quiet = bool(getattr(args, "quiet", False))  # `i3sa -q analyze`: errors and refusals only
     settings = AnalysisSettings(rate=args.rate or None, recorded_events=args.recorded_events, cp_variant=args.cp_variant,
                                 derive_velocities=args.derive_velocities, threshold=args.contact_threshold,
                                 ratio=args.ratio)
     try:
         config_path = find_config(args.robot)
         facts = [TrialFacts(outcome=stated_for(p, outcomes)) for p in paths]
-        trials, levels = analyze_paths(paths, str(config_path), args.model, settings, workers=args.workers,
-                                       progress=Progress(), facts=facts)
+        analysed = analyze_recordings(paths, str(config_path), args.model, settings, workers=args.workers,
+                                      progress=Progress(), facts=facts)
     except (SourceError, ModelError, PreprocessError, ValueError, FileNotFoundError) as exc:
         print(f"i3sa analyze: {exc}", file=sys.stderr)
         return 2
-    for r in trials:
+    trials, levels = analysed.trials, analysed.levels
+    for refused in analysed.refused:
+        print(f"i3sa analyze: refused: {refused.reason}", file=sys.stderr)
+    for r in () if quiet else trials:
         for warning in r.warnings:
             print(f"i3sa analyze: warning: {r.source}: {warning}", file=sys.stderr)
-    if args.out:
-        export(args.out, trials, levels)
+        for note in r.notes:
+            print(f"i3sa analyze: note: {r.source}: {note}", file=sys.stderr)
+    if args.out and trials:
+        try:
+            export(args.out, trials, levels)
+        except OSError as exc:
+            failed = write_failed(Path(args.out), exc)
+            if failed is None:
+                raise
+            print(f"i3sa analyze: {failed}", file=sys.stderr)
+            return 2
     warnings = all_warnings(levels)
-    for warning in warnings:
-        print(f"i3sa analyze: warning: {warning}", file=sys.stderr)
+    said = {f"{r.source}: {w}" for r in trials for w in r.warnings}  # a level repeats its trials' warnings
+    for warning in () if quiet else warnings:
+        if warning not in said:
+            print(f"i3sa analyze: warning: {warning}", file=sys.stderr)
     if args.json:
         print(json.dumps({"trials": [trial_json(r) for r in trials], "levels": [level_json(lv) for lv in levels],
+                          "refused": [{"source": r.source, "reason": r.reason} for r in analysed.refused],
                           "warnings": warnings}))
-    else:
-        print(text_report(trials, levels))
+    elif trials:
+        print(text_report(trials, levels, analysed.refused))
         if args.out:
             print(f"\nEUROBENCH files written to {args.out}")
-    return 0
+    if not trials:
+        return 2
+    return 1 if analysed.refused else 0
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -117,10 +117,14 @@ class KinematicSamples:
     wrench_position: np.ndarray  # (2, n, 3)
 
 
-def kinematic_samples(robot: RobotModel, q: np.ndarray, v: np.ndarray, wrench: WrenchConvention) -> KinematicSamples:
-    """Run Pinocchio once per sample (forward kinematics with v, frame placements/velocities, ccrba)."""
+def kinematic_samples(robot: RobotModel, q: np.ndarray, v: np.ndarray, wrench: WrenchConvention,
+                      data: pin.Data | None = None) -> KinematicSamples:
+    """Run Pinocchio once per sample (forward kinematics with v, frame placements/velocities, ccrba).
+
+    `data` lets a caller that evaluates the model again reuse one Pinocchio data (creating one is not free).
+    """
     model = robot.model
-    data = robot.create_data()
+    data = robot.create_data() if data is None else data
     for name in (wrench.left_frame, wrench.right_frame):
         if not model.existFrame(name):
             raise ValueError(f"wrench frame '{name}' is not a frame of the model {robot.source}")

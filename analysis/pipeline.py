@@ -6,9 +6,11 @@ events at 10 N (or takes the recording's own gaitEvents.yaml when asked), comput
 (`analysis.outcomes`: stated by the user, the database or the recording — `analysis.trial_facts` — else
 detected; the fall detector of `analysis.fall_detection` cross-checks it), and a fall trial gets its tipping time
 and its last cycle up to it.
-`analysis.levels.analyze_level` pools the cycles of a level's successful trials. `analyze_paths` does it all for
-many recordings in parallel processes; `map_recordings` is that one process pool (one model load per worker),
-for any per-recording task (the session analysis, the EUROBENCH export).
+`analysis.levels.analyze_level` pools the cycles of a level's successful trials. `analyze_recordings` does it
+all for many recordings in parallel processes, a recording it refuses left out and listed with its reason
+(`analysis.refusals`) while the others go on; `map_recordings` is that one process pool (one model load per
+worker), for any per-recording task (the session analysis, the EUROBENCH export); a worker that dies fails only
+the recording it was on.
 A recording is refused when neither foot ever touches the ground; gait cycles overlapping a gap in the data are
 not used, and what is doubtful (gaps, a foot never in contact, no complete gait cycle, edited metadata) is in
 `TrialResult.warnings` (`analysis.recording_checks`).
@@ -19,7 +21,8 @@ from __future__ import annotations
 import dataclasses
 import os
 from collections.abc import Callable, Mapping, Sequence
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import Future, ProcessPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -39,15 +42,18 @@ from analysis.model import ModelError, RobotModel, eb_hum_bench_soles, robot_mod
 from analysis.outcomes import FALL, SOURCE_USER, SUCCESS, DetectedOutcome, StatedOutcome, decide, detected_outcome
 from analysis.preprocess import imu_mounting, preprocess, reference_lambda
 from analysis.recording_checks import contact_problems, overlaps
+from analysis.refusals import RecordingRefused, Refusal, attempt
 from analysis.results import FallCycle, FallSegment, LevelResult, TrialResult, level_key
 from analysis.sources import read_source
 from analysis.sources.bag import BagTopics
 from analysis.trial_data import TrialData
 from analysis.trial_facts import TrialFacts, recording_facts
+from i3sa_errors import I3saError
 
-__all__ = ["FALL", "SUCCESS", "AnalysisSettings", "FallCycle", "LevelResult", "TrialFacts", "TrialResult",
-           "analyze_level", "analyze_levels", "analyze_paths", "analyze_trial", "cached_model", "level_key",
-           "load_model", "map_recordings", "prepare_trial", "same_recording", "stated_for", "wrench_convention"]
+__all__ = ["FALL", "SUCCESS", "Analysed", "AnalysisSettings", "FallCycle", "LevelResult", "Refusal", "TrialFacts",
+           "TrialResult", "WorkerDiedError", "analyze_level", "analyze_levels", "analyze_paths",
+           "analyze_recordings", "analyze_trial", "cached_model", "died_on", "level_key", "load_model",
+           "map_recordings", "prepare_trial", "same_recording", "stated_for", "wrench_convention"]
 
 J = TypeVar("J")
 R = TypeVar("R")
@@ -113,7 +119,7 @@ def wrench_convention(loaded, robot: RobotModel, csv: bool) -> WrenchConvention:
 def _contacts(trial: TrialData, settings: AnalysisSettings) -> ContactEvents:
     if settings.recorded_events:
         if trial.gait_events is None:
-            raise ValueError(f"{trial.source}: no gaitEvents.yaml to use (recorded events requested)")
+            raise RecordingRefused(f"{trial.source}: no gaitEvents.yaml to use (recorded events requested)")
         left, right = events_to_contacts(trial.gait_events, trial.t)
         return contacts_from_masks(trial.t, left, right)
     return detect_contacts(trial.t, trial.left.force[:, 2], trial.right.force[:, 2], settings.threshold, settings.debounce)
@@ -193,7 +199,7 @@ def prepare_trial(source: str | Path | TrialData, robot_config, model: RobotMode
     refusal, contact_notes = contact_problems(str(trial.source), trial.left.force[:, 2], trial.right.force[:, 2],
                                               settings.threshold)
     if refusal and not settings.recorded_events:
-        raise ValueError(refusal)
+        raise RecordingRefused(refusal)
     events = _contacts(trial, settings)
     mounting = None
     if trial.imu is not None and not trial.has_base_pose:
@@ -247,7 +253,7 @@ def analyze_trial(source: str | Path | TrialData, robot_config, model: RobotMode
         table2=tuple(agg.table2_row(series, c) for c in cycles), curves=curves,
         double_support=own.double_support if own else (), tipping_time=tipping,
         outcome_source=verdict.source, detected_outcome=detected.outcome, fall_detail=finding.detail,
-        warnings=tuple(warnings), phase_times=times, fall_segment=segment,
+        warnings=tuple(warnings), phase_times=times, fall_segment=segment, notes=trial.notes,
     )
 
 
@@ -269,15 +275,28 @@ def cached_model(config_ref: str, model_path: str | None = None):
     return loaded, load_model(loaded, model_path)
 
 
+class WorkerDiedError(RuntimeError, I3saError):
+    """A process of the pool died (killed, out of memory) while it ran a job that has no stand-in result."""
+
+
 def _run_task(task: Callable[..., R], config_ref: str, model_path: str | None, job: J) -> R:
     loaded, model = cached_model(config_ref, model_path)
     return task(loaded, model, job)
 
 
+def _job_name(job) -> str:
+    return str(job[0]) if isinstance(job, tuple) and job else str(job)
+
+
 def map_recordings(task: Callable[..., R], jobs: Sequence[J], config_ref: str, model_path: str | None = None,
-                   workers: int | None = None, progress: Callable[[int, int], None] | None = None) -> list[R]:
+                   workers: int | None = None, progress: Callable[[int, int], None] | None = None,
+                   on_crash: Callable[[J], R] | None = None) -> list[R]:
     """`task(loaded, model, job)` for every job, in order, in parallel processes (`workers`, default: the usable
-    cores; `task` a module-level function), one model load per process; raises the first job's error."""
+    cores; `task` a module-level function), one model load per process; raises the first job's error.
+
+    A worker that dies takes the pool down with the jobs it held: the jobs left are run again one at a time, each
+    in a fresh process, and the job whose own process dies gets `on_crash(job)` (without it: `WorkerDiedError`).
+    """
     workers = min(workers or len(os.sched_getaffinity(0)), len(jobs))
     if workers <= 1:
         results = []
@@ -286,19 +305,51 @@ def map_recordings(task: Callable[..., R], jobs: Sequence[J], config_ref: str, m
             if progress:
                 progress(done, len(jobs))
         return results
+    lost = object()  # a job whose pool broke before it finished
+    results: list = []
+    done = 0
     with ProcessPoolExecutor(max_workers=workers) as pool:
         futures = [pool.submit(_run_task, task, config_ref, model_path, job) for job in jobs]
-        results = []
-        for done, future in enumerate(futures, start=1):
-            results.append(future.result())
+        for future in futures:
+            results.append(lost if _broken(future) else future.result())
+            if results[-1] is not lost:
+                done += 1
+                if progress:
+                    progress(done, len(jobs))
+    for k, job in enumerate(jobs):
+        if results[k] is lost:
+            results[k] = _run_alone(task, config_ref, model_path, job, on_crash)
+            done += 1
             if progress:
                 progress(done, len(jobs))
-        return results
+    return results
 
 
-def _analyze_path(loaded, model: RobotModel, job: tuple[str, AnalysisSettings, TrialFacts]) -> TrialResult:
+def _broken(future: Future) -> bool:
+    """Whether the future failed because its pool broke (a worker died), waiting for it to finish."""
+    return isinstance(future.exception(), BrokenProcessPool)
+
+
+def _run_alone(task: Callable[..., R], config_ref: str, model_path: str | None, job: J,
+               on_crash: Callable[[J], R] | None) -> R:
+    """One job in a process of its own, so that a process that dies on it names it."""
+    with ProcessPoolExecutor(max_workers=1) as pool:
+        future = pool.submit(_run_task, task, config_ref, model_path, job)
+        if not _broken(future):
+            return future.result()
+    if on_crash is None:
+        raise WorkerDiedError(f"{_job_name(job)}: the process working on it died (killed, or out of memory?)")
+    return on_crash(job)
+
+
+def died_on(job) -> Refusal:
+    """The refusal of a recording whose analysis process died (an `on_crash` of `map_recordings`)."""
+    return Refusal(_job_name(job), f"{_job_name(job)}: the analysis process died on it (killed, or out of memory?)")
+
+
+def _analyze_path(loaded, model: RobotModel, job: tuple[str, AnalysisSettings, TrialFacts]) -> TrialResult | Refusal:
     path, settings, given = job
-    return analyze_trial(path, loaded, model, settings, given)
+    return attempt(path, lambda: analyze_trial(path, loaded, model, settings, given))
 
 
 def same_recording(a: str | Path, b: str | Path) -> bool:
@@ -314,20 +365,43 @@ def stated_for(path: str | Path, outcomes: Mapping[str, str] | None) -> StatedOu
     return None
 
 
-def analyze_paths(paths: Sequence[str | Path], config_ref: str, model_path: str | None = None,
-                  settings: AnalysisSettings = AnalysisSettings(), workers: int | None = None,
-                  progress: Callable[[int, int], None] | None = None,
-                  facts: Sequence[TrialFacts] | None = None) -> tuple[list[TrialResult], list[LevelResult]]:
+@dataclass(frozen=True)
+class Analysed:
+    """What `analyze_recordings` made of many recordings: the trials analysed (in the given order, refused ones
+    left out), their levels, and the recordings refused with their reasons."""
+
+    trials: list[TrialResult]
+    levels: list[LevelResult]
+    refused: list[Refusal]
+
+
+def analyze_recordings(paths: Sequence[str | Path], config_ref: str, model_path: str | None = None,
+                       settings: AnalysisSettings = AnalysisSettings(), workers: int | None = None,
+                       progress: Callable[[int, int], None] | None = None,
+                       facts: Sequence[TrialFacts] | None = None) -> Analysed:
     """Analyse many recordings in parallel processes (`map_recordings`) and group them by level.
 
     `facts` (one per path) are what is stated about each trial from outside (the user, the database); they win
-    over the recording's. Raises the first trial's error (its message names the recording). Trials come back in
-    the given order.
+    over the recording's. A recording that cannot be analysed is refused (`analysis.refusals`) and the others go
+    on; a robot config or model that cannot be loaded raises (it would fail them all).
     """
     given = list(facts) if facts is not None else [TrialFacts()] * len(paths)
     if len(given) != len(paths):
         raise ValueError(f"{len(given)} sets of trial facts for {len(paths)} recordings")
     jobs = [(str(p), settings, f) for p, f in zip(paths, given)]
-    trials = map_recordings(_analyze_path, jobs, str(config_ref), None if model_path is None else str(model_path),
-                            workers, progress)
-    return trials, analyze_levels(trials)
+    results = map_recordings(_analyze_path, jobs, str(config_ref), None if model_path is None else str(model_path),
+                             workers, progress, on_crash=died_on)
+    trials = [r for r in results if isinstance(r, TrialResult)]
+    return Analysed(trials, analyze_levels(trials), [r for r in results if isinstance(r, Refusal)])
+
+
+def analyze_paths(paths: Sequence[str | Path], config_ref: str, model_path: str | None = None,
+                  settings: AnalysisSettings = AnalysisSettings(), workers: int | None = None,
+                  progress: Callable[[int, int], None] | None = None,
+                  facts: Sequence[TrialFacts] | None = None) -> tuple[list[TrialResult], list[LevelResult]]:
+    """`analyze_recordings` where any refusal ends the call: (trials, levels), or `RecordingRefused` for the first
+    refused recording (its message names it)."""
+    analysed = analyze_recordings(paths, config_ref, model_path, settings, workers, progress, facts)
+    if analysed.refused:
+        raise RecordingRefused(analysed.refused[0].reason)
+    return analysed.trials, analysed.levels

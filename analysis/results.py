@@ -37,7 +37,8 @@ class TrialResult:
 
     `outcome_source` is `user`, `database`, `events`, `custom_data`, `index` or `detected`
     (`analysis.outcomes`); `detected_outcome` is the detector's view whatever the source; `warnings` name
-    disagreements and why a trial is left out of its level.
+    disagreements and why a trial is left out of its level; `notes` what the reader noticed that does not touch
+    the data (the conductor's lag).
     """
 
     source: str
@@ -56,6 +57,7 @@ class TrialResult:
     warnings: tuple[str, ...] = ()
     phase_times: tuple[tuple[float, float, float, float, float], ...] = ()  # per cycle: TO_R, TD_R, TO_L, TD_L, TO_R
     fall_segment: FallSegment | None = None
+    notes: tuple[str, ...] = ()
 
     @property
     def ratio(self) -> float | None:

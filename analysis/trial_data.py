@@ -56,6 +56,7 @@ class TrialData:
     extras: dict[str, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)  # topic -> (t, values), as recorded
     gaps: tuple[tuple[float, float], ...] = ()  # (start, end) s of stretches without samples (interpolated over)
     warnings: tuple[str, ...] = ()  # what the reader found doubtful (gaps, metadata edited after recording)
+    notes: tuple[str, ...] = ()  # what it noticed that does not touch the data (the conductor's lag)
 
     @property
     def n(self) -> int:

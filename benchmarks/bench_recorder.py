@@ -1,11 +1,14 @@
-"""Recorder throughput: highest rate over 4 topics recorded with zero loss, next to a bare counting subscriber.
+"""Recorder throughput beside CPU hogs: highest rate over 4 topics recorded with zero loss, against bare rclpy.
 
 For a ladder of per-topic rates, a publisher process sends exactly N messages on each of 4 sensor topics
 (JointState, 2 x WrenchStamped, Imu; reliable). The same run measures three receivers in turn: a bare rclpy raw
 subscriber that only counts (the stock executor path, the ceiling asked for), the same counter draining its
 queue in the callback as `RosLink` does (the ceiling of that path), and the conductor's `RosLink` +
-`TrialRecorder` writing an MCAP bag (counted from what the recorder wrote), with plain and with zstd chunks (the
-default). A rate passes when every message arrived. Reports the highest passing rate of each and the ratios. Run: `python -m benchmarks bench_recorder` (or `make bench`).
+`TrialRecorder` writing an MCAP bag in this process (counted from what the recorder wrote), with plain and with
+zstd chunks, and the recorder process the conductor uses (`conductor.run.recorder_process`, zstd, the
+default). A rate passes when every message arrived. Everything runs beside `BENCH_HOGS` (default 2) CPU hogs
+(stress-ng where installed, else Python busy loops), as on a lab's busy laptop. Reports the highest passing rate
+of each and the ratios. Run: `make bench BENCH=recorder` (`BENCH_HOGS=0` for a quiet machine).
 """
 
 from __future__ import annotations
@@ -13,11 +16,13 @@ from __future__ import annotations
 import json
 import os
 import random
+import shutil
 import subprocess
 import sys
 import tempfile
 import threading
 import time
+from contextlib import contextmanager
 from pathlib import Path
 
 RATES_HZ = (1000, 2000, 3000, 4000, 6000, 8000, 12000)
@@ -85,7 +90,7 @@ class BareCounter:
         from rclpy.context import Context
         from rclpy.executors import SingleThreadedExecutor
 
-        from conductor.run.ros_link import SUBSCRIPTION_DEPTH, _drain, _reliable, message_class
+        from conductor.run.ros_link import SUBSCRIPTION_DEPTH, _drain, message_class, reliable_qos
 
         self.drain = _drain if drain else None
 
@@ -96,7 +101,7 @@ class BareCounter:
         self.subscriptions = {}
         for name, msgtype in TOPICS.items():
             self.subscriptions[name] = self.node.create_subscription(
-                message_class(msgtype), name, self._counter(name), _reliable(SUBSCRIPTION_DEPTH), raw=True)
+                message_class(msgtype), name, self._counter(name), reliable_qos(SUBSCRIPTION_DEPTH), raw=True)
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
         self.running = True
@@ -150,6 +155,41 @@ class RecorderReceiver:
         return {name: summary.counts.get(name, 0) for name in TOPICS}
 
 
+class ProcessReceiver:
+    """What the conductor runs now: the recorder process, subscribed for the session, writing one bag."""
+
+    def __init__(self, bag: Path) -> None:
+        from conductor.run.recorder import RecordedTopic
+        from conductor.run.recorder_process import RecorderProcess
+
+        self.process = RecorderProcess(list(TOPICS.items()), None)
+        self.process.start()
+        self.recorder = self.process.new_trial(bag, [RecordedTopic(n, t) for n, t in TOPICS.items()], {"bench": "1"})
+        self.recorder.open()
+
+    def finish(self) -> dict[str, int]:
+        """Close the bag and the process; return the messages written per topic."""
+        summary = self.recorder.close()
+        self.process.close()
+        return {name: summary.counts.get(name, 0) for name in TOPICS}
+
+
+@contextmanager
+def hogs(count: int):
+    """`count` processes each keeping a core busy until the block ends."""
+    if shutil.which("stress-ng"):
+        procs = [subprocess.Popen(["stress-ng", "--cpu", "1", "--timeout", "1800"], stdout=subprocess.DEVNULL,
+                                  stderr=subprocess.DEVNULL) for _ in range(count)]
+    else:
+        procs = [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(count)]
+    try:
+        yield
+    finally:
+        for proc in procs:
+            proc.kill()
+            proc.wait()
+
+
 def trial(make_receiver, rate: int) -> tuple[bool, float, dict[str, int], int]:
     """One rate against one receiver: (no loss, achieved rate per topic, received counts, sent per topic)."""
     count = int(rate * DURATION_S)
@@ -191,20 +231,26 @@ def ladder(receivers: dict) -> dict[str, int]:
 def main() -> int:
     """Run the benchmark; returns 0 (it measures, it does not judge), 1 if the recorder cannot do 1 kHz."""
     _isolate()
-    with tempfile.TemporaryDirectory() as tmp:
+    n_hogs = int(os.environ.get("BENCH_HOGS", "2"))
+    print(f"beside {n_hogs} CPU hogs", flush=True)
+    with tempfile.TemporaryDirectory() as tmp, hogs(n_hogs):
         bags = iter(Path(tmp) / f"bag{i}" for i in range(100))
         best = ladder({"bare": BareCounter, "bare+drain": lambda: BareCounter(drain=True),
                        "recorder": lambda: RecorderReceiver(next(bags)),
-                       "rec+zstd": lambda: RecorderReceiver(next(bags), compression="zstd")})
+                       "rec+zstd": lambda: RecorderReceiver(next(bags), compression="zstd"),
+                       "process": lambda: ProcessReceiver(next(bags))})
     bare, drained, recorder, zstd = best["bare"], best["bare+drain"], best["recorder"], best["rec+zstd"]
+    process = best["process"]
     print(f"highest lossless rate over 4 topics (Hz per topic): bare rclpy subscriber {bare}, bare subscriber "
           f"draining its queue as the link does {drained}, recorder {recorder} (plain chunks), {zstd} (zstd chunks)",
           flush=True)
-    print(f"messages/s recorded without loss: plain {4 * recorder}, zstd {4 * zstd}", flush=True)
+    print(f"messages/s recorded without loss: in-process plain {4 * recorder}, zstd {4 * zstd}; recorder process "
+          f"(what i3sa run uses) {4 * process}; bare rclpy {4 * bare}", flush=True)
+    print(f"recorder process / bare = {process / bare if bare else float('nan'):.2f}", flush=True)
     print(f"recorder / bare = {recorder / bare if bare else float('nan'):.2f}; "
           f"recorder / bare+drain = {recorder / drained if drained else float('nan'):.2f}; "
           f"zstd / plain = {zstd / recorder if recorder else float('nan'):.2f}", flush=True)
-    return 0 if min(recorder, zstd) >= 1000 else 1
+    return 0 if process >= 1000 else 1
 
 
 if __name__ == "__main__":

@@ -13,12 +13,13 @@ import os
 import signal
 import sys
 import threading
+from typing import TYPE_CHECKING
 
-from robot_config.loader import ConfigError, load_robot_config
 from robot_config.paths import DEFAULT_ROBOT
-from sim.model import SimModelError, load_sim_model
-from sim.params import SimConfigError, SimParams, params_from_config
 from sim.parent import ParentWatch
+
+if TYPE_CHECKING:
+    from sim.params import SimParams
 
 EXIT_DUPLICATE = 3
 DESCRIPTION = """Run the simulated biped (ROS 2 node walking_controller).
@@ -28,7 +29,8 @@ would mean more than 20,000 messages a second (what a recording conductor on a s
 the default rates), the sim clock slips: stamps stay continuous on the sensor grid, sim time falls behind,
 and the achieved real-time factor is published about once a second on /walking_controller/real_time_factor
 (std_msgs/Float64MultiArray, [achieved, requested]) and warned about in the log. Exits with 3 when
-another walking_controller is running on the ROS domain (ROS_DOMAIN_ID)."""
+another walking_controller is running on the ROS domain (ROS_DOMAIN_ID). It sends at the rate it promises
+whatever a listener's lag, as a robot does; --pace-to-listener makes it slow down for a late recorder instead."""
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -38,6 +40,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--robot", default=DEFAULT_ROBOT, help="robot config file or name (default %(default)s)")
     p.add_argument("--speed", type=float, default=1.0, help="sim seconds per wall-clock second (default 1)")
     p.add_argument("--seed", type=int, default=None, help="random seed (default: the config's sim.seed)")
+    p.add_argument("--pace-to-listener", action="store_true",
+                   help="slow the sim clock (never below real time) while a recording conductor reports it is"
+                        " behind on /i3sa/intake_lag; off by default: a real robot never slows down for a listener")
     p.add_argument("--exit-with-parent", action="store_true",
                    help="exit cleanly within about a second when the parent process dies (for child sims)")
     return p
@@ -45,6 +50,10 @@ def build_parser() -> argparse.ArgumentParser:
 
 def load(robot: str) -> tuple[object, SimParams]:
     """The sim model and parameters of a robot config; raises ConfigError/SimConfigError/SimModelError."""
+    from robot_config.loader import load_robot_config
+    from sim.model import load_sim_model
+    from sim.params import SimConfigError, params_from_config
+
     loaded = load_robot_config(robot)
     params = params_from_config(loaded)
     sm = load_sim_model(loaded.model_path)
@@ -68,6 +77,10 @@ def load(robot: str) -> tuple[object, SimParams]:
 def main(argv: list[str] | None = None) -> int:
     """Run the sim until SIGINT/SIGTERM; 0 on a clean stop, 2 on a bad config or argument, 3 on a duplicate."""
     args = build_parser().parse_args(argv)
+    from robot_config.loader import ConfigError
+    from sim.model import SimModelError
+    from sim.params import SimConfigError
+
     parent = ParentWatch(args.exit_with_parent)
     if args.speed <= 0:
         print("i3sa sim: --speed must be positive", file=sys.stderr)
@@ -99,7 +112,7 @@ def main(argv: list[str] | None = None) -> int:
     stop = threading.Event()
     previous = {s: signal.signal(s, lambda *_: stop.set()) for s in (signal.SIGINT, signal.SIGTERM)}
     executor = SingleThreadedExecutor(context=context)
-    controller = WalkingController(context, sm, params, args.speed, seed)
+    controller = WalkingController(context, sm, params, args.speed, seed, pace_to_listener=args.pace_to_listener)
     executor.add_node(controller.node)
     # Everything made so far (the model, rclpy, numpy) lives as long as the sim: out of the collector's sight,
     # a full collection no longer walks it while holding the GIL (~38 ms every ~13 s of streaming, measured,

@@ -81,7 +81,8 @@ def _plan_walk(sm: SimModel, params: SimParams, stance: Stance, steps: tuple[Foo
 class WalkingController:
     """The simulated robot as a ROS 2 node; `node` is the rclpy Node to spin, `start()` starts streaming."""
 
-    def __init__(self, context: Context, sm: SimModel, params: SimParams, speed: float, seed: int) -> None:
+    def __init__(self, context: Context, sm: SimModel, params: SimParams, speed: float, seed: int, *,
+                 pace_to_listener: bool = False) -> None:
         self.sm, self.params, self.seed = sm, params, seed
         # the workers are forked first, before this process has a node or streams anything (sim.planner)
         self.walks = Planner((sm, params), "sim-walk-planner")
@@ -119,7 +120,8 @@ class WalkingController:
         n.create_service(Trigger, t.stop, self._on_stop, callback_group=commands)
         n.create_service(Trigger, t.reset, self._on_reset, callback_group=commands)
         n.create_subscription(Path, t.footsteps, self._on_footsteps, 10, callback_group=commands)
-        n.create_subscription(Float64, LAG_TOPIC, lambda m: self.streamer.listener_lag(float(m.data)), 1)
+        if pace_to_listener:  # opt-in: a real robot never slows down for a late listener
+            n.create_subscription(Float64, LAG_TOPIC, lambda m: self.streamer.listener_lag(float(m.data)), 1)
 
     def start(self) -> None:
         """Start streaming (from the current wall-clock time)."""

@@ -45,13 +45,13 @@ STOP_GRACE_S = 20.0
 
 
 def start_sim(config: Path, env: dict[str, str], speed: float = 4.0, seed: int | None = None,
-              domain: int | None = None, log_path: Path | None = None) -> SimProcess:
+              domain: int | None = None, log_path: Path | None = None, args: tuple[str, ...] = ()) -> SimProcess:
     """`python -m sim --robot CONFIG --speed F` started on ROS domain `domain` (a private one by default),
     logging to `log_path` (a temp file by default): the conductor's own `SimProcess`."""
     env = dict(env, ROS_DOMAIN_ID=str(private_domain() if domain is None else domain))
     if log_path is None:
         log_path = Path(tempfile.mkdtemp(prefix="i3sa-sim-")) / "sim.log"
-    extra = ("--seed", str(seed)) if seed is not None else ()
+    extra = (("--seed", str(seed)) if seed is not None else ()) + tuple(args)
     return SimProcess(config, speed, extra, env=env, log_path=log_path).start()
 
 

@@ -141,7 +141,7 @@ def write_bag(path: Path, duration: float = 25.0, storage: str = "mcap", rates=(
               mass: float = 52.0, sensor_height: float = 0.04, custom: dict[str, str] | None = None,
               topics=("/joint_states", "/left_ankle_ft", "/right_ankle_ft", "/base_imu"),
               mutate=None, extras: bool = False, compress: bool = False,
-              events: Sequence[tuple[float, dict]] | None = None) -> SyntheticTrial:
+              events: Sequence[tuple[float, dict]] | None = None, receive=None) -> SyntheticTrial:
     """Write a synthetic trial as a rosbag2 (`storage` "mcap"/"sqlite3") or ROS 1 (`storage` "ros1") bag.
 
     `extras` adds a base odometry `/odom` (200 Hz), the ground-truth CoP `/sim/ground_truth/cop`
@@ -150,7 +150,8 @@ def write_bag(path: Path, duration: float = 25.0, storage: str = "mcap", rates=(
     (time s, JSON payload) annotations on `/i3sa/events`, as the conductor writes them (in ROS 1 bags too).
 
     `mutate(topic, stamps_ns, rows)` may edit the per-topic header stamps / values before writing (malformed
-    fixtures); messages keep their original log times.
+    fixtures); messages keep their original log times. `receive(topic, log_ns)` may then change the log times
+    (the receive times a late conductor writes), e.g. delay one topic's.
     """
     sched = schedule(duration)
     weight = mass * 9.81
@@ -203,6 +204,8 @@ def write_bag(path: Path, duration: float = 25.0, storage: str = "mcap", rates=(
             stamps[name], rows[name] = mutate(name, stamps[name], rows[name])
             if len(stamps[name]) != len(log_stamps[name]):  # messages dropped or added: log at the new stamps
                 log_stamps[name] = stamps[name]
+    if receive is not None:
+        log_stamps = {name: np.asarray(receive(name, ns), dtype=np.int64) for name, ns in log_stamps.items()}
     names = list(joint_names())
 
     def message(name, ns, row):

@@ -106,14 +106,46 @@ def test_a_failing_analysis_is_kept_as_a_failed_run(recorded):
     with pytest.raises(ValueError, match="bad bag"):
         analyze_session(store, session.id, analyzer=broken, version="1.0")
     run = store.analysis_runs(session.id)[-1]
-    assert (run.status, run.message, run.results) == (RUN_FAILED, "ValueError: bad bag", [])
+    assert (run.status, run.message, run.results) == (RUN_FAILED, "bad bag", [])
+
+    def buggy(config, trials):
+        raise KeyError("left")
+
+    with pytest.raises(KeyError):
+        analyze_session(store, session.id, analyzer=buggy, version="1.0")
+    assert store.analysis_runs(session.id)[-1].message == "internal error: 'left'"  # no Python class name
 
 
-def test_missing_recordings_and_sessions_are_clear_errors(recorded, tmp_path):
+def test_a_missing_recording_is_refused_and_the_others_analysed(recorded, tmp_path):
     store, session = recorded
-    store.update_trial(session.trials[0].id, bag_path=str(tmp_path / "gone"))
-    with pytest.raises(AnalysisError, match="recordings missing: .*gone"):
+    gone = session.trials[0]
+    store.update_trial(gone.id, bag_path=str(tmp_path / "gone"))
+    seen = []
+
+    def analyzer(config, trials):
+        seen.extend(t.trial_id for t in trials)
+        return fake_analyzer(0.0)(config, trials)
+
+    run = analyze_session(store, session.id, analyzer=analyzer, version="1.0")
+    assert gone.id not in seen and len(seen) == 3
+    assert (run.status, run.message) == (RUN_OK, f"3 trials, 2 levels, 1 refused (trial {gone.id})")
+    trials = {t.trial_id: t for t in stored_trials(store.analysis_runs(session.id)[-1].results)}
+    assert trials[gone.id].refused == f"recording missing: {tmp_path / 'gone'}" and not any(trials[gone.id].per_cycle.values())
+    assert all(not t.refused for k, t in trials.items() if k != gone.id)
+
+
+def test_no_trial_analysable_is_a_failed_run_naming_each(recorded, tmp_path):
+    store, session = recorded
+    for trial in session.trials:
+        store.update_trial(trial.id, bag_path=str(tmp_path / f"gone{trial.id}"))
+    with pytest.raises(AnalysisError, match="no trial could be analysed: trial .*: recording missing: .*gone"):
         analyze_session(store, session.id, analyzer=fake_analyzer(0.0), version="1.0")
+    run = store.analysis_runs(session.id)[-1]
+    assert run.status == RUN_FAILED and run.message.count("recording missing") == 4
+
+
+def test_an_unknown_session_is_a_clear_error(recorded):
+    store, _session = recorded
     with pytest.raises(AnalysisError, match="no session"):
         analyze_session(store, "nope", analyzer=fake_analyzer(0.0))
 

@@ -142,6 +142,15 @@ def test_gap_in_every_file_is_a_warning_and_no_cycle_spans_it(reemc_csv, capsys)
         assert stop <= 6.0 or start >= 9.0
 
 
+def test_quiet_silences_the_warnings_not_the_json(reemc_csv, capsys):
+    """`i3sa -q analyze`: the gap's warning is in --json as always, and nothing is said on stderr."""
+    folder = reemc_csv(_drop(("pos", "vel", "acc", "trq", "ftl", "ftr"), 6.0, 9.0))
+    code = main(["-q", "analyze", *folder, "--json", "--workers", "1"])
+    out, err = capsys.readouterr()
+    assert code == 0 and err == ""
+    assert any(w.startswith("gap of 3.0") for w in json.loads(out)["trials"][0]["warnings"])
+
+
 def test_gap_in_one_wrench_file_drops_the_cycles_over_it(reemc_csv, capsys):
     _, control, _ = analyze(reemc_csv(), capsys)
     code, result, _ = analyze(reemc_csv(_drop(("ftl",), 6.0, 9.0)), capsys)
@@ -228,13 +237,15 @@ def test_undamaged_bag_gives_no_warning(synthetic, capsys):
 
 
 @pytest.mark.parametrize("mutate, expected", [
-    (_stamps(WRENCHES, lambda s: s + 5 * 10**9), "/left_ankle_ft is -5.00 s out of step with /joint_states"),
+    (_stamps(WRENCHES, lambda s: s + 5 * 10**9), "/left_ankle_ft is +5.00 s out of step with /joint_states"),
     (_stamps(("/joint_states",), lambda s: s - 5 * 10**9), "out of step with /joint_states"),
+    (_stamps(WRENCHES, lambda s: s + 1 * 10**9), "/left_ankle_ft is +1.00 s out of step with /joint_states"),
     (_half("/left_ankle_ft"), "/left_ankle_ft covers 0.00..12.50 s but /joint_states 0.00..25.00 s"),
-    (_stamps(WRENCHES, lambda s: T0 + (s - T0) * 1000), "/left_ankle_ft: its header stamps advance 1e+03 times"),
+    (_stamps(WRENCHES, lambda s: T0 + (s - T0) * 1000), "/left_ankle_ft: its time spans 1000 times the other"),
+    (_stamps(WRENCHES, lambda s: s - T0 + 10**9), "their header stamps do not overlap"),
     (_zero(WRENCHES), "no contact ever"),
-], ids=["wrench stamps 5 s ahead", "joint states 5 s behind", "left wrench covers half", "wrench stamps in ms",
-        "all-zero forces"])
+], ids=["wrench stamps 5 s ahead", "joint states 5 s behind", "wrench stamps 1 s ahead", "left wrench covers half",
+        "wrench stamps in ms", "wrenches on another clock", "all-zero forces"])
 def test_damaged_bag_is_refused_naming_the_topic(synthetic, capsys, mutate, expected):
     code, _, err = analyze(synthetic(mutate=mutate), capsys)
     assert code == 2 and expected in err, err
@@ -250,6 +261,91 @@ def test_bag_gaps_are_listed_and_no_cycle_spans_them(synthetic, capsys, topics, 
     assert trial["cycles"] >= 1
     for start, stop in trial["cycle_times"]:
         assert stop <= a + 0.01 or start >= b - 0.01
+
+
+def _late_conductor(topic: str, duration: float, lag_s: tuple[float, float]):
+    """(mutate, receive) of a bag whose conductor took `topic` late: its receive times trail its header stamps by
+    `lag_s[0]` rising to `lag_s[1]` over the trial, and what it would have received after the bag closed (at
+    `duration`) is not in the bag, so the topic's header stamps end early by about the last lag."""
+    def lag_ns(stamps):
+        return (lag_s[0] + (lag_s[1] - lag_s[0]) * (stamps - T0) / (duration * 1e9)) * 1e9
+
+    def mutate(name, stamps, rows):
+        if name != topic:
+            return stamps, rows
+        keep = stamps + lag_ns(stamps) <= T0 + duration * 1e9
+        return stamps[keep], rows[keep]
+
+    def receive(name, log):
+        return (log + lag_ns(log)).astype(np.int64) if name == topic else log
+    return mutate, receive
+
+
+def _both(*mutations):
+    def mutate(name, stamps, rows):
+        for m in mutations:
+            stamps, rows = m(name, stamps, rows)
+        return stamps, rows
+    return mutate
+
+
+def _same_cycles(result: dict, control: dict, before: float, later: float = 0.0) -> int:
+    """Assert the per-cycle Table II figures of the cycles both have that end before `before` s agree; how many.
+    (`later`: how much later the result's time origin is, its analysis starting there.)"""
+    ours = {round(start + later, 3): k for k, (start, stop) in enumerate(result["cycle_times"]) if stop < before}
+    theirs = {round(start, 3): k for k, (start, _) in enumerate(control["cycle_times"])}
+    assert ours and set(ours) <= set(theirs)
+    for key, values in result["per_cycle"].items():
+        for start, k in ours.items():
+            assert values[k] == pytest.approx(control["per_cycle"][key][theirs[start]], rel=1e-6, abs=1e-9), key
+    return len(ours)
+
+
+HOLES = _both(_gap(None, 6.0, 6.15), _gap(None, 14.0, 14.15))
+"""Holes of 150 ms in every topic, as a busy machine left them."""
+
+
+def test_a_late_conductor_is_a_note_and_its_truncated_topic_is_trimmed(synthetic, capsys):
+    """The joint states received 1 s late rising to 2 s (the receive times only): analysed on the header stamps,
+    with a note of the lag; the 1.9 s the conductor had not received when the bag closed trims the trial; the cycles
+    over the holes are left out and the others equal the on-time recording's. (Cut mid-walk, it no longer ends at
+    rest, so its outcome is stated, as the database would.)"""
+    mutate, receive = _late_conductor("/joint_states", 25.0, (1.0, 2.0))
+    late = synthetic("late", mutate=_both(HOLES, mutate), receive=receive)
+    code, result, err = analyze([*late, "--outcome", f"{late[0]}=success"], capsys)
+    _, control, _ = analyze(synthetic("on-time", mutate=HOLES), capsys)
+    assert code == 0, err
+    trial = result["trials"][0]
+    assert len(trial["notes"]) == 1 and trial["notes"][0].startswith("conductor lag: up to 1.92 s (/joint_states 1.92 s")
+    assert "i3sa analyze: note: " in err and "conductor lag" not in " ".join(trial["warnings"])
+    ends = [w for w in trial["warnings"] if w.startswith("/joint_states ends 1.9")]
+    assert len(ends) == 1 and "trimmed to the span all topics cover, 0.00..23.08 s" in ends[0], trial["warnings"]
+    assert sum(w.startswith("gap of 0.15 s") for w in trial["warnings"]) == 2
+    assert trial["duration"] == pytest.approx(23.08, abs=0.01) and control["trials"][0]["duration"] > 24.9
+    for start, stop in trial["cycle_times"]:
+        assert not (start < 6.15 and stop > 6.0) and not (start < 14.15 and stop > 14.0) and stop <= 23.08
+    assert _same_cycles(trial, control["trials"][0], before=21.0) >= 5
+    assert result["levels"][0]["cycles"] == trial["cycles"] >= 5
+
+
+def test_a_conductor_clock_off_the_robots_is_neither_a_note_nor_a_refusal(synthetic, capsys):
+    code, result, err = analyze(synthetic(receive=lambda name, log: log - 30 * 10**9), capsys)
+    assert code == 0 and err == "" and result["trials"][0]["notes"] == [] == result["trials"][0]["warnings"]
+
+
+@pytest.mark.parametrize("mutate, expected, later", [
+    (_gap(("/left_ankle_ft",), 24.6, 99.0), "/left_ankle_ft ends 0.40 s before", 0.0),
+    (_gap(("/right_ankle_ft",), -1.0, 0.5), "/right_ankle_ft starts 0.50 s after", 0.5),
+], ids=["left wrench ends 0.4 s early", "right wrench starts 0.5 s late"])
+def test_a_topic_a_little_short_is_trimmed_with_a_warning(synthetic, capsys, mutate, expected, later):
+    code, result, err = analyze(synthetic(mutate=mutate), capsys)
+    _, control, _ = analyze(synthetic("control"), capsys)
+    assert code == 0, err
+    trial = result["trials"][0]
+    assert [w for w in trial["warnings"] if expected in w] and f"warning: {result['trials'][0]['source']}" in err
+    assert err.count(expected) == 1  # said once, not again among its level's warnings
+    assert trial["notes"] == [] and "note:" not in err
+    assert _same_cycles(trial, control["trials"][0], 25.0, later) == trial["cycles"] == control["trials"][0]["cycles"]
 
 
 def test_one_second_bag_says_it_has_no_complete_gait_cycle(synthetic, capsys):

@@ -1,6 +1,7 @@
 """End to end: a synthetic bag through `analyze_trial` / `analyze_paths`, checked against the analytic schedule and
 CoP; the real REEM-C CSV runs through the same pipeline (skipped without the data)."""
 
+import os
 from pathlib import Path
 
 import numpy as np
@@ -8,7 +9,9 @@ import pytest
 
 from analysis.events import detect_contacts
 from analysis.indicators import IndicatorConfig, compute_indicators
-from analysis.pipeline import (AnalysisSettings, analyze_paths, analyze_trial, load_model, wrench_convention)
+from analysis.pipeline import (AnalysisSettings, WorkerDiedError, analyze_paths, analyze_recordings, analyze_trial,
+                               load_model, map_recordings, wrench_convention)
+from analysis.refusals import RecordingRefused
 from analysis.preprocess import preprocess
 from analysis.sources.bag import BagTopics, read_bag
 from analysis.levels import analyze_level
@@ -76,6 +79,37 @@ def test_analyze_paths_groups_levels_in_parallel(setup, tmp_path):
     level = levels[0]
     assert level.cycles == 3 and level.fall is not None and level.fall.source.endswith("fall")
     np.testing.assert_allclose(level.bands["d_bp"].mean, trials[0].curves["d_bp"].mean(axis=0))
+
+
+def test_a_refused_recording_leaves_the_others_analysed(setup, tmp_path):
+    folder, loaded, _model, _truth = setup
+    st.write_bag(tmp_path / "still", duration=12.0,
+                 mutate=lambda name, stamps, rows: (stamps, 0 * rows if name.endswith("_ft") else rows))
+    analysed = analyze_recordings([folder / "bag", tmp_path / "still", folder / "bag"], str(loaded.path), workers=2)
+    assert [t.source for t in analysed.trials] == [str(folder / "bag")] * 2 and analysed.levels[0].cycles == 6
+    (refused,) = analysed.refused
+    assert refused.source == str(tmp_path / "still") and refused.reason.startswith(f"{tmp_path / 'still'}: no contact")
+    with pytest.raises(RecordingRefused, match="still: no contact ever"):
+        analyze_paths([folder / "bag", tmp_path / "still"], str(loaded.path), workers=1)
+
+
+def _dies_on(loaded, model, job: str) -> str:
+    """A `map_recordings` task whose process dies on the job "die" (as one killed, or out of memory, would)."""
+    if job == "die":
+        os._exit(9)
+    return job.upper()
+
+
+def test_a_worker_that_dies_fails_only_its_job(setup):
+    _folder, loaded, _model, _truth = setup
+    jobs = ["a", "b", "die", "c", "d"]
+    done = []
+    results = map_recordings(_dies_on, jobs, str(loaded.path), workers=2, on_crash=lambda job: f"lost {job}",
+                             progress=lambda n, total: done.append((n, total)))
+    assert results == ["A", "B", "lost die", "C", "D"]
+    assert done[-1] == (5, 5) and [n for n, _ in done] == sorted(n for n, _ in done)
+    with pytest.raises(WorkerDiedError, match="^die: the process working on it died"):
+        map_recordings(_dies_on, jobs, str(loaded.path), workers=2)
 
 
 @pytest.mark.parametrize("run", ["14/1", "24/1"])

@@ -81,3 +81,29 @@ def test_analyze_keeps_its_path_mode_and_refuses_neither(bags, data_dir):
     assert '"levels"' in out.stdout
     neither = subprocess.run(run, capture_output=True, text=True)
     assert neither.returncode == 2 and "give PATH... and --robot CONFIG, or --session ID" in neither.stderr
+
+
+def test_each_trial_is_analysed_once_and_again_only_when_its_recording_changes(bags, tmp_path, monkeypatch):
+    from conductor.results import pipeline_adapter
+    from conductor.results.analysis_service import TrialInput
+    from conductor.results.trial_cache import TrialCache
+
+    config, paths = bags
+    analysed: list[str] = []
+    real = pipeline_adapter.analyze_one
+
+    def counting(loaded, model, job):
+        analysed.append(job[0])
+        return real(loaded, model, job)
+
+    monkeypatch.setattr(pipeline_adapter, "analyze_one", counting)
+    cache = TrialCache(tmp_path / "cache")
+    inputs = [TrialInput(k + 1, 0.25, 0.2, 10, 1.0, "success", path) for k, path in enumerate(paths[:2])]
+    settings = pipeline_adapter.AnalysisSettings()
+    first = pipeline_adapter.run_trials(str(config), inputs[:1], settings, workers=1, cache=cache)
+    both = pipeline_adapter.run_trials(str(config), inputs, settings, workers=1, cache=cache)
+    assert analysed == [str(paths[0]), str(paths[1])]  # the first trial was read back, not analysed again
+    assert [r.table2 for r in both[:1]] == [r.table2 for r in first]
+    changed = TrialInput(1, 0.25, 0.2, 10, 1.0, "fall", paths[0])  # a corrected outcome is a new analysis
+    pipeline_adapter.run_trials(str(config), [changed], settings, workers=1, cache=cache)
+    assert analysed[-1] == str(paths[0]) and len(analysed) == 3

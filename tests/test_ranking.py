@@ -112,3 +112,19 @@ def test_two_sim_robots_two_sessions_each_rank_as_their_capabilities_imply(db_ur
     text = subprocess.run([sys.executable, "-m", "conductor.cli", "rank"], capture_output=True, text=True, env=env)
     assert text.stdout.splitlines()[2].split()[:2] == ["1", "sim-reemc"]
     store.close()
+
+
+def test_rank_text_fits_80_columns_and_says_what_the_margins_are(data_dir, capsys):
+    from conductor.cli import main
+
+    store = Store.open()
+    reemc, small = make_robot(store, "sim-reemc", 0.86), make_robot(store, "sim-small", 0.55)
+    add_run(store, make_session(store, small, ["success"] * 6 + ["fall"]).id, "0.3.0", RUN_OK, [(0.2, 0.010)])
+    make_session(store, reemc, ["success"] * 12 + ["fall"], minutes=5)  # never analysed: no common level
+    store.close()
+    assert main(["rank"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0] == "margins / leg length (/l): no level that every robot has analysed"
+    assert lines[1].split() == ["#", "robot", "sessions", "highest", "ended", "ok@end", "d_BC/l", "d_BF/l", "d_BP/l"]
+    assert [line.split()[:2] for line in lines[2:]] == [["1", "sim-reemc"], ["2", "sim-small"]]
+    assert all(len(line) <= 80 for line in lines), lines

@@ -7,9 +7,11 @@ import time
 from pathlib import Path
 
 import pytest
+import yaml
 from rosbags.highlevel import AnyReader
 from rosbags.interfaces import QosReliability
 
+from analysis.message_loss import LossReport
 from conductor.run.bag_writer import typestore
 from conductor.run.recorder import EVENTS_TOPIC, RecordedTopic, TrialRecorder, qos_from_plain, trial_bag_path
 from conductor.run.ros_link import PublisherQos
@@ -51,7 +53,10 @@ def test_records_every_message_with_custom_data_and_annotations(tmp_path: Path) 
     recorder.annotate({"kind": "command_sent", "steps": 7}, t0 + 10)
     summary = recorder.close()
     assert summary.error is None
-    assert summary.counts == {"/left_ankle_ft": 5000, "/right_ankle_ft": 2500, EVENTS_TOPIC: 2}
+    assert summary.counts == {"/left_ankle_ft": 5000, "/right_ankle_ft": 2500, EVENTS_TOPIC: 3}
+    assert summary.loss.topics["/left_ankle_ft"]["expected"] == 5000
+    assert summary.loss.topics["/right_ankle_ft"]["expected"] == 2500
+    assert summary.loss.missing == 0
 
     with AnyReader([bag], default_typestore=typestore()) as reader:
         counts: dict[str, int] = {}
@@ -66,12 +71,32 @@ def test_records_every_message_with_custom_data_and_annotations(tmp_path: Path) 
                 events.append(json.loads(msg.data))
         left = next(c for c in reader.connections if c.topic == "/left_ankle_ft")
         assert left.ext.offered_qos_profiles[0].reliability == QosReliability.BEST_EFFORT
-    assert counts == {"/left_ankle_ft": 5000, "/right_ankle_ft": 2500, EVENTS_TOPIC: 2}
+    assert counts == {"/left_ankle_ft": 5000, "/right_ankle_ft": 2500, EVENTS_TOPIC: 3}
     assert forces == [float(i) for i in range(5000)]
-    assert [e["kind"] for e in events] == ["recording_started", "command_sent"]
+    assert [e["kind"] for e in events] == ["recording_started", "command_sent", "recording_summary"]
+    assert events[2]["topics"]["/left_ankle_ft"]["recorded"] == 5000
     assert events[0]["custom_data"]["ratio"] == "0.25"
     meta = (bag / "metadata.yaml").read_text()
     assert "session: s1" in meta and "attempt: '2'" in meta
+
+
+def test_the_bag_states_the_messages_lost_from_the_header_stamps(tmp_path: Path) -> None:
+    bag = tmp_path / "bag"
+    recorder = TrialRecorder(bag, [RecordedTopic("/left_ankle_ft", WRENCH)], {"session": "s1"})
+    recorder.open()
+    t0 = 1_700_000_000 * 10**9
+    lost = set(range(1000, 1150)) | set(range(3000, 3010))  # 150 ms and 10 ms holes at 1 kHz
+    for i in range(4000):
+        if i not in lost:
+            recorder.put("/left_ankle_ft", time.time_ns(), wrench_bytes(0.0, t0 + i * 1_000_000))
+    summary = recorder.close()
+    left = summary.loss.topics["/left_ankle_ft"]
+    assert (left["recorded"], left["expected"], left["missing"], left["holes"]) == (3840, 4000, 160, 2)
+    assert [(h["after_s"], h["missing"]) for h in left["largest_holes"]] == [(0.999, 150), (2.999, 10)]
+    assert "1 of 1" not in summary.loss.describe() and "4.0%" in summary.loss.describe()
+    meta = yaml.safe_load((bag / "metadata.yaml").read_text())
+    stated = LossReport.from_json(meta["rosbag2_bagfile_information"]["custom_data"]["message_loss"])
+    assert stated.topics["/left_ankle_ft"]["missing"] == 160
 
 
 def test_pending_chunk_reaches_the_file_within_the_flush_period(tmp_path: Path) -> None:

@@ -98,3 +98,14 @@ def test_report_needs_an_analysis(db_url, tmp_path):
     out = subprocess.run([sys.executable, "-m", "conductor.cli", "report", session.id, "--out", str(tmp_path)],
                          capture_output=True, text=True, env=env)
     assert out.returncode == 2 and "i3sa analyze --session" in out.stderr
+
+
+def test_a_report_of_an_analysis_made_mid_session_names_the_trials_it_does_not_cover(analysed, tmp_path):
+    store, session = analysed
+    trial = store.create_trial(session.id, level_index=4, ratio=0.40, step_length=0.40 * 0.8585, step_count=12,
+                               step_time=1.0, attempt=3, trial_number=16)
+    store.update_trial(trial.id, state="reset", outcome="success")
+    report = write_report(store, session.id, tmp_path / "report")
+    assert report.not_analysed == (f"trial {trial.id} (success at 40 %)",)
+    assert any("recorded after analysis run" in line and "i3sa analyze --session" in line for line in report.left_out)
+    assert f"trial {trial.id} (success at 40 %)" in (tmp_path / "report" / "table2.md").read_text()

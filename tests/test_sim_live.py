@@ -75,12 +75,37 @@ def test_stamps_never_run_ahead_of_the_wall_clock_at_speed_1(tmp_path, ros_env):
         assert proc.stop(STOP_GRACE_S) == 0, "\n".join(proc.lines())
 
 
-def test_a_listener_falling_behind_slows_the_sim_to_real_time_and_it_speeds_up_again(tmp_path, ros_env):
+def test_by_default_a_late_listener_does_not_slow_the_sim(tmp_path, ros_env):
     from std_msgs.msg import Float64
 
     from sim.intake import LAG_TOPIC
 
     proc = start_sim(sim_config(tmp_path, rates=RATES, seed=3), ros_env, speed=6.0)
+    listener = None
+    try:
+        ready(proc)
+        listener = StampListener(proc.domain, ("/joint_states",))
+        lag = listener.node.create_publisher(Float64, LAG_TOPIC, 1)
+        wait_until(lambda: listener.rtf and listener.rtf[-1][0] > 4.0, 60.0, "the sim at speed 6")
+        reports = len(listener.rtf)
+
+        def three_more_reports() -> bool:
+            lag.publish(Float64(data=1.0))
+            return len(listener.rtf) >= reports + 3
+        wait_until(three_more_reports, 60.0, "three more real-time-factor reports")
+        assert not any("a listener is" in line for line in proc.lines()), "\n".join(proc.lines())
+    finally:
+        if listener is not None:
+            listener.close()
+        assert proc.stop(STOP_GRACE_S) == 0, "\n".join(proc.lines())
+
+
+def test_with_pace_to_listener_a_late_listener_slows_the_sim_to_real_time_and_it_speeds_up_again(tmp_path, ros_env):
+    from std_msgs.msg import Float64
+
+    from sim.intake import LAG_TOPIC
+
+    proc = start_sim(sim_config(tmp_path, rates=RATES, seed=3), ros_env, speed=6.0, args=("--pace-to-listener",))
     listener = None
     try:
         ready(proc)

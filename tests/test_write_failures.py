@@ -6,16 +6,14 @@ The full-disk cases mount a small tmpfs, which needs root (as in CI); elsewhere 
 
 from __future__ import annotations
 
-import os
 import shutil
-import subprocess
-import uuid
 from pathlib import Path
 
 import pytest
 
 from conductor.run.autopilot import Autopilot
 from conductor.run.disk_space import expected_bag_bytes, space_problem
+from conductor.run.preflight_problem import ProblemKind
 from conductor.run.protocol import Outcome
 from conductor.run.recorder import RecordedTopic, TrialRecorder
 from conductor.run.recovery import RecoveryError, find_unclosed_bags, recover_bag
@@ -23,6 +21,7 @@ from conductor.run.session import SessionRunner
 from conductor.run.session_events import Fault, StopSent
 from db.store import Store
 from tests.fake_link import FakeLink, sample_bytes
+from tests.small_disk import mounted_tmpfs
 from tests.test_session import short_config
 from tests.waiting import wait_until
 
@@ -32,17 +31,8 @@ WRENCH = "geometry_msgs/msg/WrenchStamped"
 @pytest.fixture
 def small_disk(tmp_path: Path):
     """A 16 MB tmpfs (root only), unmounted afterwards."""
-    if os.geteuid() != 0:
-        pytest.skip("the full-disk tests mount a tmpfs, which needs root (CI runs as root)")
-    mount = tmp_path / f"disk-{uuid.uuid4().hex[:6]}"
-    mount.mkdir()
-    done = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=16m", "tmpfs", str(mount)], capture_output=True)
-    if done.returncode != 0:
-        pytest.skip(f"cannot mount a tmpfs here: {done.stderr.decode().strip()}")
-    try:
+    with mounted_tmpfs(tmp_path, "16m") as mount:
         yield mount
-    finally:
-        subprocess.run(["umount", "-l", str(mount)], check=False)
 
 
 def fill(disk: Path, leave: int) -> None:
@@ -110,9 +100,12 @@ def test_preflight_refuses_a_trial_without_room_for_twice_its_bag(small_disk: Pa
     try:
         wait_until(lambda: runner.preflight().ok)
         fill(small_disk, 200_000)
-        wait_until(lambda: any("MB free for recordings" in p for p in runner.preflight().problems))
-        [problem] = [p for p in runner.preflight().problems if "MB free" in p]
-        assert str(small_disk) in problem and "free some space" in problem
+        wait_until(lambda: bool(runner.preflight().unresolvable))
+        report = runner.preflight()
+        [problem] = report.unresolvable
+        assert problem.kind is ProblemKind.DISK_SPACE and problem.text == report.space_problem
+        assert problem.text.startswith("need ") and problem.text.endswith(f"MB free on {small_disk}")
+        assert "for trial 1 at 0.20 (2 × the expected bag of " in problem.text
     finally:
         runner.close()
 
@@ -121,7 +114,8 @@ def test_the_space_needed_is_twice_the_topics_rates_times_their_sizes() -> None:
     need = expected_bag_bytes([(1000.0, 100), (500.0, 0)], duration_s=10.0)
     assert need == int((1000 * 100 + 500 * 512) * 20.0)
     assert space_problem(2 * need, need, Path("/data")) is None
-    assert "only 1.0 MB free" in space_problem(1_000_000, need, Path("/data"))
+    assert space_problem(29_400_000, 29_000_000, Path("/data"), "trial 1 at 0.20") == (
+        "need 58.0 MB free for trial 1 at 0.20 (2 × the expected bag of 29.0 MB), 29.4 MB free on /data")
 
 
 def test_recovery_on_a_full_disk_reports_and_leaves_the_recording_as_it_was(small_disk: Path) -> None:
@@ -162,7 +156,8 @@ def test_a_failed_plan_is_recorded_aborted_and_says_so(tmp_path: Path, data_dir:
     assert [f.fault for f in faults] == ["plan_failed"] * 3 and "could not plan the walk" in faults[0].message
     store = Store.open()
     try:
-        assert [t.outcome for t in store.trials(runner.session_id)] == [Outcome.ABORTED.value] * 3
+        trials = store.trials(runner.session_id)  # a robot that never walked needs no reset: the next is set up
+        assert [t.outcome for t in trials] == [Outcome.ABORTED.value] * 3 + [None] and trials[-1].state == "ready"
     finally:
         store.close()
 

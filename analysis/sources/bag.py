@@ -10,9 +10,10 @@ The bag's custom data (session, robot, level, ratio, attempt, step parameters, o
 do String topics (JSON `[[t, text], ...]` under the topic name), the conductor's `/i3sa/events` always. Where
 the conductor's own annotations inside the bag (`recording_started` repeats the custom data, `outcome`)
 disagree with an edited metadata.yaml, the annotation wins and a warning says so. The streams must belong
-together (`analysis.recording_checks`): spans within 0.25 s of the joint states', header stamps in step with the
-receive times like the joint states' (within 1 s and 20 % in rate), or the bag is refused naming the topic; gaps
-become `TrialData.gaps` and warnings.
+together, judged on their header stamps alone (`analysis.recording_checks.bag_span`): a topic that starts late
+or ends early trims the trial to the span all topics cover, with a warning, and one out of step (shifted, another
+clock, in milliseconds, or more than 3 s short) is refused naming the topic. The receive times only give the
+conductor's lag, a note (`TrialData.notes`); gaps become `TrialData.gaps` and warnings.
 """
 
 from __future__ import annotations
@@ -29,7 +30,7 @@ from scipy.spatial.transform import Rotation, Slerp
 
 from analysis.base_coordinates import continuous_quaternions
 from analysis.outcomes import EVENTS_TOPIC
-from analysis.recording_checks import StreamTimes, clock_problems, find_gaps, gap_warnings, span_problems
+from analysis.recording_checks import StreamTimes, bag_span, find_gaps, gap_warnings, lag_notes
 from analysis.sources import cdr_arrays as cdr
 from analysis.sources import mcap_records
 from analysis.sources.errors import SourceError
@@ -483,15 +484,14 @@ def read_bag(
     contents = read_streams(path, topics, joint_names)
     streams, names, extras, strings = contents.streams, contents.joint_names, contents.extras, contents.strings
     custom, warnings = annotated_meta(contents.custom, contents.annotations)
-    required = ["joint_states", "left", "right"]
     origin = int(streams["joint_states"].stamps[0])
     timed = {role: _times(stream, origin) for role, stream in streams.items()}
-    others = [timed[r] for r in timed if r != "joint_states"]
-    problems = clock_problems(timed["joint_states"], others) or span_problems(timed["joint_states"], others)
-    if problems:
-        raise SourceError(path, problems[0])
-    start = max(int(streams[r].stamps[0]) for r in required)
-    stop = min(int(streams[r].stamps[-1]) for r in required)
+    optional = [timed[r].name for r in timed if r not in ("joint_states", "left", "right")]
+    checked = bag_span(timed["joint_states"], [timed[r] for r in timed if r != "joint_states"], optional)
+    if checked.span is None:
+        raise SourceError(path, checked.problem)
+    warnings += checked.warnings
+    start, stop = (origin + round(x * 1e9) for x in checked.span)
     if stop <= start:
         raise SourceError(path, "the joint-state and wrench streams do not overlap in time")
     t0 = start
@@ -557,6 +557,7 @@ def read_bag(
         source=str(path), t=t, joint_names=names, q=q, v=v, a=None, tau=tau,
         left=wrench("left"), right=wrench("right"), imu=imu, has_base_pose=odom is not None, meta=meta,
         extras=extra_series, gaps=tuple(gap_intervals), warnings=tuple(warnings),
+        notes=tuple(lag_notes(list(timed.values()))),
     )
 
 

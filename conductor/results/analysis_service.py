@@ -2,7 +2,8 @@
 
 `analyze_session(store, id)` runs the analyzer over the session's successful and fall trials, and its aborted
 and interrupted ones for their per-cycle values (never pooled into a level), and stores per-trial and per-level
-rows (`conductor.results.session_analysis`); a failure is kept as a failed run with its message.
+rows (`conductor.results.session_analysis`). A trial whose recording is missing or refused is stored as refused,
+with why, and left out; the run fails (kept with its message) only when no trial could be analysed.
 `start_background_analysis(id)` is what the runner/TUI call when a protocol concludes: it starts
 `i3sa analyze --session ID` as a separate process (the analysis is CPU-bound; the TUI stays responsive).
 """
@@ -18,10 +19,10 @@ from pathlib import Path
 
 from analysis.outcomes import ABORTED, FALL, INTERRUPTED, SUCCESS
 from conductor.results.result_keys import RUN_FAILED, RUN_OK
-from conductor.results.session_analysis import SessionAnalysis, result_rows
+from conductor.results.session_analysis import SessionAnalysis, TrialAnalysis, result_rows
 from db.models import AnalysisRun, Session
 from db.store import Store
-from i3sa_errors import I3saError
+from i3sa_errors import I3saError, user_message
 from robot_config.paths import data_dir
 
 ANALYSED_OUTCOMES = (SUCCESS, FALL)  # the trials a level and an export are made of
@@ -88,8 +89,8 @@ def analyze_session(store: Store, session_id: str, *, analyzer: Analyzer | None 
                     version: str | None = None) -> AnalysisRun:
     """Analyse one session and store the results as a new run of `version`; returns the finished run.
 
-    Raises AnalysisError when there is nothing to analyse; any analyzer error is stored as a failed run and
-    re-raised.
+    Raises AnalysisError when there is nothing to analyse, or no trial could be; any analyzer error is stored as
+    a failed run (its one-line message) and re-raised.
     """
     session = store.get_session(session_id)
     if session is None:
@@ -97,19 +98,25 @@ def analyze_session(store: Store, session_id: str, *, analyzer: Analyzer | None 
     trials = analysis_inputs(session)
     if not any(t.outcome in ANALYSED_OUTCOMES for t in trials):
         raise AnalysisError(f"session {session_id} has no successful or fall trial with a recording to analyse")
-    missing = [str(t.bag_path) for t in trials if t.outcome in ANALYSED_OUTCOMES and not t.bag_path.exists()]
-    trials = [t for t in trials if t.outcome in ANALYSED_OUTCOMES or t.bag_path.exists()]
+    missing = [TrialAnalysis(t.trial_id, t.ratio, t.outcome, {}, refused=f"recording missing: {t.bag_path}")
+               for t in trials if t.outcome in ANALYSED_OUTCOMES and not t.bag_path.exists()]
+    trials = [t for t in trials if t.bag_path.exists()]
     run = store.create_analysis_run(session_id, version or analysis_version())
     try:
-        if missing:
-            raise AnalysisError(f"session {session_id}: recordings missing: {', '.join(missing)}")
-        result = (analyzer or pipeline_analyzer)(robot_config_ref(session), trials)
+        result = (analyzer or pipeline_analyzer)(robot_config_ref(session), trials) if trials else None
+        result = SessionAnalysis((*(result.trials if result else ()), *missing), result.levels if result else ())
+        refused = result.refused
+        if not any(t.outcome in ANALYSED_OUTCOMES and not t.refused for t in result.trials):
+            raise AnalysisError(f"session {session_id}: no trial could be analysed: "
+                                + "; ".join(f"trial {t.trial_id}: {t.refused}" for t in refused))
         store.add_results(run.id, result_rows(result))
     except Exception as exc:
-        store.finish_analysis_run(run.id, RUN_FAILED, f"{type(exc).__name__}: {exc}")
+        store.finish_analysis_run(run.id, RUN_FAILED, user_message(exc))
         raise
-    n_trials, n_levels = len(result.trials), len(result.levels)
-    return store.finish_analysis_run(run.id, RUN_OK, f"{n_trials} trials, {n_levels} levels")
+    message = f"{len(result.trials) - len(refused)} trials, {len(result.levels)} levels"
+    if refused:
+        message += f", {len(refused)} refused ({', '.join(f'trial {t.trial_id}' for t in refused)})"
+    return store.finish_analysis_run(run.id, RUN_OK, message)
 
 
 def analysis_log_path(session_id: str) -> Path:

@@ -4,9 +4,10 @@ The database is the authority on each trial's level and outcome (the operator's 
 pipeline as the trial's facts (`analysis.trial_facts`) and win over what the bag says, the outcome as a stated
 outcome of source `database`; the fall detector still cross-checks it (a warning, never an override). Trials run
 in the pipeline's processes (`analysis.pipeline.map_recordings`, one model load per worker); levels pool their
-successful trials with `analysis.levels.analyze_levels` (a fall aligned to the level's phases). Partial trials
-(aborted, interrupted) are analysed for their per-cycle values only: one whose recording cannot be analysed is
-kept with the reason as a warning instead of failing the session's analysis.
+successful trials with `analysis.levels.analyze_levels` (a fall aligned to the level's phases). A trial whose
+recording cannot be analysed never fails the others: a successful or fall trial is kept as refused, with the
+reason (`analysis.refusals`), and left out of its level; a partial trial (aborted, interrupted), analysed for its
+per-cycle values only, keeps the reason as a warning.
 """
 
 from __future__ import annotations
@@ -16,13 +17,14 @@ from collections.abc import Sequence
 import numpy as np
 
 from analysis.levels import analyze_levels
-from analysis.model import ModelError, RobotModel
+from analysis.model import RobotModel
 from analysis.names import TABLE2_KEYS
 from analysis.outcomes import ABORTED, INTERRUPTED, SOURCE_DATABASE, StatedOutcome
-from analysis.pipeline import AnalysisSettings, LevelResult, TrialResult, analyze_trial, map_recordings
-from analysis.preprocess import PreprocessError
+from analysis.pipeline import AnalysisSettings, LevelResult, TrialResult, analyze_trial, died_on, map_recordings
+from analysis.refusals import Refusal, attempt
 from analysis.trial_facts import TrialFacts
 from conductor.results.session_analysis import Band, FallCurve, LevelAnalysis, SessionAnalysis, TrialAnalysis
+from conductor.results.trial_cache import TrialCache, trial_key
 
 PARTIAL = (ABORTED, INTERRUPTED)
 
@@ -32,25 +34,38 @@ def stored_facts(trial) -> TrialFacts:
     return TrialFacts(trial.ratio, trial.step_length, outcome=StatedOutcome(trial.outcome, SOURCE_DATABASE))
 
 
-def analyze_one(loaded, model: RobotModel, job: tuple[str, TrialFacts, AnalysisSettings]) -> TrialResult | str:
-    """Analyse one bag (`(path, facts, settings)`) with the stored level and outcome (a `map_recordings` task).
-
-    A partial trial whose recording cannot be analysed gives the reason (a string) instead of raising.
-    """
+def analyze_one(loaded, model: RobotModel, job: tuple[str, TrialFacts, AnalysisSettings]) -> TrialResult | Refusal:
+    """Analyse one bag (`(path, facts, settings)`) with the stored level and outcome (a `map_recordings` task);
+    a recording that cannot be analysed gives its `Refusal` instead of raising."""
     path, facts, settings = job
-    try:
-        return analyze_trial(path, loaded, model, settings, facts)
-    except (ValueError, ModelError, PreprocessError) as exc:  # SourceError is a ValueError
-        if facts.outcome.outcome in PARTIAL:
-            return f"{facts.outcome.outcome} trial not analysed: {exc}"
-        raise
+    return attempt(path, lambda: analyze_trial(path, loaded, model, settings, facts))
 
 
-def run_trials(config_ref: str, trials: Sequence, settings: AnalysisSettings, workers: int | None = None
-               ) -> list[TrialResult | str]:
-    """Every trial's `TrialResult` (or a partial trial's reason it has none), in order, in the pipeline's processes."""
+def run_trials(config_ref: str, trials: Sequence, settings: AnalysisSettings, workers: int | None = None,
+               cache: TrialCache | None = None) -> list[TrialResult | Refusal]:
+    """Every trial's `TrialResult` (or why its recording was refused), in order, in the pipeline's processes.
+
+    A trial analysed before with the same recording, config, facts, settings and version is read back from
+    `cache` (default: the data directory's `TrialCache`) instead: each trial is analysed once."""
+    cache = cache if cache is not None else TrialCache()
     jobs = [(str(t.bag_path), stored_facts(t), settings) for t in trials]
-    return map_recordings(analyze_one, jobs, config_ref, workers=workers)
+    keys = [trial_key(path, config_ref, facts, settings) for path, facts, settings in jobs]
+    results: list[TrialResult | Refusal | None] = [cache.get(key) for key in keys]
+    todo = [i for i, result in enumerate(results) if result is None]
+    for i, result in zip(todo, map_recordings(analyze_one, [jobs[i] for i in todo], config_ref, workers=workers,
+                                              on_crash=died_on)):
+        results[i] = result
+        if isinstance(result, TrialResult):
+            cache.put(keys[i], result)
+    return results
+
+
+def refused_analysis(trial, refusal: Refusal) -> TrialAnalysis:
+    """The stored shape of a trial without results: refused (a success or fall), or a partial trial's warning."""
+    if trial.outcome in PARTIAL:
+        return TrialAnalysis(trial.trial_id, trial.ratio, trial.outcome, {},
+                             warnings=(f"{trial.outcome} trial not analysed: {refusal.reason}",))
+    return TrialAnalysis(trial.trial_id, trial.ratio, trial.outcome, {}, refused=refusal.reason)
 
 
 def _tuple(values) -> tuple[float, ...]:
@@ -61,7 +76,7 @@ def trial_analysis(trial_id: int, ratio: float, result: TrialResult) -> TrialAna
     """The stored shape of one trial's result."""
     per_cycle = {key: tuple(float(row[key]) for row in result.table2) for key in TABLE2_KEYS}
     return TrialAnalysis(trial_id, ratio, result.outcome, per_cycle, result.tipping_time,
-                         result.gait_events.as_dict(), result.detected_outcome, result.warnings)
+                         result.gait_events.as_dict(), result.detected_outcome, result.warnings, result.notes)
 
 
 def fall_curve(trial_id: int, level: LevelResult) -> FallCurve | None:
@@ -87,8 +102,7 @@ def analyze_trials(config_ref: str, trials: Sequence, settings: AnalysisSettings
                    workers: int | None = None) -> SessionAnalysis:
     """Analyse the session's trials (`analysis_service.TrialInput`s) and pool them per level."""
     results = run_trials(config_ref, trials, settings, workers)
-    stored = tuple(trial_analysis(t.trial_id, t.ratio, r) if isinstance(r, TrialResult)
-                   else TrialAnalysis(t.trial_id, t.ratio, t.outcome, {}, warnings=(r,))
+    stored = tuple(trial_analysis(t.trial_id, t.ratio, r) if isinstance(r, TrialResult) else refused_analysis(t, r)
                    for t, r in zip(trials, results))
     analysed = [(t, r) for t, r in zip(trials, results) if isinstance(r, TrialResult)]
     by_result = {id(r): t for t, r in analysed}

@@ -10,10 +10,11 @@ from __future__ import annotations
 import json
 import logging
 from collections.abc import Collection, Iterable, Sequence
-from dataclasses import dataclass, fields, is_dataclass
+from dataclasses import dataclass, field, fields, is_dataclass
 from datetime import datetime, timezone
 from typing import Any
 
+from analysis.message_loss import LossReport
 from analysis.outcomes import ABORTED, FALL, INTERRUPTED, STATED, SUCCESS
 from analysis.ratios import same_ratio
 from conductor.results.rows import LevelRow, SessionSummary, Table2Row, TrialRow, level_rows, table2_rows
@@ -34,6 +35,7 @@ class TrialRecord:
     outcome_reason: str = ""
     notes: tuple[str, ...] = ()
     recovered: bool = False
+    messages: dict[str, Any] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -106,8 +108,19 @@ def trial_records(events: Iterable[Event]) -> dict[int, TrialRecord]:
             rec["notes"].append(str(payload["text"]))
         elif event.kind == "bag_recovered":
             rec["recovered"] = True
+        elif event.kind == "recording_closed":
+            rec["messages"] = message_account(payload.get("topics") or {})
     return {tid: TrialRecord(rec.get("end_reason", ""), rec.get("outcome_reason", ""), tuple(rec["notes"]),
-                             rec.get("recovered", False)) for tid, rec in found.items()}
+                             rec.get("recovered", False), rec.get("messages", {})) for tid, rec in found.items()}
+
+
+def message_account(topics: dict[str, Any]) -> dict[str, Any]:
+    """A recording's message totals from its per-topic account (`analysis.message_loss`): recorded, expected,
+    missing, and each topic that lost more than 0.1 % with its own counts."""
+    report = LossReport(topics)
+    return {"recorded": report.recorded, "expected": report.expected, "missing": report.missing,
+            "lossy_topics": {name: {k: t[k] for k in ("recorded", "expected", "missing", "holes")}
+                             for name, t in report.lossy().items()}}
 
 
 def abort_reason(outcome: str | None, record: TrialRecord) -> str:
@@ -130,7 +143,7 @@ def trial_row(trial: Trial, robot: str, record: TrialRecord = TrialRecord()) -> 
         detected_outcome=trial.detected_outcome, invalid_reason=trial.invalid_reason, notes=notes,
         bag_path=trial.bag_path, started_at=iso(trial.started_at), ended_at=iso(trial.ended_at),
         abort_reason=abort_reason(trial.outcome, record), end_reason=record.end_reason,
-        outcome_reason=record.outcome_reason,
+        outcome_reason=record.outcome_reason, messages=record.messages,
     )
 
 

@@ -9,7 +9,7 @@ pure over other rows.
 from __future__ import annotations
 
 from collections.abc import Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from analysis.outcomes import FALL, INVALID, SUCCESS
 from conductor.results.session_analysis import stored_levels
@@ -40,6 +40,7 @@ class TrialRow:
     abort_reason: str = ""
     end_reason: str = ""
     outcome_reason: str = ""
+    messages: dict = field(default_factory=dict)  # recorded, expected, missing, lossy_topics (queries.message_account)
 
     @property
     def reason(self) -> str:

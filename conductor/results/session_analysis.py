@@ -27,7 +27,9 @@ class TrialAnalysis:
     """One trial's results: Table II statistics per gait cycle (SI units) and, for a fall, its tipping time (s).
 
     `detected_outcome` is the fall detector's view of the recording and `warnings` what the analysis noticed
-    (a stated outcome the detector contradicts; a partial trial that could not be analysed).
+    (a stated outcome the detector contradicts; a partial trial that could not be analysed), `notes` what does not
+    touch the data (the conductor's lag). `refused` says why a successful or fall trial's recording could not be
+    analysed: it is then left out of its level (no figures).
     """
 
     trial_id: int
@@ -38,6 +40,8 @@ class TrialAnalysis:
     gait_events: Mapping[str, Sequence[float]] = field(default_factory=dict)
     detected_outcome: str = ""
     warnings: tuple[str, ...] = ()
+    notes: tuple[str, ...] = ()
+    refused: str = ""
 
 
 @dataclass(frozen=True)
@@ -80,6 +84,11 @@ class SessionAnalysis:
     trials: tuple[TrialAnalysis, ...]
     levels: tuple[LevelAnalysis, ...]
 
+    @property
+    def refused(self) -> tuple[TrialAnalysis, ...]:
+        """The trials whose recordings were refused (left out, with why)."""
+        return tuple(t for t in self.trials if t.refused)
+
 
 def latest_run(runs: Iterable):
     """The successful run (`AnalysisRun`) with the newest analysis version (the later run wins a tie), or None."""
@@ -115,7 +124,8 @@ def result_rows(analysis: SessionAnalysis) -> list[dict]:
                      "value": float(n), "data": {"outcome": trial.outcome, "tipping_time": trial.tipping_time,
                                                  "gait_events": {k: list(v) for k, v in trial.gait_events.items()},
                                                  "detected_outcome": trial.detected_outcome,
-                                                 "warnings": list(trial.warnings)}})
+                                                 "warnings": list(trial.warnings), "notes": list(trial.notes),
+                                                 "refused": trial.refused}})
         for key in TABLE2_KEYS:
             values = list(trial.per_cycle.get(key, ()))
             mean, sd = mean_sd(values)
@@ -233,5 +243,6 @@ def stored_trials(results: Iterable) -> list[TrialAnalysis]:
         ratio = next(iter(rows.values())).ratio
         out.append(TrialAnalysis(trial_id, ratio, meta.get("outcome", ""), per_cycle, meta.get("tipping_time"),
                                  meta.get("gait_events", {}), meta.get("detected_outcome", ""),
-                                 tuple(meta.get("warnings", ()))))
+                                 tuple(meta.get("warnings", ())), tuple(meta.get("notes", ())),
+                                 meta.get("refused") or ""))
     return out

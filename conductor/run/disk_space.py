@@ -29,9 +29,19 @@ def free_bytes(path: Path) -> int:
     return shutil.disk_usage(path).free
 
 
-def space_problem(free: int, needed: int, where: Path) -> str | None:
-    """A pre-flight problem when `free` is below `MARGIN` times `needed`, else None."""
-    if free >= MARGIN * needed:
+def required_free(needed: int) -> int:
+    """The free bytes pre-flight asks for a trial whose expected bag is `needed` bytes."""
+    return int(MARGIN * needed)
+
+
+def space_problem(free: int, needed: int, where: Path, what: str = "the next trial") -> str | None:
+    """A pre-flight problem, with its figures, when `free` is below `MARGIN` times `needed`, else None."""
+    if free >= required_free(needed):
         return None
-    return (f"only {free / 1e6:.1f} MB free for recordings in {where}: a trial needs about {needed / 1e6:.1f} MB "
-            f"and pre-flight asks for {MARGIN:g}x that - free some space")
+    return (f"need {megabytes(required_free(needed))} free for {what} ({MARGIN:g} × the expected bag of "
+            f"{megabytes(needed)}), {megabytes(free)} free on {where}")
+
+
+def megabytes(n: int) -> str:
+    """`58.3 MB` (one decimal: two figures rounded to whole megabytes could read the same)."""
+    return f"{n / 1e6:.1f} MB"

@@ -13,6 +13,9 @@ Chunks are zstd-compressed unless `compression="none"` (default: `bag_writer.def
 outcome, detected outcome, invalid reason, notes, tipping time), the same fields as the final `outcome` event,
 so a bag analysed on its own tells the truth; `stamp_closed_bag` does it for a bag closed before its outcome
 was entered (a trial resumed after a crash, a conductor closed while the trial awaited its outcome).
+Every message of a topic whose type starts with a std_msgs/Header is counted by its header stamp
+(`analysis.message_loss`): at close the bag states per topic the messages expected and recorded and where the
+holes are, as the custom data `message_loss` and a `recording_summary` event, and the summary returns it.
 """
 
 from __future__ import annotations
@@ -28,10 +31,13 @@ from pathlib import Path
 
 import yaml
 
+from analysis.message_loss import LossReport, StreamTally, report_of
 from analysis.outcomes import EVENTS_TOPIC, custom_data_of
 from conductor.run.bag_writer import FlushingWriter, default_compression, rosbags_qos, typestore
+from conductor.run.liveness import header_stamp_ns
 
 METADATA = "metadata.yaml"
+LOSS_KEY = "message_loss"
 EVENTS_TYPE = "std_msgs/msg/String"
 FLUSH_PERIOD_S = 0.25
 MAX_QUEUED = 1_000_000  # messages waiting for the writer: ~40 s of a sim at 8x (25,000 msgs/s), a few hundred MB at most
@@ -69,11 +75,12 @@ class RecordedTopic:
 
 @dataclass(frozen=True)
 class RecordingSummary:
-    """What a closed recording holds: messages per topic, and the writer's error if it failed."""
+    """What a closed recording holds: messages per topic, the loss per stamped topic, the writer's error if any."""
 
     path: Path
     counts: Mapping[str, int] = field(default_factory=dict)
     error: str | None = None
+    loss: LossReport | None = None
 
 
 def trial_bag_path(data_dir: Path, session_id: str, ratio: float, trial_number: int) -> Path:
@@ -86,6 +93,18 @@ def qos_from_plain(profiles: Iterable) -> tuple:
     return tuple(rosbags_qos(p.history, p.depth, p.reliability, p.durability, p.deadline_ns, p.lifespan_ns,
                              p.liveliness, p.liveliness_lease_ns, p.avoid_ros_namespace_conventions)
                  for p in profiles)
+
+
+def has_header(msgtype: str) -> bool:
+    """Whether messages of `msgtype` start with a std_msgs/Header (so their stamp can be read from the bytes)."""
+    try:
+        _consts, fields = typestore().fielddefs[msgtype]
+    except KeyError:
+        return False
+    if not fields:
+        return False
+    _name, (kind, spec) = fields[0]
+    return kind == 2 and spec == "std_msgs/msg/Header"
 
 
 def encode_string(text: str) -> bytes:
@@ -118,6 +137,8 @@ class TrialRecorder:
         self._thread: threading.Thread | None = None
         self._summary: RecordingSummary | None = None
         self._final: dict[str, str] = {}
+        self._tallies: dict[str, StreamTally] = {t.name: StreamTally() for t in self.topics if has_header(t.type)}
+        self._closing_loss: LossReport | None = None
         self.started_ns: int | None = None
 
     def open(self, timeout: float = 5.0) -> None:
@@ -137,8 +158,12 @@ class TrialRecorder:
     def annotate(self, payload: Mapping[str, object], t_ns: int | None = None) -> str:
         """Queue an annotation on /i3sa/events; returns its JSON text (for publishing it on the graph too)."""
         text = json.dumps(dict(payload), sort_keys=True, default=str)
-        self._enqueue((EVENTS_TOPIC, t_ns or time.time_ns(), encode_string(text)))
+        self.annotate_text(text, t_ns)
         return text
+
+    def annotate_text(self, text: str, t_ns: int | None = None) -> None:
+        """Queue an annotation already in JSON text."""
+        self._enqueue((EVENTS_TOPIC, t_ns or time.time_ns(), encode_string(text)))
 
     def _enqueue(self, item: tuple) -> None:
         if self._failure is not None:
@@ -189,6 +214,14 @@ class TrialRecorder:
         """Messages written so far per topic (a copy)."""
         return dict(self._counts)
 
+    def loss(self, *, final: bool = False) -> LossReport:
+        """The account so far: per stamped topic the messages expected and recorded, and the holes.
+
+        `final` only from the writer thread once it takes no more messages (it then judges short streams too)."""
+        counts = self.counts
+        unstamped = {name: n for name, n in counts.items() if name not in self._tallies and name != EVENTS_TOPIC}
+        return report_of(dict(self._tallies), unstamped, final=final)
+
     @property
     def error(self) -> str | None:
         """Why the writer thread failed, None while it is fine."""
@@ -205,7 +238,8 @@ class TrialRecorder:
         if self._thread is not None:
             self._queue.put(_STOP)
             self._thread.join(timeout)
-        self._summary = RecordingSummary(self.path, dict(self._counts), self._error)
+        self._summary = RecordingSummary(self.path, dict(self._counts), self._error,
+                                         self._closing_loss or self.loss())
         return self._summary
 
     def _run(self) -> None:
@@ -248,15 +282,30 @@ class TrialRecorder:
                         writer.write(connection, t_ns, data)
                         self._counts[topic] += 1
                         self._written_ns = t_ns
+                        tally = self._tallies.get(topic)
+                        if tally is not None:
+                            stamp = header_stamp_ns(data)
+                            if stamp is not None:
+                                tally.add(stamp)
                 if time.monotonic() - last_flush >= self.flush_period and self._failure is None:
                     writer.flush_chunk()
                     last_flush = time.monotonic()
+            self._write_summary(writer, connections[EVENTS_TOPIC])
             for key, value in self._final.items():
                 writer.set_custom_data(key, value)
             writer.close()
         except Exception as exc:  # noqa: BLE001 - the trial must learn its recording failed, at once
             self._fail(write_cause(exc), f"{type(exc).__name__}: {exc}")
             self._drain_until_stop()
+
+    def _write_summary(self, writer: FlushingWriter, events) -> None:
+        """The loss account into the closing bag: a `recording_summary` event and the custom data `message_loss`."""
+        report = self._closing_loss = self.loss(final=True)
+        t_ns = max(time.time_ns(), (self._written_ns or 0) + 1)
+        text = json.dumps({"kind": "recording_summary", "topics": dict(report.topics)}, sort_keys=True)
+        writer.write(events, t_ns, encode_string(text))
+        self._counts[EVENTS_TOPIC] += 1
+        writer.set_custom_data(LOSS_KEY, report.to_json())
 
     def _drain_until_stop(self) -> None:
         """After a failure: take (and drop) whatever still arrives until `close()` asks the thread to end."""

@@ -14,6 +14,11 @@ trials in order; fall trials included, see `index.yaml`):
 - `eb_hum_bench/robot.yaml`, the model as `robot_model.lua` (the protocol's `input_files` name), and
   `eb_hum_bench/cond_Y_run_Z/{pos,vel,acc,trq,ftl,ftr}.csv` +
   `gaitEvents.yaml`: the input layout of the EUROBENCH reference code (and of `i3sa analyze`).
+
+A trial whose recording is missing or refused (`analysis.refusals`) is left out (the runs are numbered without
+it) and listed under `refused` in `index.yaml` with why; the others are exported. Each run is written in a staging folder of its own
+and moved to its `cond_Y_run_Z` names once every run is done, and the whole dataset is built beside `out` and
+renamed into place at the end (`output_dir`): an export that fails leaves nothing behind.
 """
 
 from __future__ import annotations
@@ -29,11 +34,13 @@ from analysis.gait_events import write_gait_events
 from analysis.names import TABLE2_KEYS
 from analysis.number_format import tidy
 from analysis.pi_export import level_pi, trial_pi_values, write_pi
-from analysis.pipeline import AnalysisSettings, load_model, map_recordings
+from analysis.pipeline import AnalysisSettings, died_on, load_model, map_recordings
 from analysis.ratios import ratio_key
+from analysis.refusals import Refusal, attempt
 from conductor.results.analysis_service import robot_config_ref, trial_inputs
 from conductor.results.eurobench.csv_files import eurobench_tables, reference_tables
 from conductor.results.eurobench.lua_writer import lua_model_text
+from conductor.results.eurobench.output_dir import check_output, whole_directory
 from conductor.results.eurobench.robot_files import FRAME, UNITS, reference_robot_yaml, robot_info_yaml
 from conductor.results.eurobench.trial_series import trial_series
 from conductor.results.queries import load_session
@@ -43,6 +50,8 @@ from robot_config import load_robot_config
 
 REFERENCE_DIR = "eb_hum_bench"
 REFERENCE_MODEL = "robot_model.lua"  # the name the EUROBENCH I3SA protocol's input_files give the model
+STAGED = "run"  # the prefix of a run's files in its staging folder, until its cond_Y_run_Z is known
+STAGING = ".staging"
 
 
 class ExportError(RuntimeError, I3saError):
@@ -63,13 +72,14 @@ class ExportedRun:
 
 @dataclass(frozen=True)
 class Export:
-    """What `export_session` wrote."""
+    """What `export_session` wrote, and the trials it left out (`trial N (outcome at X %): why`)."""
 
     session_id: str
     out: Path
     runs: tuple[ExportedRun, ...]
     analysis_version: str | None
     files: int
+    left_out: tuple[str, ...] = ()
 
 
 def _yaml(path: Path, doc, flow: bool | None = None) -> None:
@@ -107,17 +117,21 @@ def _model_files(loaded, robot) -> dict[str, str | Path]:
     return files
 
 
-def export_run(loaded, robot, job: tuple[str, str, str, AnalysisSettings]) -> int:
-    """Write one run's files (`(recording, out dir, prefix, settings)`, a `map_recordings` task); returns how many."""
-    recording, out, prefix, settings = job
-    out = Path(out)
-    series = trial_series(loaded, robot, Path(recording), settings)
+def export_run(loaded, robot, job: tuple[str, str, AnalysisSettings]) -> int | Refusal:
+    """Write one run's files (`(recording, staging folder, settings)`, a `map_recordings` task) under the prefix
+    `STAGED`; returns how many, or the recording's `Refusal`."""
+    recording, folder, settings = job
+    return attempt(recording, lambda: _write_run(loaded, robot, Path(recording), Path(folder), settings))
+
+
+def _write_run(loaded, robot, recording: Path, out: Path, settings: AnalysisSettings) -> int:
+    series = trial_series(loaded, robot, recording, settings)
     files = 0
-    for name, text in eurobench_tables(prefix, series).items():
+    for name, text in eurobench_tables(STAGED, series).items():
         _write(out / name, text)
         files += 1
-    write_gait_events(series.gait_events, out / f"{prefix}_gaitEvents.yaml")
-    folder = out / REFERENCE_DIR / prefix
+    write_gait_events(series.gait_events, out / f"{STAGED}_gaitEvents.yaml")
+    folder = out / REFERENCE_DIR / STAGED
     for name, text in reference_tables(series).items():
         _write(folder / name, text)
         files += 1
@@ -125,12 +139,24 @@ def export_run(loaded, robot, job: tuple[str, str, str, AnalysisSettings]) -> in
     return files + 2
 
 
+def _place_run(staged: Path, out: Path, prefix: str) -> None:
+    """Move a run's files from its staging folder to their `prefix` (`cond_Y_run_Z`) names under `out`."""
+    for path in staged.iterdir():
+        if path.is_file():
+            path.rename(out / f"{prefix}{path.name[len(STAGED):]}")
+    (staged / REFERENCE_DIR / STAGED).rename(out / REFERENCE_DIR / prefix)
+
+
+def _left_out(trial, why: str) -> str:
+    return f"trial {trial.trial_id} ({trial.outcome} at {trial.ratio * 100:.0f} %): {why}"
+
+
 def export_session(store, session_text: str, out: Path, *, settings: AnalysisSettings = AnalysisSettings(),
                    workers: int | None = None, progress: Callable[[int, int], None] | None = None) -> Export:
     """Write the dataset of a session (module docstring) into `out`; returns what was written.
 
     Runs are written in the pipeline's parallel processes (`analysis.pipeline.map_recordings`; `workers`,
-    default: the usable cores).
+    default: the usable cores). Raises `ExportError` (and leaves nothing) when no trial can be exported.
     """
     try:
         session = load_session(store, session_text)
@@ -139,17 +165,24 @@ def export_session(store, session_text: str, out: Path, *, settings: AnalysisSet
     trials = trial_inputs(session)
     if not trials:
         raise ExportError(f"session {session.id} has no successful or fall trial with a recording to export")
-    missing = [str(t.bag_path) for t in trials if not t.bag_path.exists()]
-    if missing:
-        raise ExportError(f"session {session.id}: recordings missing: {', '.join(missing)}")
+    unusable = check_output(Path(out))
+    if unusable:
+        raise ExportError(unusable)
     loaded = load_robot_config(robot_config_ref(session))
-    config = loaded.config
     robot = load_model(loaded)
-    out = Path(out)
+    analysis_run = latest_run(store.analysis_runs(session.id))
+    with whole_directory(Path(out)) as partial:
+        runs, left_out, files = _write_dataset(session, trials, loaded, robot, partial, Path(out), settings, workers,
+                                               progress, analysis_run)
+    return Export(session.id, Path(out), runs, analysis_run.version if analysis_run else None, files, left_out)
+
+
+def _write_robot_files(out: Path, loaded, robot) -> int:
+    """`robot_info.yaml` and the model, the reference's `robot.yaml` and model; returns how many files."""
+    config = loaded.config
     ref = out / REFERENCE_DIR
     ref.mkdir(parents=True, exist_ok=True)
     files = 0
-
     models = _model_files(loaded, robot)
     for name, source in models.items():
         if name.startswith("robot_info"):
@@ -167,40 +200,61 @@ def export_session(store, session_text: str, out: Path, *, settings: AnalysisSet
     _yaml(ref / "robot.yaml", reference_robot_yaml(config.name, robot, config.leg_length, config.mass, ref_model))
     _yaml(out / "robot_info.yaml", robot_info_yaml(config.name, robot, config.leg_length, config.mass,
                                                    f"robot_info{Path(loaded.model_path).suffix}"))
-    files += 3
+    return files + 3
 
-    ratios = sorted({ratio_key(t.ratio) for t in trials})
+
+def _write_dataset(session, trials, loaded, robot, out: Path, final: Path, settings: AnalysisSettings,
+                   workers: int | None, progress, analysis_run) -> tuple[tuple[ExportedRun, ...], tuple[str, ...], int]:
+    """Write the whole dataset into `out`, the temporary directory that becomes `final`: (runs, trials left out,
+    files)."""
+    config = loaded.config
+    files = _write_robot_files(out, loaded, robot)
+    present = [t for t in trials if t.bag_path.exists()]
+    refused = {t.trial_id: f"recording missing: {t.bag_path}" for t in trials if not t.bag_path.exists()}
+    staging = out / STAGING
+    jobs = [(str(t.bag_path), str(staging / str(t.trial_id)), settings) for t in present]
+    written = map_recordings(export_run, jobs, str(loaded.path), workers=workers, progress=progress,
+                             on_crash=died_on)
+    refused.update({t.trial_id: r.reason for t, r in zip(present, written) if isinstance(r, Refusal)})
+    exported = [(t, n) for t, n in zip(present, written) if not isinstance(n, Refusal)]
+    if not exported:
+        raise ExportError(f"session {session.id}: no trial could be exported: "
+                          + "; ".join(_left_out(t, refused[t.trial_id]) for t in trials))
+
+    ratios = sorted({ratio_key(t.ratio) for t, _ in exported})
     condition_of = {r: i + 1 for i, r in enumerate(ratios)}
     runs: list[ExportedRun] = []
     run_counter: dict[int, int] = {}
-    jobs = []
-    for trial in trials:
+    for trial, count in exported:
         cond = condition_of[ratio_key(trial.ratio)]
         run = run_counter[cond] = run_counter.get(cond, 0) + 1
         prefix = f"cond_{cond}_run_{run}"
-        jobs.append((str(trial.bag_path), str(out), prefix, settings))
+        _place_run(staging / str(trial.trial_id), out, prefix)
+        files += count
         if run == 1:
             _yaml(out / f"condition_{cond}.yaml", condition_doc(trial, config.leg_length, config.protocol.distance),
                   flow=False)
             files += 1
-        runs.append(ExportedRun(cond, run, trial.trial_id, trial.ratio, trial.outcome, ref / prefix))
-    files += sum(map_recordings(export_run, jobs, str(loaded.path), workers=workers, progress=progress))
+        runs.append(ExportedRun(cond, run, trial.trial_id, trial.ratio, trial.outcome, final / REFERENCE_DIR / prefix))
+    shutil.rmtree(staging)
 
     version, tipping = None, {}
-    run_row = latest_run(store.analysis_runs(session.id))
-    if run_row is not None:
-        version = run_row.version
-        files += _write_pis(out, runs, run_row.results, condition_of)
-        tipping = {t.trial_id: t.tipping_time for t in stored_trials(run_row.results)}
+    if analysis_run is not None:
+        version = analysis_run.version
+        files += _write_pis(out, runs, analysis_run.results, condition_of)
+        tipping = {t.trial_id: t.tipping_time for t in stored_trials(analysis_run.results)}
+    bags = {t.trial_id: str(t.bag_path) for t in trials}
     _yaml(out / "index.yaml", {
         "session": session.id, "robot": config.name, "operator": session.operator, "analysis_version": version,
         "frame": FRAME, "units": UNITS,
         "runs": [{"condition": r.condition, "run": r.run, "trial_id": r.trial_id, "ratio": r.ratio,
-                  "outcome": r.outcome, "tipping_time": tipping.get(r.trial_id),
-                  "bag": str(next(t.bag_path for t in trials if t.trial_id == r.trial_id))}
+                  "outcome": r.outcome, "tipping_time": tipping.get(r.trial_id), "bag": bags[r.trial_id]}
                  for r in runs],
+        "refused": [{"trial_id": t.trial_id, "ratio": t.ratio, "outcome": t.outcome, "bag": bags[t.trial_id],
+                     "reason": refused[t.trial_id]} for t in trials if t.trial_id in refused],
     })
-    return Export(session.id, out, tuple(runs), version, files + 1)
+    left_out = tuple(_left_out(t, refused[t.trial_id]) for t in trials if t.trial_id in refused)
+    return tuple(runs), left_out, files + 1
 
 
 def _write_pis(out: Path, runs: list[ExportedRun], results, condition_of: dict[float, int]) -> int:

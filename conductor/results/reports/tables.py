@@ -73,12 +73,12 @@ def _md_cells(figures) -> list[str]:
     return cells
 
 
-def table2_markdown(levels: Sequence[LevelAnalysis]) -> str:
+def table2_markdown(levels: Sequence[LevelAnalysis], left_out: Sequence[str] = ()) -> str:
     """Table II as measured: mean ± SD over the gait cycles of each level's successful trials, paper units; a
     fall trial's figures up to tipping as its level's own row.
 
     Each column's unit is in its header; an SD keeps two significant figures (its mean the same decimals), and
-    footnotes say what the distances' sign and d/dt d_BF mean.
+    footnotes say what the distances' sign and d/dt d_BF mean, and which trials the analysis left out and why.
     """
     heads = [f"{TABLE2_LABELS[key]} ({paper_unit(key)[0]})" for key in TABLE2_KEYS]
     lines = ["Table II (as measured: mean ± SD over the gait cycles of the successful trials)", "",
@@ -91,6 +91,8 @@ def table2_markdown(levels: Sequence[LevelAnalysis]) -> str:
             lines.append(f"| {size} {_fall_label(lv)} | up to tipping | " + " | ".join(_md_cells(fall)) + " |")
     lines += ["", f"d_BP, d_BC, d_BF: {DISTANCE_NOTE}", "", dd_bf_note(), "",
               "AM: centroidal angular momentum divided by m l² (m: the robot's configured mass, l: its leg length)."]
+    if left_out:
+        lines += ["", "Left out (the analysis refused their recordings):", *(f"- {line}" for line in left_out)]
     return "\n".join(lines) + "\n"
 
 

@@ -1,0 +1,106 @@
+"""The recorder process over real DDS: it keeps every message through a long stall of its own, and closes its
+bag when the conductor that started it dies."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import pytest
+
+from conductor.run.recorder import RecordedTopic
+from conductor.run.recorder_messages import Stall
+from conductor.run.recorder_process import RecorderProcess
+from tests.waiting import wait_until
+
+pytestmark = [pytest.mark.ros]
+
+WRENCH = "geometry_msgs/msg/WrenchStamped"
+TOPIC = "/stall_ft"
+
+PUBLISHER = textwrap.dedent("""
+    import sys, time, rclpy
+    from geometry_msgs.msg import WrenchStamped
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    count, rate = int(sys.argv[1]), float(sys.argv[2])
+    rclpy.init()
+    node = rclpy.create_node("stall_publisher")
+    pub = node.create_publisher(WrenchStamped, "{topic}", QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE))
+    while pub.get_subscription_count() == 0:
+        time.sleep(0.05)
+    print("matched", flush=True)
+    sys.stdin.readline()  # go
+    start = time.monotonic()
+    for i in range(count):
+        while time.monotonic() < start + i / rate:
+            time.sleep(0.0002)
+        msg = WrenchStamped()
+        msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(10**9 + int(i * 1e9 / rate), 10**9)
+        pub.publish(msg)
+    print("sent", flush=True)
+    sys.stdin.readline()  # the recorder has caught up: leave
+""").format(topic=TOPIC)
+
+
+def test_every_message_is_kept_through_an_intake_stall_longer_than_fast_dds_keeps_by_default(tmp_path: Path) -> None:
+    count = 12_000  # 3 s at 4 kHz with the recorder's intake held: more than Fast DDS keeps per reader (5000) + the
+    # publisher its history (1000, as the sim); the recorder's readers keep 20,000
+    process = RecorderProcess([(TOPIC, WRENCH)], None, log_path=tmp_path / "recorder.log")
+    process.start()
+    publisher = subprocess.Popen([sys.executable, "-c", PUBLISHER, str(count), "4000"], stdin=subprocess.PIPE,
+                                 stdout=subprocess.PIPE, text=True)
+    try:
+        recorder = process.new_trial(tmp_path / "bag", [RecordedTopic(TOPIC, WRENCH)], {"test": "stall"})
+        recorder.open()
+        assert publisher.stdout.readline().strip() == "matched"
+        process.request(lambda i: Stall(i, 600.0))  # the intake starved; DDS keeps receiving
+        publisher.stdin.write("go\n")
+        publisher.stdin.flush()
+        assert publisher.stdout.readline().strip() == "sent"
+        process.request(lambda i: Stall(i, 0.0))
+        wait_until(lambda: recorder.counts.get(TOPIC, 0) >= count, 60.0, "the backlog recorded", poll=0.2)
+        summary = recorder.close()
+        publisher.stdin.write("bye\n")
+        publisher.stdin.flush()
+    finally:
+        publisher.kill()
+        process.close()
+    account = summary.loss.topics[TOPIC]
+    assert summary.counts[TOPIC] == count and account["missing"] == 0 and account["expected"] == count, account
+
+
+CONDUCTOR = textwrap.dedent("""
+    import sys, time
+    from pathlib import Path
+    from conductor.run.recorder import RecordedTopic
+    from conductor.run.recorder_process import RecorderProcess
+    process = RecorderProcess([("{topic}", "{wrench}")], None)
+    process.start()
+    recorder = process.new_trial(Path(sys.argv[1]), [RecordedTopic("{topic}", "{wrench}")], {{"test": "death"}})
+    recorder.open()
+    print(process.pid, flush=True)
+    time.sleep(600)
+""").format(topic=TOPIC, wrench=WRENCH)
+
+
+def test_the_recorder_closes_its_bag_when_the_conductor_dies(tmp_path: Path) -> None:
+    bag = tmp_path / "bag"
+    conductor = subprocess.Popen([sys.executable, "-c", CONDUCTOR, str(bag)], stdout=subprocess.PIPE,
+                                 stderr=subprocess.PIPE, text=True)
+    line = conductor.stdout.readline()
+    assert line.strip().isdigit(), conductor.stderr.read() if conductor.poll() is not None else line
+    recorder_pid = int(line)
+    conductor.kill()
+    conductor.wait()
+    wait_until(lambda: (bag / "metadata.yaml").is_file(), 30.0, "the bag closed by the orphaned recorder")
+    wait_until(lambda: not Path(f"/proc/{recorder_pid}").exists() or _zombie(recorder_pid), 30.0,
+               "the recorder process gone")
+
+
+def _zombie(pid: int) -> bool:
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] == "Z"
+    except OSError:
+        return True
