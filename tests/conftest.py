@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 import random
 import sys
+import tempfile
 from pathlib import Path
 
 import pytest
@@ -16,6 +17,8 @@ os.environ.setdefault("ROS_DOMAIN_ID", str(random.Random(os.getpid()).randint(1,
 os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
 os.environ.setdefault("ROS_STATIC_PEERS", "127.0.0.1")
 os.environ.pop("ROS_LOCALHOST_ONLY", None)
+# A test without the data_dir fixture still never writes into the user's data directory (e.g. the trial cache).
+os.environ.setdefault("I3SA_DATA_DIR", tempfile.mkdtemp(prefix="i3sa-test-data-"))
 
 
 @pytest.fixture(autouse=True)

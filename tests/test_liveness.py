@@ -82,7 +82,8 @@ def test_one_burst_over_every_topic_is_one_line_per_kind() -> None:
             classify_gap("/c", 0.6, 0.55, 0.01)]
     lag, pause = summarize_gaps(gaps)
     assert lag.kind == "conductor_lag" and len(lag.gaps) == 2
-    assert "2 topics arrived up to 0.60 s late" in lag.describe() and "nothing was lost" in lag.describe()
+    assert "2 topics arrived up to 0.60 s late" in lag.describe() and "slowed the conductor's monitor" in lag.describe()
+    assert "nothing was lost" not in lag.describe()
     assert pause.kind == "robot_gap" and "/c for up to 0.55 s" in pause.describe()
     assert set(lag.payload()["topics"]) == {"/a", "/b"}
 

@@ -45,13 +45,34 @@ def test_no_completion_before_the_expected_touch_downs() -> None:
     assert monitor.touchdowns == 6
 
 
-def test_status_done_counts_only_after_walking_was_seen() -> None:
+def test_status_done_counts_only_after_the_walk_began() -> None:
     monitor = TrialMonitor(6, FALL, {})
-    assert monitor.controller_status(0.0, "done") == []
+    assert monitor.controller_status(0.0, "done") == []  # a stale `done` of the trial before
     assert monitor.controller_status(0.1, "walking") == []
     [event] = monitor.controller_status(3.0, "done")
     assert event.kind == "completed" and event.detail["by"] == "status"
     assert monitor.controller_status(3.1, "fallen") == []
+
+
+def test_done_after_planning_ends_the_walk_when_a_lagging_conductor_never_saw_walking() -> None:
+    monitor = TrialMonitor(6, FALL, {})
+    assert monitor.controller_status(0.0, "planning") == []
+    [event] = monitor.controller_status(9.0, "done")  # the latched status went planning -> walking -> done unseen
+    assert event.kind == "completed"
+
+
+def test_done_taken_before_the_walks_samples_ends_the_walk_when_they_arrive() -> None:
+    monitor = TrialMonitor(2, FALL, {})
+    assert monitor.controller_status(0.0, "done") == []
+    events = walk(monitor, 2)
+    assert [e.kind for e in events if e.terminal] == ["completed"]
+
+
+def test_done_after_touch_downs_ends_the_walk_even_without_any_earlier_status() -> None:
+    monitor = TrialMonitor(2, FALL, {})
+    walk(monitor, 2)
+    [event] = monitor.controller_status(5.0, "done")
+    assert event.kind == "completed" and event.detail["touchdowns"] == 2
 
 
 def test_fall_from_tilt_and_from_status() -> None:

@@ -1,4 +1,5 @@
-"""`i3sa run --headless --auto` against `i3sa sim` in separate processes: a whole protocol, crashes, link loss.
+"""`i3sa run --headless --auto` against `i3sa sim` in separate processes: a whole protocol, crashes, link loss, and
+runs that cannot start a trial (a disk too small, no robot), which end saying why.
 
 The sim runs at 5x with reduced sensor rates and a short walk (a test-only config in tmp_path). The sim
 publishes every sample of its sensor grid (sim/stream.py), so the messages it published between two stamps
@@ -9,6 +10,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -17,6 +19,8 @@ from datetime import timezone
 from pathlib import Path
 
 import pytest
+
+from tests.waiting import wait_until
 from rosbags.highlevel import AnyReader
 
 from conductor.run import protocol
@@ -28,6 +32,7 @@ from conductor.run.sim_process import SimProcess
 from db.store import Store
 from robot_config.loader import parse_robot_config
 from tests.sim_process import private_domain
+from tests.small_disk import mounted_tmpfs
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 REPO = Path(__file__).resolve().parent.parent
@@ -53,10 +58,21 @@ def env_for(ros_env: dict, data_dir: Path) -> dict:
     return {**ros_env, "I3SA_DATA_DIR": str(data_dir), "ROS_DOMAIN_ID": str(private_domain())}
 
 
-def conductor(env: dict, config: Path, *extra: str, log: Path) -> subprocess.Popen:
+def conductor(env: dict, config: Path | str, *extra: str, log: Path) -> subprocess.Popen:
     return subprocess.Popen([sys.executable, "-m", "conductor.cli", "run", "--robot", str(config), "--operator",
                              "pytest", "--headless", "--auto", *extra], env=env, stdout=log.open("w"),
                             stderr=subprocess.STDOUT)
+
+
+def to_the_end(proc: subprocess.Popen, log: Path, timeout: float) -> tuple[int, str]:
+    """Wait for the conductor to end by itself (interrupted after `timeout` s): its exit status and output."""
+    try:
+        rc = proc.wait(timeout=timeout)
+    finally:
+        if proc.poll() is None:
+            proc.send_signal(signal.SIGINT)
+            proc.wait(timeout=20)
+    return rc, log.read_text()
 
 
 def topic_period_s(topic: str) -> float | None:
@@ -131,14 +147,7 @@ def test_full_protocol_ends_at_the_first_failing_level(tmp_path: Path, data_dir:
     loaded = sim_config(tmp_path, distance=1.0)
     env = env_for(ros_env, data_dir)
     log = tmp_path / "conductor.log"
-    proc = conductor(env, loaded.path, "--with-sim", "--sim-speed", str(SPEED), log=log)
-    try:
-        rc = proc.wait(timeout=200)
-    finally:
-        if proc.poll() is None:
-            proc.send_signal(signal.SIGINT)
-            proc.wait(timeout=20)
-    output = log.read_text()
+    rc, output = to_the_end(conductor(env, loaded.path, "--with-sim", "--sim-speed", str(SPEED), log=log), log, 200)
     assert rc == 0, output
     session_id, trials = only_trials(data_dir)
 
@@ -165,7 +174,7 @@ def test_full_protocol_ends_at_the_first_failing_level(tmp_path: Path, data_dir:
         stamps, events, max_tilt, _ = read_bag(Path(trial.bag_path))
         kinds = [e["kind"] for e in events]
         assert kinds[:3] == ["recording_started", "trial_started", "command_sent"], kinds
-        assert kinds[-2:] == ["trial_ended", "outcome"], kinds
+        assert kinds[-3:] == ["trial_ended", "outcome", "recording_summary"], kinds
         if trial.outcome == "fall":
             assert "fall_detected" in kinds and max_tilt > 45
         elif trial.outcome == "aborted":
@@ -204,7 +213,8 @@ def test_sigkill_mid_trial_then_resume(tmp_path: Path, data_dir: Path, ros_env: 
         session_id, trials = only_trials(data_dir)
         crashed = trials[1]
         bag = Path(crashed.bag_path)
-        assert not (bag / "metadata.yaml").exists()
+        # the recorder process outlives its conductor just long enough to close the bag as it stands
+        wait_until(lambda: (bag / "metadata.yaml").exists(), 30.0, "the orphaned recorder closing the bag")
 
         log = tmp_path / "second.log"
         second = conductor(env, loaded.path, "--session", session_id, log=log)
@@ -218,13 +228,12 @@ def test_sigkill_mid_trial_then_resume(tmp_path: Path, data_dir: Path, ros_env: 
     _sid, trials = only_trials(data_dir)
     assert [(t.attempt, t.trial_number, t.outcome) for t in trials] == [
         (1, 1, "success"), (2, 2, "interrupted"), (2, 3, "success"), (3, 4, "success")]
-    assert Path(str(bag) + ".broken").is_dir()
     _stamps, events, _tilt, receive = read_bag(bag)
     lost_s = (kill_ns - max(receive)) / 1e9
-    print(f"\nrecovered bag ends {lost_s:.3f} s before the SIGKILL")
-    assert 0 <= lost_s <= 1.0
+    print(f"\nthe bag ends {lost_s:.3f} s before the SIGKILL")
+    assert lost_s <= 1.0  # nothing before the kill is lost; the recorder went on until it noticed
     assert events[0]["kind"] == "recording_started"
-    assert "(resumed)" in log.read_text() and "recovered bags: 1" in log.read_text()
+    assert "(resumed)" in log.read_text()
 
 
 def test_sim_killed_mid_trial_is_noticed_stopped_and_aborted(tmp_path: Path, data_dir: Path,
@@ -279,12 +288,11 @@ def test_sigint_mid_trial_sends_stop_and_closes_the_bag(tmp_path: Path, data_dir
     with SimProcess(loaded.path, SPEED, env=env, log_path=tmp_path / "sim.log"):
         proc = conductor(env, loaded.path, log=log)
         try:
-            def recording():
+            def walking():
                 _sid, trials = only_trials(data_dir)
-                return trials and trials[0].state == "recording" and trials[0]
+                return trials and trials[0].state == "recording" and "command_sent" in event_kinds(data_dir, trials[0])
 
-            wait_for(recording, 120, "the first trial recording", proc)
-            time.sleep(0.5)
+            wait_for(walking, 120, "the first trial walking", proc)
             proc.send_signal(signal.SIGINT)
             rc = proc.wait(timeout=30)
         finally:
@@ -305,17 +313,47 @@ def test_without_controller_status_completion_comes_from_the_sensors(tmp_path: P
     loaded.path.write_text(text)
     env = env_for(ros_env, data_dir)
     log = tmp_path / "conductor.log"
-    proc = conductor(env, loaded.path, "--with-sim", "--sim-speed", str(SPEED), log=log)
-    try:
-        rc = proc.wait(timeout=150)
-    finally:
-        if proc.poll() is None:
-            proc.send_signal(signal.SIGINT)
-            proc.wait(timeout=20)
-    assert rc == 0, log.read_text()
+    rc, output = to_the_end(conductor(env, loaded.path, "--with-sim", "--sim-speed", str(SPEED), log=log), log, 150)
+    assert rc == 0, output
     _sid, trials = only_trials(data_dir)
     assert [t.outcome for t in trials] == ["success"] * 3, log.read_text()
     for trial in trials:
         _stamps, events, _tilt, _rx = read_bag(Path(trial.bag_path))
         [done] = [e for e in events if e["kind"] == "completed_detected"]
         assert done["by"] == "rest" and done["touchdowns"] >= trial.step_count
+
+
+def test_a_disk_too_small_for_the_first_bag_ends_the_run_at_once_saying_so(tmp_path: Path, ros_env: dict) -> None:
+    """The user's 30 MB data directory (issue 28): refused before trial 1, said with its figures, exit status 1.
+    These runs take the ROS domain the environment gives (a developer's own), not a private one."""
+    with mounted_tmpfs(tmp_path, "30m") as disk:
+        env = {**ros_env, "I3SA_DATA_DIR": str(disk)}
+        env.pop("I3SA_DATABASE_URL", None)
+        log = tmp_path / "conductor.log"
+        rc, output = to_the_end(conductor(env, "sim-small", "--with-sim", "--sim-speed", "2", "--no-analysis",
+                                          log=log), log, timeout=120)
+        _sid, trials = only_trials(disk)
+    assert rc == 1, output
+    [line] = [line for line in output.splitlines() if "cannot start a trial: " in line]
+    assert re.search(r"cannot start a trial: need [\d.]+ MB free for trial 1 at 0\.20 \(2 × the expected bag of "
+                     rf"[\d.]+ MB\), [\d.]+ MB free on {re.escape(str(disk))} \(will not resolve by waiting\)$", line)
+    assert "stop confirmed by the robot (conductor closed)" in output
+    assert [(t.trial_number, t.state) for t in trials] == [(1, "ready")]
+    assert not Path(trials[0].bag_path).exists()
+    print(f"\n{line.split('i3sa.run: ')[-1]}")
+
+
+def test_a_robot_that_never_comes_up_ends_the_run_after_the_wait(tmp_path: Path, data_dir: Path,
+                                                                ros_env: dict) -> None:
+    """No robot on this run's ROS domain: `--wait 3` ends the run, naming every required topic missing."""
+    env = {**ros_env, "I3SA_DATA_DIR": str(data_dir)}
+    log = tmp_path / "conductor.log"
+    rc, output = to_the_end(conductor(env, "sim-small", "--no-analysis", "--wait", "3", log=log), log, timeout=120)
+    assert rc == 1, output
+    [line] = [line for line in output.splitlines() if "gave up after waiting 3 s for the robot: " in line]
+    path = REPO / "configs/robots/sim-small.yaml"
+    for spec in parse_robot_config(path.read_text(), path).config.topics.all():
+        assert (f"{spec.name} is silent" in line) is spec.required, line
+    assert "the stop service /walking_controller/stop is not available" in line
+    assert "waiting for the robot (1 s of 3 s): /joint_states is silent" in output
+    assert "stop NOT confirmed (conductor closed)" in output

@@ -14,7 +14,7 @@ from conductor.run.bag_writer import typestore
 from conductor.run.protocol import Outcome
 from conductor.run.recorder import EVENTS_TOPIC, RecordedTopic, TrialRecorder
 from conductor.run.session import Phase, RunnerError, SessionRunner
-from conductor.run.session_events import Fault, StopSent, TrialEnded
+from conductor.run.session_events import Fault, OutcomeRecorded, StopSent, TrialEnded
 from db.store import Store
 from robot_config.loader import parse_robot_config
 from tests.fake_link import FakeLink
@@ -61,7 +61,7 @@ def test_autopilot_runs_the_protocol_to_the_first_failed_level(tmp_path: Path, d
         assert trial.detected_outcome == trial.outcome
         kinds = [e["kind"] for e in bag_events(Path(trial.bag_path))]
         assert kinds[:3] == ["recording_started", "trial_started", "command_sent"]
-        assert kinds[-2:] == ["trial_ended", "outcome"]
+        assert kinds[-3:] == ["trial_ended", "outcome", "recording_summary"]
     assert "fall_detected" in [e["kind"] for e in bag_events(Path(trials[-1].bag_path))]
     store.close()
 
@@ -365,8 +365,58 @@ def test_autopilot_gives_up_on_a_robot_that_keeps_refusing(tmp_path: Path, data_
     finally:
         runner.close()
     store = Store.open()
-    assert [t.outcome for t in store.trials(runner.session_id)] == ["aborted"] * 3
+    trials = store.trials(runner.session_id)  # the robot never moved: each next trial was set up without a reset
+    assert [t.outcome for t in trials] == ["aborted"] * 3 + [None] and trials[-1].state == "ready"
     store.close()
+
+
+def drain(events) -> list:
+    """Every event queued so far."""
+    out = []
+    while not events.empty():
+        out.append(events.get_nowait())
+    return out
+
+
+def test_a_start_that_never_moved_the_robot_needs_no_lift_reset(tmp_path: Path, data_dir: Path) -> None:
+    loaded = short_config(tmp_path)
+    link = FakeLink(loaded.config, ["refuse", "success"])
+    runner = SessionRunner(loaded, "op", link=link)
+    events = runner.event_queue()
+    runner.open()
+    try:
+        runner.start_trial(override=True).result(10)
+        wait_until(lambda: runner.phase is Phase.READY and runner.current.trial_number == 2, what="the next trial")
+        recorded = [e for e in drain(events) if isinstance(e, OutcomeRecorded)]
+        assert [(e.outcome, e.reset_needed) for e in recorded] == [(Outcome.ABORTED, False)]
+        assert "reset" not in link.calls
+    finally:
+        runner.close()
+    store = Store.open()
+    [first, second] = store.trials(runner.session_id)
+    assert (first.outcome, first.state) == ("aborted", "reset") and second.state == "ready"
+    assert "reset_not_needed" in [e.kind for e in store.events(runner.session_id)]
+    store.close()
+
+
+def test_the_operator_stopping_a_walk_the_robot_reported_done_proposes_success(tmp_path: Path,
+                                                                               data_dir: Path) -> None:
+    loaded = short_config(tmp_path)
+    link = FakeLink(loaded.config, ["long"])
+    runner = SessionRunner(loaded, "op", link=link)
+    events = runner.event_queue()
+    runner.open()
+    try:
+        runner.start_trial(override=True).result(10)
+        wait_until(lambda: link.controller_status == "walking", what="the robot walking")
+        runner._running.monitor.finished = object()  # a lagging conductor: the monitor's own finding not yet made
+        link._status("done")  # the robot says its walk is done
+        runner.stop("operator stop key")
+        wait_until(lambda: runner.phase is Phase.ENDED, what="the trial ended")
+        [ended] = [e for e in drain(events) if isinstance(e, TrialEnded)]
+        assert ended.detected is Outcome.SUCCESS and "after the robot reported its walk done" in ended.reason
+    finally:
+        runner.close()
 
 
 def test_what_exists_when_a_session_opens_is_kept_out_of_the_garbage_collectors_walk(tmp_path: Path,

@@ -10,17 +10,15 @@ from pathlib import Path
 
 import pytest
 
-from conductor.run.session import SessionRunner
 from conductor.tui.app import I3saApp
 from conductor.tui.screens.modals import FaultModal, OutcomeModal, ResetModal
 from conductor.tui.screens.preflight import PreflightScreen
 from conductor.tui.screens.start import StartScreen
 from conductor.tui.screens.trial import TrialScreen
-from conductor.tui.services.session_adapter import SessionAdapter
 from db.store import Store
 from tests.fake_link import FakeLink
 from test_session import short_config
-from tui_helpers import wait_for
+from tui_helpers import app_on_fake_robot, wait_for
 
 
 @pytest.fixture
@@ -31,18 +29,7 @@ def store(data_dir):
 
 
 def app_with(store: Store, tmp_path: Path, plan: list[str]) -> tuple[I3saApp, list[FakeLink]]:
-    loaded = short_config(tmp_path)
-    links: list[FakeLink] = []
-
-    def factory(request, store_, post):
-        link = FakeLink(loaded.config, plan)
-        links.append(link)
-        runner = SessionRunner(loaded, request.operator, store=store_, link=link)
-        adapter = SessionAdapter(runner, store_, post)
-        runner.open()
-        return adapter
-
-    return I3saApp(store=store, session_factory=factory, robot=None, operator="tester"), links
+    return app_on_fake_robot(store, short_config(tmp_path), lambda config: FakeLink(config, plan))
 
 
 async def to_trial(pilot, app: I3saApp) -> None:

@@ -297,7 +297,7 @@ async def test_a_session_quit_after_one_trial_resumes_at_the_next_attempt(robot_
             await wait_for(pilot, lambda: isinstance(again.screen, StartScreen), what="the start screen")
             table = again.screen.query_one("#resumable")
             await wait_for(pilot, lambda: table.row_count == 1, 10, "the unfinished session listed")
-            assert table.get_row_at(0)[:5] == [session_id, "sim-tui-resume", "tester", "30 %", "2"]
+            assert [str(c) for c in table.get_row_at(0)[:5]] == [session_id, "sim-tui-resume", "tester", "30 %", "2"]
             await pilot.press("ctrl+r")
             await wait_for(pilot, lambda: isinstance(again.screen, PreflightScreen) and again.screen.view.ready, 60,
                            "the resumed session's pre-flight")

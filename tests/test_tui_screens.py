@@ -49,7 +49,7 @@ async def test_resumable_sessions_show_robot_level_and_attempt(store):
         await app.workers.wait_for_complete()
         table = app.screen.query_one("#resumable", DataTable)
         await wait_for(pilot, lambda: table.row_count == 1, what="one resumable session")
-        assert table.get_row_at(0) == [resumable, "sim-reemc", "ana", "25 %", "2", "5"]
+        assert [str(c) for c in table.get_row_at(0)] == [resumable, "sim-reemc", "ana", "25 %", "2", "5"]
 
 
 async def test_new_session_needs_an_operator(store):
@@ -78,11 +78,11 @@ async def test_results_browser_drills_into_session_trials_and_events(store):
         await wait_for(pilot, lambda: isinstance(app.screen, ResultsScreen), what="results screen")
         sessions = app.screen.query_one("#sessions", DataTable)
         await wait_for(pilot, lambda: sessions.row_count == 1, what="the stored session")
-        assert sessions.get_row_at(0)[1:5] == ["sim-reemc", "ana", "concluded", "3"]
+        assert [str(c) for c in sessions.get_row_at(0)[1:5]] == ["sim-reemc", "ana", "concluded", "3"]
         await pilot.press("enter")
         trials = app.screen.query_one("#trials", DataTable)
         await wait_for(pilot, lambda: trials.row_count == 3, what="the session's trials")
-        assert [trials.get_row_at(i)[3] for i in range(3)] == ["✓ success", "∅ invalid", "✗ fall"]
+        assert [str(trials.get_row_at(i)[3]) for i in range(3)] == ["✓ success", "∅ invalid", "✗ fall"]
         await pilot.press("down", "enter")
         screen = app.screen
         await wait_for(pilot, lambda: screen.shown_trial is not None, what="the trial detail")

@@ -1,6 +1,8 @@
-"""Snapshots (pytest-textual-snapshot) at 80x24 and 100x30 of the start, pre-flight (connecting and ready),
-trial (live, and with 8 trials at its level), outcome dialog with a held notification, summary (with Table II
-and the ranking) and results browser screens.
+"""Snapshots (pytest-textual-snapshot) at 80x24 and 100x30 of the start, pre-flight (connecting, waiting for the
+robot, and two that cannot start: a wrong topic type, too little disk), trial (live, and with 8 trials at its
+level), outcome dialog with a held notification, summary (with Table II and the ranking) and results browser
+screens; and at 80x24 the trial screen while the sim slips and the display lags (the lag banner in the header,
+every live row kept).
 
 Live content is made deterministic by feeding fixed data through the same widget APIs the running app uses
 (`PreflightScreen.show`, `TrialScreen.show_progress`/`update_health`, `LivePanel.add_readings`).
@@ -9,6 +11,7 @@ Update after an intended change with `pytest tests/test_tui_snapshots.py --snaps
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from datetime import datetime, timezone
 
@@ -17,6 +20,7 @@ from textual.widgets import Input
 
 from analysis.names import TABLE2_KEYS, paper_unit
 from conductor.results.rows import Table2Row, TrialRow
+from conductor.run.preflight_problem import Problem, ProblemKind
 from conductor.run.protocol import schedule_for
 from conductor.run.topic_health import TopicHealth
 from conductor.tui.app import I3saApp
@@ -28,6 +32,7 @@ from conductor.tui.screens.results import ResultsScreen
 from conductor.tui.screens.summary import SummaryScreen
 from conductor.tui.screens.trial import TrialScreen
 from conductor.tui.services.analysis_job import RankingView, RankLine
+from conductor.tui.services.display_lag import lag_text
 from conductor.tui.services.records import progress_rows, robot_choices
 from conductor.run.session_events import PreflightReport
 from conductor.tui.services.views import PreflightView
@@ -126,7 +131,8 @@ def test_preflight_screen(app, snap_compare, size):
     async def run_before(pilot):
         await _show_preflight(pilot, PreflightReport(
             False, ("the start service /walking_controller/start is not available",), topics=topics(),
-            controller_ok=False, controller_detail="missing /walking_controller/start", **DISK))
+            controller_ok=False, controller_detail="the start service /walking_controller/start is not available",
+            **DISK))
 
     assert snap_compare(app, run_before=run_before, terminal_size=size)
 
@@ -145,6 +151,43 @@ def test_trial_screen_live(app, snap_compare, size):
         await _settle(pilot)
 
     assert snap_compare(app, run_before=run_before, terminal_size=size)
+
+
+def slipping_readings() -> list[LiveReading]:
+    """A walk at 12 s on the robot's clock while the sim slips to 0.52× and the runner takes its samples 11 s late;
+    the robot's last status (`planning`) is older than its touch-downs."""
+    taken = 1_797_397_160_000_000_000
+    return [LiveReading(40.0 + k * 0.1, 6, 1.5, 0.02 + 0.01 * math.sin(k), "planning", (0.52, 1.0), 12.0 + k * 0.05,
+                        11.0, taken, 6.0) for k in range(20)]
+
+
+def lagging_topics() -> tuple[TopicHealth, ...]:
+    """The sim-reemc topics after a stall: a burst's rate on one wrench, another topic silent, one duplicated."""
+    return (
+        topic("/joint_states", "sensor_msgs/msg/JointState", True, 480.0, False, False),
+        topic("/left_ankle_ft", "geometry_msgs/msg/WrenchStamped", True, 12400.0, False, False),
+        topic("/right_ankle_ft", "geometry_msgs/msg/WrenchStamped", True, 0.0, False, False),
+        topic("/base_imu", "sensor_msgs/msg/Imu", True, 0.0, True, False),
+        topic("/sim/ground_truth/com", "geometry_msgs/msg/PointStamped", False, 1000.0, False, True),
+        topic("/sim/ground_truth/cop", "geometry_msgs/msg/PointStamped", False, 1000.0, False, False),
+        dataclasses.replace(topic("/sim/ground_truth/base", "nav_msgs/msg/Odometry", False, 1000.0, False, False),
+                            publishers=2),
+    )
+
+
+def test_trial_screen_lagging_at_80x24(app, snap_compare):
+    async def run_before(pilot):
+        screen = TrialScreen(robot_name="sim-reemc")
+        await pilot.app.switch_screen(screen)
+        rows = progress_rows(levels(), trials(), upto=1)
+        screen.show_progress(rows, 1, "Level 25 %  ·  21.50 cm × 19  ·  1.00 s\nattempt 3 (trial 3)", 19)
+        screen.set_phase("recording")
+        screen.update_health(lagging_topics())
+        screen.live.add_readings(slipping_readings())
+        screen.show_lag(lag_text(12.4, 11.0))
+        await _settle(pilot)
+
+    assert snap_compare(app, run_before=run_before, terminal_size=(80, 24))
 
 
 @SIZES
@@ -212,7 +255,23 @@ def test_preflight_ready(app, snap_compare, size):
         healthy = tuple(t for t in topics() if t.rate_hz > 0 and not t.duplicated)
         wrong = [f"{t.name} is published as {t.published_types[0]}" for t in healthy if t.type_mismatch]
         await _show_preflight(pilot, PreflightReport(not wrong, tuple(wrong), topics=healthy, controller_ok=True,
-                                                     controller_detail="walk_steps at /walking_controller", **DISK))
+                                                     controller_detail="walk_steps at /walking_controller", **DISK,
+                                                     issues=tuple(Problem(ProblemKind.WRONG_TYPE, w) for w in wrong)))
+
+    assert snap_compare(app, run_before=run_before, terminal_size=size)
+
+
+@SIZES
+def test_preflight_cannot_start(app, snap_compare, size):
+    """Too little disk, with every other line the box can hold (a sim's clock, a two-line controller): said as
+    what waiting will not fix, and still readable to its last line at 80x24."""
+    async def run_before(pilot):
+        healthy = tuple(t for t in topics() if t.rate_hz > 0 and not t.type_mismatch)
+        space = "need 193.6 MB free for trial 1 at 0.20 (2 × the expected bag of 96.8 MB), 31.3 MB free on /data"
+        await _show_preflight(pilot, PreflightReport(
+            False, (space,), topics=healthy, controller_ok=True, controller_detail="footsteps at /walking_controller",
+            disk_free_bytes=31_300_000, disk_path="/data", space_problem=space, real_time_factor=(2.0, 2.0),
+            issues=(Problem(ProblemKind.DISK_SPACE, space),), disk_needed_bytes=193_600_000))
 
     assert snap_compare(app, run_before=run_before, terminal_size=size)
 

@@ -73,3 +73,44 @@ def test_stop_and_reset_services() -> None:
     none = RecordingPort()
     assert send_reset(none, ControllerSpec(kind="walk_steps", reset_service=None), 1.0).success
     assert none.calls == []
+
+
+class SlowPort(RecordingPort):
+    """Answers nothing `silent` times (no reply in time), then succeeds."""
+
+    def __init__(self, silent: int) -> None:
+        super().__init__()
+        self.silent = silent
+
+    def set_parameters(self, node, values, timeout):
+        self.calls.append(("params", node, dict(values)))
+        if self.silent:
+            self.silent -= 1
+            return CallResult(False, "service /c/set_parameters did not answer within 10 s", answered=False,
+                              timed_out=True)
+        return CallResult(True, "parameters set")
+
+
+def test_unanswered_parameters_are_set_again_and_a_slow_answer_says_so(monkeypatch) -> None:
+    from conductor.run import walking
+
+    clock = iter([0.0, 8.2, 8.2, 8.3])
+    monkeypatch.setattr(walking.time, "monotonic", lambda: next(clock))
+    port = SlowPort(silent=2)
+    result = send_walk(port, ControllerSpec(kind="walk_steps"), COMMAND, timeout=10.0)
+    assert result.success and [c[0] for c in port.calls] == ["params", "params", "params", "trigger"]
+    assert result.attempts == 3 and result.slow
+    assert result.described().startswith("the robot is slow to answer (8.3 s, 3 tries): ")
+
+
+def test_parameters_that_never_get_an_answer_fail_after_three_tries_and_a_refusal_at_once() -> None:
+    port = SlowPort(silent=5)
+    result = send_walk(port, ControllerSpec(kind="walk_steps"), COMMAND, timeout=0.01)
+    assert not result.success and not result.answered and len(port.calls) == 3
+    assert "setting the walk parameters failed" in result.message and "did not answer" in result.message
+    refusing = RecordingPort(CallResult(False, "refused: step too long"))
+    result = send_walk(refusing, ControllerSpec(kind="walk_steps"), COMMAND, timeout=0.01)
+    assert not result.success and len(refusing.calls) == 1 and "refused: step too long" in result.message
+    absent = RecordingPort(CallResult(False, "service /c/set_parameters not available", answered=False))
+    result = send_walk(absent, ControllerSpec(kind="walk_steps"), COMMAND, timeout=0.01)
+    assert not result.success and len(absent.calls) == 1  # no server is not a slow server

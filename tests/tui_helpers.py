@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import asyncio
+import sys
 import time
 from collections.abc import Callable, Sequence
 
@@ -108,3 +109,38 @@ def trial_at(number: int, level: Level, outcome: str | None, *, attempt: int = 1
                     step_time=level.step_time, attempt=attempt, trial_number=trial_number or number, state="reset",
                     outcome=outcome, detected_outcome=outcome, invalid_reason="", notes="", bag_path="",
                     started_at=None, ended_at=None)
+
+
+def said_by(app) -> list[str]:
+    """Every notification the app is asked to show from now on (toasted or held behind a dialog), in order; one
+    held behind a dialog and shown again when it closes is said once."""
+    said: list[str] = []
+    notify = app.notify
+
+    def noting(message: str, **kwargs) -> None:
+        if sys._getframe(1).f_code.co_name != "_screen_changed":  # the held notices, shown again
+            said.append(message)
+        notify(message, **kwargs)
+
+    app.notify = noting
+    return said
+
+
+def app_on_fake_robot(store: Store, loaded, make_link: Callable, *, resume: str | None = None):
+    """An app whose sessions run the real runner and adapter over a stand-in link `make_link(config)` (the
+    links made, one per session, are the second value)."""
+    from conductor.run.session import SessionRunner
+    from conductor.tui.app import I3saApp
+    from conductor.tui.services.session_adapter import SessionAdapter
+
+    links: list = []
+
+    def factory(request, store_, post):
+        link = make_link(loaded.config)
+        links.append(link)
+        runner = SessionRunner(loaded, request.operator, session_id=request.resume_id, store=store_, link=link)
+        adapter = SessionAdapter(runner, store_, post)
+        runner.open()
+        return adapter
+
+    return I3saApp(store=store, session_factory=factory, robot=None, operator="tester", resume=resume), links

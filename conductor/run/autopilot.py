@@ -1,10 +1,12 @@
 """The unattended operator of `i3sa run --headless --auto`: accepts each detected outcome, confirms each reset.
 
-It waits for the robot to be ready before every trial (a robot that vanished is waited for, not failed),
-retries a reset the robot refused, gives up after `max_aborted` aborted trials in a row (a robot that keeps
-refusing to walk) and at once when more than one robot or conductor answers on the ROS domain (there is no
-operator to override), prints one line per trial and, at the end, the score and the trials per level; faults,
-stop commands, warnings, waits and refusals go to `warn` (the command line logs them, timestamped, on stderr).
+Before every trial it waits for the robot to be ready, as `conductor.run.preflight_wait` decides: up to `wait_s`
+for what may still come right (a robot starting or restarting), not for what waiting will not fix (too little
+disk, a wrong topic type, a second robot or conductor: there is no operator to override), and gives up with one
+line saying why. It retries a reset the robot refused, gives up after `max_aborted` aborted trials in a row (a
+robot that keeps refusing to walk), prints one line per trial and, at the end, the score and the trials per
+level; faults, stop commands, warnings, waits and refusals go to `warn`, and why it gives up to `fail` (the
+command line logs them, timestamped, on stderr: the reason for exit status 1 as an error, shown even with -q).
 """
 
 from __future__ import annotations
@@ -14,23 +16,23 @@ import time
 from collections import Counter
 from collections.abc import Callable
 
+from conductor.run.preflight_wait import WAIT_S, PreflightWait, Verdict
 from conductor.run.protocol import Outcome
 from conductor.run.session import Phase, RunnerError, SessionRunner
 from conductor.run.session_events import Fault, LinkWarning, OutcomeRecorded, SessionEvent, SessionOpened, StopSent
 
 Print = Callable[[str], None]
-# A process killed without closing stays in DDS discovery until its lease runs out (20 s by default): a second
-# robot seen for less than this may be the ghost of a crashed one, so the autopilot waits this long first.
-DUPLICATE_GRACE_S = 30.0
 
 
 def trial_line(event: OutcomeRecorded, detected: Outcome | None) -> str:
-    """One line per trial: level, attempt, trial number, outcome (and what was detected), the bag."""
+    """One line per trial: level, attempt, trial number, outcome (and what was detected), messages missing from
+    the bag (by the robot's header stamps) when any are, the bag."""
     t = event.trial
     seen = f" (detected {detected.value})" if detected and detected is not event.outcome else ""
     reason = f" - {event.reason}" if event.reason else ""
+    lost = f"; {event.recording.describe()}" if event.recording is not None and event.recording.missing else ""
     return (f"trial {t.trial_id}: level {t.level.index} ({t.level.percent} %) attempt {t.attempt} "
-            f"#{t.trial_number}: {event.outcome.value}{seen}{reason}  [{t.bag_path}]")
+            f"#{t.trial_number}: {event.outcome.value}{seen}{reason}{lost}  [{t.bag_path}]")
 
 
 def stop_line(event: StopSent) -> str:
@@ -46,9 +48,12 @@ class Autopilot:
     """Drives a `SessionRunner` to the end of the protocol without an operator."""
 
     def __init__(self, runner: SessionRunner, out: Print = print, stop: threading.Event | None = None,
-                 poll: float = 0.05, max_aborted: int = 3, warn: Print | None = None) -> None:
+                 poll: float = 0.05, max_aborted: int = 3, warn: Print | None = None,
+                 wait_s: float = WAIT_S, fail: Print | None = None) -> None:
         self.runner = runner
+        self.waiting = PreflightWait(wait_s)
         self.warn = warn or out
+        self.fail = fail or self.warn
         self.max_aborted = max_aborted
         self.aborted_in_a_row = 0
         self.gave_up = False
@@ -63,7 +68,7 @@ class Autopilot:
             self.out(trial_line(event, self.runner.detected))
             self.aborted_in_a_row = self.aborted_in_a_row + 1 if event.outcome is Outcome.ABORTED else 0
             if self.aborted_in_a_row >= self.max_aborted:
-                self.warn(f"giving up: {self.aborted_in_a_row} trials in a row were aborted")
+                self.fail(f"giving up: {self.aborted_in_a_row} trials in a row were aborted")
                 self.gave_up = True
                 self.stop.set()
         elif isinstance(event, Fault) and event.fault != "reset_failed":
@@ -77,32 +82,24 @@ class Autopilot:
                      f"{' (resumed)' if event.resumed else ''}; recovered bags: {len(event.recovered)}")
 
     def run(self) -> bool:
-        """Run trials until the protocol concludes (True) or `stop` is set (False)."""
+        """Run trials until the protocol concludes (True), `stop` is set or the run gives up (False)."""
         runner = self.runner
-        waiting_since: float | None = None
-        duplicated_since: float | None = None
         while not self.stop.is_set():
             phase = runner.phase
             if phase is Phase.CONCLUDED:
                 return True
             try:
                 if phase is Phase.READY:
-                    report = runner.preflight()
-                    if report.duplicates:
-                        duplicated_since = duplicated_since or time.monotonic()
-                        if time.monotonic() - duplicated_since >= DUPLICATE_GRACE_S:  # nobody can override here
-                            self.warn("refusing to start a trial: " + "; ".join(report.duplicates))
-                            self.gave_up = True
-                            return False
-                    else:
-                        duplicated_since = None
-                    if not report.ok:
-                        if waiting_since is None:
-                            waiting_since = time.monotonic()
-                            self.warn("waiting for the robot: " + "; ".join(report.problems))
+                    decision = self.waiting.judge(runner.preflight(), time.monotonic())
+                    if decision.verdict is Verdict.END:  # nobody can override here; closing stops the robot
+                        self.fail(decision.say)
+                        self.gave_up = True
+                        return False
+                    if decision.say:
+                        self.warn(decision.say)
+                    if decision.verdict is Verdict.WAIT:
                         self.stop.wait(0.2)
                         continue
-                    waiting_since = None
                     self._wait(runner.start_trial())
                 elif phase is Phase.RECORDING:
                     self.stop.wait(self.poll)

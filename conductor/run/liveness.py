@@ -107,7 +107,8 @@ class GapSummary:
         if self.kind == "conductor_lag":
             sent = f" (no gap over {max(sources):.2f} s in what it sent)" if sources else ""
             return (f"{topics} arrived up to {receive:.2f} s late in a burst, but the robot sent on time{sent}:"
-                    " this machine slowed the conductor; nothing was lost")
+                    " this machine slowed the conductor's monitor (the recorder takes the streams on its own;"
+                    " what the bag lost, if anything, is counted when it closes)")
         silent = f"{max(sources):.2f} s" if sources else f"{receive:.2f} s"
         return f"the robot paused sending on {topics} for up to {silent}"
 

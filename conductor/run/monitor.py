@@ -2,7 +2,7 @@
 
 Fed with foot F_z, base orientation/rate, controller status and per-topic last-receive times, it counts
 touch-downs (F_z rising through 10 N, with hysteresis) and emits each finding once as a `MonitorEvent`:
-- `completed`: status `done` after `walking` was seen, or, without a status, both feet loaded and no contact
+- `completed`: status `done` after `planning`, `walking` or a touch-down was seen, or, without a status, both feet loaded and no contact
   change for `rest_time` with a still base after at least the expected number of touch-downs;
 - `fall`: status `fallen`, or base tilt past `tilt_threshold_deg`;
 - `link_lost`: a required topic silent for longer than its `max_silence` while the conductor watched it, and
@@ -113,7 +113,9 @@ class TrialMonitor:
             return self._finish(MonitorEvent("plan_failed", t, {"by": "status"}))
         elif status == "fallen":
             return self._finish(MonitorEvent("fall", t, {"by": "status"}))
-        elif status == "done" and self.seen_walking:
+        elif status == "done" and (self.seen_walking or self.seen_planning or self._walked()):
+            # a conductor that fell behind may never see `walking` (the status is latched, depth 1): `done` after
+            # the walk was planned, or after a touch-down, is the walk's end all the same
             return self._finish(MonitorEvent("completed", t, {"by": "status", "touchdowns": self.touchdowns}))
         return []
 
@@ -138,8 +140,16 @@ class TrialMonitor:
             return self._finish(MonitorEvent("link_lost", now, detail))
         return []
 
+    def _walked(self) -> bool:
+        """Touch-downs enough for the commanded walk (one may be missed), so a `done` is not a stale one."""
+        return self.touchdowns >= max(1, self.expected - 1)
+
     def _check_rest(self, t: float) -> list[MonitorEvent]:
-        if self.use_status or self.touchdowns < self.expected or self.last_change is None:
+        if self.use_status:  # a `done` taken before the walk's samples (a lagging conductor) ends it once they come
+            if self.status == "done" and self._walked():
+                return self._finish(MonitorEvent("completed", t, {"by": "status", "touchdowns": self.touchdowns}))
+            return []
+        if self.touchdowns < self.expected or self.last_change is None:
             return []
         both_loaded = self.in_contact["left"] and self.in_contact["right"]
         if both_loaded and self.rate < STILL_RATE and t - self.last_change >= self.fall_spec.rest_time:

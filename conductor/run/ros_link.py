@@ -11,7 +11,9 @@ subscription is re-created best-effort so that it receives anything at all (chec
 Commands (service calls, footsteps) go through a second node on their own executor thread, so that their
 answers never wait behind the sensor streams: a conductor behind on a busy machine still hears the robot's
 reply to stop within milliseconds of its arrival. How late the streams are taken is published on
-`INTAKE_LAG_TOPIC` (seconds, ten times a second): the simulator slows down while the conductor falls behind.
+`INTAKE_LAG_TOPIC` (seconds, ten times a second): a simulator started with `--pace-to-listener` slows down
+while the conductor falls behind. The trial's bags are written by the recorder process
+(`conductor.run.recorder_process`), which subscribes on its own; this link feeds the monitor.
 """
 
 from __future__ import annotations
@@ -154,13 +156,13 @@ class RosLink:
             self._subscribe(state)
         ctrl = self.config.controller
         if ctrl.status_topic:
-            self._node.create_subscription(String, ctrl.status_topic, self._on_status, _reliable(10))
+            self._node.create_subscription(String, ctrl.status_topic, self._on_status, reliable_qos(10))
         from std_msgs.msg import Float64MultiArray
 
         rtf_qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                              durability=DurabilityPolicy.TRANSIENT_LOCAL)
         self._node.create_subscription(Float64MultiArray, ctrl.node.rstrip("/") + RTF_SUFFIX, self._on_rtf, rtf_qos)
-        self._events_pub = self._node.create_publisher(String, EVENTS_TOPIC, _reliable(100))
+        self._events_pub = self._node.create_publisher(String, EVENTS_TOPIC, reliable_qos(100))
         from std_msgs.msg import Float64
 
         self._intake_pub = self._node.create_publisher(Float64, INTAKE_LAG_TOPIC, 1)
@@ -276,7 +278,7 @@ class RosLink:
             self._deliver(_state, raw, info)
             _drain(_state.subscription, lambda r, i: self._deliver(_state, r, i))
 
-        qos = _reliable(SUBSCRIPTION_DEPTH) if state.reliable else _best_effort(SUBSCRIPTION_DEPTH)
+        qos = reliable_qos(SUBSCRIPTION_DEPTH) if state.reliable else best_effort_qos(SUBSCRIPTION_DEPTH)
         state.subscription = self._node.create_subscription(
             message_class(state.spec.type), state.spec.name, on_message, qos, raw=True)
 
@@ -467,7 +469,8 @@ class RosLink:
                                  durability=DurabilityPolicy.TRANSIENT_LOCAL)
                 pub = self._publishers[topic] = self._commands.create_publisher(Path, topic, qos)
         if not _wait_for(lambda: pub.get_subscription_count() > 0, deadline):
-            return CallResult(False, f"nothing subscribes to {topic} after {timeout:g} s: the plan was not sent")
+            return CallResult(False, f"nothing subscribes to {topic} after {timeout:g} s: the plan was not sent",
+                              answered=False)
         path = Path()
         path.header.frame_id = frame_id
         path.header.stamp = self._node.get_clock().now().to_msg()
@@ -494,14 +497,15 @@ class RosLink:
             if client is None:
                 client = self._clients[(name, srv_type.__name__)] = self._commands.create_client(srv_type, name)
         if not _wait_for(client.service_is_ready, deadline):
-            return CallResult(False, f"service {name} not available")
+            return CallResult(False, f"service {name} not available", answered=False)
         done = threading.Event()
         future = client.call_async(request)
         future.add_done_callback(lambda _f: done.set())
         if not done.wait(max(0.0, deadline - time.monotonic())):
             future.cancel()
             client.remove_pending_request(future)
-            return CallResult(False, f"service {name} did not answer within {timeout:g} s")
+            return CallResult(False, f"service {name} did not answer within {timeout:g} s", answered=False,
+                              timed_out=True)
         if future.exception() is not None:
             return CallResult(False, f"service {name} failed: {future.exception()}")
         return convert(future.result())
@@ -546,12 +550,14 @@ def _node_name(info) -> str:
     return _join(getattr(info, "node_namespace", "/") or "/", getattr(info, "node_name", "?") or "?")
 
 
-def _reliable(depth: int) -> QoSProfile:
+def reliable_qos(depth: int) -> QoSProfile:
+    """Reliable, volatile, keeping the last `depth` messages: a sensor subscription that waits for nothing."""
     return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth, reliability=ReliabilityPolicy.RELIABLE,
                       durability=DurabilityPolicy.VOLATILE)
 
 
-def _best_effort(depth: int) -> QoSProfile:
+def best_effort_qos(depth: int) -> QoSProfile:
+    """`reliable_qos` for a publisher that offers best effort only."""
     return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth, reliability=ReliabilityPolicy.BEST_EFFORT,
                       durability=DurabilityPolicy.VOLATILE)
 

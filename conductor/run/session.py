@@ -5,7 +5,7 @@ UI-agnostic; a Textual app, `i3sa run --headless` and tests all drive it the sam
     runner = SessionRunner(load_robot_config("sim-reemc"), operator="ana")   # or session_id=... to resume
     runner.subscribe(callback)          # or q = runner.event_queue(); events of conductor.run.session_events
     runner.open()                       # recovers crashed bags, creates/resumes the session, starts the link
-    runner.preflight()                  # -> PreflightReport(ok, problems): can a trial start now?
+    runner.preflight()                  # -> PreflightReport(ok, problems, issues): can a trial start now?
     runner.start_trial()                # READY -> RECORDING: bag opened, walk command sent, monitor armed
                                         #   (override=True starts despite a failed pre-flight, annotated)
     runner.override_preflight(problems) # the operator's override for the rest of the session (logged)
@@ -56,8 +56,9 @@ from conductor.run.live_tap import LiveTap
 from conductor.run.liveness import GapSummary, link_loss_cause, summarize_gaps
 from conductor.run.monitor import MonitorEvent, TrialMonitor, link_lost_message
 from conductor.run.protocol import Level, Outcome
-from conductor.run.recorder import (RecordedTopic, TrialRecorder, WriteFailure, qos_from_plain, stamp_closed_bag,
-                                trial_bag_path)
+from conductor.run.recorder import (RecordedTopic, RecordingSummary, TrialRecorder, WriteFailure, qos_from_plain,
+                                stamp_closed_bag, trial_bag_path)
+from conductor.run.recorder_process import LinkRecording, RecorderGone, RecorderProcess
 from conductor.run.recovery import RecoveryError, recover_all
 from conductor.run.session_events import (
     ControllerStatus, Fault, HealthReport, LinkWarning, Live, NoteAdded, OutcomeRecorded, PreflightReport,
@@ -65,7 +66,7 @@ from conductor.run.session_events import (
     TrialStarted,
 )
 from conductor.run.stop_line import StopAttempt, StopLine, unconfirmed_message
-from conductor.run.walking import WalkCommand, send_reset, send_stop, send_walk
+from conductor.run.walking import CallResult, WalkCommand, send_reset, send_stop, send_walk
 from db.errors import DatabaseUnavailable
 from db.models import utcnow
 from db.store import Store
@@ -144,6 +145,7 @@ class SessionRunner:
         self.store = store
         self._own_link = link is None
         self.link = link
+        self._recording: RecorderProcess | LinkRecording | None = None
         self.state = protocol.start(self.rules, len(self.levels))
         self.phase = Phase.READY
         self.current: TrialInfo | None = None
@@ -207,7 +209,14 @@ class SessionRunner:
             from conductor.run.ros_link import RosLink
 
             self.link = RosLink(self.config)
+        self._recording = self._recording_for(self.link)
+        self._recording.launch()
         self.link.start()
+        try:
+            self._recording.wait_ready()
+        except RecorderGone as exc:
+            self._recording.close()
+            raise RunnerError(f"cannot record: {exc} (its log: {self.data_dir / 'logs' / 'recorder.log'})") from exc
         self.link.add_status_listener(self._on_status)
         # What exists now (the app, the model, the database engine, rclpy) lasts the session: out of the garbage
         # collector's sight, a full collection no longer walks it under the GIL while the robot's streams arrive.
@@ -221,6 +230,17 @@ class SessionRunner:
         if self.phase is Phase.READY and self.current is not None:
             self._emit(TrialReady(self.current))
         return event
+
+    def _recording_for(self, link) -> RecorderProcess | LinkRecording:
+        """A recorder process of its own for a link over DDS; in this process for the tests' stand-in links."""
+        from conductor.run.ros_link import RosLink
+
+        if not isinstance(link, RosLink):
+            return LinkRecording(link)
+        logs = self.data_dir / "logs"
+        logs.mkdir(parents=True, exist_ok=True)
+        return RecorderProcess([(s.name, s.type) for s in self.config.topics.all()], link.domain_id,
+                               log_path=logs / "recorder.log")
 
     def _create(self) -> None:
         robot = self.store.robot_for_config(self.config.name, self.loaded.text, str(self.loaded.path),
@@ -320,6 +340,8 @@ class SessionRunner:
         """The runner's threads are gone (or never ran): close the stop line, the link and the store."""
         self._stop_line.close(timeout=0.0)
         self.phase = Phase.CLOSED
+        if self._recording is not None:
+            self._recording.close()
         if self._own_link and self.link is not None:
             self.link.close()
         if self._own_store and self.store is not None:
@@ -332,7 +354,9 @@ class SessionRunner:
         controller's services, disk space, and no second robot or conductor on the domain."""
         not_ready = None if self.phase is Phase.READY else f"the runner is {self.phase.value}, not ready for a trial"
         level = self.current.level if self.current is not None else None
-        return self._emit(preflight.check(self.link, self.config.controller, self.data_dir, level, not_ready))
+        number = self.current.trial_number if self.current is not None else None
+        return self._emit(preflight.check(self.link, self.config.controller, self.data_dir, level, not_ready,
+                                          number))
 
     def wait_until_ready(self, timeout: float, poll: float = 0.2) -> PreflightReport:
         """Poll `preflight()` until it passes or `timeout` seconds pass (for scripts)."""
@@ -357,10 +381,27 @@ class SessionRunner:
 
     def stop(self, reason: str = "operator") -> Future:
         """Send stop now from another thread; a recording trial then ends (detected `aborted`)."""
+        done = self._reported_done()  # judged before the stop goes out: the robot's answer may change its status
         future = self._send_stop(reason)
         if self.phase is Phase.RECORDING:
-            self._submit(lambda: self._end_trial(Outcome.ABORTED, f"stopped ({reason})"))
+            self._submit(lambda: self._end_stopped(reason, done))
         return future
+
+    def _reported_done(self) -> bool:
+        """Whether the robot has reported the recording trial's walk done (its status since the walk command)."""
+        running = self._running
+        if running is None or self.link is None:
+            return False
+        if running.monitor.status == "done":
+            return True
+        return (self.link.controller_status == "done" and running.since_ns is not None
+                and self.link.controller_status_ns >= running.since_ns)
+
+    def _end_stopped(self, reason: str, done: bool) -> TrialEnded | None:
+        """A trial the operator stopped ends aborted, unless the robot had reported its walk done: a success."""
+        if done:
+            return self._end_trial(Outcome.SUCCESS, f"stopped ({reason}) after the robot reported its walk done")
+        return self._end_trial(Outcome.ABORTED, f"stopped ({reason})")
 
     def enter_outcome(self, outcome: Outcome | str, reason: str = "", note: str = "") -> Future:
         """Store the operator's outcome of the ended trial; Future of `OutcomeRecorded`."""
@@ -519,10 +560,11 @@ class SessionRunner:
                   "trial_number": info.trial_number, "trial_id": info.trial_id,
                   "step_length": f"{level.step_length:.6f}", "step_count": level.step_count,
                   "step_time": f"{level.step_time:.3f}", "controller": self.config.controller.kind}
-        recorder = TrialRecorder(info.bag_path, topics, custom, on_error=self._on_recording_failed)
+        recorder = self._recording.new_trial(info.bag_path, topics, custom, on_error=self._on_recording_failed)
         try:
             recorder.open()
         except RuntimeError as exc:
+            self._recording.detach(recorder)
             self.store.update_trial(info.trial_id, state="ready", started_at=None)
             self._emit(Fault("recorder", str(exc), info.trial_id))
             raise RunnerError(f"cannot start the trial: {exc}") from exc
@@ -537,17 +579,38 @@ class SessionRunner:
                        trial_number=info.trial_number, bag=str(info.bag_path),
                        preflight_overridden=list(report.problems) if not report.ok else [])
         command = WalkCommand(level.step_count, level.step_length, level.step_time)
-        result = send_walk(self.link, self.config.controller, command, self.timeouts.command)
+        sent_ns = time.time_ns()
+        result = self._began_anyway(send_walk(self.link, self.config.controller, command, self.timeouts.command),
+                                    sent_ns)
         self._annotate("command_sent", controller=self.config.controller.kind, nsteps=command.nsteps,
                        step_length=command.step_length, step_time=command.step_time,
-                       success=result.success, message=result.message)
+                       success=result.success, message=result.described(), elapsed_s=round(result.elapsed_s, 3),
+                       attempts=result.attempts)
         self._running.since_ns = time.time_ns()
-        event = self._emit(TrialStarted(info, result.message))
+        event = self._emit(TrialStarted(info, result.described()))
         if not result.success:
-            self._emit(Fault("command_failed", result.message, info.trial_id, stop_sent=True))
+            self._emit(Fault("command_failed", result.described(), info.trial_id, stop_sent=True))
             self._send_stop("command failed")
-            self._end_trial(Outcome.ABORTED, f"walk command failed: {result.message}", record=True)
+            self._end_trial(Outcome.ABORTED, f"walk command failed: {result.described()}", record=True)
         return event
+
+    def _began_anyway(self, result: CallResult, sent_ns: int) -> CallResult:
+        """An unanswered start whose walk the robot's status shows begun (its reply was lost or late) is a start."""
+        if result.success or result.answered or not self.config.controller.status_topic:
+            return result
+        status = self.link.controller_status
+        if status in ("planning", "walking") and self.link.controller_status_ns >= sent_ns:
+            return dataclasses.replace(result, success=True, message=f"no reply, but the robot reports {status}"
+                                                                       f" ({result.message})")
+        return result
+
+    def _never_moved(self, running: _Running | None) -> bool:
+        """Whether the trial's robot never left its start: no touch-down, no walking status seen, not moving now."""
+        if running is None:
+            return False
+        monitor = running.monitor
+        moved = monitor.touchdowns > 0 or monitor.seen_walking or monitor.status in MOVING + ("done", "fallen")
+        return not moved and self.robot_moving is None
 
     def _end_trial(self, detected: Outcome, reason: str, *, record: bool = False) -> TrialEnded | None:
         """RECORDING -> ENDED: committed, annotated; the bag stays open until the outcome is entered."""
@@ -562,35 +625,44 @@ class SessionRunner:
         self.phase = Phase.ENDED
         self._annotate("trial_ended", detected=detected.value, reason=reason, duration_s=round(duration, 3),
                        touchdowns=running.monitor.touchdowns)
-        event = self._emit(TrialEnded(running.info, detected, reason, duration, running.recorder.counts, record))
+        event = self._emit(TrialEnded(running.info, detected, reason, duration, running.recorder.counts, record,
+                                       running.recorder.loss()))
         if record:
             self._enter_outcome(detected, reason, "")
         return event
 
-    def _close_recorder(self, final: dict | None = None) -> None:
+    def _close_recorder(self, final: dict | None = None) -> RecordingSummary | None:
         running, self._running = self._running, None
         if running is None:
             if final is not None and self.current is not None:
                 stamp_closed_bag(self.current.bag_path, final)  # closed before its outcome (resume, quit)
-            return
+            return None
         self.link.remove_sink(self._on_message)
+        self._recording.detach(running.recorder)
         summary = running.recorder.close(final=final)
         if summary.error and running.recorder.failure is None:  # a failure was reported when it happened
             self._emit(Fault("recorder", summary.error, running.info.trial_id))
+        if summary.loss is not None and not self._halted:
+            self.store.add_event(self.session_id, "recording_closed",
+                                 {"path": str(summary.path), "topics": dict(summary.loss.topics)},
+                                 trial_id=running.info.trial_id)
+        return summary
 
     def _enter_outcome(self, outcome: Outcome, reason: str, note: str) -> OutcomeRecorded:
         self._require(Phase.ENDED, "enter an outcome")
         info = self.current
+        reset_needed = not (outcome is Outcome.ABORTED and self._never_moved(self._running))
         self.store.update_trial(info.trial_id, state="outcome", outcome=outcome.value,
                                 invalid_reason=reason if outcome is Outcome.INVALID else "", notes=note)
         running = self._running
         tipping = running.recorder.elapsed_s(running.fall_at) if running and running.fall_at else None
         record = outcome_record(outcome.value, self.detected.value if self.detected else None, reason, note, tipping)
         self._annotate("outcome", **record)
-        self._close_recorder(record)
+        summary = self._close_recorder(record)
         self.state = protocol.record(self.state, outcome)
         event = self._emit(OutcomeRecorded(info, outcome, reason, note, self.state.level_index,
-                                           self.state.attempt, self.state.concluded))
+                                           self.state.attempt, self.state.concluded, reset_needed,
+                                           summary.loss if summary is not None else None))
         if self.state.concluded:
             score = protocol.score(self.state)
             self.store.update_session(self.session_id, state="concluded", ended_at=utcnow(),
@@ -599,8 +671,13 @@ class SessionRunner:
             self.store.add_event(self.session_id, "protocol_concluded", dataclasses.asdict(score))
             self.phase = Phase.CONCLUDED
             self._emit(ProtocolConcluded(score, self.state.reason))
-        else:
+        elif reset_needed:
             self.phase = Phase.AWAITING_RESET
+        else:  # the robot never left its start: no lift, no reset service, the next trial is set up at once
+            self.store.update_trial(info.trial_id, state="reset", reset_at=utcnow())
+            self._annotate("reset_not_needed", reason="the robot never moved")
+            self._prepare_trial()
+            self._emit(TrialReady(self.current))
         return event
 
     def _confirm_reset(self) -> ResetConfirmed:
@@ -653,9 +730,7 @@ class SessionRunner:
     # link callbacks and the watch thread
 
     def _on_message(self, topic: str, t_ns: int, raw: bytes) -> None:
-        running = self._running
-        if running is not None:
-            running.recorder.put(topic, t_ns, raw)
+        if self._running is not None:
             self._tap.put(topic, t_ns, raw)
 
     def _on_status(self, status: str) -> None:
@@ -719,7 +794,7 @@ class SessionRunner:
         rtf = self.link.real_time_factor
         self._emit(Live(running.info.trial_id, time.monotonic() - running.started, monitor.touchdowns,
                         monitor.expected, monitor.tilt, margin, monitor.status,
-                        None if rtf is None else (rtf.achieved, rtf.requested)))
+                        None if rtf is None else (rtf.achieved, rtf.requested), self._tap.intake_times(monitor)))
 
     def _on_finding(self, running: _Running, finding: MonitorEvent) -> None:
         """A terminal finding of the monitor (watch thread): stop at once on a fall or link loss, then end."""

@@ -9,6 +9,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from analysis.message_loss import LossReport
+from conductor.run.preflight_problem import Problem
 from conductor.run.protocol import Level, Outcome, Score
 from conductor.run.topic_health import TopicHealth
 
@@ -55,8 +57,8 @@ class HealthReport(SessionEvent):
 
 @dataclass(frozen=True)
 class PreflightReport(SessionEvent):
-    """Whether a trial can start now, and if not, why; `duplicates` are the problems of more than one robot
-    (or conductor) answering on the ROS domain, which no waiting fixes."""
+    """Whether a trial can start now, and if not, why. `issues` are the `problems` with their kinds (what waiting
+    may fix, what it will not); `duplicates` the texts of more than one robot or conductor on the ROS domain."""
 
     ok: bool
     problems: tuple[str, ...]
@@ -69,6 +71,19 @@ class PreflightReport(SessionEvent):
     space_problem: str | None = None
     real_time_factor: tuple[float, float] | None = None
     """The simulator's [achieved, requested] clock report; None from a real robot."""
+    issues: tuple[Problem, ...] = ()
+    disk_needed_bytes: int | None = None
+    """The free space the next trial needs (`disk_space.MARGIN` times its expected bag); None before it is known."""
+
+    @property
+    def unresolvable(self) -> tuple[Problem, ...]:
+        """The problems waiting will not fix."""
+        return tuple(p for p in self.issues if not p.may_resolve)
+
+    @property
+    def waiting_on(self) -> tuple[Problem, ...]:
+        """The problems that may go away by themselves."""
+        return tuple(p for p in self.issues if p.may_resolve)
 
 
 @dataclass(frozen=True)
@@ -87,6 +102,30 @@ class TrialStarted(SessionEvent):
 
 
 @dataclass(frozen=True)
+class IntakeTimes:
+    """When the samples the trial's monitor took were stamped and taken, for times from the trial's start and
+    for how far the conductor lags the robot.
+
+    Robot stamps (`*_stamp_ns`) are the header stamps, on the robot's clock (a simulator's slips behind the
+    wall and runs at its speed factor); receive times (`*_received_ns`) and `taken_ns` are this machine's
+    system clock.
+    """
+
+    first_stamp_ns: int | None = None
+    """The header stamp of the first sensor sample of the trial: the trial's zero on the robot's clock."""
+    stamp_ns: int | None = None
+    """The header stamp of the newest sensor sample taken."""
+    lag_s: float = 0.0
+    """How long after its receipt the newest sample was taken by the monitor: the runner's intake lag."""
+    status_received_ns: int | None = None
+    """When the controller's latest status arrived."""
+    touchdown_received_ns: int | None = None
+    """When the sample that counted the latest touch-down arrived."""
+    taken_ns: int | None = None
+    """When these times were read (the event's making)."""
+
+
+@dataclass(frozen=True)
 class Live(SessionEvent):
     """A live sample of the running trial (about 10 Hz)."""
 
@@ -98,6 +137,7 @@ class Live(SessionEvent):
     cop_margin_m: float | None
     controller_status: str | None
     real_time_factor: tuple[float, float] | None = None
+    intake: IntakeTimes | None = None
 
 
 @dataclass(frozen=True)
@@ -157,6 +197,7 @@ class TrialEnded(SessionEvent):
     duration_s: float
     counts: dict[str, int] = field(default_factory=dict)
     recorded_by_runner: bool = False
+    loss: LossReport | None = None  # the recording's account so far: messages expected and recorded per topic
 
 
 @dataclass(frozen=True)
@@ -170,6 +211,8 @@ class OutcomeRecorded(SessionEvent):
     next_level_index: int
     next_attempt: int
     concluded: bool
+    reset_needed: bool = True  # False: the robot never moved (a refused or unanswered start), no lift reset asked
+    recording: LossReport | None = None  # the closed bag's account: messages expected and recorded per topic
 
 
 @dataclass(frozen=True)

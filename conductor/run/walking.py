@@ -4,22 +4,68 @@
 `footsteps` publishes the whole plan as a nav_msgs/Path (pose frame ids `left`/`right`); `manual` sends nothing
 (the operator starts the walk on the robot). The adapters talk to a `CommandPort` (the ROS link), so they are
 testable without ROS.
+
+A slow robot is not a failed robot: a command that got no answer in time (`timed_out`) and is safe to
+repeat (setting parameters, the reset) is tried again, up to `ATTEMPTS` times; every result says how long it
+took, and one slower than `SLOW_S` says so (`the robot is slow to answer (8.2 s)`). The start is not repeated
+here: the runner judges an unanswered start by the robot's status.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, replace
 from typing import Protocol
 
 from robot_config.schema import ControllerSpec
 
 
+ATTEMPTS = 3
+"""How often a repeatable command is tried before an unanswered one counts as failed."""
+SLOW_S = 2.0
+"""An answer later than this is reported as slow."""
+
+
 @dataclass(frozen=True)
 class CallResult:
-    """The result of a command to the robot: whether it succeeded, and the robot's (or our) message."""
+    """The result of a command to the robot: whether it succeeded, the robot's (or our) message, whether the
+    robot answered at all (False: no server, or no reply in time), and how long it took (s) over how many tries."""
 
     success: bool
     message: str
+    answered: bool = True
+    elapsed_s: float = 0.0
+    attempts: int = 1
+    timed_out: bool = False  # the robot's server was there but no reply came in time: worth asking again
+
+    @property
+    def slow(self) -> bool:
+        return self.elapsed_s > SLOW_S
+
+    def described(self) -> str:
+        """The message, prefixed with how slow the robot was when it was (`the robot is slow to answer (8.2 s)`)."""
+        if not self.slow:
+            return self.message
+        tries = f", {self.attempts} tries" if self.attempts > 1 else ""
+        return f"the robot is slow to answer ({self.elapsed_s:.1f} s{tries}): {self.message}"
+
+
+def patiently(call: Callable[[], CallResult], attempts: int = ATTEMPTS) -> CallResult:
+    """`call()` until it succeeds, or fails otherwise than by a timed-out reply (a refusal is an answer, a missing
+    server is not slow), or `attempts` tries pass; timed."""
+    start = time.monotonic()
+    result = CallResult(False, "not called", answered=False)
+    for attempt in range(1, attempts + 1):
+        result = call()
+        if result.success or not result.timed_out:
+            return replace(result, elapsed_s=time.monotonic() - start, attempts=attempt)
+    return replace(result, elapsed_s=time.monotonic() - start, attempts=attempts)
+
+
+def timed(call: Callable[[], CallResult]) -> CallResult:
+    """`call()` once, timed."""
+    return patiently(call, attempts=1)
 
 
 @dataclass(frozen=True)
@@ -78,10 +124,11 @@ def send_walk(port: CommandPort, controller: ControllerSpec, command: WalkComman
         return port.publish_path(controller.footsteps_topic, "start", poses, timeout)
     params = {"nsteps": int(command.nsteps), "step_length": float(command.step_length),
               "step_time": float(command.step_time)}
-    result = port.set_parameters(controller.node, params, timeout)
+    result = patiently(lambda: port.set_parameters(controller.node, params, timeout))
     if not result.success:
-        return CallResult(False, f"setting the walk parameters failed: {result.message}")
-    return port.call_trigger(controller.start_service, timeout)
+        return replace(result, message=f"setting the walk parameters failed: {result.described()}")
+    start = timed(lambda: port.call_trigger(controller.start_service, timeout))
+    return replace(start, elapsed_s=result.elapsed_s + start.elapsed_s, attempts=result.attempts)
 
 
 def send_stop(port: CommandPort, controller: ControllerSpec, timeout: float) -> CallResult:
@@ -93,4 +140,4 @@ def send_reset(port: CommandPort, controller: ControllerSpec, timeout: float) ->
     """Call the lift-reset service when the config names one."""
     if not controller.reset_service:
         return CallResult(True, "no reset service configured")
-    return port.call_trigger(controller.reset_service, timeout)
+    return patiently(lambda: port.call_trigger(controller.reset_service, timeout))

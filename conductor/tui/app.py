@@ -13,6 +13,7 @@ One key is always active and shown in the footer: ctrl+s sends the robot's stop 
 from __future__ import annotations
 
 import argparse
+import logging
 import time
 from collections.abc import Callable
 from typing import Any
@@ -24,6 +25,7 @@ from textual.binding import Binding
 from textual.notifications import Notify
 from textual.screen import ModalScreen, Screen
 
+from conductor.text_safety import terminal_safe
 from conductor.tui.screens import requests
 from conductor.tui.screens.help import HelpScreen
 from conductor.tui.screens.modals import FaultModal, NoteModal, OutcomeEntry, OutcomeModal, OutcomeQuestion, ResetModal
@@ -34,7 +36,8 @@ from conductor.tui.screens.summary import SummaryScreen
 from conductor.tui.screens.trial import TrialScreen
 from conductor.tui.services import messages
 from conductor.tui.services.held_notes import HeldNote, HeldNotes
-from conductor.tui.services.robot_text import first_stamp, readable
+from conductor.tui.services.display_lag import behind_s, lag_text
+from conductor.tui.services.robot_text import readable
 from conductor.tui.services.records import Progress
 from conductor.tui.services.analysis_job import run_analysis
 from conductor.tui.services.session_request import SessionRequest
@@ -42,6 +45,7 @@ from conductor.tui.services.views import PreflightView
 from conductor.tui.services.trial_analysis import TrialFigures, trial_figures
 from conductor.tui.services.ui_state import last_operator, remember_operator
 from db.store import Store
+from i3sa_errors import describe
 
 SessionFactory = Callable[[SessionRequest, Store, Callable[[Any], None]], Any]
 """Opens a session for a request: (request, store, post) -> adapter; `post` is the app's thread-safe
@@ -82,7 +86,6 @@ class I3saApp(App):
         self._pending_outcome: OutcomeQuestion | None = None
         self._pending_reset: Progress | None = None
         self._held = HeldNotes()
-        self._trial_zero_ns: int | None = None
         self.analysis_starter: Callable[[str], Any] | None = None
         """Starts a session's analysis process (None: `i3sa analyze` in the background); injectable for tests."""
         self.analysing = False
@@ -90,15 +93,23 @@ class I3saApp(App):
         self._analysed_trial: int | None = None
         self.figures: TrialFigures | None = None
 
-    def on_mount(self) -> None:
+    async def on_mount(self) -> None:
         self.screen_change_signal.subscribe(self, self._screen_changed)
         self.install_screen(HelpScreen(), name="help")  # built once: `?` then only shows it
-        self.push_screen(StartScreen(store=self.store, robot=self.robot, operator=self.operator))
         self.set_interval(LIVE_PUMP_S, self._pump)
+        # mounted before a resume replaces it: a header removed while it mounts fails its first title update
+        await self.push_screen(StartScreen(store=self.store, robot=self.robot, operator=self.operator))
         if self.resume:
             self.begin_session(SessionRequest(robot_path=None, operator=self.operator, resume_id=self.resume))
 
-    # notifications: never a toast over a dialog
+    # notifications: plain text, never a toast over a dialog
+
+    def notify(self, message: str, *, title: str = "", severity: str = "information", timeout: float | None = None,
+               markup: bool = False) -> None:
+        """Every notification as plain text (`markup` is ignored): its messages carry the robot's, the config's
+        and the operator's words, which must show as written, their control characters escaped."""
+        super().notify(terminal_safe(message, newlines=True), title=terminal_safe(title), severity=severity,
+                       timeout=timeout, markup=False)
 
     def _dialog_up(self) -> bool:
         """Whether a modal screen (a dialog or the help) is on top."""
@@ -131,8 +142,8 @@ class I3saApp(App):
                         markup=note.markup)
 
     def robot_text(self, text: str) -> str:
-        """A robot's message with its nanosecond stamps as times relative to the current trial's start."""
-        return readable(text, self._trial_zero_ns)
+        """A robot's message with its nanosecond stamps as times from the current trial's first robot stamp."""
+        return readable(text, getattr(self.session, "trial_zero_ns", None))
 
     # session lifecycle
 
@@ -152,7 +163,8 @@ class I3saApp(App):
         try:
             session = self.session_factory(request, self.store, self.post_message)
         except Exception as exc:  # noqa: BLE001 - shown to the operator, who can fix the input and retry
-            self.call_from_thread(self.notify, f"cannot start the session: {exc}", severity="error", timeout=10)
+            self.call_from_thread(self.notify, f"cannot start the session: {describe(exc)}", severity="error",
+                                  timeout=10)
             return
         self.call_from_thread(self._session_opened, session)
 
@@ -191,7 +203,7 @@ class I3saApp(App):
         try:
             self.session.log_override(problems)
         except Exception as exc:  # noqa: BLE001 - the operator must know the override was not logged
-            self.call_from_thread(self.notify, f"override not logged: {exc}", severity="error", timeout=10)
+            self.call_from_thread(self.notify, f"override not logged: {describe(exc)}", severity="error", timeout=10)
 
     @work(thread=True, exclusive=True, group="progress")
     def _refresh_progress(self) -> None:
@@ -259,16 +271,15 @@ class I3saApp(App):
         try:
             self.session.start_trial()
         except Exception as exc:  # noqa: BLE001 - the robot refused or did not answer: tell the operator
-            self.call_from_thread(self._start_failed, str(exc))
+            self.call_from_thread(self._start_failed, describe(exc))
 
     def _start_failed(self, message: str) -> None:
         self.notify(f"trial not started: {self.robot_text(message)}", severity="error", timeout=10)
-        if self.trial_screen is not None:
-            self.trial_screen.set_phase("ready")
+        if self.trial_screen is not None and self.trial_screen.phase == "starting":
+            self.trial_screen.set_phase("recording" if self.session.trial_running else "ready")
 
-    def on_trial_started(self, message: messages.TrialStarted) -> None:
-        self._trial_zero_ns = first_stamp(message.event.command) or time.time_ns()
-        if self.trial_screen is not None:
+    def on_trial_started(self, _message: messages.TrialStarted) -> None:
+        if self.trial_screen is not None and self.trial_screen.phase in ("ready", "starting"):
             self.trial_screen.set_phase("recording")
 
     def on_trial_ended(self, message: messages.TrialEnded) -> None:
@@ -331,8 +342,11 @@ class I3saApp(App):
         self.notify(self.robot_text(warning.message), title=warning.warning.replace("_", " "), severity="warning",
                     timeout=6)
 
-    def on_controller_status(self, _message: messages.ControllerStatus) -> None:
+    def on_controller_status(self, message: messages.ControllerStatus) -> None:
         self._refresh_moving()
+        panel = self.trial_screen.live_panel() if self.trial_screen is not None else None
+        if panel is not None:
+            panel.set_robot_status(message.event.status)
 
     def _refresh_moving(self) -> None:
         """Tell an open reset dialog whether the robot still moves (the session weighs an acknowledged e-stop)."""
@@ -361,8 +375,9 @@ class I3saApp(App):
             self.screen.dismiss(None)
         self._analysed_trial = getattr(self.session, "current_trial_id", None)
         recorded = message.event
-        self.notify(f"trial recorded as {recorded.outcome.value}: {self.robot_text(recorded.reason)}",
-                    severity="warning", timeout=8)
+        reason = self.robot_text(recorded.reason) or "the runner gave no reason"
+        self.notify(f"trial recorded as {recorded.outcome.value} by the runner: {reason}", severity="warning",
+                    timeout=8)
         self._progress_after_outcome()
 
     @work(thread=True, exclusive=True, group="progress")
@@ -373,26 +388,44 @@ class I3saApp(App):
     def _outcome_entered(self, entry: OutcomeEntry | None) -> None:
         if entry is not None:
             self._analysed_trial = getattr(self.session, "current_trial_id", None)
+            if self.trial_screen is not None:
+                self.trial_screen.set_phase("saving")
             self._record_outcome(entry)
 
     @work(thread=True, exclusive=True, group="session-call")
     def _record_outcome(self, entry: OutcomeEntry) -> None:
         try:
             self.session.enter_outcome(entry.outcome, entry.reason, entry.note)
-        except Exception as exc:  # noqa: BLE001 - keep the app alive; the operator can retry
-            self.call_from_thread(self.notify, f"outcome not recorded: {exc}", severity="error", timeout=10)
+        except Exception as exc:  # noqa: BLE001 - keep the app alive; the operator enters it again
+            self.call_from_thread(self._outcome_failed, describe(exc))
             return
         progress = self.session.progress()
         self.call_from_thread(self._after_outcome, progress)
 
+    def _outcome_failed(self, why: str) -> None:
+        """The outcome was not recorded: say why, and ask for it again while the trial still waits for one."""
+        self.notify(f"outcome not recorded: {why}", severity="error", timeout=10)
+        if self.session is None or getattr(self.session.phase, "value", None) != "ended":
+            return
+        if self.trial_screen is not None:
+            self.trial_screen.set_phase("ended")
+        self._ask_outcome(OutcomeQuestion(self.session.detected, f"not recorded: {why}"))
+
     def _after_outcome(self, progress: Progress) -> None:
         self.progress = progress
+        if self.trial_screen is not None and self.trial_screen.phase == "saving":
+            self.trial_screen.set_phase("ended")  # recorded: what follows is the reset (or the next trial)
         self.analyse_in_background()
         if self._quit_pending:
             self._close_and_exit()
             return
         if progress.concluded:
             self._show_summary(progress)
+            return
+        phase = getattr(self.session, "phase", None)
+        if getattr(phase, "value", phase) == "ready":  # the robot never moved: the runner set up the next trial
+            self.notify("no lift reset needed: the robot never left its start", timeout=8)
+            self._show_progress(progress)
             return
         if self._fault_open:
             self._pending_reset = progress
@@ -410,14 +443,17 @@ class I3saApp(App):
             self.push_screen(modal, self._reset_confirmed)
 
     def _reset_confirmed(self, _ok: bool | None) -> None:
+        if self.trial_screen is not None:
+            self.trial_screen.set_phase("resetting")
         self._confirm_reset()
 
     @work(thread=True, exclusive=True, group="session-call")
     def _confirm_reset(self) -> None:
         try:
             self.session.confirm_reset()
-        except Exception as exc:  # noqa: BLE001
-            self.call_from_thread(self.notify, f"lift reset: {exc}", severity="warning", timeout=10)
+        except Exception as exc:  # noqa: BLE001 - the reset dialog comes again; the operator reads why
+            self.call_from_thread(self.notify, f"lift reset not confirmed: {describe(exc)}", severity="warning",
+                                  timeout=10)
         else:
             self.call_from_thread(self._close_stale_faults)
         progress = self.session.progress()
@@ -445,7 +481,7 @@ class I3saApp(App):
         try:
             self.session.note(text)
         except Exception as exc:  # noqa: BLE001 - the operator must know the note was not stored
-            self.call_from_thread(self.notify, f"note not saved: {exc}", severity="error", timeout=10)
+            self.call_from_thread(self.notify, f"note not saved: {describe(exc)}", severity="error", timeout=10)
             return
         self.call_from_thread(self.notify, "note saved")
 
@@ -489,14 +525,23 @@ class I3saApp(App):
     # live data
 
     def _pump(self) -> None:
-        """10 Hz: move the buffered live readings to the trial screen (one refresh for many samples)."""
+        """10 Hz: move the buffered live readings to the trial screen (one refresh for many samples), and say in
+        its header how far it is behind the robot."""
         session, screen = self.session, self.trial_screen
         if session is None or screen is None:
             return
         readings = session.drain_live()
         panel = screen.live_panel()
-        if readings and panel is not None:
+        if panel is None:
+            return
+        if readings:
             panel.add_readings(readings)
+        last = panel.last
+        lag = None
+        if last is not None and screen.phase in ("recording", "stopping"):
+            lag = lag_text(behind_s(last.intake_lag_s, last.taken_ns, time.time_ns()), last.intake_lag_s)
+        if lag != screen.lag:
+            screen.show_lag(lag)
 
     # global keys
 
@@ -507,6 +552,8 @@ class I3saApp(App):
             return
         self.stops_sent += 1
         self.notify("STOP sent to the robot", severity="error", timeout=3)
+        if self.session.trial_running and self.trial_screen is not None and self.trial_screen.phase == "recording":
+            self.trial_screen.set_phase("stopping")
         self._send_stop("operator stop key")
 
     @work(thread=True, group="stop")
@@ -558,8 +605,17 @@ def _default_factory(request: SessionRequest, store: Store, post: Callable[[Any]
     return open_session(request, store, post)
 
 
+def open_run_log() -> logging.Handler:
+    """Log to `<data dir>/logs/run.log` while the UI owns the terminal: the session's events, overrides included."""
+    from conductor import log_setup
+    from robot_config.paths import data_dir
+
+    return log_setup.to_file(data_dir() / "logs" / "run.log")
+
+
 def run_app(args: argparse.Namespace) -> int:
     """Run the operator UI for `i3sa run` (robot preselected, operator prefilled); returns the exit status."""
+    open_run_log()
     store = Store.open()
     try:
         app = I3saApp(store=store, robot=getattr(args, "robot", None), operator=getattr(args, "operator", "") or "",

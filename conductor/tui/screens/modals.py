@@ -14,9 +14,11 @@ from textual.widgets.option_list import Option
 
 from analysis.outcomes import Outcome
 from conductor.tui.services.held_notes import HeldNote
+from conductor.tui.services.literal import literal
 from conductor.tui.services.trial_analysis import TrialFigures
 from conductor.tui.widgets.trial_figures import figures_table
 from conductor.tui.widgets.key_bar import KeyBar
+from conductor.tui.widgets.plain_input import PlainInput
 
 
 class Dialog(ModalScreen):
@@ -33,9 +35,9 @@ class Dialog(ModalScreen):
 
     def notify(self, message: str, *, title: str = "", severity: str = "information", timeout: float | None = None,
                markup: bool = True) -> None:
-        """Said inside the dialog, never as a toast over it."""
+        """Said inside the dialog, never as a toast over it (as plain text, like every notification)."""
         for line in self.query("#dialog-says").results(Static):
-            line.update(message)
+            line.update(literal(message))
             line.set_class(severity == "warning", "-warning")
             line.set_class(severity == "error", "-error")
             line.display = True
@@ -44,7 +46,8 @@ class Dialog(ModalScreen):
         """Show how many notifications wait for this dialog to close, and the newest one."""
         for line in self.query("#dialog-held").results(Static):
             what = "1 message" if count == 1 else f"{count} messages"
-            line.update(f"{what} shown when this closes; the newest:\n{latest.line}" if latest is not None else "")
+            newest = f"{what} shown when this closes; the newest:\n{latest.line}" if latest is not None else ""
+            line.update(literal(newest))
             line.display = count > 0
 
 
@@ -90,12 +93,12 @@ class OutcomeModal(Dialog, ModalScreen[OutcomeEntry]):
 
     def compose(self) -> ComposeResult:
         with Vertical(id="outcome-dialog", classes="dialog"):
-            yield Label(self.title_text, classes="dialog-title")
+            yield Label(literal(self.title_text), classes="dialog-title")
             detected = f"monitor detected: {self.detected or 'nothing conclusive'}"
-            yield Static(f"{detected}{'  (' + self.detail + ')' if self.detail else ''}", id="detected")
+            yield Static(literal(f"{detected}{'  (' + self.detail + ')' if self.detail else ''}"), id="detected")
             yield OptionList(*[Option(label, id=key) for key, label in OUTCOME_CHOICES], id="outcome-choice")
-            yield Input(placeholder="reason (required for invalid)", id="reason")
-            yield Input(placeholder="note (optional)", id="note")
+            yield PlainInput(placeholder="reason (required for invalid)", id="reason")
+            yield PlainInput(placeholder="note (optional)", id="note")
             yield from self.dialog_lines()
         yield KeyBar()
 
@@ -157,9 +160,9 @@ class ResetModal(Dialog, ModalScreen[bool]):
     def compose(self) -> ComposeResult:
         with Vertical(id="reset-dialog", classes="dialog"):
             yield Label("Lift reset", classes="dialog-title")
-            yield Static("Return the robot to the start line with the lift, then press enter.\n"
-                         f"Next: {self.next_trial}")
-            yield Static(self._wait_text(), id="reset-wait")
+            yield Static(literal("Return the robot to the start line with the lift, then press enter.\n"
+                                 f"Next: {self.next_trial}"))
+            yield Static(literal(self._wait_text()), id="reset-wait")
             yield Static("analysing the trial in the background…", id="reset-analysis")
             yield Static(id="reset-figures")
             yield from self.dialog_lines()
@@ -179,7 +182,8 @@ class ResetModal(Dialog, ModalScreen[bool]):
         if not self._composed:
             return  # on_mount shows them
         for line in self.query("#reset-analysis").results(Static):
-            line.update(message or "" if figures is None else f"trial analysed (Table II at {figures.percent} %):")
+            said = message or "" if figures is None else f"trial analysed (Table II at {figures.percent} %):"
+            line.update(literal(said))
         for table in self.query("#reset-figures").results(Static):
             table.update(figures_table(figures) if figures is not None else "")
             table.display = figures is not None
@@ -188,7 +192,7 @@ class ResetModal(Dialog, ModalScreen[bool]):
         """Show (or clear) that the robot has not come to rest yet."""
         self.moving = status
         for wait in self.query("#reset-wait").results(Static):
-            wait.update(self._wait_text())
+            wait.update(literal(self._wait_text()))
 
     def action_confirm(self) -> None:
         if self.moving:
@@ -227,9 +231,9 @@ class FaultModal(Dialog, ModalScreen[bool]):
 
     def compose(self) -> ComposeResult:
         with Vertical(id="fault-dialog", classes="dialog"):
-            yield Label(f"FAULT: {self.kind}", classes="dialog-title")
-            yield Static(self.message, id="fault-message")
-            yield Static(stop_text(None) if self.stop_sent else "", id="fault-stop")
+            yield Label(literal(f"FAULT: {self.kind}"), classes="dialog-title")
+            yield Static(literal(self.message), id="fault-message")
+            yield Static(literal(stop_text(None) if self.stop_sent else ""), id="fault-stop")
             yield from self.dialog_lines()
         yield KeyBar()
 
@@ -240,7 +244,7 @@ class FaultModal(Dialog, ModalScreen[bool]):
         self.stop_confirmed = success
         if self.stop_sent or self.kind == "stop_failed":
             for line in self.query("#fault-stop").results(Static):
-                line.update(stop_text(success, message))
+                line.update(literal(stop_text(success, message)))
         self.refresh_bindings()
 
     def check_action(self, action: str, parameters: tuple) -> bool | None:
@@ -263,7 +267,7 @@ class NoteModal(Dialog, ModalScreen[str]):
     def compose(self) -> ComposeResult:
         with Vertical(id="note-dialog", classes="dialog"):
             yield Label("Note", classes="dialog-title")
-            yield Input(placeholder="type the note, enter to save", id="note-text")
+            yield PlainInput(placeholder="type the note, enter to save", id="note-text")
             yield from self.dialog_lines()
         yield KeyBar()
 

@@ -15,6 +15,7 @@ from textual.widgets import DataTable, Header, Static
 
 from conductor.results import queries
 from conductor.tui.services.analysis_job import ranking_place
+from conductor.tui.services.literal import cell, literal
 from conductor.tui.services.records import OUTCOME_MARKS
 from conductor.tui.services.trial_detail import TrialDetail, trial_detail
 from conductor.tui.widgets.key_bar import KeyBar
@@ -27,16 +28,16 @@ def detail_renderable(detail: TrialDetail) -> Group:
     facts.add_column(style="bold", no_wrap=True)
     facts.add_column()
     for label, value in detail.facts:
-        facts.add_row(label, value)
+        facts.add_row(cell(label), cell(value))
     events = Table.grid(padding=(0, 1))
     events.add_column(justify="right", no_wrap=True, style="dim")
     events.add_column(style="bold", no_wrap=True)
     events.add_column()
     for e in detail.events:
-        events.add_row("" if e.offset_s is None else f"{e.offset_s:+.2f} s", e.kind, e.text)
+        events.add_row("" if e.offset_s is None else f"{e.offset_s:+.2f} s", cell(e.kind), cell(e.text))
     if not detail.events:
         events.add_row("", "no events", "")
-    return Group(Text(detail.title, style="bold underline"), facts, Text("events", style="bold underline"), events)
+    return Group(cell(detail.title, style="bold underline"), facts, Text("events", style="bold underline"), events)
 
 
 def score_cell(s: queries.SessionSummary) -> str:
@@ -97,7 +98,8 @@ class ResultsScreen(Screen):
         table.clear()
         for s in rows:
             date = (s.started_at or "")[5:16].replace("T", " ")
-            table.add_row(date, s.robot, s.operator, s.state, str(s.trials), score_cell(s), key=s.id)
+            table.add_row(cell(date), cell(s.robot), cell(s.operator), cell(s.state), str(s.trials), score_cell(s),
+                          key=s.id)
         self.query_one("#sessions-box").border_subtitle = f"{len(rows)} session(s)"
 
     @on(DataTable.RowSelected, "#sessions")
@@ -117,10 +119,10 @@ class ResultsScreen(Screen):
         table.clear()
         for t in detail.trials:
             table.add_row(f"{round(t.ratio * 100)}", str(t.trial_number), str(t.attempt),
-                          f"{OUTCOME_MARKS.get(t.outcome, '?')} {t.outcome or t.state}", key=str(t.id))
+                          cell(f"{OUTCOME_MARKS.get(t.outcome, '?')} {t.outcome or t.state}"), key=str(t.id))
         levels = " ".join(f"{round(lv.ratio * 100)}%:{lv.successes}✓{lv.falls}✗" for lv in detail.levels)
         self.query_one("#trials-box").border_subtitle = levels or "no trials"
-        self.query_one("#trial-detail", Static).update(Text(
+        self.query_one("#trial-detail", Static).update(literal(
             f"session {detail.summary.id}  controller {detail.controller or '–'}\n"
             f"notes: {detail.operator_notes or '–'}\n{len(detail.analysis_runs)} analysis run(s); "
             f"ranking: {place or 'not ranked yet'}"))

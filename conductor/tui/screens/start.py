@@ -12,8 +12,10 @@ from textual.widgets.option_list import Option
 
 from conductor.tui.screens.requests import BeginSession, OpenResults
 from conductor.tui.services.records import Resumable, RobotChoice, resumable_sessions, robot_choices
+from conductor.tui.services.literal import cell, literal
 from conductor.tui.services.session_request import SessionRequest
 from conductor.tui.widgets.key_bar import KeyBar
+from conductor.tui.widgets.plain_input import PlainInput
 from db.store import Store
 
 
@@ -41,13 +43,13 @@ class StartScreen(Screen):
                 yield OptionList(id="robots")
             with Vertical(id="form-box", classes="box"):
                 yield Label("Operator")
-                yield Input(value=self.operator, placeholder="who runs the session", id="operator")
+                yield PlainInput(value=self.operator, placeholder="who runs the session", id="operator")
                 yield Label("Controller and version")
                 with Horizontal(classes="pair"):
-                    yield Input(placeholder="controller name", id="controller-name")
-                    yield Input(placeholder="version", id="controller-version")
+                    yield PlainInput(placeholder="controller name", id="controller-name")
+                    yield PlainInput(placeholder="version", id="controller-version")
                 yield Label("Notes")
-                yield Input(placeholder="optional", id="notes")
+                yield PlainInput(placeholder="optional", id="notes")
         yield Static(id="robot-description")
         with Vertical(id="resume-box", classes="box"):
             yield DataTable(id="resumable", cursor_type="row")
@@ -69,7 +71,7 @@ class StartScreen(Screen):
         robots.clear_options()
         for c in self.choices:
             tag = "invalid" if c.error else ("sim" if c.simulated else "robot")
-            robots.add_option(Option(f"{c.name:<14} {tag}", id=c.name, disabled=bool(c.error)))
+            robots.add_option(Option(literal(f"{c.name:<14} {tag}"), id=c.name, disabled=bool(c.error)))
         names = [c.name for c in self.choices]
         by_path = {str(c.path): c.name for c in self.choices}
         wanted = by_path.get(str(self.preselect), self.preselect)
@@ -92,7 +94,7 @@ class StartScreen(Screen):
         for r in rows:
             level = f"{r.level_percent} %" if r.level_percent is not None else "?"
             s = r.session
-            table.add_row(s.id, s.robot, s.operator, level, str(r.attempt), str(s.trials), key=s.id)
+            table.add_row(cell(s.id), cell(s.robot), cell(s.operator), level, str(r.attempt), str(s.trials), key=s.id)
         if not rows:
             self.query_one("#resume-box").border_subtitle = "none"
 
@@ -100,7 +102,7 @@ class StartScreen(Screen):
     def _describe(self, event: OptionList.OptionHighlighted) -> None:
         choice = next((c for c in self.choices if c.name == event.option_id), None)
         if choice is not None:
-            self.query_one("#robot-description", Static).update(choice.error or choice.description)
+            self.query_one("#robot-description", Static).update(literal(choice.error or choice.description))
 
     @on(OptionList.OptionSelected, "#robots")
     def _robot_chosen(self, _event: OptionList.OptionSelected) -> None:

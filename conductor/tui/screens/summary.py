@@ -10,6 +10,7 @@ from textual.worker import get_current_worker
 from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
+from textual.content import Content
 from textual.screen import Screen
 from textual.widgets import Header, ProgressBar, Static
 
@@ -17,6 +18,7 @@ from conductor.tui.screens.requests import NewSession, OpenResults
 from conductor.tui.services.analysis_job import (AnalysisOutcome, RankingView, Table2Row, ranking_view,
                                                   run_analysis, table2_rows)
 from conductor.tui.services.records import LevelRow
+from conductor.tui.services.literal import literal
 from conductor.tui.widgets.key_bar import KeyBar
 from conductor.tui.widgets.progress_table import ProgressLegend, ProgressTable
 from conductor.tui.widgets.ranking_table import RankingTable
@@ -66,8 +68,9 @@ class SummaryScreen(Screen):
         yield KeyBar()
 
     def on_mount(self) -> None:
-        self.query_one("#score", Static).update(
-            f"[b]{self.robot_name}[/b]  session {self.session_id}\n[b]Score:[/b] {self.score}")
+        self.query_one("#score", Static).update(Content.assemble(
+            literal(self.robot_name, "bold"), literal(f"  session {self.session_id}\n"), literal("Score:", "bold"),
+            literal(f" {self.score}")))
         self.query_one("#levels-box").border_title = "Trials per level"
         self.query_one("#analysis-box").border_title = "Analysis and ranking"
         self.query_one("#analysis-box").border_subtitle = "ranking: not available yet"
@@ -121,7 +124,7 @@ class SummaryScreen(Screen):
         self.outcome = outcome
         bar = self.query_one("#analysis-progress", ProgressBar)
         bar.update(total=1, progress=1)
-        self.query_one("#analysis-status", Static).update(outcome.message)
+        self.query_one("#analysis-status", Static).update(literal(outcome.message))
         if outcome.ranked is not None:
             self.show_ranking(outcome.ranked)
         if outcome.table2:

@@ -109,12 +109,21 @@ def run_analysis(store: Store, session_id: str, robot: str, progress: Progress,
     table = table2_rows(store, session_id)
     place = ranking_place(store, robot)
     ranked = ranking_view(store)
-    if process.returncode != 0:
+    if process.returncode not in (0, 1):  # 1: analysed, with trials refused (`i3sa analyze --session`)
         tail = _log_tail(analysis_log_path(session_id))
         return AnalysisOutcome(False, f"analysis not available: {tail or last_run_message(store, session_id)}",
                                table, place, ranked)
-    return AnalysisOutcome(True, f"analysis done: {len(table)} level(s) in {time.monotonic() - started:.1f} s",
-                           table, place, ranked)
+    done = f"analysis done: {len(table)} level(s) in {time.monotonic() - started:.1f} s"
+    return AnalysisOutcome(True, "; ".join([done, *refused_trials(store, session_id)]), table, place, ranked)
+
+
+def refused_trials(store: Store, session_id: str) -> list[str]:
+    """`trial N refused: why` for each trial the latest successful analysis run left out."""
+    from conductor.results.session_analysis import latest_run, stored_trials
+
+    run = latest_run(store.analysis_runs(session_id))
+    return [] if run is None else [f"trial {t.trial_id} refused: {t.refused}" for t in stored_trials(run.results)
+                                   if t.refused]
 
 
 def _log_tail(path) -> str:

@@ -74,5 +74,8 @@ the runner recorded it by itself: the adapter decides)."""
 
 
 def ended_detail(event: ev.TrialEnded) -> str:
-    """What the outcome dialog says about how the trial ended: the reason, its length, the messages recorded."""
-    return f"{event.reason}; {event.duration_s:.1f} s, {sum(event.counts.values())} messages recorded"
+    """What the outcome dialog says about how the trial ended: the reason, its length, the messages recorded,
+    and the streams that lost more than 0.1 % of their messages (by the robot's header stamps)."""
+    text = f"{event.reason}; {event.duration_s:.1f} s, {sum(event.counts.values())} messages recorded"
+    lossy = event.loss.lossy() if event.loss is not None else {}
+    return f"{text}; {event.loss.describe()}" if lossy else text

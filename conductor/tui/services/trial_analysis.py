@@ -29,15 +29,17 @@ def _values(rows: Mapping[str, Any]) -> tuple[float | None, ...]:
 
 
 def trial_figures(store: Store, session_id: str, trial_id: int) -> TrialFigures | None:
-    """The trial's figures, its level's and the previous level's means; None until an analysis has the trial."""
-    from conductor.results.session_analysis import latest_run, level_results, trial_results
+    """The trial's figures, its level's and the previous level's means; None until an analysis has the trial (or
+    when it refused the trial's recording)."""
+    from conductor.results.result_keys import CYCLES_KEY
+    from conductor.results.session_analysis import latest_run, level_results, stored_data, trial_results
 
     run = latest_run(store.analysis_runs(session_id))
     if run is None:
         return None
     mine = {k: r for k, r in trial_results(run.results).get(trial_id, {}).items() if r.ratio is not None}
-    if not mine:
-        return None
+    if not mine or (CYCLES_KEY in mine and stored_data(mine[CYCLES_KEY]).get("refused")):
+        return None  # not analysed yet, or refused: the analysis' message says why
     ratio = next(iter(mine.values())).ratio
     levels = level_results(run.results)
     level = next((rows for r, rows in levels.items() if same_ratio(r, ratio)), {})

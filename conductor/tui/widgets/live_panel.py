@@ -1,5 +1,10 @@
-"""The live trial panel: elapsed time, touch-downs against the expected count, base tilt, and a sparkline of
-the CoP's distance to the base of support (positive inside the support polygon)."""
+"""The live trial panel: the trial's phase and the robot's status, the time from the trial's start, touch-downs
+against the expected count, base tilt, and a sparkline of the CoP's distance to the base of support (positive
+inside the support polygon).
+
+Each figure keeps its own row at any width (a row too long for an 80-column terminal is cut at its end, never
+wrapped onto the rows below it).
+"""
 
 from __future__ import annotations
 
@@ -7,11 +12,15 @@ from collections import deque
 from collections.abc import Iterable
 from dataclasses import dataclass
 
+from rich.text import Text
 from textual.app import ComposeResult
 from textual.containers import Vertical
 from textual.widgets import Sparkline, Static
 
+from conductor.text_safety import terminal_safe
 SPARK_SAMPLES = 120
+RECORDING_PHASES = ("recording", "stopping")
+"""Phases in which the robot's status comes with the live readings."""
 
 
 @dataclass(frozen=True)
@@ -19,6 +28,7 @@ class LiveReading:
     """One live sample as the panel shows it (the runner's live events are converted to this)."""
 
     elapsed: float
+    """Seconds since the trial started (the conductor's clock)."""
     touchdowns: int
     tilt_deg: float
     cop_margin: float | None
@@ -27,6 +37,20 @@ class LiveReading:
     """What the walking controller reports (`walking`, `done`, `fallen`), None without a status topic."""
     real_time_factor: tuple[float, float] | None = None
     """A simulator's (achieved, requested) speed, None from a real robot."""
+    trial_s: float | None = None
+    """Seconds from the trial's first robot stamp to the newest (the robot's clock), None without stamps."""
+    intake_lag_s: float = 0.0
+    """How late the runner took the newest sample after its receipt."""
+    taken_ns: int | None = None
+    """When the runner made this reading (system clock)."""
+    status_late_s: float | None = None
+    """Set when `robot_status` says the robot does not walk although a touch-down came after it: the status's age
+    then (s)."""
+
+    @property
+    def time_s(self) -> float:
+        """The time shown: on the robot's clock when its stamps are known, else the conductor's."""
+        return self.elapsed if self.trial_s is None else self.trial_s
 
 
 def clock_text(rtf: tuple[float, float] | None) -> str:
@@ -34,8 +58,21 @@ def clock_text(rtf: tuple[float, float] | None) -> str:
     if rtf is None:
         return ""
     achieved, requested = rtf
-    slipping = "  SLIPPING: this machine is too busy" if achieved < 0.9 * requested else ""
+    slipping = "  SLIPPING: this machine is too busy" if slips(rtf) else ""
     return f"{achieved:.2g}× of {requested:g}×{slipping}"
+
+
+def slips(rtf: tuple[float, float] | None) -> bool:
+    """Whether a simulator runs below 90 % of its requested speed."""
+    return rtf is not None and rtf[0] < 0.9 * rtf[1]
+
+
+def robot_text(reading: LiveReading | None, status: str | None) -> str:
+    """The robot row: its status (the robot's own words, control characters escaped), with its age when a
+    touch-down came after a status that says it stands."""
+    if reading is not None and reading.status_late_s is not None:
+        return f"{terminal_safe(reading.robot_status)} ({reading.status_late_s:.0f} s ago)"
+    return terminal_safe(status) if status else "–"
 
 
 class LivePanel(Vertical):
@@ -45,6 +82,7 @@ class LivePanel(Vertical):
         super().__init__(**kwargs)
         self.expected_steps = 0
         self.status = "ready"
+        self.robot_status: str | None = None
         self._margins: deque[float] = deque(maxlen=SPARK_SAMPLES)
         self._last: LiveReading | None = None
 
@@ -55,6 +93,11 @@ class LivePanel(Vertical):
 
     def on_mount(self) -> None:
         self._refresh_all()
+
+    @property
+    def last(self) -> LiveReading | None:
+        """The newest reading of the trial, None before its first."""
+        return self._last
 
     def reset(self, expected_steps: int, status: str = "ready") -> None:
         """Clear the panel for a new trial of `expected_steps` steps."""
@@ -68,6 +111,12 @@ class LivePanel(Vertical):
         """Show the trial phase in the panel."""
         self.status = status
         self._render_figures()
+
+    def set_robot_status(self, status: str | None) -> None:
+        """The controller's status as it comes, shown while no trial records (the readings carry it then)."""
+        self.robot_status = status
+        if self.status not in RECORDING_PHASES:
+            self._render_figures()
 
     def add_readings(self, readings: Iterable[LiveReading]) -> None:
         """Append readings (oldest first); the figures show the newest."""
@@ -90,15 +139,19 @@ class LivePanel(Vertical):
         if figures is None:
             return
         r = self._last
+        recording = self.status in RECORDING_PHASES
+        status = r.robot_status if recording and r is not None else self.robot_status
+        text = Text(f"status   {self.status}\nrobot    {robot_text(r if recording else None, status)}\n")
         if r is None:
-            text = (f"status   {self.status}\nelapsed  –\ntouch-downs  – / {self.expected_steps}\n"
-                    f"tilt     –\nCoP–BoS  –")
-        else:
-            margin = "–" if r.cop_margin is None else f"{r.cop_margin * 100:+.1f} cm"
-            low = f" (min {min(self._margins):+.1f})" if self._margins else ""
-            robot = f" ({r.robot_status})" if r.robot_status else ""
-            clock = f"  sim {clock_text(r.real_time_factor)}" if r.real_time_factor else ""
-            text = (f"status   {self.status}{robot}\nelapsed  {r.elapsed:6.2f} s{clock}\n"
-                    f"touch-downs  {r.touchdowns} / {self.expected_steps}\n"
+            text.append(f"elapsed  –\ntouch-downs  – / {self.expected_steps}\ntilt     –\nCoP–BoS  –")
+            figures.update(text)
+            return
+        margin = "–" if r.cop_margin is None else f"{r.cop_margin * 100:+.1f} cm"
+        low = f" (min {min(self._margins):+.1f})" if self._margins else ""
+        text.append(f"elapsed  {r.time_s:6.2f} s")
+        if r.real_time_factor is not None:
+            text.append(f"  sim {r.real_time_factor[0]:.2g}×",
+                        style="bold yellow" if slips(r.real_time_factor) else "")
+        text.append(f"\ntouch-downs  {r.touchdowns} / {self.expected_steps}\n"
                     f"tilt     {r.tilt_deg:5.1f}°\nCoP–BoS  {margin}{low}")
         figures.update(text)

@@ -6,6 +6,7 @@ from rich.text import Text
 from textual.widgets import DataTable
 
 from conductor.tui.services.analysis_job import RankingView
+from conductor.tui.services.literal import cell
 from conductor.tui.services.table2_view import MISSING, per_leg
 
 
@@ -26,7 +27,7 @@ class RankingTable(DataTable, can_focus=False):
         self.add_columns("#", "robot", "best", "end ✓", "d_BC/leg")
         for line in view.lines:
             style = "bold" if line.robot == robot else ""
-            self.add_row(Text(str(line.rank), style=style), Text(line.robot, style=style),
+            self.add_row(Text(str(line.rank), style=style), cell(line.robot, style=style),
                          percent_text(line.highest_percent),
                          f"{line.successes_at_end}✓ {percent_text(line.ended_percent)}",
                          Text(per_leg(line.d_bc_per_leg), justify="right"), key=line.robot)

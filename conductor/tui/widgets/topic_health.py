@@ -9,6 +9,7 @@ from rich.text import Text
 from textual.widgets import DataTable
 
 from conductor.run.topic_health import TopicHealth
+from conductor.tui.services.literal import cell as text_cell
 
 
 @dataclass(frozen=True)
@@ -33,6 +34,18 @@ def health_state(h: TopicHealth) -> HealthState:
 def required_healthy(health: Sequence[TopicHealth]) -> bool:
     """Whether every required topic is ok (the pre-flight start condition)."""
     return bool(health) and all(health_state(h).word == "ok" for h in health if h.required)
+
+
+def compact_rate(rate_hz: float) -> str:
+    """A rate in at most 7 cells (`480 Hz`, `12k Hz`), so that a burst's rate never pushes `Hz` off a narrow
+    table; `ok` while a healthy topic's rate rounds to nothing."""
+    if rate_hz < 0.5:
+        return "ok"
+    return f"{rate_hz:.0f} Hz" if rate_hz < 9999.5 else f"{rate_hz / 1000:.0f}k Hz"
+
+
+COMPACT_WORDS = {"wrong type": "bad type", "2+ publishers": "2+ pubs"}
+"""The state words of the compact table (trial screen), at most 8 cells."""
 
 
 def short_name(topic: str) -> str:
@@ -74,10 +87,10 @@ class TopicHealthTable(DataTable, can_focus=False):
         self._ensure_columns()
         for h in health:
             state = health_state(h)
-            word = Text(state.word if not self.compact else state.word.replace("wrong", "bad"), style=state.style)
-            name = Text(short_name(h.name) if self.compact else h.name, style="" if h.required else "dim")
+            word = Text(COMPACT_WORDS.get(state.word, state.word) if self.compact else state.word, style=state.style)
+            name = text_cell(short_name(h.name) if self.compact else h.name, style="" if h.required else "dim")
             if self.compact:
-                cell = Text(f"{h.rate_hz:.0f} Hz", style=state.style) if state.word == "ok" else word
+                cell = Text(compact_rate(h.rate_hz), style=state.style) if state.word == "ok" else word
                 if h.name in self.rows:
                     self.update_cell(h.name, "state", cell, update_width=True)
                 else:
@@ -88,4 +101,4 @@ class TopicHealthTable(DataTable, can_focus=False):
                 self.update_cell(h.name, "rate", rate, update_width=True)
                 self.update_cell(h.name, "state", word, update_width=True)
             else:
-                self.add_row(name, short_type(h.type), rate, word, key=h.name)
+                self.add_row(name, text_cell(short_type(h.type)), rate, word, key=h.name)
