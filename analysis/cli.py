@@ -219,8 +219,8 @@ def parse_outcomes(items: Sequence[str]) -> dict[str, str]:
 def run(args: argparse.Namespace) -> int:
     """Handle `i3sa analyze PATH...`: exit status 0 all analysed, 1 some refused, 2 none (module docstring)."""
     from analysis.model import ModelError
-    from analysis.pipeline import AnalysisSettings, TrialFacts, analyze_recordings, same_recording, stated_for
     from analysis.pi_export import export
+    from analysis.pipeline import AnalysisSettings, TrialFacts, analyze_recordings, same_recording, stated_for
     from analysis.preprocess import PreprocessError
     from analysis.sources.errors import SourceError
     from analysis.writable import unwritable_reason, write_failed

@@ -31,7 +31,6 @@ from analysis.smoothing import DD_BF_CUTOFF, halfwidth_for_cutoff, phase_slope, 
 from analysis.support import signed_distance
 from analysis.trial_data import TrialData
 
-
 DD_BF_METHODS = ("local_quadratic", "spline")
 
 

@@ -33,8 +33,15 @@ import numpy as np
 from analysis import aggregate as agg
 from analysis.cycles import SAMPLES, Cycle, fall_window, gait_cycles, layout_of, normalise, phase_times
 from analysis.events import CONTACT_THRESHOLD, MIN_DURATION, ContactEvents, contacts_from_masks, detect_contacts
-from analysis.fall_detection import (LEAN_DEG, FallFinding, FallThresholds, base_tilt, detect_fall, ends_at_rest,
-                                     largest_lean_onset)
+from analysis.fall_detection import (
+    LEAN_DEG,
+    FallFinding,
+    FallThresholds,
+    base_tilt,
+    detect_fall,
+    ends_at_rest,
+    largest_lean_onset,
+)
 from analysis.gait_events import events_to_contacts
 from analysis.indicators import IndicatorConfig, WrenchConvention, compute_indicators
 from analysis.levels import analyze_level, analyze_levels

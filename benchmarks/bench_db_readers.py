@@ -26,8 +26,9 @@ BATCH_ROWS = 2000
 
 def _seed(url: str) -> None:
     sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
-    from db.store import Store
     from session_rows import make_robot, make_session
+
+    from db.store import Store
 
     store = Store.open(url)
     robot = make_robot(store, "sim-reemc", 0.86)

@@ -77,7 +77,7 @@ def _walking_sim(speed: float, sensors: bool, nsteps: int | None = None, pinned:
     """A started sim walking at `speed` and a listener on its domain (caller closes both)."""
     sys.path.insert(0, str(ROOT))
     from benchmarks.sim_client import RawListener
-    from tests.sim_process import cpu_seconds, ready, start_sim
+    from tests.sim_process import ready, start_sim
 
     proc = start_sim(ROOT / "configs" / "robots" / "sim-reemc.yaml", _env(), speed=speed)
     listener = None

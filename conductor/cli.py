@@ -83,7 +83,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(sim[0] + ["sim"] if sim else argv)
     log_setup.configure(-1 if args.quiet else args.verbose)
     if sim:
-        from sim.main import build_parser as sim_parser, main as sim_main
+        from sim.main import build_parser as sim_parser
+        from sim.main import main as sim_main
 
         sim_parser().parse_args(sim[1])  # --help and bad options answered before asking for ROS
         if not require_ros("sim"):

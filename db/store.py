@@ -24,8 +24,15 @@ from sqlalchemy.orm import selectinload, sessionmaker
 
 from db import migrate
 from db.engine import READ_OPTION, make_engine, make_read_engine, require_writable
-from db.errors import (DatabaseUnavailable, NoDatabase, ReadOnlyDatabase, database_faults, display_url,
-                       no_database_message, sqlite_path)
+from db.errors import (
+    DatabaseUnavailable,
+    NoDatabase,
+    ReadOnlyDatabase,
+    database_faults,
+    display_url,
+    no_database_message,
+    sqlite_path,
+)
 from db.models import AnalysisResult, AnalysisRun, Event, Robot, Session, Trial, utcnow
 from db.states import SESSION_STATES, TRIAL_STATES
 from robot_config.paths import database_url

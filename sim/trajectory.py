@@ -9,7 +9,7 @@ tip-over of `sim.fall`. Every signal is noise-free here; `sim.noise` adds the se
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin

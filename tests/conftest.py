@@ -9,7 +9,6 @@ import tempfile
 from pathlib import Path
 
 import pytest
-
 from shared_data import SHARED_DATA  # tests/ is on sys.path for its conftest, also under a bare `pytest`
 
 # One DDS domain per test run, localhost only, so parallel runs and other machines never cross-talk.

@@ -7,16 +7,23 @@ import subprocess
 import sys
 
 import pytest
+from session_rows import make_robot, make_session
 
 from conductor.results import queries
 from conductor.results.analysis_service import AnalysisError, analyze_session, trial_inputs
 from conductor.results.ranking import rank_store
 from conductor.results.result_keys import RUN_FAILED, RUN_OK
 from conductor.results.session_analysis import (
-    Band, FallCurve, LevelAnalysis, SessionAnalysis, TrialAnalysis, mean_sd, stored_levels, stored_trials,
+    Band,
+    FallCurve,
+    LevelAnalysis,
+    SessionAnalysis,
+    TrialAnalysis,
+    mean_sd,
+    stored_levels,
+    stored_trials,
 )
 from db.store import Store
-from session_rows import make_robot, make_session
 
 
 def fake_analyzer(offset: float):

@@ -122,8 +122,9 @@ def test_not_a_bag(tmp_path):
 
 
 def test_topics_from_config():
-    import robot_config
     from pathlib import Path
+
+    import robot_config
 
     path = Path(__file__).resolve().parents[1] / "configs" / "robots" / "sim-reemc.yaml"
     if not path.is_file():

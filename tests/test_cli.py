@@ -11,8 +11,8 @@ import pytest
 import yaml
 
 from analysis.cli import main
-from analysis.progress import Progress
 from analysis.names import TABLE2_KEYS
+from analysis.progress import Progress
 from tests import synthetic_trial as st
 
 

@@ -5,9 +5,9 @@ from __future__ import annotations
 
 import ast
 import io
-import os
 import json
 import logging
+import os
 import re
 import subprocess
 import sys
@@ -25,7 +25,6 @@ from analysis.sources.errors import SourceError
 from conductor import log_setup
 from conductor.cli import main
 from conductor.commands.export import ExportFolderRefused
-from db.store import Store
 from conductor.results.analysis_service import AnalysisError
 from conductor.results.eurobench.dataset import ExportError
 from conductor.results.reports.report import ReportError
@@ -34,6 +33,7 @@ from conductor.run.config_change import ConfigChangeRefused
 from conductor.run.recovery import RecoveryError
 from conductor.run.session import RunnerError, SessionRunner
 from db.errors import DatabaseUnavailable
+from db.store import Store
 from i3sa_errors import I3saError
 from robot_config import ConfigError
 from tests.fake_link import FakeLink

@@ -1,6 +1,5 @@
 """EUROBENCH / eb_hum_bench CSV folder reader: synthetic folders, malformed inputs, the real REEM-C runs."""
 
-from pathlib import Path
 
 import numpy as np
 import pytest

@@ -4,8 +4,16 @@ import dataclasses
 
 import numpy as np
 
-from analysis.cycles import (fall_knots, fall_window, gait_cycles, layout_of, nominal_layout, normalise,
-                             normalise_fall, phase_times)
+from analysis.cycles import (
+    fall_knots,
+    fall_window,
+    gait_cycles,
+    layout_of,
+    nominal_layout,
+    normalise,
+    normalise_fall,
+    phase_times,
+)
 from analysis.events import detect_contacts
 from tests import synthetic_trial as st
 

@@ -16,12 +16,12 @@ import sys
 from pathlib import Path
 
 import pytest
+from db_urls import PG_ADMIN_URL, postgres_available
+from session_rows import make_robot, make_session
 
 from conductor.cli import main
 from db.errors import CorruptDatabase, DatabaseUnavailable, ReadOnlyDatabase
 from db.store import Store
-from db_urls import PG_ADMIN_URL, postgres_available
-from session_rows import make_robot, make_session
 
 QUERIES = (["sessions"], ["trials"], ["show", "latest"], ["rank"], ["db", "current"], ["sessions", "--json"])
 WRITERS = (["db", "upgrade"], ["analyze", "--session", "latest"])

@@ -14,12 +14,12 @@ from pathlib import Path
 
 import pytest
 import yaml
+from session_rows import make_robot, make_session
+from test_db_faults import one_line, run_cli
 
 from conductor.cli import main
 from db.store import Store
 from robot_config import load_robot_config
-from session_rows import make_robot, make_session
-from test_db_faults import one_line, run_cli
 from tests import synthetic_trial as st
 
 QUERIES = (["sessions"], ["trials"], ["show", "latest"], ["rank"], ["db", "current"], ["sessions", "--json"],

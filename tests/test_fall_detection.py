@@ -5,8 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from analysis.fall_detection import (FallThresholds, base_tilt, detect_fall, ends_at_rest, largest_lean_onset,
-                                     smoothed)
+from analysis.fall_detection import FallThresholds, base_tilt, detect_fall, ends_at_rest, largest_lean_onset, smoothed
 
 RATE = 200.0
 T = np.arange(0.0, 8.0, 1.0 / RATE)

@@ -3,8 +3,14 @@
 import numpy as np
 import pytest
 
-from analysis.gait_events import (GaitEvents, contact_mask, contacts_to_events, events_to_contacts,
-                                  read_gait_events, write_gait_events)
+from analysis.gait_events import (
+    GaitEvents,
+    contact_mask,
+    contacts_to_events,
+    events_to_contacts,
+    read_gait_events,
+    write_gait_events,
+)
 from analysis.sources.errors import SourceError
 
 

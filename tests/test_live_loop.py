@@ -17,6 +17,8 @@ from datetime import timezone
 from pathlib import Path
 
 import pytest
+from cpu_hogs import cpu_hogs
+from test_run_headless import SPEED, conductor, env_for, event_kinds, only_trials, sim_config, wait_for
 
 from analysis.events import detect_contacts
 from analysis.indicators import IndicatorConfig, compute_indicators
@@ -24,11 +26,9 @@ from analysis.pipeline import load_model, wrench_convention
 from analysis.preprocess import preprocess
 from analysis.sources.bag import BagTopics, read_bag
 from conductor.run.sim_process import SimProcess
-from cpu_hogs import cpu_hogs
 from db.store import Store
 from robot_config import load_robot_config
 from tests.ground_truth import COM_TOPIC, COP_TOPIC, horizontal_error, truth_on
-from test_run_headless import SPEED, conductor, env_for, event_kinds, only_trials, sim_config, wait_for
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 REPO = Path(__file__).resolve().parent.parent

@@ -4,8 +4,15 @@ from __future__ import annotations
 
 import struct
 
-from conductor.run.liveness import (CREDIT_CAP_S, RECOVERY_S, SilenceClock, classify_gap, header_stamp_ns,
-                                    link_loss_cause, summarize_gaps)
+from conductor.run.liveness import (
+    CREDIT_CAP_S,
+    RECOVERY_S,
+    SilenceClock,
+    classify_gap,
+    header_stamp_ns,
+    link_loss_cause,
+    summarize_gaps,
+)
 
 
 def test_silence_grows_at_wall_rate_while_the_conductor_watches() -> None:

@@ -13,8 +13,18 @@ import pytest
 import yaml
 
 from analysis.cli import main
-from analysis.outcomes import (EVENTS_TOPIC, SOURCE_CUSTOM_DATA, SOURCE_EVENTS, SOURCE_INDEX, DetectedOutcome,
-                               StatedOutcome, decide, detected_outcome, outcome_record, stated_in_recording)
+from analysis.outcomes import (
+    EVENTS_TOPIC,
+    SOURCE_CUSTOM_DATA,
+    SOURCE_EVENTS,
+    SOURCE_INDEX,
+    DetectedOutcome,
+    StatedOutcome,
+    decide,
+    detected_outcome,
+    outcome_record,
+    stated_in_recording,
+)
 from analysis.pipeline import AnalysisSettings, analyze_paths, analyze_trial, load_model
 from analysis.sources.bag import recording_meta
 from robot_config import load_robot_config

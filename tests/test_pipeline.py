@@ -2,19 +2,26 @@
 CoP; the real REEM-C CSV runs through the same pipeline (skipped without the data)."""
 
 import os
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 from analysis.events import detect_contacts
 from analysis.indicators import IndicatorConfig, compute_indicators
-from analysis.pipeline import (AnalysisSettings, WorkerDiedError, analyze_paths, analyze_recordings, analyze_trial,
-                               load_model, map_recordings, wrench_convention)
-from analysis.refusals import RecordingRefused
-from analysis.preprocess import preprocess
-from analysis.sources.bag import BagTopics, read_bag
 from analysis.levels import analyze_level
+from analysis.pipeline import (
+    AnalysisSettings,
+    WorkerDiedError,
+    analyze_paths,
+    analyze_recordings,
+    analyze_trial,
+    load_model,
+    map_recordings,
+    wrench_convention,
+)
+from analysis.preprocess import preprocess
+from analysis.refusals import RecordingRefused
+from analysis.sources.bag import BagTopics, read_bag
 from robot_config import load_robot_config
 from tests import synthetic_trial as st
 from tests.conftest import SHARED_DATA

@@ -10,11 +10,11 @@ import time
 from pathlib import Path
 
 import pytest
+from test_ros_link import FakeRobotProcess, load_config
 
 from conductor.run.ros_link import RosLink
 from conductor.run.session import SessionRunner
 from robot_config.loader import parse_robot_config
-from test_ros_link import FakeRobotProcess, load_config
 
 pytestmark = pytest.mark.ros
 

@@ -8,10 +8,10 @@ import subprocess
 import sys
 
 import pytest
+from session_rows import make_robot, make_session
 
 from conductor.results import queries
 from db.store import Store
-from session_rows import make_robot, make_session
 
 PAPER = ["success"] * 12 + ["success", "success", "fall"]  # REEM-C in the paper: 20..35 % passed, 40 %: 2 + fall
 

@@ -8,11 +8,11 @@ import subprocess
 import sys
 
 import pytest
+from session_rows import make_robot, make_session
 
 from conductor.results.ranking import LevelMargin, RobotRecord, SessionRecord, common_ratio, rank, rank_store
 from conductor.results.result_keys import RUN_FAILED, RUN_OK, version_key
 from db.store import Store
-from session_rows import make_robot, make_session
 
 
 def session(sid, highest, ended, ok, margins=()):

@@ -10,8 +10,6 @@ the paper's tolerance aims (1 cm, 20 %) are not all met.
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 

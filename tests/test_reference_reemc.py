@@ -11,14 +11,18 @@ our CoP differs there and that an emulation of both bugs gives the reference fig
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 import yaml
 
 from analysis.gait_events import events_to_contacts
-from analysis.indicators import IndicatorConfig, WrenchConvention, compute_indicators, kinematic_samples, support_distances
+from analysis.indicators import (
+    IndicatorConfig,
+    WrenchConvention,
+    compute_indicators,
+    kinematic_samples,
+    support_distances,
+)
 from analysis.model import eb_hum_bench_soles, load_robot_model
 from analysis.phases import Phase
 from analysis.sources.csv_folder import read_csv_folder

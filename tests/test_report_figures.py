@@ -9,11 +9,11 @@ from unittest import mock
 
 import numpy as np
 import pytest
+from level_curves import S, level
 from matplotlib.lines import Line2D
 from matplotlib.text import Annotation, Text
 
 from conductor.results.reports.figures import INDICATORS, indicator_figure
-from level_curves import S, level
 
 NEGATIVE_ZERO = re.compile(r"[-\u2212]0(?:\.0+)?(?![0-9.])")
 FALLS = {  # name -> (tipping fraction, dive of the fall in curve amplitudes)

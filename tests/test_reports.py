@@ -11,7 +11,9 @@ import sys
 
 import numpy as np
 import pytest
+from level_curves import level
 from matplotlib.image import imread
+from session_rows import make_robot, make_session
 
 from conductor.results.analysis_service import analyze_session
 from conductor.results.reports.figures import INDICATORS
@@ -19,8 +21,6 @@ from conductor.results.reports.report import ReportError, write_report
 from conductor.results.reports.tables import table2_csv, table2_markdown
 from conductor.results.session_analysis import SessionAnalysis, TrialAnalysis
 from db.store import Store
-from level_curves import level
-from session_rows import make_robot, make_session
 
 PAPER = ["success"] * 12 + ["success", "success", "fall"]
 

@@ -19,8 +19,6 @@ from datetime import timezone
 from pathlib import Path
 
 import pytest
-
-from tests.waiting import wait_until
 from rosbags.highlevel import AnyReader
 
 from conductor.run import protocol
@@ -33,6 +31,7 @@ from db.store import Store
 from robot_config.loader import parse_robot_config
 from tests.sim_process import private_domain
 from tests.small_disk import mounted_tmpfs
+from tests.waiting import wait_until
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 REPO = Path(__file__).resolve().parent.parent

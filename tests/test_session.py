@@ -9,8 +9,8 @@ import pytest
 from rosbags.highlevel import AnyReader
 
 from conductor.run.autopilot import Autopilot
-from conductor.run.liveness import classify_gap
 from conductor.run.bag_writer import typestore
+from conductor.run.liveness import classify_gap
 from conductor.run.protocol import Outcome
 from conductor.run.recorder import EVENTS_TOPIC, RecordedTopic, TrialRecorder
 from conductor.run.session import Phase, RunnerError, SessionRunner

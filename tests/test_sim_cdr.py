@@ -65,9 +65,9 @@ def test_values_written_out_of_order_are_refused():
 
 def test_rows_read_back_with_rosbags_as_the_recorder_writes_them():
     from rosbags.typesys import Stores, get_typestore
+    from sensor_msgs.msg import JointState
 
     from sim import sensors
-    from sensor_msgs.msg import JointState
 
     store = get_typestore(Stores.ROS2_JAZZY)
     template = JointState()

@@ -6,7 +6,6 @@ import gc
 import os
 import threading
 from dataclasses import dataclass
-
 from multiprocessing import get_context
 
 import numpy as np

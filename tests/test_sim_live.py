@@ -12,8 +12,16 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from tests.sim_process import (REPO, STOP_GRACE_S, SimListener, StampListener, private_domain, ready, sim_config,
-                                start_sim)
+from tests.sim_process import (
+    REPO,
+    STOP_GRACE_S,
+    SimListener,
+    StampListener,
+    private_domain,
+    ready,
+    sim_config,
+    start_sim,
+)
 from tests.waiting import wait_until
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]

@@ -6,8 +6,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from analysis.smoothing import (DD_BF_CUTOFF, halfwidth_for_cutoff, phase_slope, piecewise_derivative, runs,
-                                smoothed_derivative)
+from analysis.smoothing import (
+    DD_BF_CUTOFF,
+    halfwidth_for_cutoff,
+    phase_slope,
+    piecewise_derivative,
+    runs,
+    smoothed_derivative,
+)
 
 
 def test_gcv_derivative_of_noisy_sine():

@@ -15,13 +15,16 @@ import random
 import re
 import subprocess
 import sys
-from contextlib import redirect_stderr
 from pathlib import Path
 
 import pytest
 import yaml
 from hypothesis import given
 from hypothesis import strategies as st
+from session_rows import make_robot, make_session
+from test_session import short_config
+from test_tui_screens import store  # noqa: F401 - the fixture
+from tui_helpers import screen_text, stored_session, wait_for
 
 from conductor import log_setup
 from conductor.run import session_events as ev
@@ -35,11 +38,7 @@ from conductor.tui.screens.start import StartScreen
 from conductor.tui.services import messages
 from db.store import Store
 from robot_config.paths import SHIPPED_CONFIGS
-from session_rows import make_robot, make_session
 from tests.fake_link import FakeLink
-from test_session import short_config
-from test_tui_screens import store  # noqa: F401 - the fixture
-from tui_helpers import screen_text, stored_session, wait_for
 
 CONTROL = re.compile(f"[{UNSAFE}]")  # anything of these reaching a terminal is an instruction to it
 MARKUP = ("[bold red]", "[link=https://evil.invalid]", "[@click=app.quit]", "[reverse]", "[/]")

@@ -9,6 +9,8 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+from test_session import short_config
+from tui_helpers import app_on_fake_robot, wait_for
 
 from conductor.tui.app import I3saApp
 from conductor.tui.screens.modals import FaultModal, OutcomeModal, ResetModal
@@ -17,8 +19,6 @@ from conductor.tui.screens.start import StartScreen
 from conductor.tui.screens.trial import TrialScreen
 from db.store import Store
 from tests.fake_link import FakeLink
-from test_session import short_config
-from tui_helpers import app_on_fake_robot, wait_for
 
 
 @pytest.fixture

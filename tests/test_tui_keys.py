@@ -11,6 +11,9 @@ import threading
 from pathlib import Path
 
 import pytest
+from test_session import short_config
+from test_tui_faults import to_trial
+from tui_helpers import app_on_fake_robot, said_by, screen_text, wait_for
 
 from conductor.tui.app import I3saApp
 from conductor.tui.screens.modals import OutcomeModal, ResetModal
@@ -18,9 +21,6 @@ from conductor.tui.screens.trial import TrialScreen
 from conductor.tui.widgets.checklist import Checklist
 from db.store import Store
 from tests.fake_link import FakeLink
-from test_session import short_config
-from test_tui_faults import to_trial
-from tui_helpers import app_on_fake_robot, said_by, screen_text, wait_for
 
 
 class HeldLink(FakeLink):

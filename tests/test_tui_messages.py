@@ -17,6 +17,9 @@ import time
 from pathlib import Path
 
 import pytest
+from test_session import short_config
+from test_tui_faults import to_trial
+from tui_helpers import app_on_fake_robot, said_by, screen_text, wait_for
 
 from analysis.outcomes import Outcome
 from conductor.run import session_events as ev
@@ -32,9 +35,6 @@ from conductor.tui.services.session_adapter import live_reading
 from db.store import Store
 from i3sa_errors import I3saError, describe
 from tests.fake_link import FakeLink
-from test_session import short_config
-from test_tui_faults import to_trial
-from tui_helpers import app_on_fake_robot, said_by, screen_text, wait_for
 
 S = 1_000_000_000
 

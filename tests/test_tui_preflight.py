@@ -12,6 +12,9 @@ import logging
 from pathlib import Path
 
 import pytest
+from test_session import short_config
+from test_tui_faults import to_trial
+from tui_helpers import app_on_fake_robot, said_by, screen_text, wait_for
 
 from conductor.tui.app import open_run_log
 from conductor.tui.screens.modals import OutcomeModal, ResetModal
@@ -20,9 +23,6 @@ from conductor.tui.screens.start import StartScreen
 from conductor.tui.screens.trial import TrialScreen
 from db.store import Store
 from tests.fake_link import FakeLink
-from test_session import short_config
-from test_tui_faults import to_trial
-from tui_helpers import app_on_fake_robot, said_by, screen_text, wait_for
 
 
 @pytest.fixture

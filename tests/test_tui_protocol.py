@@ -14,6 +14,7 @@ from pathlib import Path
 
 import pytest
 import yaml
+from tui_helpers import wait_for
 
 from conductor.run.session import MOVING
 from conductor.run.session_events import StopSent
@@ -27,7 +28,6 @@ from conductor.tui.screens.summary import SummaryScreen
 from conductor.tui.screens.trial import TrialScreen
 from db.store import Store
 from robot_config.paths import SHIPPED_CONFIGS
-from tui_helpers import wait_for
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 

@@ -4,6 +4,7 @@ text, messages that never cover a decision. Pilot tests that assert on the rende
 from __future__ import annotations
 
 import pytest
+from tui_helpers import SIZES, screen_text, trial_at, wait_for
 
 from conductor.results.rows import TrialRow
 from conductor.run.protocol import schedule_for
@@ -15,7 +16,6 @@ from conductor.tui.services.records import progress_rows
 from conductor.tui.widgets.progress_table import fitting_marks
 from db.store import Store
 from robot_config import load_robot_config
-from tui_helpers import SIZES, screen_text, trial_at, wait_for
 
 AT_25 = ["success", "invalid", "aborted", "success", "invalid", "aborted", "interrupted", None]
 """Eight trials at 25 %: 2 successes, 5 not counted, 1 still open."""
@@ -196,10 +196,11 @@ async def test_preflight_says_cannot_start_for_what_waiting_will_not_fix(store, 
     is waited for. Each reads as such, to its last line, at 80x24."""
     from dataclasses import replace
 
+    from test_preflight import BOTH, LEVEL, WALK, Link, topic
+
     from conductor.run.preflight import check
     from conductor.tui.screens.preflight import PreflightScreen
     from conductor.tui.services.views import PreflightView
-    from test_preflight import BOTH, LEVEL, WALK, Link, topic
 
     app = I3saApp(store=store, robot="sim-reemc", operator="ana")
     async with app.run_test(size=size) as pilot:
@@ -231,8 +232,9 @@ def analysed_session(store, robot: str, outcomes, ratios=(0.20,), shift: float =
     """A concluded session of `robot` with a stored analysis: Table II at each of `ratios`."""
     import json
 
-    from conductor.results.result_keys import RUN_OK
     from tui_helpers import stored_session
+
+    from conductor.results.result_keys import RUN_OK
 
     sid = stored_session(store, robot, outcomes, state="concluded")
     store.update_session(sid, highest_ratio=0.20, ended_ratio=0.25)
@@ -369,9 +371,9 @@ async def test_the_last_operator_is_remembered_between_sessions(store, data_dir)
 @pytest.mark.parametrize("size", SIZES)
 async def test_results_show_more_than_four_trials_at_once(store, size):
     from textual.widgets import DataTable
+    from tui_helpers import stored_session
 
     from conductor.tui.screens.results import ResultsScreen
-    from tui_helpers import stored_session
 
     stored_session(store, "sim-reemc", ["success"] * 3 + ["success", "invalid", "success", "aborted", "fall"],
                    state="concluded")
@@ -407,9 +409,10 @@ class StoredSession:
 
 @pytest.mark.parametrize("size", SIZES)
 async def test_reset_dialog_shows_the_trials_analysis_beside_the_level_means(store, size):
+    from tui_helpers import FakeAnalysis, stored_session
+
     from conductor.tui.screens.modals import ResetModal
     from conductor.tui.services.records import session_progress
-    from tui_helpers import FakeAnalysis, stored_session
 
     sid = stored_session(store, "sim-reemc", ["success"] * 3 + ["success"])
     last = store.trials(sid)[-1]
@@ -434,9 +437,10 @@ async def test_reset_dialog_shows_the_trials_analysis_beside_the_level_means(sto
 
 
 async def test_the_summary_at_the_conclusion_shows_the_background_analysis(store):
+    from tui_helpers import FakeAnalysis, stored_session
+
     from conductor.tui.screens.summary import SummaryScreen
     from conductor.tui.services.records import session_progress
-    from tui_helpers import FakeAnalysis, stored_session
 
     sid = stored_session(store, "sim-reemc", ["success"] * 3 + ["success", "fall"])
     last = store.trials(sid)[-1]

@@ -6,6 +6,7 @@ from pathlib import Path
 
 import pytest
 from textual.widgets import DataTable, Input, OptionList
+from tui_helpers import screen_text, stored_session, wait_for
 
 from conductor.run.protocol import Level, Outcome
 from conductor.run.session_events import TrialEnded, TrialInfo
@@ -18,7 +19,6 @@ from conductor.tui.services import messages
 from conductor.tui.services.records import level_marks, session_progress
 from db.store import Store
 from robot_config import list_configs
-from tui_helpers import screen_text, stored_session, wait_for
 
 
 @pytest.fixture
@@ -175,9 +175,9 @@ async def test_summary_analysis_key_runs_the_analysis_process_and_reports(store)
 
 
 async def test_summary_shows_stored_table2_in_display_units(store):
-    from conductor.results.result_keys import RUN_OK
     from analysis.names import TABLE2_KEYS, in_paper_units
     from analysis.ratios import percent
+    from conductor.results.result_keys import RUN_OK
     from conductor.tui.screens.summary import SummaryScreen
     from conductor.tui.services.analysis_job import table2_rows
     from conductor.tui.services.records import session_progress

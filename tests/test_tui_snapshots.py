@@ -17,29 +17,29 @@ from datetime import datetime, timezone
 
 import pytest
 from textual.widgets import Input
+from tui_helpers import trial_at
 
 from analysis.names import TABLE2_KEYS, paper_unit
 from conductor.results.rows import Table2Row, TrialRow
 from conductor.run.preflight_problem import Problem, ProblemKind
 from conductor.run.protocol import schedule_for
+from conductor.run.session_events import PreflightReport
 from conductor.run.topic_health import TopicHealth
 from conductor.tui.app import I3saApp
 from conductor.tui.screens import start as start_screen
-from conductor.tui.screens.preflight import PreflightScreen
-from conductor.tui.screens.start import StartScreen
 from conductor.tui.screens.modals import OutcomeModal
+from conductor.tui.screens.preflight import PreflightScreen
 from conductor.tui.screens.results import ResultsScreen
+from conductor.tui.screens.start import StartScreen
 from conductor.tui.screens.summary import SummaryScreen
 from conductor.tui.screens.trial import TrialScreen
 from conductor.tui.services.analysis_job import RankingView, RankLine
 from conductor.tui.services.display_lag import lag_text
 from conductor.tui.services.records import progress_rows, robot_choices
-from conductor.run.session_events import PreflightReport
 from conductor.tui.services.views import PreflightView
 from conductor.tui.widgets.live_panel import LiveReading
 from db.store import Store
 from robot_config import load_robot_config
-from tui_helpers import trial_at
 
 SHIPPED = ("reemc", "sim-reemc", "sim-small")
 STAMP = datetime(2026, 12, 13, 10, 15, tzinfo=timezone.utc)

@@ -7,13 +7,13 @@ import errno
 from pathlib import Path
 
 import pytest
+from session_rows import make_robot, make_session
+from test_ranking import add_run
 
 from analysis.writable import is_write_into, unwritable_reason
 from conductor.cli import main
 from conductor.results.result_keys import RUN_OK
 from db.store import Store
-from session_rows import make_robot, make_session
-from test_ranking import add_run
 
 
 @pytest.fixture

@@ -104,12 +104,12 @@ def test_analyze_a_csv_trial_with_the_shipped_reemc_model(installed, shared_data
 
 def test_analyze_a_csv_trial_folder(installed, tmp_path):
     """An eb_hum_bench CSV folder (written from a synthetic walk by the export code) analyses from the wheel."""
-    from tests import synthetic_trial as st
     from analysis.gait_events import write_gait_events
     from analysis.pipeline import AnalysisSettings, load_model
     from conductor.results.eurobench.csv_files import reference_tables
     from conductor.results.eurobench.trial_series import trial_series
     from robot_config import load_robot_config
+    from tests import synthetic_trial as st
 
     config = st.write_config(tmp_path)
     st.write_bag(tmp_path / "bag", duration=12.0, custom={"ratio": "0.25", "outcome": "success"})

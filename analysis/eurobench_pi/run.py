@@ -10,8 +10,17 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from analysis.eurobench_pi import (
-    base_orientation, capture_point, com, cop, distance, foot_velocity, fpe, ground_reaction_forces, residual_forces,
-    vertical_impact, zmp,
+    base_orientation,
+    capture_point,
+    com,
+    cop,
+    distance,
+    foot_velocity,
+    fpe,
+    ground_reaction_forces,
+    residual_forces,
+    vertical_impact,
+    zmp,
 )
 from analysis.eurobench_pi.documents import PiDocument, write_documents
 from analysis.eurobench_pi.run_inputs import RunFiles, RunInputs, load_run

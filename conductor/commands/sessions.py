@@ -5,7 +5,6 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-
 from typing import TYPE_CHECKING
 
 from analysis.names import TABLE2_KEYS, TABLE2_LABELS, in_paper_units, paper_unit

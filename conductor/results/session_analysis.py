@@ -17,7 +17,15 @@ from typing import Any
 from analysis.band import Band
 from analysis.names import TABLE2_KEYS
 from analysis.ratios import ratio_key
-from conductor.results.result_keys import CURVES_KEY, CYCLES_KEY, FALL_CURVES_KEY, RUN_OK, SCOPE_LEVEL, SCOPE_TRIAL, version_key
+from conductor.results.result_keys import (
+    CURVES_KEY,
+    CYCLES_KEY,
+    FALL_CURVES_KEY,
+    RUN_OK,
+    SCOPE_LEVEL,
+    SCOPE_TRIAL,
+    version_key,
+)
 
 Curve = tuple[float, ...]
 

@@ -16,7 +16,6 @@ from typing import TypeAlias
 from analysis.outcomes import Outcome
 from robot_config.schema import ProtocolSpec, RobotConfig
 
-
 Rules: TypeAlias = ProtocolSpec
 """The protocol parameters: a robot config's `protocol:` section (`Rules()` holds the paper's defaults)."""
 

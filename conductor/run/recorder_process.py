@@ -26,8 +26,7 @@ from pathlib import Path
 from analysis.message_loss import LossReport
 from analysis.outcomes import custom_data_of
 from conductor.run.recorder import RecordedTopic, RecordingSummary, TrialRecorder, WriteFailure
-from conductor.run.recorder_messages import (Annotate, CloseBag, Failed, OpenBag, Progress, Quit, Ready, Reply,
-                                             Subscribe)
+from conductor.run.recorder_messages import Annotate, CloseBag, Failed, OpenBag, Progress, Quit, Ready, Reply, Subscribe
 from conductor.run.recorder_service import CATCH_UP_S
 
 RECORDER_DEPTH = 20_000

@@ -23,8 +23,18 @@ import time
 from multiprocessing.connection import Connection
 
 from conductor.run.recorder import TrialRecorder, WriteFailure
-from conductor.run.recorder_messages import (Annotate, CloseBag, Failed, OpenBag, Progress, Quit, Ready, Reply,
-                                             Stall, Subscribe)
+from conductor.run.recorder_messages import (
+    Annotate,
+    CloseBag,
+    Failed,
+    OpenBag,
+    Progress,
+    Quit,
+    Ready,
+    Reply,
+    Stall,
+    Subscribe,
+)
 
 CATCH_UP_S = 2.0
 """Longest wait at close for messages the robot sent before the close was asked."""

@@ -56,13 +56,34 @@ from conductor.run.live_tap import LiveTap
 from conductor.run.liveness import GapSummary, link_loss_cause, summarize_gaps
 from conductor.run.monitor import MonitorEvent, TrialMonitor, link_lost_message
 from conductor.run.protocol import Level, Outcome
-from conductor.run.recorder import (RecordedTopic, RecordingSummary, TrialRecorder, WriteFailure, qos_from_plain,
-                                stamp_closed_bag, trial_bag_path)
+from conductor.run.recorder import (
+    RecordedTopic,
+    RecordingSummary,
+    TrialRecorder,
+    WriteFailure,
+    qos_from_plain,
+    stamp_closed_bag,
+    trial_bag_path,
+)
 from conductor.run.recorder_process import LinkRecording, RecorderGone, RecorderProcess
 from conductor.run.recovery import RecoveryError, recover_all
 from conductor.run.session_events import (
-    ControllerStatus, Fault, HealthReport, LinkWarning, Live, NoteAdded, OutcomeRecorded, PreflightReport,
-    ProtocolConcluded, ResetConfirmed, SessionEvent, SessionOpened, StopSent, TrialEnded, TrialInfo, TrialReady,
+    ControllerStatus,
+    Fault,
+    HealthReport,
+    LinkWarning,
+    Live,
+    NoteAdded,
+    OutcomeRecorded,
+    PreflightReport,
+    ProtocolConcluded,
+    ResetConfirmed,
+    SessionEvent,
+    SessionOpened,
+    StopSent,
+    TrialEnded,
+    TrialInfo,
+    TrialReady,
     TrialStarted,
 )
 from conductor.run.stop_line import StopAttempt, StopLine, unconfirmed_message

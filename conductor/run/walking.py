@@ -20,7 +20,6 @@ from typing import Protocol
 
 from robot_config.schema import ControllerSpec
 
-
 ATTEMPTS = 3
 """How often a repeatable command is tried before an unanswered one counts as failed."""
 SLOW_S = 2.0

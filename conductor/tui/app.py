@@ -19,11 +19,11 @@ from collections.abc import Callable
 from typing import Any
 
 from textual import work
-from textual.worker import get_current_worker
 from textual.app import App
 from textual.binding import Binding
 from textual.notifications import Notify
 from textual.screen import ModalScreen, Screen
+from textual.worker import get_current_worker
 
 from conductor.text_safety import terminal_safe
 from conductor.tui.screens import requests
@@ -35,15 +35,15 @@ from conductor.tui.screens.start import StartScreen
 from conductor.tui.screens.summary import SummaryScreen
 from conductor.tui.screens.trial import TrialScreen
 from conductor.tui.services import messages
-from conductor.tui.services.held_notes import HeldNote, HeldNotes
-from conductor.tui.services.display_lag import behind_s, lag_text
-from conductor.tui.services.robot_text import readable
-from conductor.tui.services.records import Progress
 from conductor.tui.services.analysis_job import run_analysis
+from conductor.tui.services.display_lag import behind_s, lag_text
+from conductor.tui.services.held_notes import HeldNote, HeldNotes
+from conductor.tui.services.records import Progress
+from conductor.tui.services.robot_text import readable
 from conductor.tui.services.session_request import SessionRequest
-from conductor.tui.services.views import PreflightView
 from conductor.tui.services.trial_analysis import TrialFigures, trial_figures
 from conductor.tui.services.ui_state import last_operator, remember_operator
+from conductor.tui.services.views import PreflightView
 from db.store import Store
 from i3sa_errors import describe
 

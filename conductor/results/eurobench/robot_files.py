@@ -14,7 +14,6 @@ import numpy as np
 from analysis.base_coordinates import BASE_COLUMNS
 from analysis.model import RobotModel
 
-
 FRAME = {
     "name": "world",
     "up": "z",

@@ -16,9 +16,9 @@ from analysis.outcomes import Outcome
 from conductor.tui.services.held_notes import HeldNote
 from conductor.tui.services.literal import literal
 from conductor.tui.services.trial_analysis import TrialFigures
-from conductor.tui.widgets.trial_figures import figures_table
 from conductor.tui.widgets.key_bar import KeyBar
 from conductor.tui.widgets.plain_input import PlainInput
+from conductor.tui.widgets.trial_figures import figures_table
 
 
 class Dialog(ModalScreen):

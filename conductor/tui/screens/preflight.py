@@ -27,13 +27,13 @@ from conductor.run.preflight_problem import labels
 from conductor.run.protocol import Level
 from conductor.run.session_events import PreflightReport
 from conductor.text_safety import terminal_safe
-from conductor.tui.services.literal import literal
 from conductor.tui.screens.requests import AbandonSetup, PreflightPassed
+from conductor.tui.services.literal import literal
 from conductor.tui.services.views import PreflightView, format_bytes, unlisted
 from conductor.tui.widgets.key_bar import KeyBar
 from conductor.tui.widgets.live_panel import clock_text
 from conductor.tui.widgets.schedule_table import ScheduleTable
-from conductor.tui.widgets.topic_health import TopicHealthTable, health_state
+from conductor.tui.widgets.topic_health import TopicHealthTable
 
 REFRESH_S = 1.0
 

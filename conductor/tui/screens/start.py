@@ -11,8 +11,8 @@ from textual.widgets import DataTable, Header, Input, Label, OptionList, Static
 from textual.widgets.option_list import Option
 
 from conductor.tui.screens.requests import BeginSession, OpenResults
-from conductor.tui.services.records import Resumable, RobotChoice, resumable_sessions, robot_choices
 from conductor.tui.services.literal import cell, literal
+from conductor.tui.services.records import Resumable, RobotChoice, resumable_sessions, robot_choices
 from conductor.tui.services.session_request import SessionRequest
 from conductor.tui.widgets.key_bar import KeyBar
 from conductor.tui.widgets.plain_input import PlainInput

@@ -6,19 +6,25 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 from textual import work
-from textual.worker import get_current_worker
 from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
 from textual.content import Content
 from textual.screen import Screen
 from textual.widgets import Header, ProgressBar, Static
+from textual.worker import get_current_worker
 
 from conductor.tui.screens.requests import NewSession, OpenResults
-from conductor.tui.services.analysis_job import (AnalysisOutcome, RankingView, Table2Row, ranking_view,
-                                                  run_analysis, table2_rows)
-from conductor.tui.services.records import LevelRow
+from conductor.tui.services.analysis_job import (
+    AnalysisOutcome,
+    RankingView,
+    Table2Row,
+    ranking_view,
+    run_analysis,
+    table2_rows,
+)
 from conductor.tui.services.literal import literal
+from conductor.tui.services.records import LevelRow
 from conductor.tui.widgets.key_bar import KeyBar
 from conductor.tui.widgets.progress_table import ProgressLegend, ProgressTable
 from conductor.tui.widgets.ranking_table import RankingTable

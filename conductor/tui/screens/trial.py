@@ -18,8 +18,8 @@ from textual.widgets import Header, Static
 
 from conductor.run.topic_health import TopicHealth
 from conductor.tui.screens.requests import AddNote, StartTrial
-from conductor.tui.services.records import LevelRow
 from conductor.tui.services.literal import literal
+from conductor.tui.services.records import LevelRow
 from conductor.tui.widgets.checklist import Checklist
 from conductor.tui.widgets.key_bar import KeyBar
 from conductor.tui.widgets.live_panel import LivePanel

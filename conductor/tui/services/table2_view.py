@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 from analysis.names import TABLE2_LABELS, in_paper_units, paper_unit
-from conductor.results.rows import Table2Row
 from conductor.results.reports.numbers import fixed, mean_sd
+from conductor.results.rows import Table2Row
 
 MISSING = "–"
 

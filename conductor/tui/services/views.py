@@ -8,7 +8,6 @@ from conductor.run.preflight_problem import ProblemKind
 from conductor.run.session_events import PreflightReport
 from conductor.tui.widgets.topic_health import required_healthy
 
-
 NOT_CHECKED = PreflightReport(False, ("not checked yet",))
 
 

@@ -18,6 +18,7 @@ from textual.containers import Vertical
 from textual.widgets import Sparkline, Static
 
 from conductor.text_safety import terminal_safe
+
 SPARK_SAMPLES = 120
 RECORDING_PHASES = ("recording", "stopping")
 """Phases in which the robot's status comes with the live readings."""
