@@ -2,7 +2,9 @@
 
 Loads URDF (Pinocchio's parser, free-flyer root) or an RBDL Lua model (`analysis.lua_model`), then adds one
 sole frame per foot (`left_sole_link`, `right_sole_link`): origin at the sole centre, z along the sole normal
-pointing into the foot (world-up when the foot is flat), x forward. Downstream code only uses `RobotModel`.
+pointing into the foot (world-up when the foot is flat), x forward. A model with a frame of that name already
+keeps it: the given sole reuses it when it is the same place, else is added as `left_sole_link_given`
+(`RobotModel.sole_frames` says which). Downstream code only uses `RobotModel`.
 """
 
 from __future__ import annotations
@@ -193,12 +195,37 @@ def _add_sole_frame(model: pin.Model, name: str, spec: SoleSpec | SoleFrame, pat
         raise ModelError(f"{path}: foot frame '{spec.foot_frame}' not in the model")
     foot = model.getFrameId(spec.foot_frame)
     rot = spec.rotation()
-    if model.existFrame(name):
-        raise ModelError(f"{path}: the model already has a frame '{name}'")
     foot_frame = model.frames[foot]
     placement = foot_frame.placement * pin.SE3(rot, np.asarray(spec.point, dtype=float))
+    if model.existFrame(name):
+        same = _same_frame(model, model.getFrameId(name), foot_frame.parentJoint, placement)
+        if same is not None:
+            return foot, same, _polygon(spec, rot)
+        name = _free_name(model, f"{name}_given")  # the model's own sole differs from the one given: keep both
     sole = model.addFrame(pin.Frame(name, foot_frame.parentJoint, foot, placement, pin.FrameType.OP_FRAME))
     return foot, sole, _polygon(spec, rot)
+
+
+def _free_name(model: pin.Model, name: str) -> str:
+    """`name`, or `name_2`, `name_3`, ... : the first that is not a frame of `model` yet."""
+    candidate, k = name, 1
+    while model.existFrame(candidate):
+        k += 1
+        candidate = f"{name}_{k}"
+    return candidate
+
+
+SAME_PLACEMENT = 1e-6
+"""m (and rad, roughly): a sole given to 9 significant digits (an export's robot.yaml) is the model's own frame."""
+
+
+def _same_frame(model: pin.Model, frame: int, joint: int, placement: pin.SE3) -> int | None:
+    """`frame` when it sits on `joint` at `placement` (within `SAME_PLACEMENT`), else None."""
+    existing = model.frames[frame]
+    if existing.parentJoint != joint:
+        return None
+    gap = existing.placement.actInv(placement)
+    return frame if np.abs(pin.log6(gap).vector).max() <= SAME_PLACEMENT else None
 
 
 def load_robot_model(path: str | Path, left: SoleSpec | SoleFrame, right: SoleSpec | SoleFrame) -> RobotModel:
@@ -216,11 +243,27 @@ def load_robot_model(path: str | Path, left: SoleSpec | SoleFrame, right: SoleSp
     return RobotModel(model, names, lf, rf, ls, rs, mass, lpoly, rpoly, str(path))
 
 
-def eb_hum_bench_soles(robot_yaml: str | Path) -> tuple[SoleSpec, SoleSpec]:
-    """The sole specs of an eb_hum_bench `robot.yaml` (`foot_l/r`, `sole_pos`, `sole_shape_l/r`; link x = sole normal).
+def sole_axes(point: tuple[float, ...], corners: tuple[tuple[float, ...], ...]) -> tuple[tuple[float, float, float],
+                                                                                        tuple[float, float, float]]:
+    """(up, forward) of a sole given in its foot link's frame: up along the link axis the corners do not spread
+    on, pointing from the sole towards the link's origin (the ankle is above the sole); forward along the axis
+    they spread most on (a sole is longer than wide), positive. REEM-C (`leg_*_6_link`: x down through the sole,
+    z forward) gives up (-1, 0, 0), forward (0, 0, 1); a z-up foot link gives (0, 0, 1), (1, 0, 0)."""
+    spread = np.ptp(np.asarray(corners, dtype=float), axis=0)
+    normal = int(np.argmin(spread))
+    if spread[normal] > 1e-6 or len(corners) < 3:
+        raise ModelError("sole corners must lie in a plane of the foot link's axes (one coordinate the same for "
+                         f"all), got spreads {np.round(spread, 4).tolist()} m")
+    up = np.zeros(3)
+    up[normal] = -1.0 if point[normal] > 0 else 1.0
+    forward = np.zeros(3)
+    forward[int(np.argmax(np.where(np.arange(3) == normal, -1.0, spread)))] = 1.0
+    return (float(up[0]), float(up[1]), float(up[2])), (float(forward[0]), float(forward[1]), float(forward[2]))
 
-    eb_hum_bench foot links have x pointing down through the sole and z forward (REEM-C `leg_*_6_link`).
-    """
+
+def eb_hum_bench_soles(robot_yaml: str | Path) -> tuple[SoleSpec, SoleSpec]:
+    """The sole specs of an eb_hum_bench `robot.yaml` (`foot_l/r`, `sole_pos`, `sole_shape_l/r`), their axes as
+    `sole_axes` reads them from the corners (the reference has no sole frames, only these points)."""
     import yaml
 
     path = Path(robot_yaml)
@@ -235,7 +278,12 @@ def eb_hum_bench_soles(robot_yaml: str | Path) -> tuple[SoleSpec, SoleSpec]:
                 raise ModelError(f"{path}: missing key '{key}'")
         foot = link_name(str(conf[f"foot_{side}"]))
         corners = tuple(tuple(float(x) for x in c) for c in conf[f"sole_shape_{side}"])
-        specs.append(SoleSpec(foot, tuple(float(x) for x in conf["sole_pos"]), corners, up=(-1.0, 0.0, 0.0), forward=(0.0, 0.0, 1.0)))
+        point = tuple(float(x) for x in conf["sole_pos"])
+        try:
+            up, forward = sole_axes(point, corners)
+        except ModelError as exc:
+            raise ModelError(f"{path}: sole_shape_{side}: {exc}") from None
+        specs.append(SoleSpec(foot, point, corners, up=up, forward=forward))
     return specs[0], specs[1]
 
 

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
+import os
 import re
 import subprocess
 import sys
@@ -16,6 +18,7 @@ from analysis.base_coordinates import BASE_COLUMNS
 from analysis.gait_events import KEYS as GAIT_KEYS
 from analysis.names import TABLE2_KEYS
 from analysis.pipeline import load_model
+from analysis.trial_data import TrialData, Wrench
 from conductor.results.analysis_service import analyze_session
 from conductor.results.eurobench.csv_files import table
 from conductor.results.eurobench.dataset import ExportError, export_session
@@ -24,6 +27,7 @@ from conductor.results.session_analysis import stored_levels
 from db.store import Store
 from robot_config import load_robot_config
 from tests import synthetic_trial as st
+from tests.shared_data import SHARED_DATA
 
 EUROBENCH_CSV = re.compile(r"^cond_(\d+)_run_(\d+)_(jointStates|wrench_left|wrench_right|com|angularMomentum)\.csv$")
 PLAN = [(0.25, "success"), (0.25, "success"), (0.30, "success"), (0.30, "fall")]
@@ -146,6 +150,75 @@ def test_round_trip_csv_analysis_gives_the_same_table2(exported):
         for key in TABLE2_KEYS:
             bag_mean, _sd = level.table2[key]
             assert math.isclose(csv_level["table2"][key]["mean"], bag_mean, rel_tol=1e-6, abs_tol=1e-12), key
+
+
+def test_index_names_the_rate_and_the_derived_columns_of_each_run(exported):
+    """A bag carries positions and velocities, never accelerations: acc is derived, vel is not; CoM and momentum
+    come from the model; the reference's sole wrenches are moved. Stated per run, with how."""
+    from conductor.results.eurobench.provenance import AT_SOLE, MODEL, SPLINE_ACCELERATION
+
+    _folder, _config, _loaded, out, result, _levels = exported
+    index = yaml.safe_load((out / "index.yaml").read_text())
+    assert index["rate_hz"] == 200.0 and index["reference_pi"] is None
+    assert len(index["runs"]) == len(result.runs)
+    for run in index["runs"]:
+        derived = run["derived"]
+        assert derived["jointStates"] == {"*_acc": SPLINE_ACCELERATION}  # *_vel recorded: not named
+        assert derived["com"] == derived["angularMomentum"] == {"all": MODEL}
+        assert derived["eb_hum_bench/ftl.csv"] == {"all": AT_SOLE}
+        assert derived["eb_hum_bench/acc.csv"]["joints"] == SPLINE_ACCELERATION
+        assert "joints" not in derived.get("eb_hum_bench/vel.csv", {})
+
+
+def test_derived_columns_follow_what_the_recording_lacks():
+    """Without recorded velocities the vel columns are named derived; recorded accelerations are not."""
+    from conductor.results.eurobench.provenance import SPLINE_RATE, derived_columns
+
+    n, nj = 20, 4
+    zeros = np.zeros((n, 3))
+    trial = TrialData(source="made", t=np.linspace(0, 1, n), joint_names=tuple(f"j{k}" for k in range(nj)),
+                      q=np.zeros((n, 7 + nj)), v=np.zeros((n, 6 + nj)), a=None, tau=None,
+                      left=Wrench(zeros, zeros), right=Wrench(zeros, zeros))
+    with_all = derived_columns(dataclasses.replace(trial, a=np.zeros_like(trial.v), tau=np.zeros_like(trial.v)))
+    assert "jointStates" not in with_all and "eb_hum_bench/trq.csv" not in with_all
+    without_v = derived_columns(dataclasses.replace(trial, v=None))
+    assert without_v["jointStates"]["*_vel"] == SPLINE_RATE
+    assert without_v["eb_hum_bench/vel.csv"]["joints"] == SPLINE_RATE
+
+
+def test_export_at_the_reference_rate_with_its_pi_files(exported):
+    """`--rate 50`: every CSV on a 50 Hz time base; `--pi`: each run's reference PI files under the protocol's
+    names (the 106 of the reference's run 14/1 when the shared data are here), finite numbers."""
+    folder, _config, _loaded, _out, _result, _levels = exported
+    env = {**os.environ, "I3SA_DATABASE_URL": f"sqlite:///{folder / 'store.db'}"}
+    cli = subprocess.run([sys.executable, "-m", "conductor.cli", "export", "latest", "--out", str(folder / "at50"),
+                          "--rate", "50", "--pi", "--workers", "1"], capture_output=True, text=True, timeout=600,
+                         env=env)
+    assert cli.returncode == 0, cli.stderr
+    out = folder / "at50"
+    index = yaml.safe_load((out / "index.yaml").read_text())
+    assert index["rate_hz"] == 50.0 and index["reference_pi"] == "eb_hum_bench/cond_Y_run_Z/pi/"
+    for path in [*out.glob("cond_1_run_1_*.csv"), *(out / "eb_hum_bench" / "cond_1_run_1").glob("*.csv")]:
+        _text, _header, rows = read_csv(path)
+        assert np.allclose(np.diff([float(row[0]) for row in rows]), 0.02), path.name
+    pis = out / "eb_hum_bench" / "cond_2_run_1" / "pi"
+    names = {p.name for p in pis.glob("*.yaml")}
+    assert len(names) == 106
+    reference = SHARED_DATA / "tests" / "output" / "2021_02_19" / "14" / "1"
+    if reference.is_dir():
+        assert names == {p.name for p in reference.glob("*.yaml")}
+    for path in pis.glob("*.yaml"):
+        doc = yaml.safe_load(path.read_text())
+        values = np.asarray(doc["value"], dtype=float).ravel()
+        assert doc["type"] in ("scalar", "vector") and values.size and np.all(np.isfinite(values)), path.name
+
+
+@pytest.mark.parametrize("rate", ["0", "-5", "nan", "2001", "fast"])
+def test_a_rate_out_of_bounds_is_refused_before_anything_is_read(rate, tmp_path):
+    cli = subprocess.run([sys.executable, "-m", "conductor.cli", "export", "latest", "--out", str(tmp_path / "x"),
+                          "--rate", rate], capture_output=True, text=True, timeout=120)
+    assert cli.returncode == 2 and "--rate" in cli.stderr and "expected a rate" in cli.stderr, cli.stderr
+    assert not (tmp_path / "x").exists()
 
 
 def test_empty_columns_are_refused():

@@ -99,3 +99,46 @@ def test_sole_mount_of_the_reemc_config_matches_eb_hum_bench_soles(shared_data):
         np.testing.assert_allclose(a, b, atol=1e-12)
     np.testing.assert_allclose(mounted.left_polygon, reference.left_polygon, atol=1e-12)
     np.testing.assert_allclose(mounted.right_polygon, reference.right_polygon, atol=1e-12)
+
+
+def test_a_given_sole_beside_the_models_own_frame_of_that_name_is_kept_apart(tmp_path):
+    """A URDF with its own `left_sole_link` and a sole given elsewhere (the reference's robot.yaml): the given one
+    is added under a free name and is the sole; given at the very place, the model's own frame is the sole."""
+    import pinocchio as pin
+
+    from analysis.model import SoleSpec, load_robot_model
+    from tests import synthetic_trial as st
+
+    urdf = st.write_biped(tmp_path)
+    plain = pin.buildModelFromUrdf(str(urdf), pin.JointModelFreeFlyer())
+
+    def spec(side: str, point=None) -> SoleSpec:
+        sole = plain.frames[plain.getFrameId(f"{side}_sole_link")]
+        foot = plain.frames[sole.parentFrame]
+        own = foot.placement.actInv(sole.placement)
+        assert np.allclose(own.rotation, np.eye(3))  # the synthetic biped's soles are aligned with its feet
+        at = tuple(own.translation) if point is None else point
+        corners = tuple((at[0] + dx, at[1] + dy, at[2]) for dx, dy in ((0.1, 0.05), (-0.1, 0.05), (-0.1, -0.05),
+                                                                       (0.1, -0.05)))
+        return SoleSpec(foot_frame=foot.name, point=at, corners=corners)
+
+    robot = load_robot_model(urdf, spec("left", (0.02, 0.0, -0.07)), spec("right", (0.02, 0.0, -0.07)))
+    left = robot.model.frames[robot.sole_frames[0]]
+    assert left.name == "left_sole_link_given" and robot.model.existFrame("left_sole_link")
+    foot = robot.model.frames[left.parentFrame]
+    assert np.allclose(foot.placement.actInv(left.placement).translation, (0.02, 0.0, -0.07))
+    robot = load_robot_model(urdf, spec("left"), spec("right"))
+    assert [robot.model.frames[f].name for f in robot.sole_frames] == ["left_sole_link", "right_sole_link"]
+
+
+def test_sole_axes_read_from_the_corners_of_a_reference_robot_yaml():
+    """REEM-C's foot link has x down through the sole and z forward; a z-up foot link reads as z up, x forward;
+    corners off any one plane of the link's axes are refused by name."""
+    from analysis.model import ModelError, sole_axes
+
+    reemc = ((0.12, 0.08, -0.09), (0.12, 0.08, 0.12), (0.12, -0.06, 0.12), (0.12, -0.06, -0.09))
+    assert sole_axes((0.12, 0.0, 0.0), reemc) == ((-1.0, 0.0, 0.0), (0.0, 0.0, 1.0))
+    flat = ((0.12, 0.05, -0.06), (-0.08, 0.05, -0.06), (-0.08, -0.05, -0.06), (0.12, -0.05, -0.06))
+    assert sole_axes((0.02, 0.0, -0.06), flat) == ((0.0, 0.0, 1.0), (1.0, 0.0, 0.0))
+    with pytest.raises(ModelError, match="plane of the foot link's axes"):
+        sole_axes((0.0, 0.0, 0.0), ((0.1, 0.0, 0.0), (0.0, 0.1, 0.0), (0.0, 0.0, 0.1)))

@@ -83,7 +83,8 @@ def model_samples(robot: RobotModel, torso_frame: str, q: np.ndarray, v: np.ndar
         raise ModelError(f"torso link '{torso_frame}' is not a body of the model {robot.source}")
     rates = v if v is not None else np.zeros((q.shape[0], robot.model.nv))
     data = robot.create_data()
-    kin = kinematic_samples(robot, q, rates, WrenchConvention(), data)
+    soles = WrenchConvention(*(robot.model.frames[f].name for f in robot.sole_frames))
+    kin = kinematic_samples(robot, q, rates, soles, data)
     torso_rot, feet, feet_rot, rate = _frames_and_momentum_rate(robot, data, robot.model.getFrameId(torso_frame), q,
                                                                 v, a if v is not None else None)
     support = support_centre(phase, kin.sole_position)

@@ -17,6 +17,10 @@ from conductor.commands import SESSION_HELP, out_dir, written_into
 from i3sa_errors import I3saError
 
 INDEX = "index.yaml"
+DEFAULT_RATE_HZ = 200.0
+"""The analysis' own resampling rate (`analysis.pipeline.AnalysisSettings.rate`; not imported: it loads numpy)."""
+MAX_RATE_HZ = 2000.0
+"""Above the fastest sensor stream of a walking robot (1 kHz force-torque): more would only interpolate."""
 
 
 class ExportFolderRefused(ValueError, I3saError):
@@ -33,13 +37,32 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                             "is missing or refused is left out and named, with why, on stderr and in index.yaml. The "
                             "dataset is built beside DIR and renamed into place when complete, so a failed export "
                             "leaves nothing; DIR must be new, empty or a previous export of this session (then "
-                            "replaced; another session's only with --force). Exit status 0, or 1 when trials were "
+                            "replaced; another session's only with --force). index.yaml gives the rate and, per run, the "
+                            "columns derived rather than recorded and how. Exit status 0, or 1 when trials were "
                             "left out, 2 when nothing was exported.")
     parser.add_argument("session", help=SESSION_HELP)
     parser.add_argument("--out", required=True, type=out_dir, help="output directory")
     parser.add_argument("--force", action="store_true", help="replace an export of another session in --out")
     parser.add_argument("--workers", type=_workers, help="parallel processes (default: all usable cores)")
+    parser.add_argument("--rate", type=_rate, default=DEFAULT_RATE_HZ, metavar="HZ",
+                        help=f"samples per second of every CSV (default {DEFAULT_RATE_HZ:g}: the rate i3sa analyses "
+                        "at, so the files give the stored figures again; the reference's REEM-C data are 50 Hz, "
+                        "--rate 50 matches them)")
+    parser.add_argument("--pi", action="store_true",
+                        help="also write each run's reference PI files (run_i3sa, the protocol's names) in "
+                        "eb_hum_bench/cond_Y_run_Z/pi/")
     parser.set_defaults(func=run)
+
+
+
+def _rate(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a rate in Hz, got {text!r}") from None
+    if not 1.0 <= value <= MAX_RATE_HZ:
+        raise argparse.ArgumentTypeError(f"expected a rate from 1 to {MAX_RATE_HZ:g} Hz, got {text}")
+    return value
 
 
 def _workers(text: str) -> int:
@@ -72,6 +95,7 @@ def check_replaced_session(out: Path, session_id: str, force: bool) -> None:
 def run(args: argparse.Namespace) -> int:
     """Write the dataset; a session that cannot be exported raises `ExportError` (exit status 2), trials left out
     give exit status 1."""
+    from analysis.pipeline import AnalysisSettings
     from conductor.results.eurobench.dataset import ExportError, export_session  # loads Pinocchio
     from conductor.results.queries import load_session
     from db.store import Store
@@ -83,8 +107,8 @@ def run(args: argparse.Namespace) -> int:
         except LookupError as exc:
             raise ExportError(str(exc.args[0])) from None
         check_replaced_session(args.out, session_id, args.force)
-        result = export_session(store, session_id, args.out, workers=args.workers,
-                                progress=Progress(label="exporting runs"))
+        result = export_session(store, session_id, args.out, settings=AnalysisSettings(rate=args.rate),
+                                workers=args.workers, pi=args.pi, progress=Progress(label="exporting runs"))
     version = result.analysis_version or "none stored (no PI files; run `i3sa analyze --session` first)"
     print(f"session {result.session_id}: {len(result.runs)} runs, {result.files} files in {result.out}; "
           f"analysis {version}")

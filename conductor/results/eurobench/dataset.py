@@ -13,7 +13,13 @@ trials in order; fall trials included, see `index.yaml`):
   not written (a level without successful trials gets no level file);
 - `eb_hum_bench/robot.yaml`, the model as `robot_model.lua` (the protocol's `input_files` name), and
   `eb_hum_bench/cond_Y_run_Z/{pos,vel,acc,trq,ftl,ftr}.csv` +
-  `gaitEvents.yaml`: the input layout of the EUROBENCH reference code (and of `i3sa analyze`).
+  `gaitEvents.yaml`: the input layout of the EUROBENCH reference code (and of `i3sa analyze`);
+- with `pi=True`, `eb_hum_bench/cond_Y_run_Z/pi/`: the reference PI's files of the run under its protocol names
+  (`run_i3sa` over the run's reference inputs), for a PI manager.
+
+Every CSV is on the time base `settings.rate` (Hz, `index.yaml` `rate_hz`; the analysis' 200 Hz by default, so
+the files analyse to the stored figures). `index.yaml` names, per run, the columns that are derived rather than
+recorded and how (`provenance.derived_columns`).
 
 A trial whose recording is missing or refused (`analysis.refusals`) is left out (the runs are numbered without
 it) and listed under `refused` in `index.yaml` with why; the others are exported. Each run is written in a staging folder of its own
@@ -52,6 +58,7 @@ REFERENCE_DIR = "eb_hum_bench"
 REFERENCE_MODEL = "robot_model.lua"  # the name the EUROBENCH I3SA protocol's input_files give the model
 STAGED = "run"  # the prefix of a run's files in its staging folder, until its cond_Y_run_Z is known
 STAGING = ".staging"
+PI_FOLDER = "pi"  # eb_hum_bench/cond_Y_run_Z/pi/: the reference PI's files of the run (`--pi`)
 
 
 class ExportError(RuntimeError, I3saError):
@@ -117,15 +124,34 @@ def _model_files(loaded, robot) -> dict[str, str | Path]:
     return files
 
 
-def export_run(loaded, robot, job: tuple[str, str, AnalysisSettings]) -> int | Refusal:
-    """Write one run's files (`(recording, staging folder, settings)`, a `map_recordings` task) under the prefix
-    `STAGED`; returns how many, or the recording's `Refusal`."""
-    recording, folder, settings = job
-    return attempt(recording, lambda: _write_run(loaded, robot, Path(recording), Path(folder), settings))
+@dataclass(frozen=True)
+class RunJob:
+    """One run to write (a `map_recordings` job): its recording, its staging folder, the settings, and the
+    reference robot files (robot.yaml, model) when its PI files are wanted too (`--pi`)."""
+
+    recording: str
+    folder: str
+    settings: AnalysisSettings
+    pi_robot: tuple[str, str] | None = None
 
 
-def _write_run(loaded, robot, recording: Path, out: Path, settings: AnalysisSettings) -> int:
-    series = trial_series(loaded, robot, recording, settings)
+@dataclass(frozen=True)
+class WrittenRun:
+    """What a run's worker wrote: how many files, and which of its columns are derived (`provenance`)."""
+
+    files: int
+    derived: dict[str, dict[str, str]]
+
+
+def export_run(loaded, robot, job: RunJob) -> WrittenRun | Refusal:
+    """Write one run's files under the prefix `STAGED` in its staging folder; returns what it wrote, or the
+    recording's `Refusal`."""
+    return attempt(job.recording, lambda: _write_run(loaded, robot, job))
+
+
+def _write_run(loaded, robot, job: RunJob) -> WrittenRun:
+    out = Path(job.folder)
+    series = trial_series(loaded, robot, Path(job.recording), job.settings)
     files = 0
     for name, text in eurobench_tables(STAGED, series).items():
         _write(out / name, text)
@@ -136,7 +162,22 @@ def _write_run(loaded, robot, recording: Path, out: Path, settings: AnalysisSett
         _write(folder / name, text)
         files += 1
     write_gait_events(series.gait_events, folder / "gaitEvents.yaml")
-    return files + 2
+    if job.pi_robot is not None:
+        files += len(_write_reference_pis(*job.pi_robot, folder))
+    return WrittenRun(files + 2, series.derived)
+
+
+def _write_reference_pis(conf: str, model: str, folder: Path) -> list[Path]:
+    """The reference PI's files of one run (`run_i3sa`, its protocol names) in `folder/PI_FOLDER`, computed from
+    the run's reference inputs in `folder` and the reference robot files `conf` (robot.yaml) and `model`."""
+    from analysis.eurobench_pi.run import run_i3sa
+    from analysis.eurobench_pi.run_inputs import RunFiles
+    from analysis.sources.csv_folder import TrialFiles
+
+    run = TrialFiles(**{name: folder / f"{name}.csv" for name in ("pos", "vel", "acc", "trq", "ftl", "ftr")},
+                     gait_events=folder / "gaitEvents.yaml")
+    written, _skipped = run_i3sa(RunFiles(conf=Path(conf), model=Path(model), run=run), folder / PI_FOLDER)
+    return written
 
 
 def _place_run(staged: Path, out: Path, prefix: str) -> None:
@@ -152,11 +193,12 @@ def _left_out(trial, why: str) -> str:
 
 
 def export_session(store, session_text: str, out: Path, *, settings: AnalysisSettings = AnalysisSettings(),
-                   workers: int | None = None, progress: Callable[[int, int], None] | None = None) -> Export:
+                   workers: int | None = None, progress: Callable[[int, int], None] | None = None,
+                   pi: bool = False) -> Export:
     """Write the dataset of a session (module docstring) into `out`; returns what was written.
 
     Runs are written in the pipeline's parallel processes (`analysis.pipeline.map_recordings`; `workers`,
-    default: the usable cores). Raises `ExportError` (and leaves nothing) when no trial can be exported.
+    default: the usable cores), with the reference PI's files of each run when `pi`. Raises `ExportError` (and leaves nothing) when no trial can be exported.
     """
     try:
         session = load_session(store, session_text)
@@ -173,12 +215,13 @@ def export_session(store, session_text: str, out: Path, *, settings: AnalysisSet
     analysis_run = latest_run(store.analysis_runs(session.id))
     with whole_directory(Path(out)) as partial:
         runs, left_out, files = _write_dataset(session, trials, loaded, robot, partial, Path(out), settings, workers,
-                                               progress, analysis_run)
+                                               progress, analysis_run, pi)
     return Export(session.id, Path(out), runs, analysis_run.version if analysis_run else None, files, left_out)
 
 
-def _write_robot_files(out: Path, loaded, robot) -> int:
-    """`robot_info.yaml` and the model, the reference's `robot.yaml` and model; returns how many files."""
+def _write_robot_files(out: Path, loaded, robot) -> tuple[int, tuple[str, str]]:
+    """`robot_info.yaml` and the model, the reference's `robot.yaml` and model; returns how many files, and the
+    paths of the reference's two."""
     config = loaded.config
     ref = out / REFERENCE_DIR
     ref.mkdir(parents=True, exist_ok=True)
@@ -200,21 +243,28 @@ def _write_robot_files(out: Path, loaded, robot) -> int:
     _yaml(ref / "robot.yaml", reference_robot_yaml(config.name, robot, config.leg_length, config.mass, ref_model))
     _yaml(out / "robot_info.yaml", robot_info_yaml(config.name, robot, config.leg_length, config.mass,
                                                    f"robot_info{Path(loaded.model_path).suffix}"))
-    return files + 3
+    return files + 3, (str(ref / "robot.yaml"), str(ref / ref_model))
+
+
+def _died(job: RunJob) -> Refusal:
+    """The refusal of a run whose export process died (`map_recordings`' `on_crash`)."""
+    return died_on(job.recording)
 
 
 def _write_dataset(session, trials, loaded, robot, out: Path, final: Path, settings: AnalysisSettings,
-                   workers: int | None, progress, analysis_run) -> tuple[tuple[ExportedRun, ...], tuple[str, ...], int]:
+                   workers: int | None, progress, analysis_run,
+                   pi: bool) -> tuple[tuple[ExportedRun, ...], tuple[str, ...], int]:
     """Write the whole dataset into `out`, the temporary directory that becomes `final`: (runs, trials left out,
     files)."""
     config = loaded.config
-    files = _write_robot_files(out, loaded, robot)
+    files, reference_robot = _write_robot_files(out, loaded, robot)
     present = [t for t in trials if t.bag_path.exists()]
     refused = {t.trial_id: f"recording missing: {t.bag_path}" for t in trials if not t.bag_path.exists()}
     staging = out / STAGING
-    jobs = [(str(t.bag_path), str(staging / str(t.trial_id)), settings) for t in present]
+    jobs = [RunJob(str(t.bag_path), str(staging / str(t.trial_id)), settings, reference_robot if pi else None)
+            for t in present]
     written = map_recordings(export_run, jobs, str(loaded.path), workers=workers, progress=progress,
-                             on_crash=died_on)
+                             on_crash=_died)
     refused.update({t.trial_id: r.reason for t, r in zip(present, written) if isinstance(r, Refusal)})
     exported = [(t, n) for t, n in zip(present, written) if not isinstance(n, Refusal)]
     if not exported:
@@ -225,12 +275,14 @@ def _write_dataset(session, trials, loaded, robot, out: Path, final: Path, setti
     condition_of = {r: i + 1 for i, r in enumerate(ratios)}
     runs: list[ExportedRun] = []
     run_counter: dict[int, int] = {}
-    for trial, count in exported:
+    derived: dict[int, dict[str, dict[str, str]]] = {}
+    for trial, done in exported:
         cond = condition_of[ratio_key(trial.ratio)]
         run = run_counter[cond] = run_counter.get(cond, 0) + 1
         prefix = f"cond_{cond}_run_{run}"
         _place_run(staging / str(trial.trial_id), out, prefix)
-        files += count
+        files += done.files
+        derived[trial.trial_id] = done.derived
         if run == 1:
             _yaml(out / f"condition_{cond}.yaml", condition_doc(trial, config.leg_length, config.protocol.distance),
                   flow=False)
@@ -246,9 +298,11 @@ def _write_dataset(session, trials, loaded, robot, out: Path, final: Path, setti
     bags = {t.trial_id: str(t.bag_path) for t in trials}
     _yaml(out / "index.yaml", {
         "session": session.id, "robot": config.name, "operator": session.operator, "analysis_version": version,
-        "frame": FRAME, "units": UNITS,
+        "frame": FRAME, "units": UNITS, "rate_hz": settings.rate,
+        "reference_pi": f"{REFERENCE_DIR}/cond_Y_run_Z/{PI_FOLDER}/" if pi else None,
         "runs": [{"condition": r.condition, "run": r.run, "trial_id": r.trial_id, "ratio": r.ratio,
-                  "outcome": r.outcome, "tipping_time": tipping.get(r.trial_id), "bag": bags[r.trial_id]}
+                  "outcome": r.outcome, "tipping_time": tipping.get(r.trial_id), "bag": bags[r.trial_id],
+                  "derived": derived[r.trial_id]}
                  for r in runs],
         "refused": [{"trial_id": t.trial_id, "ratio": t.ratio, "outcome": t.outcome, "bag": bags[t.trial_id],
                      "reason": refused[t.trial_id]} for t in trials if t.trial_id in refused],

@@ -21,6 +21,7 @@ from analysis.pipeline import AnalysisSettings, prepare_trial, wrench_convention
 from analysis.preprocess import preprocess
 from analysis.trial_data import Wrench
 from conductor.results.eurobench import base_coordinates as rbdl
+from conductor.results.eurobench.provenance import derived_columns
 
 
 @dataclass(frozen=True)
@@ -30,7 +31,8 @@ class TrialSeries:
     `base_*` are the RBDL base coordinates (tx, ty, tz, rz, ry, rx), their rates, accelerations and forces;
     `q/v/a/tau` the joints (model order, `joint_names`). `*_measured` wrenches are as recorded (sensor frame,
     about the sensor); `*_sole` are (force, torque) in world axes about the sole centre. `com`, `vcom` (m, m/s)
-    and `h_com` (centroidal angular momentum, J s) are in world axes.
+    and `h_com` (centroidal angular momentum, J s) are in world axes. `derived`: per exported file type, the
+    column groups not recorded and how they were made (`provenance.derived_columns`).
     """
 
     t: np.ndarray
@@ -51,6 +53,7 @@ class TrialSeries:
     vcom: np.ndarray
     h_com: np.ndarray
     gait_events: GaitEvents
+    derived: dict[str, dict[str, str]]
 
 
 def wrench_at_sole(w: Wrench, rot: np.ndarray, pos: np.ndarray, sole_pos: np.ndarray) -> Wrench:
@@ -79,4 +82,5 @@ def trial_series(loaded, model: RobotModel, path, settings: AnalysisSettings = A
         left_sole=wrench_at_sole(trial.left, kin.wrench_rotation[0], kin.wrench_position[0], sole_l),
         right_sole=wrench_at_sole(trial.right, kin.wrench_rotation[1], kin.wrench_position[1], sole_r),
         com=kin.com, vcom=kin.vcom, h_com=kin.h_com, gait_events=events.gait_events(full.t),
+        derived=derived_columns(trial),
     )
