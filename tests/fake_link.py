@@ -155,6 +155,9 @@ class FakeLink:
     def has_service(self, name: str) -> bool:
         return not self.silent
 
+    def service_types(self, name: str) -> list[str]:
+        return [] if self.silent else ["std_srvs/srv/Trigger"]
+
     def publish_event(self, text: str) -> None:
         self.published.append(text)
 

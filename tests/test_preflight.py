@@ -30,6 +30,7 @@ class Link:
     services: dict[str, list[str]] = field(default_factory=dict)
     conductors: list[str] = field(default_factory=list)
     real_time_factor: None = None
+    types: dict[str, list[str]] = field(default_factory=dict)
 
     def health(self) -> list[TopicHealth]:
         return self.topics
@@ -39,6 +40,9 @@ class Link:
 
     def service_servers(self, name: str) -> list[str]:
         return self.services.get(name, [])
+
+    def service_types(self, name: str) -> list[str]:
+        return self.types.get(name, ["std_srvs/srv/Trigger"]) if self.has_service(name) else []
 
     def other_conductors(self) -> list[str]:
         return self.conductors
@@ -130,3 +134,33 @@ def test_a_topic_that_paused_is_not_a_rate_still_to_measure(tmp_path: Path) -> N
 def test_the_runners_own_phase_is_something_to_wait_for(tmp_path: Path) -> None:
     report = check(Link([topic()], BOTH), WALK, tmp_path, LEVEL, not_ready="the runner is recording")
     assert [(p.kind, p.may_resolve) for p in report.issues] == [(K.BUSY, True)] and not report.unresolvable
+
+
+def test_a_stop_service_that_is_the_start_service_is_refused_whatever_the_graph_offers(tmp_path: Path) -> None:
+    """The config refuses it (tests/test_stop_checks.py); a controller built past the config's checks is caught
+    here all the same, and no override of a waiting kind could let it through."""
+    same = WALK.model_copy(update={"stop_service": "/walking_controller//start/"})
+    report = check(Link([topic()], BOTH), same, tmp_path, LEVEL)
+    assert not report.ok and not report.controller_ok
+    [problem] = [p for p in report.issues if p.kind is K.NO_STOP]
+    assert problem.text == ("the stop service /walking_controller//start/ is the start service: a stop would start"
+                            " a walk (set controller.stop_service to the controller's stop)")
+    assert not problem.may_resolve and problem.text in report.controller_detail
+
+
+def test_a_service_offered_with_another_type_is_named_with_both_types(tmp_path: Path) -> None:
+    types = {WALK.stop_service: ["std_srvs/srv/SetBool"], WALK.reset_service: ["std_srvs/srv/Empty"]}
+    services = {**BOTH, WALK.reset_service: ["/walking_controller"]}
+    report = check(Link([topic()], services, types=types), WALK, tmp_path, LEVEL)
+    assert [p.kind for p in report.issues] == [K.WRONG_TYPE, K.WRONG_TYPE] and not report.controller_ok
+    assert report.problems == (
+        "the stop service /walking_controller/stop is offered as std_srvs/srv/SetBool, expected std_srvs/srv/Trigger:"
+        " the robot could not be stopped from here",
+        "the reset service /walking_controller/reset is offered as std_srvs/srv/Empty, expected std_srvs/srv/Trigger")
+    assert check(Link([topic()], services), WALK, tmp_path, LEVEL).ok  # all Trigger: fine
+
+
+def test_a_stop_service_that_started_a_walk_this_session_keeps_every_trial_from_starting(tmp_path: Path) -> None:
+    report = check(Link([topic()], BOTH), WALK, tmp_path, LEVEL, stop_distrusted="STOP FAILED: it walked")
+    assert [(p.kind, p.may_resolve) for p in report.issues] == [(K.NO_STOP, False)]
+    assert report.problems == ("the robot cannot be stopped from here: STOP FAILED: it walked",)

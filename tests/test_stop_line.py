@@ -132,3 +132,27 @@ def test_a_request_settled_by_another_calls_confirmation_says_so_without_a_call_
     assert (ended.success, ended.called, ended.message) == (True, False, "the robot confirmed a later stop call")
     line.close(5)
     assert not line.unconfirmed
+
+
+def test_a_stop_that_started_a_walk_is_not_retried_and_the_line_calls_that_service_no_more() -> None:
+    calls = []
+
+    def send() -> CallResult:
+        calls.append(1)
+        return CallResult(False, "STOP FAILED: the stop service /start started a walk", started_walk=True)
+
+    q, report = reports()
+    line = StopLine(send, report, retry_period=0.01)
+    first = line.request("conductor closed").result(5)
+    assert not first.success and first.started_walk
+    attempt = q.get(timeout=5)
+    assert (attempt.success, attempt.final, attempt.starts_walks, attempt.called) == (False, True, True, True)
+    assert line.distrusted.startswith("STOP FAILED") and line.unconfirmed
+    later = line.request("fall detected").result(5)  # reported failed at once, never sent
+    assert not later.success and later.message.startswith("not sent: STOP FAILED")
+    refused = q.get(timeout=5)
+    assert (refused.called, refused.starts_walks, refused.final) == (False, True, True)
+    line.acknowledge()  # the operator used the robot's emergency stop
+    assert not line.unconfirmed
+    line.close(5)
+    assert len(calls) == 1

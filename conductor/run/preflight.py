@@ -17,6 +17,7 @@ from conductor.run.preflight_problem import Problem, ProblemKind
 from conductor.run.protocol import Level
 from conductor.run.session_events import PreflightReport
 from conductor.run.topic_health import TopicHealth
+from conductor.run.walking import services_needed
 from robot_config.schema import ControllerSpec
 
 if TYPE_CHECKING:  # the link module imports rclpy; the pre-flight itself is plain logic
@@ -37,6 +38,9 @@ class LinkFacts(Protocol):
     def service_servers(self, name: str) -> list[str]:
         """The nodes offering a service."""
 
+    def service_types(self, name: str) -> list[str]:
+        """The types a service is offered with on the graph (empty when it is not offered)."""
+
     def other_conductors(self) -> list[str]:
         """Other i3sa conductors on the ROS domain."""
 
@@ -47,10 +51,14 @@ rate reads 0 means the link has no window yet (its first health snapshot), not a
 
 
 def check(link: LinkFacts, controller: ControllerSpec, data_dir: Path, level: Level | None,
-          not_ready: str | None = None, trial_number: int | None = None) -> PreflightReport:
+          not_ready: str | None = None, trial_number: int | None = None,
+          stop_distrusted: str | None = None) -> PreflightReport:
     """The pre-flight of the next trial (number `trial_number` at `level`, None before one is set up);
-    `not_ready` is why the runner itself cannot start one now (its phase)."""
+    `not_ready` is why the runner itself cannot start one now (its phase); `stop_distrusted` why the stop service
+    is not called any more (it started a walk this session)."""
     issues = [Problem(ProblemKind.BUSY, not_ready)] if not_ready else []
+    if stop_distrusted:
+        issues.append(Problem(ProblemKind.NO_STOP, f"the robot cannot be stopped from here: {stop_distrusted}"))
     health = tuple(link.health())
     issues += topic_problems(health)
     free = free_bytes(data_dir)
@@ -65,14 +73,14 @@ def check(link: LinkFacts, controller: ControllerSpec, data_dir: Path, level: Le
         space = space_problem(free, expected, data_dir, trial_label(level, trial_number))
     if space:
         issues.append(Problem(ProblemKind.DISK_SPACE, space))
-    missing = missing_services(link, controller)
-    issues += [Problem(ProblemKind.MISSING_SERVICE, text) for text in missing]
+    services = service_problems(link, controller)
+    issues += services
     duplicates = duplicate_problems(link, controller, health)
     issues += duplicates
     problems = tuple(p.text for p in issues)
     rtf = link.real_time_factor
-    return PreflightReport(not problems, problems, tuple(p.text for p in duplicates), health, not missing,
-                           controller_detail(controller, missing), free, str(data_dir), space,
+    return PreflightReport(not problems, problems, tuple(p.text for p in duplicates), health, not services,
+                           controller_detail(controller, [p.text for p in services]), free, str(data_dir), space,
                            None if rtf is None else (rtf.achieved, rtf.requested), tuple(issues), needed)
 
 
@@ -107,15 +115,37 @@ def needed_bytes(health: Sequence[TopicHealth], level: Level) -> int:
                               level.step_count * level.step_time)
 
 
-def missing_services(link: LinkFacts, controller: ControllerSpec) -> list[str]:
-    """The controller's services not offered (stop for every kind: the robot must be stoppable from here)."""
-    missing = []
-    if controller.kind == "walk_steps" and not link.has_service(controller.start_service):
-        missing.append(f"the start service {controller.start_service} is not available")
-    if not link.has_service(controller.stop_service):
-        missing.append(f"the stop service {controller.stop_service} is not available: the robot could not be"
-                       " stopped from here")
-    return missing
+def service_problems(link: LinkFacts, controller: ControllerSpec) -> list[Problem]:
+    """The controller's services as the graph offers them (`walking.services_needed`): a stop service that is the
+    start service, a required one not offered (stop for every kind: the robot must be stoppable from here), and
+    one offered with another type than its kind calls (a call would fail, or do something else)."""
+    out = []
+    if same_service(controller.stop_service, controller.start_service):
+        out.append(Problem(ProblemKind.NO_STOP, f"the stop service {controller.stop_service} is the start service:"
+                           " a stop would start a walk (set controller.stop_service to the controller's stop)"))
+    for need in services_needed(controller):
+        types = link.service_types(need.name) if link.has_service(need.name) else []
+        if not types:
+            if need.required:
+                out.append(Problem(ProblemKind.MISSING_SERVICE, missing_text(need.role, need.name)))
+        elif need.type not in types:
+            out.append(Problem(ProblemKind.WRONG_TYPE, f"the {need.role} service {need.name} is offered as"
+                               f" {', '.join(types)}, expected {need.type}"
+                               + (": the robot could not be stopped from here" if need.role == "stop" else "")))
+    return out
+
+
+def missing_text(role: str, name: str) -> str:
+    """`the stop service /x is not available: the robot could not be stopped from here`."""
+    tail = ": the robot could not be stopped from here" if role == "stop" else ""
+    return f"the {role} service {name} is not available{tail}"
+
+
+def same_service(a: str, b: str) -> bool:
+    """Whether two service names are one service (`/a//b/` is `/a/b`)."""
+    def normal(name: str) -> str:
+        return "/" + "/".join(part for part in name.split("/") if part)
+    return normal(a) == normal(b)
 
 
 def controller_detail(controller: ControllerSpec, missing: Sequence[str]) -> str:

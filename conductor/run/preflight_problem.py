@@ -1,8 +1,9 @@
 """A pre-flight problem and its kind: whether it may go away while the conductor waits, or needs someone to act.
 
 Topics still silent, services not offered yet, rates not measured yet may all come right by themselves (a robot
-that is starting up). Too little free disk for the next bag, a topic published with another type, a second
-robot or conductor on the ROS domain do not: waiting on them is a hang. Front ends read the kind, not the text.
+that is starting up). Too little free disk for the next bag, a topic or service offered with another type, a stop
+service that is the start service, a second robot or conductor on the ROS domain do not: waiting on them is a
+hang. Front ends read the kind, not the text.
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ class ProblemKind(Enum):
     RATES_UNMEASURED = ("rates unmeasured", True)
     MISSING_SERVICE = ("service missing", True)
     WRONG_TYPE = ("wrong type", False)
+    NO_STOP = ("no stop", False)  # the stop service is the start service, or started a walk this session
     DISK_SPACE = ("low disk", False)
     SECOND_ROBOT = ("2 robots", False)
     SECOND_CONDUCTOR = ("2 conductors", False)

@@ -399,6 +399,12 @@ class RosLink:
             return False
         return any(n == name for n, _types in self._node.get_service_names_and_types())
 
+    def service_types(self, name: str) -> list[str]:
+        """The types service `name` is offered with on the graph now (empty when nobody offers it)."""
+        if self._node is None:
+            return []
+        return sorted({t for n, types in self._node.get_service_names_and_types() if n == name for t in types})
+
     def service_servers(self, name: str) -> list[str]:
         """The nodes that offer service `name` (more than one: two robots answer)."""
         if self._node is None:
@@ -442,7 +448,8 @@ class RosLink:
             parameters=[Parameter(k, value=v).to_parameter_msg() for k, v in values.items()])
 
         def summary(response) -> CallResult:
-            failed = [f"{k}: {r.reason}" for k, r in zip(values, response.results) if not r.successful]
+            failed = [f"{k}: {r.reason}" for k, r in zip(values, response.results, strict=False)
+                      if not r.successful]
             return CallResult(not failed, "; ".join(failed) or "parameters set")
 
         return self._call(SetParameters, f"{node.rstrip('/')}/set_parameters", request, timeout, summary)

@@ -87,6 +87,7 @@ from conductor.run.session_events import (
     TrialStarted,
 )
 from conductor.run.stop_line import StopAttempt, StopLine, unconfirmed_message
+from conductor.run.stop_reply import AT_REST, WALK_BEGUN, judge_stop, started_walk_message
 from conductor.run.walking import CallResult, WalkCommand, send_reset, send_stop, send_walk
 from db.errors import DatabaseUnavailable
 from db.models import utcnow
@@ -119,6 +120,11 @@ LAG_WARNING_PERIOD_S = 5.0
 """At most one warning of each gap kind this often (every gap is still recorded as an event)."""
 LOSS_CAUSE_WINDOW_S = 30.0
 """How long after a link loss the first burst that arrives is taken to say what the loss was."""
+STOP_SETTLE_S = 0.3
+"""After a stop answered at rest, how long its call waits for a newer status (a robot announces a walk it begins
+before it replies, but the status may reach the conductor a moment after the reply)."""
+STOP_WATCH_S = 5.0
+"""After that, how long a walk status from a robot stopped at rest still makes the stop a failed one."""
 
 
 @dataclass(frozen=True)
@@ -177,8 +183,8 @@ class SessionRunner:
         self._tap = LiveTap(self.config)
         self._closing = threading.Event()
         self._threads: list[threading.Thread] = []
-        self._stop_line = StopLine(lambda: send_stop(self.link, self.config.controller, self.timeouts.stop),
-                                   self._on_stop_attempt, retry_period=self.timeouts.stop_retry)
+        self._stop_line = StopLine(self._call_stop, self._on_stop_attempt, retry_period=self.timeouts.stop_retry)
+        self._stop_watch: tuple[float, str] | None = None  # (until, status before) of a stop confirmed at rest
         self._lag_warned: dict[str, float] = {}
         self._lost: tuple[int | None, float] | None = None  # (trial, monotonic time) of the last link loss
         self._estopped_ns = 0
@@ -377,7 +383,7 @@ class SessionRunner:
         level = self.current.level if self.current is not None else None
         number = self.current.trial_number if self.current is not None else None
         return self._emit(preflight.check(self.link, self.config.controller, self.data_dir, level, not_ready,
-                                          number))
+                                          number, self._stop_line.distrusted))
 
     def wait_until_ready(self, timeout: float, poll: float = 0.2) -> PreflightReport:
         """Poll `preflight()` until it passes or `timeout` seconds pass (for scripts)."""
@@ -569,6 +575,9 @@ class SessionRunner:
     def _start_trial(self, override: bool = False) -> TrialStarted:
         self._require(Phase.READY, "start a trial")
         report = self.preflight()
+        if self._stop_line.distrusted:  # no override: a walk nothing here can stop must not begin
+            raise RunnerError(f"cannot start a trial: the robot cannot be stopped from here"
+                              f" ({self._stop_line.distrusted})")
         if not report.ok and not (override or self._overridden):
             raise RunnerError("preflight failed: " + "; ".join(report.problems))
         info = self.current
@@ -600,6 +609,7 @@ class SessionRunner:
                        trial_number=info.trial_number, bag=str(info.bag_path),
                        preflight_overridden=list(report.problems) if not report.ok else [])
         command = WalkCommand(level.step_count, level.step_length, level.step_time)
+        self._stop_watch = None  # a walk from here on is this command's
         sent_ns = time.time_ns()
         result = self._began_anyway(send_walk(self.link, self.config.controller, command, self.timeouts.command),
                                     sent_ns)
@@ -735,10 +745,60 @@ class SessionRunner:
         """Send stop now and retry until confirmed (`conductor.run.stop_line`); Future of the first answer."""
         return self._stop_line.request(reason)
 
+    def _call_stop(self) -> CallResult:
+        """One stop call (stop thread), judged by its reply and, for a robot that should be at rest (no walk of
+        this conductor in flight), by its status after the call (`conductor.run.stop_reply`)."""
+        controller = self.config.controller
+        running = self._running
+        at_rest = running is None or running.ended
+        before = self.link.controller_status if controller.status_topic and at_rest else None
+        sent_ns = time.time_ns()
+        result = send_stop(self.link, controller, self.timeouts.stop)
+        if not result.success or before not in AT_REST:
+            return judge_stop(result, controller.stop_service)
+        judged = judge_stop(result, controller.stop_service, before, self._status_since(sent_ns, STOP_SETTLE_S))
+        if judged.success:
+            self._stop_watch = (time.monotonic() + STOP_WATCH_S, before)
+        return judged
+
+    def _status_since(self, since_ns: int, timeout: float) -> str | None:
+        """The controller's status once one arrives after `since_ns` (system clock), None if none in `timeout` s."""
+        deadline = time.monotonic() + timeout
+        while self.link.controller_status_ns < since_ns:
+            if time.monotonic() >= deadline:
+                return None
+            time.sleep(0.01)
+        return self.link.controller_status
+
+    def _watch_stop(self, status: str) -> None:
+        """A status after a stop confirmed at rest (link thread): a walk begun then makes that stop a failed one."""
+        watch = self._stop_watch
+        if watch is None or status not in WALK_BEGUN:
+            return
+        self._stop_watch = None
+        until, before = watch
+        if time.monotonic() > until:
+            return
+        message = started_walk_message(self.config.controller.stop_service,
+                                       f"the robot was {before} and reported {status} after the stop confirmed it")
+        self._stop_line.distrust(message)
+        self._stop_failed(message, {"reason": "walk after the stop", "status": status, "before": before})
+
+    def _stop_failed(self, message: str, payload: dict) -> None:
+        """A stop that started a walk: a `stop_failed` fault, and on the record."""
+        trial_id = self.current.trial_id if self.current else None
+        self._emit(Fault("stop_failed", message, trial_id))
+        self._submit(lambda: self._annotate("stop_failed", message=message, **payload))
+
     def _on_stop_attempt(self, attempt: StopAttempt) -> None:
-        """A stop call's answer (stop thread): an event each time, a fault on a request's first failure."""
+        """A stop call's answer (stop thread): an event each time, a fault on a request's first failure and on
+        every stop that started a walk (or was not sent since one did)."""
         self._emit(StopSent(attempt.reason, attempt.success, attempt.message, attempt.attempt, attempt.final))
         trial_id = self.current.trial_id if self.current else None
+        if attempt.starts_walks:
+            self._stop_failed(attempt.message, {"reason": attempt.reason, "attempt": attempt.attempt,
+                                                "called": attempt.called})
+            return
         if not attempt.success and attempt.attempt == 1 and attempt.called:
             self._emit(Fault("stop_failed", unconfirmed_message(attempt.message, self.timeouts.stop_retry),
                              trial_id))
@@ -755,6 +815,7 @@ class SessionRunner:
             self._tap.put(topic, t_ns, raw)
 
     def _on_status(self, status: str) -> None:
+        self._watch_stop(status)
         self._tap.put_status(status)
         self._emit(ControllerStatus(status))
 

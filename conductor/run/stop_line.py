@@ -4,6 +4,10 @@ A stop that the robot did not confirm is never reported as sent: each attempt's 
 `StopAttempt`, the first failure of a request says plainly that the robot may still be moving, and the request
 keeps retrying every `retry_period` seconds until the robot confirms a stop (this one or a later one), the
 operator acknowledges that the robot was stopped by other means, or the line is closed.
+
+A stop call that started a walk (`CallResult.started_walk`, judged by `conductor.run.stop_reply`) is not
+retried: every retry would start another. The line then distrusts its stop service for good: later requests
+are reported failed without a call, saying why, until the session ends (the config must be fixed).
 """
 
 from __future__ import annotations
@@ -23,6 +27,7 @@ class StopAttempt:
 
     `called` is False for the report that a request stopped retrying without a call of its own: the robot
     confirmed another stop call meanwhile (`success`), the operator acknowledged an e-stop, or the line closed.
+    `starts_walks`: this call started a walk, or the line distrusts its service since one did (not called).
     """
 
     reason: str
@@ -31,6 +36,7 @@ class StopAttempt:
     message: str
     final: bool
     called: bool = True
+    starts_walks: bool = False
 
 
 def unconfirmed_message(answer: str, retry_period: float) -> str:
@@ -55,6 +61,8 @@ class StopLine:
         self._threads: list[threading.Thread] = []
         self._retrying = 0
         self._requested_at = float("-inf")
+        self._distrusted: str | None = None  # why the stop service is not called any more
+        self._distrusted_at = float("-inf")  # the last request it failed since
 
     def request(self, reason: str) -> Future:
         """Send stop now and keep retrying (module docstring); Future of the first attempt's `CallResult`."""
@@ -73,11 +81,24 @@ class StopLine:
         """The operator has stopped the robot by other means: pending requests stop retrying."""
         self._acknowledged_at = time.monotonic()
 
+    def distrust(self, why: str) -> None:
+        """Call the stop service no more (it started a walk): every request from now on fails, saying `why`."""
+        self._distrusted = why
+        self._distrusted_at = time.monotonic()
+
+    @property
+    def distrusted(self) -> str | None:
+        """Why the stop service is not called any more, None while it is."""
+        return self._distrusted
+
     @property
     def unconfirmed(self) -> bool:
         """Whether a request is still on its way or retrying, and nothing settled it since the latest one (a
-        confirmation, or the operator's acknowledgement of the e-stop, which ends the retries at their next turn)."""
+        confirmation, or the operator's acknowledgement of the e-stop, which ends the retries at their next turn);
+        or a request failed on a distrusted stop service and the operator has not acknowledged the e-stop since."""
         with self._lock:
+            if self._distrusted_at > self._acknowledged_at:
+                return True
             return self._retrying > 0 and not self._settled_since(self._requested_at)
 
     def close(self, timeout: float) -> None:
@@ -110,16 +131,28 @@ class StopLine:
         try:
             while True:
                 attempt += 1
+                if self._distrusted is not None:  # this or another request's call started a walk
+                    self._distrusted_at = time.monotonic()
+                    message = f"not sent: {self._distrusted}"
+                    self._report(StopAttempt(reason, attempt, False, message, True, called=False,
+                                             starts_walks=True))
+                    if not future.done():
+                        future.set_result(CallResult(False, message, answered=False, started_walk=True))
+                    return
                 try:
                     result = self._send()
                 except Exception as exc:  # noqa: BLE001 - reported as an unconfirmed stop
                     result = CallResult(False, f"{type(exc).__name__}: {exc}")
                 if result.success:
                     self._confirmed_at = time.monotonic()
-                self._report(StopAttempt(reason, attempt, result.success, result.message, result.success))
+                if result.started_walk:
+                    self.distrust(result.message)
+                final = result.success or result.started_walk
+                self._report(StopAttempt(reason, attempt, result.success, result.message, final,
+                                         starts_walks=result.started_walk))
                 if attempt == 1 and not future.done():
                     future.set_result(result)
-                if result.success:
+                if final:
                     return
                 if self._settled_since(started) or self._closed.wait(self.retry_period) \
                         or self._settled_since(started):

@@ -24,6 +24,8 @@ ATTEMPTS = 3
 """How often a repeatable command is tried before an unanswered one counts as failed."""
 SLOW_S = 2.0
 """An answer later than this is reported as slow."""
+TRIGGER = "std_srvs/srv/Trigger"
+"""The type of every service the built-in controller kinds call: start, stop and lift reset."""
 
 
 @dataclass(frozen=True)
@@ -37,6 +39,7 @@ class CallResult:
     elapsed_s: float = 0.0
     attempts: int = 1
     timed_out: bool = False  # the robot's server was there but no reply came in time: worth asking again
+    started_walk: bool = False  # a stop whose reply or status says the robot began a walk: never to be repeated
 
     @property
     def slow(self) -> bool:
@@ -65,6 +68,27 @@ def patiently(call: Callable[[], CallResult], attempts: int = ATTEMPTS) -> CallR
 def timed(call: Callable[[], CallResult]) -> CallResult:
     """`call()` once, timed."""
     return patiently(call, attempts=1)
+
+
+@dataclass(frozen=True)
+class ServiceNeed:
+    """A service of the controller that pre-flight checks on the graph: its role, name and type, and whether a
+    trial needs it offered (`required`) or only checks it when it is (the lift reset)."""
+
+    role: str
+    name: str
+    type: str
+    required: bool = True
+
+
+def services_needed(controller: ControllerSpec) -> list[ServiceNeed]:
+    """What pre-flight must find of `controller`'s kind: the start service (walk_steps), the stop service (every
+    kind: the robot must be stoppable from here), and the lift reset when one is configured."""
+    needs = [ServiceNeed("start", controller.start_service, TRIGGER)] if controller.kind == "walk_steps" else []
+    needs.append(ServiceNeed("stop", controller.stop_service, TRIGGER))
+    if controller.reset_service:
+        needs.append(ServiceNeed("reset", controller.reset_service, TRIGGER, required=False))
+    return needs
 
 
 @dataclass(frozen=True)
