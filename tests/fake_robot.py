@@ -3,7 +3,8 @@
 It serves the walking-controller contract of conductor/run/walking.py (node `walking_controller`, parameters, Trigger
 start/stop/reset, footsteps Path, String status) and publishes the four sensor topics at one rate. A walk is
 `nsteps` alternating touch-downs (F_z 0 -> 400 N) `step_time / speed` apart; `--fall-after K` tips the IMU to 60
-degrees after K steps and reports `fallen`. On SIGINT/SIGTERM it writes the header stamps it published per
+degrees after K steps and reports `fallen`; `--terse` replies only `ok` (a walk begun is then seen in the status
+alone). On SIGINT/SIGTERM it writes the header stamps it published per
 topic to `--stamps FILE` (JSON), so tests can count what a recording should hold.
 """
 
@@ -77,7 +78,7 @@ class FakeRobot(Node):
             resp.success, resp.message = False, "robot has fallen; reset first"
             return resp
         self.begin_walk(int(self.get_parameter("nsteps").value), float(self.get_parameter("step_time").value))
-        resp.success, resp.message = True, f"walking {self.nsteps} steps"
+        resp.success, resp.message = True, "ok" if self.args.terse else f"walking {self.nsteps} steps"
         return resp
 
     def on_footsteps(self, msg: Path) -> None:
@@ -89,14 +90,14 @@ class FakeRobot(Node):
         with self.lock:
             if self.status == "walking":
                 self.status = "idle"
-        resp.success, resp.message = True, "stopped"
+        resp.success, resp.message = True, "ok" if self.args.terse else "stopped"
         return resp
 
     def on_reset(self, _req, resp):
         self.calls.append("reset")
         with self.lock:
             self.status, self.tilt = "idle", 0.0
-        resp.success, resp.message = True, "standing at the start line"
+        resp.success, resp.message = True, "ok" if self.args.terse else "standing at the start line"
         return resp
 
     def feet_forces(self, now: float) -> tuple[float, float]:
@@ -148,6 +149,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--fall-after", type=int, default=None, help="tip over after this many steps")
     parser.add_argument("--no-status", action="store_true", help="publish no controller status")
     parser.add_argument("--best-effort", action="store_true", help="offer the sensors best-effort only")
+    parser.add_argument("--terse", action="store_true", help="reply only 'ok' to start, stop and reset")
     parser.add_argument("--stamps", default=None, help="write published header stamps here on exit")
     args = parser.parse_args(argv)
     rclpy.init()

@@ -756,19 +756,22 @@ class SessionRunner:
         result = send_stop(self.link, controller, self.timeouts.stop)
         if not result.success or before not in AT_REST:
             return judge_stop(result, controller.stop_service)
-        judged = judge_stop(result, controller.stop_service, before, self._status_since(sent_ns, STOP_SETTLE_S))
+        judged = judge_stop(result, controller.stop_service, before, self._walk_status_since(sent_ns, STOP_SETTLE_S))
         if judged.success:
             self._stop_watch = (time.monotonic() + STOP_WATCH_S, before)
         return judged
 
-    def _status_since(self, since_ns: int, timeout: float) -> str | None:
-        """The controller's status once one arrives after `since_ns` (system clock), None if none in `timeout` s."""
+    def _walk_status_since(self, since_ns: int, timeout: float) -> str | None:
+        """A walk status (`planning`, `walking`) the controller reported after `since_ns` (system clock), waited
+        for up to `timeout` s; None if none came."""
         deadline = time.monotonic() + timeout
-        while self.link.controller_status_ns < since_ns:
+        while True:
+            status = self.link.controller_status
+            if status in WALK_BEGUN and self.link.controller_status_ns >= since_ns:
+                return status
             if time.monotonic() >= deadline:
                 return None
             time.sleep(0.01)
-        return self.link.controller_status
 
     def _watch_stop(self, status: str) -> None:
         """A status after a stop confirmed at rest (link thread): a walk begun then makes that stop a failed one."""
