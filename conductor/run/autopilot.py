@@ -26,13 +26,15 @@ Print = Callable[[str], None]
 
 def trial_line(event: OutcomeRecorded, detected: Outcome | None) -> str:
     """One line per trial: level, attempt, trial number, outcome (and what was detected), messages missing from
-    the bag (by the robot's header stamps) when any are, the bag."""
+    the bag (by the robot's header stamps) when any are, the bag (and, for one whose directory was lost while it
+    recorded, where what it recorded is kept, or that nothing was)."""
     t = event.trial
     seen = f" (detected {detected.value})" if detected and detected is not event.outcome else ""
     reason = f" - {event.reason}" if event.reason else ""
     lost = f"; {event.recording.describe()}" if event.recording is not None and event.recording.missing else ""
+    bag = f"[{t.bag_path}: {event.bag_kept}]" if event.bag_kept else f"[{t.bag_path}]"
     return (f"trial {t.trial_id}: level {t.level.index} ({t.level.percent} %) attempt {t.attempt} "
-            f"#{t.trial_number}: {event.outcome.value}{seen}{reason}{lost}  [{t.bag_path}]")
+            f"#{t.trial_number}: {event.outcome.value}{seen}{reason}{lost}  {bag}")
 
 
 def stop_line(event: StopSent) -> str:

@@ -13,6 +13,11 @@ Chunks are zstd-compressed unless `compression="none"` (default: `bag_writer.def
 outcome, detected outcome, invalid reason, notes, tipping time), the same fields as the final `outcome` event,
 so a bag analysed on its own tells the truth; `stamp_closed_bag` does it for a bag closed before its outcome
 was entered (a trial resumed after a crash, a conductor closed while the trial awaited its outcome).
+A bag whose directory vanishes (deleted, moved, replaced, its file deleted) or becomes unwritable while it records
+is noticed at the next flush (`conductor.run.bag_place`): the recording stops as on a write error, and what it
+recorded is kept if it can be — closed into its directory made again (or beside it, `<bag>.rescued`, when another
+directory took the path), or, in an unwritable directory, closed in place without its metadata.yaml for the
+crash recovery — and the summary says where (`RecordingSummary.kept`).
 Every message of a topic whose type starts with a std_msgs/Header is counted by its header stamp
 (`analysis.message_loss`): at close the bag states per topic the messages expected and recorded and where the
 holes are, as the custom data `message_loss` and a `recording_summary` event, and the summary returns it.
@@ -33,6 +38,16 @@ import yaml
 
 from analysis.message_loss import LossReport, StreamTally, report_of
 from analysis.outcomes import EVENTS_TOPIC, custom_data_of
+from conductor.run.bag_place import (
+    UNWRITABLE,
+    BagPlace,
+    PlaceProblem,
+    copy_open_file,
+    open_for_reading,
+    place_of,
+    place_problem,
+    rescue_target,
+)
 from conductor.run.bag_writer import FlushingWriter, default_compression, rosbags_qos, typestore
 from conductor.run.liveness import header_stamp_ns
 
@@ -81,6 +96,7 @@ class RecordingSummary:
     counts: Mapping[str, int] = field(default_factory=dict)
     error: str | None = None
     loss: LossReport | None = None
+    kept: str | None = None  # a bag whose place was lost while it recorded: where what it recorded is, or why not
 
 
 def trial_bag_path(data_dir: Path, session_id: str, ratio: float, trial_number: int) -> Path:
@@ -139,6 +155,9 @@ class TrialRecorder:
         self._final: dict[str, str] = {}
         self._tallies: dict[str, StreamTally] = {t.name: StreamTally() for t in self.topics if has_header(t.type)}
         self._closing_loss: LossReport | None = None
+        self._place: BagPlace | None = None
+        self._kept: str | None = None
+        self._kept_path: Path | None = None  # where a bag whose place was lost was closed
         self.started_ns: int | None = None
 
     def open(self, timeout: float = 5.0) -> None:
@@ -238,8 +257,13 @@ class TrialRecorder:
         if self._thread is not None:
             self._queue.put(_STOP)
             self._thread.join(timeout)
-        self._summary = RecordingSummary(self.path, dict(self._counts), self._error,
-                                         self._closing_loss or self.loss())
+        if self._kept_path is not None and self._final:
+            try:
+                stamp_closed_bag(self._kept_path, self._final)
+            except OSError:
+                pass  # the kept bag has its failure in its custom data; the outcome is in the database
+        self._summary = RecordingSummary(self._kept_path or self.path, dict(self._counts), self._error,
+                                         self._closing_loss or self.loss(), self._kept)
         return self._summary
 
     def _run(self) -> None:
@@ -260,6 +284,8 @@ class TrialRecorder:
             self._opened.set()
             return
         self._counts = {name: 0 for name in connections}
+        self._place = place_of(self.path)
+        fd = writer.storage.bio.fileno()
         self._opened.set()
         last_flush = time.monotonic()
         try:
@@ -269,6 +295,10 @@ class TrialRecorder:
                 except queue.Empty:
                     item = None
                 if item is _STOP:
+                    lost = place_problem(self._place, fd)
+                    if lost is not None:
+                        self._lose_place(writer, connections[EVENTS_TOPIC], lost, fd)
+                        return
                     break
                 if item is not None and item[0] is _FLUSH:
                     writer.flush_chunk()
@@ -290,13 +320,54 @@ class TrialRecorder:
                 if time.monotonic() - last_flush >= self.flush_period and self._failure is None:
                     writer.flush_chunk()
                     last_flush = time.monotonic()
-            self._write_summary(writer, connections[EVENTS_TOPIC])
-            for key, value in self._final.items():
-                writer.set_custom_data(key, value)
-            writer.close()
+                    lost = place_problem(self._place, fd)
+                    if lost is not None:
+                        self._lose_place(writer, connections[EVENTS_TOPIC], lost, fd)
+                        self._drain_until_stop()
+                        return
+            self._close_writer(writer, connections[EVENTS_TOPIC])
         except Exception as exc:  # noqa: BLE001 - the trial must learn its recording failed, at once
             self._fail(write_cause(exc), f"{type(exc).__name__}: {exc}")
             self._drain_until_stop()
+
+    def _close_writer(self, writer: FlushingWriter, events) -> None:
+        """The loss account and the final custom data into the bag, then close it (MCAP summary, metadata.yaml)."""
+        self._write_summary(writer, events)
+        for key, value in self._final.items():
+            writer.set_custom_data(key, value)
+        writer.close()
+
+    def _lose_place(self, writer: FlushingWriter, events, problem: PlaceProblem, fd: int) -> None:
+        """The bag's place was lost: stop the recording at once (`on_error`: the robot is stopped), then keep what
+        it recorded where it can be kept (`RecordingSummary.kept` says where, or why not)."""
+        self._fail(problem.cause, problem.cause)
+        recorded = f"the {self._failure.recorded_s:.1f} s recorded"
+        writer.set_custom_data("recording_failed", problem.cause)
+        if problem.kind == UNWRITABLE:
+            mcap = writer.storage.path
+            try:
+                self._close_writer(writer, events)
+            except OSError as exc:
+                self._kept = (f"{recorded} stay in {mcap}, closed, without its metadata.yaml ({exc.strerror}): the"
+                              " bag is rebuilt from it at the next start once the directory is writable again")
+                return
+            self._kept_path, self._kept = self.path, f"{recorded} are kept in {self.path}"
+            return
+        try:
+            with open_for_reading(fd) as reader:
+                target = rescue_target(self._place)
+                where = ("beside it (another directory took its path)" if target != self.path
+                         else "(its file written again)" if target.is_dir() else "(made again)")
+                target.mkdir(parents=True, exist_ok=True)
+                name = writer.storage.path.name
+                writer.metapath = target / METADATA
+                self._close_writer(writer, events)
+                copy_open_file(reader, target / name)
+        except Exception as exc:  # noqa: BLE001 - said in the summary; the trial is stopped already
+            self._kept = f"nothing of it could be kept ({type(exc).__name__}: {exc})"
+            return
+        self._kept_path = target
+        self._kept = f"{recorded} are kept in {target} {where}"
 
     def _write_summary(self, writer: FlushingWriter, events) -> None:
         """The loss account into the closing bag: a `recording_summary` event and the custom data `message_loss`."""

@@ -535,15 +535,23 @@ class SessionRunner:
     def _on_recording_failed(self, failure: WriteFailure) -> None:
         """The recorder stopped on a write error (its thread): stop the robot, end the trial aborted, say why."""
         running = self._running
-        if running is None or running.ended:
+        if running is None:
             return
         info = running.info
+        payload = {"path": str(info.bag_path), "cause": failure.cause, "error": failure.error,
+                   "recorded_s": failure.recorded_s}
+        self._submit(lambda: self._record("recording_failed", info.trial_id, payload))
+        if running.ended:  # the bag records on until the outcome is entered: the trial itself was over
+            self._emit(Fault("recorder", f"{failure.cause}: the bag of trial {info.trial_number} stopped at "
+                                         f"{failure.recorded_s:.1f} s, after the trial ended; records are intact",
+                             info.trial_id))
+            return
         self._emit(Fault("recorder", f"{failure.cause}: trial {info.trial_number} recorded up to "
                                      f"{failure.recorded_s:.1f} s; records are intact", info.trial_id,
                          stop_sent=True))
         self._send_stop(f"recording failed ({failure.cause})")
-        self._submit(lambda: self._end_trial(Outcome.ABORTED, f"recording failed: {failure.cause} "
-                                                              f"({failure.error})", record=True))
+        why = failure.error if failure.cause in failure.error else f"{failure.cause} ({failure.error})"
+        self._submit(lambda: self._end_trial(Outcome.ABORTED, f"recording failed: {why}", record=True))
 
     def _require(self, phase: Phase, action: str) -> None:
         if self.phase is not phase:
@@ -675,9 +683,22 @@ class SessionRunner:
             self._emit(Fault("recorder", summary.error, running.info.trial_id))
         if summary.loss is not None and not self._halted:
             self.store.add_event(self.session_id, "recording_closed",
-                                 {"path": str(summary.path), "topics": dict(summary.loss.topics)},
+                                 {"path": str(summary.path), "topics": dict(summary.loss.topics),
+                                  **({"kept": summary.kept} if summary.kept else {})},
                                  trial_id=running.info.trial_id)
+        if summary.kept and not self._halted:
+            self._note_kept(running.info, summary)
         return summary
+
+    def _note_kept(self, info: TrialInfo, summary: RecordingSummary) -> None:
+        """A bag whose place was lost while it recorded: the trial's row says where what it recorded is (its notes,
+        and its bag path when the bag was kept elsewhere), or that nothing of it could be kept."""
+        trial = self.store.get_trial(info.trial_id)
+        note = f"bag: {summary.kept}"
+        changes: dict[str, str] = {"notes": f"{trial.notes}; {note}" if trial and trial.notes else note}
+        if Path(summary.path) != Path(info.bag_path) and Path(summary.path).is_dir():
+            changes["bag_path"] = str(summary.path)
+        self.store.update_trial(info.trial_id, **changes)
 
     def _enter_outcome(self, outcome: Outcome, reason: str, note: str) -> OutcomeRecorded:
         self._require(Phase.ENDED, "enter an outcome")
@@ -693,7 +714,8 @@ class SessionRunner:
         self.state = protocol.record(self.state, outcome)
         event = self._emit(OutcomeRecorded(info, outcome, reason, note, self.state.level_index,
                                            self.state.attempt, self.state.concluded, reset_needed,
-                                           summary.loss if summary is not None else None))
+                                           summary.loss if summary is not None else None,
+                                           (summary.kept or "") if summary is not None else ""))
         if self.state.concluded:
             score = protocol.score(self.state)
             self.store.update_session(self.session_id, state="concluded", ended_at=utcnow(),

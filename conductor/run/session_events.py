@@ -213,6 +213,7 @@ class OutcomeRecorded(SessionEvent):
     concluded: bool
     reset_needed: bool = True  # False: the robot never moved (a refused or unanswered start), no lift reset asked
     recording: LossReport | None = None  # the closed bag's account: messages expected and recorded per topic
+    bag_kept: str = ""  # a bag whose directory was lost while it recorded: where what it recorded is, or why not
 
 
 @dataclass(frozen=True)
