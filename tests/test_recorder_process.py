@@ -1,11 +1,12 @@
-"""The recorder process over real DDS: it keeps every message through a long stall of its own, and closes its
-bag when the conductor that started it dies."""
+"""The recorder process over real DDS: it keeps every message through a long stall of its own, closes its bag when
+the conductor that started it dies, and counts what a stream still owed when the close had to cut it."""
 
 from __future__ import annotations
 
 import subprocess
 import sys
 import textwrap
+import time
 from pathlib import Path
 
 import pytest
@@ -104,3 +105,59 @@ def _zombie(pid: int) -> bool:
         return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] == "Z"
     except OSError:
         return True
+
+
+STREAMER = textwrap.dedent("""
+    import sys, time, rclpy
+    from geometry_msgs.msg import WrenchStamped
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    rate = float(sys.argv[1])
+    rclpy.init()
+    node = rclpy.create_node("late_publisher")
+    pub = node.create_publisher(WrenchStamped, "{topic}", QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE))
+    while pub.get_subscription_count() == 0:
+        time.sleep(0.05)
+    print("matched", flush=True)
+    start, i = time.monotonic(), 0
+    while True:  # until killed: a robot streams on
+        while time.monotonic() < start + i / rate:
+            time.sleep(0.0005)
+        msg = WrenchStamped()
+        msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(10**9 + int(i * 1e9 / rate), 10**9)
+        pub.publish(msg)
+        i += 1
+""").format(topic=TOPIC)
+
+
+def test_a_stream_cut_at_close_while_still_behind_is_counted_missing_never_all_recorded(tmp_path: Path) -> None:
+    """The close asks for what the robot sent up to 4 s from now: after the recorder's catch-up (2 s) the stream
+    is still 2 s behind it, as late data under load is; what it owed is counted, not cut off unsaid."""
+    from conductor.run.recorder_messages import CloseBag
+    from conductor.run.recorder_service import CATCH_UP_S
+
+    process = RecorderProcess([(TOPIC, WRENCH), ("/never_ft", WRENCH)], None, log_path=tmp_path / "recorder.log")
+    process.start()
+    publisher = subprocess.Popen([sys.executable, "-c", STREAMER, "200"], stdout=subprocess.PIPE, text=True)
+    try:
+        assert publisher.stdout.readline().strip() == "matched"
+        on_time = process.new_trial(tmp_path / "on_time", [RecordedTopic(TOPIC, WRENCH)], {})
+        on_time.open()
+        wait_until(lambda: on_time.counts.get(TOPIC, 0) >= 100, 30.0, "half a second recorded", poll=0.05)
+        whole = on_time.close()
+        late = process.new_trial(tmp_path / "late", [RecordedTopic(TOPIC, WRENCH)], {})
+        late.open()
+        wait_until(lambda: late.counts.get(TOPIC, 0) >= 100, 30.0, "half a second recorded", poll=0.05)
+        ahead_s = 4.0
+        cut = process.request(lambda i: CloseBag(i, {}, time.time_ns() + int(ahead_s * 1e9)), 30.0)
+    finally:
+        publisher.kill()
+        process.close()
+    assert "cut_at_end" not in whole.loss.topics[TOPIC] and whole.loss.missing == 0
+    assert whole.loss.describe().startswith("all ")
+    account = cut.loss.topics[TOPIC]
+    owed_s = ahead_s - CATCH_UP_S
+    assert account["cut_at_end_s"] == pytest.approx(owed_s, abs=0.5), account
+    assert account["cut_at_end"] == pytest.approx(owed_s * 200, rel=0.3), account
+    assert account["missing"] >= account["cut_at_end"] and account["expected"] == account["recorded"] + account["missing"]
+    assert cut.loss.describe().startswith(f"messages lost: {TOPIC} "), cut.loss.describe()
+    assert "/never_ft" not in cut.loss.topics or not cut.loss.topics["/never_ft"].get("cut_at_end")

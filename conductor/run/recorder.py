@@ -20,7 +20,9 @@ directory took the path), or, in an unwritable directory, closed in place withou
 crash recovery — and the summary says where (`RecordingSummary.kept`).
 Every message of a topic whose type starts with a std_msgs/Header is counted by its header stamp
 (`analysis.message_loss`): at close the bag states per topic the messages expected and recorded and where the
-holes are, as the custom data `message_loss` and a `recording_summary` event, and the summary returns it.
+holes are, as the custom data `message_loss` and a `recording_summary` event, and the summary returns it. A
+stream the recorder had to cut at close (`close(cut=...)`: still behind what the robot had sent) counts what it
+owed as missing too (`cut_at_end`, `cut_at_end_s`), so "all messages recorded" is said only when they were.
 """
 
 from __future__ import annotations
@@ -123,6 +125,20 @@ def has_header(msgtype: str) -> bool:
     return kind == 2 and spec == "std_msgs/msg/Header"
 
 
+def with_cut(report: LossReport, cut: Mapping[str, tuple[int, float]]) -> LossReport:
+    """`report` with what streams cut at the close owed (messages, seconds) counted as missing and expected."""
+    if not cut:
+        return report
+    topics = dict(report.topics)
+    for name, (missing, seconds) in cut.items():
+        account = topics.get(name, {"recorded": 0})
+        recorded = account["recorded"]
+        topics[name] = {**account, "missing": account.get("missing", 0) + missing,
+                        "expected": account.get("expected", recorded) + missing, "cut_at_end": missing,
+                        "cut_at_end_s": seconds}
+    return LossReport(topics)
+
+
 def encode_string(text: str) -> bytes:
     """CDR bytes of a std_msgs/String holding `text`."""
     store = typestore()
@@ -156,6 +172,7 @@ class TrialRecorder:
         self._tallies: dict[str, StreamTally] = {t.name: StreamTally() for t in self.topics if has_header(t.type)}
         self._closing_loss: LossReport | None = None
         self._place: BagPlace | None = None
+        self._cut: dict[str, tuple[int, float]] = {}
         self._kept: str | None = None
         self._kept_path: Path | None = None  # where a bag whose place was lost was closed
         self.started_ns: int | None = None
@@ -239,21 +256,24 @@ class TrialRecorder:
         `final` only from the writer thread once it takes no more messages (it then judges short streams too)."""
         counts = self.counts
         unstamped = {name: n for name, n in counts.items() if name not in self._tallies and name != EVENTS_TOPIC}
-        return report_of(dict(self._tallies), unstamped, final=final)
+        return with_cut(report_of(dict(self._tallies), unstamped, final=final), self._cut)
 
     @property
     def error(self) -> str | None:
         """Why the writer thread failed, None while it is fine."""
         return self._error
 
-    def close(self, timeout: float = 30.0, final: Mapping[str, object] | None = None) -> RecordingSummary:
+    def close(self, timeout: float = 30.0, final: Mapping[str, object] | None = None,
+              cut: Mapping[str, tuple[int, float]] | None = None) -> RecordingSummary:
         """Write what is queued, close the bag (metadata.yaml, MCAP summary) and return its summary.
 
-        `final` (an `outcome_record`) is added to the custom data as the bag closes.
+        `final` (an `outcome_record`) is added to the custom data as the bag closes; `cut` is what streams cut at
+        the close still owed (messages, seconds, by topic), counted as missing.
         """
         if self._summary is not None:
             return self._summary
         self._final = custom_data_of(final or {})
+        self._cut = dict(cut or {})
         if self._thread is not None:
             self._queue.put(_STOP)
             self._thread.join(timeout)

@@ -8,7 +8,8 @@ bytes straight from each subscription (`take_message`, no executor, no deseriali
 
 A bag is closed only once every topic has delivered what the robot sent before the conductor asked
 (`CloseBag.until_ns`, by the middleware's source timestamps), within `CATCH_UP_S`: data that arrives late is
-still recorded, not cut off. When the conductor dies (its socket closes, or the parent pid changes) the open
+still recorded, not cut off. A topic still arriving then, but behind, is cut, and counted: the messages it would
+have had up to `until_ns` (at its rate by source timestamps) go into the bag's account as missing (`cut_at_end`). When the conductor dies (its socket closes, or the parent pid changes) the open
 bag is closed as it stands and the process ends. Run by `conductor.run.recorder_process`, never by hand:
 `python -m conductor.run.recorder_service FD`.
 """
@@ -49,14 +50,24 @@ PARENT_CHECK_S = 0.5
 class _Topic:
     """One subscription and what the intake has seen on it."""
 
-    __slots__ = ("name", "type", "subscription", "reliable", "last_source_ns", "taken")
+    __slots__ = ("name", "type", "subscription", "reliable", "first_source_ns", "last_source_ns", "taken")
 
     def __init__(self, name: str, msgtype: str) -> None:
         self.name, self.type = name, msgtype
         self.subscription = None
         self.reliable = True
+        self.first_source_ns = 0
         self.last_source_ns = 0
         self.taken = 0
+
+    def behind(self, until_ns: int) -> tuple[int, float] | None:
+        """What this topic still owes up to `until_ns` (source clock): (messages at its mean rate, seconds), None
+        when it is there or has no rate yet."""
+        if not self.taken or self.last_source_ns >= until_ns or self.taken < 2:
+            return None
+        period = (self.last_source_ns - self.first_source_ns) / (self.taken - 1)
+        seconds = (until_ns - self.last_source_ns) / 1e9
+        return (int(seconds * 1e9 // period) if period > 0 else 0), round(seconds, 3)
 
 
 class RecorderService:
@@ -125,6 +136,8 @@ class RecorderService:
                     n += 1
                     now = time.time_ns()
                     topic.last_source_ns = info.get("source_timestamp") or now
+                    if not topic.first_source_ns:
+                        topic.first_source_ns = topic.last_source_ns
                     if now - topic.last_source_ns > self._lag_ns:
                         self._lag_ns, self._lag_topic = now - topic.last_source_ns, topic.name
                     bag = self._bag
@@ -187,18 +200,24 @@ class RecorderService:
         bag = self._bag
         if bag is None:
             return None
-        if request.until_ns:
-            self._catch_up(request.until_ns)
+        cut = self._catch_up(request.until_ns) if request.until_ns else {}
         self._bag = None
-        return bag.close(final=dict(request.final))
+        return bag.close(final=dict(request.final), cut=cut)
 
-    def _catch_up(self, until_ns: int) -> None:
+    def _catch_up(self, until_ns: int) -> dict[str, tuple[int, float]]:
+        """Wait up to `CATCH_UP_S` for every topic to deliver what was sent before `until_ns`; what the topics still
+        behind then owe (`_Topic.behind`), by name."""
         deadline = time.monotonic() + CATCH_UP_S
-        while time.monotonic() < deadline:
-            behind = [t for t in self._topics if t.taken and t.last_source_ns < until_ns]
-            if not behind:
-                return
+        began = {t.name: t.last_source_ns for t in self._topics}
+        while True:
+            behind = {t.name: owed for t in self._topics if (owed := t.behind(until_ns)) is not None}
+            if not behind or time.monotonic() >= deadline:
+                break
             time.sleep(0.01)
+        # a topic that delivered nothing more while waited for fell silent (the link's watch judges silence); one
+        # that kept arriving, too late for the close, is cut: what it still owed is counted
+        arriving = {t.name for t in self._topics if t.last_source_ns != began[t.name]}
+        return {name: owed for name, owed in behind.items() if owed[0] > 0 and name in arriving}
 
     def close(self) -> None:
         """Close an open bag as it stands, stop the intake, leave ROS."""
