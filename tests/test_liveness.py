@@ -8,6 +8,7 @@ from conductor.run.liveness import (
     CREDIT_CAP_S,
     RECOVERY_S,
     SilenceClock,
+    StallLog,
     classify_gap,
     header_stamp_ns,
     link_loss_cause,
@@ -103,3 +104,31 @@ def test_the_burst_after_a_link_loss_says_whether_the_loss_was_real() -> None:
     paused = summarize_gaps([classify_gap("/a", 2.1, 0.01, 0.01), classify_gap("/b", 2.1, 2.05, 2.05)])
     cause, message = link_loss_cause(paused)
     assert cause == "robot_gap" and "/b for up to 2.05 s" in message and "the link loss was real" in message
+
+
+S = 1_000_000_000
+
+
+def test_the_heartbeat_log_says_how_long_the_conductor_was_held_up_in_a_span() -> None:
+    log = StallLog()
+    for t in range(0, 100):  # ticking every 20 ms for 2 s
+        log.tick(t * S // 50)
+    log.tick(5 * S)  # nothing for 3 s: stopped or starved
+    assert abs(log.held_up_s(1 * S, 5 * S) - (5 - 99 / 50)) < 1e-9
+    assert log.held_up_s(0, S) == 0.0
+    assert abs(log.held_up_s(0, 8 * S) - (5 - 99 / 50 + 3)) < 1e-9  # the stall still under way since 5 s, too
+
+
+def test_a_gap_in_what_the_robot_sent_while_the_conductor_was_held_up_is_the_conductors_stall() -> None:
+    """A conductor stopped for 3 s loses what the robot's history no longer keeps: the source stamps show a gap,
+    yet the robot did not pause (issue 29: 'the robot paused sending' was said, untrue)."""
+    stall = classify_gap("/joint_states", 3.2, 2.1, 2.1, held_up_s=3.0)
+    assert stall.kind == "conductor_stall" and stall.is_conductor_lag
+    [summary] = summarize_gaps([stall])
+    text = summary.describe()
+    assert text.startswith("the conductor itself was held up for 3.00 s (this machine, not the robot)")
+    assert "paused" not in text and "nothing was lost" not in text
+    assert summary.payload()["topics"]["/joint_states"]["held_up_s"] == 3.0
+    assert classify_gap("/joint_states", 3.2, 2.1, 2.1, held_up_s=0.3).kind == "robot_gap"
+    cause, message = link_loss_cause([summary])
+    assert cause == "conductor_stall" and "this machine's delay, not the robot's" in message

@@ -12,8 +12,9 @@ Commands (service calls, footsteps) go through a second node on their own execut
 answers never wait behind the sensor streams: a conductor behind on a busy machine still hears the robot's
 reply to stop within milliseconds of its arrival. How late the streams are taken is published on
 `INTAKE_LAG_TOPIC` (seconds, ten times a second): a simulator started with `--pace-to-listener` slows down
-while the conductor falls behind. The trial's bags are written by the recorder process
-(`conductor.run.recorder_process`), which subscribes on its own; this link feeds the monitor.
+while the conductor falls behind. A heartbeat thread notes when this process itself was held up, so that a
+receive gap during such a stall is named the conductor's (`liveness.StallLog`). The trial's bags are written by
+the recorder process (`conductor.run.recorder_process`), which subscribes on its own; this link feeds the monitor.
 """
 
 from __future__ import annotations
@@ -35,7 +36,7 @@ from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 
-from conductor.run.liveness import GAP_S, Gap, SilenceClock, classify_gap, header_stamp_ns
+from conductor.run.liveness import GAP_S, HEARTBEAT_S, Gap, SilenceClock, StallLog, classify_gap, header_stamp_ns
 from conductor.run.topic_health import TopicHealth
 from conductor.run.walking import CallResult
 from robot_config.schema import RobotConfig, TopicSpec
@@ -136,6 +137,8 @@ class RosLink:
         self._events_pub = None
         self._silence = SilenceClock(self._topics)
         self._gaps: deque[Gap] = deque(maxlen=1000)
+        self._stalls = StallLog()  # when this process itself was held up (a heartbeat thread of its own)
+        self._heartbeat: threading.Thread | None = None
         self._rtf: tuple[float, float, float] | None = None
         self._intake_pub = None
         self._intake_lag_ns = -1
@@ -177,13 +180,15 @@ class RosLink:
         self._thread.start()
         self._commands_thread = threading.Thread(target=self._spin_commands, name="ros-commands", daemon=True)
         self._commands_thread.start()
+        self._heartbeat = threading.Thread(target=self._beat, name="ros-heartbeat", daemon=True)
+        self._heartbeat.start()
 
     def close(self) -> None:
         """Stop the executor thread and shut the context down (idempotent)."""
         if self._node is None:
             return
         self._running.clear()
-        for thread in (self._thread, self._commands_thread):
+        for thread in (self._thread, self._commands_thread, self._heartbeat):
             if thread:
                 thread.join(timeout=2.0)
         try:
@@ -214,6 +219,12 @@ class RosLink:
             except Exception:  # noqa: BLE001 - a failing callback must not kill the link thread
                 if not self._running.is_set():
                     break
+
+    def _beat(self) -> None:
+        """Tick `HEARTBEAT_S` apart: a gap between ticks is a time this process itself was held up."""
+        while self._running.is_set():
+            self._stalls.tick(time.time_ns())
+            time.sleep(HEARTBEAT_S)
 
     def _spin_commands(self) -> None:
         while self._running.is_set() and self._context.ok():
@@ -302,7 +313,8 @@ class RosLink:
         source_gap = (source - state.last_source_ns) / 1e9 if source and state.last_source_ns else None
         stamp, before = header_stamp_ns(raw), header_stamp_ns(state.last_raw) if state.last_raw else None
         stamp_gap = (stamp - before) / 1e9 if stamp is not None and before is not None else None
-        self._gaps.append(classify_gap(state.spec.name, (now - state.last_ns) / 1e9, source_gap, stamp_gap))
+        held = self._stalls.held_up_s(state.last_ns, now)
+        self._gaps.append(classify_gap(state.spec.name, (now - state.last_ns) / 1e9, source_gap, stamp_gap, held))
 
     def _on_rtf(self, msg) -> None:
         values = list(msg.data)

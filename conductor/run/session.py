@@ -53,7 +53,7 @@ from analysis.outcomes import outcome_record
 from conductor.run import preflight, protocol
 from conductor.run.config_change import check_resume_config
 from conductor.run.live_tap import LiveTap
-from conductor.run.liveness import GapSummary, link_loss_cause, summarize_gaps
+from conductor.run.liveness import CONDUCTOR_KINDS, GapSummary, link_loss_cause, summarize_gaps
 from conductor.run.monitor import MonitorEvent, TrialMonitor, link_lost_message
 from conductor.run.protocol import Level, Outcome
 from conductor.run.recorder import (
@@ -880,7 +880,7 @@ class SessionRunner:
 
     def _on_gaps(self, running: _Running, summary: GapSummary) -> None:
         """Receive gaps of a recording trial: the conductor's lag is a warning, the robot's pause is noted."""
-        self.lag_events += summary.kind == "conductor_lag"
+        self.lag_events += summary.kind in CONDUCTOR_KINDS
         payload = summary.payload()
         self._submit(lambda: self._annotate(summary.kind, **payload))
         now = time.monotonic()

@@ -172,7 +172,8 @@ class StopSent(SessionEvent):
 @dataclass(frozen=True)
 class LinkWarning(SessionEvent):
     """Something the operator should know that is not a fault: `conductor_lag` (a late burst the robot sent on
-    time: this machine slowed the conductor) or `robot_gap` (the robot itself paused its sensors briefly)."""
+    time: this machine slowed the conductor), `conductor_stall` (the conductor itself was held up and missed what
+    the robot sent meanwhile) or `robot_gap` (the robot itself paused its sensors briefly)."""
 
     warning: str
     message: str
