@@ -412,8 +412,11 @@ def test_the_operator_stopping_a_walk_the_robot_reported_done_proposes_success(t
         runner._running.monitor.finished = object()  # a lagging conductor: the monitor's own finding not yet made
         link._status("done")  # the robot says its walk is done
         runner.stop("operator stop key")
-        wait_until(lambda: runner.phase is Phase.ENDED, what="the trial ended")
-        [ended] = [e for e in drain(events) if isinstance(e, TrialEnded)]
+        seen: list = []
+        wait_until(lambda: seen.extend(drain(events)) or any(isinstance(e, TrialEnded) for e in seen),
+                   what="the trial ended")  # the phase moves to ENDED a moment before the event is emitted
+        [ended] = [e for e in seen if isinstance(e, TrialEnded)]
+        assert runner.phase is Phase.ENDED
         assert ended.detected is Outcome.SUCCESS and "after the robot reported its walk done" in ended.reason
     finally:
         runner.close()
