@@ -61,7 +61,7 @@ def gait_cycles(events: ContactEvents) -> list[Cycle]:
     first_half_end = int(later_td[0])
     last_to = int(toes.max())
     cycles = []
-    for a, b in zip(re.to_index[:-1], re.to_index[1:]):
+    for a, b in zip(re.to_index[:-1], re.to_index[1:], strict=True):
         if a < first_half_end or b > last_to:
             continue
         td_r = re.td_index[(re.td_index > a) & (re.td_index < b)]

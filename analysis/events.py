@@ -65,7 +65,7 @@ def debounce(mask: np.ndarray, min_samples: int) -> np.ndarray:
     out = np.asarray(mask, dtype=bool).copy()
     for value in (True, False):
         starts, lengths = _runs(out)
-        for k, (s, n) in enumerate(zip(starts, lengths)):
+        for k, (s, n) in enumerate(zip(starts, lengths, strict=True)):
             if 0 < k < len(starts) - 1 and out[s] == value and n < min_samples:
                 out[s: s + n] = not value
     return out

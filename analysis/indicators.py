@@ -154,7 +154,7 @@ def kinematic_samples(robot: RobotModel, q: np.ndarray, v: np.ndarray, wrench: W
     vcom /= robot.mass
     offsets = (np.asarray(wrench.left_offset, dtype=float), np.asarray(wrench.right_offset, dtype=float))
     w_rot = np.stack([rot[f] if not wrench.world_aligned else np.broadcast_to(np.eye(3), (n, 3, 3)) for f in wframes])
-    w_pos = np.stack([pos[f] + np.einsum("nij,j->ni", rot[f], off) for f, off in zip(wframes, offsets)])
+    w_pos = np.stack([pos[f] + np.einsum("nij,j->ni", rot[f], off) for f, off in zip(wframes, offsets, strict=True)])
     return KinematicSamples(
         com, vcom, h_com, inertia,
         np.stack([rot[f] for f in soles]), np.stack([pos[f] for f in soles]),

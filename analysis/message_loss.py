@@ -14,6 +14,7 @@ import json
 import statistics
 from collections.abc import Iterable, Mapping
 from dataclasses import asdict, dataclass, field
+from itertools import pairwise
 
 HOLE_FACTOR = 1.5
 """An interval this many periods long (or longer) has lost messages in it."""
@@ -73,9 +74,9 @@ class StreamTally:
 
     def _learn_period(self) -> None:
         stamps, self._warmup = self._warmup, []
-        intervals = [b - a for a, b in zip(stamps, stamps[1:])]
+        intervals = [b - a for a, b in pairwise(stamps)]
         self.period_ns = float(statistics.median(intervals))
-        for a, b in zip(stamps, stamps[1:]):
+        for a, b in pairwise(stamps):
             if b - a >= HOLE_FACTOR * self.period_ns:
                 self._hole(a, b)
 

@@ -261,7 +261,7 @@ def robot_model_from_config(
             "(foot links, sole point, up/forward axes) or pass SoleSpecs (e.g. eb_hum_bench_soles())"
         )
     polys = (config.sole.left, config.sole.right)
-    return load_robot_model(path, *(SoleFrame(n, tuple(map(tuple, p))) for n, p in zip(names, polys)))
+    return load_robot_model(path, *(SoleFrame(n, tuple(map(tuple, p))) for n, p in zip(names, polys, strict=True)))
 
 
 def mounted_soles(config) -> tuple[SoleSpec, SoleSpec]:

@@ -43,7 +43,7 @@ def pi_vector(values: Sequence[float], labels: Sequence[str] | None = None) -> d
 
 def finite_pi_vector(values: Sequence[float | None], labels: Sequence[str]) -> dict | None:
     """A `type: vector` PI document of the finite values (and their labels) only; None when none is finite."""
-    kept = [(label, float(v)) for label, v in zip(labels, values) if v is not None and np.isfinite(float(v))]
+    kept = [(label, float(v)) for label, v in zip(labels, values, strict=True) if v is not None and np.isfinite(float(v))]
     return pi_vector([v for _, v in kept], [label for label, _ in kept]) if kept else None
 
 

@@ -395,7 +395,7 @@ def analyze_recordings(paths: Sequence[str | Path], config_ref: str, model_path:
     given = list(facts) if facts is not None else [TrialFacts()] * len(paths)
     if len(given) != len(paths):
         raise ValueError(f"{len(given)} sets of trial facts for {len(paths)} recordings")
-    jobs = [(str(p), settings, f) for p, f in zip(paths, given)]
+    jobs = [(str(p), settings, f) for p, f in zip(paths, given, strict=True)]
     results = map_recordings(_analyze_path, jobs, str(config_ref), None if model_path is None else str(model_path),
                              workers, progress, on_crash=died_on)
     trials = [r for r in results if isinstance(r, TrialResult)]

@@ -119,7 +119,7 @@ def reconstruct_base(robot: RobotModel, trial: TrialData, contact_left: np.ndarr
     edges = np.flatnonzero(np.diff(stance)) + 1
     starts = np.concatenate([[0], edges])
     stops = np.concatenate([edges, [trial.n]])
-    for a, b in zip(starts, stops):
+    for a, b in zip(starts, stops, strict=True):
         foot = stance[a]
         pos[a:b] = anchors[foot] - r[foot, a:b]
         other = 1 - foot

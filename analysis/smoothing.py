@@ -84,7 +84,7 @@ def runs(labels: np.ndarray) -> list[tuple[int, int]]:
     edges = np.flatnonzero(labels[1:] != labels[:-1]) + 1
     starts = np.concatenate([[0], edges])
     stops = np.concatenate([edges, [labels.size]])
-    return list(zip(starts.tolist(), stops.tolist()))
+    return list(zip(starts.tolist(), stops.tolist(), strict=True))
 
 
 def piecewise_derivative(

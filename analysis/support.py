@@ -51,7 +51,7 @@ def signed_distance_hull(point: np.ndarray, vertices: np.ndarray) -> float:
     ring = hull.points[hull.vertices]
     x = np.asarray(point, dtype=float)
     best = np.inf
-    for a, b in zip(ring, np.roll(ring, -1, axis=0)):
+    for a, b in zip(ring, np.roll(ring, -1, axis=0), strict=True):
         t = np.clip((x - a) @ (b - a) / ((b - a) @ (b - a)), 0.0, 1.0)
         best = min(best, float(np.linalg.norm(x - (a + t * (b - a)))))
     inside = np.all(hull.equations[:, :2] @ x + hull.equations[:, 2] <= 1e-12)

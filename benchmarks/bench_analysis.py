@@ -13,6 +13,7 @@ import resource
 import shutil
 import tempfile
 import time
+from functools import partial
 from pathlib import Path
 
 from rosbags.highlevel import AnyReader
@@ -63,7 +64,7 @@ def bag_figures(label: str, bag: Path, loaded, model) -> None:
     print(f"{label}: read raw messages {raw:.3f} s (rosbags, all topics); MCAP scan of the 4 sensor topics {scan:.3f} s")
     for name, settings in (("200 Hz analysis rate (default)", AnalysisSettings()),
                            ("1 kHz wrench time base", AnalysisSettings(rate=None))):
-        wall, cpu = min(timed(lambda: analyze_trial(bag, loaded, model, settings)) for _ in range(2))
+        wall, cpu = min(timed(partial(analyze_trial, bag, loaded, model, settings)) for _ in range(2))
         print(f"{label}: analyse, {name}: {wall:.3f} s wall, {cpu:.3f} s CPU ({wall / raw:.1f}x raw read; target < 2 s)")
 
 

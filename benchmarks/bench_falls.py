@@ -45,7 +45,7 @@ def errors(falls, results, truth, what: str):
     import numpy as np
 
     out = []
-    for trial, result in zip(falls, results):
+    for trial, result in zip(falls, results, strict=True):
         if result.tipping_time is None or truth[trial.id] is None:
             print(f"  {what} of trial {trial.id}: tipping {result.tipping_time}, truth {truth[trial.id]} "
                   f"({result.fall_detail}; {'; '.join(result.warnings)}) [{result.source}]")

@@ -71,7 +71,7 @@ def publish(rate: float, count: int) -> None:
     while sent < count:
         due = min(count, int((time.monotonic() - start) * rate) + 1)
         while sent < due:
-            for pub, payload in zip(pubs, payloads):
+            for pub, payload in zip(pubs, payloads, strict=True):
                 pub.publish(payload)
             sent += 1
         time.sleep(0.0005)

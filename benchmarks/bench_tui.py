@@ -81,7 +81,7 @@ async def key_latencies(app, n: int) -> list[float]:
         painted = asyncio.Event()
         t_paint = [0.0]
 
-        def mark() -> None:
+        def mark(t_paint: list[float] = t_paint, painted: asyncio.Event = painted) -> None:  # bound per key press
             t_paint[0] = time.perf_counter()
             painted.set()
 

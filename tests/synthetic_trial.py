@@ -41,7 +41,7 @@ def biped_urdf() -> str:
         offsets = (f"0 {sign * HIP_WIDTH} 0", "0 0 0", "0 0 0", f"0 0 {-THIGH}", f"0 0 {-SHANK}", "0 0 0")
         masses = (0.5, 0.5, 5.0, 3.0, 0.5, 1.5)
         coms = ("0 0 0", "0 0 0", f"0 0 {-THIGH / 2}", f"0 0 {-SHANK / 2}", "0 0 0", f"0.02 0 {-ANKLE_HEIGHT / 2}")
-        for j, axis, off, mass, com in zip(LEG_JOINTS, AXES, offsets, masses, coms):
+        for j, axis, off, mass, com in zip(LEG_JOINTS, AXES, offsets, masses, coms, strict=True):
             child = f"{side}_{j}_link" if j != "ankle_roll" else f"{side}_foot"
             parts.append(link(child, mass, com))
             parts.append(f'<joint name="{side}_{j}" type="revolute"><parent link="{parent}"/><child link="{child}"/>'

@@ -33,7 +33,7 @@ def test_cycles_are_to_r_to_to_r_without_first_and_last_half_steps():
     # first toe-off is the right's at 1.5 (first half-step, ends at its TD 2.2): the cycle starting at 1.5 goes
     first_half_end = sched.right[1][0]
     starts = [t[c.start] for c in cycles]
-    expected = [a for a, b in zip(right_to[:-1], right_to[1:]) if a >= first_half_end and b <= max(left_to + right_to)]
+    expected = [a for a, b in zip(right_to[:-1], right_to[1:], strict=True) if a >= first_half_end and b <= max(left_to + right_to)]
     np.testing.assert_allclose(starts, expected, atol=0.011)
     assert len(cycles) == len(expected) >= 3
     for c in cycles:

@@ -134,7 +134,7 @@ def test_files_are_written_at_the_data_precision_and_state_frame_and_units(expor
 
 def test_round_trip_csv_analysis_gives_the_same_table2(exported):
     _folder, config, loaded, out, result, levels = exported
-    for level, cond in zip(levels, (1, 2)):
+    for level, cond in zip(levels, (1, 2), strict=True):
         folders = [str(out / "eb_hum_bench" / f"cond_{r.condition}_run_{r.run}")
                    for r in result.runs if r.condition == cond and r.outcome == "success"]
         cli = subprocess.run([sys.executable, "-m", "conductor.cli", "analyze", *folders, "--robot", str(config),
@@ -191,7 +191,7 @@ def test_round_trip_of_a_walking_robot(sim_exported):
     assert all(lv.cycles >= 1 for lv in levels)
     from analysis.pipeline import AnalysisSettings, analyze_paths
 
-    for level, run in zip(levels, result.runs):
+    for level, run in zip(levels, result.runs, strict=True):
         _trials, (csv_level,) = analyze_paths([run.reference_folder], str(loaded.path),
                                               settings=AnalysisSettings(ratio=level.ratio), workers=1)
         assert csv_level.cycles == level.cycles

@@ -18,7 +18,7 @@ HC = np.array([-0.02005, 6.26806, -0.08467])
 JC = np.array([[5.16541, 0.05842, 0.44505], [0.05842, 6.11022, -0.18486], [0.44505, -0.18486, 2.09909]])
 
 
-def fpe(mass, com, vcom, inertia, h, support=np.zeros(3), solver="bracketed", omega_small=OMEGA_S):
+def fpe(mass, com, vcom, inertia, h, support=(0.0, 0.0, 0.0), solver="bracketed", omega_small=OMEGA_S):
     return foot_placement_estimator(mass, np.atleast_2d(com), np.atleast_2d(vcom), np.reshape(inertia, (-1, 3, 3)),
                                     np.atleast_2d(h), support, omega_small=omega_small, solver=solver)
 

@@ -63,7 +63,7 @@ def test_static_double_support(robot):
     np.testing.assert_allclose(ind.cop[:, :2], np.tile(com[:2], (N, 1)), atol=1e-12)
     data = robot.create_data()
     pin.framesForwardKinematics(robot.model, data, q[0])
-    corners = [data.oMf[f].act(np.array([x, y, 0.0]))[:2] for f, poly in zip(robot.sole_frames, robot.polygons)
+    corners = [data.oMf[f].act(np.array([x, y, 0.0]))[:2] for f, poly in zip(robot.sole_frames, robot.polygons, strict=True)
                for x, y in poly]
     expected = signed_distance_hull(com[:2], np.array(corners))
     np.testing.assert_allclose(ind.d_bp, expected, atol=1e-12)

@@ -95,7 +95,7 @@ def test_sole_mount_of_the_reemc_config_matches_eb_hum_bench_soles(shared_data):
         data = model.create_data()
         pin.framesForwardKinematics(model.model, data, q)
         placements.append([data.oMf[f].homogeneous.copy() for f in model.sole_frames])
-    for a, b in zip(*placements):
+    for a, b in zip(*placements, strict=True):
         np.testing.assert_allclose(a, b, atol=1e-12)
     np.testing.assert_allclose(mounted.left_polygon, reference.left_polygon, atol=1e-12)
     np.testing.assert_allclose(mounted.right_polygon, reference.right_polygon, atol=1e-12)

@@ -192,7 +192,7 @@ def test_simulated_falls_are_detected_with_their_tipping_time(sim_falls):
     truth, trials, (level,) = sim_falls
     walk, *falls = trials
     assert (walk.outcome, walk.outcome_source) == ("success", "detected") and walk.tipping_time is None
-    for result, name in zip(falls, list(truth)[1:]):
+    for result, name in zip(falls, list(truth)[1:], strict=True):
         assert (result.outcome, result.outcome_source) == ("fall", "detected"), result.fall_detail
         assert abs(result.tipping_time - truth[name]) < 0.2, (name, result.tipping_time, truth[name])
     assert level.cycles == walk.cycles >= 1 and level.fall is falls[0]

@@ -47,7 +47,7 @@ def test_every_bag_alone_gives_the_outcome_the_database_holds(session):
     recorded = [t for t in trials if t.bag_path and Path(t.bag_path, "metadata.yaml").is_file()]
     assert [t.outcome for t in recorded][-1] == "fall"
     doc = analyze(config, [t.bag_path for t in recorded])
-    pairs = [(t.outcome, r["outcome"], r["outcome_source"]) for t, r in zip(recorded, doc["trials"])]
+    pairs = [(t.outcome, r["outcome"], r["outcome_source"]) for t, r in zip(recorded, doc["trials"], strict=True)]
     print("\nbag alone vs database:", ", ".join(f"{a}={b}" for a, b, _ in pairs))
     assert all(db == alone and source == "events" for db, alone, source in pairs), pairs
     levels = {round(lv["ratio"], 2): lv for lv in doc["levels"]}
@@ -55,7 +55,7 @@ def test_every_bag_alone_gives_the_outcome_the_database_holds(session):
     for t in recorded:
         successes[round(t.ratio, 2)] = successes.get(round(t.ratio, 2), 0) + (t.outcome == "success")
     for ratio, level in levels.items():
-        pooled = [r for r, t in zip(doc["trials"], recorded) if round(t.ratio, 2) == ratio and t.outcome == "success"]
+        pooled = [r for r, t in zip(doc["trials"], recorded, strict=True) if round(t.ratio, 2) == ratio and t.outcome == "success"]
         assert level["cycles"] == sum(r["cycles"] for r in pooled), ratio  # aborted trials are not pooled
         assert len(pooled) == successes[ratio]
 

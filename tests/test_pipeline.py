@@ -68,7 +68,7 @@ def test_analyze_trial_cycles_and_table2(setup):
     period = 2 * (truth.sched.single + truth.sched.double)
     # right toe-offs at 1.5 + 2k; the first cycle starts after the first half-step (TD_R at 2.2) and ends by the last TO
     assert result.cycles == 3
-    for (a, b), row in zip(result.cycle_times, result.table2):
+    for (a, b), row in zip(result.cycle_times, result.table2, strict=True):
         assert abs((b - a) - period) < 0.011
         assert 0.0 < row["min_d_bp"] <= 0.07 + 1e-9
     assert result.curves["d_bp"].shape == (3, 101)

@@ -35,7 +35,7 @@ def stored_session(store, config, paths):
     text = config.read_text()
     robot = store.robot_for_config(loaded.config.name, text, str(config), loaded.config.leg_length, loaded.config.mass)
     session = store.create_session(robot.id, "ada")
-    for k, (path, outcome) in enumerate(zip(paths, ["success", "success", "fall"])):
+    for k, (path, outcome) in enumerate(zip(paths, ["success", "success", "fall"], strict=True)):
         trial = store.create_trial(session.id, level_index=1, ratio=0.25, step_length=0.25 * loaded.config.leg_length,
                                    step_count=10, step_time=1.0, attempt=k + 1, trial_number=k + 1)
         store.update_trial(trial.id, state="reset", outcome=outcome, bag_path=str(path))

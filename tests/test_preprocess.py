@@ -61,7 +61,7 @@ def test_reconstructed_base_keeps_stance_soles_fixed(robot):
         soles[1, k] = data.oMf[robot.right_sole].translation
     for j, mask in enumerate((left, right)):
         edges = np.flatnonzero(np.diff(mask.astype(int))) + 1
-        for a, b in zip(np.concatenate([[0], edges]), np.concatenate([edges, [trial.n]])):
+        for a, b in zip(np.concatenate([[0], edges]), np.concatenate([edges, [trial.n]]), strict=True):
             if mask[a]:
                 np.testing.assert_allclose(soles[j, a:b], np.tile(soles[j, a], (b - a, 1)), atol=1e-9)
                 assert abs(soles[j, a, 2]) < 1e-9

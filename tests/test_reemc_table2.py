@@ -76,7 +76,7 @@ def test_distances_within_what_we_reach(table2, steps):
 
 @pytest.mark.parametrize("steps", [24, 14])
 def test_angular_momentum_within_what_we_reach(table2, steps):
-    for key, paper in zip(KEYS[4:], PAPER[steps][4:]):
+    for key, paper in zip(KEYS[4:], PAPER[steps][4:], strict=True):
         ratio = table2[steps][key]["mean"] / paper
         assert 0.70 < ratio < 1.0, key  # reached: 0.74–0.86, systematically low (doc: normalisation mass)
 

@@ -139,7 +139,7 @@ def test_axis_limits_follow_the_bands_and_an_off_scale_fall_is_marked():
     ind = next(i for i in INDICATORS if i.stem == "foot_omega")
     fig = indicator_figure(ind, levels)
     renderer, drawn = drawn_texts(fig)
-    for ax, name in zip(fig.axes, ind.curves):
+    for ax, name in zip(fig.axes, ind.curves, strict=True):
         lo, hi = band_range(levels, name, ind.scale)
         y0, y1 = ax.get_ylim()
         assert y0 <= lo and y1 >= hi, "a band is cut"

@@ -28,7 +28,7 @@ def test_models_have_the_published_size_and_frames(design, mass, leg):
     assert len(sm.joint_names) == 22
     data = sm.model.createData()
     pin.framesForwardKinematics(sm.model, data, sm.neutral())
-    for sole, sensor in zip(SOLE_FRAMES, SENSOR_FRAMES):
+    for sole, sensor in zip(SOLE_FRAMES, SENSOR_FRAMES, strict=True):
         s, f = data.oMf[sm.model.getFrameId(sole)], data.oMf[sm.model.getFrameId(sensor)]
         assert s.translation[2] == pytest.approx(-leg, abs=1e-6)
         assert np.allclose(s.rotation, np.eye(3)) and np.allclose(f.rotation, np.eye(3))

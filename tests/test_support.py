@@ -46,7 +46,7 @@ def test_matches_scipy_hull_on_random_sets():
     verts = rng.normal(size=(300, 8, 2))
     points = rng.normal(size=(300, 2, 2))
     fast = signed_distance(points, verts)
-    slow = np.array([[signed_distance_hull(p, v) for p in ps] for ps, v in zip(points, verts)])
+    slow = np.array([[signed_distance_hull(p, v) for p in ps] for ps, v in zip(points, verts, strict=True)])
     np.testing.assert_allclose(fast, slow, atol=1e-12)
 
 

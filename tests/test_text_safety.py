@@ -23,7 +23,6 @@ from hypothesis import given
 from hypothesis import strategies as st
 from session_rows import make_robot, make_session
 from test_session import short_config
-from test_tui_screens import store  # noqa: F401 - the fixture
 from tui_helpers import screen_text, stored_session, wait_for
 
 from conductor import log_setup
@@ -77,6 +76,14 @@ def assert_clean(output: bytes | str) -> None:
 
 def cli(*argv: str, env: dict[str, str]) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-m", "conductor.cli", *argv], capture_output=True, env=env, timeout=300)
+
+
+@pytest.fixture
+def store(data_dir):
+    """The database of the test's own data directory."""
+    s = Store.open()
+    yield s
+    s.close()
 
 
 @pytest.fixture

@@ -94,7 +94,7 @@ async def test_the_e_key_records_that_the_robot_was_stopped_by_its_emergency_sto
         while isinstance(app.screen, FaultModal):
             modal = app.screen
             await pilot.press("enter")
-            await wait_for(pilot, lambda: app.screen is not modal, 10, "the dialog read")
+            await wait_for(pilot, lambda modal=modal: app.screen is not modal, 10, "the dialog read")
         await wait_for(pilot, lambda: isinstance(app.screen, ResetModal), 20, "the reset dialog")
         assert app.screen.moving is None, "after the e-stop the robot's stale `walking` no longer holds the reset"
         session_id = app.session.session_id

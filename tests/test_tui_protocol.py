@@ -98,7 +98,7 @@ async def acknowledge_faults(pilot, app: I3saApp, faults: list[str], until: tupl
             modal = app.screen
             faults.append(modal.kind)
             await pilot.press("enter")
-            await wait_for(pilot, lambda: app.screen is not modal, 10, "the fault read")
+            await wait_for(pilot, lambda modal=modal: app.screen is not modal, 10, "the fault read")
         assert len(faults) < 50, faults
 
 
@@ -117,7 +117,7 @@ async def test_whole_protocol_to_the_fall_stores_exactly_the_entered_trials(robo
                 await acknowledge_faults(pilot, app, faults, (OutcomeModal, ResetModal))
                 if isinstance(app.screen, OutcomeModal):
                     modal = app.screen
-                    await wait_for(pilot, lambda: modal.prefilled, 10, "the prefilled outcome")
+                    await wait_for(pilot, lambda modal=modal: modal.prefilled, 10, "the prefilled outcome")
                     assert modal.detected in ("success", "fall"), modal.detected
                     entered.append(modal.chosen)
                     await pilot.press("enter")
@@ -127,7 +127,7 @@ async def test_whole_protocol_to_the_fall_stores_exactly_the_entered_trials(robo
                 await acknowledge_faults(pilot, app, faults, (ResetModal, SummaryScreen))
                 if isinstance(app.screen, ResetModal):
                     reset = app.screen
-                    await wait_for(pilot, lambda: reset.moving is None, 30, "the robot at rest")
+                    await wait_for(pilot, lambda reset=reset: reset.moving is None, 30, "the robot at rest")
                     await pilot.press("enter")
                 assert len(entered) < 12, "the protocol should have ended"
             session_id = app.screen.session_id
@@ -162,7 +162,8 @@ async def test_stop_key_from_any_screen_reaches_the_sim_and_quit_stops_first(rob
                 await start_trial(pilot, app)
                 if key:
                     await pilot.press(key)
-                await wait_for(pilot, lambda: isinstance(app.screen, screen_type), 10, f"{screen_type.__name__}")
+                await wait_for(pilot, lambda screen_type=screen_type: isinstance(app.screen, screen_type), 10,
+                               f"{screen_type.__name__}")
                 await pilot.press("ctrl+s")
                 stop = await next_stop(pilot, events)
                 assert stop.success and stopped_message(stop.message), stop.message
@@ -175,7 +176,8 @@ async def test_stop_key_from_any_screen_reaches_the_sim_and_quit_stops_first(rob
                 await wait_for(pilot, lambda: app.session.runner.link.controller_status not in MOVING, 20,
                                "the robot at rest after the stop")
                 await pilot.press("enter")
-                await wait_for(pilot, lambda: isinstance(app.screen, screen_type), 10, "the screen open before")
+                await wait_for(pilot, lambda screen_type=screen_type: isinstance(app.screen, screen_type), 10,
+                               "the screen open before")
                 if key == "n":  # the note typed while the robot was stopped is kept
                     await pilot.press(*"tether ok", "enter")
                 elif key:
@@ -238,7 +240,7 @@ async def test_link_loss_shows_a_fault_at_once_and_the_trial_is_recorded_aborted
                     shown.append(modal.kind)
                     # the robot is gone: its stop cannot be confirmed, and the operator uses its emergency stop
                     await pilot.press("e" if modal.kind == "stop_failed" else "enter")
-                    await wait_for(pilot, lambda: app.screen is not modal, 10, "the fault acknowledged")
+                    await wait_for(pilot, lambda modal=modal: app.screen is not modal, 10, "the fault acknowledged")
                 assert len(shown) < 5, shown
             assert shown[0] == "link_lost" and "stop_failed" in shown
             assert app.screen.moving is None, "after the acknowledged e-stop the reset can be confirmed"

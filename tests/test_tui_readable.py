@@ -86,7 +86,7 @@ async def test_checklist_reads_ticked_in_text_and_the_panel_follows_the_phase(st
         assert "[ ] 1 robot at the start line" in text and "[ ] 3 area clear" in text
         for phase, title in (("recording", "Running"), ("ended", "Ended"), ("ready", "Next trial")):
             screen.set_phase(phase)
-            await wait_for(pilot, lambda: f"─ {title} " in screen_text(app), what=f"title {title}")
+            await wait_for(pilot, lambda title=title: f"─ {title} " in screen_text(app), what=f"title {title}")
 
 
 @pytest.mark.parametrize("size", SIZES)

@@ -216,7 +216,7 @@ def table2() -> tuple[Table2Row, ...]:
 
 def table2_row(ratio: float, values: tuple[float, ...], cycles: int, sds: tuple[float, ...]) -> Table2Row:
     """A Table II row from display-unit values and SDs in TABLE2_KEYS order."""
-    si = lambda shown: {k: v / paper_unit(k)[1] for k, v in zip(TABLE2_KEYS, shown)}  # noqa: E731
+    si = lambda shown: {k: v / paper_unit(k)[1] for k, v in zip(TABLE2_KEYS, shown, strict=True)}  # noqa: E731
     return Table2Row(ratio, ratio * 0.86, cycles, si(values), si(sds))
 
 
@@ -279,7 +279,7 @@ def test_preflight_cannot_start(app, snap_compare, size):
 @SIZES
 def test_trial_screen_eight_trials_at_a_level(app, snap_compare, size):
     async def run_before(pilot):
-        screen = await _many_trials_screen(pilot)
+        await _many_trials_screen(pilot)
         await pilot.press("1", "3")
         await _settle(pilot)
 

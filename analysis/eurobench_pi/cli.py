@@ -61,7 +61,7 @@ def parse(argv: Sequence[str]) -> argparse.Namespace:
     if len(args) != len(POSITIONAL):
         flag_parser().error(f"expected {len(POSITIONAL)} arguments ({' '.join(POSITIONAL)}), got {len(args)}")
     keys = ("conf", "model", "pos", "vel", "acc", "trq", "ftl", "ftr", "gait", "out")
-    return argparse.Namespace(**{key: Path(value) for key, value in zip(keys, args)})
+    return argparse.Namespace(**{key: Path(value) for key, value in zip(keys, args, strict=True)})
 
 
 def main(argv: Sequence[str] | None = None) -> int:

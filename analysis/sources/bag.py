@@ -309,9 +309,9 @@ def _decode_extra(path: Path, reader: AnyReader, name: str, msgtype: str, raws: 
             stamps = np.where(decoded[0] > 0, decoded[0], np.asarray(log_times, dtype=np.int64))
             return Stream(name, stamps, {POINT_TYPES[msgtype]: decoded[1]})
     msgs = _objects(path, reader, name, msgtype, raws)
-    stamps = [_stamp(m, t) for m, t in zip(msgs, log_times)]
+    stamps = [_stamp(m, t) for m, t in zip(msgs, log_times, strict=True)]
     if msgtype == STRING:
-        return [(s, m.data) for s, m in zip(stamps, msgs)]
+        return [(s, m.data) for s, m in zip(stamps, msgs, strict=True)]
     values = _decode_generic(msgs)
     return Stream(name, np.array(stamps, dtype=np.int64), values) if values else None
 

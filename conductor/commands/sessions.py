@@ -117,13 +117,13 @@ def run_show(args: argparse.Namespace) -> int:
     if detail.table2:
         print(f"\nTable II (analysis {detail.analysis_version}; mean over gait cycles, cm, cm/s, 1/s)")
         widths = [len(TABLE2_LABELS[key]) for key in TABLE2_KEYS]
-        print(f"{'% leg':>5}  {'cycles':>6}  " + "  ".join(f"{TABLE2_LABELS[k]:>{w}}" for k, w in zip(TABLE2_KEYS, widths)))
+        print(f"{'% leg':>5}  {'cycles':>6}  " + "  ".join(f"{TABLE2_LABELS[k]:>{w}}" for k, w in zip(TABLE2_KEYS, widths, strict=True)))
         for row in detail.table2:
             cells = []
             for key in TABLE2_KEYS:
                 value = in_paper_units(key, row.mean.get(key))
                 cells.append("-" if value is None else f"{value:.{paper_unit(key)[2]}f}")
-            print(f"{row.ratio * 100:>5.0f}  {row.cycles:>6}  " + "  ".join(f"{c:>{w}}" for c, w in zip(cells, widths)))
+            print(f"{row.ratio * 100:>5.0f}  {row.cycles:>6}  " + "  ".join(f"{c:>{w}}" for c, w in zip(cells, widths, strict=True)))
     print(f"\n{detail.events} events; analysis runs: "
           + (", ".join(f"#{r.id} v{r.version} {r.status} ({r.results} results)" for r in detail.analysis_runs) or "none"))
     return 0

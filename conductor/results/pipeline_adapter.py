@@ -53,7 +53,7 @@ def run_trials(config_ref: str, trials: Sequence, settings: AnalysisSettings, wo
     results: list[TrialResult | Refusal | None] = [cache.get(key) for key in keys]
     todo = [i for i, result in enumerate(results) if result is None]
     for i, result in zip(todo, map_recordings(analyze_one, [jobs[i] for i in todo], config_ref, workers=workers,
-                                              on_crash=died_on)):
+                                              on_crash=died_on), strict=True):
         results[i] = result
         if isinstance(result, TrialResult):
             cache.put(keys[i], result)
@@ -103,8 +103,8 @@ def analyze_trials(config_ref: str, trials: Sequence, settings: AnalysisSettings
     """Analyse the session's trials (`analysis_service.TrialInput`s) and pool them per level."""
     results = run_trials(config_ref, trials, settings, workers)
     stored = tuple(trial_analysis(t.trial_id, t.ratio, r) if isinstance(r, TrialResult) else refused_analysis(t, r)
-                   for t, r in zip(trials, results))
-    analysed = [(t, r) for t, r in zip(trials, results) if isinstance(r, TrialResult)]
+                   for t, r in zip(trials, results, strict=True))
+    analysed = [(t, r) for t, r in zip(trials, results, strict=True) if isinstance(r, TrialResult)]
     by_result = {id(r): t for t, r in analysed}
     levels = []
     for level in analyze_levels([r for _, r in analysed]):

@@ -442,7 +442,9 @@ class RosLink:
             parameters=[Parameter(k, value=v).to_parameter_msg() for k, v in values.items()])
 
         def summary(response) -> CallResult:
-            failed = [f"{k}: {r.reason}" for k, r in zip(values, response.results) if not r.successful]
+            if len(response.results) != len(values):  # an unanswered parameter must not read as set
+                return CallResult(False, f"{len(response.results)} results for {len(values)} parameters")
+            failed = [f"{k}: {r.reason}" for k, r in zip(values, response.results, strict=True) if not r.successful]
             return CallResult(not failed, "; ".join(failed) or "parameters set")
 
         return self._call(SetParameters, f"{node.rstrip('/')}/set_parameters", request, timeout, summary)

@@ -25,7 +25,7 @@ def table(header: Sequence[str], t: np.ndarray, block: np.ndarray) -> str:
     block = np.asarray(block, dtype=float).reshape(len(t), -1)
     if block.shape[1] != len(header):
         raise ValueError(f"{len(header)} labels for {block.shape[1]} columns")
-    empty = [name for name, col in zip(header, block.T) if not np.isfinite(col).any()]
+    empty = [name for name, col in zip(header, block.T, strict=True) if not np.isfinite(col).any()]
     if empty:
         raise ValueError(f"columns without data must be dropped, not written: {', '.join(empty)}")
     lines = [SEPARATOR.join(("time", *header))]

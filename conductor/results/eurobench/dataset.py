@@ -215,8 +215,8 @@ def _write_dataset(session, trials, loaded, robot, out: Path, final: Path, setti
     jobs = [(str(t.bag_path), str(staging / str(t.trial_id)), settings) for t in present]
     written = map_recordings(export_run, jobs, str(loaded.path), workers=workers, progress=progress,
                              on_crash=died_on)
-    refused.update({t.trial_id: r.reason for t, r in zip(present, written) if isinstance(r, Refusal)})
-    exported = [(t, n) for t, n in zip(present, written) if not isinstance(n, Refusal)]
+    refused.update({t.trial_id: r.reason for t, r in zip(present, written, strict=True) if isinstance(r, Refusal)})
+    exported = [(t, n) for t, n in zip(present, written, strict=True) if not isinstance(n, Refusal)]
     if not exported:
         raise ExportError(f"session {session.id}: no trial could be exported: "
                           + "; ".join(_left_out(t, refused[t.trial_id]) for t in trials))

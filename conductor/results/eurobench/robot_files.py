@@ -80,7 +80,7 @@ def robot_info_yaml(name: str, robot: RobotModel, leg_length: float, mass: float
     info: dict = {"robot_name": name, "robot_model": model_file, "leg_length": float(leg_length),
                   "body_mass": float(mass), "units": "lengths m, mass kg",
                   "frame": f"world {FRAME['axes']}; soles in their sole frames (see index.yaml)"}
-    for side, poly in zip(("left", "right"), robot.polygons):
+    for side, poly in zip(("left", "right"), robot.polygons, strict=True):
         poly = np.asarray(poly, dtype=float)
         info[f"{side}_foot_sole_length"] = float(np.ptp(poly[:, 0]))
         info[f"{side}_foot_sole_width"] = float(np.ptp(poly[:, 1]))

@@ -203,7 +203,7 @@ def _panel(ax: Axes, indicator: Indicator, name: str, levels: Sequence[LevelAnal
     for a, b in windows:
         ax.axvspan(a, b, color="0.85", zorder=0, linewidth=0)
     bands = []
-    for lv, colour in zip(levels, colours):
+    for lv, colour in zip(levels, colours, strict=True):
         band = lv.curves.get(name)
         if band is None:
             continue
@@ -214,7 +214,7 @@ def _panel(ax: Axes, indicator: Indicator, name: str, levels: Sequence[LevelAnal
             ax.plot(S, edge, color=colour, linewidth=0.5, alpha=0.7)
         (line,) = ax.plot(S, mean, color=colour, linewidth=1.6)
         legend.setdefault(f"{step_cm(lv.step_length)} cm ({lv.ratio * 100:.0f} %), n = {lv.cycles}", (patch, line))
-    falls = [(lv, colour) for lv, colour in zip(levels, colours) if lv.fall is not None and name in lv.fall.indicators]
+    falls = [(lv, colour) for lv, colour in zip(levels, colours, strict=True) if lv.fall is not None and name in lv.fall.indicators]
     limits = view_limits(bands, [fall_values(lv.fall, name, indicator.scale)[1] for lv, _ in falls])
     ax.set_xlim(0.0, 1.0)
     if limits is not None:
@@ -283,7 +283,7 @@ def draw_indicator(fig: Figure, indicator: Indicator, levels: Sequence[LevelAnal
     axes = fig.subplots(1, len(indicator.curves), squeeze=False)[0]
     windows = double_support_windows(levels)
     legend: dict[str, object] = {}
-    for ax, name in zip(axes, indicator.curves):
+    for ax, name in zip(axes, indicator.curves, strict=True):
         _panel(ax, indicator, name, levels, windows, legend)
     if windows:
         legend["double support"] = Patch(color="0.85")

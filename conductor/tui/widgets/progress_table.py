@@ -101,7 +101,7 @@ class ProgressTable(DataTable, can_focus=False):
         for row in rows:
             status = level_status(row, current, successes_needed)
             style = STATUS_STYLES.get(status, "")
-            cells = [count_cell(n, mark) for n, mark in zip(counts(row), COUNT_MARKS)]
+            cells = [count_cell(n, mark) for n, mark in zip(counts(row), COUNT_MARKS, strict=True)]
             latest = [Text(" ").append_text(marks_text(row))] if self.marks else []
             self.add_row(Text(f"{percent(row.ratio)}", style=style, justify="right"),
                          Text(step_cm(row.step_length), justify="right"), *cells,
