@@ -11,11 +11,13 @@ from __future__ import annotations
 
 import os
 import sqlite3
+from collections.abc import Iterable
 from pathlib import Path
 from urllib.parse import quote
 
-from sqlalchemy import Engine, create_engine, event
-from sqlalchemy.engine import make_url
+from sqlalchemy import Connection, Engine, create_engine, event
+from sqlalchemy.engine import URL, make_url
+from sqlalchemy.pool import ConnectionPoolEntry
 
 from db.errors import DatabaseUnavailable, ReadOnlyDatabase, bad_url, read_only_message, sqlite_path
 
@@ -119,14 +121,14 @@ def _make_parent(file: Path) -> None:
         raise ReadOnlyDatabase(read_only_message(str(file), f"cannot create {file.parent}: {exc.strerror}")) from exc
 
 
-def _server_connect_args(parsed) -> dict:
+def _server_connect_args(parsed: URL) -> dict[str, int]:
     """A connect timeout for PostgreSQL (an unreachable host must not hang a command for minutes)."""
     if parsed.get_backend_name() == "postgresql" and "connect_timeout" not in parsed.query:
         return {"connect_timeout": PG_CONNECT_TIMEOUT_S}
     return {}
 
 
-def _set_pragmas(dbapi_conn, pragmas) -> None:
+def _set_pragmas(dbapi_conn: sqlite3.Connection, pragmas: Iterable[str]) -> None:
     dbapi_conn.isolation_level = None
     cursor = dbapi_conn.cursor()
     for pragma in pragmas:
@@ -134,20 +136,20 @@ def _set_pragmas(dbapi_conn, pragmas) -> None:
     cursor.close()
 
 
-def _sqlite_on_connect(dbapi_conn, _record) -> None:
+def _sqlite_on_connect(dbapi_conn: sqlite3.Connection, _record: ConnectionPoolEntry) -> None:
     _set_pragmas(dbapi_conn, SQLITE_PRAGMAS)
 
 
-def _read_only_on_connect(dbapi_conn, _record) -> None:
+def _read_only_on_connect(dbapi_conn: sqlite3.Connection, _record: ConnectionPoolEntry) -> None:
     _set_pragmas(dbapi_conn, READ_ONLY_PRAGMAS)
 
 
-def _sqlite_on_begin(conn) -> None:
+def _sqlite_on_begin(conn: Connection) -> None:
     if conn.get_execution_options().get(READ_OPTION):
         conn.exec_driver_sql("BEGIN")
     else:
         conn.exec_driver_sql("BEGIN IMMEDIATE")
 
 
-def _deferred_begin(conn) -> None:
+def _deferred_begin(conn: Connection) -> None:
     conn.exec_driver_sql("BEGIN")

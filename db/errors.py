@@ -11,8 +11,12 @@ from __future__ import annotations
 import re
 from collections.abc import Iterator
 from contextlib import contextmanager
+from typing import TYPE_CHECKING
 
 from i3sa_errors import I3saError
+
+if TYPE_CHECKING:
+    from sqlalchemy import Engine
 
 
 class DatabaseUnavailable(I3saError):
@@ -156,7 +160,7 @@ def _server_fault(url: str, reason: str) -> DatabaseUnavailable:
 
 
 @contextmanager
-def database_faults(url: str, engine=None) -> Iterator[None]:
+def database_faults(url: str, engine: Engine | None = None) -> Iterator[None]:
     """Within this block, driver errors that mean "this database cannot serve" become `DatabaseUnavailable`."""
     from sqlalchemy import exc as sa_exc
 

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import ast
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from db.engine import READ_OPTION
 from db.errors import UnusableSchema
@@ -38,14 +38,19 @@ def alembic_config(engine: Engine | None = None) -> Config:
 
 def script_revisions(folder: Path = MIGRATIONS / "versions") -> dict[str, tuple[str, ...]]:
     """Each migration script's revision and the revisions it follows, from its module-level assignments."""
-    found = {}
+    found: dict[str, tuple[str, ...]] = {}
     for path in sorted(folder.glob("*.py")):
-        values = {}
+        values: dict[str, Any] = {}
         for node in ast.parse(path.read_text(encoding="utf-8")).body:
-            target = node.targets[0] if isinstance(node, ast.Assign) and len(node.targets) == 1 else getattr(
-                node, "target", None)
-            if isinstance(target, ast.Name) and target.id in ("revision", "down_revision") and node.value is not None:
-                values[target.id] = ast.literal_eval(node.value)
+            value: ast.expr | None
+            if isinstance(node, ast.Assign) and len(node.targets) == 1:
+                target, value = node.targets[0], node.value
+            elif isinstance(node, (ast.AnnAssign, ast.AugAssign)):
+                target, value = node.target, node.value
+            else:
+                continue
+            if isinstance(target, ast.Name) and target.id in ("revision", "down_revision") and value is not None:
+                values[target.id] = ast.literal_eval(value)
         if isinstance(values.get("revision"), str):
             down = values.get("down_revision")
             found[values["revision"]] = (down,) if isinstance(down, str) else tuple(down or ())

@@ -16,7 +16,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from datetime import datetime
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 from sqlalchemy import Engine, select
 from sqlalchemy.orm import Session as OrmSession
@@ -33,9 +33,11 @@ from db.errors import (
     no_database_message,
     sqlite_path,
 )
-from db.models import AnalysisResult, AnalysisRun, Event, Robot, Session, Trial, utcnow
+from db.models import AnalysisResult, AnalysisRun, Base, Event, Robot, Session, Trial, utcnow
 from db.states import SESSION_STATES, TRIAL_STATES
 from robot_config.paths import database_url
+
+Row = TypeVar("Row", bound=Base)
 
 
 def new_session_id(now: datetime | None = None) -> str:
@@ -111,7 +113,7 @@ class Store:
     def __enter__(self) -> Store:
         return self
 
-    def __exit__(self, *_exc) -> None:
+    def __exit__(self, *_exc: object) -> None:
         self.close()
 
     def check_writable(self) -> None:
@@ -133,7 +135,7 @@ class Store:
         with database_faults(self.url), self._readers.begin() as orm:
             yield orm
 
-    def _update(self, model: type, key: Any, changes: dict[str, Any]) -> Any:
+    def _update(self, model: type[Row], key: object, changes: dict[str, Any]) -> Row:
         """Set `changes` on the row `key` of `model` and commit; KeyError when there is no such row."""
         with self.unit() as orm:
             row = orm.get(model, key)

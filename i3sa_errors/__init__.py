@@ -14,15 +14,18 @@ nothing of its own.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from typing import Any
+
 
 class I3saError(Exception):
     """An error the user can act on; `str()` is the message shown, exit status 2."""
 
-    def __reduce__(self):
+    def __reduce__(self) -> tuple[Callable[..., I3saError], tuple[type[I3saError], tuple[Any, ...], dict[str, Any]]]:
         return _rebuilt, (type(self), self.args, self.__dict__)
 
 
-def _rebuilt(cls: type[I3saError], args: tuple, state: dict) -> I3saError:
+def _rebuilt(cls: type[I3saError], args: tuple[Any, ...], state: dict[str, Any]) -> I3saError:
     """An unpickled `I3saError`: the class's instance with the pickled `args` and attributes, `__init__` not run."""
     error = cls.__new__(cls, *args)
     error.args = args

@@ -17,6 +17,7 @@ from typing import Any
 
 import yaml
 from pydantic import ValidationError
+from pydantic_core import ErrorDetails
 
 from i3sa_errors import I3saError
 from robot_config.paths import config_dirs
@@ -28,6 +29,8 @@ MAX_NODES = 20_000
 MAX_DEPTH = 32
 MAX_NUMBER_CHARS = 64  # a longer number is no measurement (and Python refuses ints past 4300 digits)
 NUMBER_TAGS = ("tag:yaml.org,2002:int", "tag:yaml.org,2002:float")
+KeyPath = tuple[str, ...]
+"""A key's place in the YAML tree (`("topics", "imu", "name")`, list items by their index as text)."""
 BOMS = {b"\xff\xfe\x00\x00": "UTF-32", b"\x00\x00\xfe\xff": "UTF-32", b"\xff\xfe": "UTF-16", b"\xfe\xff": "UTF-16"}
 
 
@@ -64,7 +67,7 @@ class LoadedConfig:
     path: Path
     text: str
     config: RobotConfig
-    lines: dict[tuple, int] = field(default_factory=dict, compare=False, repr=False)  # key path -> line
+    lines: dict[KeyPath, int] = field(default_factory=dict, compare=False, repr=False)  # key path -> line
 
     @property
     def model_path(self) -> Path:
@@ -147,15 +150,15 @@ class _ConfigLoader(yaml.SafeLoader):
         super().__init__(stream)
         self.aliases = 0
 
-    def compose_node(self, parent, index):
+    def compose_node(self, parent: yaml.Node | None, index: int) -> yaml.Node | None:
         if self.check_event(yaml.AliasEvent):
             self.aliases += 1
             if self.aliases > MAX_ALIASES:
-                mark = self.peek_event().start_mark
+                mark = self.peek_event().start_mark  # type: ignore[no-untyped-call]  # unannotated in types-PyYAML
                 raise yaml.composer.ComposerError(None, None, f"expected at most {MAX_ALIASES} aliases (*name)", mark)
         return super().compose_node(parent, index)
 
-    def construct_object(self, node, deep=False):
+    def construct_object(self, node: yaml.Node, deep: bool = False) -> Any:
         """A value PyYAML cannot build (`2001-13-45`, `!!float abc`) is a YAML error at its line, not a crash."""
         try:
             return super().construct_object(node, deep=deep)
@@ -176,7 +179,7 @@ def yaml_data(text: str, path: Path) -> Any:
     return _compose(text, path)[0]
 
 
-def _compose(text: str, path: Path) -> tuple[Any, dict[tuple, int]]:
+def _compose(text: str, path: Path) -> tuple[Any, dict[KeyPath, int]]:
     """(data, key path -> line) of the YAML in `text`: duplicates, alias and size limits checked first."""
     deep = _too_deep_flow(text)
     if deep is not None:
@@ -253,10 +256,11 @@ def parse_robot_config(text: str, path: Path) -> LoadedConfig:
 def _yaml_problem(exc: yaml.YAMLError, text: str) -> ConfigProblem:
     """A YAML error as a problem at its line (reader errors carry a character position instead of a mark)."""
     mark = getattr(exc, "problem_mark", None)
+    position = getattr(exc, "position", None)
     if mark is not None:
         line = mark.line + 1
-    elif getattr(exc, "position", None) is not None:
-        line = text.count("\n", 0, exc.position) + 1
+    elif position is not None:
+        line = text.count("\n", 0, position) + 1
     else:
         line = None
     problem = getattr(exc, "problem", None) or getattr(exc, "reason", None) or str(exc)
@@ -264,7 +268,7 @@ def _yaml_problem(exc: yaml.YAMLError, text: str) -> ConfigProblem:
     return ConfigProblem("", line, f"YAML {kind} error: {problem}")
 
 
-def _problem(err: dict[str, Any], lines: dict[tuple, int]) -> ConfigProblem:
+def _problem(err: ErrorDetails, lines: dict[KeyPath, int]) -> ConfigProblem:
     loc = tuple(x for x in err["loc"] if not (isinstance(x, str) and x.startswith("function-")))
     loc = tuple(x for x in loc if x not in ("tuple[float, float]", "[key]"))
     key = _dotted(loc)
@@ -285,22 +289,22 @@ def _problem(err: dict[str, Any], lines: dict[tuple, int]) -> ConfigProblem:
     return ConfigProblem(key, line, message)
 
 
-def _dotted(loc: tuple) -> str:
+def _dotted(loc: tuple[int | str, ...]) -> str:
     out = ""
     for part in loc:
         out += f"[{part}]" if isinstance(part, int) else (f".{part}" if out else str(part))
     return out
 
 
-def _index(root: yaml.Node | None, path: Path) -> tuple[dict[tuple, int], list[ConfigProblem]]:
+def _index(root: yaml.Node | None, path: Path) -> tuple[dict[KeyPath, int], list[ConfigProblem]]:
     """(key path -> 1-based line, duplicate keys) of a YAML tree, within `MAX_NODES` values and `MAX_DEPTH` levels.
 
     Aliases are followed (a value reached twice is indexed under both paths), so the node budget also bounds
     what an alias bomb would expand to. Float keys are indexed under their Python spelling too (0.40 -> "0.4").
     """
-    index: dict[tuple, int] = {}
+    index: dict[KeyPath, int] = {}
     problems: list[ConfigProblem] = []
-    stack: list[tuple[yaml.Node, tuple]] = [] if root is None else [(root, ())]
+    stack: list[tuple[yaml.Node, KeyPath]] = [] if root is None else [(root, ())]
     visited = 0
     while stack:
         node, prefix = stack.pop()

@@ -18,8 +18,8 @@ STORE_MODULE = "typesys/stores/ros2_jazzy.py"  # under the rosbags package
 def names_in_store_source(source: str) -> frozenset[str]:
     """The message type names a rosbags store module defines (its FIELDDEFS keys); empty when it has none."""
     for node in ast.parse(source).body:
-        target = node.target if isinstance(node, ast.AnnAssign) else None
-        if isinstance(target, ast.Name) and target.id == "FIELDDEFS" and isinstance(node.value, ast.Dict):
+        if (isinstance(node, ast.AnnAssign) and isinstance(node.target, ast.Name) and node.target.id == "FIELDDEFS"
+                and isinstance(node.value, ast.Dict)):
             return frozenset(k.value for k in node.value.keys if isinstance(k, ast.Constant) and isinstance(k.value, str))
     return frozenset()
 

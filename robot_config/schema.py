@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 import re
-from typing import Annotated, Literal
+from typing import Annotated, Literal, TypeVar
 
 from pydantic import (
     AfterValidator,
@@ -247,7 +247,10 @@ class OdometryTopic(TopicSpec):
         return _check_role(self, "nav_msgs/msg/Odometry")
 
 
-def _check_role(topic: TopicSpec, expected: str) -> TopicSpec:
+Topic = TypeVar("Topic", bound="TopicSpec")
+
+
+def _check_role(topic: Topic, expected: str) -> Topic:
     if topic.type != expected:
         raise ValueError(f"expected message type {expected} for this topic, got {topic.type}")
     return topic

@@ -21,7 +21,12 @@ def run_migrations_offline() -> None:
 
 
 def run_migrations_online() -> None:
-    engine = config.attributes.get("engine") or create_engine(config.get_main_option("sqlalchemy.url"))
+    engine = config.attributes.get("engine")
+    if engine is None:
+        url = config.get_main_option("sqlalchemy.url")
+        if url is None:
+            raise RuntimeError("db/migrations: neither an engine nor sqlalchemy.url was given to Alembic")
+        engine = create_engine(url)
     with engine.connect() as connection:
         context.configure(
             connection=connection,
