@@ -11,6 +11,9 @@ resampled ones, which can miss a peak) of the right swing plus the double suppor
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from typing import TYPE_CHECKING, SupportsFloat
+
 import numpy as np
 from scipy.special import stdtrit
 
@@ -18,8 +21,11 @@ from analysis.band import Band
 from analysis.cycles import SAMPLES, Cycle
 from analysis.names import TABLE2_KEYS
 
+if TYPE_CHECKING:
+    from analysis.indicators import Indicators
 
-def indicator_series(ind) -> dict[str, np.ndarray]:
+
+def indicator_series(ind: Indicators) -> dict[str, np.ndarray]:
     """The per-sample scalar series of an `Indicators` under the curve names."""
     return {
         "d_bp": ind.d_bp, "d_bc": ind.d_bc, "d_bf": ind.d_bf, "dd_bf": ind.dd_bf,
@@ -30,7 +36,7 @@ def indicator_series(ind) -> dict[str, np.ndarray]:
     }
 
 
-def _nan_extreme(values: np.ndarray, fn) -> float:
+def _nan_extreme(values: np.ndarray, fn: Callable[[np.ndarray], SupportsFloat]) -> float:
     finite = values[np.isfinite(values)]
     return float(fn(finite)) if finite.size else float("nan")
 

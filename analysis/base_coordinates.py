@@ -15,7 +15,8 @@ BASE_COLUMNS = ("base_link_tx", "base_link_ty", "base_link_tz", "base_link_rz", 
 
 def rotations(angles: np.ndarray) -> np.ndarray:
     """(n, 3) angles (rz, ry, rx) -> (n, 3, 3) rotation matrices R_z R_y R_x."""
-    return Rotation.from_euler("ZYX", angles).as_matrix()
+    matrices: np.ndarray = Rotation.from_euler("ZYX", angles).as_matrix()
+    return matrices
 
 
 def continuous_quaternions(quat: np.ndarray) -> np.ndarray:

@@ -25,7 +25,8 @@ def capture_point_v1(com: np.ndarray, vcom: np.ndarray, support_point: np.ndarra
     p, h = ground_projection(com, support_point)
     v_h = vcom - (vcom @ UP)[:, None] * UP
     with np.errstate(invalid="ignore"):
-        return p + v_h * np.sqrt(h / g)[:, None]
+        xi: np.ndarray = p + v_h * np.sqrt(h / g)[:, None]
+    return xi
 
 
 def capture_point_v2(
@@ -35,7 +36,8 @@ def capture_point_v2(
     p, h = ground_projection(com, support_point)
     v_u = np.einsum("ni,ni->n", u, vcom)
     with np.errstate(invalid="ignore"):
-        return p + (v_u * np.sqrt(h / g))[:, None] * u
+        xi: np.ndarray = p + (v_u * np.sqrt(h / g))[:, None] * u
+    return xi
 
 
 def support_point(phase_stance: np.ndarray, left_sole: np.ndarray, right_sole: np.ndarray, both: np.ndarray) -> np.ndarray:

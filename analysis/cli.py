@@ -20,19 +20,25 @@ import argparse
 import json
 import math
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from analysis.names import TABLE2_KEYS, TABLE2_LABELS, paper_unit
 from analysis.outcomes import STATED
 from analysis.progress import Progress
+
+if TYPE_CHECKING:
+    from analysis.refusals import Refusal
+    from analysis.results import FallCycle, LevelResult, TrialResult
 
 HELP = "analyse recordings (bags or EUROBENCH CSV folders) with the I3SA indicators"
 MAX_RATE_HZ = 10_000.0
 MAX_THRESHOLD_N = 10_000.0
 
 
-def _bounded(name: str, low: float, high: float, *, low_open: bool = True, allow_zero: bool = False):
+def _bounded(name: str, low: float, high: float, *, low_open: bool = True,
+             allow_zero: bool = False) -> Callable[[str], float]:
     """An argparse type: a finite number in (low, high] (or [low, high]), 0 too when `allow_zero`."""
     def parse(text: str) -> float:
         try:
@@ -92,7 +98,7 @@ def add_arguments(parser: argparse.ArgumentParser, *, required: bool = True) -> 
     parser.add_argument("--workers", type=_workers, help="parallel processes (default: all usable cores)")
 
 
-def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
+def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> argparse.ArgumentParser:
     """Register the `analyze` subcommand."""
     parser = sub.add_parser("analyze", help=HELP, description=description())
     add_arguments(parser)
@@ -104,11 +110,11 @@ def _num(value: float | None) -> float | None:
     return None if value is None or not math.isfinite(float(value)) else float(value)
 
 
-def _table2_json(figures) -> dict:
+def _table2_json(figures: Mapping[str, float | None]) -> dict[str, float | None]:
     return {key: _num(figures.get(key)) for key in TABLE2_KEYS}
 
 
-def trial_json(result) -> dict:
+def trial_json(result: TrialResult) -> dict[str, object]:
     """The JSON form of a `TrialResult`."""
     return {
         "source": result.source,
@@ -131,7 +137,7 @@ def trial_json(result) -> dict:
     }
 
 
-def fall_json(cycle) -> dict | None:
+def fall_json(cycle: FallCycle | None) -> dict[str, object] | None:
     """The JSON form of a level's `FallCycle`: tipping time and fraction, Table II up to tipping, curves on `s`."""
     if cycle is None:
         return None
@@ -148,7 +154,7 @@ def fall_json(cycle) -> dict | None:
     }
 
 
-def level_json(level) -> dict:
+def level_json(level: LevelResult) -> dict[str, object]:
     """The JSON form of a `LevelResult` (Table II in SI units: m, m/s, 1/s)."""
     return {
         "ratio": _num(level.ratio),
@@ -162,7 +168,7 @@ def level_json(level) -> dict:
     }
 
 
-def _cells(figures, spread=None) -> list[str]:
+def _cells(figures: Mapping[str, float | None], spread: Mapping[str, float] | None = None) -> list[str]:
     """Table II cells in the paper's units: `mean ± sd` (or the value alone)."""
     cells = []
     for key in TABLE2_KEYS:
@@ -175,7 +181,7 @@ def _cells(figures, spread=None) -> list[str]:
     return cells
 
 
-def text_report(trials, levels, refused=()) -> str:
+def text_report(trials: Sequence[TrialResult], levels: Sequence[LevelResult], refused: Sequence[Refusal] = ()) -> str:
     """A human-readable summary in the paper's units (cm, cm/s, 1/s); the fall trial is its level's own row, a
     refused recording (`analysis.refusals.Refusal`) one line saying so (its reason is on stderr)."""
     lines = [f"{r.source}: refused, not analysed" for r in refused]
@@ -199,7 +205,7 @@ def text_report(trials, levels, refused=()) -> str:
     return "\n".join(lines)
 
 
-def all_warnings(levels) -> list[str]:
+def all_warnings(levels: Sequence[LevelResult]) -> list[str]:
     """Every level's warnings, in level order."""
     return [w for lv in levels for w in lv.warnings]
 

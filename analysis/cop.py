@@ -35,7 +35,8 @@ def foot_cop(
     with np.errstate(divide="ignore", invalid="ignore"):
         fz = np.where(f_l[:, 2] != 0.0, f_l[:, 2], np.nan)
         p_sole = np.column_stack([-m_l[:, 1] / fz, m_l[:, 0] / fz, np.zeros(len(fz))])
-    return sole_position + np.einsum("nij,nj->ni", sole_rotation, p_sole)
+    cop: np.ndarray = sole_position + np.einsum("nij,nj->ni", sole_rotation, p_sole)
+    return cop
 
 
 def combined_cop(
@@ -52,7 +53,7 @@ def combined_cop(
     p = np.where(in_contact[..., None], np.nan_to_num(cops), 0.0)
     total = w.sum(axis=0)
     with np.errstate(divide="ignore", invalid="ignore"):
-        out = (w[..., None] * p).sum(axis=0) / total[:, None]
+        out: np.ndarray = (w[..., None] * p).sum(axis=0) / total[:, None]
     out[~in_contact.any(axis=0) | (total <= 0.0)] = np.nan
     return out
 

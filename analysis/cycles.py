@@ -94,7 +94,8 @@ def normalise(t: np.ndarray, values: np.ndarray, start: int, stop: int, duration
 
 def phase_times(t: np.ndarray, cycle: Cycle) -> tuple[float, float, float, float, float]:
     """Times (s) of a cycle's TO_R, TD_R, TO_L, TD_L and next TO_R."""
-    return tuple(float(t[i]) for i in (cycle.start, cycle.td_r, cycle.to_l, cycle.td_l, cycle.stop))
+    return (float(t[cycle.start]), float(t[cycle.td_r]), float(t[cycle.to_l]), float(t[cycle.td_l]),
+            float(t[cycle.stop]))
 
 
 @dataclass(frozen=True)
@@ -123,8 +124,13 @@ def layout_of(times: Sequence[Sequence[float]], source: str) -> PhaseLayout | No
     arr = np.asarray(times, dtype=float)
     durations = np.diff(arr, axis=1)
     fractions = (arr[:, :4] - arr[:, :1]) / (arr[:, 4:] - arr[:, :1])
-    return PhaseLayout(tuple(float(x) for x in fractions.mean(axis=0)),
-                       tuple(float(x) for x in durations.mean(axis=0)), source)
+    return PhaseLayout(_four(fractions.mean(axis=0)), _four(durations.mean(axis=0)), source)
+
+
+def _four(values: np.ndarray) -> tuple[float, float, float, float]:
+    """The four phase figures (one per event of a cycle) as floats."""
+    a, b, c, d = (float(x) for x in values)
+    return a, b, c, d
 
 
 def nominal_layout(step_time: float, double_support: float = NOMINAL_DOUBLE_SUPPORT) -> PhaseLayout:

@@ -44,7 +44,7 @@ class ContactEvents:
     def gait_events(self, t: np.ndarray) -> GaitEvents:
         """EUROBENCH heel-strike/toe-off lists; a foot down at the first sample counts as a heel strike at t[0]."""
 
-        def strikes(mask, ev):
+        def strikes(mask: np.ndarray, ev: FootEvents) -> tuple[float, ...]:
             times = ev.td_time.tolist()
             return tuple(([float(t[0])] if mask[0] else []) + times)
 
@@ -79,7 +79,8 @@ def _crossing_times(t: np.ndarray, fz: np.ndarray, index: np.ndarray, threshold:
     denom = f1 - f0
     frac = np.where(np.abs(denom) > 1e-12, (threshold - f0) / np.where(denom == 0, 1, denom), 1.0)
     frac = np.clip(frac, 0.0, 1.0)
-    return t[index - 1] + frac * (t[index] - t[index - 1])
+    times: np.ndarray = t[index - 1] + frac * (t[index] - t[index - 1])
+    return times
 
 
 def foot_events(t: np.ndarray, fz: np.ndarray, mask: np.ndarray, threshold: float = CONTACT_THRESHOLD) -> FootEvents:
@@ -104,7 +105,7 @@ def contacts_from_masks(t: np.ndarray, left: np.ndarray, right: np.ndarray) -> C
     """`ContactEvents` from given masks (e.g. a recording's gaitEvents.yaml), event times at the samples."""
     left, right = np.asarray(left, dtype=bool), np.asarray(right, dtype=bool)
 
-    def events(mask):
+    def events(mask: np.ndarray) -> FootEvents:
         td = np.flatnonzero(mask[1:] & ~mask[:-1]) + 1
         to = np.flatnonzero(~mask[1:] & mask[:-1]) + 1
         return FootEvents(td, to, t[td], t[to])

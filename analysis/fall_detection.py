@@ -33,8 +33,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from robot_config.schema import FallDetectionSpec
 
 FALL_TILT_DEG = 45.0
 LEAN_DEG = 10.0
@@ -53,7 +57,7 @@ class FallThresholds:
     rest_time: float = REST_TIME_S
 
     @classmethod
-    def from_config(cls, spec, lean_deg: float = LEAN_DEG) -> FallThresholds:
+    def from_config(cls, spec: FallDetectionSpec, lean_deg: float = LEAN_DEG) -> FallThresholds:
         """Thresholds from a `robot_config.schema.FallDetectionSpec` (tilt threshold and rest time)."""
         return cls(tilt_deg=float(spec.tilt_threshold_deg), lean_deg=min(lean_deg, float(spec.tilt_threshold_deg)),
                    rest_time=float(spec.rest_time))
@@ -75,7 +79,8 @@ def base_tilt(quat: np.ndarray) -> np.ndarray:
     x, y = quat[:, 0], quat[:, 1]
     n = np.linalg.norm(quat, axis=1)
     cos_tilt = 1.0 - 2.0 * (x * x + y * y) / (n * n)
-    return np.arccos(np.clip(cos_tilt, -1.0, 1.0))
+    tilt: np.ndarray = np.arccos(np.clip(cos_tilt, -1.0, 1.0))
+    return tilt
 
 
 def smoothed(t: np.ndarray, values: np.ndarray, window_s: float = SMOOTHING_S) -> np.ndarray:
@@ -87,7 +92,8 @@ def smoothed(t: np.ndarray, values: np.ndarray, window_s: float = SMOOTHING_S) -
     csum = np.concatenate([[0.0], np.cumsum(values, dtype=float)])
     idx = np.arange(values.size)
     lo, hi = np.clip(idx - half, 0, values.size), np.clip(idx + half + 1, 0, values.size)
-    return (csum[hi] - csum[lo]) / (hi - lo)
+    mean: np.ndarray = (csum[hi] - csum[lo]) / (hi - lo)
+    return mean
 
 
 def _excursion_start(tilt: np.ndarray, index: int, lean: float) -> int:

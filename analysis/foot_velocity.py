@@ -18,4 +18,5 @@ def stance_angular_velocity(left: np.ndarray, right: np.ndarray, stance: np.ndar
 
 def horizontal_magnitude(omega: np.ndarray) -> np.ndarray:
     """(n,) |ω_h| = √(ω_x² + ω_y²) (roll and pitch rate of the foot)."""
-    return np.hypot(omega[:, 0], omega[:, 1])
+    rate: np.ndarray = np.hypot(omega[:, 0], omega[:, 1])
+    return rate

@@ -12,10 +12,15 @@ no sign change on the grid gets NaN. Also returns the projection error ε = |k·
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import overload
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 PHI_MAX = 0.5 * np.pi * (1.0 - 1e-9)
+
+Values = np.ndarray | float
+"""Per-sample values (n,) or one sample's scalar: the planar FPE formulas broadcast over either."""
 
 
 @dataclass(frozen=True)
@@ -39,38 +44,45 @@ class FpeResult:
     v_k: np.ndarray
 
 
-def residual(phi, j, w, m, h, v_u, v_k, g):
+@overload
+def residual(phi: np.ndarray, j: Values, w: Values, m: Values, h: Values, v_u: Values, v_k: Values,
+             g: float) -> np.ndarray: ...
+@overload
+def residual(phi: float, j: float, w: float, m: float, h: float, v_u: float, v_k: float, g: float) -> float: ...
+def residual(phi: Values, j: Values, w: Values, m: Values, h: Values, v_u: Values, v_k: Values, g: float) -> Values:
     """f(φ) of §6 step 8 (J), broadcasting over arrays."""
     c, s = np.cos(phi), np.sin(phi)
     num = j * w * c * c + m * h * c * (v_u * c + v_k * s)
     return num * num / (j * c * c + m * h * h) - 2.0 * m * g * h * c * (1.0 - c)
 
 
-def _omega_plus(phi, j, w, m, h, v_u, v_k):
+def _omega_plus(phi: np.ndarray, j: np.ndarray, w: np.ndarray, m: np.ndarray, h: np.ndarray, v_u: np.ndarray,
+                v_k: np.ndarray) -> np.ndarray:
     c, s = np.cos(phi), np.sin(phi)
-    return (j * w * c * c + m * h * c * (v_u * c + v_k * s)) / (j * c * c + m * h * h)
+    omega: np.ndarray = (j * w * c * c + m * h * c * (v_u * c + v_k * s)) / (j * c * c + m * h * h)
+    return omega
 
 
-def solve_bracketed(j, w, m, h, v_u, v_k, g, grid: int = 129, chunk: int = 4096) -> np.ndarray:
+def solve_bracketed(j: np.ndarray, w: np.ndarray, m: np.ndarray, h: np.ndarray, v_u: np.ndarray, v_k: np.ndarray,
+                    g: float, grid: int = 129, chunk: int = 4096) -> np.ndarray:
     """First root of f in (0, π/2): grid scan then vectorised bisection; 0 where f(0) ≤ 0, NaN if no bracket."""
     n = j.shape[0]
     phi = np.full(n, np.nan)
     nodes = np.linspace(0.0, PHI_MAX, grid)
-    args = (j, w, m, h, v_u, v_k)
     for s in range(0, n, chunk):
         sl = slice(s, s + chunk)
-        a = [x[sl, None] for x in args]
-        f = residual(nodes[None, :], *a, g)
+        a = (j[sl], w[sl], m[sl], h[sl], v_u[sl], v_k[sl])
+        f = residual(nodes[None, :], j[sl, None], w[sl, None], m[sl, None], h[sl, None], v_u[sl, None],
+                     v_k[sl, None], g)
         pos = f > 0.0
         change = pos[:, :-1] & ~pos[:, 1:]
         has = change.any(axis=1)
         k = np.argmax(change, axis=1)
         lo, hi = nodes[k], nodes[k + 1]
         out = np.full(lo.shape, np.nan)
-        a1 = [x[sl] for x in args]
         for _ in range(64):
             mid = 0.5 * (lo + hi)
-            fm = residual(mid, *a1, g)
+            fm = residual(mid, *a, g)
             up = fm > 0.0
             lo, hi = np.where(up, mid, lo), np.where(up, hi, mid)
             if np.all(hi[has] - lo[has] <= 1e-15):
@@ -81,7 +93,8 @@ def solve_bracketed(j, w, m, h, v_u, v_k, g, grid: int = 129, chunk: int = 4096)
     return phi
 
 
-def solve_brentq(j, w, m, h, v_u, v_k, g, grid: int = 2001) -> np.ndarray:
+def solve_brentq(j: np.ndarray, w: np.ndarray, m: np.ndarray, h: np.ndarray, v_u: np.ndarray, v_k: np.ndarray,
+                 g: float, grid: int = 2001) -> np.ndarray:
     """Per-sample grid scan + scipy `brentq(xtol=1e-14)` (the spec's recommended solver; slow in Python)."""
     from scipy.optimize import brentq
 
@@ -99,14 +112,14 @@ def solve_brentq(j, w, m, h, v_u, v_k, g, grid: int = 2001) -> np.ndarray:
     return phi
 
 
-def solve_pattern15(j, w, m, h, v_u, v_k, g, steps: int = 15) -> np.ndarray:
+def solve_pattern15(j: np.ndarray, w: np.ndarray, m: np.ndarray, h: np.ndarray, v_u: np.ndarray, v_k: np.ndarray,
+                    g: float, steps: int = 15) -> np.ndarray:
     """RBDL BalanceToolkit's search: from φ = π/4, δ = π/8, keep the best of φ−δ, φ, φ+δ by |f| (left wins ties), halve δ."""
     phi = np.full(j.shape[0], 0.25 * np.pi)
     delta = 0.125 * np.pi
-    args = (j, w, m, h, v_u, v_k)
     for _ in range(steps):
         cand = np.stack([phi - delta, phi, phi + delta])
-        err = np.abs(residual(cand, *args, g))
+        err = np.abs(residual(cand, j, w, m, h, v_u, v_k, g))
         phi = cand[np.argmin(err, axis=0), np.arange(phi.size)]
         delta *= 0.5
     return phi
@@ -116,13 +129,13 @@ SOLVERS = {"bracketed": solve_bracketed, "brentq": solve_brentq, "pattern15": so
 
 
 def foot_placement_estimator(
-    mass,
+    mass: ArrayLike,
     com: np.ndarray,
     vcom: np.ndarray,
     inertia_com: np.ndarray,
     h_com: np.ndarray,
     support_point: np.ndarray,
-    gravity=(0.0, 0.0, -9.81),
+    gravity: ArrayLike = (0.0, 0.0, -9.81),
     omega_small: float = 1e-6,
     solver: str = "bracketed",
 ) -> FpeResult:

@@ -77,10 +77,10 @@ def analyze_levels(results: Sequence[TrialResult]) -> list[LevelResult]:
     for r in results:
         groups.setdefault(level_key(r), []).append(r)
     keys = sorted(groups, key=lambda k: (k is None, k or 0.0))
-    layouts = {k: success_layout(groups[k]) for k in keys}
+    layouts = {k: layout for k in keys if (layout := success_layout(groups[k])) is not None}
     levels = []
     for key in keys:
-        others = [k for k in keys if k != key and layouts[k] is not None]
+        others = [k for k in keys if k != key and k in layouts]
         borrowed = None
         if others:
             nearest = min(others, key=lambda k: abs((k or 0.0) - (key or 0.0)))

@@ -21,6 +21,7 @@ from typing import Any
 
 import numpy as np
 import pinocchio as pin
+from numpy.typing import ArrayLike
 
 from analysis.lua_sandbox import LuaSandboxError, evaluate
 from i3sa_errors import I3saError
@@ -65,7 +66,7 @@ MAX_BODY_MASS = 1000.0  # kg
 NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.:/-]{0,127}")
 
 
-def evaluate_lua_model(path: str | Path) -> dict:
+def evaluate_lua_model(path: str | Path) -> dict[str, Any]:
     """Run the Lua file in `analysis.lua_sandbox` (a child process: no Python, files or modules; bounded
     instructions, memory, wall time and size) and return its model table (the returned value, or the global
     `model`) as Python data."""
@@ -98,7 +99,7 @@ def _vec(path: Path, name: str, key: str, value: Any, shape: tuple[int, ...]) ->
     return arr
 
 
-def _table(path: Path, name: str, key: str, value: Any) -> dict:
+def _table(path: Path, name: str, key: str, value: Any) -> dict[str, Any]:
     """A sub-table of a frame (`body`, `joint_frame`): absent or empty is {}, anything but a table is refused."""
     if value is None or value == [] or value == {}:
         return {}
@@ -147,13 +148,13 @@ def _joint_rows(path: Path, name: str, joint: Any) -> tuple[np.ndarray, bool]:
     return rows, rows.shape[0] == 6 and np.array_equal(rows, EMULATED_BASE_ROWS)
 
 
-def model_gravity(path: str | Path, data: dict) -> np.ndarray | None:
+def model_gravity(path: str | Path, data: dict[str, Any]) -> np.ndarray | None:
     """The model's `gravity` (3 finite numbers, m/s²), None when it has none."""
     value = data.get("gravity")
     return None if value is None else _vec(Path(path), "model", "gravity", value, (3,))
 
 
-def parse_frames(path: str | Path, data: dict | None = None) -> list[LuaFrame]:
+def parse_frames(path: str | Path, data: dict[str, Any] | None = None) -> list[LuaFrame]:
     """Validate the `frames` list of a Lua model (evaluated from `path` unless `data` is given): names, parents
     in order, finite numbers, physical bodies, rotations, and at most `MAX_FRAMES` frames and `MAX_DOFS` joints."""
     path = Path(path)
@@ -223,7 +224,8 @@ def _joint_model(path: Path, name: str, row: np.ndarray) -> pin.JointModel:
     return unaligned(axis)
 
 
-def build_pinocchio_model(path: str | Path, frames: list[LuaFrame] | None = None, gravity=None) -> pin.Model:
+def build_pinocchio_model(path: str | Path, frames: list[LuaFrame] | None = None,
+                          gravity: ArrayLike | None = None) -> pin.Model:
     """Build the Pinocchio model equivalent to the Lua model at `path` (bodies, joints, body frames, gravity)."""
     path = Path(path)
     if frames is None:

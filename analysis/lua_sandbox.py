@@ -20,6 +20,7 @@ import os
 import subprocess
 import sys
 from pathlib import Path
+from types import ModuleType
 from typing import Any
 
 MAX_INSTRUCTIONS = 50_000_000
@@ -143,7 +144,7 @@ class _Plain:
         self.values = 0
         self.text = 0
 
-    def convert(self, value: Any, lupa, depth: int = 0) -> Any:
+    def convert(self, value: Any, lupa: ModuleType, depth: int = 0) -> Any:
         self.values += 1
         if self.values > MAX_VALUES:
             raise LuaSandboxError(f"the model table holds more than {MAX_VALUES} values")

@@ -15,6 +15,7 @@ import statistics
 from collections.abc import Iterable, Mapping
 from dataclasses import asdict, dataclass, field
 from itertools import pairwise
+from typing import Any
 
 HOLE_FACTOR = 1.5
 """An interval this many periods long (or longer) has lost messages in it."""
@@ -70,18 +71,18 @@ class StreamTally:
                 self._learn_period()
             return
         if stamp_ns - last >= HOLE_FACTOR * self.period_ns:
-            self._hole(last, stamp_ns)
+            self._hole(last, stamp_ns, self.period_ns)
 
     def _learn_period(self) -> None:
         stamps, self._warmup = self._warmup, []
         intervals = [b - a for a, b in pairwise(stamps)]
-        self.period_ns = float(statistics.median(intervals))
+        self.period_ns = period = float(statistics.median(intervals))
         for a, b in pairwise(stamps):
-            if b - a >= HOLE_FACTOR * self.period_ns:
-                self._hole(a, b)
+            if b - a >= HOLE_FACTOR * period:
+                self._hole(a, b, period)
 
-    def _hole(self, after_ns: int, before_ns: int) -> None:
-        missing = max(1, round((before_ns - after_ns) / self.period_ns) - 1)
+    def _hole(self, after_ns: int, before_ns: int, period_ns: float) -> None:
+        missing = max(1, round((before_ns - after_ns) / period_ns) - 1)
         self.missing += missing
         self.hole_count += 1
         if len(self.holes) < MAX_HOLES:
@@ -103,7 +104,7 @@ class StreamTally:
         """Missing over expected, 0 for an empty stream."""
         return self.missing / self.expected if self.expected else 0.0
 
-    def summary(self) -> dict:
+    def summary(self) -> dict[str, Any]:
         """The topic's account as plain data (for JSON)."""
         span = (self.last_ns - self.first_ns) / 1e9 if self.first_ns is not None and self.last_ns is not None else 0.0
         return {"recorded": self.recorded, "expected": self.expected, "missing": self.missing,
@@ -121,7 +122,7 @@ def _largest(holes: Iterable[Hole], n: int = 10) -> list[Hole]:
 class LossReport:
     """A recording's account per topic: {topic: StreamTally.summary()} for stamped topics, counts for the rest."""
 
-    topics: Mapping[str, dict]
+    topics: Mapping[str, dict[str, Any]]
 
     @property
     def recorded(self) -> int:
@@ -135,7 +136,7 @@ class LossReport:
     def missing(self) -> int:
         return sum(t.get("missing", 0) for t in self.topics.values())
 
-    def lossy(self, threshold: float = REPORT_LOSS) -> dict[str, dict]:
+    def lossy(self, threshold: float = REPORT_LOSS) -> dict[str, dict[str, Any]]:
         """The topics that lost more than `threshold` of their messages."""
         return {name: t for name, t in self.topics.items()
                 if t.get("expected") and t.get("missing", 0) / t["expected"] > threshold}

@@ -7,14 +7,20 @@ pointing into the foot (world-up when the foot is flat), x forward. Downstream c
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING, SupportsFloat
 
 import numpy as np
 import pinocchio as pin
 
 from analysis.lua_model import MAX_MODEL_BYTES, link_name, load_lua_model
 from i3sa_errors import I3saError
+
+if TYPE_CHECKING:
+    from robot_config.loader import LoadedConfig
+    from robot_config.schema import RobotConfig
 
 SOLE_FRAME_NAMES = ("left_sole_link", "right_sole_link")
 MAX_JOINTS = 1000
@@ -234,13 +240,22 @@ def eb_hum_bench_soles(robot_yaml: str | Path) -> tuple[SoleSpec, SoleSpec]:
             if key not in conf:
                 raise ModelError(f"{path}: missing key '{key}'")
         foot = link_name(str(conf[f"foot_{side}"]))
-        corners = tuple(tuple(float(x) for x in c) for c in conf[f"sole_shape_{side}"])
-        specs.append(SoleSpec(foot, tuple(float(x) for x in conf["sole_pos"]), corners, up=(-1.0, 0.0, 0.0), forward=(0.0, 0.0, 1.0)))
+        corners = tuple(_xyz(c, f"{path}: a corner of 'sole_shape_{side}'") for c in conf[f"sole_shape_{side}"])
+        specs.append(SoleSpec(foot, _xyz(conf["sole_pos"], f"{path}: 'sole_pos'"), corners, up=(-1.0, 0.0, 0.0),
+                              forward=(0.0, 0.0, 1.0)))
     return specs[0], specs[1]
 
 
+def _xyz(values: Iterable[SupportsFloat], what: str) -> tuple[float, float, float]:
+    """Three numbers (a point in a foot frame) as floats; anything else is a `ModelError` naming `what`."""
+    xyz = tuple(float(v) for v in values)
+    if len(xyz) != 3:
+        raise ModelError(f"{what}: expected 3 numbers (x, y, z), got {len(xyz)}")
+    return xyz[0], xyz[1], xyz[2]
+
+
 def robot_model_from_config(
-    loaded, model_path: str | Path | None = None, soles: tuple[SoleSpec, SoleSpec] | None = None
+    loaded: LoadedConfig, model_path: str | Path | None = None, soles: tuple[SoleSpec, SoleSpec] | None = None
 ) -> RobotModel:
     """`RobotModel` of a `robot_config.LoadedConfig`: its model file (or `model_path`), sole frames and polygons.
 
@@ -261,16 +276,18 @@ def robot_model_from_config(
             "(foot links, sole point, up/forward axes) or pass SoleSpecs (e.g. eb_hum_bench_soles())"
         )
     polys = (config.sole.left, config.sole.right)
-    return load_robot_model(path, *(SoleFrame(n, tuple(map(tuple, p))) for n, p in zip(names, polys, strict=True)))
+    return load_robot_model(path, *(SoleFrame(n, tuple(p)) for n, p in zip(names, polys, strict=True)))
 
 
-def mounted_soles(config) -> tuple[SoleSpec, SoleSpec]:
+def mounted_soles(config: RobotConfig) -> tuple[SoleSpec, SoleSpec]:
     """Sole specs from a robot config's `model.sole_mount` and its sole polygons (sole-frame xy corners)."""
     mount = config.model.sole_mount
+    if mount is None:
+        raise ModelError(f"robot config '{config.name}' has no `model.sole_mount` to place the soles with")
     specs = []
     for foot, polygon in ((mount.left_foot, config.sole.left), (mount.right_foot, config.sole.right)):
         probe = SoleSpec(foot, mount.point, (), up=mount.up, forward=mount.forward)
         rot, origin = probe.rotation(), np.asarray(mount.point, dtype=float)
-        corners = tuple(tuple(float(c) for c in origin + rot @ np.array([x, y, 0.0])) for x, y in polygon)
+        corners = tuple(_xyz(origin + rot @ np.array([x, y, 0.0]), "sole mount") for x, y in polygon)
         specs.append(SoleSpec(foot, mount.point, corners, up=mount.up, forward=mount.forward))
     return specs[0], specs[1]

@@ -11,8 +11,10 @@ from __future__ import annotations
 import numpy as np
 
 
-def orbital_energy(com: np.ndarray, vcom: np.ndarray, pivot: np.ndarray, z_c, g: float = 9.81) -> np.ndarray:
+def orbital_energy(com: np.ndarray, vcom: np.ndarray, pivot: np.ndarray, z_c: float | np.ndarray,
+                   g: float = 9.81) -> np.ndarray:
     """(n, 2) orbital energy (x, y) of the CoM relative to `pivot` (n, 3), z_c scalar or (n,) pendulum height."""
     x = (com - pivot)[:, :2]
     z_c = np.broadcast_to(np.asarray(z_c, dtype=float), (com.shape[0],))
-    return 0.5 * vcom[:, :2] ** 2 - (g / (2.0 * z_c))[:, None] * x**2
+    energy: np.ndarray = 0.5 * vcom[:, :2] ** 2 - (g / (2.0 * z_c))[:, None] * x**2
+    return energy

@@ -23,6 +23,7 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from enum import Enum
+from typing import Any
 
 
 class Outcome(str, Enum):
@@ -99,7 +100,7 @@ class TrialOutcome:
         return self.outcome == SUCCESS
 
 
-def _float(value) -> float | None:
+def _float(value: Any) -> float | None:  # any field value: what float() refuses is None
     try:
         number = float(value)
     except (TypeError, ValueError):
@@ -120,7 +121,7 @@ def custom_data_of(record: Mapping[str, object]) -> dict[str, str]:
     return {key: "" if value is None else str(value) for key, value in record.items()}
 
 
-def recorded_events(meta: Mapping[str, str]) -> list[dict]:
+def recorded_events(meta: Mapping[str, str]) -> list[dict[str, Any]]:
     """The JSON payloads on `/i3sa/events` of a bag (as the reader keeps them in `meta`), in time order."""
     text = meta.get(EVENTS_TOPIC)
     if not text:
@@ -140,7 +141,7 @@ def recorded_events(meta: Mapping[str, str]) -> list[dict]:
     return out
 
 
-def _stated(fields: Mapping, source: str) -> StatedOutcome | None:
+def _stated(fields: Mapping[str, object], source: str) -> StatedOutcome | None:
     outcome = str(fields.get("outcome") or "").strip().lower()
     if outcome not in STATED:
         return None

@@ -18,36 +18,45 @@ from __future__ import annotations
 import re
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import yaml
+from numpy.typing import ArrayLike
 
 from analysis.cycles import SAMPLES
 from analysis.gait_events import write_gait_events
 from analysis.names import CURVE_NAMES, TABLE2_KEYS
 from analysis.number_format import cell, tidy
 
+if TYPE_CHECKING:
+    from analysis.results import LevelResult, TrialResult
+
+PiYaml = dict[str, object]
+"""A PI document as the data of its YAML file: `type`, `value` and, for vectors, `label`."""
+
 
 def _clean(value: float) -> float:
-    return tidy(float(value))
+    tidied: float = tidy(float(value))
+    return tidied
 
 
-def pi_vector(values: Sequence[float], labels: Sequence[str] | None = None) -> dict:
+def pi_vector(values: Sequence[float], labels: Sequence[str] | None = None) -> PiYaml:
     """A `type: vector` PI document."""
-    doc: dict = {"type": "vector"}
+    doc: PiYaml = {"type": "vector"}
     if labels is not None:
         doc["label"] = list(labels)
     doc["value"] = [_clean(v) for v in values]
     return doc
 
 
-def finite_pi_vector(values: Sequence[float | None], labels: Sequence[str]) -> dict | None:
+def finite_pi_vector(values: Sequence[float | None], labels: Sequence[str]) -> PiYaml | None:
     """A `type: vector` PI document of the finite values (and their labels) only; None when none is finite."""
     kept = [(label, float(v)) for label, v in zip(labels, values, strict=True) if v is not None and np.isfinite(float(v))]
     return pi_vector([v for _, v in kept], [label for label, _ in kept]) if kept else None
 
 
-def level_pi(mean: float | None, sd: float | None) -> dict | None:
+def level_pi(mean: float | None, sd: float | None) -> PiYaml | None:
     """A level's `[mean, sd]` PI document (`[mean]` when the SD is undefined); None without a mean."""
     if mean is None or not np.isfinite(mean):
         return None
@@ -56,18 +65,18 @@ def level_pi(mean: float | None, sd: float | None) -> dict | None:
     return pi_vector([mean, sd], ["mean", "sd"])
 
 
-def pi_scalar(value: float) -> dict:
+def pi_scalar(value: float) -> PiYaml:
     """A `type: scalar` PI document."""
     return {"type": "scalar", "value": _clean(value)}
 
 
-def write_pi(path: Path, doc: dict) -> None:
+def write_pi(path: Path, doc: PiYaml) -> None:
     """Write one PI document as YAML (flow lists, as in the EUROBENCH examples)."""
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(yaml.safe_dump(doc, default_flow_style=None, sort_keys=False))
 
 
-def write_csv(path: Path, header: Sequence[str], columns: Sequence[np.ndarray]) -> None:
+def write_csv(path: Path, header: Sequence[str], columns: Sequence[ArrayLike]) -> None:
     """A `;`-separated CSV with a header row; NaN cells are left empty."""
     path.parent.mkdir(parents=True, exist_ok=True)
     rows = np.column_stack(columns) if columns else np.zeros((0, 0))
@@ -104,7 +113,7 @@ def _curve_columns(curves: dict[str, np.ndarray]) -> tuple[list[str], list[np.nd
 FALL_LABEL = "fall_up_to_tipping"
 
 
-def trial_pi_values(per_cycle: Sequence[float | None], fall: float | None = None) -> dict | None:
+def trial_pi_values(per_cycle: Sequence[float | None], fall: float | None = None) -> PiYaml | None:
     """A trial's per-cycle PI document, a fall trial's last cycle up to tipping appended; None if it holds nothing."""
     labels = [f"cycle_{k}" for k in range(1, len(per_cycle) + 1)]
     values = list(per_cycle)
@@ -114,12 +123,12 @@ def trial_pi_values(per_cycle: Sequence[float | None], fall: float | None = None
     return finite_pi_vector(values, labels)
 
 
-def _write_if(path: Path, doc: dict | None) -> None:
+def _write_if(path: Path, doc: PiYaml | None) -> None:
     if doc is not None:
         write_pi(path, doc)
 
 
-def export_trial(folder: Path, result) -> None:
+def export_trial(folder: Path, result: TrialResult) -> None:
     """PI files, gait events and curves of one `TrialResult`."""
     fall = result.fall_segment.table2 if result.fall_segment is not None else {}
     for key in TABLE2_KEYS:
@@ -129,7 +138,7 @@ def export_trial(folder: Path, result) -> None:
     write_csv(folder / "curves.csv", header, cols)
 
 
-def export_level(folder: Path, level) -> None:
+def export_level(folder: Path, level: LevelResult) -> None:
     """PI files and band curves of one `LevelResult` (pooled files only when it has successful cycles)."""
     if level.cycles:
         for key in TABLE2_KEYS:
@@ -139,8 +148,9 @@ def export_level(folder: Path, level) -> None:
         header, cols = ["s"], [np.linspace(0.0, 1.0, SAMPLES)]
         for name in CURVE_NAMES:
             b = level.bands[name]
+            sd = np.full(SAMPLES, np.nan) if b.sd is None else b.sd  # a band read back from the store has none
             header += [f"{name}_mean", f"{name}_sd", f"{name}_low", f"{name}_high"]
-            cols += [b.mean, b.sd, b.low, b.high]
+            cols += [np.asarray(b.mean), sd, np.asarray(b.low), np.asarray(b.high)]
         write_csv(folder / "curves.csv", header, cols)
     fall = level.fall_cycle
     if fall is not None:
@@ -148,7 +158,7 @@ def export_level(folder: Path, level) -> None:
         write_csv(folder / "fall_curves.csv", ["s", *names], [fall.s, *(fall.curves[n] for n in names)])
 
 
-def export(out: str | Path, trials: Sequence, levels: Sequence) -> Path:
+def export(out: str | Path, trials: Sequence[TrialResult], levels: Sequence[LevelResult]) -> Path:
     """Write the whole analysis under `out` (created); returns it."""
     out = Path(out)
     for i, result in enumerate(trials, start=1):

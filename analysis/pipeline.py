@@ -26,7 +26,7 @@ from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
-from typing import TypeVar
+from typing import TYPE_CHECKING, TypeVar
 
 import numpy as np
 
@@ -48,7 +48,7 @@ from analysis.levels import analyze_level, analyze_levels
 from analysis.model import ModelError, RobotModel, eb_hum_bench_soles, robot_model_from_config
 from analysis.outcomes import FALL, SOURCE_USER, SUCCESS, DetectedOutcome, StatedOutcome, decide, detected_outcome
 from analysis.preprocess import imu_mounting, preprocess, reference_lambda
-from analysis.recording_checks import contact_problems, overlaps
+from analysis.recording_checks import Interval, contact_problems, overlaps
 from analysis.refusals import RecordingRefused, Refusal, attempt
 from analysis.results import FallCycle, FallSegment, LevelResult, TrialResult, level_key
 from analysis.sources import read_source
@@ -56,6 +56,9 @@ from analysis.sources.bag import BagTopics
 from analysis.trial_data import TrialData
 from analysis.trial_facts import TrialFacts, recording_facts
 from i3sa_errors import I3saError
+
+if TYPE_CHECKING:
+    from robot_config.loader import LoadedConfig
 
 __all__ = ["FALL", "SUCCESS", "Analysed", "AnalysisSettings", "FallCycle", "LevelResult", "Refusal", "TrialFacts",
            "TrialResult", "WorkerDiedError", "analyze_level", "analyze_levels", "analyze_paths",
@@ -91,7 +94,7 @@ class AnalysisSettings:
     ratio: float | None = None  # level ratio for sources that do not carry one (CSV folders)
 
 
-def load_model(loaded, model_path: str | Path | None = None) -> RobotModel:
+def load_model(loaded: LoadedConfig, model_path: str | Path | None = None) -> RobotModel:
     """The analysis model of a robot config; a Lua model without sole frames takes its soles from an
     eb_hum_bench `robot.yaml` beside it (the layout of eb_hum_bench's `tests/reemc_conf/`)."""
     path = Path(model_path) if model_path is not None else Path(loaded.model_path)
@@ -104,7 +107,7 @@ def load_model(loaded, model_path: str | Path | None = None) -> RobotModel:
         raise
 
 
-def wrench_convention(loaded, robot: RobotModel, csv: bool) -> WrenchConvention:
+def wrench_convention(loaded: LoadedConfig, robot: RobotModel, csv: bool) -> WrenchConvention:
     """Where the wrenches are expressed: EUROBENCH CSVs world-aligned at the sole centre (the reference's
     reading of its data); bags in the configured sensor frame, or the sole frame + `sole_offset` when the
     model lacks that frame."""
@@ -112,14 +115,15 @@ def wrench_convention(loaded, robot: RobotModel, csv: bool) -> WrenchConvention:
     if csv:
         return WrenchConvention(left_sole, right_sole, world_aligned=True)
     topics = loaded.config.topics
-    frames, offsets = [], []
+    frames: list[str] = []
+    offsets: list[tuple[float, float, float]] = []
     for topic, sole in ((topics.left_wrench, left_sole), (topics.right_wrench, right_sole)):
         if robot.model.existFrame(topic.sensor_frame):
             frames.append(topic.sensor_frame)
             offsets.append((0.0, 0.0, 0.0))
         else:
             frames.append(sole)
-            offsets.append(tuple(topic.sole_offset))
+            offsets.append(topic.sole_offset)
     return WrenchConvention(frames[0], frames[1], offsets[0], offsets[1], world_aligned=False)
 
 
@@ -193,7 +197,7 @@ class PreparedTrial:
         return self.raw.meta.get("format") == "eurobench_csv"
 
 
-def prepare_trial(source: str | Path | TrialData, robot_config, model: RobotModel,
+def prepare_trial(source: str | Path | TrialData, robot_config: LoadedConfig, model: RobotModel,
                   settings: AnalysisSettings = AnalysisSettings()) -> PreparedTrial:
     """Read one recording (path or `TrialData`), detect its contacts and preprocess it (no torques)."""
     config = robot_config.config
@@ -215,7 +219,7 @@ def prepare_trial(source: str | Path | TrialData, robot_config, model: RobotMode
     return PreparedTrial(trial, full, events, (*trial.warnings, *contact_notes))
 
 
-def analyze_trial(source: str | Path | TrialData, robot_config, model: RobotModel,
+def analyze_trial(source: str | Path | TrialData, robot_config: LoadedConfig, model: RobotModel,
                   settings: AnalysisSettings = AnalysisSettings(), given: TrialFacts = TrialFacts()) -> TrialResult:
     """Analyse one recording (path or `TrialData`) with a `robot_config.LoadedConfig` and its `RobotModel`.
 
@@ -264,7 +268,7 @@ def analyze_trial(source: str | Path | TrialData, robot_config, model: RobotMode
     )
 
 
-def _usable_cycles(cycles: list[Cycle], t: np.ndarray, gaps) -> tuple[list[Cycle], list[str]]:
+def _usable_cycles(cycles: list[Cycle], t: np.ndarray, gaps: Sequence[Interval]) -> tuple[list[Cycle], list[str]]:
     """(the cycles clear of every gap, a warning when some were dropped for a gap)."""
     kept = [c for c in cycles if not overlaps((float(t[c.start]), float(t[c.stop])), gaps)]
     notes = []
@@ -274,7 +278,7 @@ def _usable_cycles(cycles: list[Cycle], t: np.ndarray, gaps) -> tuple[list[Cycle
 
 
 @lru_cache(maxsize=4)
-def cached_model(config_ref: str, model_path: str | None = None):
+def cached_model(config_ref: str, model_path: str | None = None) -> tuple[LoadedConfig, RobotModel]:
     """(`LoadedConfig`, `RobotModel`) of a robot config, loaded once per process."""
     from robot_config import load_robot_config
 
@@ -291,7 +295,7 @@ def _run_task(task: Callable[..., R], config_ref: str, model_path: str | None, j
     return task(loaded, model, job)
 
 
-def _job_name(job) -> str:
+def _job_name(job: object) -> str:
     return str(job[0]) if isinstance(job, tuple) and job else str(job)
 
 
@@ -306,33 +310,32 @@ def map_recordings(task: Callable[..., R], jobs: Sequence[J], config_ref: str, m
     """
     workers = min(workers or len(os.sched_getaffinity(0)), len(jobs))
     if workers <= 1:
-        results = []
+        results: list[R] = []
         for done, job in enumerate(jobs, start=1):
             results.append(_run_task(task, config_ref, model_path, job))
             if progress:
                 progress(done, len(jobs))
         return results
-    lost = object()  # a job whose pool broke before it finished
-    results: list = []
+    finished: dict[int, R] = {}  # by job index; a job whose pool broke before it finished is missing
     done = 0
     with ProcessPoolExecutor(max_workers=workers) as pool:
         futures = [pool.submit(_run_task, task, config_ref, model_path, job) for job in jobs]
-        for future in futures:
-            results.append(lost if _broken(future) else future.result())
-            if results[-1] is not lost:
+        for k, future in enumerate(futures):
+            if not _broken(future):
+                finished[k] = future.result()
                 done += 1
                 if progress:
                     progress(done, len(jobs))
     for k, job in enumerate(jobs):
-        if results[k] is lost:
-            results[k] = _run_alone(task, config_ref, model_path, job, on_crash)
+        if k not in finished:
+            finished[k] = _run_alone(task, config_ref, model_path, job, on_crash)
             done += 1
             if progress:
                 progress(done, len(jobs))
-    return results
+    return [finished[k] for k in range(len(jobs))]
 
 
-def _broken(future: Future) -> bool:
+def _broken(future: Future[R]) -> bool:
     """Whether the future failed because its pool broke (a worker died), waiting for it to finish."""
     return isinstance(future.exception(), BrokenProcessPool)
 
@@ -349,12 +352,13 @@ def _run_alone(task: Callable[..., R], config_ref: str, model_path: str | None, 
     return on_crash(job)
 
 
-def died_on(job) -> Refusal:
+def died_on(job: object) -> Refusal:
     """The refusal of a recording whose analysis process died (an `on_crash` of `map_recordings`)."""
     return Refusal(_job_name(job), f"{_job_name(job)}: the analysis process died on it (killed, or out of memory?)")
 
 
-def _analyze_path(loaded, model: RobotModel, job: tuple[str, AnalysisSettings, TrialFacts]) -> TrialResult | Refusal:
+def _analyze_path(loaded: LoadedConfig, model: RobotModel,
+                  job: tuple[str, AnalysisSettings, TrialFacts]) -> TrialResult | Refusal:
     path, settings, given = job
     return attempt(path, lambda: analyze_trial(path, loaded, model, settings, given))
 

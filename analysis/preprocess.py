@@ -22,6 +22,7 @@
 from __future__ import annotations
 
 import dataclasses
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 import pinocchio as pin
@@ -34,6 +35,9 @@ from analysis.phases import phases_from_contacts, stance_foot
 from analysis.smoothing import smoothed_derivative
 from analysis.trial_data import TrialData
 from i3sa_errors import I3saError
+
+if TYPE_CHECKING:
+    from scipy.interpolate import BSpline
 
 REFERENCE_LAMBDA = (1 - 0.99) / 0.99  # csaps smooth=0.99, t in seconds (indicators.md §10)
 REFERENCE_RATE = 50.0  # Hz, the eb_hum_bench REEM-C logs
@@ -84,7 +88,8 @@ def imu_mounting(robot: RobotModel, imu_frame: str, base_frame: str) -> np.ndarr
     fi, fb = model.getFrameId(imu_frame), model.getFrameId(base_frame)
     if model.frames[fi].parentJoint != model.frames[fb].parentJoint:
         raise PreprocessError(f"{robot.source}: IMU frame '{imu_frame}' is not rigidly attached to '{base_frame}'")
-    return model.frames[fb].placement.rotation.T @ model.frames[fi].placement.rotation
+    mounting: np.ndarray = model.frames[fb].placement.rotation.T @ model.frames[fi].placement.rotation
+    return mounting
 
 
 def base_orientation(imu_quat: np.ndarray, mounting: np.ndarray | None) -> np.ndarray:
@@ -133,7 +138,7 @@ def reconstruct_base(robot: RobotModel, trial: TrialData, contact_left: np.ndarr
     return np.hstack([pos, quat])
 
 
-def spline(t: np.ndarray, y: np.ndarray, lam: float | None):
+def spline(t: np.ndarray, y: np.ndarray, lam: float | None) -> BSpline | None:
     """One cubic smoothing spline through every column of y (n, k) at once (a fixed λ shares the fit's
     system across columns; GCV needs one fit per column and goes through `analysis.smoothing`)."""
     if lam is None:
@@ -194,7 +199,7 @@ def inverse_dynamics(robot: RobotModel, q: np.ndarray, v: np.ndarray, a: np.ndar
 
 
 def preprocess(robot: RobotModel, trial: TrialData, contact_left: np.ndarray, contact_right: np.ndarray,
-               lam: float | str | None = "default", torques: bool = True,
+               lam: float | Literal["default"] | None = "default", torques: bool = True,
                imu_mounting: np.ndarray | None = None) -> TrialData:
     """A copy of `trial` with a finite base pose, v and a (and tau when `torques`) filled in where missing.
 
@@ -224,10 +229,11 @@ def preprocess(robot: RobotModel, trial: TrialData, contact_left: np.ndarray, co
         joints_needed = need_a or v is None or not np.all(np.isfinite(v[:, 6:]))
         v_fit, a_fit = rates(trial.t, q, gyro, lam_value, accelerations=need_a, joints=joints_needed)
         v = v_fit if v is None else np.where(np.isfinite(v), v, v_fit)
-        if need_a:
+        if a_fit is not None:  # rates(accelerations=need_a) returns them exactly when asked
             a = a_fit if a is None else np.where(np.isfinite(a), a, a_fit)
     tau = trial.tau
     if torques and (tau is None or not np.all(np.isfinite(tau))):
+        assert v is not None and a is not None, "v and a are filled in above whenever torques are"
         tau_id = inverse_dynamics(robot, q, v, a)
         tau = tau_id if tau is None else np.where(np.isfinite(tau), tau, tau_id)
     return dataclasses.replace(trial, q=q, v=v, a=a, tau=tau, has_base_pose=True)

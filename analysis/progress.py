@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import sys
+from typing import TextIO
 
 
 class Progress:
     """`progress(done, total)` redraws `label [####....] done/total` in place; nothing when the stream is no tty."""
 
-    def __init__(self, stream=None, label: str = "analysing") -> None:
+    def __init__(self, stream: TextIO | None = None, label: str = "analysing") -> None:
         self.stream = stream or sys.stderr
         self.label = label
         self.enabled = bool(getattr(self.stream, "isatty", lambda: False)())

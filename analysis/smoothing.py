@@ -71,7 +71,8 @@ def smoothed_derivative(t: np.ndarray, y: np.ndarray, lam: float | None = None, 
         out = g if order == 0 else (_knot_derivative(t, g, gamma) if order == 1 else gamma)
         return out.reshape(y.shape)
     if y.ndim == 1 or lam is not None:
-        return make_smoothing_spline(t, y, lam=lam, axis=0)(t, nu=order)
+        derivative: np.ndarray = make_smoothing_spline(t, y, lam=lam, axis=0)(t, nu=order)
+        return derivative
     # GCV picks λ per column: one fit over all columns (axis=0) would share a single λ.
     return np.column_stack([make_smoothing_spline(t, y[:, i], lam=lam)(t, nu=order) for i in range(y.shape[1])])
 

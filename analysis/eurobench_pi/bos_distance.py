@@ -27,7 +27,8 @@ from analysis.support import signed_distance
 
 def _in_stance_axes(rotation: np.ndarray, vectors: np.ndarray) -> np.ndarray:
     """xy of E·v for (n, 3, 3) link-to-world rotations R (E = Rᵀ) and (n, k, 3) vectors v."""
-    return np.einsum("nji,nkj->nki", rotation, vectors)[..., :2]
+    xy: np.ndarray = np.einsum("nji,nkj->nki", rotation, vectors)[..., :2]
+    return xy
 
 
 def distances(run: RunInputs, points: np.ndarray) -> np.ndarray:
@@ -60,7 +61,7 @@ def documents(pi: str, d: np.ndarray, run: RunInputs, with_all: bool = True,
     """Every file of one point's BoS distance `d` (n kept samples)."""
     out: dict[str, PiDocument] = {}
 
-    def put(figure: str, phase: str, value) -> None:
+    def put(figure: str, phase: str, value: object) -> None:
         out[f"{pi}_{figure}_bos_dist_{phase}"] = vector(value)
 
     if with_all:

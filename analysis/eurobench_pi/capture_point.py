@@ -9,7 +9,7 @@ from __future__ import annotations
 from analysis import capture_point as cpm
 from analysis.eurobench_pi import bos_distance
 from analysis.eurobench_pi.documents import PiDocument
-from analysis.eurobench_pi.run_inputs import RunInputs
+from analysis.eurobench_pi.run_inputs import RunInputs, needed
 
 NAME = "capture_point"
 NEEDS = ("vel",)
@@ -18,5 +18,6 @@ NEEDS = ("vel",)
 def documents(run: RunInputs) -> dict[str, PiDocument]:
     """The 16 capture-point files."""
     s = run.samples
-    cp = cpm.capture_point_v2(s.kin.com, s.kin.vcom, s.support, s.fpe.u, abs(run.reference.gravity[2]))
+    u = needed(s.fpe, "the FPE (velocities)").u
+    cp = cpm.capture_point_v2(s.kin.com, s.kin.vcom, s.support, u, abs(run.reference.gravity[2]))
     return bos_distance.documents(NAME, bos_distance.distances(run, cp), run, with_all=False, with_percentage=True)

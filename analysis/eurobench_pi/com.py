@@ -14,7 +14,7 @@ import numpy as np
 
 from analysis.eurobench_pi import statistics as st
 from analysis.eurobench_pi.documents import PiDocument, vector
-from analysis.eurobench_pi.run_inputs import RunInputs
+from analysis.eurobench_pi.run_inputs import RunInputs, needed
 
 NAME = "center_of_mass"
 NEEDS = ("vel", "acc")
@@ -27,7 +27,8 @@ def documents(run: RunInputs) -> dict[str, PiDocument]:
     first_rows = [st.whole(h[i]) for i in range(3)]
     out = {
         f"{NAME}_avg_velocity_": vector(st.whole(np.linalg.norm(s.kin.vcom, axis=1))),
-        f"{NAME}_avg_acceleration_": vector(st.whole(np.linalg.norm(s.com_acceleration, axis=1))),
+        f"{NAME}_avg_acceleration_": vector(st.whole(np.linalg.norm(needed(s.com_acceleration, "the CoM acceleration"),
+                                                                    axis=1))),
         f"{NAME}_average_normalized_ang_mom_all": vector(first_rows),
         f"{NAME}_integrate_normalized_ang_mom_all": vector(first_rows),
     }

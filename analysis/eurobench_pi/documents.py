@@ -26,7 +26,7 @@ class PiDocument:
     value: object
 
 
-def vector(value) -> PiDocument:
+def vector(value: object) -> PiDocument:
     """A `type: 'vector'` document (whatever the value's nesting, as the reference labels them all)."""
     return PiDocument("vector", value)
 

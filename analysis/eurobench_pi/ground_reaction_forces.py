@@ -21,7 +21,8 @@ NEEDS = ("ftl", "ftr")
 
 def ratios(force: np.ndarray, moment: np.ndarray) -> np.ndarray:
     """(n, 4) |F_x|/F_z, |F_y|/F_z, |M_x|/F_z, |M_y|/F_z."""
-    return np.abs(np.column_stack([force[:, :2], moment[:, :2]])) / force[:, 2:3]
+    share: np.ndarray = np.abs(np.column_stack([force[:, :2], moment[:, :2]])) / force[:, 2:3]
+    return share
 
 
 def documents(run: RunInputs) -> dict[str, PiDocument]:

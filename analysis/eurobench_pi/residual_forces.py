@@ -10,7 +10,7 @@ import numpy as np
 
 from analysis.eurobench_pi import statistics as st
 from analysis.eurobench_pi.documents import PiDocument, vector
-from analysis.eurobench_pi.run_inputs import RunInputs
+from analysis.eurobench_pi.run_inputs import RunInputs, needed
 
 NAME = "residual_forces"
 NEEDS = ("trq",)
@@ -18,6 +18,6 @@ NEEDS = ("trq",)
 
 def documents(run: RunInputs) -> dict[str, PiDocument]:
     """The 4 residual-force files."""
-    forces = np.abs(run.residual)
+    forces = np.abs(needed(run.residual, "the free-flyer forces (trq.csv)"))
     return {f"{NAME}_{key}": vector([st.step_mean(forces[:, k], steps) for k in range(forces.shape[1])])
             for key, steps in run.split.steps.items()}

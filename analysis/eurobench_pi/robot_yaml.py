@@ -33,13 +33,13 @@ class ReferenceRobot:
     mass: float
 
 
-def _number(path: Path, key: str, value) -> float:
+def _number(path: Path, key: str, value: object) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
         raise SourceError(path, f"'{key}' must be a positive number, got {value!r}")
     return float(value)
 
 
-def _name(path: Path, key: str, value) -> str:
+def _name(path: Path, key: str, value: object) -> str:
     if not isinstance(value, str) or not value:
         raise SourceError(path, f"'{key}' must be a joint name, got {value!r}")
     return value

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TypeVar
 
 import numpy as np
 
@@ -20,6 +21,8 @@ from analysis.model import RobotModel, eb_hum_bench_soles, load_robot_model
 from analysis.sources.csv_folder import TrialFiles, columns, on_time_base, read_table, read_trial_files
 from analysis.sources.errors import SourceError
 from analysis.trial_data import Wrench
+
+T = TypeVar("T")
 
 OPTIONAL = ("vel", "acc", "trq", "ftl", "ftr")
 
@@ -46,6 +49,13 @@ class RunInputs:
     residual: np.ndarray | None  # (n, 6) trq.csv's free-flyer columns, as written
     provided: frozenset[str]
     corners: tuple[np.ndarray, np.ndarray]  # left, right sole corners (k, 3) in the foot-link frames (robot.yaml)
+
+
+def needed(value: T | None, what: str) -> T:
+    """An input a family reads only where it is given (`run.pi_documents` checks each family's `NEEDS`)."""
+    if value is None:
+        raise ValueError(f"{what} missing: a PI family ran without the input it needs")
+    return value
 
 
 def _kept(wrench: Wrench, keep: slice) -> Wrench:
@@ -76,6 +86,8 @@ def load_run(files: RunFiles) -> RunInputs:
     trial = read_trial_files(given, robot.joint_names)
     if not trial.has_base_pose:
         raise SourceError(given.pos, "no free-flyer columns (base_link_tx..rx): the reference PI needs the base pose")
+    if trial.gait_events is None:
+        raise SourceError(given.gait_events, "no gait events read (the reference PI needs gaitEvents.yaml)")
     gait = split(trial.t, trial.gait_events, str(given.gait_events))
     keep = gait.keep
     v = trial.v[keep] if trial.v is not None else None

@@ -55,9 +55,9 @@ def _frames_and_momentum_rate(robot: RobotModel, data: pin.Data, torso: int, q: 
     torso_rot = np.empty((n, 3, 3))
     feet = np.empty((2, n, 3))
     feet_rot = np.empty((2, n, 3, 3))
-    rate = np.empty((n, 6)) if a is not None else None
+    rate = np.empty((n, 6)) if v is not None and a is not None else None
     for i in range(n):
-        if rate is not None:
+        if rate is not None and v is not None and a is not None:
             dh = pin.computeCentroidalMomentumTimeVariation(model, data, q[i], v[i], a[i])
             rate[i, :3], rate[i, 3:] = dh.linear, dh.angular
         else:

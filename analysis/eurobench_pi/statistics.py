@@ -10,7 +10,8 @@ aggregate over steps is [mean, sample SD], [0, 0] when every value is exactly 0.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from typing import SupportsFloat
 
 import numpy as np
 
@@ -31,10 +32,10 @@ def simpson(y: np.ndarray) -> float:
         return float("nan")
     first = odd(y[:-1]) + 0.5 * (y[-2] + y[-1])
     last = odd(y[1:]) + 0.5 * (y[0] + y[1])
-    return 0.5 * (first + last)
+    return 0.5 * float(first + last)
 
 
-def mean_sd(values: Sequence[float]) -> list[float]:
+def mean_sd(values: Sequence[float] | np.ndarray) -> list[float]:
     """[mean, sample SD] of per-step figures; [0, 0] if all are 0; SD NaN for one value, both NaN for none."""
     v = np.asarray(values, dtype=float)
     if v.size == 0:
@@ -44,7 +45,7 @@ def mean_sd(values: Sequence[float]) -> list[float]:
     return [float(v.mean()), float(v.std(ddof=1)) if v.size > 1 else float("nan")]
 
 
-def per_step(x: np.ndarray, steps: Steps, figure) -> list[float]:
+def per_step(x: np.ndarray, steps: Steps, figure: Callable[[np.ndarray], SupportsFloat]) -> list[float]:
     """`figure(x[step])` for every step (positional sample indices into x)."""
     return [float(figure(x[s])) for s in steps]
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from analysis.eurobench_pi import bos_distance
 from analysis.eurobench_pi.documents import PiDocument
-from analysis.eurobench_pi.run_inputs import RunInputs
+from analysis.eurobench_pi.run_inputs import RunInputs, needed
 
 NAME = "zero_moment_point"
 NEEDS = ("vel", "acc")
@@ -12,4 +12,5 @@ NEEDS = ("vel", "acc")
 
 def documents(run: RunInputs) -> dict[str, PiDocument]:
     """The 15 ZMP files."""
-    return bos_distance.documents(NAME, bos_distance.distances(run, run.samples.zmp), run)
+    zmp = needed(run.samples.zmp, "the ZMP (accelerations)")
+    return bos_distance.documents(NAME, bos_distance.distances(run, zmp), run)

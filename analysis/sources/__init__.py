@@ -4,8 +4,13 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from analysis.sources.errors import SourceError
+
+if TYPE_CHECKING:
+    from analysis.sources.bag import BagTopics
+    from analysis.trial_data import TrialData
 
 __all__ = ["SourceError", "is_csv_folder", "read_source"]
 
@@ -16,7 +21,8 @@ def is_csv_folder(path: str | Path) -> bool:
     return path.is_dir() and ((path / "pos.csv").is_file() or any(path.glob("*_pos.csv")))
 
 
-def read_source(path: str | Path, joint_names: Sequence[str] | None = None, topics=None, rate: float | None = None):
+def read_source(path: str | Path, joint_names: Sequence[str] | None = None, topics: BagTopics | None = None,
+                rate: float | None = None) -> TrialData:
     """Read a CSV trial folder or a bag (rosbag2 directory, .mcap, .db3, ROS 1 .bag) into `TrialData`.
 
     `topics` (a `BagTopics`) and `rate` (Hz, None = the left wrench's stamps) apply to bags only.

@@ -22,9 +22,11 @@ import json
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from rosbags.highlevel import AnyReader, AnyReaderError
+from rosbags.interfaces import Connection
 from rosbags.typesys import Stores, get_typestore
 from scipy.spatial.transform import Rotation, Slerp
 
@@ -36,6 +38,9 @@ from analysis.sources import mcap_records
 from analysis.sources.errors import SourceError
 from analysis.trial_data import Imu, TrialData, Wrench
 
+if TYPE_CHECKING:
+    from robot_config.schema import RobotConfig
+
 JOINT_STATE = "sensor_msgs/msg/JointState"
 WRENCH = "geometry_msgs/msg/WrenchStamped"
 IMU = "sensor_msgs/msg/Imu"
@@ -43,6 +48,9 @@ ODOMETRY = "nav_msgs/msg/Odometry"
 STRING = "std_msgs/msg/String"
 POINT_TYPES = {"geometry_msgs/msg/PointStamped": "point", "geometry_msgs/msg/Vector3Stamped": "vector"}
 ANNOTATIONS = EVENTS_TOPIC
+
+Message = Any
+"""A message deserialised by rosbags: its class is built at run time from the bag's definitions (no static type)."""
 
 
 @dataclass(frozen=True)
@@ -59,7 +67,7 @@ class BagTopics:
     events: str | None = EVENTS_TOPIC  # the conductor's annotations (std_msgs/String JSON), read when present
 
     @classmethod
-    def from_config(cls, config, extras: bool = True) -> BagTopics:
+    def from_config(cls, config: RobotConfig, extras: bool = True) -> BagTopics:
         """The topics of a `robot_config.RobotConfig` (`extras=False` skips its extra topics)."""
         topics = config.topics
         return cls(
@@ -83,7 +91,7 @@ class Stream:
     received: np.ndarray | None = None
 
 
-def _stamp(msg, log_time: int) -> int:
+def _stamp(msg: Message, log_time: int) -> int:
     header = getattr(msg, "header", None)
     if header is None:
         return log_time
@@ -91,22 +99,22 @@ def _stamp(msg, log_time: int) -> int:
     return ns if ns > 0 else log_time
 
 
-def _vec3(v) -> list[float]:
+def _vec3(v: Message) -> list[float]:
     return [v.x, v.y, v.z]
 
 
-def _quat(q) -> list[float]:
+def _quat(q: Message) -> list[float]:
     return [q.x, q.y, q.z, q.w]
 
 
-def _decode_wrench(msgs) -> dict[str, np.ndarray]:
+def _decode_wrench(msgs: Sequence[Message]) -> cdr.Blocks:
     return {
         "force": np.array([_vec3(m.wrench.force) for m in msgs], dtype=float).reshape(-1, 3),
         "torque": np.array([_vec3(m.wrench.torque) for m in msgs], dtype=float).reshape(-1, 3),
     }
 
 
-def _decode_imu(msgs) -> dict[str, np.ndarray]:
+def _decode_imu(msgs: Sequence[Message]) -> cdr.Blocks:
     return {
         "orientation": np.array([_quat(m.orientation) for m in msgs], dtype=float).reshape(-1, 4),
         "angular_velocity": np.array([_vec3(m.angular_velocity) for m in msgs], dtype=float).reshape(-1, 3),
@@ -114,7 +122,7 @@ def _decode_imu(msgs) -> dict[str, np.ndarray]:
     }
 
 
-def _decode_odometry(msgs) -> dict[str, np.ndarray]:
+def _decode_odometry(msgs: Sequence[Message]) -> cdr.Blocks:
     return {
         "position": np.array([_vec3(m.pose.pose.position) for m in msgs], dtype=float).reshape(-1, 3),
         "orientation": np.array([_quat(m.pose.pose.orientation) for m in msgs], dtype=float).reshape(-1, 4),
@@ -123,7 +131,7 @@ def _decode_odometry(msgs) -> dict[str, np.ndarray]:
     }
 
 
-def _decode_generic(msgs) -> dict[str, np.ndarray]:
+def _decode_generic(msgs: Sequence[Message]) -> cdr.Blocks:
     """Numeric content of a common extra type (points, vectors, poses, odometry, scalars)."""
     first = msgs[0]
     if hasattr(first, "point"):
@@ -140,7 +148,8 @@ def _decode_generic(msgs) -> dict[str, np.ndarray]:
     return {}
 
 
-def _decode_joint_states(topic: str, msgs, joint_names: Sequence[str] | None) -> tuple[tuple[str, ...], dict]:
+def _decode_joint_states(topic: str, msgs: Sequence[Message],
+                         joint_names: Sequence[str] | None) -> tuple[tuple[str, ...], cdr.Blocks]:
     """Positions (and velocities/efforts when every message has them) in `joint_names` order."""
     first_names = tuple(msgs[0].name)
     names = tuple(joint_names) if joint_names is not None else first_names
@@ -209,7 +218,7 @@ def _roles(topics: BagTopics) -> tuple[dict[str, tuple[str, str]], dict[str, tup
     """(required, optional) role -> (topic, message type)."""
     required = {"joint_states": (topics.joint_states, JOINT_STATE), "left": (topics.left_wrench, WRENCH),
                 "right": (topics.right_wrench, WRENCH)}
-    optional = {}
+    optional: dict[str, tuple[str, str]] = {}
     if topics.imu:
         (required if topics.imu_required else optional)["imu"] = (topics.imu, IMU)
     if topics.odometry:
@@ -238,9 +247,10 @@ def _custom_data(reader: AnyReader) -> dict[str, str]:
     return custom
 
 
-def _match_topics(path: Path, reader: AnyReader, required: dict, optional: dict) -> tuple[dict[str, str], dict[str, list]]:
+def _match_topics(path: Path, reader: AnyReader, required: dict[str, tuple[str, str]],
+                  optional: dict[str, tuple[str, str]]) -> tuple[dict[str, str], dict[str, list[Connection]]]:
     """(role -> topic of the roles present, topic -> connections); a missing required topic or a wrong type fails."""
-    by_topic: dict[str, list] = {}
+    by_topic: dict[str, list[Connection]] = {}
     for conn in reader.connections:
         by_topic.setdefault(conn.topic, []).append(conn)
     wanted = {}
@@ -256,7 +266,8 @@ def _match_topics(path: Path, reader: AnyReader, required: dict, optional: dict)
     return wanted, by_topic
 
 
-def _raw_messages(path: Path, reader: AnyReader, connections: list) -> tuple[dict[str, list[bytes]], dict[str, list[int]]]:
+def _raw_messages(path: Path, reader: AnyReader,
+                  connections: list[Connection]) -> tuple[dict[str, list[bytes]], dict[str, list[int]]]:
     """(topic -> raw messages, topic -> log times ns) of the given connections, in log-time order."""
     raw: dict[str, list[bytes]] = {}
     log: dict[str, list[int]] = {}
@@ -274,7 +285,7 @@ def _raw_messages(path: Path, reader: AnyReader, connections: list) -> tuple[dic
     return raw, log
 
 
-def _objects(path: Path, reader: AnyReader, name: str, msgtype: str, raws: list[bytes]) -> list:
+def _objects(path: Path, reader: AnyReader, name: str, msgtype: str, raws: list[bytes]) -> list[Message]:
     try:
         return [reader.deserialize(d, msgtype) for d in raws]
     except AnyReaderError as exc:
@@ -284,14 +295,17 @@ def _objects(path: Path, reader: AnyReader, name: str, msgtype: str, raws: list[
 def _decode_role(path: Path, reader: AnyReader, role: str, name: str, msgtype: str, raws: list[bytes],
                  joint_names: Sequence[str] | None) -> tuple[np.ndarray, dict[str, np.ndarray], tuple[str, ...]]:
     """(header stamps ns, value blocks, joint names) of one role's messages: bulk CDR decoding, else per message."""
-    decoded = _fast_decode(role, raws) if reader.is2 else None
     where = f"{path} topic {name}"
-    if decoded is not None and role == "joint_states":
-        stamps, file_names, blocks = decoded
-        names, values = _select_joints(where, file_names, blocks, joint_names)
-        return stamps, values, names
-    if decoded is not None:
-        return decoded[0], decoded[1], ()
+    if reader.is2 and role == "joint_states":
+        joints = cdr.decode_joint_states(raws)
+        if joints is not None:
+            stamps, file_names, blocks = joints
+            names, values = _select_joints(where, file_names, blocks, joint_names)
+            return stamps, values, names
+    elif reader.is2:
+        decoded = _fast_decode(role, raws)
+        if decoded is not None:
+            return decoded[0], decoded[1], ()
     msgs = _objects(path, reader, name, msgtype, raws)
     stamps = np.array([_stamp(m, 0) for m in msgs], dtype=np.int64)
     if role == "joint_states":
@@ -301,19 +315,27 @@ def _decode_role(path: Path, reader: AnyReader, role: str, name: str, msgtype: s
     return stamps, decoders[role](msgs), ()
 
 
-def _decode_extra(path: Path, reader: AnyReader, name: str, msgtype: str, raws: list[bytes], log_times: list[int]):
+def _decode_extra(path: Path, reader: AnyReader, name: str, msgtype: str, raws: list[bytes],
+                  log_times: list[int]) -> Stream | list[tuple[int, str]] | None:
     """An extra topic as a numeric `Stream`, a list of (stamp, text) for String topics, or None if not numeric."""
     if reader.is2 and msgtype in POINT_TYPES:
         decoded = cdr.decode_stamped_vector(raws)
         if decoded is not None:
             stamps = np.where(decoded[0] > 0, decoded[0], np.asarray(log_times, dtype=np.int64))
             return Stream(name, stamps, {POINT_TYPES[msgtype]: decoded[1]})
-    msgs = _objects(path, reader, name, msgtype, raws)
-    stamps = [_stamp(m, t) for m, t in zip(msgs, log_times, strict=True)]
     if msgtype == STRING:
-        return [(s, m.data) for s, m in zip(stamps, msgs, strict=True)]
+        return _decode_strings(path, reader, name, raws, log_times)
+    msgs = _objects(path, reader, name, msgtype, raws)
+    msg_stamps = [_stamp(m, t) for m, t in zip(msgs, log_times, strict=True)]
     values = _decode_generic(msgs)
-    return Stream(name, np.array(stamps, dtype=np.int64), values) if values else None
+    return Stream(name, np.array(msg_stamps, dtype=np.int64), values) if values else None
+
+
+def _decode_strings(path: Path, reader: AnyReader, name: str, raws: list[bytes],
+                    log_times: list[int]) -> list[tuple[int, str]]:
+    """A String topic as (stamp ns, text) items."""
+    msgs = _objects(path, reader, name, STRING, raws)
+    return [(_stamp(m, t), m.data) for m, t in zip(msgs, log_times, strict=True)]
 
 
 def read_streams(path: Path, topics: BagTopics, joint_names: Sequence[str] | None = None) -> BagContents:
@@ -354,7 +376,8 @@ def read_streams(path: Path, topics: BagTopics, joint_names: Sequence[str] | Non
     return BagContents(streams, names, custom, numeric, strings, annotations)
 
 
-def _annotation_texts(path: Path, reader: AnyReader, by_topic: dict, raw: dict, log: dict, strings: dict) -> tuple[str, ...]:
+def _annotation_texts(path: Path, reader: AnyReader, by_topic: dict[str, list[Connection]], raw: dict[str, list[bytes]],
+                      log: dict[str, list[int]], strings: dict[str, list[tuple[int, str]]]) -> tuple[str, ...]:
     """The JSON texts on `/i3sa/events` (already decoded when it is a configured extra topic)."""
     if ANNOTATIONS in strings:
         return tuple(text for _, text in strings[ANNOTATIONS])
@@ -408,8 +431,8 @@ def recording_meta(path: str | Path) -> dict[str, str]:
         if conns:
             raw, log = _raw_messages(path, reader, conns)
             raws, times = raw.get(EVENTS_TOPIC, []), log.get(EVENTS_TOPIC, [])
-            items = _decode_extra(path, reader, EVENTS_TOPIC, STRING, raws, times)
-            meta[EVENTS_TOPIC] = json.dumps([[s * 1e-9, text] for s, text in items or []])
+            items = _decode_strings(path, reader, EVENTS_TOPIC, raws, times)
+            meta[EVENTS_TOPIC] = json.dumps([[s * 1e-9, text] for s, text in items])
     finally:
         reader.close()
     return meta
@@ -427,15 +450,15 @@ def _mcap_files(path: Path, reader: AnyReader) -> list[Path] | None:
     if mode not in (None, "", "storage"):
         return None
     files = [getattr(s, "path", None) for s in getattr(storage, "storages", [])]
-    if not files or any(f is None or Path(f).suffix != ".mcap" for f in files):
+    paths = [Path(f) for f in files if f is not None]
+    if not files or len(paths) != len(files) or any(p.suffix != ".mcap" for p in paths):
         return None
-    return [Path(f) for f in files]
+    return paths
 
 
-def _fast_decode(role: str, raws: list[bytes]):
-    """The vectorised CDR decoding of one role's messages, or None when the layout is not fixed."""
-    if role == "joint_states":
-        return cdr.decode_joint_states(raws)
+def _fast_decode(role: str, raws: list[bytes]) -> tuple[np.ndarray, cdr.Blocks] | None:
+    """The vectorised CDR decoding of one sensor role's messages (joint states aside), or None when the layout is
+    not fixed."""
     if role in ("left", "right"):
         return cdr.decode_wrench(raws)
     if role == "imu":
@@ -443,7 +466,8 @@ def _fast_decode(role: str, raws: list[bytes]):
     return cdr.decode_odometry(raws)
 
 
-def _select_joints(where: str, file_names: tuple[str, ...], blocks: dict, joint_names: Sequence[str] | None):
+def _select_joints(where: str, file_names: tuple[str, ...], blocks: cdr.Blocks,
+                   joint_names: Sequence[str] | None) -> tuple[tuple[str, ...], cdr.Blocks]:
     """Columns of the fast-decoded joint blocks in `joint_names` order; velocity/effort only when complete."""
     names = tuple(joint_names) if joint_names is not None else file_names
     missing = [j for j in names if j not in file_names]
@@ -452,7 +476,7 @@ def _select_joints(where: str, file_names: tuple[str, ...], blocks: dict, joint_
     if "position" not in blocks or blocks["position"].shape[1] != len(file_names):
         raise SourceError(where, f"positions do not match the {len(file_names)} joint names")
     order = np.array([file_names.index(j) for j in names], dtype=int)
-    out = {}
+    out: cdr.Blocks = {}
     for key, block in blocks.items():
         if block.shape[1] == len(file_names):
             out[key] = block[:, order]
@@ -489,7 +513,7 @@ def read_bag(
     optional = [timed[r].name for r in timed if r not in ("joint_states", "left", "right")]
     checked = bag_span(timed["joint_states"], [timed[r] for r in timed if r != "joint_states"], optional)
     if checked.span is None:
-        raise SourceError(path, checked.problem)
+        raise SourceError(path, checked.problem or "the streams do not belong together")
     warnings += checked.warnings
     start, stop = (origin + round(x * 1e9) for x in checked.span)
     if stop <= start:

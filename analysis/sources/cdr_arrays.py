@@ -13,6 +13,9 @@ import numpy as np
 
 HEADER_BYTES = 4  # CDR encapsulation header; alignment counts from after it
 
+Blocks = dict[str, np.ndarray]
+"""Named (n, k) value blocks of n messages (`force`, `torque`, `position`, ...)."""
+
 
 def _align(offset: int, size: int) -> int:
     return (offset + size - 1) // size * size
@@ -60,7 +63,9 @@ def _header(mat: np.ndarray) -> tuple[np.ndarray, int] | None:
 def _stamped(raws: list[bytes]) -> tuple[np.ndarray, np.ndarray, int] | None:
     """(message matrix, stamps in ns, payload offset after the header) of same-length stamped messages, or None."""
     mat = _matrix(raws)
-    head = _header(mat) if mat is not None else None
+    if mat is None:
+        return None
+    head = _header(mat)
     return None if head is None else (mat, *head)
 
 
@@ -69,7 +74,7 @@ def _string_end(mat: np.ndarray, pos: int) -> int:
     return pos + 4 + _u32(mat, pos)
 
 
-def decode_wrench(raws: list[bytes]):
+def decode_wrench(raws: list[bytes]) -> tuple[np.ndarray, Blocks] | None:
     """WrenchStamped -> (stamps, {'force', 'torque'}) or None."""
     stamped = _stamped(raws)
     if stamped is None:
@@ -82,7 +87,7 @@ def decode_wrench(raws: list[bytes]):
     return stamps, {"force": vals[:, :3], "torque": vals[:, 3:]}
 
 
-def decode_imu(raws: list[bytes]):
+def decode_imu(raws: list[bytes]) -> tuple[np.ndarray, Blocks] | None:
     """Imu -> (stamps, {'orientation', 'angular_velocity', 'linear_acceleration'}) or None."""
     stamped = _stamped(raws)
     if stamped is None:
@@ -96,7 +101,7 @@ def decode_imu(raws: list[bytes]):
                     "linear_acceleration": vals[:, 25:28]}
 
 
-def decode_odometry(raws: list[bytes]):
+def decode_odometry(raws: list[bytes]) -> tuple[np.ndarray, Blocks] | None:
     """Odometry -> (stamps, {'position', 'orientation', 'linear', 'angular'}) or None."""
     stamped = _stamped(raws)
     if stamped is None:
@@ -113,7 +118,7 @@ def decode_odometry(raws: list[bytes]):
                     "angular": vals[:, 46:49]}
 
 
-def decode_joint_states(raws: list[bytes]):
+def decode_joint_states(raws: list[bytes]) -> tuple[np.ndarray, tuple[str, ...], Blocks] | None:
     """JointState with constant names -> (stamps, names, {'position', 'velocity'?, 'effort'?}) or None."""
     stamped = _stamped(raws)
     if stamped is None:
@@ -133,7 +138,7 @@ def decode_joint_states(raws: list[bytes]):
         cursor += 4 + length
     if not _same(mat, pos, cursor):
         return None
-    blocks = {}
+    blocks: Blocks = {}
     for key in ("position", "velocity", "effort"):
         cursor = _align(cursor, 4)
         if HEADER_BYTES + cursor + 4 > mat.shape[1]:
@@ -153,7 +158,7 @@ def decode_joint_states(raws: list[bytes]):
     return stamps, tuple(names), blocks
 
 
-def decode_stamped_vector(raws: list[bytes], count: int = 3):
+def decode_stamped_vector(raws: list[bytes], count: int = 3) -> tuple[np.ndarray, np.ndarray] | None:
     """PointStamped / Vector3Stamped (a Header and `count` float64) -> (stamps, (n, count)) or None."""
     stamped = _stamped(raws)
     if stamped is None:

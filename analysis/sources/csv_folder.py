@@ -20,6 +20,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Literal, overload
 
 import numpy as np
 
@@ -33,6 +34,10 @@ from analysis.trial_data import TrialData, Wrench
 WRENCH_COLUMNS = ("force_x", "force_y", "force_z", "torque_x", "torque_y", "torque_z")
 
 
+@overload
+def find_file(folder: Path, kind: str, required: Literal[True] = True) -> Path: ...
+@overload
+def find_file(folder: Path, kind: str, required: bool) -> Path | None: ...
 def find_file(folder: Path, kind: str, required: bool = True) -> Path | None:
     """`<kind>.csv` in `folder`, or the single `*_<kind>.csv` (EUROBENCH prefixed name)."""
     exact = folder / f"{kind}.csv"

@@ -37,7 +37,8 @@ def _decompress(kind: str, payload: bytes, size: int) -> bytes:
     if kind == "lz4":
         import lz4.frame
 
-        return lz4.frame.decompress(payload)
+        data: bytes = lz4.frame.decompress(payload)
+        return data
     raise McapError(f"unsupported chunk compression '{kind}'")
 
 
