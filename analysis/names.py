@@ -6,6 +6,8 @@ unit of each Table II figure and `PAPER_UNITS` the unit and scale the paper prin
 Kept free of heavy imports so that command-line parsers, the database glue and the UI can use it cheaply.
 """
 
+from typing import overload
+
 TABLE2_KEYS = ("min_d_bp", "min_d_bc", "min_d_bf", "max_dd_bf", "max_abs_am_x", "max_abs_am_y", "max_abs_am_z")
 CURVE_NAMES = ("d_bp", "d_bc", "d_bf", "dd_bf", "am_x", "am_y", "am_z", "fpe_projection_error",
                "foot_omega_x", "foot_omega_y", "orbital_energy_x", "orbital_energy_y")
@@ -26,6 +28,10 @@ def paper_unit(key: str) -> tuple[str, float, int]:
     return PAPER_UNITS[TABLE2_UNITS[key]]
 
 
+@overload
+def in_paper_units(key: str, value: float) -> float: ...
+@overload
+def in_paper_units(key: str, value: float | None) -> float | None: ...
 def in_paper_units(key: str, value: float | None) -> float | None:
     """An SI value of Table II figure `key` on the paper's scale (None stays None)."""
     return None if value is None else value * paper_unit(key)[1]

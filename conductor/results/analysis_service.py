@@ -61,7 +61,7 @@ def trial_inputs(session: Session, outcomes: Sequence[str] = ANALYSED_OUTCOMES) 
     """The session's trials with one of `outcomes` and a recording (default: the successful and fall trials)."""
     return [
         TrialInput(t.id, t.ratio, t.step_length, t.step_count, t.step_time, t.outcome, Path(t.bag_path))
-        for t in session.trials if t.outcome in outcomes and t.bag_path
+        for t in session.trials if t.outcome is not None and t.outcome in outcomes and t.bag_path
     ]
 
 
@@ -124,7 +124,7 @@ def analysis_log_path(session_id: str) -> Path:
     return data_dir() / "sessions" / session_id / "analysis.log"
 
 
-def start_background_analysis(session_id: str, *, env: dict[str, str] | None = None) -> subprocess.Popen:
+def start_background_analysis(session_id: str, *, env: dict[str, str] | None = None) -> subprocess.Popen[bytes]:
     """Start `i3sa analyze --session ID` in its own process (same database and data dir); returns the process.
 
     Call it when a protocol concludes (runner, TUI). It runs at a lower CPU priority; its output goes to

@@ -13,9 +13,12 @@ per-cycle values only, keeps the reason as a warning.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
+from analysis.band import Band
 from analysis.levels import analyze_levels
 from analysis.model import RobotModel
 from analysis.names import TABLE2_KEYS
@@ -23,25 +26,30 @@ from analysis.outcomes import ABORTED, INTERRUPTED, SOURCE_DATABASE, StatedOutco
 from analysis.pipeline import AnalysisSettings, LevelResult, TrialResult, analyze_trial, died_on, map_recordings
 from analysis.refusals import Refusal, attempt
 from analysis.trial_facts import TrialFacts
-from conductor.results.session_analysis import Band, FallCurve, LevelAnalysis, SessionAnalysis, TrialAnalysis
+from conductor.results.session_analysis import FallCurve, LevelAnalysis, SessionAnalysis, TrialAnalysis
 from conductor.results.trial_cache import TrialCache, trial_key
+
+if TYPE_CHECKING:
+    from conductor.results.analysis_service import TrialInput
+    from robot_config.loader import LoadedConfig
 
 PARTIAL = (ABORTED, INTERRUPTED)
 
 
-def stored_facts(trial) -> TrialFacts:
+def stored_facts(trial: TrialInput) -> TrialFacts:
     """What the database states about a trial (`analysis_service.TrialInput`): its level and its outcome."""
     return TrialFacts(trial.ratio, trial.step_length, outcome=StatedOutcome(trial.outcome, SOURCE_DATABASE))
 
 
-def analyze_one(loaded, model: RobotModel, job: tuple[str, TrialFacts, AnalysisSettings]) -> TrialResult | Refusal:
+def analyze_one(loaded: LoadedConfig, model: RobotModel,
+                job: tuple[str, TrialFacts, AnalysisSettings]) -> TrialResult | Refusal:
     """Analyse one bag (`(path, facts, settings)`) with the stored level and outcome (a `map_recordings` task);
     a recording that cannot be analysed gives its `Refusal` instead of raising."""
     path, facts, settings = job
     return attempt(path, lambda: analyze_trial(path, loaded, model, settings, facts))
 
 
-def run_trials(config_ref: str, trials: Sequence, settings: AnalysisSettings, workers: int | None = None,
+def run_trials(config_ref: str, trials: Sequence[TrialInput], settings: AnalysisSettings, workers: int | None = None,
                cache: TrialCache | None = None) -> list[TrialResult | Refusal]:
     """Every trial's `TrialResult` (or why its recording was refused), in order, in the pipeline's processes.
 
@@ -50,17 +58,20 @@ def run_trials(config_ref: str, trials: Sequence, settings: AnalysisSettings, wo
     cache = cache if cache is not None else TrialCache()
     jobs = [(str(t.bag_path), stored_facts(t), settings) for t in trials]
     keys = [trial_key(path, config_ref, facts, settings) for path, facts, settings in jobs]
-    results: list[TrialResult | Refusal | None] = [cache.get(key) for key in keys]
-    todo = [i for i, result in enumerate(results) if result is None]
+    results: dict[int, TrialResult | Refusal] = {}  # by trial index: the cached ones first
+    for i, key in enumerate(keys):
+        if (cached := cache.get(key)) is not None:
+            results[i] = cached
+    todo = [i for i in range(len(jobs)) if i not in results]
     for i, result in zip(todo, map_recordings(analyze_one, [jobs[i] for i in todo], config_ref, workers=workers,
                                               on_crash=died_on), strict=True):
         results[i] = result
         if isinstance(result, TrialResult):
             cache.put(keys[i], result)
-    return results
+    return [results[i] for i in range(len(jobs))]
 
 
-def refused_analysis(trial, refusal: Refusal) -> TrialAnalysis:
+def refused_analysis(trial: TrialInput, refusal: Refusal) -> TrialAnalysis:
     """The stored shape of a trial without results: refused (a success or fall), or a partial trial's warning."""
     if trial.outcome in PARTIAL:
         return TrialAnalysis(trial.trial_id, trial.ratio, trial.outcome, {},
@@ -68,7 +79,7 @@ def refused_analysis(trial, refusal: Refusal) -> TrialAnalysis:
     return TrialAnalysis(trial.trial_id, trial.ratio, trial.outcome, {}, refused=refusal.reason)
 
 
-def _tuple(values) -> tuple[float, ...]:
+def _tuple(values: ArrayLike) -> tuple[float, ...]:
     return tuple(float(v) for v in np.asarray(values, dtype=float).ravel())
 
 
@@ -98,7 +109,7 @@ def level_analysis(ratio: float, step_length: float, level: LevelResult, fall_id
     return LevelAnalysis(ratio, step_length, level.cycles, table2, curves, tuple(level.double_support), fall)
 
 
-def analyze_trials(config_ref: str, trials: Sequence, settings: AnalysisSettings = AnalysisSettings(),
+def analyze_trials(config_ref: str, trials: Sequence[TrialInput], settings: AnalysisSettings = AnalysisSettings(),
                    workers: int | None = None) -> SessionAnalysis:
     """Analyse the session's trials (`analysis_service.TrialInput`s) and pool them per level."""
     results = run_trials(config_ref, trials, settings, workers)

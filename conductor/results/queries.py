@@ -275,7 +275,7 @@ def show_session(store: Store, text: str) -> SessionDetail:
 def find_trials(store: Store, *, robot: str | None = None, ratio: float | None = None,
                 outcome: str | None = None) -> list[TrialRow]:
     """Trials across all sessions (oldest session first, then in creation order), filtered."""
-    rows = []
+    rows: list[TrialRow] = []
     for session in reversed(store.list_sessions(robot=robot)):
         records = trial_records(store.events(session.id)) if session.trials else {}
         rows.extend(trial_row(t, session.robot.name, records.get(t.id, TrialRecord())) for t in session.trials)

@@ -14,12 +14,16 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 from analysis.outcomes import SUCCESS
 from analysis.ratios import same_ratio
 from conductor.results.result_keys import MARGIN_KEYS
 from conductor.results.session_analysis import latest_run, level_results, stored_data
 from db.models import AnalysisRun, Session
+
+if TYPE_CHECKING:
+    from db.store import Store
 
 
 @dataclass(frozen=True)
@@ -125,9 +129,11 @@ def rank(robots: Iterable[RobotRecord]) -> Ranking:
     """Rank robots by the rule in this module's docstring; equal keys share a place."""
     robots = [r for r in robots if r.sessions]
     ratio = common_ratio(robots)
-    lines = []
+    lines: list[tuple[RobotRecord, SessionRecord, dict[str, float | None], int]] = []
     for robot in robots:
         best = best_session(robot)
+        if best is None:  # not reached: only robots with sessions are ranked
+            continue
         margins: dict[str, float | None] = {}
         cycles = 0
         for key in MARGIN_KEYS:
@@ -136,14 +142,15 @@ def rank(robots: Iterable[RobotRecord]) -> Ranking:
             cycles = max(cycles, n)
         lines.append((robot, best, margins, cycles))
 
-    def sort_key(item):
+    def sort_key(item: tuple[RobotRecord, SessionRecord, dict[str, float | None], int]
+                 ) -> tuple[float, int, tuple[tuple[int, float], ...], str]:
         robot, best, margins, _ = item
         score = session_score_key(best)
-        tail = tuple((0, -v) if v is not None else (1, 0.0) for v in margins.values())
-        return (-score[0], -score[1], *tail, robot.name)
+        tail = tuple((0, -v) if v is not None else (1, 0.0) for v in margins.values())  # one per MARGIN_KEYS
+        return (-score[0], -score[1], tail, robot.name)
 
     lines.sort(key=sort_key)
-    ranked = []
+    ranked: list[RankedRobot] = []
     for i, (robot, best, margins, cycles) in enumerate(lines):
         place = i + 1
         if i and sort_key(lines[i - 1])[:-1] == sort_key(lines[i])[:-1]:
@@ -171,9 +178,9 @@ def session_record(session: Session, runs: Iterable[AnalysisRun]) -> SessionReco
     """The ranking record of a session (loaded with its trials) from its analysis runs."""
     run = latest_run(runs)
     levels = level_results(run.results) if run is not None else {}
-    margins = [LevelMargin(ratio, key, rows[key].value, int(stored_data(rows[key]).get("n", 1)))
+    margins = [LevelMargin(ratio, key, value, int(stored_data(rows[key]).get("n", 1)))
                for ratio, rows in levels.items() for key in MARGIN_KEYS
-               if key in rows and rows[key].value is not None]
+               if key in rows and (value := rows[key].value) is not None]
     return SessionRecord(
         session_id=session.id, highest_ratio=session.highest_ratio, ended_ratio=session.ended_ratio,
         successes_at_end=successes_at_end(session), margins=tuple(margins),
@@ -181,7 +188,8 @@ def session_record(session: Session, runs: Iterable[AnalysisRun]) -> SessionReco
     )
 
 
-def load_records(store, *, robots: Sequence[str] | None = None, include_active: bool = False) -> list[RobotRecord]:
+def load_records(store: Store, *, robots: Sequence[str] | None = None,
+                 include_active: bool = False) -> list[RobotRecord]:
     """Robot records from the store: concluded sessions (and active ones if asked), grouped by robot name."""
     grouped: dict[str, list[tuple[Session, SessionRecord]]] = {}
     for session in reversed(store.list_sessions()):
@@ -197,6 +205,6 @@ def load_records(store, *, robots: Sequence[str] | None = None, include_active: 
     ]
 
 
-def rank_store(store, **kwargs) -> Ranking:
+def rank_store(store: Store, *, robots: Sequence[str] | None = None, include_active: bool = False) -> Ranking:
     """The ranking of the robots in the store (see `load_records` for the options)."""
-    return rank(load_records(store, **kwargs))
+    return rank(load_records(store, robots=robots, include_active=include_active))

@@ -22,7 +22,7 @@ CURVES_KEY = "curves"
 FALL_CURVES_KEY = "fall_curves"
 
 
-def version_key(version: str) -> tuple:
+def version_key(version: str) -> tuple[tuple[int, int, str], ...]:
     """Sortable key of a version string: `0.10.1` > `0.9.3`; non-numeric parts compare as text after numbers."""
     parts = re.split(r"[.\-+]", version.strip())
     return tuple((0, int(p), "") if p.isdigit() else (1, 0, p) for p in parts if p)

@@ -10,9 +10,13 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
 
 from analysis.outcomes import FALL, INVALID, SUCCESS
 from conductor.results.session_analysis import stored_levels
+
+if TYPE_CHECKING:
+    from db.models import AnalysisResult
 
 
 @dataclass(frozen=True)
@@ -40,7 +44,8 @@ class TrialRow:
     abort_reason: str = ""
     end_reason: str = ""
     outcome_reason: str = ""
-    messages: dict = field(default_factory=dict)  # recorded, expected, missing, lossy_topics (queries.message_account)
+    # recorded, expected, missing, lossy_topics (queries.message_account)
+    messages: dict[str, Any] = field(default_factory=dict)
 
     @property
     def reason(self) -> str:
@@ -114,7 +119,7 @@ def level_rows(trials: Iterable[TrialRow]) -> tuple[LevelRow, ...]:
                           tuple(rows)) for index, rows in sorted(levels.items()))
 
 
-def table2_rows(results: Iterable) -> tuple[Table2Row, ...]:
+def table2_rows(results: Iterable[AnalysisResult]) -> tuple[Table2Row, ...]:
     """Table II of one analysis run's stored result rows: per level the mean and SD of each figure."""
     return tuple(Table2Row(lv.ratio, lv.step_length, lv.cycles, {k: v[0] for k, v in lv.table2.items()},
                            {k: v[1] for k, v in lv.table2.items()}) for lv in stored_levels(results))

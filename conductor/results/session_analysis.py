@@ -12,7 +12,7 @@ import json
 import math
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any, overload
 
 from analysis.band import Band
 from analysis.names import TABLE2_KEYS
@@ -26,6 +26,9 @@ from conductor.results.result_keys import (
     SCOPE_TRIAL,
     version_key,
 )
+
+if TYPE_CHECKING:
+    from db.models import AnalysisResult, AnalysisRun
 
 Curve = tuple[float, ...]
 
@@ -79,7 +82,7 @@ class LevelAnalysis:
     ratio: float
     step_length: float
     cycles: int
-    table2: Mapping[str, tuple[float, float]]
+    table2: Mapping[str, tuple[float | None, float | None]]  # (mean, SD); None where the store has none
     curves: Mapping[str, Band] = field(default_factory=dict)
     double_support: tuple[tuple[float, float], ...] = ()
     fall: FallCurve | None = None
@@ -98,7 +101,7 @@ class SessionAnalysis:
         return tuple(t for t in self.trials if t.refused)
 
 
-def latest_run(runs: Iterable):
+def latest_run(runs: Iterable[AnalysisRun]) -> AnalysisRun | None:
     """The successful run (`AnalysisRun`) with the newest analysis version (the later run wins a tie), or None."""
     ok = [r for r in runs if r.status == RUN_OK]
     return max(ok, key=lambda r: (version_key(r.version), r.id)) if ok else None
@@ -123,9 +126,9 @@ def _num(value: float | None) -> float | None:
     return None if value is None or not math.isfinite(value) else float(value)
 
 
-def result_rows(analysis: SessionAnalysis) -> list[dict]:
+def result_rows(analysis: SessionAnalysis) -> list[dict[str, Any]]:
     """The store rows of a session analysis (scope trial: per-cycle stats; scope level: Table II and curves)."""
-    rows: list[dict] = []
+    rows: list[dict[str, Any]] = []
     for trial in analysis.trials:
         n = max((len(v) for v in trial.per_cycle.values()), default=0)
         rows.append({"scope": SCOPE_TRIAL, "trial_id": trial.trial_id, "ratio": trial.ratio, "key": CYCLES_KEY,
@@ -166,7 +169,11 @@ def result_rows(analysis: SessionAnalysis) -> list[dict]:
     return [_json_safe(r) for r in rows]
 
 
-def _json_safe(value):
+@overload
+def _json_safe(value: dict[str, Any]) -> dict[str, Any]: ...
+@overload
+def _json_safe(value: object) -> object: ...
+def _json_safe(value: object) -> object:
     """NaN/inf -> None everywhere, so the JSON is standard and PostgreSQL/SQLite store the same text."""
     if isinstance(value, float):
         return _num(value)
@@ -177,16 +184,17 @@ def _json_safe(value):
     return value
 
 
-def _curve(values) -> Curve:
+def _curve(values: Iterable[float | None]) -> Curve:
     return tuple(float("nan") if v is None else float(v) for v in values)
 
 
-def stored_data(row) -> dict:
-    """The JSON `data` of a stored result row (`AnalysisResult`), {} when it has none."""
-    return json.loads(row.data or "{}")
+def stored_data(row: AnalysisResult) -> dict[str, Any]:
+    """The JSON `data` of a stored result row (`AnalysisResult`), {} when it has none (or holds no object)."""
+    data = json.loads(row.data or "{}")
+    return data if isinstance(data, dict) else {}
 
 
-def stored_sd(row) -> float | None:
+def stored_sd(row: AnalysisResult) -> float | None:
     """The SD a figure's row keeps in its data (`{"sd", "n", "per_cycle"}`), None without a readable one."""
     try:
         sd = stored_data(row).get("sd")
@@ -195,41 +203,43 @@ def stored_sd(row) -> float | None:
     return float(sd) if isinstance(sd, (int, float)) else None
 
 
-def level_results(results: Iterable) -> dict[float, dict[str, Any]]:
+def level_results(results: Iterable[AnalysisResult]) -> dict[float, dict[str, AnalysisResult]]:
     """One run's level rows by level in ascending ratio (each under the ratio first stored for it), then by key."""
-    by_key: dict[float, tuple[float, dict[str, Any]]] = {}
+    by_key: dict[float, tuple[float, dict[str, AnalysisResult]]] = {}
     for row in results:
         if row.scope == SCOPE_LEVEL and row.ratio is not None:
             by_key.setdefault(ratio_key(row.ratio), (row.ratio, {}))[1][row.key] = row
     return dict(sorted(by_key.values(), key=lambda item: item[0]))
 
 
-def trial_results(results: Iterable) -> dict[int, dict[str, Any]]:
+def trial_results(results: Iterable[AnalysisResult]) -> dict[int, dict[str, AnalysisResult]]:
     """One run's trial rows by trial id in ascending order, then by key."""
-    by_trial: dict[int, dict[str, Any]] = {}
+    by_trial: dict[int, dict[str, AnalysisResult]] = {}
     for row in results:
         if row.scope == SCOPE_TRIAL and row.trial_id is not None:
             by_trial.setdefault(row.trial_id, {})[row.key] = row
     return dict(sorted(by_trial.items()))
 
 
-def stored_levels(results: Iterable) -> list[LevelAnalysis]:
+def stored_levels(results: Iterable[AnalysisResult]) -> list[LevelAnalysis]:
     """The levels of one analysis run's result rows (`AnalysisResult`s), in ascending ratio."""
     levels = []
     for ratio, rows in level_results(results).items():
         cyc = rows.get(CYCLES_KEY)
         meta = stored_data(cyc) if cyc is not None else {}
         table2 = {key: (rows[key].value, stored_sd(rows[key])) for key in TABLE2_KEYS if key in rows}
-        curves, ds, fall = {}, (), None
+        curves: dict[str, Band] = {}
+        ds: tuple[tuple[float, float], ...] = ()
+        fall: FallCurve | None = None
         if CURVES_KEY in rows:
             doc = stored_data(rows[CURVES_KEY])
             ds = tuple((float(a), float(b)) for a, b in doc.get("double_support", []))
             curves = {name: Band(_curve(b["mean"]), _curve(b["lo"]), _curve(b["hi"]))
                       for name, b in doc.get("indicators", {}).items()}
-        if FALL_CURVES_KEY in rows:
-            row = rows[FALL_CURVES_KEY]
+        row = rows.get(FALL_CURVES_KEY)
+        if row is not None and row.trial_id is not None:  # written with its trial; a NaN tipping was stored as null
             doc = stored_data(row)
-            fall = FallCurve(row.trial_id, row.value, _curve(doc["s"]),
+            fall = FallCurve(row.trial_id, float("nan") if row.value is None else row.value, _curve(doc["s"]),
                              {k: _curve(v) for k, v in doc.get("indicators", {}).items()},
                              dict(doc.get("table2", {})), doc.get("tipping_time"), doc.get("table2_window", ""),
                              doc.get("aligned_to", ""))
@@ -241,14 +251,15 @@ def stored_levels(results: Iterable) -> list[LevelAnalysis]:
     return levels
 
 
-def stored_trials(results: Iterable) -> list[TrialAnalysis]:
+def stored_trials(results: Iterable[AnalysisResult]) -> list[TrialAnalysis]:
     """The trials of one analysis run's result rows, in trial id order."""
     out = []
     for trial_id, rows in trial_results(results).items():
         meta = stored_data(rows[CYCLES_KEY]) if CYCLES_KEY in rows else {}
         per_cycle = {k: tuple(float("nan") if v is None else v for v in stored_data(rows[k]).get("per_cycle", []))
                      for k in TABLE2_KEYS if k in rows}
-        ratio = next(iter(rows.values())).ratio
+        stored_ratio = next(iter(rows.values())).ratio
+        ratio = float("nan") if stored_ratio is None else stored_ratio
         out.append(TrialAnalysis(trial_id, ratio, meta.get("outcome", ""), per_cycle, meta.get("tipping_time"),
                                  meta.get("gait_events", {}), meta.get("detected_outcome", ""),
                                  tuple(meta.get("warnings", ())), tuple(meta.get("notes", ())),

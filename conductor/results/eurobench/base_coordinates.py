@@ -47,4 +47,5 @@ def generalized_forces(coords: np.ndarray, tau_base: np.ndarray) -> np.ndarray:
     jac = np.zeros((coords.shape[0], 6, 6))
     jac[:, :3, :3] = np.transpose(r, (0, 2, 1))
     jac[:, 3:, 3:] = np.einsum("nji,njk->nik", r, _axis_matrix(angles))
-    return np.einsum("nji,nj->ni", jac, tau_base)
+    forces: np.ndarray = np.einsum("nji,nj->ni", jac, tau_base)
+    return forces

@@ -24,9 +24,10 @@ renamed into place at the end (`output_dir`): an export that fails leaves nothin
 from __future__ import annotations
 
 import shutil
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import yaml
 
@@ -47,6 +48,13 @@ from conductor.results.queries import load_session
 from conductor.results.session_analysis import latest_run, stored_levels, stored_trials
 from i3sa_errors import I3saError
 from robot_config import load_robot_config
+
+if TYPE_CHECKING:
+    from analysis.model import RobotModel
+    from conductor.results.analysis_service import TrialInput
+    from db.models import AnalysisResult, AnalysisRun, Session
+    from db.store import Store
+    from robot_config.loader import LoadedConfig
 
 REFERENCE_DIR = "eb_hum_bench"
 REFERENCE_MODEL = "robot_model.lua"  # the name the EUROBENCH I3SA protocol's input_files give the model
@@ -82,7 +90,7 @@ class Export:
     left_out: tuple[str, ...] = ()
 
 
-def _yaml(path: Path, doc, flow: bool | None = None) -> None:
+def _yaml(path: Path, doc: object, flow: bool | None = None) -> None:
     """YAML `key: value` lines (`flow` None: lists of scalars inline, as in the EUROBENCH examples); floats at
     9 significant digits (`analysis.number_format`), so `0.11` is not written `0.11000000000000001`."""
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -94,7 +102,7 @@ def _write(path: Path, text: str) -> None:
     path.write_text(text)
 
 
-def condition_doc(trial, leg_length: float, distance: float | None) -> dict:
+def condition_doc(trial: TrialInput, leg_length: float, distance: float | None) -> dict[str, float]:
     """`condition_Y.yaml`: the controlled variables of a level (m, s, count)."""
     doc = {"step_length": float(trial.step_length), "step_duration": float(trial.step_time),
            "step_amount": int(trial.step_count), "step_count": int(trial.step_count),
@@ -104,7 +112,7 @@ def condition_doc(trial, leg_length: float, distance: float | None) -> dict:
     return doc
 
 
-def _model_files(loaded, robot) -> dict[str, str | Path]:
+def _model_files(loaded: LoadedConfig, robot: RobotModel) -> dict[str, str | Path]:
     """Model files to ship: the config's own model, plus an RBDL Lua twin for the reference when it is a URDF."""
     path = Path(loaded.model_path)
     files: dict[str, str | Path] = {f"robot_info{path.suffix}": path}
@@ -117,14 +125,14 @@ def _model_files(loaded, robot) -> dict[str, str | Path]:
     return files
 
 
-def export_run(loaded, robot, job: tuple[str, str, AnalysisSettings]) -> int | Refusal:
+def export_run(loaded: LoadedConfig, robot: RobotModel, job: tuple[str, str, AnalysisSettings]) -> int | Refusal:
     """Write one run's files (`(recording, staging folder, settings)`, a `map_recordings` task) under the prefix
     `STAGED`; returns how many, or the recording's `Refusal`."""
     recording, folder, settings = job
     return attempt(recording, lambda: _write_run(loaded, robot, Path(recording), Path(folder), settings))
 
 
-def _write_run(loaded, robot, recording: Path, out: Path, settings: AnalysisSettings) -> int:
+def _write_run(loaded: LoadedConfig, robot: RobotModel, recording: Path, out: Path, settings: AnalysisSettings) -> int:
     series = trial_series(loaded, robot, recording, settings)
     files = 0
     for name, text in eurobench_tables(STAGED, series).items():
@@ -147,11 +155,11 @@ def _place_run(staged: Path, out: Path, prefix: str) -> None:
     (staged / REFERENCE_DIR / STAGED).rename(out / REFERENCE_DIR / prefix)
 
 
-def _left_out(trial, why: str) -> str:
+def _left_out(trial: TrialInput, why: str) -> str:
     return f"trial {trial.trial_id} ({trial.outcome} at {trial.ratio * 100:.0f} %): {why}"
 
 
-def export_session(store, session_text: str, out: Path, *, settings: AnalysisSettings = AnalysisSettings(),
+def export_session(store: Store, session_text: str, out: Path, *, settings: AnalysisSettings = AnalysisSettings(),
                    workers: int | None = None, progress: Callable[[int, int], None] | None = None) -> Export:
     """Write the dataset of a session (module docstring) into `out`; returns what was written.
 
@@ -177,7 +185,7 @@ def export_session(store, session_text: str, out: Path, *, settings: AnalysisSet
     return Export(session.id, Path(out), runs, analysis_run.version if analysis_run else None, files, left_out)
 
 
-def _write_robot_files(out: Path, loaded, robot) -> int:
+def _write_robot_files(out: Path, loaded: LoadedConfig, robot: RobotModel) -> int:
     """`robot_info.yaml` and the model, the reference's `robot.yaml` and model; returns how many files."""
     config = loaded.config
     ref = out / REFERENCE_DIR
@@ -203,8 +211,10 @@ def _write_robot_files(out: Path, loaded, robot) -> int:
     return files + 3
 
 
-def _write_dataset(session, trials, loaded, robot, out: Path, final: Path, settings: AnalysisSettings,
-                   workers: int | None, progress, analysis_run) -> tuple[tuple[ExportedRun, ...], tuple[str, ...], int]:
+def _write_dataset(session: Session, trials: list[TrialInput], loaded: LoadedConfig, robot: RobotModel, out: Path,
+                   final: Path, settings: AnalysisSettings, workers: int | None,
+                   progress: Callable[[int, int], None] | None, analysis_run: AnalysisRun | None
+                   ) -> tuple[tuple[ExportedRun, ...], tuple[str, ...], int]:
     """Write the whole dataset into `out`, the temporary directory that becomes `final`: (runs, trials left out,
     files)."""
     config = loaded.config
@@ -257,7 +267,8 @@ def _write_dataset(session, trials, loaded, robot, out: Path, final: Path, setti
     return tuple(runs), left_out, files + 1
 
 
-def _write_pis(out: Path, runs: list[ExportedRun], results, condition_of: dict[float, int]) -> int:
+def _write_pis(out: Path, runs: list[ExportedRun], results: Iterable[AnalysisResult],
+               condition_of: dict[float, int]) -> int:
     """One PI YAML per Table II indicator and trial (per-cycle vector, a fall's last cycle up to tipping
     appended) and per condition ([mean, sd]); files with nothing to hold are not written."""
     count = 0

@@ -9,10 +9,16 @@ the CoM and its `joint_frame` {r, E = Rᵀ}. Fixed links are already merged into
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
+from numpy.typing import ArrayLike
 
 from analysis.lua_model import EMULATED_BASE_ROWS
 from analysis.model import RobotModel
+
+if TYPE_CHECKING:
+    import pinocchio as pin
 
 AXIS_ROWS = {"JointModelRX": (1.0, 0.0, 0.0), "JointModelRY": (0.0, 1.0, 0.0), "JointModelRZ": (0.0, 0.0, 1.0)}
 
@@ -21,20 +27,21 @@ def _num(x: float) -> str:
     return repr(float(x))
 
 
-def _vec(v) -> str:
+def _vec(v: ArrayLike) -> str:
     return "{" + ", ".join(_num(x) for x in np.ravel(v)) + "}"
 
 
-def _mat(m) -> str:
+def _mat(m: ArrayLike) -> str:
     return "{" + ", ".join(_vec(row) for row in np.asarray(m, dtype=float)) + "}"
 
 
-def _axis(joint) -> tuple[float, float, float] | None:
+def _axis(joint: pin.JointModel) -> tuple[float, float, float] | None:
     kind = joint.shortname()
     if kind in AXIS_ROWS:
         return AXIS_ROWS[kind]
     if kind == "JointModelRevoluteUnaligned":
-        return tuple(float(x) for x in joint.extract().axis)
+        x, y, z = (float(c) for c in joint.extract().axis)
+        return x, y, z
     return None
 
 

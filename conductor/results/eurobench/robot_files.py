@@ -9,10 +9,15 @@ y-up global frame) and units; `index.yaml` carries them in full.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from analysis.base_coordinates import BASE_COLUMNS
 from analysis.model import RobotModel
+
+if TYPE_CHECKING:
+    import pinocchio as pin
 
 FRAME = {
     "name": "world",
@@ -34,7 +39,7 @@ UNITS = {
 }
 
 
-def _parent_joint(model, frame_id: int) -> int:
+def _parent_joint(model: pin.Model, frame_id: int) -> int:
     frame = model.frames[frame_id]
     return int(frame.parentJoint if hasattr(frame, "parentJoint") else frame.parent)
 
@@ -48,12 +53,13 @@ def sole_in_foot_joint(robot: RobotModel, foot: int) -> tuple[str, np.ndarray, n
     return model.names[_parent_joint(model, frame_id)], corners, np.asarray(placement.translation, dtype=float)
 
 
-def _rounded(values: np.ndarray) -> list:
-    return np.round(np.asarray(values, dtype=float), 9).tolist()
+def _rounded(values: np.ndarray) -> list[object]:
+    rounded: list[object] = np.round(np.asarray(values, dtype=float), 9).tolist()
+    return rounded
 
 
 def reference_robot_yaml(name: str, robot: RobotModel, leg_length: float, mass: float, model_file: str,
-                         torso_joint: str | None = None) -> dict:
+                         torso_joint: str | None = None) -> dict[str, object]:
     """The eb_hum_bench `robot.yaml` document of a robot (`model_file` beside it, Lua or URDF)."""
     foot_l, corners_l, centre_l = sole_in_foot_joint(robot, 0)
     foot_r, corners_r, _ = sole_in_foot_joint(robot, 1)
@@ -75,9 +81,9 @@ def reference_robot_yaml(name: str, robot: RobotModel, leg_length: float, mass: 
     }
 
 
-def robot_info_yaml(name: str, robot: RobotModel, leg_length: float, mass: float, model_file: str) -> dict:
+def robot_info_yaml(name: str, robot: RobotModel, leg_length: float, mass: float, model_file: str) -> dict[str, object]:
     """The EUROBENCH `robot_info.yaml` anthropometry (lengths in m, mass in kg, soles in their sole frames)."""
-    info: dict = {"robot_name": name, "robot_model": model_file, "leg_length": float(leg_length),
+    info: dict[str, object] = {"robot_name": name, "robot_model": model_file, "leg_length": float(leg_length),
                   "body_mass": float(mass), "units": "lengths m, mass kg",
                   "frame": f"world {FRAME['axes']}; soles in their sole frames (see index.yaml)"}
     for side, poly in zip(("left", "right"), robot.polygons, strict=True):

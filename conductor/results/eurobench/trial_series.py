@@ -11,6 +11,8 @@ the CoM and centroidal angular momentum.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -21,6 +23,9 @@ from analysis.pipeline import AnalysisSettings, prepare_trial, wrench_convention
 from analysis.preprocess import preprocess
 from analysis.trial_data import Wrench
 from conductor.results.eurobench import base_coordinates as rbdl
+
+if TYPE_CHECKING:
+    from robot_config.loader import LoadedConfig
 
 
 @dataclass(frozen=True)
@@ -60,21 +65,24 @@ def wrench_at_sole(w: Wrench, rot: np.ndarray, pos: np.ndarray, sole_pos: np.nda
     return Wrench(force=force, torque=torque)
 
 
-def trial_series(loaded, model: RobotModel, path, settings: AnalysisSettings = AnalysisSettings()) -> TrialSeries:
+def trial_series(loaded: LoadedConfig, model: RobotModel, path: str | Path,
+                 settings: AnalysisSettings = AnalysisSettings()) -> TrialSeries:
     """Read and complete one recording (bag or CSV folder) for export (module docstring)."""
     prepared = prepare_trial(path, loaded, model, settings)
     trial, full, events = prepared.raw, prepared.full, prepared.events
     dyn = preprocess(model, full, events.left, events.right, torques=True)
+    v, a, tau = full.v, dyn.a, dyn.tau
+    assert v is not None and a is not None and tau is not None, "preprocess(torques=True) fills v, a and tau"
     conv = wrench_convention(loaded, model, prepared.csv)
-    kin = kinematic_samples(model, full.q, full.v, conv)
+    kin = kinematic_samples(model, full.q, v, conv)
     base = rbdl.coordinates(full.q[:, :7])
-    base_rates = rbdl.rates(base, full.v[:, :6])
+    base_rates = rbdl.rates(base, v[:, :6])
     sole_l, sole_r = kin.sole_position[0], kin.sole_position[1]
     return TrialSeries(
         t=full.t, joint_names=tuple(full.joint_names), base=base, base_rates=base_rates,
-        base_accelerations=rbdl.accelerations(base, base_rates, full.v[:, :6], dyn.a[:, :6]),
-        base_forces=rbdl.generalized_forces(base, dyn.tau[:, :6]),
-        q=full.q[:, 7:], v=full.v[:, 6:], a=dyn.a[:, 6:], tau=dyn.tau[:, 6:],
+        base_accelerations=rbdl.accelerations(base, base_rates, v[:, :6], a[:, :6]),
+        base_forces=rbdl.generalized_forces(base, tau[:, :6]),
+        q=full.q[:, 7:], v=v[:, 6:], a=a[:, 6:], tau=tau[:, 6:],
         left_measured=trial.left, right_measured=trial.right,
         left_sole=wrench_at_sole(trial.left, kin.wrench_rotation[0], kin.wrench_position[0], sole_l),
         right_sole=wrench_at_sole(trial.right, kin.wrench_rotation[1], kin.wrench_position[1], sole_r),

@@ -18,9 +18,13 @@ from pathlib import Path
 
 import numpy as np
 from matplotlib import patheffects
+from matplotlib.artist import Artist
 from matplotlib.axes import Axes
+from matplotlib.backend_bases import RendererBase
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from matplotlib.layout_engine import ConstrainedLayoutEngine
+from matplotlib.legend import Legend
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 from matplotlib.text import Text
@@ -29,6 +33,9 @@ from analysis.names import LABELS, PAPER_UNITS
 from conductor.results.reports import conventions
 from conductor.results.reports.numbers import on_scale, step_cm
 from conductor.results.session_analysis import FallCurve, LevelAnalysis
+
+LegendHandle = Artist | tuple[Artist, ...]
+"""What a legend entry shows: one artist, or a band and its mean line drawn over each other."""
 
 S = np.linspace(0.0, 1.0, 101)
 PAD = 0.06  # margin above and below the data, as a share of the shown range
@@ -139,9 +146,10 @@ def view_limits(bands: Sequence[np.ndarray], falls: Sequence[np.ndarray]) -> tup
     """y limits: the bands' range, widened toward the falls by at most `FALL_ROOM` of it, plus `PAD` each side."""
     band = _range(bands)
     fall = _range(falls)
-    if band is None and fall is None:
+    either = band if band is not None else fall
+    if either is None:
         return None
-    lo, hi = band if band is not None else fall
+    lo, hi = either
     if band is not None and fall is not None:
         room = FALL_ROOM * max(hi - lo, 1e-12)
         lo, hi = max(min(lo, fall[0]), lo - room), min(max(hi, fall[1]), hi + room)
@@ -197,7 +205,7 @@ def draw_fall(ax: Axes, fall: FallCurve, name: str, indicator: Indicator, colour
 
 
 def _panel(ax: Axes, indicator: Indicator, name: str, levels: Sequence[LevelAnalysis],
-           windows: Sequence[tuple[float, float]], legend: dict[str, object]) -> None:
+           windows: Sequence[tuple[float, float]], legend: dict[str, LegendHandle]) -> None:
     """One panel: shading, bands and means, falls, limits, labels and the gait-event ticks along the top."""
     colours = [f"C{i % 10}" for i in range(len(levels))]
     for a, b in windows:
@@ -214,13 +222,14 @@ def _panel(ax: Axes, indicator: Indicator, name: str, levels: Sequence[LevelAnal
             ax.plot(S, edge, color=colour, linewidth=0.5, alpha=0.7)
         (line,) = ax.plot(S, mean, color=colour, linewidth=1.6)
         legend.setdefault(f"{step_cm(lv.step_length)} cm ({lv.ratio * 100:.0f} %), n = {lv.cycles}", (patch, line))
-    falls = [(lv, colour) for lv, colour in zip(levels, colours, strict=True) if lv.fall is not None and name in lv.fall.indicators]
-    limits = view_limits(bands, [fall_values(lv.fall, name, indicator.scale)[1] for lv, _ in falls])
+    falls = [(lv, fall, colour) for lv, colour in zip(levels, colours, strict=True)
+             if (fall := lv.fall) is not None and name in fall.indicators]
+    limits = view_limits(bands, [fall_values(fall, name, indicator.scale)[1] for _, fall, _ in falls])
     ax.set_xlim(0.0, 1.0)
     if limits is not None:
         ax.set_ylim(*limits)
-        for lv, colour in falls:
-            drawn = draw_fall(ax, lv.fall, name, indicator, colour, limits)
+        for lv, fall, colour in falls:
+            drawn = draw_fall(ax, fall, name, indicator, colour, limits)
             if drawn is not None:
                 legend.setdefault(f"fall, {step_cm(lv.step_length)} cm: tipping at s = {drawn[1]:.2f}", drawn[0])
     ax.set_xlabel("normalised gait cycle, TO_R(n) to TO_R(n+1) (-)")
@@ -234,7 +243,7 @@ def _panel(ax: Axes, indicator: Indicator, name: str, levels: Sequence[LevelAnal
         top.tick_params(length=3, pad=1)
 
 
-def _wrapped(fig: Figure, text: str, renderer) -> Text:
+def _wrapped(fig: Figure, text: str, renderer: RendererBase) -> Text:
     """`text` as a footnote at the figure's bottom left, wrapped (and re-wrapped if needed) to the figure width."""
     chars = int(fig.get_figwidth() * 72.0 / (0.55 * NOTE_SIZE))
     note = fig.text(0.0, 0.0, "", fontsize=NOTE_SIZE, ha="left", va="bottom", color="0.25", linespacing=1.25)
@@ -245,12 +254,14 @@ def _wrapped(fig: Figure, text: str, renderer) -> Text:
         chars -= 4
 
 
-def _legend(fig: Figure, entries: dict[str, object], renderer):
+def _legend(fig: Figure, entries: dict[str, LegendHandle], renderer: RendererBase) -> Legend:
     """The figure legend, in as many columns as fit the figure width (placed later by `_below_axes`)."""
     ncol = len(entries)
     while True:
-        legend = fig.legend(list(entries.values()), list(entries.keys()), loc="lower center", ncol=ncol,
-                            fontsize=NOTE_SIZE, frameon=False, handlelength=2.4, columnspacing=1.2, borderaxespad=0.0)
+        # matplotlib's stubs take artists only; a tuple of them is drawn overlaid (HandlerTuple)
+        legend: Legend = fig.legend(list(entries.values()), list(entries.keys()),  # type: ignore[call-overload]
+                                    loc="lower center", ncol=ncol, fontsize=NOTE_SIZE, frameon=False,
+                                    handlelength=2.4, columnspacing=1.2, borderaxespad=0.0)
         if ncol <= 1 or legend.get_window_extent(renderer).width <= fig.bbox.width - 2 * _px(fig, MARGIN):
             return legend
         legend.remove()
@@ -261,9 +272,12 @@ def _px(fig: Figure, points: float) -> float:
     return points * fig.dpi / 72.0
 
 
-def _below_axes(fig: Figure, entries: dict[str, object], note: str) -> None:
+def _below_axes(fig: Figure, entries: dict[str, LegendHandle], note: str) -> None:
     """Legend and footnote in a strip below the axes: the figure grows by the strip, the layout keeps it free."""
-    renderer = fig.canvas.get_renderer()
+    canvas, engine = fig.canvas, fig.get_layout_engine()
+    if not isinstance(canvas, FigureCanvasAgg) or not isinstance(engine, ConstrainedLayoutEngine):
+        raise TypeError("a figure is laid out on an Agg canvas with constrained layout (`indicator_figure`)")
+    renderer: RendererBase = canvas.get_renderer()  # type: ignore[no-untyped-call]  # unannotated in backend_agg
     text = _wrapped(fig, note, renderer)
     legend = _legend(fig, entries, renderer)
     margin = _px(fig, MARGIN)
@@ -273,7 +287,7 @@ def _below_axes(fig: Figure, entries: dict[str, object], note: str) -> None:
     height = fig.bbox.height
     text.set_position((margin / fig.bbox.width, margin / height))
     legend.set_bbox_to_anchor((0.5, (2 * margin + note_h) / height), transform=fig.transFigure)
-    fig.get_layout_engine().set(rect=(0.0, strip / height, 1.0, 1.0 - strip / height))
+    engine.set(rect=(0.0, strip / height, 1.0, 1.0 - strip / height))
 
 
 def draw_indicator(fig: Figure, indicator: Indicator, levels: Sequence[LevelAnalysis]) -> bool:
@@ -282,7 +296,7 @@ def draw_indicator(fig: Figure, indicator: Indicator, levels: Sequence[LevelAnal
         return False
     axes = fig.subplots(1, len(indicator.curves), squeeze=False)[0]
     windows = double_support_windows(levels)
-    legend: dict[str, object] = {}
+    legend: dict[str, LegendHandle] = {}
     for ax, name in zip(axes, indicator.curves, strict=True):
         _panel(ax, indicator, name, levels, windows, legend)
     if windows:

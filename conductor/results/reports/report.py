@@ -5,12 +5,17 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from conductor.results.queries import load_session, session_detail
 from conductor.results.reports.figures import write_figures
 from conductor.results.reports.tables import table1_csv, table1_markdown, table2_csv, table2_markdown
 from conductor.results.session_analysis import TrialAnalysis, latest_run, stored_levels, stored_trials
 from i3sa_errors import I3saError
+
+if TYPE_CHECKING:
+    from db.models import Session
+    from db.store import Store
 
 
 class ReportError(RuntimeError, I3saError):
@@ -37,13 +42,13 @@ def left_out(trial: TrialAnalysis) -> str:
 ANALYSABLE = ("success", "fall")
 
 
-def not_analysed(session, analysed_ids: set[int]) -> tuple[str, ...]:
+def not_analysed(session: Session, analysed_ids: set[int]) -> tuple[str, ...]:
     """The session's successful and fall trials the analysis does not cover (recorded after it was made)."""
     return tuple(f"trial {t.id} ({t.outcome} at {t.ratio * 100:.0f} %)" for t in session.trials
                  if t.outcome in ANALYSABLE and t.id not in analysed_ids)
 
 
-def write_report(store, session_text: str, out_dir: Path,
+def write_report(store: Store, session_text: str, out_dir: Path,
                  progress: Callable[[int, int], None] | None = None) -> Report:
     """Write Table I/II (Markdown + CSV) and the figures (PNG + PDF) of a session into `out_dir`.
 

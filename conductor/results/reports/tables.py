@@ -11,13 +11,13 @@ from __future__ import annotations
 import csv
 import io
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 
 from analysis.names import TABLE2_KEYS, TABLE2_LABELS, in_paper_units, paper_unit
 from conductor.results.reports.conventions import DISTANCE_NOTE, dd_bf_note
 from conductor.results.reports.numbers import fixed, mean_sd, step_cm
 from conductor.results.rows import LevelRow
-from conductor.results.session_analysis import LevelAnalysis
+from conductor.results.session_analysis import FallCurve, LevelAnalysis
 
 
 def _cell(key: str, mean: float | None, sd: float | None) -> str:
@@ -56,16 +56,18 @@ def table1_csv(levels: Sequence[LevelRow]) -> str:
     return out.getvalue()
 
 
-def _fall_label(lv: LevelAnalysis) -> str:
-    tip = lv.fall.tipping_time
+def _fall_label(fall: FallCurve) -> str:
+    tip = fall.tipping_time
     return "fall" + (f", tipping at {fixed(tip, 2)} s" if tip is not None and math.isfinite(tip) else "")
 
 
-def _has_fall_entry(lv: LevelAnalysis) -> bool:
-    return lv.fall is not None and any(v is not None and math.isfinite(v) for v in lv.fall.table2.values())
+def _fall_entry(lv: LevelAnalysis) -> FallCurve | None:
+    """The level's fall trial when it has Table II figures of its own (up to tipping), else None."""
+    fall = lv.fall
+    return fall if fall is not None and any(v is not None and math.isfinite(v) for v in fall.table2.values()) else None
 
 
-def _md_cells(figures) -> list[str]:
+def _md_cells(figures: Mapping[str, tuple[float | None, float | None]]) -> list[str]:
     cells = []
     for key in TABLE2_KEYS:
         mean, sd = figures.get(key, (None, None))
@@ -86,9 +88,10 @@ def table2_markdown(levels: Sequence[LevelAnalysis], left_out: Sequence[str] = (
     for lv in levels:
         size = f"{step_cm(lv.step_length)} ({fixed(lv.ratio * 100, 0)} %)"
         lines.append(f"| {size} | {lv.cycles} | " + " | ".join(_md_cells(lv.table2)) + " |")
-        if _has_fall_entry(lv):
-            fall = {k: (v, None) for k, v in lv.fall.table2.items()}
-            lines.append(f"| {size} {_fall_label(lv)} | up to tipping | " + " | ".join(_md_cells(fall)) + " |")
+        entry = _fall_entry(lv)
+        if entry is not None:
+            fall: dict[str, tuple[float | None, float | None]] = {k: (v, None) for k, v in entry.table2.items()}
+            lines.append(f"| {size} {_fall_label(entry)} | up to tipping | " + " | ".join(_md_cells(fall)) + " |")
     lines += ["", f"d_BP, d_BC, d_BF: {DISTANCE_NOTE}", "", dd_bf_note(), "",
               "AM: centroidal angular momentum divided by m l² (m: the robot's configured mass, l: its leg length)."]
     if left_out:
@@ -109,9 +112,10 @@ def table2_csv(levels: Sequence[LevelAnalysis]) -> str:
             mean, sd = lv.table2.get(key, (None, None))
             row += [_si(mean), _si(sd)]
         writer.writerow([*row, "successful", ""])
-        if _has_fall_entry(lv):
-            fall = [f"{lv.ratio:.4f}", f"{lv.step_length:.6f}", 0]
+        entry = _fall_entry(lv)
+        if entry is not None:
+            fall_row: list[str | int] = [f"{lv.ratio:.4f}", f"{lv.step_length:.6f}", 0]
             for key in TABLE2_KEYS:
-                fall += [_si(lv.fall.table2.get(key)), ""]
-            writer.writerow([*fall, "fall", _si(lv.fall.tipping_time)])
+                fall_row += [_si(entry.table2.get(key)), ""]
+            writer.writerow([*fall_row, "fall", _si(entry.tipping_time)])
     return out.getvalue()
