@@ -15,6 +15,15 @@ test: $(STAMP)
 bench: $(STAMP)
 	$(PY) -m benchmarks $(BENCH)
 
+# The checks that catch slips (config in pyproject.toml): pyflakes, bugbear and import order over the tree, and
+# strict typing of analysis/, robot_config/, db/, conductor/results/ and i3sa_errors/. `make test` runs it first.
+.PHONY: lint
+lint: $(STAMP)
+	$(VENV)/bin/ruff check .
+	$(VENV)/bin/mypy
+
+test: lint
+
 venv: $(STAMP)
 
 # A sourced system ROS 2 (/opt/ros/jazzy) provides rclpy: use it and skip the ros-jazzy-* wheels.
