@@ -25,6 +25,7 @@ import time
 from collections import deque
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import rclpy
 from rclpy.context import Context
@@ -39,6 +40,9 @@ from conductor.run.liveness import GAP_S, Gap, SilenceClock, classify_gap, heade
 from conductor.run.topic_health import TopicHealth
 from conductor.run.walking import CallResult
 from robot_config.schema import RobotConfig, TopicSpec
+
+if TYPE_CHECKING:
+    from rcl_interfaces.msg import SetParametersResult
 
 Sink = Callable[[str, int, bytes], None]
 """Receives (topic, receive time ns, raw CDR bytes) on the executor thread; must only enqueue."""
@@ -441,13 +445,8 @@ class RosLink:
         request = SetParameters.Request(
             parameters=[Parameter(k, value=v).to_parameter_msg() for k, v in values.items()])
 
-        def summary(response) -> CallResult:
-            if len(response.results) != len(values):  # an unanswered parameter must not read as set
-                return CallResult(False, f"{len(response.results)} results for {len(values)} parameters")
-            failed = [f"{k}: {r.reason}" for k, r in zip(values, response.results, strict=True) if not r.successful]
-            return CallResult(not failed, "; ".join(failed) or "parameters set")
-
-        return self._call(SetParameters, f"{node.rstrip('/')}/set_parameters", request, timeout, summary)
+        return self._call(SetParameters, f"{node.rstrip('/')}/set_parameters", request, timeout,
+                          lambda r: parameters_result(list(values), r.results))
 
     def publish_path(self, topic: str, frame_id: str, poses: Sequence[tuple[float, float, float, str]],
                      timeout: float) -> CallResult:
@@ -511,6 +510,15 @@ class RosLink:
         if future.exception() is not None:
             return CallResult(False, f"service {name} failed: {future.exception()}")
         return convert(future.result())
+
+
+def parameters_result(names: Sequence[str], results: Sequence[SetParametersResult]) -> CallResult:
+    """A `SetParameters` reply (one `SetParametersResult` per parameter, in request order) as a `CallResult`: the
+    refused ones named; a reply without one result per parameter fails, so no unanswered parameter reads as set."""
+    if len(results) != len(names):
+        return CallResult(False, f"{len(results)} results for {len(names)} parameters")
+    failed = [f"{k}: {r.reason}" for k, r in zip(names, results, strict=True) if not r.successful]
+    return CallResult(not failed, "; ".join(failed) or "parameters set")
 
 
 def _wait_for(condition: Callable[[], bool], deadline: float, poll: float = 0.02) -> bool:
