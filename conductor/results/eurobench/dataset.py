@@ -30,9 +30,10 @@ renamed into place at the end (`output_dir`): an export that fails leaves nothin
 from __future__ import annotations
 
 import shutil
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import yaml
 
@@ -53,6 +54,13 @@ from conductor.results.queries import load_session
 from conductor.results.session_analysis import latest_run, stored_levels, stored_trials
 from i3sa_errors import I3saError
 from robot_config import load_robot_config
+
+if TYPE_CHECKING:
+    from analysis.model import RobotModel
+    from conductor.results.analysis_service import TrialInput
+    from db.models import AnalysisResult, AnalysisRun, Session
+    from db.store import Store
+    from robot_config.loader import LoadedConfig
 
 REFERENCE_DIR = "eb_hum_bench"
 REFERENCE_MODEL = "robot_model.lua"  # the name the EUROBENCH I3SA protocol's input_files give the model
@@ -89,7 +97,7 @@ class Export:
     left_out: tuple[str, ...] = ()
 
 
-def _yaml(path: Path, doc, flow: bool | None = None) -> None:
+def _yaml(path: Path, doc: object, flow: bool | None = None) -> None:
     """YAML `key: value` lines (`flow` None: lists of scalars inline, as in the EUROBENCH examples); floats at
     9 significant digits (`analysis.number_format`), so `0.11` is not written `0.11000000000000001`."""
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -101,7 +109,7 @@ def _write(path: Path, text: str) -> None:
     path.write_text(text)
 
 
-def condition_doc(trial, leg_length: float, distance: float | None) -> dict:
+def condition_doc(trial: TrialInput, leg_length: float, distance: float | None) -> dict[str, float]:
     """`condition_Y.yaml`: the controlled variables of a level (m, s, count)."""
     doc = {"step_length": float(trial.step_length), "step_duration": float(trial.step_time),
            "step_amount": int(trial.step_count), "step_count": int(trial.step_count),
@@ -111,7 +119,7 @@ def condition_doc(trial, leg_length: float, distance: float | None) -> dict:
     return doc
 
 
-def _model_files(loaded, robot) -> dict[str, str | Path]:
+def _model_files(loaded: LoadedConfig, robot: RobotModel) -> dict[str, str | Path]:
     """Model files to ship: the config's own model, plus an RBDL Lua twin for the reference when it is a URDF."""
     path = Path(loaded.model_path)
     files: dict[str, str | Path] = {f"robot_info{path.suffix}": path}
@@ -143,13 +151,13 @@ class WrittenRun:
     derived: dict[str, dict[str, str]]
 
 
-def export_run(loaded, robot, job: RunJob) -> WrittenRun | Refusal:
+def export_run(loaded: LoadedConfig, robot: RobotModel, job: RunJob) -> WrittenRun | Refusal:
     """Write one run's files under the prefix `STAGED` in its staging folder; returns what it wrote, or the
     recording's `Refusal`."""
     return attempt(job.recording, lambda: _write_run(loaded, robot, job))
 
 
-def _write_run(loaded, robot, job: RunJob) -> WrittenRun:
+def _write_run(loaded: LoadedConfig, robot: RobotModel, job: RunJob) -> WrittenRun:
     out = Path(job.folder)
     series = trial_series(loaded, robot, Path(job.recording), job.settings)
     files = 0
@@ -188,11 +196,11 @@ def _place_run(staged: Path, out: Path, prefix: str) -> None:
     (staged / REFERENCE_DIR / STAGED).rename(out / REFERENCE_DIR / prefix)
 
 
-def _left_out(trial, why: str) -> str:
+def _left_out(trial: TrialInput, why: str) -> str:
     return f"trial {trial.trial_id} ({trial.outcome} at {trial.ratio * 100:.0f} %): {why}"
 
 
-def export_session(store, session_text: str, out: Path, *, settings: AnalysisSettings = AnalysisSettings(),
+def export_session(store: Store, session_text: str, out: Path, *, settings: AnalysisSettings = AnalysisSettings(),
                    workers: int | None = None, progress: Callable[[int, int], None] | None = None,
                    pi: bool = False) -> Export:
     """Write the dataset of a session (module docstring) into `out`; returns what was written.
@@ -219,7 +227,7 @@ def export_session(store, session_text: str, out: Path, *, settings: AnalysisSet
     return Export(session.id, Path(out), runs, analysis_run.version if analysis_run else None, files, left_out)
 
 
-def _write_robot_files(out: Path, loaded, robot) -> tuple[int, tuple[str, str]]:
+def _write_robot_files(out: Path, loaded: LoadedConfig, robot: RobotModel) -> tuple[int, tuple[str, str]]:
     """`robot_info.yaml` and the model, the reference's `robot.yaml` and model; returns how many files, and the
     paths of the reference's two."""
     config = loaded.config
@@ -251,8 +259,9 @@ def _died(job: RunJob) -> Refusal:
     return died_on(job.recording)
 
 
-def _write_dataset(session, trials, loaded, robot, out: Path, final: Path, settings: AnalysisSettings,
-                   workers: int | None, progress, analysis_run,
+def _write_dataset(session: Session, trials: list[TrialInput], loaded: LoadedConfig, robot: RobotModel, out: Path,
+                   final: Path, settings: AnalysisSettings, workers: int | None,
+                   progress: Callable[[int, int], None] | None, analysis_run: AnalysisRun | None,
                    pi: bool) -> tuple[tuple[ExportedRun, ...], tuple[str, ...], int]:
     """Write the whole dataset into `out`, the temporary directory that becomes `final`: (runs, trials left out,
     files)."""
@@ -265,8 +274,8 @@ def _write_dataset(session, trials, loaded, robot, out: Path, final: Path, setti
             for t in present]
     written = map_recordings(export_run, jobs, str(loaded.path), workers=workers, progress=progress,
                              on_crash=_died)
-    refused.update({t.trial_id: r.reason for t, r in zip(present, written) if isinstance(r, Refusal)})
-    exported = [(t, n) for t, n in zip(present, written) if not isinstance(n, Refusal)]
+    refused.update({t.trial_id: r.reason for t, r in zip(present, written, strict=True) if isinstance(r, Refusal)})
+    exported = [(t, n) for t, n in zip(present, written, strict=True) if not isinstance(n, Refusal)]
     if not exported:
         raise ExportError(f"session {session.id}: no trial could be exported: "
                           + "; ".join(_left_out(t, refused[t.trial_id]) for t in trials))
@@ -311,7 +320,8 @@ def _write_dataset(session, trials, loaded, robot, out: Path, final: Path, setti
     return tuple(runs), left_out, files + 1
 
 
-def _write_pis(out: Path, runs: list[ExportedRun], results, condition_of: dict[float, int]) -> int:
+def _write_pis(out: Path, runs: list[ExportedRun], results: Iterable[AnalysisResult],
+               condition_of: dict[float, int]) -> int:
     """One PI YAML per Table II indicator and trial (per-cycle vector, a fall's last cycle up to tipping
     appended) and per condition ([mean, sd]); files with nothing to hold are not written."""
     count = 0
