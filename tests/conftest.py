@@ -3,21 +3,25 @@
 from __future__ import annotations
 
 import os
-import random
 import sys
 import tempfile
 from pathlib import Path
 
 import pytest
+from ros_domains import run_domain
 from shared_data import SHARED_DATA  # tests/ is on sys.path for its conftest, also under a bare `pytest`
 
-# One DDS domain per test run, localhost only, so parallel runs and other machines never cross-talk.
-os.environ.setdefault("ROS_DOMAIN_ID", str(random.Random(os.getpid()).randint(1, 100)))
+# One DDS domain per test process (each xdist worker its own), localhost only, so parallel runs, the workers of
+# one run and other machines never cross-talk.
+os.environ["ROS_DOMAIN_ID"] = str(run_domain())
 os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
 os.environ.setdefault("ROS_STATIC_PEERS", "127.0.0.1")
 os.environ.pop("ROS_LOCALHOST_ONLY", None)
-# A test without the data_dir fixture still never writes into the user's data directory (e.g. the trial cache).
-os.environ.setdefault("I3SA_DATA_DIR", tempfile.mkdtemp(prefix="i3sa-test-data-"))
+# A test without the data_dir fixture still never writes into the user's data directory (e.g. the trial cache),
+# nor into another xdist worker's: one directory per run (inherited by the workers), one folder in it per worker.
+_DATA_ROOT = os.environ.setdefault("I3SA_TEST_DATA_ROOT", tempfile.mkdtemp(prefix="i3sa-test-data-"))
+os.environ["I3SA_DATA_DIR"] = os.path.join(_DATA_ROOT, os.environ.get("PYTEST_XDIST_WORKER", "main"))
+os.makedirs(os.environ["I3SA_DATA_DIR"], exist_ok=True)
 
 
 @pytest.fixture(autouse=True)

@@ -8,7 +8,6 @@ header stamp, calls the Trigger services and sets the walking parameters.
 from __future__ import annotations
 
 import os
-import random
 import tempfile
 import threading
 import time
@@ -19,6 +18,7 @@ import numpy as np
 import yaml
 
 from conductor.run.sim_process import SimProcess
+from tests.ros_domains import private_domain
 
 REPO = Path(__file__).resolve().parent.parent
 CONFIGS = REPO / "configs" / "robots"
@@ -32,12 +32,6 @@ def sim_config(tmp: Path, base: str = "sim-reemc", **sim: object) -> Path:
     path = tmp / f"{base}-test.yaml"
     path.write_text(yaml.safe_dump(data))
     return path
-
-
-def private_domain() -> int:
-    """A ROS domain id for one sim and its listener: 102..166, above the 1..100 that tests/conftest.py draws
-    for whole runs, so that other runs' sims on this machine are not heard (ids up to 232 are valid)."""
-    return random.Random(time.time_ns() ^ os.getpid()).randint(102, 166)
 
 
 STOP_GRACE_S = 20.0
