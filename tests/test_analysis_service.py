@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import os
-import subprocess
-import sys
 
 import pytest
 from session_rows import make_robot, make_session
@@ -24,6 +22,7 @@ from conductor.results.session_analysis import (
     stored_trials,
 )
 from db.store import Store
+from tests.cli_run import i3sa
 
 
 def fake_analyzer(offset: float):
@@ -162,8 +161,7 @@ def test_cli_session_without_recordings_exits_2(db_url):
     session = make_session(store, make_robot(store, "r", 0.5), ["invalid"])
     store.close()
     env = dict(os.environ, I3SA_DATABASE_URL=db_url)
-    out = subprocess.run([sys.executable, "-m", "conductor.cli", "analyze", "--session", session.id],
-                         capture_output=True, text=True, env=env)
+    out = i3sa("analyze", "--session", session.id, env=env)
     assert out.returncode == 2 and "no successful or fall trial" in out.stderr
 
 

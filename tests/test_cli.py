@@ -1,10 +1,7 @@
 """`i3sa analyze` through `analysis.cli.main`: JSON shape and values, EUROBENCH files, errors, no bar off a tty."""
 
 import json
-import os
 import re
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -14,6 +11,7 @@ from analysis.cli import main
 from analysis.names import TABLE2_KEYS
 from analysis.progress import Progress
 from tests import synthetic_trial as st
+from tests.cli_run import i3sa
 
 
 @pytest.fixture(scope="module")
@@ -69,11 +67,6 @@ def test_bad_input_exit_codes(recordings, tmp_path, capsys):
     assert "junk.bag" in capsys.readouterr().err
 
 
-def _i3sa(*argv: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "conductor.cli", *argv], capture_output=True, text=True,
-                          env=dict(os.environ, PYTHONPATH=os.getcwd()), timeout=600)
-
-
 PYTHON_NAMES = re.compile(r"Traceback|BrokenProcessPool|[A-Z][a-z]+(Error|Exception)\b")
 """What never reaches the user of a refusal: a traceback, a Python exception class name."""
 
@@ -84,8 +77,8 @@ def test_one_bad_recording_among_three_is_refused_and_the_others_analysed(record
     half = tmp_path / "half"
     st.write_bag(half, duration=12.0, mutate=lambda name, stamps, rows:
                  (stamps[: len(stamps) // 2], rows[: len(rows) // 2]) if name == "/left_ankle_ft" else (stamps, rows))
-    done = _i3sa("analyze", str(folder / "a"), str(half), str(folder / "b"), "--robot", str(config), "--json",
-                 "--workers", "2")
+    done = i3sa("analyze", str(folder / "a"), str(half), str(folder / "b"), "--robot", str(config), "--json",
+                "--workers", "2")
     assert done.returncode == 1, done.stderr
     assert not PYTHON_NAMES.search(done.stderr), done.stderr
     refusals = [line for line in done.stderr.splitlines() if line.startswith("i3sa analyze: refused: ")]

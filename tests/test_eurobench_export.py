@@ -5,8 +5,6 @@ from __future__ import annotations
 import json
 import math
 import re
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -24,6 +22,7 @@ from conductor.results.session_analysis import stored_levels
 from db.store import Store
 from robot_config import load_robot_config
 from tests import synthetic_trial as st
+from tests.cli_run import i3sa
 
 EUROBENCH_CSV = re.compile(r"^cond_(\d+)_run_(\d+)_(jointStates|wrench_left|wrench_right|com|angularMomentum)\.csv$")
 PLAN = [(0.25, "success"), (0.25, "success"), (0.30, "success"), (0.30, "fall")]
@@ -137,9 +136,8 @@ def test_round_trip_csv_analysis_gives_the_same_table2(exported):
     for level, cond in zip(levels, (1, 2)):
         folders = [str(out / "eb_hum_bench" / f"cond_{r.condition}_run_{r.run}")
                    for r in result.runs if r.condition == cond and r.outcome == "success"]
-        cli = subprocess.run([sys.executable, "-m", "conductor.cli", "analyze", *folders, "--robot", str(config),
-                              "--ratio", repr(level.ratio), "--json", "--workers", "1"],
-                             capture_output=True, text=True, timeout=600)
+        cli = i3sa("analyze", *folders, "--robot", str(config), "--ratio", repr(level.ratio), "--json",
+                   "--workers", "1")
         assert cli.returncode == 0, cli.stderr
         (csv_level,) = json.loads(cli.stdout)["levels"]
         assert csv_level["cycles"] == level.cycles

@@ -9,8 +9,6 @@ from __future__ import annotations
 
 import json
 import math
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -23,6 +21,7 @@ from conductor.results.reports.tables import table2_csv, table2_markdown
 from conductor.results.session_analysis import latest_run, stored_levels, stored_trials
 from db.store import Store
 from robot_config import load_robot_config
+from tests.cli_run import i3sa
 
 pytestmark = pytest.mark.slow
 PLAN = [(0.30, "success", None), (0.30, "success", None), (0.30, "fall", 1), (0.35, "fall", 0)]
@@ -99,8 +98,7 @@ def test_the_csv_folders_of_the_fall_level_give_its_statistics_and_its_fall(expo
     index = yaml.safe_load((out / "index.yaml").read_text())
     assert [r["outcome"] for r in index["runs"]] == [o for _, o, _ in PLAN]
     folders = [out / "eb_hum_bench" / f"cond_1_run_{k}" for k in (1, 2, 3)]
-    cli = subprocess.run([sys.executable, "-m", "conductor.cli", "analyze", *map(str, folders), "--robot",
-                          str(loaded.path), "--json", "--workers", "2"], capture_output=True, text=True, timeout=900)
+    cli = i3sa("analyze", *map(str, folders), "--robot", str(loaded.path), "--json", "--workers", "2")
     assert cli.returncode == 0, cli.stderr
     doc = json.loads(cli.stdout)
     assert [(t["outcome"], t["outcome_source"]) for t in doc["trials"]] == [("success", "index")] * 2 + [

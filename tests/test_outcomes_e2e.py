@@ -9,13 +9,12 @@ machine adds an aborted trial and shifts the draws: the checks hold for whatever
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 import yaml
 
+from tests.cli_run import i3sa
 from tests.sim_sessions import REPO, run_headless, small_sim_config, truth_of_fall
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
@@ -23,8 +22,7 @@ TOLERANCE = 0.2  # s, issue 11
 
 
 def analyze(config: Path, paths, *extra: str) -> dict:
-    out = subprocess.run([sys.executable, "-m", "conductor.cli", "analyze", *map(str, paths), "--robot", str(config),
-                          "--json", "--workers", "2", *extra], capture_output=True, text=True, timeout=900, cwd=REPO)
+    out = i3sa("analyze", *map(str, paths), "--robot", str(config), "--json", "--workers", "2", *extra, cwd=REPO)
     assert out.returncode == 0, out.stderr
     return json.loads(out.stdout)
 
@@ -71,9 +69,7 @@ def test_the_fall_tips_when_the_simulator_says_in_the_bag_and_in_its_export(sess
     bag_error = trial["tipping_time"] - truth
 
     out = tmp / "dataset"
-    export = subprocess.run([sys.executable, "-m", "conductor.cli", "export", session_id, "--out", str(out)],
-                            env={**env, "I3SA_DATA_DIR": str(data_dir)}, capture_output=True, text=True,
-                            timeout=900, cwd=REPO)
+    export = i3sa("export", session_id, "--out", str(out), env={**env, "I3SA_DATA_DIR": str(data_dir)}, cwd=REPO)
     assert export.returncode == 0, export.stderr
     index = yaml.safe_load((out / "index.yaml").read_text())
     [entry] = [r for r in index["runs"] if r["trial_id"] == fall.id]

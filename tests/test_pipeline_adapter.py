@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import math
 import os
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -17,6 +15,7 @@ from conductor.results.session_analysis import stored_levels, stored_trials
 from db.store import Store
 from robot_config import load_robot_config
 from tests import synthetic_trial as st
+from tests.cli_run import i3sa
 
 
 @pytest.fixture(scope="module")
@@ -48,8 +47,7 @@ def test_analyze_session_cli_stores_the_pipeline_figures(db_url, bags):
     store = Store.open(db_url)
     session = stored_session(store, config, paths)
     env = dict(os.environ, I3SA_DATABASE_URL=db_url)
-    out = subprocess.run([sys.executable, "-m", "conductor.cli", "analyze", "--session", session.id],
-                         capture_output=True, text=True, env=env, timeout=600)
+    out = i3sa("analyze", "--session", session.id, env=env)
     assert out.returncode == 0, out.stderr
     run = latest_run(store.analysis_runs(session.id))
     assert run.message == "3 trials, 1 levels"
@@ -74,12 +72,10 @@ def test_analyze_session_cli_stores_the_pipeline_figures(db_url, bags):
 
 def test_analyze_keeps_its_path_mode_and_refuses_neither(bags, data_dir):
     config, paths = bags
-    run = [sys.executable, "-m", "conductor.cli", "analyze"]
-    out = subprocess.run([*run, str(paths[0]), "--robot", str(config), "--json"], capture_output=True, text=True,
-                         timeout=600)
+    out = i3sa("analyze", str(paths[0]), "--robot", str(config), "--json")
     assert out.returncode == 0, out.stderr
     assert '"levels"' in out.stdout
-    neither = subprocess.run(run, capture_output=True, text=True)
+    neither = i3sa("analyze")
     assert neither.returncode == 2 and "give PATH... and --robot CONFIG, or --session ID" in neither.stderr
 
 

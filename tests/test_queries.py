@@ -5,13 +5,13 @@ from __future__ import annotations
 import json
 import os
 import subprocess
-import sys
 
 import pytest
 from session_rows import make_robot, make_session
 
 from conductor.results import queries
 from db.store import Store
+from tests.cli_run import i3sa
 
 PAPER = ["success"] * 12 + ["success", "success", "fall"]  # REEM-C in the paper: 20..35 % passed, 40 %: 2 + fall
 
@@ -84,7 +84,7 @@ def test_parse_ratio_accepts_ratios_and_percent_and_refuses_nonsense():
 
 def cli(url: str, *args: str) -> subprocess.CompletedProcess:
     env = dict(os.environ, I3SA_DATABASE_URL=url)
-    return subprocess.run([sys.executable, "-m", "conductor.cli", *args], capture_output=True, text=True, env=env)
+    return i3sa(*args, env=env)
 
 
 def test_cli_json_and_text(filled, db_url):

@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import json
 import os
-import subprocess
-import sys
 
 import pytest
 from session_rows import make_robot, make_session
@@ -13,6 +11,7 @@ from session_rows import make_robot, make_session
 from conductor.results.ranking import LevelMargin, RobotRecord, SessionRecord, common_ratio, rank, rank_store
 from conductor.results.result_keys import RUN_FAILED, RUN_OK, version_key
 from db.store import Store
+from tests.cli_run import i3sa
 
 
 def session(sid, highest, ended, ok, margins=()):
@@ -103,13 +102,12 @@ def test_two_sim_robots_two_sessions_each_rank_as_their_capabilities_imply(db_ur
         make_session(store, small, ["success"] * 6 + ["fall"], minutes=10 * k)
         make_session(store, reemc, ["success"] * 12 + ["fall"], minutes=10 * k + 5)
     env = dict(os.environ, I3SA_DATABASE_URL=db_url)
-    out = subprocess.run([sys.executable, "-m", "conductor.cli", "rank", "--json"], capture_output=True, text=True,
-                         env=env)
+    out = i3sa("rank", "--json", env=env)
     assert out.returncode == 0, out.stderr
     robots = json.loads(out.stdout)["robots"]
     assert [(r["robot"], r["sessions"], round(r["highest_ratio"], 2)) for r in robots] == [
         ("sim-reemc", 2, 0.35), ("sim-small", 2, 0.25)]
-    text = subprocess.run([sys.executable, "-m", "conductor.cli", "rank"], capture_output=True, text=True, env=env)
+    text = i3sa("rank", env=env)
     assert text.stdout.splitlines()[2].split()[:2] == ["1", "sim-reemc"]
     store.close()
 

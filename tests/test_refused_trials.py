@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import os
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
@@ -22,6 +21,7 @@ from conductor.results.session_analysis import stored_levels, stored_trials
 from db.store import Store
 from robot_config import load_robot_config
 from tests import synthetic_trial as st
+from tests.cli_run import i3sa as in_process
 from tests.test_cli import PYTHON_NAMES
 
 HALF_WRENCH = "/left_ankle_ft covers 0.00..6.00 s but /joint_states 0.00..12.00 s"
@@ -57,8 +57,7 @@ def recorded(tmp_path_factory):
 
 def i3sa(url: str, folder: Path, *argv: str) -> subprocess.CompletedProcess:
     env = dict(os.environ, I3SA_DATABASE_URL=url, I3SA_DATA_DIR=str(folder / "data"))
-    return subprocess.run([sys.executable, "-m", "conductor.cli", *argv], capture_output=True, text=True, env=env,
-                          timeout=600)
+    return in_process(*argv, env=env)
 
 
 @pytest.fixture(scope="module")

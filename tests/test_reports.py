@@ -6,8 +6,6 @@ import csv
 import dataclasses
 import io
 import os
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -21,6 +19,7 @@ from conductor.results.reports.report import ReportError, write_report
 from conductor.results.reports.tables import table2_csv, table2_markdown
 from conductor.results.session_analysis import SessionAnalysis, TrialAnalysis
 from db.store import Store
+from tests.cli_run import i3sa
 
 PAPER = ["success"] * 12 + ["success", "success", "fall"]
 
@@ -95,8 +94,7 @@ def test_report_needs_an_analysis(db_url, tmp_path):
         write_report(store, session.id, tmp_path)
     store.close()
     env = dict(os.environ, I3SA_DATABASE_URL=db_url)
-    out = subprocess.run([sys.executable, "-m", "conductor.cli", "report", session.id, "--out", str(tmp_path)],
-                         capture_output=True, text=True, env=env)
+    out = i3sa("report", session.id, "--out", str(tmp_path), env=env)
     assert out.returncode == 2 and "i3sa analyze --session" in out.stderr
 
 

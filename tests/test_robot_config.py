@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
@@ -11,6 +9,7 @@ import yaml
 
 from robot_config import ConfigError, list_configs, load_robot_config
 from robot_config.paths import SHIPPED_CONFIGS
+from tests.cli_run import i3sa
 
 GOOD = SHIPPED_CONFIGS / "sim-reemc.yaml"
 
@@ -141,21 +140,19 @@ def test_unknown_robot_name_lists_known():
 def test_cli_check_exits_2(tmp_path, case):
     change, key, _ = BAD_CASES[case]
     path = write_config(tmp_path, mutated(change))
-    result = subprocess.run([sys.executable, "-m", "conductor.cli", "robots", "check", str(path)],
-                            capture_output=True, text=True)
+    result = i3sa("robots", "check", str(path))
     assert result.returncode == 2
     assert str(path) in result.stderr and key in result.stderr
 
 
 def test_cli_check_good_exits_0():
-    result = subprocess.run([sys.executable, "-m", "conductor.cli", "robots", "check", str(GOOD)],
-                            capture_output=True, text=True)
+    result = i3sa("robots", "check", str(GOOD))
     assert result.returncode == 0, result.stderr
     assert "ok" in result.stdout
 
 
 def test_cli_robots_lists_shipped():
-    result = subprocess.run([sys.executable, "-m", "conductor.cli", "robots"], capture_output=True, text=True)
+    result = i3sa("robots")
     assert result.returncode == 0, result.stderr
     for name in ("sim-reemc", "reemc", "sim-small"):
         assert name in result.stdout

@@ -4,13 +4,13 @@ from __future__ import annotations
 
 import json
 import subprocess
-import sys
 
 from robot_config import load_robot_config
+from tests.cli_run import i3sa
 
 
 def run(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "conductor.cli", *args], capture_output=True, text=True)
+    return i3sa(*args)
 
 
 def test_reemc_json_gives_table_one():

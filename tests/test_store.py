@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import sqlite3
-import subprocess
-import sys
 
 from alembic.autogenerate import compare_metadata
 from alembic.runtime.migration import MigrationContext
@@ -14,6 +12,7 @@ from db import migrate
 from db.engine import make_engine
 from db.models import Base
 from db.store import Store
+from tests.cli_run import i3sa
 
 TABLES = {"robots", "sessions", "trials", "events", "analysis_runs", "analysis_results"}
 
@@ -104,7 +103,7 @@ def test_sqlite_pragmas(tmp_path):
 
 
 def test_cli_db_upgrade_creates_wal_database(data_dir):
-    result = subprocess.run([sys.executable, "-m", "conductor.cli", "db", "upgrade"], capture_output=True, text=True)
+    result = i3sa("db", "upgrade")
     assert result.returncode == 0, result.stderr
     path = data_dir / "i3sa.db"
     assert path.is_file()
@@ -113,5 +112,5 @@ def test_cli_db_upgrade_creates_wal_database(data_dir):
     head = migrate.head_revision(make_engine(f"sqlite:///{path}"))
     assert conn.execute("select version_num from alembic_version").fetchone()[0] == head
     conn.close()
-    current = subprocess.run([sys.executable, "-m", "conductor.cli", "db", "current"], capture_output=True, text=True)
+    current = i3sa("db", "current")
     assert current.returncode == 0 and "up to date" in current.stdout
