@@ -8,7 +8,8 @@ import tempfile
 from pathlib import Path
 
 import pytest
-from ros_domains import run_domain
+from parallel import group_module_fixtures, heavy_modules_first, machine_hold
+from ros_domains import run_domain, worker_count
 from shared_data import SHARED_DATA  # tests/ is on sys.path for its conftest, also under a bare `pytest`
 
 # One DDS domain per test process (each xdist worker its own), localhost only, so parallel runs, the workers of
@@ -22,6 +23,23 @@ os.environ.pop("ROS_LOCALHOST_ONLY", None)
 _DATA_ROOT = os.environ.setdefault("I3SA_TEST_DATA_ROOT", tempfile.mkdtemp(prefix="i3sa-test-data-"))
 os.environ["I3SA_DATA_DIR"] = os.path.join(_DATA_ROOT, os.environ.get("PYTEST_XDIST_WORKER", "main"))
 os.makedirs(os.environ["I3SA_DATA_DIR"], exist_ok=True)
+
+
+@pytest.hookimpl(tryfirst=True)  # before pytest-xdist reads the groups
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    """Under pytest-xdist: module-fixture groups, and the modules of long tests first (see tests/parallel.py)."""
+    if worker_count() > 1:
+        group_module_fixtures(items)
+        heavy_modules_first(items)
+
+
+@pytest.hookimpl(wrapper=True)
+def pytest_runtest_protocol(item: pytest.Item, nextitem: pytest.Item | None):
+    """Under pytest-xdist an `alone` test has the machine to itself, the others share it (tests/parallel.py)."""
+    if worker_count() == 1:
+        return (yield)
+    with machine_hold(Path(_DATA_ROOT) / "machine", alone=item.get_closest_marker("alone") is not None):
+        return (yield)
 
 
 @pytest.fixture(autouse=True)
