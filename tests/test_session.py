@@ -412,8 +412,14 @@ def test_the_operator_stopping_a_walk_the_robot_reported_done_proposes_success(t
         runner._running.monitor.finished = object()  # a lagging conductor: the monitor's own finding not yet made
         link._status("done")  # the robot says its walk is done
         runner.stop("operator stop key")
-        wait_until(lambda: runner.phase is Phase.ENDED, what="the trial ended")
-        [ended] = [e for e in drain(events) if isinstance(e, TrialEnded)]
+        seen: list = []  # the phase turns ENDED just before the TrialEnded event is queued: wait for the event
+
+        def trial_ended() -> list:
+            seen.extend(e for e in drain(events) if isinstance(e, TrialEnded))
+            return seen
+
+        [ended] = wait_until(trial_ended, what="the trial's end")
+        assert runner.phase is Phase.ENDED
         assert ended.detected is Outcome.SUCCESS and "after the robot reported its walk done" in ended.reason
     finally:
         runner.close()
