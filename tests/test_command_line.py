@@ -36,6 +36,7 @@ from db.errors import DatabaseUnavailable
 from db.store import Store
 from i3sa_errors import I3saError
 from robot_config import ConfigError
+from tests.cli_run import i3sa as in_process
 from tests.fake_link import FakeLink
 from tests.test_session import short_config
 
@@ -110,23 +111,23 @@ def test_db_current_creates_nothing_and_speaks_json(tmp_path: Path, monkeypatch)
     data = tmp_path / "never-made"
     env = {k: v for k, v in os.environ.items() if k != "I3SA_DATABASE_URL"}
     env["I3SA_DATA_DIR"] = str(data)
-    result = i3sa("db", "current", "--json", env=env)
+    result = in_process("db", "current", "--json", env=env)
     assert result.returncode == 0, result.stderr
     doc = json.loads(result.stdout)
     assert doc["exists"] is False and doc["revision"] is None and doc["up_to_date"] is False and doc["head"]
     assert not data.exists()
-    refused = i3sa("db", "current", env=env)
+    refused = in_process("db", "current", env=env)
     assert refused.returncode == 2 and f"no database at {data / 'i3sa.db'}" in refused.stderr and not data.exists()
-    assert i3sa("db", "upgrade", env=env).returncode == 0
+    assert in_process("db", "upgrade", env=env).returncode == 0
     before = {p.name: p.stat().st_mtime_ns for p in data.iterdir() if p.name == "i3sa.db"}
-    doc = json.loads(i3sa("db", "current", "--json", env=env).stdout)
+    doc = json.loads(in_process("db", "current", "--json", env=env).stdout)
     assert doc["exists"] is True and doc["revision"] == doc["head"] and doc["up_to_date"] is True
     assert {p.name: p.stat().st_mtime_ns for p in data.iterdir() if p.name == "i3sa.db"} == before
 
 
 def test_db_current_of_an_unreachable_database_is_one_message(tmp_path: Path):
     env = {**os.environ, "I3SA_DATABASE_URL": "postgresql+psycopg://nobody@127.0.0.1:1/none"}
-    result = i3sa("db", "current", env=env)
+    result = in_process("db", "current", env=env)
     assert result.returncode == 2
     assert result.stderr.startswith("i3sa db current: cannot reach the database server at 127.0.0.1:1")
     assert "I3SA_DATABASE_URL" in result.stderr and result.stderr.count("\n") == 1
