@@ -10,8 +10,6 @@ from __future__ import annotations
 import json
 import os
 import signal
-import subprocess
-import sys
 import time
 from datetime import timezone
 from pathlib import Path
@@ -28,6 +26,7 @@ from analysis.sources.bag import BagTopics, read_bag
 from conductor.run.sim_process import SimProcess
 from db.store import Store
 from robot_config import load_robot_config
+from tests.cli_run import i3sa
 from tests.ground_truth import COM_TOPIC, COP_TOPIC, horizontal_error, truth_on
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
@@ -183,11 +182,7 @@ def bag_losses(trials) -> dict[str, dict]:
     return out
 
 
-def i3sa(env: dict, *args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "conductor.cli", *args], capture_output=True, text=True, env=env,
-                          timeout=900)
-
-
+@pytest.mark.alone  # two hogs on a two-core machine: another test beside them would be a third and a fourth
 def test_sim_small_protocol_beside_two_cpu_hogs_records_every_message_and_analyses(tmp_path: Path, data_dir: Path,
                                                                                   ros_env: dict) -> None:
     with cpu_hogs(2):  # at speed 1: the robot's own rates (about 5,000 messages a second), as a lab records them
@@ -203,9 +198,9 @@ def test_sim_small_protocol_beside_two_cpu_hogs_records_every_message_and_analys
                 assert account["recorded"] >= 0.999 * account["expected"], (bag, topic, account)
     env = env_for(ros_env, data_dir)
     with cpu_hogs(2):
-        analysed = i3sa(env, "analyze", "--session", sid)
-        report = i3sa(env, "report", sid, "--out", str(tmp_path / "report"))
-        export = i3sa(env, "export", sid, "--out", str(tmp_path / "export"))
+        analysed = i3sa("analyze", "--session", sid, env=env)
+        report = i3sa("report", sid, "--out", str(tmp_path / "report"), env=env)
+        export = i3sa("export", sid, "--out", str(tmp_path / "export"), env=env)
     for done in (analysed, report, export):
         assert done.returncode == 0, done.args + [done.stdout, done.stderr]
     assert (tmp_path / "report" / "table2.csv").is_file() and (tmp_path / "export" / "index.yaml").is_file()
@@ -224,6 +219,7 @@ def test_sim_small_protocol_beside_two_cpu_hogs_records_every_message_and_analys
         assert cop < 0.005 and com < 0.005, f"{trial.bag_path}: CoP {cop * 1e3:.2f} mm, CoM {com * 1e3:.2f} mm"
 
 
+@pytest.mark.alone  # the sim and the conductor want a core each: what it measures is that, not a neighbour's load
 def test_sim_reemc_at_speed_8_concludes_with_the_sim_slipping(tmp_path: Path, data_dir: Path,
                                                              ros_env: dict) -> None:
     rc, output = headless_with_sim(tmp_path, data_dir, ros_env, "sim-reemc", 8.0, timeout=1200)

@@ -19,6 +19,7 @@ import pytest
 
 from conductor.results.result_keys import RUN_OK, RUN_RUNNING
 from db.store import Store
+from tests.cli_run import i3sa
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 REPO = Path(__file__).resolve().parent.parent
@@ -66,8 +67,7 @@ def test_two_sim_robots_rank_as_their_capabilities_imply(tmp_path, ros_env):
     runs = wait_for_analyses(url, 4)
     assert len(runs) == 4 and all(r and r[-1].status == RUN_OK for r in runs), [
         [(x.status, x.message) for x in r] for r in runs]
-    ranked = subprocess.run([sys.executable, "-m", "conductor.cli", "rank", "--json"], env=env, capture_output=True,
-                            text=True, timeout=120)
+    ranked = i3sa("rank", "--json", env=env)
     assert ranked.returncode == 0, ranked.stderr
     result = json.loads(ranked.stdout)
     robots = result["robots"]
@@ -93,15 +93,12 @@ def test_a_headless_session_on_postgresql_is_analysed_queried_and_ranked(tmp_pat
         assert rc == 0, log.read_text()[-3000:]
         runs = wait_for_analyses(url, 1)
         assert runs and runs[0] and runs[0][-1].status == RUN_OK
-        shown = subprocess.run([sys.executable, "-m", "conductor.cli", "show", "latest", "--json"], env=env,
-                               capture_output=True, text=True, timeout=120)
+        shown = i3sa("show", "latest", "--json", env=env)
         detail = json.loads(shown.stdout)
         assert detail["summary"]["highest_ratio"] == pytest.approx(0.25)
         assert [round(r["ratio"], 2) for r in detail["table2"]][:2] == [0.2, 0.25]
         assert detail["table2"][0]["mean"]["min_d_bp"] > 0  # the CoP stays inside the support while walking
-        falls = subprocess.run([sys.executable, "-m", "conductor.cli", "trials", "--outcome", "fall", "--json"],
-                               env=env, capture_output=True, text=True, timeout=120)
+        falls = i3sa("trials", "--outcome", "fall", "--json", env=env)
         assert [round(t["ratio"], 2) for t in json.loads(falls.stdout)] == [0.3]
-        ranked = subprocess.run([sys.executable, "-m", "conductor.cli", "rank", "--json"], env=env,
-                                capture_output=True, text=True, timeout=120)
+        ranked = i3sa("rank", "--json", env=env)
         assert [r["robot"] for r in json.loads(ranked.stdout)["robots"]] == ["sim-small"]
