@@ -108,19 +108,19 @@ def test_a_wait_that_is_not_positive_is_refused(capsys, data_dir):
 
 
 def test_db_current_creates_nothing_and_speaks_json(tmp_path: Path, monkeypatch):
-    data = tmp_path / "never-made"
+    data = tmp_path / "never-made"  # real processes: each one's database closed when it exits, as a user's
     env = {k: v for k, v in os.environ.items() if k != "I3SA_DATABASE_URL"}
     env["I3SA_DATA_DIR"] = str(data)
-    result = in_process("db", "current", "--json", env=env)
+    result = i3sa("db", "current", "--json", env=env)
     assert result.returncode == 0, result.stderr
     doc = json.loads(result.stdout)
     assert doc["exists"] is False and doc["revision"] is None and doc["up_to_date"] is False and doc["head"]
     assert not data.exists()
-    refused = in_process("db", "current", env=env)
+    refused = i3sa("db", "current", env=env)
     assert refused.returncode == 2 and f"no database at {data / 'i3sa.db'}" in refused.stderr and not data.exists()
-    assert in_process("db", "upgrade", env=env).returncode == 0
+    assert i3sa("db", "upgrade", env=env).returncode == 0
     before = {p.name: p.stat().st_mtime_ns for p in data.iterdir() if p.name == "i3sa.db"}
-    doc = json.loads(in_process("db", "current", "--json", env=env).stdout)
+    doc = json.loads(i3sa("db", "current", "--json", env=env).stdout)
     assert doc["exists"] is True and doc["revision"] == doc["head"] and doc["up_to_date"] is True
     assert {p.name: p.stat().st_mtime_ns for p in data.iterdir() if p.name == "i3sa.db"} == before
 
