@@ -188,6 +188,7 @@ def test_a_concluded_protocol_starts_the_analysis_of_its_session():
     assert started == ["s-1"]
 
 
+@pytest.mark.slow
 def test_background_analysis_runs_the_cli_and_logs(db_url, data_dir):
     from conductor.results.analysis_service import analysis_log_path, start_background_analysis
 

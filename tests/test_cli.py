@@ -71,6 +71,7 @@ PYTHON_NAMES = re.compile(r"Traceback|BrokenProcessPool|[A-Z][a-z]+(Error|Except
 """What never reaches the user of a refusal: a traceback, a Python exception class name."""
 
 
+@pytest.mark.slow
 def test_one_bad_recording_among_three_is_refused_and_the_others_analysed(recordings, tmp_path):
     """Two workers, as in the field: the refused bag is named with why on stderr and in --json, exit status 1."""
     folder, config = recordings

@@ -230,6 +230,7 @@ def _zero(topics):
     return mutate
 
 
+@pytest.mark.slow
 def test_undamaged_bag_gives_no_warning(synthetic, capsys):
     code, result, err = analyze(synthetic(), capsys)
     assert code == 0 and err == "" and result["trials"][0]["warnings"] == []
@@ -246,6 +247,7 @@ def test_undamaged_bag_gives_no_warning(synthetic, capsys):
     (_zero(WRENCHES), "no contact ever"),
 ], ids=["wrench stamps 5 s ahead", "joint states 5 s behind", "wrench stamps 1 s ahead", "left wrench covers half",
         "wrench stamps in ms", "wrenches on another clock", "all-zero forces"])
+@pytest.mark.slow
 def test_damaged_bag_is_refused_naming_the_topic(synthetic, capsys, mutate, expected):
     code, _, err = analyze(synthetic(mutate=mutate), capsys)
     assert code == 2 and expected in err, err
@@ -253,6 +255,7 @@ def test_damaged_bag_is_refused_naming_the_topic(synthetic, capsys, mutate, expe
 
 @pytest.mark.parametrize("topics, a, b", [(None, 10.0, 13.0), (WRENCHES, 8.0, 13.0), (("/joint_states",), 12.0, 16.0)],
                          ids=["3 s in every topic", "5 s in the wrenches", "4 s in the joint states"])
+@pytest.mark.slow
 def test_bag_gaps_are_listed_and_no_cycle_spans_them(synthetic, capsys, topics, a, b):
     code, result, err = analyze(synthetic(mutate=_gap(topics, a, b)), capsys)
     assert code == 0
@@ -305,6 +308,7 @@ HOLES = _both(_gap(None, 6.0, 6.15), _gap(None, 14.0, 14.15))
 """Holes of 150 ms in every topic, as a busy machine left them."""
 
 
+@pytest.mark.slow
 def test_a_late_conductor_is_a_note_and_its_truncated_topic_is_trimmed(synthetic, capsys):
     """The joint states received 1 s late rising to 2 s (the receive times only): analysed on the header stamps,
     with a note of the lag; the 1.9 s the conductor had not received when the bag closed trims the trial; the cycles
@@ -337,6 +341,7 @@ def test_a_conductor_clock_off_the_robots_is_neither_a_note_nor_a_refusal(synthe
     (_gap(("/left_ankle_ft",), 24.6, 99.0), "/left_ankle_ft ends 0.40 s before", 0.0),
     (_gap(("/right_ankle_ft",), -1.0, 0.5), "/right_ankle_ft starts 0.50 s after", 0.5),
 ], ids=["left wrench ends 0.4 s early", "right wrench starts 0.5 s late"])
+@pytest.mark.slow
 def test_a_topic_a_little_short_is_trimmed_with_a_warning(synthetic, capsys, mutate, expected, later):
     code, result, err = analyze(synthetic(mutate=mutate), capsys)
     _, control, _ = analyze(synthetic("control"), capsys)
@@ -380,6 +385,7 @@ def _annotate(custom: dict[str, str], outcome: str):
     return post
 
 
+@pytest.mark.slow
 def test_annotation_inside_the_bag_wins_over_an_edited_metadata_yaml(synthetic, capsys):
     custom = {"ratio": "0.20", "outcome": "success"}
 
@@ -396,6 +402,7 @@ def test_annotation_inside_the_bag_wins_over_an_edited_metadata_yaml(synthetic, 
     assert "metadata.yaml says ratio = '0.40'" in err and "using '0.20'" in err
 
 
+@pytest.mark.slow
 def test_outcome_annotation_wins_over_metadata_outcome(synthetic, capsys):
     code, result, err = analyze(synthetic(custom={"outcome": "success"}, post=_annotate({}, "fall")), capsys)
     assert code == 0 and result["trials"][0]["outcome"] == "fall"

@@ -118,6 +118,7 @@ def _read_only_command(data: Path, argv: list[str]) -> subprocess.CompletedProce
             p.chmod(stat.S_IMODE(mode))
 
 
+@pytest.mark.slow
 def test_read_only_archive_serves_every_query_and_writers_refuse(seeded):
     before = sorted(p.name for p in seeded.iterdir())
     for argv in QUERIES:

@@ -136,6 +136,7 @@ def test_export_refuses_a_folder_of_other_things(two_sessions, capsys, tmp_path)
     assert sorted(p.name for p in out.iterdir()) == ["thesis.tex"]
 
 
+@pytest.mark.slow
 def test_export_of_another_session_is_replaced_only_with_force(two_sessions, capsys, tmp_path):
     first, second = two_sessions
     out = tmp_path / "dataset"
@@ -152,6 +153,7 @@ def test_export_of_another_session_is_replaced_only_with_force(two_sessions, cap
     assert not any(p.name.startswith(".") for p in tmp_path.iterdir())
 
 
+@pytest.mark.slow
 def test_an_earlier_export_of_the_same_session_is_replaced_without_stale_runs(two_sessions, capsys, tmp_path):
     out = tmp_path / "dataset"
     assert export(two_sessions[0], out, capsys)[0] == 0

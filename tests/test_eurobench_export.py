@@ -58,6 +58,7 @@ def read_csv(path):
     return text, lines[0].split(";"), [line.split(";") for line in lines[1:]]
 
 
+@pytest.mark.slow
 def test_eurobench_names_separator_and_headers(exported):
     _folder, _config, loaded, out, result, _levels = exported
     joints = load_model(loaded).joint_names
@@ -109,6 +110,7 @@ def significant_digits(text: str) -> int:
     return len(mantissa)
 
 
+@pytest.mark.slow
 def test_files_are_written_at_the_data_precision_and_state_frame_and_units(exported):
     """CSV and YAML at 9 significant digits (no float noise such as 0.11000000000000001); z up stated."""
     _folder, _config, loaded, out, _result, _levels = exported
@@ -131,6 +133,7 @@ def test_files_are_written_at_the_data_precision_and_state_frame_and_units(expor
     assert "z up" in yaml.safe_load((out / "robot_info.yaml").read_text())["frame"]
 
 
+@pytest.mark.slow
 def test_round_trip_csv_analysis_gives_the_same_table2(exported):
     _folder, config, loaded, out, result, levels = exported
     for level, cond in zip(levels, (1, 2)):
@@ -183,6 +186,7 @@ def sim_exported(tmp_path_factory):
     return loaded, folder / "dataset", result, levels
 
 
+@pytest.mark.slow
 def test_round_trip_of_a_walking_robot(sim_exported):
     """Reconstructed base, wrenches moved from the ankle sensors to the soles: the CSV analysis agrees to 1e-6."""
     loaded, out, result, levels = sim_exported

@@ -43,6 +43,7 @@ def endless(depth: int, wrapper: str) -> str:
 
 @settings(max_examples=12, deadline=None)
 @given(depth=st.integers(0, 4), wrapper=st.sampled_from(["pcall", "xpcall", "coroutine"]))
+@pytest.mark.slow
 def test_an_endless_loop_is_stopped_inside_pcall_and_coroutines(depth, wrapper):
     with pytest.raises(LuaSandboxError, match=OVER):
         evaluate(endless(depth, wrapper), "@m.lua")

@@ -115,6 +115,7 @@ def test_an_edited_metadata_loses_to_the_event_inside_the_bag(synthetic, tmp_pat
     assert any("the event wins" in w for w in result.warnings)
 
 
+@pytest.mark.slow
 def test_a_ros1_bag_keeps_its_outcome_in_the_events(synthetic, tmp_path):
     """A conversion to ROS 1 drops the custom data; the final outcome event on /i3sa/events survives it."""
     folder, config, loaded, model = synthetic

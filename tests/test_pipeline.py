@@ -76,6 +76,7 @@ def test_analyze_trial_cycles_and_table2(setup):
     assert len(ge.r_heel_strike) == len(truth.sched.right)  # incl. the initial stance at t = 0
 
 
+@pytest.mark.slow
 def test_analyze_paths_groups_levels_in_parallel(setup, tmp_path):
     folder, loaded, model, truth = setup
     st.write_bag(tmp_path / "fall", duration=12.0, custom={"ratio": "0.25", "outcome": "fall"})

@@ -42,6 +42,7 @@ def stored_session(store, config, paths):
     return session
 
 
+@pytest.mark.slow
 def test_analyze_session_cli_stores_the_pipeline_figures(db_url, bags):
     config, paths = bags
     store = Store.open(db_url)

@@ -66,6 +66,7 @@ def analysed(recorded):
     return recorded, i3sa(url, folder, "analyze", "--session", session_id)
 
 
+@pytest.mark.slow
 def test_analyze_session_leaves_the_refused_trial_out_and_names_it(analysed):
     (folder, url, session_id, ids), done = analysed
     assert done.returncode == 1, done.stderr
@@ -82,6 +83,7 @@ def test_analyze_session_leaves_the_refused_trial_out_and_names_it(analysed):
     assert level.cycles == 6  # the two good 12 s walks, 3 cycles each
 
 
+@pytest.mark.slow
 def test_report_leaves_the_refused_trial_out_and_names_it(analysed, tmp_path):
     (folder, url, session_id, ids), _ = analysed
     done = i3sa(url, folder, "report", session_id, "--out", str(tmp_path / "report"))
@@ -93,6 +95,7 @@ def test_report_leaves_the_refused_trial_out_and_names_it(analysed, tmp_path):
     assert (tmp_path / "report" / "d_bc.png").is_file()
 
 
+@pytest.mark.slow
 def test_export_leaves_the_refused_trial_out_and_names_it(analysed, tmp_path):
     (folder, url, session_id, ids), _ = analysed
     out = tmp_path / "dataset"
@@ -158,6 +161,7 @@ def _umask() -> int:
     return mask
 
 
+@pytest.mark.slow
 def test_the_operator_apps_analysis_job_is_done_and_names_the_refused_trial(recorded, data_dir):
     """What the summary and the reset dialog show: analysis done, which trial was refused and why; no figures for it."""
     from conductor.results.analysis_service import analysis_log_path, start_background_analysis

@@ -79,6 +79,7 @@ def every_figure(levels):
 
 @pytest.mark.parametrize("levels", [pytest.param(levels_with_fall(*f), id=name) for name, f in FALLS.items()]
                          + [pytest.param(early_near_zero_fall(), id="early, ends at -1e-6")])
+@pytest.mark.slow
 def test_every_text_inside_the_figure_and_the_tipping_label_inside_its_axes(levels):
     for ind, fig in every_figure(levels):
         renderer, drawn = drawn_texts(fig)

@@ -67,6 +67,7 @@ def test_table2_sd_keeps_two_significant_figures_and_no_negative_zero():
     assert "-0.00" not in md and "over t ± 48 ms" in md and "negative when the FPE approaches the edge" in md
 
 
+@pytest.mark.slow
 def test_report_writes_tables_and_every_figure(analysed, tmp_path):
     store, session = analysed
     out = tmp_path / "report"
@@ -98,6 +99,7 @@ def test_report_needs_an_analysis(db_url, tmp_path):
     assert out.returncode == 2 and "i3sa analyze --session" in out.stderr
 
 
+@pytest.mark.slow
 def test_a_report_of_an_analysis_made_mid_session_names_the_trials_it_does_not_cover(analysed, tmp_path):
     store, session = analysed
     trial = store.create_trial(session.id, level_index=4, ratio=0.40, step_length=0.40 * 0.8585, step_count=12,

@@ -57,6 +57,7 @@ def loaded_by(argv: list[str], data_dir: Path, *, no_ros: bool = False) -> tuple
     (["schedule"], CONFIG),
     (["sessions", "--json"], DATABASE),
 ])
+@pytest.mark.slow
 def test_a_command_imports_only_what_it_needs(argv, allowed, data_dir: Path):
     from db.store import Store
 
@@ -80,6 +81,7 @@ def test_robots_check_refuses_a_bad_file_before_its_model(tmp_path: Path, data_d
     assert loaded <= set(CONFIG), sorted(loaded - set(CONFIG))
 
 
+@pytest.mark.slow
 def test_robots_check_of_a_good_file_loads_the_model(data_dir: Path):
     status, loaded, out = loaded_by(["robots", "check", "sim-small"], data_dir)
     assert status == 0 and ": ok (" in out

@@ -122,6 +122,7 @@ def test_robots_lists_a_config_description_escaped(tmp_path, data_dir):
     assert terminal_safe(description) in result.stdout.decode()
 
 
+@pytest.mark.slow
 def test_an_error_message_and_a_log_line_carrying_outside_text_are_escaped(tmp_path):
     path = tmp_path / ("bag" + ansi(random.Random(3)) + "\x1b[2J")
     result = cli("analyze", str(path), "--robot", "sim-reemc", env=dict(os.environ))

@@ -43,6 +43,7 @@ async def to_trial(pilot, app: I3saApp) -> None:
     await pilot.press("1", "2", "3", "enter")
 
 
+@pytest.mark.slow
 async def test_a_link_loss_with_an_unconfirmed_stop_and_the_reset_after_it(store, tmp_path):
     app, links = app_with(store, tmp_path, ["silent", "success"])
     async with app.run_test(size=(80, 24)) as pilot:

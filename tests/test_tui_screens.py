@@ -155,6 +155,7 @@ async def test_a_config_file_outside_the_config_dirs_is_listed_and_preselected(s
         assert (choice.name, choice.path, choice.error) == ("lab-copy", path, "")
 
 
+@pytest.mark.slow
 async def test_summary_analysis_key_runs_the_analysis_process_and_reports(store):
     from conductor.tui.screens.summary import SummaryScreen
     from conductor.tui.services.records import session_progress
