@@ -7,7 +7,8 @@
   waits, so back-to-back tests of the other workers cannot starve it.
 - The tests of a module that share a module-scoped fixture (a recorded session, an analysed export) are one xdist
   group, so that one worker makes the fixture once instead of every worker making its own.
-- Modules with `ros` or `slow` tests are scheduled first, so that the long ones do not all end up at the tail.
+- Modules with `ros` or `alone` tests (minutes of sims and conductors) are scheduled first, then those with `slow`
+  tests, then the rest: the long ones start early instead of forming the tail.
 """
 
 from __future__ import annotations
@@ -19,8 +20,8 @@ from pathlib import Path
 
 import pytest
 
-HEAVY = ("ros", "slow", "alone")
-"""Markers of the tests that take seconds to minutes: their modules go first."""
+TIERS = (("ros", "alone"), ("slow",))
+"""Markers of the tests that take minutes, then seconds: their modules go first, in this order."""
 
 
 @contextmanager
@@ -61,10 +62,14 @@ def group_module_fixtures(items: list[pytest.Item]) -> None:
 
 
 def heavy_modules_first(items: list[pytest.Item]) -> None:
-    """Reorder `items` in place: modules with a `ros`, `slow` or `alone` test first, each module's order kept."""
+    """Reorder `items` in place: modules by their heaviest tier of `TIERS` (those with none last), each module's
+    tests in their order."""
     def module(item: pytest.Item) -> str | None:
         node = item.getparent(pytest.Module)
         return None if node is None else node.nodeid
 
-    heavy = {module(item) for item in items if any(item.get_closest_marker(name) for name in HEAVY)}
-    items.sort(key=lambda item: module(item) not in heavy)
+    tier: dict[str | None, int] = {}
+    for item in items:
+        mine = next((k for k, names in enumerate(TIERS) if any(item.get_closest_marker(n) for n in names)), len(TIERS))
+        tier[module(item)] = min(tier.get(module(item), len(TIERS)), mine)
+    items.sort(key=lambda item: tier[module(item)])
