@@ -7,8 +7,6 @@ import json
 import math
 import os
 import re
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -27,6 +25,7 @@ from conductor.results.session_analysis import stored_levels
 from db.store import Store
 from robot_config import load_robot_config
 from tests import synthetic_trial as st
+from tests.cli_run import i3sa
 from tests.shared_data import SHARED_DATA
 
 EUROBENCH_CSV = re.compile(r"^cond_(\d+)_run_(\d+)_(jointStates|wrench_left|wrench_right|com|angularMomentum)\.csv$")
@@ -63,6 +62,7 @@ def read_csv(path):
     return text, lines[0].split(";"), [line.split(";") for line in lines[1:]]
 
 
+@pytest.mark.slow
 def test_eurobench_names_separator_and_headers(exported):
     _folder, _config, loaded, out, result, _levels = exported
     joints = load_model(loaded).joint_names
@@ -114,6 +114,7 @@ def significant_digits(text: str) -> int:
     return len(mantissa)
 
 
+@pytest.mark.slow
 def test_files_are_written_at_the_data_precision_and_state_frame_and_units(exported):
     """CSV and YAML at 9 significant digits (no float noise such as 0.11000000000000001); z up stated."""
     _folder, _config, loaded, out, _result, _levels = exported
@@ -136,14 +137,14 @@ def test_files_are_written_at_the_data_precision_and_state_frame_and_units(expor
     assert "z up" in yaml.safe_load((out / "robot_info.yaml").read_text())["frame"]
 
 
+@pytest.mark.slow
 def test_round_trip_csv_analysis_gives_the_same_table2(exported):
     _folder, config, loaded, out, result, levels = exported
     for level, cond in zip(levels, (1, 2), strict=True):
         folders = [str(out / "eb_hum_bench" / f"cond_{r.condition}_run_{r.run}")
                    for r in result.runs if r.condition == cond and r.outcome == "success"]
-        cli = subprocess.run([sys.executable, "-m", "conductor.cli", "analyze", *folders, "--robot", str(config),
-                              "--ratio", repr(level.ratio), "--json", "--workers", "1"],
-                             capture_output=True, text=True, timeout=600)
+        cli = i3sa("analyze", *folders, "--robot", str(config), "--ratio", repr(level.ratio), "--json",
+                   "--workers", "1")
         assert cli.returncode == 0, cli.stderr
         (csv_level,) = json.loads(cli.stdout)["levels"]
         assert csv_level["cycles"] == level.cycles
@@ -152,6 +153,7 @@ def test_round_trip_csv_analysis_gives_the_same_table2(exported):
             assert math.isclose(csv_level["table2"][key]["mean"], bag_mean, rel_tol=1e-6, abs_tol=1e-12), key
 
 
+@pytest.mark.slow
 def test_index_names_the_rate_and_the_derived_columns_of_each_run(exported):
     """A bag carries positions and velocities, never accelerations: acc is derived, vel is not; CoM and momentum
     come from the model; the reference's sole wrenches are moved. Stated per run, with how."""
@@ -186,14 +188,13 @@ def test_derived_columns_follow_what_the_recording_lacks():
     assert without_v["eb_hum_bench/vel.csv"]["joints"] == SPLINE_RATE
 
 
+@pytest.mark.slow
 def test_export_at_the_reference_rate_with_its_pi_files(exported):
     """`--rate 50`: every CSV on a 50 Hz time base; `--pi`: each run's reference PI files under the protocol's
     names (the 106 of the reference's run 14/1 when the shared data are here), finite numbers."""
     folder, _config, _loaded, _out, _result, _levels = exported
     env = {**os.environ, "I3SA_DATABASE_URL": f"sqlite:///{folder / 'store.db'}"}
-    cli = subprocess.run([sys.executable, "-m", "conductor.cli", "export", "latest", "--out", str(folder / "at50"),
-                          "--rate", "50", "--pi", "--workers", "1"], capture_output=True, text=True, timeout=600,
-                         env=env)
+    cli = i3sa("export", "latest", "--out", str(folder / "at50"), "--rate", "50", "--pi", "--workers", "1", env=env)
     assert cli.returncode == 0, cli.stderr
     out = folder / "at50"
     index = yaml.safe_load((out / "index.yaml").read_text())
@@ -215,8 +216,7 @@ def test_export_at_the_reference_rate_with_its_pi_files(exported):
 
 @pytest.mark.parametrize("rate", ["0", "-5", "nan", "2001", "fast"])
 def test_a_rate_out_of_bounds_is_refused_before_anything_is_read(rate, tmp_path):
-    cli = subprocess.run([sys.executable, "-m", "conductor.cli", "export", "latest", "--out", str(tmp_path / "x"),
-                          "--rate", rate], capture_output=True, text=True, timeout=120)
+    cli = i3sa("export", "latest", "--out", str(tmp_path / "x"), "--rate", rate)
     assert cli.returncode == 2 and "--rate" in cli.stderr and "expected a rate" in cli.stderr, cli.stderr
     assert not (tmp_path / "x").exists()
 
@@ -258,6 +258,7 @@ def sim_exported(tmp_path_factory):
     return loaded, folder / "dataset", result, levels
 
 
+@pytest.mark.slow
 def test_round_trip_of_a_walking_robot(sim_exported):
     """Reconstructed base, wrenches moved from the ankle sensors to the soles: the CSV analysis agrees to 1e-6."""
     loaded, out, result, levels = sim_exported
