@@ -57,6 +57,7 @@ class TrialData:
     gaps: tuple[tuple[float, float], ...] = ()  # (start, end) s of stretches without samples (interpolated over)
     warnings: tuple[str, ...] = ()  # what the reader found doubtful (gaps, metadata edited after recording)
     notes: tuple[str, ...] = ()  # what it noticed that does not touch the data (the conductor's lag)
+    recorded_joints: tuple[str, ...] = ()  # every joint the recording names, the model's or not (() unknown)
 
     @property
     def n(self) -> int:

@@ -203,6 +203,7 @@ class BagContents:
     extras: dict[str, Stream]
     strings: dict[str, list[tuple[int, str]]]
     annotations: tuple[str, ...] = ()
+    recorded_joints: tuple[str, ...] = ()  # the joint names the joint states carry (the model's or not)
 
 
 def _roles(topics: BagTopics) -> tuple[dict[str, tuple[str, str]], dict[str, tuple[str, str]]]:
@@ -282,23 +283,25 @@ def _objects(path: Path, reader: AnyReader, name: str, msgtype: str, raws: list[
 
 
 def _decode_role(path: Path, reader: AnyReader, role: str, name: str, msgtype: str, raws: list[bytes],
-                 joint_names: Sequence[str] | None) -> tuple[np.ndarray, dict[str, np.ndarray], tuple[str, ...]]:
-    """(header stamps ns, value blocks, joint names) of one role's messages: bulk CDR decoding, else per message."""
+                 joint_names: Sequence[str] | None
+                 ) -> tuple[np.ndarray, dict[str, np.ndarray], tuple[str, ...], tuple[str, ...]]:
+    """(header stamps ns, value blocks, joint names, joint names in the messages) of one role's messages: bulk CDR
+    decoding, else per message."""
     decoded = _fast_decode(role, raws) if reader.is2 else None
     where = f"{path} topic {name}"
     if decoded is not None and role == "joint_states":
         stamps, file_names, blocks = decoded
         names, values = _select_joints(where, file_names, blocks, joint_names)
-        return stamps, values, names
+        return stamps, values, names, tuple(file_names)
     if decoded is not None:
-        return decoded[0], decoded[1], ()
+        return decoded[0], decoded[1], (), ()
     msgs = _objects(path, reader, name, msgtype, raws)
     stamps = np.array([_stamp(m, 0) for m in msgs], dtype=np.int64)
     if role == "joint_states":
         names, values = _decode_joint_states(where, msgs, joint_names)
-        return stamps, values, names
+        return stamps, values, names, tuple(msgs[0].name)
     decoders = {"left": _decode_wrench, "right": _decode_wrench, "imu": _decode_imu, "odometry": _decode_odometry}
-    return stamps, decoders[role](msgs), ()
+    return stamps, decoders[role](msgs), (), ()
 
 
 def _decode_extra(path: Path, reader: AnyReader, name: str, msgtype: str, raws: list[bytes], log_times: list[int]):
@@ -327,14 +330,17 @@ def read_streams(path: Path, topics: BagTopics, joint_names: Sequence[str] | Non
         raw, log = _raw_messages(path, reader, [c for n in (*wanted.values(), *extras) for c in by_topic[n]])
         streams: dict[str, Stream] = {}
         names: tuple[str, ...] = ()
+        recorded: tuple[str, ...] = ()
         for role, name in wanted.items():
             items = raw.get(name, [])
             if len(items) < 2:
                 if role in required:
                     raise SourceError(path, f"topic {name} has {len(items)} message(s), need at least 2")
                 continue
-            stamps, values, got_names = _decode_role(path, reader, role, name, by_topic[name][0].msgtype, items, joint_names)
+            stamps, values, got_names, in_messages = _decode_role(path, reader, role, name, by_topic[name][0].msgtype,
+                                                                  items, joint_names)
             names = got_names or names
+            recorded = in_messages or recorded
             received = np.asarray(log[name], dtype=np.int64)
             stream = Stream(name, np.where(stamps > 0, stamps, received), values, received)
             _check_stream(stream, str(path))
@@ -351,7 +357,7 @@ def read_streams(path: Path, topics: BagTopics, joint_names: Sequence[str] | Non
         annotations = _annotation_texts(path, reader, by_topic, raw, log, strings)
     finally:
         reader.close()
-    return BagContents(streams, names, custom, numeric, strings, annotations)
+    return BagContents(streams, names, custom, numeric, strings, annotations, recorded)
 
 
 def _annotation_texts(path: Path, reader: AnyReader, by_topic: dict, raw: dict, log: dict, strings: dict) -> tuple[str, ...]:
@@ -557,7 +563,7 @@ def read_bag(
         source=str(path), t=t, joint_names=names, q=q, v=v, a=None, tau=tau,
         left=wrench("left"), right=wrench("right"), imu=imu, has_base_pose=odom is not None, meta=meta,
         extras=extra_series, gaps=tuple(gap_intervals), warnings=tuple(warnings),
-        notes=tuple(lag_notes(list(timed.values()))),
+        notes=tuple(lag_notes(list(timed.values()))), recorded_joints=contents.recorded_joints,
     )
 
 

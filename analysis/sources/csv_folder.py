@@ -225,6 +225,7 @@ def read_trial_files(
         gait_events=read_gait_events(files.gait_events) if files.gait_events is not None else None,
         gaps=tuple(gap_intervals),
         warnings=tuple(warnings),
+        recorded_joints=tuple(joint_columns(header)),
     )
 
 
