@@ -4,4 +4,4 @@
 re-analysis is kept apart from the old one and the newest is used for ranking.
 """
 
-__version__ = "0.3.0"
+__version__ = "0.4.0"

@@ -7,7 +7,9 @@ over the recording's. A recording without one gets a detected outcome (fall, suc
 cycles, else unknown), marked as detected; only successes are pooled into Table II, and a level's fall trial is
 its own entry, up to its tipping point. Warnings (unknown outcomes, outcomes the fall detector contradicts) and
 notes (the conductor's lag) go to stderr. A recording that cannot be analysed is refused and the others are
-analysed all the same: `i3sa analyze: refused: PATH: why` on stderr. Exit status: 0 when every recording was
+analysed all the same: `i3sa analyze: refused: PATH: why` on stderr. Recordings are checked for physics as well as
+shape (`analysis.plausibility`: units, swapped feet, a clock offset, frozen streams, another robot's config or
+model, a success cut short), each finding a refusal or a warning named `check: ...`. Exit status: 0 when every recording was
 analysed, 1 when some were refused (the others are reported), 2 when none was (bad input, or every recording
 refused). `--json` prints one object with `trials`, `levels`, `refused` (`source`, `reason`) and `warnings`;
 `--out` writes EUROBENCH PI YAML files and the normalised curves (`analysis.pi_export`). A progress bar goes to

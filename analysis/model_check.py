@@ -41,6 +41,17 @@ def model_leg_length(robot: RobotModel, base_frame: str) -> float:
     return float(base[2] - soles[2])
 
 
+def leg_length_problem(leg_length: float, robot: RobotModel, base_frame: str) -> str | None:
+    """Why the config's `leg_length` does not fit the model's (more than `LEG_LENGTH_TOLERANCE` off), else None."""
+    if not robot.model.existFrame(base_frame):
+        return None
+    measured = model_leg_length(robot, base_frame)
+    if math.isfinite(measured) and measured > 0 and abs(leg_length - measured) <= LEG_LENGTH_TOLERANCE * measured:
+        return None
+    return (f"the config's leg_length {leg_length} m is not the model's {measured:.4f} m (sole to {base_frame} in "
+            f"the null pose, tolerance {LEG_LENGTH_TOLERANCE:.0%}): another robot's model?")
+
+
 def check_model(loaded: LoadedConfig, model_path: str | Path | None = None) -> ModelFacts:
     """Parse the config's model (or `model_path`) and check its frames and leg length; raises `ConfigError`."""
     from analysis.pipeline import load_model

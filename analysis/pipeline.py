@@ -26,7 +26,7 @@ from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
-from typing import TypeVar
+from typing import TYPE_CHECKING, TypeVar
 
 import numpy as np
 
@@ -47,8 +47,20 @@ from analysis.indicators import IndicatorConfig, WrenchConvention, compute_indic
 from analysis.levels import analyze_level, analyze_levels
 from analysis.model import ModelError, RobotModel, eb_hum_bench_soles, robot_model_from_config
 from analysis.outcomes import FALL, SOURCE_USER, SUCCESS, DetectedOutcome, StatedOutcome, decide, detected_outcome
+from analysis.plausibility import (
+    CSV_STREAMS,
+    Finding,
+    StreamNames,
+    WalkMeasures,
+    bag_streams,
+    check_kinematics,
+    check_recording,
+    check_walk,
+    refusal_reason,
+    warning_texts,
+)
 from analysis.preprocess import imu_mounting, preprocess, reference_lambda
-from analysis.recording_checks import contact_problems, overlaps
+from analysis.recording_checks import contact_problems, merge, overlaps
 from analysis.refusals import RecordingRefused, Refusal, attempt
 from analysis.results import FallCycle, FallSegment, LevelResult, TrialResult, level_key
 from analysis.sources import read_source
@@ -56,6 +68,9 @@ from analysis.sources.bag import BagTopics
 from analysis.trial_data import TrialData
 from analysis.trial_facts import TrialFacts, recording_facts
 from i3sa_errors import I3saError
+
+if TYPE_CHECKING:
+    from robot_config.schema import RobotConfig
 
 __all__ = ["FALL", "SUCCESS", "Analysed", "AnalysisSettings", "FallCycle", "LevelResult", "Refusal", "TrialFacts",
            "TrialResult", "WorkerDiedError", "analyze_level", "analyze_levels", "analyze_paths",
@@ -186,6 +201,7 @@ class PreparedTrial:
     full: TrialData
     events: ContactEvents
     warnings: tuple[str, ...] = ()
+    walk: WalkMeasures | None = None  # what the kinematics show of the walk (`analysis.plausibility.walk`)
 
     @property
     def csv(self) -> bool:
@@ -193,9 +209,28 @@ class PreparedTrial:
         return self.raw.meta.get("format") == "eurobench_csv"
 
 
+def stream_names(trial: TrialData, config: RobotConfig) -> StreamNames:
+    """What the plausibility findings call a recording's streams: a CSV folder's files, else the config's topics."""
+    if trial.meta.get("format") == "eurobench_csv":
+        return CSV_STREAMS
+    topics = config.topics
+    return bag_streams(topics.joint_states.name, topics.left_wrench.name, topics.right_wrench.name, topics.imu.name,
+                       topics.odometry.name if topics.odometry else None)
+
+
+def _refuse(source: str, findings: Sequence[Finding]) -> None:
+    """Raise `RecordingRefused` naming `source` and every refusing finding, if any."""
+    reason = refusal_reason(source, findings)
+    if reason:
+        raise RecordingRefused(reason)
+
+
 def prepare_trial(source: str | Path | TrialData, robot_config, model: RobotModel,
                   settings: AnalysisSettings = AnalysisSettings()) -> PreparedTrial:
-    """Read one recording (path or `TrialData`), detect its contacts and preprocess it (no torques)."""
+    """Read one recording (path or `TrialData`), detect its contacts and preprocess it (no torques).
+
+    The physics checks of `analysis.plausibility` run on the data as read and again on the preprocessed data: a
+    refusing finding refuses the recording, a frozen stretch is treated like a gap, warnings join the others."""
     config = robot_config.config
     if isinstance(source, TrialData):
         trial = source
@@ -207,12 +242,20 @@ def prepare_trial(source: str | Path | TrialData, robot_config, model: RobotMode
                                               settings.threshold)
     if refusal and not settings.recorded_events:
         raise RecordingRefused(refusal)
+    names = stream_names(trial, config)
+    recording = check_recording(trial, model, config.mass, config.leg_length, names)
+    _refuse(str(trial.source), recording.findings)
+    if recording.frozen:
+        trial = dataclasses.replace(trial, gaps=tuple(merge([*trial.gaps, *recording.frozen])))
     events = _contacts(trial, settings)
     mounting = None
     if trial.imu is not None and not trial.has_base_pose:
         mounting = imu_mounting(model, config.topics.imu.frame, config.model.base_frame)
     full = preprocess(model, trial, events.left, events.right, torques=False, imu_mounting=mounting)
-    return PreparedTrial(trial, full, events, (*trial.warnings, *contact_notes))
+    kinematics = check_kinematics(model, full, events, names)
+    _refuse(str(trial.source), kinematics.findings)
+    return PreparedTrial(trial, full, events, (*trial.warnings, *contact_notes, *warning_texts(recording.findings),
+                                               *warning_texts(kinematics.findings)), kinematics.walk)
 
 
 def analyze_trial(source: str | Path | TrialData, robot_config, model: RobotModel,
@@ -240,7 +283,9 @@ def analyze_trial(source: str | Path | TrialData, robot_config, model: RobotMode
     thresholds = FallThresholds.from_config(config.fall_detection, settings.tilt_threshold_deg)
     finding, detected, walk_start = detect(t, full.q, events, ind.d_bc, len(cycles), facts.step_count, thresholds)
     verdict = decide(facts.outcome, detected, () if given.outcome else notes)
-    warnings = [*prepared.warnings, *cycle_notes, *verdict.warnings]
+    walk = () if prepared.walk is None else check_walk(prepared.walk, verdict.outcome, verdict.source,
+                                                        facts.step_count, facts.step_length)
+    warnings = [*prepared.warnings, *cycle_notes, *verdict.warnings, *warning_texts(walk)]
     if not cycles and verdict.outcome != FALL:  # a fall's figures come from its fall cycle
         warnings.append("no complete gait cycle (TO_R to the next TO_R, first and last half-steps cropped): "
                         "no Table II figures for this recording")
@@ -275,11 +320,17 @@ def _usable_cycles(cycles: list[Cycle], t: np.ndarray, gaps) -> tuple[list[Cycle
 
 @lru_cache(maxsize=4)
 def cached_model(config_ref: str, model_path: str | None = None):
-    """(`LoadedConfig`, `RobotModel`) of a robot config, loaded once per process."""
+    """(`LoadedConfig`, `RobotModel`) of a robot config, loaded once per process; a model whose leg length is not
+    the config's (`analysis.model_check.leg_length_problem`: another robot's model) is refused."""
+    from analysis.model_check import leg_length_problem
     from robot_config import load_robot_config
 
     loaded = load_robot_config(config_ref)
-    return loaded, load_model(loaded, model_path)
+    model = load_model(loaded, model_path)
+    problem = leg_length_problem(loaded.config.leg_length, model, loaded.config.model.base_frame)
+    if problem:
+        raise ModelError(f"{model.source}: {problem} ({loaded.path})")
+    return loaded, model
 
 
 class WorkerDiedError(RuntimeError, I3saError):
