@@ -25,7 +25,7 @@ from analysis.outcomes import (
     outcome_record,
     stated_in_recording,
 )
-from analysis.pipeline import AnalysisSettings, analyze_paths, analyze_trial, load_model
+from analysis.pipeline import AnalysisSettings, TrialFacts, analyze_paths, analyze_trial, load_model
 from analysis.sources.bag import recording_meta
 from robot_config import load_robot_config
 from tests import synthetic_trial as st
@@ -220,15 +220,18 @@ def test_the_fall_is_drawn_aligned_to_the_phases_it_reached(sim_falls):
 
 @pytest.mark.slow
 def test_the_eight_reemc_runs_are_successes_without_any_flag(shared_data):
+    """Each at its level: the folders are named by their step count, 14 steps at 35 % and 24 at 20 % (Table I)."""
     loaded = load_robot_config("reemc")
-    paths = [shared_data / "tests/input/2021_02_19" / f"{steps}/{run}" for steps in (14, 24) for run in (1, 2, 3, 4)]
+    ratios = {14: 0.35, 24: 0.20}
+    runs = [(steps, run) for steps in ratios for run in (1, 2, 3, 4)]
+    paths = [shared_data / "tests/input/2021_02_19" / f"{steps}/{run}" for steps, run in runs]
     trials, levels = analyze_paths(paths, str(loaded.path), str(shared_data / "tests/reemc_conf/reemc.lua"),
-                                   AnalysisSettings(ratio=0.35))
+                                   facts=[TrialFacts(ratio=ratios[steps]) for steps, _ in runs])
     falls = [t.source for t in trials if t.detected_outcome == "fall"]
     print(f"\nfalse falls on the shared REEM-C runs: {len(falls)} of {len(trials)}")
     assert falls == []
     assert [(t.outcome, t.outcome_source, t.warnings) for t in trials] == [("success", "detected", ())] * 8
-    assert levels[0].cycles == sum(t.cycles for t in trials)
+    assert len(levels) == 2 and sum(lv.cycles for lv in levels) == sum(t.cycles for t in trials)
 
 
 def test_an_export_index_states_the_outcome_of_its_csv_folders(tmp_path):
