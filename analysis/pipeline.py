@@ -13,7 +13,9 @@ worker), for any per-recording task (the session analysis, the EUROBENCH export)
 the recording it was on.
 A recording is refused when neither foot ever touches the ground; gait cycles overlapping a gap in the data are
 not used, and what is doubtful (gaps, a foot never in contact, no complete gait cycle, edited metadata) is in
-`TrialResult.warnings` (`analysis.recording_checks`).
+`TrialResult.warnings` (`analysis.recording_checks`). A recording is also checked for physics against the model
+and config (`analysis.plausibility`: units, swapped feet, a clock offset, frozen streams, another robot's config, a
+success cut short): refused, or warned of by name.
 """
 
 from __future__ import annotations
