@@ -371,6 +371,8 @@ class I3saApp(App):
     def on_outcome_recorded_by_runner(self, message: messages.OutcomeRecordedByRunner) -> None:
         """The runner recorded the outcome itself (link loss): no entry, straight on to the reset."""
         self._pending_outcome = None
+        if not self.screen_stack:  # the app is closing (its quit aborted the trial): no screen to go on with
+            return
         if isinstance(self.screen, OutcomeModal):  # only from the top: dismiss pops the top screen, a fault's too
             self.screen.dismiss(None)
         self._analysed_trial = getattr(self.session, "current_trial_id", None)
