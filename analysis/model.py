@@ -147,7 +147,9 @@ def check_physical(model: pin.Model, path: str | Path) -> None:
 
 
 def _check_urdf_masses(path: Path) -> None:
-    """Every `<mass value>` of a URDF a finite number >= 0 (Pinocchio merges fixed links, hiding one)."""
+    """Every `<mass value>` of a URDF a finite number >= 0 (Pinocchio merges fixed links, hiding one), and every
+    number of an `<inertia>` or `<origin>` finite: urdfdom only prints a warning for `nan` or `inf` there and
+    goes on with a zero, so the model would load with a silently wrong body."""
     import xml.etree.ElementTree as ET
 
     try:
@@ -157,12 +159,25 @@ def _check_urdf_masses(path: Path) -> None:
     for link in root.iter("link"):
         for mass in link.iter("mass"):
             text = mass.get("value", "")
-            try:
-                value = float(text)
-            except ValueError:
-                value = float("nan")
+            value = _number(text)
             if not np.isfinite(value) or value < 0:
                 raise ModelError(f"{path}: link '{link.get('name')}': expected a mass of kg >= 0, got {text[:40]!r}")
+    for element in root:
+        for tag, keys in (("inertia", ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")), ("origin", ("xyz", "rpy"))):
+            for node in element.iter(tag):
+                for key in keys:
+                    text = node.get(key)
+                    if text is not None and not all(np.isfinite(_number(x)) for x in text.split()):
+                        raise ModelError(f"{path}: {element.tag} '{element.get('name')}': <{tag} {key}> must be "
+                                         f"finite numbers, got {text[:40]!r}")
+
+
+def _number(text: str) -> float:
+    """`text` as a float; NaN when it is not a number."""
+    try:
+        return float(text)
+    except ValueError:
+        return float("nan")
 
 
 def _polygon(spec: SoleSpec, rot: np.ndarray) -> np.ndarray:

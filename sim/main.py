@@ -82,8 +82,8 @@ def main(argv: list[str] | None = None) -> int:
     from sim.params import SimConfigError
 
     parent = ParentWatch(args.exit_with_parent)
-    if args.speed <= 0:
-        print("i3sa sim: --speed must be positive", file=sys.stderr)
+    if not 0 < args.speed < float("inf"):  # NaN fails too
+        print(f"i3sa sim: --speed must be a positive number, got {args.speed:g}", file=sys.stderr)
         return 2
     try:
         sm, params = load(args.robot)

@@ -142,3 +142,17 @@ def test_sole_axes_read_from_the_corners_of_a_reference_robot_yaml():
     assert sole_axes((0.02, 0.0, -0.06), flat) == ((0.0, 0.0, 1.0), (1.0, 0.0, 0.0))
     with pytest.raises(ModelError, match="plane of the foot link's axes"):
         sole_axes((0.0, 0.0, 0.0), ((0.1, 0.0, 0.0), (0.0, 0.1, 0.0), (0.0, 0.0, 0.1)))
+
+
+@pytest.mark.parametrize(("old", "new"), [('ixx="', 'ixx="nan" x="'), ('<origin xyz="', '<origin xyz="0 0 inf" x="')])
+def test_a_urdf_number_urdfdom_would_read_as_zero_is_refused(tmp_path, old, new):
+    """urdfdom warns about `nan` inertia or an `inf` origin and loads a zero instead: refused, naming the link."""
+    from analysis.model import ModelError, load_pinocchio_model
+    from tests import synthetic_trial as st
+
+    urdf = st.write_biped(tmp_path)
+    text = urdf.read_text()
+    assert old in text
+    urdf.write_text(text.replace(old, new, 1))
+    with pytest.raises(ModelError, match="must be finite numbers"):
+        load_pinocchio_model(urdf)

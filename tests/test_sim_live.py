@@ -228,3 +228,12 @@ def test_the_sim_exits_when_its_parent_is_killed(tmp_path, ros_env):
             parent.kill()
         if not _gone(pid):
             os.kill(pid, signal.SIGKILL)
+
+
+@pytest.mark.parametrize("speed", ["nan", "inf", "0", "-1"])
+def test_a_speed_that_is_not_a_positive_number_is_refused_before_the_sim_starts(speed):
+    """`--speed nan` passed the old `<= 0` check and ended in a traceback from the sim clock."""
+    done = subprocess.run([sys.executable, "-m", "sim", "--robot", "sim-small", "--speed", speed],
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 2 and "--speed must be a positive number" in done.stderr, done.stderr
+    assert "Traceback" not in done.stderr

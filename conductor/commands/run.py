@@ -63,7 +63,7 @@ def run(args: argparse.Namespace) -> int:
     if args.wait <= 0:
         print(f"i3sa run: --wait must be positive, got {args.wait:g}", file=sys.stderr)
         return 2
-    if args.with_sim and args.sim_speed <= 0:
+    if args.with_sim and not 0 < args.sim_speed < float("inf"):  # NaN fails too
         print(f"i3sa run: --sim-speed must be positive, got {args.sim_speed}", file=sys.stderr)
         return 2
     if not args.operator:
