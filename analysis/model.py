@@ -166,10 +166,10 @@ def _check_urdf_masses(path: Path) -> None:
         for tag, keys in (("inertia", ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")), ("origin", ("xyz", "rpy"))):
             for node in element.iter(tag):
                 for key in keys:
-                    text = node.get(key)
-                    if text is not None and not all(np.isfinite(_number(x)) for x in text.split()):
+                    numbers = node.get(key)
+                    if numbers is not None and not all(np.isfinite(_number(x)) for x in numbers.split()):
                         raise ModelError(f"{path}: {element.tag} '{element.get('name')}': <{tag} {key}> must be "
-                                         f"finite numbers, got {text[:40]!r}")
+                                         f"finite numbers, got {numbers[:40]!r}")
 
 
 def _number(text: str) -> float:
