@@ -161,8 +161,8 @@ def urdf(masses: list[str], origin: str = "0 0 -0.1") -> str:
     (["5", "-1", "3"], "0 0 -0.1", "link 'l1': expected a mass of kg >= 0"),
     (["5", "nan", "3"], "0 0 -0.1", "link 'l1': expected a mass of kg >= 0"),
     (["0", "0"], "0 0 -0.1", "the model has no mass"),
-    (["5", "2"], "nan 0 0", "cannot parse URDF"),  # urdfdom refuses it itself
-    (["5", "2"], "1e400 0 0", "cannot parse URDF"),
+    (["5", "2"], "nan 0 0", r"joint 'j1': <origin xyz> must be finite numbers, got 'nan 0 0'"),
+    (["5", "2"], "1e400 0 0", r"joint 'j1': <origin xyz> must be finite numbers, got '1e400 0 0'"),
 ])
 def test_an_unphysical_urdf_is_refused(tmp_path, masses, origin, message):
     path = tmp_path / "bad.urdf"
