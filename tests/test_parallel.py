@@ -15,14 +15,15 @@ from tests.waiting import wait_until
 def hold_in_thread(directory: Path, alone: bool, log: list[str], name: str) -> tuple[threading.Thread,
                                                                                     threading.Event]:
     """Take the hold in a thread of its own (its own open files, so its own flock locks); it logs its entry and
-    leaves when the returned event is set."""
+    leaves when the returned event is set, logging that it leaves while it still holds (so another's entry,
+    which can only follow the release, is always logged after it)."""
     leave = threading.Event()
 
     def run() -> None:
         with machine_hold(directory, alone):
             log.append(name)
             leave.wait(60)
-        log.append(f"{name} left")
+            log.append(f"{name} left")
 
     thread = threading.Thread(target=run, daemon=True)
     thread.start()
