@@ -13,6 +13,7 @@ COPY conductor conductor
 COPY configs configs
 COPY db db
 COPY i3sa_errors i3sa_errors
+COPY i3sa_records i3sa_records
 COPY robot_config robot_config
 COPY sim sim
 RUN pip install --no-cache-dir . && rm -rf /src

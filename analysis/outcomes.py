@@ -24,6 +24,9 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from enum import Enum
 
+from i3sa_records.event_kinds import EventKind
+from i3sa_records.events import message_events
+
 
 class Outcome(str, Enum):
     """How a trial ended, as stated (by the operator, the runner or a recovery)."""
@@ -48,7 +51,7 @@ ABORTED = Outcome.ABORTED.value
 UNKNOWN = "unknown"
 STATED = tuple(o.value for o in Outcome)
 EVENTS_TOPIC = "/i3sa/events"
-OUTCOME_EVENT = "outcome"
+OUTCOME_EVENT = EventKind.OUTCOME.value
 
 SOURCE_USER = "user"
 SOURCE_DATABASE = "database"
@@ -129,15 +132,13 @@ def recorded_events(meta: Mapping[str, str]) -> list[dict]:
         items = json.loads(text)
     except ValueError:
         return []
-    out = []
+    texts = []
     for item in items:
         try:
-            payload = json.loads(item[1])
-        except (TypeError, ValueError, IndexError):
+            texts.append(item[1])
+        except (TypeError, IndexError, KeyError):
             continue
-        if isinstance(payload, dict):
-            out.append(payload)
-    return out
+    return [dict(e.payload) for e in message_events(texts)]
 
 
 def _stated(fields: Mapping, source: str) -> StatedOutcome | None:

@@ -1,4 +1,7 @@
-"""The states a stored trial and session can be in (no SQLAlchemy here: the command line offers them as choices)."""
+"""The states a stored trial and session can be in (no SQLAlchemy here: the command line offers them as choices);
+the words themselves are `i3sa_records.states`."""
 
-TRIAL_STATES = ("ready", "recording", "ended", "outcome", "reset")
-SESSION_STATES = ("active", "concluded")
+from i3sa_records.states import SessionState, TrialState
+
+TRIAL_STATES = tuple(s.value for s in TrialState)
+SESSION_STATES = tuple(s.value for s in SessionState)

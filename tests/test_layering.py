@@ -16,7 +16,8 @@ FORBIDDEN: dict[str, tuple[str, ...]] = {
     "analysis": ("conductor", "sim", "db", "rclpy", "rosidl_runtime_py"),
     "db": ("conductor", "sim", "analysis"),
     "robot_config": ("conductor", "sim", "analysis", "db"),
-    "i3sa_errors": ("conductor", "sim", "analysis", "db", "robot_config"),
+    "i3sa_errors": ("conductor", "sim", "analysis", "db", "robot_config", "i3sa_records"),
+    "i3sa_records": ("conductor", "sim", "analysis", "db", "robot_config", "i3sa_errors"),
 }
 
 

@@ -35,6 +35,8 @@ from analysis.sources import cdr_arrays as cdr
 from analysis.sources import mcap_records
 from analysis.sources.errors import SourceError
 from analysis.trial_data import Imu, TrialData, Wrench
+from i3sa_records.event_kinds import EventKind
+from i3sa_records.events import message_events
 
 JOINT_STATE = "sensor_msgs/msg/JointState"
 WRENCH = "geometry_msgs/msg/WrenchStamped"
@@ -371,15 +373,10 @@ def annotated_meta(custom: dict[str, str], annotations: Sequence[str]) -> tuple[
     compared (and replaced); the outcome is left to `analysis.outcomes`, which weighs the outcome events.
     """
     stated: dict[str, str] = {}
-    for text in annotations:
-        try:
-            payload = json.loads(text)
-        except ValueError:
-            continue
-        if not isinstance(payload, dict):
-            continue
-        if payload.get("kind") == "recording_started" and not stated and isinstance(payload.get("custom_data"), dict):
-            stated.update({str(k): str(v) for k, v in payload["custom_data"].items()})
+    for event in message_events(annotations):
+        custom_data = event.payload.get("custom_data")
+        if event.is_(EventKind.RECORDING_STARTED) and not stated and isinstance(custom_data, dict):
+            stated.update({str(k): str(v) for k, v in custom_data.items()})
     meta, warnings = dict(custom), []
     for key, value in stated.items():
         if key in custom and not _same(custom[key], value):

@@ -21,6 +21,8 @@ from conductor.results.rows import LevelRow, SessionSummary, Table2Row, TrialRow
 from conductor.results.session_analysis import latest_run
 from db.models import AnalysisRun, Event, Session, Trial
 from db.store import Store
+from i3sa_records.event_kinds import EventKind
+from i3sa_records.events import readable_events
 
 log = logging.getLogger("i3sa.queries")
 
@@ -89,27 +91,23 @@ def parse_ratio(text: str) -> float:
 
 
 def trial_records(events: Iterable[Event]) -> dict[int, TrialRecord]:
-    """Per trial id, from the stored events: the `trial_ended` and `outcome` reasons (the last of each), the
-    `note` texts in order, and whether a crashed bag was recovered (`bag_recovered`)."""
+    """Per trial id, from the stored events (read by `i3sa_records.events`): the `trial_ended` and `outcome`
+    reasons (the last of each), the `note` texts in order, and whether a crashed bag was recovered (`bag_recovered`)."""
     found: dict[int, dict[str, Any]] = {}
-    for event in events:
+    for event in readable_events(events):
         if event.trial_id is None:
             continue
-        try:
-            payload = json.loads(event.payload or "{}")
-        except json.JSONDecodeError:
-            continue
         rec = found.setdefault(event.trial_id, {"notes": []})
-        if event.kind == "trial_ended":
-            rec["end_reason"] = str(payload.get("reason") or "")
-        elif event.kind == "outcome":
-            rec["outcome_reason"] = str(payload.get("reason") or "")
-        elif event.kind == "note" and payload.get("text"):
-            rec["notes"].append(str(payload["text"]))
-        elif event.kind == "bag_recovered":
+        if event.is_(EventKind.TRIAL_ENDED):
+            rec["end_reason"] = event.text("reason")
+        elif event.is_(EventKind.OUTCOME):
+            rec["outcome_reason"] = event.text("reason")
+        elif event.is_(EventKind.NOTE) and event.payload.get("text"):
+            rec["notes"].append(event.text("text"))
+        elif event.is_(EventKind.BAG_RECOVERED):
             rec["recovered"] = True
-        elif event.kind == "recording_closed":
-            rec["messages"] = message_account(payload.get("topics") or {})
+        elif event.is_(EventKind.RECORDING_CLOSED):
+            rec["messages"] = message_account(event.payload.get("topics") or {})
     return {tid: TrialRecord(rec.get("end_reason", ""), rec.get("outcome_reason", ""), tuple(rec["notes"]),
                              rec.get("recovered", False), rec.get("messages", {})) for tid, rec in found.items()}
 

@@ -19,6 +19,7 @@ from __future__ import annotations
 import json
 import shutil
 import struct
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -28,10 +29,13 @@ from mcap.stream_reader import StreamReader, breakup_chunk
 from rosbags.rosbag2.metadata import parse_qos
 from zstandard import ZstdError
 
-from analysis.outcomes import INTERRUPTED, OUTCOME_EVENT, custom_data_of, outcome_record
+from analysis.outcomes import INTERRUPTED, custom_data_of, outcome_record
 from conductor.run.bag_writer import FlushingWriter, typestore
 from conductor.run.recorder import EVENTS_TOPIC, EVENTS_TYPE, encode_string, write_cause
 from i3sa_errors import I3saError
+from i3sa_records.event_kinds import EventKind
+from i3sa_records.events import StoredEvent, message_events
+from i3sa_records.states import TrialState
 
 MCAP_MAGIC = b"\x89MCAP0\r\n"
 BROKEN_SUFFIX = ".broken"
@@ -135,31 +139,23 @@ def _keep(found: CompleteRecords, record) -> None:
         found.truncated = False
 
 
-def _annotations(channels: dict[int, Channel], messages: list[Message]) -> list[dict]:
-    """The JSON payloads on /i3sa/events, in order."""
+def _annotations(channels: dict[int, Channel], messages: list[Message]) -> list[StoredEvent]:
+    """The events on /i3sa/events (read by `i3sa_records.events`), in order."""
     events = {cid for cid, ch in channels.items() if ch.topic == EVENTS_TOPIC}
     store = typestore()
-    out = []
-    for message in messages:
-        if message.channel_id in events:
-            try:
-                payload = json.loads(store.deserialize_cdr(message.data, EVENTS_TYPE).data)
-            except ValueError:
-                continue
-            if isinstance(payload, dict):
-                out.append(payload)
-    return out
+    return message_events(store.deserialize_cdr(m.data, EVENTS_TYPE).data for m in messages
+                          if m.channel_id in events)
 
 
-def _custom_data(annotations: list[dict]) -> dict[str, str]:
+def _custom_data(annotations: list[StoredEvent]) -> dict[str, str]:
     """The custom data saved in the bag's first `recording_started` annotation."""
-    for payload in annotations:
-        if payload.get("kind") == "recording_started":
-            return {str(k): str(v) for k, v in payload.get("custom_data", {}).items()}
+    for event in annotations:
+        if event.is_(EventKind.RECORDING_STARTED):
+            return {str(k): str(v) for k, v in event.payload.get("custom_data", {}).items()}
     return {}
 
 
-def _outcome_fields(payload: dict) -> dict[str, object]:
+def _outcome_fields(payload: Mapping[str, object]) -> dict[str, object]:
     keys = ("outcome", "detected_outcome", "invalid_reason", "reason", "notes", "tipping_time")
     return {key: payload.get(key) for key in keys}
 
@@ -204,9 +200,9 @@ def _rebuild(bag: Path, broken: Path, found: CompleteRecords, final: dict | None
     """Write the complete records of `broken` as a new bag at `bag`, with its outcome (see `recover_bag`)."""
     schemas, channels, messages = found.schemas, found.channels, found.messages
     annotations = _annotations(channels, messages)
-    own = [a for a in annotations if a.get("kind") == OUTCOME_EVENT]
+    own = [a for a in annotations if a.is_(EventKind.OUTCOME)]
     if final is None:
-        final = _outcome_fields(own[-1]) if own else outcome_record(INTERRUPTED, None, "", "", None)
+        final = _outcome_fields(own[-1].payload) if own else outcome_record(INTERRUPTED, None, "", "", None)
     store = typestore()
     writer = FlushingWriter(bag)
     for key, value in {**_custom_data(annotations), **custom_data_of(final)}.items():
@@ -234,7 +230,7 @@ def _rebuild(bag: Path, broken: Path, found: CompleteRecords, final: dict | None
         events = next((c for c in connections.values() if c.topic == EVENTS_TOPIC), None)
         if events is None:
             events = writer.add_connection(EVENTS_TOPIC, EVENTS_TYPE, typestore=store)
-        payload = json.dumps({"kind": OUTCOME_EVENT, "recovered": True, **final}, sort_keys=True, default=str)
+        payload = json.dumps({"kind": EventKind.OUTCOME.value, "recovered": True, **final}, sort_keys=True, default=str)
         writer.write(events, end_ns + 1, encode_string(payload))
         counts[EVENTS_TOPIC] = counts.get(EVENTS_TOPIC, 0) + 1
     writer.close()
@@ -247,7 +243,7 @@ def _database_outcome(trial) -> tuple[dict | None, bool]:
         return None, True
     if trial.outcome:
         return outcome_record(trial.outcome, trial.detected_outcome, trial.invalid_reason, trial.notes, None), True
-    if trial.state == "recording":
+    if trial.state == TrialState.RECORDING:
         return outcome_record(INTERRUPTED, trial.detected_outcome or INTERRUPTED, "", "", None), True
     return outcome_record(INTERRUPTED, trial.detected_outcome, "", "", None), False
 
@@ -261,10 +257,10 @@ def recover_all(data_dir: Path, store=None) -> list[RecoveredBag]:
         result = recover_bag(bag, final, settled)
         if trial is not None:
             result = RecoveredBag(**{**result.__dict__, "trial_id": trial.id})
-            if trial.outcome is None and trial.state == "recording":
-                store.update_trial(trial.id, state="outcome", outcome=INTERRUPTED,
+            if trial.outcome is None and trial.state == TrialState.RECORDING:
+                store.update_trial(trial.id, state=TrialState.OUTCOME.value, outcome=INTERRUPTED,
                                    detected_outcome=trial.detected_outcome or INTERRUPTED)
-            store.add_event(trial.session_id, "bag_recovered", {
+            store.add_event(trial.session_id, EventKind.BAG_RECOVERED.value, {
                 "bag": str(bag), "broken": str(result.broken_path), "counts": result.counts,
                 "truncated": result.truncated, "corrupt_chunks": result.corrupt_chunks}, trial_id=trial.id)
         results.append(result)

@@ -8,7 +8,6 @@ bag's metadata.
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from datetime import datetime
 from pathlib import Path
@@ -18,13 +17,16 @@ import yaml
 from conductor.results.rows import TrialRow
 from conductor.tui.services.robot_text import first_stamp, readable
 from db.store import Store
+from i3sa_records.event_kinds import EventKind
+from i3sa_records.events import stored_events
 
 HIDDEN_KEYS = {"session", "trial_id", "wall_time", "kind"}
 """Payload keys that say nothing to a reader of one trial's events."""
-EVENT_WORDS = {"trial_started": "started", "command_sent": "walk command", "trial_ended": "ended",
-               "outcome": "outcome", "note": "note", "stop_confirmed": "stop confirmed",
-               "stop_unconfirmed": "stop NOT confirmed", "stop_acknowledged": "robot e-stopped",
-               "reset_confirmed": "lift reset", "reset_failed": "lift reset failed"}
+EVENT_WORDS = {EventKind.TRIAL_STARTED: "started", EventKind.COMMAND_SENT: "walk command",
+               EventKind.TRIAL_ENDED: "ended", EventKind.OUTCOME: "outcome", EventKind.NOTE: "note",
+               EventKind.STOP_CONFIRMED: "stop confirmed", EventKind.STOP_UNCONFIRMED: "stop NOT confirmed",
+               EventKind.STOP_ACKNOWLEDGED: "robot e-stopped", EventKind.RESET_CONFIRMED: "lift reset",
+               EventKind.RESET_FAILED: "lift reset failed"}
 
 
 @dataclass(frozen=True)
@@ -71,15 +73,6 @@ def payload_text(payload: dict, zero_ns: int | None) -> str:
                      if k not in HIDDEN_KEYS and v not in ("", None, []))
 
 
-def parsed(payload: str | None) -> dict:
-    """An event's JSON payload as a dict (`{"text": payload}` when it is not JSON)."""
-    try:
-        value = json.loads(payload or "{}")
-    except ValueError:
-        return {"text": payload}
-    return value if isinstance(value, dict) else {"value": value}
-
-
 def bag_messages(bag_path: str) -> int | None:
     """The message count in the bag's metadata, None when there is no readable metadata."""
     try:
@@ -90,16 +83,17 @@ def bag_messages(bag_path: str) -> int | None:
 
 
 def timed_events(events, started: datetime | None) -> tuple[tuple[TimedEvent, ...], dict[str, dict]]:
-    """The events as timed lines, and the last payload of each kind."""
-    payloads = [(e, parsed(e.payload)) for e in events]
-    zero_ns = next((first_stamp(str(p.get("message", ""))) for e, p in payloads if e.kind == "command_sent"), None)
-    starts = [e.at for e, _ in payloads if e.kind == "trial_started"]
+    """The events (read by `i3sa_records.events`) as timed lines, and the last payload of each kind."""
+    read = stored_events(events)
+    zero_ns = next((first_stamp(e.text("message")) for e in read if e.is_(EventKind.COMMAND_SENT)), None)
+    starts = [e.at for e in read if e.is_(EventKind.TRIAL_STARTED)]
     zero = starts[0] if starts else started
     lines, last = [], {}
-    for e, p in payloads:
-        last[e.kind] = p
+    for e in read:
+        last[e.kind] = e.payload
         offset = (e.at - zero).total_seconds() if zero is not None and e.at is not None else None
-        lines.append(TimedEvent(offset, EVENT_WORDS.get(e.kind, e.kind.replace("_", " ")), payload_text(p, zero_ns)))
+        lines.append(TimedEvent(offset, EVENT_WORDS.get(e.kind, e.kind.replace("_", " ")), payload_text(e.payload,
+                                                                                                       zero_ns)))
     return tuple(lines), last
 
 
@@ -110,7 +104,7 @@ def trial_detail(store: Store, session_id: str, trial: TrialRow) -> TrialDetail:
     if started is not None and events and events[0].at is not None and events[0].at.tzinfo is None:
         started = started.replace(tzinfo=None)
     lines, last = timed_events(events, started)
-    ended = last.get("trial_ended", {})
+    ended = last.get(EventKind.TRIAL_ENDED.value, {})
     duration = ended.get("duration_s")
     touchdowns = ended.get("touchdowns")
     messages = bag_messages(trial.bag_path) if trial.bag_path else None
