@@ -412,8 +412,12 @@ def test_the_operator_stopping_a_walk_the_robot_reported_done_proposes_success(t
         runner._running.monitor.finished = object()  # a lagging conductor: the monitor's own finding not yet made
         link._status("done")  # the robot says its walk is done
         runner.stop("operator stop key")
-        wait_until(lambda: runner.phase is Phase.ENDED, what="the trial ended")
-        [ended] = [e for e in drain(events) if isinstance(e, TrialEnded)]
+        seen: list[TrialEnded] = []
+        # the phase is ENDED a moment before TrialEnded is emitted (the annotation is written between): wait for it
+        wait_until(lambda: seen.extend(e for e in drain(events) if isinstance(e, TrialEnded)) or seen,
+                   what="the trial ended")
+        [ended] = seen
+        assert runner.phase is Phase.ENDED
         assert ended.detected is Outcome.SUCCESS and "after the robot reported its walk done" in ended.reason
     finally:
         runner.close()
