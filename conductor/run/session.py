@@ -38,23 +38,22 @@ from __future__ import annotations
 
 import dataclasses
 import gc
-import json
-import math
 import queue
 import threading
 import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import Future
 from dataclasses import dataclass
-from enum import Enum
 from pathlib import Path
 
 from analysis.outcomes import outcome_record
 from conductor.run import preflight, protocol
+from conductor.run.actor import Actor
 from conductor.run.config_change import check_resume_config
+from conductor.run.journal import Journal
+from conductor.run.link_watch import LinkWatch
 from conductor.run.live_tap import LiveTap
-from conductor.run.liveness import GapSummary, link_loss_cause, summarize_gaps
-from conductor.run.monitor import MonitorEvent, TrialMonitor, link_lost_message
+from conductor.run.monitor import MonitorEvent, TrialMonitor
 from conductor.run.protocol import Level, Outcome
 from conductor.run.recorder import (
     RecordedTopic,
@@ -67,12 +66,19 @@ from conductor.run.recorder import (
 )
 from conductor.run.recorder_process import LinkRecording, RecorderGone, RecorderProcess
 from conductor.run.recovery import RecoveryError, recover_all
+from conductor.run.runner_commands import (
+    AddNote,
+    Annotate,
+    CloseRecorder,
+    ConfirmReset,
+    EndTrial,
+    EnterOutcome,
+    OverridePreflight,
+    StartTrial,
+)
 from conductor.run.session_events import (
     ControllerStatus,
     Fault,
-    HealthReport,
-    LinkWarning,
-    Live,
     NoteAdded,
     OutcomeRecorded,
     PreflightReport,
@@ -87,38 +93,20 @@ from conductor.run.session_events import (
     TrialStarted,
 )
 from conductor.run.stop_line import StopAttempt, StopLine, unconfirmed_message
+from conductor.run.trial_machine import Phase, RunnerError, Step, TrialMachine
 from conductor.run.walking import CallResult, WalkCommand, send_reset, send_stop, send_walk
 from db.errors import DatabaseUnavailable
 from db.models import utcnow
 from db.store import Store
-from i3sa_errors import I3saError
+from i3sa_records.event_kinds import EventKind
+from i3sa_records.states import SessionState, TrialState
 from robot_config.loader import LoadedConfig
 from robot_config.paths import data_dir as default_data_dir
 
-
-class Phase(str, Enum):
-    """Where the runner is in the trial lifecycle."""
-
-    READY = "ready"
-    RECORDING = "recording"
-    ENDED = "ended"
-    AWAITING_RESET = "awaiting_reset"
-    CONCLUDED = "concluded"
-    HALTED = "halted"  # a database write failed: nothing more can be recorded until the session is resumed
-    CLOSED = "closed"
-
-
-class RunnerError(RuntimeError, I3saError):
-    """A runner call that does not fit the current phase, or a trial that cannot start."""
-
+__all__ = ["MOVING", "Phase", "RunnerError", "SessionRunner", "Timeouts"]
 
 MOVING = ("planning", "walking", "stopping")
 """Controller statuses of a robot that has not come to rest."""
-
-LAG_WARNING_PERIOD_S = 5.0
-"""At most one warning of each gap kind this often (every gap is still recorded as an event)."""
-LOSS_CAUSE_WINDOW_S = 30.0
-"""How long after a link loss the first burst that arrives is taken to say what the loss was."""
 
 
 @dataclass(frozen=True)
@@ -168,24 +156,33 @@ class SessionRunner:
         self.link = link
         self._recording: RecorderProcess | LinkRecording | None = None
         self.state = protocol.start(self.rules, len(self.levels))
-        self.phase = Phase.READY
+        self.machine = TrialMachine(Phase.READY)
+        self.journal: Journal | None = None
         self.current: TrialInfo | None = None
         self.detected: Outcome | None = None
         self._running: _Running | None = None
         self._subscribers: list[Callable[[SessionEvent], None]] = []
-        self._actions: queue.SimpleQueue = queue.SimpleQueue()
+        self._actor = Actor(self, self._refusal, self._database_failed)
+        self._watch: LinkWatch | None = None
         self._tap = LiveTap(self.config)
         self._closing = threading.Event()
         self._threads: list[threading.Thread] = []
         self._stop_line = StopLine(lambda: send_stop(self.link, self.config.controller, self.timeouts.stop),
                                    self._on_stop_attempt, retry_period=self.timeouts.stop_retry)
-        self._lag_warned: dict[str, float] = {}
-        self._lost: tuple[int | None, float] | None = None  # (trial, monotonic time) of the last link loss
         self._estopped_ns = 0
         self._halted: str | None = None  # why the runner takes no more commands (a failed database write)
         self._overridden = False  # the operator overrode a failed pre-flight: trials start despite it
-        self.lag_events = 0
         self._lock = threading.RLock()
+
+    @property
+    def phase(self) -> Phase:
+        """Where the runner is in the trial lifecycle (`conductor.run.trial_machine`)."""
+        return self.machine.phase
+
+    @property
+    def lag_events(self) -> int:
+        """How many gaps of this machine's own intake the link watch has seen during trials."""
+        return self._watch.lag_events if self._watch is not None else 0
 
     # events
 
@@ -221,6 +218,7 @@ class SessionRunner:
             recovered = recover_all(self.data_dir, self.store)
         except RecoveryError as exc:
             raise RunnerError(str(exc)) from exc
+        self.journal = Journal(self.store, self.session_id)
         resumed = self.session_id is not None
         if resumed:
             self._resume()
@@ -230,6 +228,7 @@ class SessionRunner:
             from conductor.run.ros_link import RosLink
 
             self.link = RosLink(self.config)
+        self.journal.link = self.link
         self._recording = self._recording_for(self.link)
         self._recording.launch()
         self.link.start()
@@ -242,7 +241,9 @@ class SessionRunner:
         # What exists now (the app, the model, the database engine, rclpy) lasts the session: out of the garbage
         # collector's sight, a full collection no longer walks it under the GIL while the robot's streams arrive.
         gc.freeze()
-        for target, name in ((self._act, "runner-actor"), (self._watch, "runner-watch")):
+        self._watch = LinkWatch(self.link, self._tap, self.timeouts, self._closing, running=self._current_run,
+                                emit=self._emit, submit=self._submit, send_stop=self._send_stop)
+        for target, name in ((self._actor.run, "runner-actor"), (self._watch.run, "runner-watch")):
             thread = threading.Thread(target=target, name=name, daemon=True)
             thread.start()
             self._threads.append(thread)
@@ -266,10 +267,10 @@ class SessionRunner:
     def _create(self) -> None:
         robot = self.store.robot_for_config(self.config.name, self.loaded.text, str(self.loaded.path),
                                             self.config.leg_length, self.config.mass)
-        session = self.store.create_session(robot.id, self.operator, controller_name=self.config.controller.kind,
+        session = self.journal.open_session(robot.id, self.operator, controller_name=self.config.controller.kind,
                                             protocol=self.rules.model_dump())
         self.session_id = session.id
-        self.store.add_event(self.session_id, "session_opened", {"operator": self.operator})
+        self.journal.keep(EventKind.SESSION_OPENED, {"operator": self.operator})
         self._prepare_trial()
 
     def _resume(self) -> None:
@@ -282,29 +283,28 @@ class SessionRunner:
         check_resume_config(self.store, self.session_id, self.loaded, accept=self.accept_config_change)
         trials = self.store.trials(self.session_id)
         for trial in trials:
-            if trial.state == "recording" and trial.outcome is None:
-                self.store.update_trial(trial.id, state="outcome", outcome=Outcome.INTERRUPTED.value,
-                                        detected_outcome=Outcome.INTERRUPTED.value, ended_at=utcnow())
+            if trial.state == TrialState.RECORDING and trial.outcome is None:
+                self.journal.trial(trial.id, TrialState.OUTCOME, outcome=Outcome.INTERRUPTED.value,
+                                   detected_outcome=Outcome.INTERRUPTED.value, ended_at=utcnow())
         trials = self.store.trials(self.session_id)
         self.state = protocol.replay(self.rules, len(self.levels),
                                      [Outcome(t.outcome) for t in trials if t.outcome])
-        self.store.add_event(self.session_id, "session_resumed", {"operator": self.operator,
-                                                                  "trials": len(trials)})
+        self.journal.keep(EventKind.SESSION_RESUMED, {"operator": self.operator, "trials": len(trials)})
         last = trials[-1] if trials else None
         if self.state.concluded:
-            self.phase = Phase.CONCLUDED
+            self.machine.place(Phase.CONCLUDED)
             self.current = self._info(last) if last else None
-        elif last is None or last.state == "reset":
+        elif last is None or last.state == TrialState.RESET:
             self._prepare_trial()
         else:
             self.current = self._info(last)
-            if last.state == "ready":
-                self.phase = Phase.READY
-            elif last.state == "ended":
-                self.phase = Phase.ENDED
+            if last.state == TrialState.READY:
+                self.machine.place(Phase.READY)
+            elif last.state == TrialState.ENDED:
+                self.machine.place(Phase.ENDED)
                 self.detected = Outcome(last.detected_outcome) if last.detected_outcome else None
             else:
-                self.phase = Phase.AWAITING_RESET
+                self.machine.place(Phase.AWAITING_RESET)
 
     def _info(self, trial) -> TrialInfo:
         return TrialInfo(trial.id, self.levels[trial.level_index], trial.attempt, trial.trial_number,
@@ -318,12 +318,12 @@ class SessionRunner:
         while bag.exists() or bag.with_name(bag.name + ".broken").exists():
             suffix += 1
             bag = bag.with_name(f"{self.state.trial_number}-{suffix}")
-        trial = self.store.create_trial(
-            self.session_id, level_index=level.index, ratio=level.ratio, step_length=level.step_length,
+        trial = self.journal.new_trial(
+            level_index=level.index, ratio=level.ratio, step_length=level.step_length,
             step_count=level.step_count, step_time=level.step_time, attempt=self.state.attempt,
             trial_number=self.state.trial_number, bag_path=str(bag))
         self.current = self._info(trial)
-        self.phase = Phase.READY
+        self.machine.move(Phase.READY)
 
     def close(self, timeout: float = 10.0) -> None:
         """Send stop (a running trial ends aborted), close the bag, stop the threads, the link and the store."""
@@ -334,8 +334,7 @@ class SessionRunner:
             return
         if self.phase is Phase.RECORDING:
             self._send_stop("conductor closed")
-            done = self._submit(lambda: self._end_trial(Outcome.ABORTED, "conductor closed during the trial",
-                                                        record=True))
+            done = self._submit(EndTrial(Outcome.ABORTED, "conductor closed during the trial", record=True))
             try:
                 done.result(timeout=timeout)
             except Exception:  # noqa: BLE001 - closing goes on regardless
@@ -343,7 +342,7 @@ class SessionRunner:
         else:
             self._send_stop("conductor closed")
         try:
-            self._submit(self._close_recorder).result(timeout=timeout)
+            self._submit(CloseRecorder()).result(timeout=timeout)
         except (RunnerError, DatabaseUnavailable):
             pass  # halted: the bag was closed when the write failed; or its last write failed, said by a fault
         except TimeoutError:
@@ -352,7 +351,7 @@ class SessionRunner:
                              " it is left as it is and rebuilt from its flushed chunks at the next start", trial))
         self._stop_line.close(timeout=self.timeouts.stop + 1.0)  # the last stop must reach the robot first
         self._closing.set()
-        self._actions.put(None)
+        self._actor.finish()
         for thread in self._threads:
             thread.join(timeout=timeout)
         self._close_resources()
@@ -360,7 +359,7 @@ class SessionRunner:
     def _close_resources(self) -> None:
         """The runner's threads are gone (or never ran): close the stop line, the link and the store."""
         self._stop_line.close(timeout=0.0)
-        self.phase = Phase.CLOSED
+        self.machine.move(Phase.CLOSED)
         if self._recording is not None:
             self._recording.close()
         if self._own_link and self.link is not None:
@@ -394,11 +393,11 @@ class SessionRunner:
         A failed pre-flight refuses the start unless `override` or `override_preflight` was called (the
         operator's decision; each trial started despite it is annotated with what was wrong).
         """
-        return self._submit(lambda: self._start_trial(override))
+        return self._submit(StartTrial(override))
 
     def override_preflight(self, problems: Sequence[str]) -> Future:
         """The operator overrides a failed pre-flight for the rest of the session; logged once, here."""
-        return self._submit(lambda: self._override_preflight(list(problems)))
+        return self._submit(OverridePreflight(tuple(problems)))
 
     def stop(self, reason: str = "operator") -> Future:
         """Send stop now from another thread; a recording trial then ends (detected `aborted`)."""
@@ -426,24 +425,24 @@ class SessionRunner:
 
     def enter_outcome(self, outcome: Outcome | str, reason: str = "", note: str = "") -> Future:
         """Store the operator's outcome of the ended trial; Future of `OutcomeRecorded`."""
-        return self._submit(lambda: self._enter_outcome(Outcome(outcome), reason, note))
+        return self._submit(EnterOutcome(Outcome(outcome), reason, note))
 
     def confirm_reset(self) -> Future:
         """The robot is back at the start: call the reset service, then set up the next trial.
 
         Future of `ResetConfirmed`; it raises `RunnerError` (and the phase stays) when the reset service fails.
         """
-        return self._submit(self._confirm_reset)
+        return self._submit(ConfirmReset())
 
     def note(self, text: str) -> Future:
         """Store an operator note (in the bag too while recording); Future of `NoteAdded`."""
-        return self._submit(lambda: self._note(text))
+        return self._submit(AddNote(text))
 
     def acknowledge_stop(self) -> None:
         """The operator stopped the robot by other means (its emergency stop): stop retrying the stop command."""
         self._stop_line.acknowledge()
         self._estopped_ns = time.time_ns()
-        self._submit(lambda: self._annotate("stop_acknowledged"))
+        self._submit(Annotate(EventKind.STOP_ACKNOWLEDGED))
 
     @property
     def stop_unconfirmed(self) -> bool:
@@ -470,31 +469,19 @@ class SessionRunner:
 
     # actor
 
-    def _submit(self, fn: Callable[[], object]) -> Future:
-        future: Future = Future()
-        if self._closing.is_set():
-            future.set_exception(RunnerError("the runner is closed"))
-        elif self._halted:
-            future.set_exception(RunnerError(self._halted))
-        else:
-            self._actions.put((fn, future))
-        return future
+    def _submit(self, command) -> Future:
+        """Queue a command for the actor thread (`conductor.run.runner_commands`); Future of its result."""
+        return self._actor.submit(command)
 
-    def _act(self) -> None:
-        while True:
-            item = self._actions.get()
-            if item is None:
-                return
-            fn, future = item
-            if not future.set_running_or_notify_cancel():
-                continue
-            try:
-                future.set_result(fn())
-            except DatabaseUnavailable as exc:
-                future.set_exception(exc)
-                self._database_failed(exc)
-            except BaseException as exc:  # noqa: BLE001 - handed to the caller through the future
-                future.set_exception(exc)
+    def _refusal(self) -> str | None:
+        """Why the runner takes no more commands (closed, or halted by a failed database write), else None."""
+        if self._closing.is_set():
+            return "the runner is closed"
+        return self._halted
+
+    def _current_run(self) -> _Running | None:
+        """The bookkeeping of the recording trial (for the link watch)."""
+        return self._running
 
     def _database_failed(self, exc: DatabaseUnavailable) -> None:
         """A database write failed (actor thread): stop the robot, close the bag as aborted, take no more commands.
@@ -512,7 +499,7 @@ class SessionRunner:
             if running is not None else ""
         self._halted = (f"database write failed ({exc}); {where}records committed before are intact: quit, fix the "
                         f"database, then resume the session")
-        self.phase = Phase.HALTED
+        self.machine.move(Phase.HALTED)
         self._emit(Fault("database", self._halted, running.info.trial_id if running else None, stop_sent=walking))
         if running is not None:
             running.ended = True
@@ -536,44 +523,24 @@ class SessionRunner:
                                      f"{failure.recorded_s:.1f} s; records are intact", info.trial_id,
                          stop_sent=True))
         self._send_stop(f"recording failed ({failure.cause})")
-        self._submit(lambda: self._end_trial(Outcome.ABORTED, f"recording failed: {failure.cause} "
-                                                              f"({failure.error})", record=True))
+        self._submit(EndTrial(Outcome.ABORTED, f"recording failed: {failure.cause} ({failure.error})", record=True))
 
-    def _require(self, phase: Phase, action: str) -> None:
-        if self.phase is not phase:
-            raise RunnerError(f"cannot {action}: the runner is {self.phase.value}, expected {phase.value}")
-
-    def _annotate(self, kind: str, **payload) -> None:
-        """One annotation of the current trial (or of the session between trials)."""
-        self._record(kind, self.current.trial_id if self.current else None, payload)
-
-    def _record(self, kind: str, trial_id: int | None, payload: dict) -> None:
-        """An event of trial `trial_id`: into the database, into its bag while it records, onto /i3sa/events."""
-        body = {"kind": kind, "session": self.session_id, "trial_id": trial_id,
-                "wall_time": time.time(), **payload}
-        self.store.add_event(self.session_id, kind, payload, trial_id=trial_id)
-        running = self._running
-        recording = running is not None and running.info.trial_id == trial_id
-        text = running.recorder.annotate(body) if recording else None
-        try:
-            self.link.publish_event(text or _json(body))
-        except Exception:  # noqa: BLE001 - a publishing hiccup must not break the trial
-            pass
+    def _annotate(self, kind: EventKind, **payload) -> None:
+        """One event of the current trial (or of the session between trials), through the journal."""
+        self.journal.record(kind, self.current.trial_id if self.current else None, payload)
 
     def _override_preflight(self, problems: list[str]) -> None:
         self._overridden = True
-        self.store.add_event(self.session_id, "preflight_override", {"problems": problems})
-        self.link.publish_event(json.dumps({"kind": "preflight_override", "session": self.session_id,
-                                            "problems": problems}))
+        self.journal.announce(EventKind.PREFLIGHT_OVERRIDE, {"problems": problems})
 
     def _start_trial(self, override: bool = False) -> TrialStarted:
-        self._require(Phase.READY, "start a trial")
+        self.machine.require(Step.START_TRIAL)
         report = self.preflight()
         if not report.ok and not (override or self._overridden):
             raise RunnerError("preflight failed: " + "; ".join(report.problems))
         info = self.current
         level = info.level
-        self.store.update_trial(info.trial_id, state="recording", started_at=utcnow())
+        self.journal.trial(info.trial_id, TrialState.RECORDING, started_at=utcnow())
         topics = [RecordedTopic(s.name, s.type, qos_from_plain(self.link.publisher_qos(s.name)))
                   for s in self.config.topics.all()]
         custom = {"session": self.session_id, "robot": self.config.name, "operator": self.operator,
@@ -586,7 +553,7 @@ class SessionRunner:
             recorder.open()
         except RuntimeError as exc:
             self._recording.detach(recorder)
-            self.store.update_trial(info.trial_id, state="ready", started_at=None)
+            self.journal.trial(info.trial_id, TrialState.READY, started_at=None)
             self._emit(Fault("recorder", str(exc), info.trial_id))
             raise RunnerError(f"cannot start the trial: {exc}") from exc
         required = {s.name: s.max_silence for s in self.config.topics.all() if s.required}
@@ -594,16 +561,17 @@ class SessionRunner:
                                use_status=bool(self.config.controller.status_topic))
         self.detected = None
         self._running = _Running(info, recorder, monitor, time.monotonic())
+        self.journal.attach(info.trial_id, recorder)
         self.link.add_sink(self._on_message)
-        self.phase = Phase.RECORDING
-        self._annotate("trial_started", level=level.index, ratio=level.ratio, attempt=info.attempt,
+        self.machine.move(Phase.RECORDING)
+        self._annotate(EventKind.TRIAL_STARTED, level=level.index, ratio=level.ratio, attempt=info.attempt,
                        trial_number=info.trial_number, bag=str(info.bag_path),
                        preflight_overridden=list(report.problems) if not report.ok else [])
         command = WalkCommand(level.step_count, level.step_length, level.step_time)
         sent_ns = time.time_ns()
         result = self._began_anyway(send_walk(self.link, self.config.controller, command, self.timeouts.command),
                                     sent_ns)
-        self._annotate("command_sent", controller=self.config.controller.kind, nsteps=command.nsteps,
+        self._annotate(EventKind.COMMAND_SENT, controller=self.config.controller.kind, nsteps=command.nsteps,
                        step_length=command.step_length, step_time=command.step_time,
                        success=result.success, message=result.described(), elapsed_s=round(result.elapsed_s, 3),
                        attempts=result.attempts)
@@ -636,15 +604,15 @@ class SessionRunner:
     def _end_trial(self, detected: Outcome, reason: str, *, record: bool = False) -> TrialEnded | None:
         """RECORDING -> ENDED: committed, annotated; the bag stays open until the outcome is entered."""
         running = self._running
-        if self.phase is not Phase.RECORDING or running is None or running.ended:
+        if not self.machine.allows(Step.END_TRIAL) or running is None or running.ended:
             return None
         running.ended = True
         duration = time.monotonic() - running.started
-        self.store.update_trial(running.info.trial_id, state="ended", detected_outcome=detected.value,
-                                ended_at=utcnow())
+        self.journal.trial(running.info.trial_id, TrialState.ENDED, detected_outcome=detected.value,
+                           ended_at=utcnow())
         self.detected = detected
-        self.phase = Phase.ENDED
-        self._annotate("trial_ended", detected=detected.value, reason=reason, duration_s=round(duration, 3),
+        self.machine.move(Phase.ENDED)
+        self._annotate(EventKind.TRIAL_ENDED, detected=detected.value, reason=reason, duration_s=round(duration, 3),
                        touchdowns=running.monitor.touchdowns)
         event = self._emit(TrialEnded(running.info, detected, reason, duration, running.recorder.counts, record,
                                        running.recorder.loss()))
@@ -658,27 +626,28 @@ class SessionRunner:
             if final is not None and self.current is not None:
                 stamp_closed_bag(self.current.bag_path, final)  # closed before its outcome (resume, quit)
             return None
+        self.journal.detach()
         self.link.remove_sink(self._on_message)
         self._recording.detach(running.recorder)
         summary = running.recorder.close(final=final)
         if summary.error and running.recorder.failure is None:  # a failure was reported when it happened
             self._emit(Fault("recorder", summary.error, running.info.trial_id))
         if summary.loss is not None and not self._halted:
-            self.store.add_event(self.session_id, "recording_closed",
-                                 {"path": str(summary.path), "topics": dict(summary.loss.topics)},
-                                 trial_id=running.info.trial_id)
+            self.journal.keep(EventKind.RECORDING_CLOSED, {"path": str(summary.path),
+                                                           "topics": dict(summary.loss.topics)},
+                              trial_id=running.info.trial_id)
         return summary
 
     def _enter_outcome(self, outcome: Outcome, reason: str, note: str) -> OutcomeRecorded:
-        self._require(Phase.ENDED, "enter an outcome")
+        self.machine.require(Step.ENTER_OUTCOME)
         info = self.current
         reset_needed = not (outcome is Outcome.ABORTED and self._never_moved(self._running))
-        self.store.update_trial(info.trial_id, state="outcome", outcome=outcome.value,
-                                invalid_reason=reason if outcome is Outcome.INVALID else "", notes=note)
+        self.journal.trial(info.trial_id, TrialState.OUTCOME, outcome=outcome.value,
+                           invalid_reason=reason if outcome is Outcome.INVALID else "", notes=note)
         running = self._running
         tipping = running.recorder.elapsed_s(running.fall_at) if running and running.fall_at else None
         record = outcome_record(outcome.value, self.detected.value if self.detected else None, reason, note, tipping)
-        self._annotate("outcome", **record)
+        self._annotate(EventKind.OUTCOME, **record)
         summary = self._close_recorder(record)
         self.state = protocol.record(self.state, outcome)
         event = self._emit(OutcomeRecorded(info, outcome, reason, note, self.state.level_index,
@@ -686,23 +655,22 @@ class SessionRunner:
                                            summary.loss if summary is not None else None))
         if self.state.concluded:
             score = protocol.score(self.state)
-            self.store.update_session(self.session_id, state="concluded", ended_at=utcnow(),
-                                      highest_ratio=score.highest_ratio, ended_ratio=score.ended_ratio,
-                                      ended_attempt=score.ended_attempt)
-            self.store.add_event(self.session_id, "protocol_concluded", dataclasses.asdict(score))
-            self.phase = Phase.CONCLUDED
+            self.journal.session(SessionState.CONCLUDED, ended_at=utcnow(), highest_ratio=score.highest_ratio,
+                                 ended_ratio=score.ended_ratio, ended_attempt=score.ended_attempt)
+            self.journal.keep(EventKind.PROTOCOL_CONCLUDED, dataclasses.asdict(score))
+            self.machine.move(Phase.CONCLUDED)
             self._emit(ProtocolConcluded(score, self.state.reason))
         elif reset_needed:
-            self.phase = Phase.AWAITING_RESET
+            self.machine.move(Phase.AWAITING_RESET)
         else:  # the robot never left its start: no lift, no reset service, the next trial is set up at once
-            self.store.update_trial(info.trial_id, state="reset", reset_at=utcnow())
-            self._annotate("reset_not_needed", reason="the robot never moved")
+            self.journal.trial(info.trial_id, TrialState.RESET, reset_at=utcnow())
+            self._annotate(EventKind.RESET_NOT_NEEDED, reason="the robot never moved")
             self._prepare_trial()
             self._emit(TrialReady(self.current))
         return event
 
     def _confirm_reset(self) -> ResetConfirmed:
-        self._require(Phase.AWAITING_RESET, "confirm the reset")
+        self.machine.require(Step.CONFIRM_RESET)
         info = self.current
         moving = self.robot_moving
         if moving:
@@ -713,20 +681,18 @@ class SessionRunner:
                               " or say that it was stopped by its emergency stop, then confirm the reset")
         result = send_reset(self.link, self.config.controller, self.timeouts.reset)
         if not result.success:
-            self.store.add_event(self.session_id, "reset_failed", {"message": result.message},
-                                 trial_id=info.trial_id)
+            self.journal.keep(EventKind.RESET_FAILED, {"message": result.message}, trial_id=info.trial_id)
             self._emit(Fault("reset_failed", result.message, info.trial_id))
             raise RunnerError(f"the robot's reset failed ({result.message}); confirm the reset again")
-        self.store.update_trial(info.trial_id, state="reset", reset_at=utcnow())
-        self.store.add_event(self.session_id, "reset_confirmed", {"message": result.message},
-                             trial_id=info.trial_id)
+        self.journal.trial(info.trial_id, TrialState.RESET, reset_at=utcnow())
+        self.journal.keep(EventKind.RESET_CONFIRMED, {"message": result.message}, trial_id=info.trial_id)
         event = self._emit(ResetConfirmed(info.trial_id, result.success, result.message))
         self._prepare_trial()
         self._emit(TrialReady(self.current))
         return event
 
     def _note(self, text: str) -> NoteAdded:
-        self._annotate("note", text=text)
+        self._annotate(EventKind.NOTE, text=text)
         return self._emit(NoteAdded(text, self.current.trial_id if self.current else None))
 
     # stop
@@ -758,94 +724,13 @@ class SessionRunner:
         self._tap.put_status(status)
         self._emit(ControllerStatus(status))
 
-    def _watch(self) -> None:
-        """Decode the monitored samples, check the link, emit live and health events."""
-        last_live = last_health = 0.0
-        while not self._closing.is_set():
-            samples = self._tap.drain(self.timeouts.watch_period)
-            running = self._running
-            findings: list[MonitorEvent] = []
-            for sample in samples:
-                if running is not None and not running.ended:
-                    findings += self._tap.feed(running.monitor, sample)
-            now = time.monotonic()
-            gaps = self.link.take_gaps()
-            if self._lost is not None and now - self._lost[1] > LOSS_CAUSE_WINDOW_S:
-                self._lost = None
-            if self._lost is not None and gaps:
-                trial_id, self._lost = self._lost[0], None
-                self._explain_loss(trial_id, summarize_gaps(gaps))
-            elif running is not None and not running.ended:
-                for summary in summarize_gaps(gaps):
-                    self._on_gaps(running, summary)
-            if running is not None and not running.ended:
-                if running.since_ns is not None:
-                    watched = (time.time_ns() - running.since_ns) / 1e9
-                    findings += running.monitor.check_link(time.time_ns() / 1e9, self.link.silence(), watched)
-                for finding in findings:
-                    if finding.terminal:
-                        self._on_finding(running, finding)
-                if now - last_live >= self.timeouts.live_period:
-                    last_live = now
-                    self._emit_live(running)
-            if now - last_health >= self.timeouts.health_period:
-                last_health = now
-                self._emit(HealthReport(tuple(self.link.health())))
-
-    def _on_gaps(self, running: _Running, summary: GapSummary) -> None:
-        """Receive gaps of a recording trial: the conductor's lag is a warning, the robot's pause is noted."""
-        self.lag_events += summary.kind == "conductor_lag"
-        payload = summary.payload()
-        self._submit(lambda: self._annotate(summary.kind, **payload))
-        now = time.monotonic()
-        if now - self._lag_warned.get(summary.kind, -math.inf) >= LAG_WARNING_PERIOD_S:
-            self._lag_warned[summary.kind] = now
-            self._emit(LinkWarning(summary.kind, summary.describe(), running.info.trial_id))
-
-    def _explain_loss(self, trial_id: int | None, summaries: list[GapSummary]) -> None:
-        """The first burst after a link loss: recorded with the aborted trial, and the operator told its cause."""
-        cause, message = link_loss_cause(summaries)
-        payload = {"cause": cause, "topics": {t: g for s in summaries for t, g in s.payload()["topics"].items()}}
-        self._submit(lambda: self._record("link_loss_cause", trial_id, payload))
-        self._emit(LinkWarning("link_loss_cause", message, trial_id))
-
-    def _emit_live(self, running: _Running) -> None:
-        margin = self._tap.support_margin()
-        monitor = running.monitor
-        rtf = self.link.real_time_factor
-        self._emit(Live(running.info.trial_id, time.monotonic() - running.started, monitor.touchdowns,
-                        monitor.expected, monitor.tilt, margin, monitor.status,
-                        None if rtf is None else (rtf.achieved, rtf.requested), self._tap.intake_times(monitor)))
-
-    def _on_finding(self, running: _Running, finding: MonitorEvent) -> None:
-        """A terminal finding of the monitor (watch thread): stop at once on a fall or link loss, then end."""
-        trial_id = running.info.trial_id
-        if finding.kind == "completed":
-            self._submit(lambda: self._finding_ends(running, Outcome.SUCCESS, finding))
-        elif finding.kind == "fall":
-            self._emit(Fault("fall", f"fall detected ({finding.detail.get('by')})", trial_id, stop_sent=True))
-            self._send_stop("fall detected")
-            self._submit(lambda: self._finding_ends(running, Outcome.FALL, finding))
-        elif finding.kind == "link_lost":
-            self._lost = (trial_id, time.monotonic())
-            self._emit(Fault("link_lost", link_lost_message(finding.detail), trial_id, stop_sent=True))
-            self._send_stop("link lost")
-            self._submit(lambda: self._finding_ends(running, Outcome.ABORTED, finding, record=True))
-        elif finding.kind == "plan_failed":
-            self._emit(Fault("plan_failed", "the controller could not plan the walk (status planning, then idle; "
-                                            "its log says why): the robot did not walk", trial_id, stop_sent=False))
-            self._submit(lambda: self._finding_ends(running, Outcome.ABORTED, finding, record=True))
-
     def _finding_ends(self, running: _Running, detected: Outcome, finding: MonitorEvent,
                       record: bool = False) -> TrialEnded | None:
         if self._running is not running:
             return None
         if finding.kind == "fall":
             running.fall_at = finding.t
-        self._annotate(f"{finding.kind}_detected", **{k: v for k, v in finding.detail.items()})
+        self._annotate(EventKind.detected(finding.kind), **{k: v for k, v in finding.detail.items()})
         return self._end_trial(detected, f"{finding.kind} ({', '.join(f'{k}={v}' for k, v in finding.detail.items())})",
                                record=record)
 
-
-def _json(body: dict) -> str:
-    return json.dumps(body, sort_keys=True, default=str)
