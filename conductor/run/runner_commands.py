@@ -1,5 +1,6 @@
 """The commands the runner's actor thread runs, in order: one named dataclass per command (not a lambda), so that
-a reader, a log line or a tool sees what is queued and can follow it to the step it runs (`run(runner)`)."""
+a reader, a log line or a tool sees what is queued and can follow it to the step it runs (`run(steps)`, a
+method of `conductor.run.trial_steps.TrialSteps`)."""
 
 from __future__ import annotations
 
@@ -12,13 +13,13 @@ from conductor.run.protocol import Outcome
 from i3sa_records.event_kinds import EventKind
 
 if TYPE_CHECKING:
-    from conductor.run.session import SessionRunner
+    from conductor.run.trial_steps import TrialSteps
 
 
 class Command(Protocol):
     """A step for the actor thread; its result is the caller's Future's."""
 
-    def run(self, runner: SessionRunner) -> object: ...
+    def run(self, steps: TrialSteps) -> object: ...
 
 
 @dataclass(frozen=True)
@@ -27,8 +28,8 @@ class StartTrial:
 
     override: bool = False
 
-    def run(self, runner: SessionRunner) -> object:
-        return runner._start_trial(self.override)
+    def run(self, steps: TrialSteps) -> object:
+        return steps.start_trial(self.override)
 
 
 @dataclass(frozen=True)
@@ -37,8 +38,8 @@ class OverridePreflight:
 
     problems: tuple[str, ...]
 
-    def run(self, runner: SessionRunner) -> object:
-        return runner._override_preflight(list(self.problems))
+    def run(self, steps: TrialSteps) -> object:
+        return steps.override_preflight(list(self.problems))
 
 
 @dataclass(frozen=True)
@@ -49,16 +50,16 @@ class EnterOutcome:
     reason: str = ""
     note: str = ""
 
-    def run(self, runner: SessionRunner) -> object:
-        return runner._enter_outcome(self.outcome, self.reason, self.note)
+    def run(self, steps: TrialSteps) -> object:
+        return steps.enter_outcome(self.outcome, self.reason, self.note)
 
 
 @dataclass(frozen=True)
 class ConfirmReset:
     """The robot is back at the start: call its reset service, set up the next trial."""
 
-    def run(self, runner: SessionRunner) -> object:
-        return runner._confirm_reset()
+    def run(self, steps: TrialSteps) -> object:
+        return steps.confirm_reset()
 
 
 @dataclass(frozen=True)
@@ -67,8 +68,8 @@ class AddNote:
 
     text: str
 
-    def run(self, runner: SessionRunner) -> object:
-        return runner._note(self.text)
+    def run(self, steps: TrialSteps) -> object:
+        return steps.note(self.text)
 
 
 @dataclass(frozen=True)
@@ -79,8 +80,8 @@ class EndTrial:
     reason: str
     record: bool = False
 
-    def run(self, runner: SessionRunner) -> object:
-        return runner._end_trial(self.detected, self.reason, record=self.record)
+    def run(self, steps: TrialSteps) -> object:
+        return steps.end_trial(self.detected, self.reason, record=self.record)
 
 
 @dataclass(frozen=True)
@@ -92,8 +93,8 @@ class FindingEnds:
     finding: MonitorEvent
     record: bool = False
 
-    def run(self, runner: SessionRunner) -> object:
-        return runner._finding_ends(self.running, self.detected, self.finding, self.record)
+    def run(self, steps: TrialSteps) -> object:
+        return steps.finding_ends(self.running, self.detected, self.finding, self.record)
 
 
 @dataclass(frozen=True)
@@ -103,8 +104,8 @@ class Annotate:
     kind: EventKind
     payload: Mapping[str, object] = field(default_factory=dict)
 
-    def run(self, runner: SessionRunner) -> object:
-        return runner._annotate(self.kind, **self.payload)
+    def run(self, steps: TrialSteps) -> object:
+        return steps.annotate(self.kind, **self.payload)
 
 
 @dataclass(frozen=True)
@@ -115,13 +116,13 @@ class Record:
     trial_id: int | None
     payload: Mapping[str, object]
 
-    def run(self, runner: SessionRunner) -> object:
-        return runner.journal.record(self.kind, self.trial_id, self.payload)
+    def run(self, steps: TrialSteps) -> object:
+        return steps.journal.record(self.kind, self.trial_id, self.payload)
 
 
 @dataclass(frozen=True)
 class CloseRecorder:
     """Close the recording trial's bag (the runner is closing)."""
 
-    def run(self, runner: SessionRunner) -> object:
-        return runner._close_recorder()
+    def run(self, steps: TrialSteps) -> object:
+        return steps.close_recorder()

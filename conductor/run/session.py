@@ -36,7 +36,6 @@ Phases: READY -> RECORDING -> ENDED -> AWAITING_RESET -> READY ..., and CONCLUDE
 
 from __future__ import annotations
 
-import dataclasses
 import gc
 import queue
 import threading
@@ -46,24 +45,12 @@ from concurrent.futures import Future
 from dataclasses import dataclass
 from pathlib import Path
 
-from analysis.outcomes import outcome_record
-from conductor.run import preflight, protocol
+from conductor.run import protocol
 from conductor.run.actor import Actor
-from conductor.run.config_change import check_resume_config
 from conductor.run.journal import Journal
 from conductor.run.link_watch import LinkWatch
 from conductor.run.live_tap import LiveTap
-from conductor.run.monitor import MonitorEvent, TrialMonitor
 from conductor.run.protocol import Level, Outcome
-from conductor.run.recorder import (
-    RecordedTopic,
-    RecordingSummary,
-    TrialRecorder,
-    WriteFailure,
-    qos_from_plain,
-    stamp_closed_bag,
-    trial_bag_path,
-)
 from conductor.run.recorder_process import LinkRecording, RecorderGone, RecorderProcess
 from conductor.run.recovery import RecoveryError, recover_all
 from conductor.run.runner_commands import (
@@ -79,34 +66,24 @@ from conductor.run.runner_commands import (
 from conductor.run.session_events import (
     ControllerStatus,
     Fault,
-    NoteAdded,
-    OutcomeRecorded,
     PreflightReport,
-    ProtocolConcluded,
-    ResetConfirmed,
     SessionEvent,
     SessionOpened,
     StopSent,
     TrialEnded,
-    TrialInfo,
     TrialReady,
-    TrialStarted,
 )
 from conductor.run.stop_line import StopAttempt, StopLine, unconfirmed_message
-from conductor.run.trial_machine import Phase, RunnerError, Step, TrialMachine
-from conductor.run.walking import CallResult, WalkCommand, send_reset, send_stop, send_walk
+from conductor.run.trial_machine import Phase, RunnerError
+from conductor.run.trial_steps import MOVING, TrialSteps
+from conductor.run.walking import send_stop
 from db.errors import DatabaseUnavailable
-from db.models import utcnow
 from db.store import Store
 from i3sa_records.event_kinds import EventKind
-from i3sa_records.states import SessionState, TrialState
 from robot_config.loader import LoadedConfig
 from robot_config.paths import data_dir as default_data_dir
 
 __all__ = ["MOVING", "Phase", "RunnerError", "SessionRunner", "Timeouts"]
-
-MOVING = ("planning", "walking", "stopping")
-"""Controller statuses of a robot that has not come to rest."""
 
 
 @dataclass(frozen=True)
@@ -122,69 +99,23 @@ class Timeouts:
     health_period: float = 1.0
 
 
-@dataclass
-class _Running:
-    """The bookkeeping of the trial being recorded."""
+def recording_for(link, config, data_dir: Path) -> RecorderProcess | LinkRecording:
+    """A recorder process of its own for a link over DDS; in this process for the tests' stand-in links."""
+    from conductor.run.ros_link import RosLink
 
-    info: TrialInfo
-    recorder: TrialRecorder
-    monitor: TrialMonitor
-    started: float
-    since_ns: int | None = None
-    ended: bool = False
-    fall_at: float | None = None  # receive time (s) of the monitor's fall finding
+    if not isinstance(link, RosLink):
+        return LinkRecording(link)
+    logs = data_dir / "logs"
+    logs.mkdir(parents=True, exist_ok=True)
+    return RecorderProcess([(s.name, s.type) for s in config.topics.all()], link.domain_id,
+                           log_path=logs / "recorder.log")
 
 
-class SessionRunner:
-    """Runs one I3SA session (see the module docstring for the API)."""
+class EventSource:
+    """Who hears the runner's events (`conductor.run.session_events`): subscribers called from its threads."""
 
-    def __init__(self, loaded: LoadedConfig, operator: str, *, session_id: str | None = None,
-                 store: Store | None = None, link=None, data_dir: Path | None = None,
-                 timeouts: Timeouts = Timeouts(), accept_config_change: bool = False) -> None:
-        self.loaded = loaded
-        self.accept_config_change = accept_config_change
-        self.config = loaded.config
-        self.operator = operator
-        self.session_id = session_id
-        self.data_dir = (Path(data_dir) if data_dir else default_data_dir()).expanduser().resolve()
-        self.timeouts = timeouts
-        self.rules = protocol.rules_from_config(self.config)
-        self.levels: list[Level] = protocol.schedule_for(self.config)
-        self._own_store = store is None
-        self.store = store
-        self._own_link = link is None
-        self.link = link
-        self._recording: RecorderProcess | LinkRecording | None = None
-        self.state = protocol.start(self.rules, len(self.levels))
-        self.machine = TrialMachine(Phase.READY)
-        self.journal: Journal | None = None
-        self.current: TrialInfo | None = None
-        self.detected: Outcome | None = None
-        self._running: _Running | None = None
+    def __init__(self) -> None:
         self._subscribers: list[Callable[[SessionEvent], None]] = []
-        self._actor = Actor(self, self._refusal, self._database_failed)
-        self._watch: LinkWatch | None = None
-        self._tap = LiveTap(self.config)
-        self._closing = threading.Event()
-        self._threads: list[threading.Thread] = []
-        self._stop_line = StopLine(lambda: send_stop(self.link, self.config.controller, self.timeouts.stop),
-                                   self._on_stop_attempt, retry_period=self.timeouts.stop_retry)
-        self._estopped_ns = 0
-        self._halted: str | None = None  # why the runner takes no more commands (a failed database write)
-        self._overridden = False  # the operator overrode a failed pre-flight: trials start despite it
-        self._lock = threading.RLock()
-
-    @property
-    def phase(self) -> Phase:
-        """Where the runner is in the trial lifecycle (`conductor.run.trial_machine`)."""
-        return self.machine.phase
-
-    @property
-    def lag_events(self) -> int:
-        """How many gaps of this machine's own intake the link watch has seen during trials."""
-        return self._watch.lag_events if self._watch is not None else 0
-
-    # events
 
     def subscribe(self, callback: Callable[[SessionEvent], None]) -> None:
         """Call `callback(event)` for every event from now on (from the runner's threads)."""
@@ -208,6 +139,53 @@ class SessionRunner:
                 pass
         return event
 
+
+class SessionRunner(EventSource):
+    """Runs one I3SA session (see the module docstring for the API): the threads, the link, the recording and
+    the stop line; the trial steps are `conductor.run.trial_steps`, asked for as commands on the actor thread."""
+
+    def __init__(self, loaded: LoadedConfig, operator: str, *, session_id: str | None = None,
+                 store: Store | None = None, link=None, data_dir: Path | None = None,
+                 timeouts: Timeouts = Timeouts(), accept_config_change: bool = False) -> None:
+        super().__init__()
+        self.loaded = loaded
+        self.accept_config_change = accept_config_change
+        self.config = loaded.config
+        self.operator = operator
+        self.session_id = session_id
+        self.data_dir = (Path(data_dir) if data_dir else default_data_dir()).expanduser().resolve()
+        self.timeouts = timeouts
+        self.rules = protocol.rules_from_config(self.config)
+        self.levels: list[Level] = protocol.schedule_for(self.config)
+        self._own_store = store is None
+        self.store = store
+        self._own_link = link is None
+        self.link = link
+        self._recording: RecorderProcess | LinkRecording | None = None
+        self.journal: Journal | None = None
+        self._tap = LiveTap(self.config)
+        self.steps = TrialSteps(self.config, operator, self.data_dir, timeouts, self.levels, self.rules,
+                                tap=self._tap, emit=self._emit, submit=self._submit, send_stop=self._send_stop,
+                                stop_unconfirmed=lambda: self.stop_unconfirmed)
+        self._actor = Actor(self.steps, self._refusal, self.steps.database_failed)
+        self._watch: LinkWatch | None = None
+        self._closing = threading.Event()
+        self._threads: list[threading.Thread] = []
+        self._stop_line = StopLine(lambda: send_stop(self.link, self.config.controller, self.timeouts.stop),
+                                   self._on_stop_attempt, retry_period=self.timeouts.stop_retry)
+        self._lock = threading.RLock()
+
+    # where the session stands (held by its trial steps)
+
+    phase = property(lambda self: self.steps.machine.phase, doc="Where the runner is in the trial lifecycle.")
+    current = property(lambda self: self.steps.current, doc="The trial set up, recording, or awaiting its outcome.")
+    detected = property(lambda self: self.steps.detected, doc="The outcome the runner detected for the ended trial.")
+    state = property(lambda self: self.steps.state, doc="The protocol's state (level, attempt, tallies).")
+    _running = property(lambda self: self.steps.running, doc="The bookkeeping of the recording trial.")
+
+    lag_events = property(lambda self: self._watch.lag_events if self._watch is not None else 0,
+                          doc="How many gaps of this machine's own intake the link watch has seen in trials.")
+
     # lifecycle
 
     def open(self) -> SessionOpened:
@@ -220,16 +198,14 @@ class SessionRunner:
             raise RunnerError(str(exc)) from exc
         self.journal = Journal(self.store, self.session_id)
         resumed = self.session_id is not None
-        if resumed:
-            self._resume()
-        else:
-            self._create()
+        self.session_id = self.steps.begin(self.journal, self.store, self.loaded, self.session_id, self.rules,
+                                           accept_config_change=self.accept_config_change)
         if self.link is None:
             from conductor.run.ros_link import RosLink
 
             self.link = RosLink(self.config)
-        self.journal.link = self.link
-        self._recording = self._recording_for(self.link)
+        self.journal.link = self.steps.link = self.link
+        self._recording = self.steps.recording = recording_for(self.link, self.config, self.data_dir)
         self._recording.launch()
         self.link.start()
         try:
@@ -241,7 +217,7 @@ class SessionRunner:
         # What exists now (the app, the model, the database engine, rclpy) lasts the session: out of the garbage
         # collector's sight, a full collection no longer walks it under the GIL while the robot's streams arrive.
         gc.freeze()
-        self._watch = LinkWatch(self.link, self._tap, self.timeouts, self._closing, running=self._current_run,
+        self._watch = LinkWatch(self.link, self._tap, self.timeouts, self._closing, running=lambda: self.steps.running,
                                 emit=self._emit, submit=self._submit, send_stop=self._send_stop)
         for target, name in ((self._actor.run, "runner-actor"), (self._watch.run, "runner-watch")):
             thread = threading.Thread(target=target, name=name, daemon=True)
@@ -252,78 +228,6 @@ class SessionRunner:
         if self.phase is Phase.READY and self.current is not None:
             self._emit(TrialReady(self.current))
         return event
-
-    def _recording_for(self, link) -> RecorderProcess | LinkRecording:
-        """A recorder process of its own for a link over DDS; in this process for the tests' stand-in links."""
-        from conductor.run.ros_link import RosLink
-
-        if not isinstance(link, RosLink):
-            return LinkRecording(link)
-        logs = self.data_dir / "logs"
-        logs.mkdir(parents=True, exist_ok=True)
-        return RecorderProcess([(s.name, s.type) for s in self.config.topics.all()], link.domain_id,
-                               log_path=logs / "recorder.log")
-
-    def _create(self) -> None:
-        robot = self.store.robot_for_config(self.config.name, self.loaded.text, str(self.loaded.path),
-                                            self.config.leg_length, self.config.mass)
-        session = self.journal.open_session(robot.id, self.operator, controller_name=self.config.controller.kind,
-                                            protocol=self.rules.model_dump())
-        self.session_id = session.id
-        self.journal.keep(EventKind.SESSION_OPENED, {"operator": self.operator})
-        self._prepare_trial()
-
-    def _resume(self) -> None:
-        session = self.store.get_session(self.session_id)
-        if session is None:
-            raise RunnerError(f"no session {self.session_id} in the database")
-        if session.robot.name != self.config.name:
-            raise RunnerError(f"session {self.session_id} ran robot {session.robot.name!r}, "
-                              f"not {self.config.name!r}")
-        check_resume_config(self.store, self.session_id, self.loaded, accept=self.accept_config_change)
-        trials = self.store.trials(self.session_id)
-        for trial in trials:
-            if trial.state == TrialState.RECORDING and trial.outcome is None:
-                self.journal.trial(trial.id, TrialState.OUTCOME, outcome=Outcome.INTERRUPTED.value,
-                                   detected_outcome=Outcome.INTERRUPTED.value, ended_at=utcnow())
-        trials = self.store.trials(self.session_id)
-        self.state = protocol.replay(self.rules, len(self.levels),
-                                     [Outcome(t.outcome) for t in trials if t.outcome])
-        self.journal.keep(EventKind.SESSION_RESUMED, {"operator": self.operator, "trials": len(trials)})
-        last = trials[-1] if trials else None
-        if self.state.concluded:
-            self.machine.place(Phase.CONCLUDED)
-            self.current = self._info(last) if last else None
-        elif last is None or last.state == TrialState.RESET:
-            self._prepare_trial()
-        else:
-            self.current = self._info(last)
-            if last.state == TrialState.READY:
-                self.machine.place(Phase.READY)
-            elif last.state == TrialState.ENDED:
-                self.machine.place(Phase.ENDED)
-                self.detected = Outcome(last.detected_outcome) if last.detected_outcome else None
-            else:
-                self.machine.place(Phase.AWAITING_RESET)
-
-    def _info(self, trial) -> TrialInfo:
-        return TrialInfo(trial.id, self.levels[trial.level_index], trial.attempt, trial.trial_number,
-                         Path(trial.bag_path))
-
-    def _prepare_trial(self) -> None:
-        """Create the next trial row (state `ready`) from the protocol state."""
-        level = self.levels[self.state.level_index]
-        bag = trial_bag_path(self.data_dir, self.session_id, level.ratio, self.state.trial_number)
-        suffix = 1
-        while bag.exists() or bag.with_name(bag.name + ".broken").exists():
-            suffix += 1
-            bag = bag.with_name(f"{self.state.trial_number}-{suffix}")
-        trial = self.journal.new_trial(
-            level_index=level.index, ratio=level.ratio, step_length=level.step_length,
-            step_count=level.step_count, step_time=level.step_time, attempt=self.state.attempt,
-            trial_number=self.state.trial_number, bag_path=str(bag))
-        self.current = self._info(trial)
-        self.machine.move(Phase.READY)
 
     def close(self, timeout: float = 10.0) -> None:
         """Send stop (a running trial ends aborted), close the bag, stop the threads, the link and the store."""
@@ -359,7 +263,7 @@ class SessionRunner:
     def _close_resources(self) -> None:
         """The runner's threads are gone (or never ran): close the stop line, the link and the store."""
         self._stop_line.close(timeout=0.0)
-        self.machine.move(Phase.CLOSED)
+        self.steps.machine.move(Phase.CLOSED)
         if self._recording is not None:
             self._recording.close()
         if self._own_link and self.link is not None:
@@ -372,11 +276,7 @@ class SessionRunner:
     def preflight(self) -> PreflightReport:
         """Whether a trial can start, decided here alone (`conductor.run.preflight`): the phase, the topics, the
         controller's services, disk space, and no second robot or conductor on the domain."""
-        not_ready = None if self.phase is Phase.READY else f"the runner is {self.phase.value}, not ready for a trial"
-        level = self.current.level if self.current is not None else None
-        number = self.current.trial_number if self.current is not None else None
-        return self._emit(preflight.check(self.link, self.config.controller, self.data_dir, level, not_ready,
-                                          number))
+        return self.steps.preflight()
 
     def wait_until_ready(self, timeout: float, poll: float = 0.2) -> PreflightReport:
         """Poll `preflight()` until it passes or `timeout` seconds pass (for scripts)."""
@@ -386,6 +286,8 @@ class SessionRunner:
             time.sleep(poll)
             report = self.preflight()
         return report
+
+    # commands
 
     def start_trial(self, *, override: bool = False) -> Future:
         """Open the bag, send the walk command and arm the monitor; Future of `TrialStarted`.
@@ -420,8 +322,8 @@ class SessionRunner:
     def _end_stopped(self, reason: str, done: bool) -> TrialEnded | None:
         """A trial the operator stopped ends aborted, unless the robot had reported its walk done: a success."""
         if done:
-            return self._end_trial(Outcome.SUCCESS, f"stopped ({reason}) after the robot reported its walk done")
-        return self._end_trial(Outcome.ABORTED, f"stopped ({reason})")
+            return self.steps.end_trial(Outcome.SUCCESS, f"stopped ({reason}) after the robot reported its walk done")
+        return self.steps.end_trial(Outcome.ABORTED, f"stopped ({reason})")
 
     def enter_outcome(self, outcome: Outcome | str, reason: str = "", note: str = "") -> Future:
         """Store the operator's outcome of the ended trial; Future of `OutcomeRecorded`."""
@@ -441,7 +343,7 @@ class SessionRunner:
     def acknowledge_stop(self) -> None:
         """The operator stopped the robot by other means (its emergency stop): stop retrying the stop command."""
         self._stop_line.acknowledge()
-        self._estopped_ns = time.time_ns()
+        self.steps.estopped_ns = time.time_ns()
         self._submit(Annotate(EventKind.STOP_ACKNOWLEDGED))
 
     @property
@@ -451,17 +353,9 @@ class SessionRunner:
 
     @property
     def robot_moving(self) -> str | None:
-        """The controller's status while the robot has not come to rest (None at rest or without a status).
-
-        A status older than the operator's acknowledgement of an emergency stop no longer counts: the robot
-        was stopped by hand after it last spoke.
-        """
-        if not self.config.controller.status_topic or self.link is None:
-            return None
-        status = self.link.controller_status
-        if status not in MOVING or self.link.controller_status_ns < self._estopped_ns:
-            return None
-        return status
+        """The controller's status while the robot has not come to rest (None at rest or without a status); a
+        status older than the operator's acknowledgement of an emergency stop no longer counts."""
+        return self.steps.robot_moving
 
     def score(self) -> protocol.Score:
         """The I3SA score of the session so far."""
@@ -477,223 +371,10 @@ class SessionRunner:
         """Why the runner takes no more commands (closed, or halted by a failed database write), else None."""
         if self._closing.is_set():
             return "the runner is closed"
-        return self._halted
-
-    def _current_run(self) -> _Running | None:
-        """The bookkeeping of the recording trial (for the link watch)."""
-        return self._running
-
-    def _database_failed(self, exc: DatabaseUnavailable) -> None:
-        """A database write failed (actor thread): stop the robot, close the bag as aborted, take no more commands.
-
-        What was committed before stays; the trial row says what it said last (a resume marks a trial left
-        `recording` as interrupted).
-        """
-        if self._halted:
-            return
-        running = self._running
-        walking = running is not None and not running.ended
-        if walking:
-            self._send_stop("database write failed")
-        where = f"trial {running.info.trial_number} recorded up to {self._recorded_s(running):.1f} s, its bag kept; " \
-            if running is not None else ""
-        self._halted = (f"database write failed ({exc}); {where}records committed before are intact: quit, fix the "
-                        f"database, then resume the session")
-        self.machine.move(Phase.HALTED)
-        self._emit(Fault("database", self._halted, running.info.trial_id if running else None, stop_sent=walking))
-        if running is not None:
-            running.ended = True
-            self._close_recorder(outcome_record(Outcome.ABORTED.value, Outcome.ABORTED.value,
-                                                f"database write failed: {exc}", "", None))
-
-    @staticmethod
-    def _recorded_s(running: _Running) -> float:
-        failure = running.recorder.failure
-        if failure is not None:
-            return failure.recorded_s
-        return max(0.0, time.monotonic() - running.started)
-
-    def _on_recording_failed(self, failure: WriteFailure) -> None:
-        """The recorder stopped on a write error (its thread): stop the robot, end the trial aborted, say why."""
-        running = self._running
-        if running is None or running.ended:
-            return
-        info = running.info
-        self._emit(Fault("recorder", f"{failure.cause}: trial {info.trial_number} recorded up to "
-                                     f"{failure.recorded_s:.1f} s; records are intact", info.trial_id,
-                         stop_sent=True))
-        self._send_stop(f"recording failed ({failure.cause})")
-        self._submit(EndTrial(Outcome.ABORTED, f"recording failed: {failure.cause} ({failure.error})", record=True))
+        return self.steps.halted
 
     def _annotate(self, kind: EventKind, **payload) -> None:
-        """One event of the current trial (or of the session between trials), through the journal."""
-        self.journal.record(kind, self.current.trial_id if self.current else None, payload)
-
-    def _override_preflight(self, problems: list[str]) -> None:
-        self._overridden = True
-        self.journal.announce(EventKind.PREFLIGHT_OVERRIDE, {"problems": problems})
-
-    def _start_trial(self, override: bool = False) -> TrialStarted:
-        self.machine.require(Step.START_TRIAL)
-        report = self.preflight()
-        if not report.ok and not (override or self._overridden):
-            raise RunnerError("preflight failed: " + "; ".join(report.problems))
-        info = self.current
-        level = info.level
-        self.journal.trial(info.trial_id, TrialState.RECORDING, started_at=utcnow())
-        topics = [RecordedTopic(s.name, s.type, qos_from_plain(self.link.publisher_qos(s.name)))
-                  for s in self.config.topics.all()]
-        custom = {"session": self.session_id, "robot": self.config.name, "operator": self.operator,
-                  "level": level.index, "ratio": f"{level.ratio:.2f}", "attempt": info.attempt,
-                  "trial_number": info.trial_number, "trial_id": info.trial_id,
-                  "step_length": f"{level.step_length:.6f}", "step_count": level.step_count,
-                  "step_time": f"{level.step_time:.3f}", "controller": self.config.controller.kind}
-        recorder = self._recording.new_trial(info.bag_path, topics, custom, on_error=self._on_recording_failed)
-        try:
-            recorder.open()
-        except RuntimeError as exc:
-            self._recording.detach(recorder)
-            self.journal.trial(info.trial_id, TrialState.READY, started_at=None)
-            self._emit(Fault("recorder", str(exc), info.trial_id))
-            raise RunnerError(f"cannot start the trial: {exc}") from exc
-        required = {s.name: s.max_silence for s in self.config.topics.all() if s.required}
-        monitor = TrialMonitor(level.step_count, self.config.fall_detection, required,
-                               use_status=bool(self.config.controller.status_topic))
-        self.detected = None
-        self._running = _Running(info, recorder, monitor, time.monotonic())
-        self.journal.attach(info.trial_id, recorder)
-        self.link.add_sink(self._on_message)
-        self.machine.move(Phase.RECORDING)
-        self._annotate(EventKind.TRIAL_STARTED, level=level.index, ratio=level.ratio, attempt=info.attempt,
-                       trial_number=info.trial_number, bag=str(info.bag_path),
-                       preflight_overridden=list(report.problems) if not report.ok else [])
-        command = WalkCommand(level.step_count, level.step_length, level.step_time)
-        sent_ns = time.time_ns()
-        result = self._began_anyway(send_walk(self.link, self.config.controller, command, self.timeouts.command),
-                                    sent_ns)
-        self._annotate(EventKind.COMMAND_SENT, controller=self.config.controller.kind, nsteps=command.nsteps,
-                       step_length=command.step_length, step_time=command.step_time,
-                       success=result.success, message=result.described(), elapsed_s=round(result.elapsed_s, 3),
-                       attempts=result.attempts)
-        self._running.since_ns = time.time_ns()
-        event = self._emit(TrialStarted(info, result.described()))
-        if not result.success:
-            self._emit(Fault("command_failed", result.described(), info.trial_id, stop_sent=True))
-            self._send_stop("command failed")
-            self._end_trial(Outcome.ABORTED, f"walk command failed: {result.described()}", record=True)
-        return event
-
-    def _began_anyway(self, result: CallResult, sent_ns: int) -> CallResult:
-        """An unanswered start whose walk the robot's status shows begun (its reply was lost or late) is a start."""
-        if result.success or result.answered or not self.config.controller.status_topic:
-            return result
-        status = self.link.controller_status
-        if status in ("planning", "walking") and self.link.controller_status_ns >= sent_ns:
-            return dataclasses.replace(result, success=True, message=f"no reply, but the robot reports {status}"
-                                                                       f" ({result.message})")
-        return result
-
-    def _never_moved(self, running: _Running | None) -> bool:
-        """Whether the trial's robot never left its start: no touch-down, no walking status seen, not moving now."""
-        if running is None:
-            return False
-        monitor = running.monitor
-        moved = monitor.touchdowns > 0 or monitor.seen_walking or monitor.status in MOVING + ("done", "fallen")
-        return not moved and self.robot_moving is None
-
-    def _end_trial(self, detected: Outcome, reason: str, *, record: bool = False) -> TrialEnded | None:
-        """RECORDING -> ENDED: committed, annotated; the bag stays open until the outcome is entered."""
-        running = self._running
-        if not self.machine.allows(Step.END_TRIAL) or running is None or running.ended:
-            return None
-        running.ended = True
-        duration = time.monotonic() - running.started
-        self.journal.trial(running.info.trial_id, TrialState.ENDED, detected_outcome=detected.value,
-                           ended_at=utcnow())
-        self.detected = detected
-        self.machine.move(Phase.ENDED)
-        self._annotate(EventKind.TRIAL_ENDED, detected=detected.value, reason=reason, duration_s=round(duration, 3),
-                       touchdowns=running.monitor.touchdowns)
-        event = self._emit(TrialEnded(running.info, detected, reason, duration, running.recorder.counts, record,
-                                       running.recorder.loss()))
-        if record:
-            self._enter_outcome(detected, reason, "")
-        return event
-
-    def _close_recorder(self, final: dict | None = None) -> RecordingSummary | None:
-        running, self._running = self._running, None
-        if running is None:
-            if final is not None and self.current is not None:
-                stamp_closed_bag(self.current.bag_path, final)  # closed before its outcome (resume, quit)
-            return None
-        self.journal.detach()
-        self.link.remove_sink(self._on_message)
-        self._recording.detach(running.recorder)
-        summary = running.recorder.close(final=final)
-        if summary.error and running.recorder.failure is None:  # a failure was reported when it happened
-            self._emit(Fault("recorder", summary.error, running.info.trial_id))
-        if summary.loss is not None and not self._halted:
-            self.journal.keep(EventKind.RECORDING_CLOSED, {"path": str(summary.path),
-                                                           "topics": dict(summary.loss.topics)},
-                              trial_id=running.info.trial_id)
-        return summary
-
-    def _enter_outcome(self, outcome: Outcome, reason: str, note: str) -> OutcomeRecorded:
-        self.machine.require(Step.ENTER_OUTCOME)
-        info = self.current
-        reset_needed = not (outcome is Outcome.ABORTED and self._never_moved(self._running))
-        self.journal.trial(info.trial_id, TrialState.OUTCOME, outcome=outcome.value,
-                           invalid_reason=reason if outcome is Outcome.INVALID else "", notes=note)
-        running = self._running
-        tipping = running.recorder.elapsed_s(running.fall_at) if running and running.fall_at else None
-        record = outcome_record(outcome.value, self.detected.value if self.detected else None, reason, note, tipping)
-        self._annotate(EventKind.OUTCOME, **record)
-        summary = self._close_recorder(record)
-        self.state = protocol.record(self.state, outcome)
-        event = self._emit(OutcomeRecorded(info, outcome, reason, note, self.state.level_index,
-                                           self.state.attempt, self.state.concluded, reset_needed,
-                                           summary.loss if summary is not None else None))
-        if self.state.concluded:
-            score = protocol.score(self.state)
-            self.journal.session(SessionState.CONCLUDED, ended_at=utcnow(), highest_ratio=score.highest_ratio,
-                                 ended_ratio=score.ended_ratio, ended_attempt=score.ended_attempt)
-            self.journal.keep(EventKind.PROTOCOL_CONCLUDED, dataclasses.asdict(score))
-            self.machine.move(Phase.CONCLUDED)
-            self._emit(ProtocolConcluded(score, self.state.reason))
-        elif reset_needed:
-            self.machine.move(Phase.AWAITING_RESET)
-        else:  # the robot never left its start: no lift, no reset service, the next trial is set up at once
-            self.journal.trial(info.trial_id, TrialState.RESET, reset_at=utcnow())
-            self._annotate(EventKind.RESET_NOT_NEEDED, reason="the robot never moved")
-            self._prepare_trial()
-            self._emit(TrialReady(self.current))
-        return event
-
-    def _confirm_reset(self) -> ResetConfirmed:
-        self.machine.require(Step.CONFIRM_RESET)
-        info = self.current
-        moving = self.robot_moving
-        if moving:
-            raise RunnerError(f"the robot has not stopped yet (status {moving}): wait for it to stop, then confirm"
-                              " the reset")
-        if self.stop_unconfirmed:  # a retried stop would otherwise reach the robot during the next trial
-            raise RunnerError("the robot has not confirmed the stop yet (it is being retried): wait for its answer,"
-                              " or say that it was stopped by its emergency stop, then confirm the reset")
-        result = send_reset(self.link, self.config.controller, self.timeouts.reset)
-        if not result.success:
-            self.journal.keep(EventKind.RESET_FAILED, {"message": result.message}, trial_id=info.trial_id)
-            self._emit(Fault("reset_failed", result.message, info.trial_id))
-            raise RunnerError(f"the robot's reset failed ({result.message}); confirm the reset again")
-        self.journal.trial(info.trial_id, TrialState.RESET, reset_at=utcnow())
-        self.journal.keep(EventKind.RESET_CONFIRMED, {"message": result.message}, trial_id=info.trial_id)
-        event = self._emit(ResetConfirmed(info.trial_id, result.success, result.message))
-        self._prepare_trial()
-        self._emit(TrialReady(self.current))
-        return event
-
-    def _note(self, text: str) -> NoteAdded:
-        self._annotate(EventKind.NOTE, text=text)
-        return self._emit(NoteAdded(text, self.current.trial_id if self.current else None))
+        self.steps.annotate(kind, **payload)
 
     # stop
 
@@ -716,21 +397,6 @@ class SessionRunner:
 
     # link callbacks and the watch thread
 
-    def _on_message(self, topic: str, t_ns: int, raw: bytes) -> None:
-        if self._running is not None:
-            self._tap.put(topic, t_ns, raw)
-
     def _on_status(self, status: str) -> None:
         self._tap.put_status(status)
         self._emit(ControllerStatus(status))
-
-    def _finding_ends(self, running: _Running, detected: Outcome, finding: MonitorEvent,
-                      record: bool = False) -> TrialEnded | None:
-        if self._running is not running:
-            return None
-        if finding.kind == "fall":
-            running.fall_at = finding.t
-        self._annotate(EventKind.detected(finding.kind), **{k: v for k, v in finding.detail.items()})
-        return self._end_trial(detected, f"{finding.kind} ({', '.join(f'{k}={v}' for k, v in finding.detail.items())})",
-                               record=record)
-
