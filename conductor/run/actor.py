@@ -22,7 +22,7 @@ class Actor:
         self.on_database_failed = on_database_failed
         self._queue: queue.SimpleQueue = queue.SimpleQueue()
 
-    def submit(self, command: Command | Callable[[], object]) -> Future:
+    def submit(self, command: Command) -> Future:
         """Queue `command`; a Future of its result (already failed when the runner takes no more commands)."""
         future: Future = Future()
         refused = self.refusal()
@@ -46,7 +46,7 @@ class Actor:
             if not future.set_running_or_notify_cancel():
                 continue
             try:
-                future.set_result(command.run(self.target) if hasattr(command, "run") else command())
+                future.set_result(command.run(self.target))
             except DatabaseUnavailable as exc:
                 future.set_exception(exc)
                 self.on_database_failed(exc)

@@ -85,6 +85,17 @@ class EndTrial:
 
 
 @dataclass(frozen=True)
+class EndStopped:
+    """End a trial the operator stopped (`done`: the robot had reported its walk done before the stop)."""
+
+    reason: str
+    done: bool
+
+    def run(self, steps: TrialSteps) -> object:
+        return steps.end_stopped(self.reason, self.done)
+
+
+@dataclass(frozen=True)
 class FindingEnds:
     """A terminal finding of the monitor ends the trial it was made in (if that trial still records)."""
 

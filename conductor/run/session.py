@@ -31,7 +31,11 @@ recorded at once; watched from the moment the walk command is acknowledged). A t
 recovered and marked `interrupted` at the next `open()`, and the resumed session continues at the same level
 and attempt.
 
-Phases: READY -> RECORDING -> ENDED -> AWAITING_RESET -> READY ..., and CONCLUDED at the end.
+Phases: READY -> RECORDING -> ENDED -> AWAITING_RESET -> READY ..., and CONCLUDED at the end
+(`conductor.run.trial_machine`). The runner holds the threads, the link, the recording and the stop line; each
+command above becomes a named command (`conductor.run.runner_commands`) that the actor thread (`actor.py`) runs
+against the trial steps (`trial_steps.py`); every record goes through the session's `Journal` (`journal.py`);
+the link is watched by `link_watch.py`.
 """
 
 from __future__ import annotations
@@ -58,6 +62,7 @@ from conductor.run.runner_commands import (
     Annotate,
     CloseRecorder,
     ConfirmReset,
+    EndStopped,
     EndTrial,
     EnterOutcome,
     OverridePreflight,
@@ -70,7 +75,6 @@ from conductor.run.session_events import (
     SessionEvent,
     SessionOpened,
     StopSent,
-    TrialEnded,
     TrialReady,
 )
 from conductor.run.stop_line import StopAttempt, StopLine, unconfirmed_message
@@ -303,27 +307,11 @@ class SessionRunner(EventSource):
 
     def stop(self, reason: str = "operator") -> Future:
         """Send stop now from another thread; a recording trial then ends (detected `aborted`)."""
-        done = self._reported_done()  # judged before the stop goes out: the robot's answer may change its status
+        done = self.steps.reported_done()  # judged before the stop goes out: the robot's answer may change its status
         future = self._send_stop(reason)
         if self.phase is Phase.RECORDING:
-            self._submit(lambda: self._end_stopped(reason, done))
+            self._submit(EndStopped(reason, done))
         return future
-
-    def _reported_done(self) -> bool:
-        """Whether the robot has reported the recording trial's walk done (its status since the walk command)."""
-        running = self._running
-        if running is None or self.link is None:
-            return False
-        if running.monitor.status == "done":
-            return True
-        return (self.link.controller_status == "done" and running.since_ns is not None
-                and self.link.controller_status_ns >= running.since_ns)
-
-    def _end_stopped(self, reason: str, done: bool) -> TrialEnded | None:
-        """A trial the operator stopped ends aborted, unless the robot had reported its walk done: a success."""
-        if done:
-            return self.steps.end_trial(Outcome.SUCCESS, f"stopped ({reason}) after the robot reported its walk done")
-        return self.steps.end_trial(Outcome.ABORTED, f"stopped ({reason})")
 
     def enter_outcome(self, outcome: Outcome | str, reason: str = "", note: str = "") -> Future:
         """Store the operator's outcome of the ended trial; Future of `OutcomeRecorded`."""
@@ -373,9 +361,6 @@ class SessionRunner(EventSource):
             return "the runner is closed"
         return self.steps.halted
 
-    def _annotate(self, kind: EventKind, **payload) -> None:
-        self.steps.annotate(kind, **payload)
-
     # stop
 
     def _send_stop(self, reason: str) -> Future:
@@ -392,8 +377,8 @@ class SessionRunner(EventSource):
         if attempt.attempt > 1 or not attempt.success:
             payload = {"reason": attempt.reason, "attempt": attempt.attempt, "confirmed": attempt.success,
                        "message": attempt.message}
-            self._submit(lambda: self._annotate("stop_confirmed" if attempt.success else "stop_unconfirmed",
-                                                **payload))
+            kind = EventKind.STOP_CONFIRMED if attempt.success else EventKind.STOP_UNCONFIRMED
+            self._submit(Annotate(kind, payload))
 
     # link callbacks and the watch thread
 

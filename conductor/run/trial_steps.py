@@ -257,6 +257,22 @@ class TrialSteps(TrialBook):
         moved = monitor.touchdowns > 0 or monitor.seen_walking or monitor.status in MOVING + ("done", "fallen")
         return not moved and self.robot_moving is None
 
+    def reported_done(self) -> bool:
+        """Whether the robot has reported the recording trial's walk done (its status since the walk command)."""
+        running = self.running
+        if running is None or self.link is None:
+            return False
+        if running.monitor.status == "done":
+            return True
+        return (self.link.controller_status == "done" and running.since_ns is not None
+                and self.link.controller_status_ns >= running.since_ns)
+
+    def end_stopped(self, reason: str, done: bool) -> TrialEnded | None:
+        """A trial the operator stopped ends aborted, unless the robot had reported its walk done: a success."""
+        if done:
+            return self.end_trial(Outcome.SUCCESS, f"stopped ({reason}) after the robot reported its walk done")
+        return self.end_trial(Outcome.ABORTED, f"stopped ({reason})")
+
     def end_trial(self, detected: Outcome, reason: str, *, record: bool = False) -> TrialEnded | None:
         """RECORDING -> ENDED: committed, annotated; the bag stays open until the outcome is entered."""
         running = self.running
