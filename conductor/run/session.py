@@ -169,8 +169,8 @@ class SessionRunner(EventSource):
         self.journal: Journal | None = None
         self._tap = LiveTap(self.config)
         self.steps = TrialSteps(self.config, operator, self.data_dir, timeouts, self.levels, self.rules,
-                                tap=self._tap, emit=self._emit, submit=self._submit, send_stop=self._send_stop,
-                                stop_unconfirmed=lambda: self.stop_unconfirmed)
+                                tap=self._tap, emit=self._emit, end_aborted=self._end_aborted,
+                                send_stop=self._send_stop, stop_unconfirmed=lambda: self.stop_unconfirmed)
         self._actor = Actor(self.steps, self._refusal, self.steps.database_failed)
         self._watch: LinkWatch | None = None
         self._closing = threading.Event()
@@ -242,7 +242,7 @@ class SessionRunner(EventSource):
             return
         if self.phase is Phase.RECORDING:
             self._send_stop("conductor closed")
-            done = self._submit(EndTrial(Outcome.ABORTED, "conductor closed during the trial", record=True))
+            done = self._end_aborted("conductor closed during the trial")
             try:
                 done.result(timeout=timeout)
             except Exception:  # noqa: BLE001 - closing goes on regardless
@@ -354,6 +354,10 @@ class SessionRunner(EventSource):
     def _submit(self, command) -> Future:
         """Queue a command for the actor thread (`conductor.run.runner_commands`); Future of its result."""
         return self._actor.submit(command)
+
+    def _end_aborted(self, reason: str) -> Future:
+        """Ask the actor thread to end the recording trial aborted, its outcome recorded at once."""
+        return self._submit(EndTrial(Outcome.ABORTED, reason, record=True))
 
     def _refusal(self) -> str | None:
         """Why the runner takes no more commands (closed, or halted by a failed database write), else None."""

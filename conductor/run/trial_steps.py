@@ -29,7 +29,6 @@ from conductor.run.recorder import (
     stamp_closed_bag,
     trial_bag_path,
 )
-from conductor.run.runner_commands import Command, EndTrial
 from conductor.run.session_events import (
     Fault,
     NoteAdded,
@@ -83,12 +82,13 @@ class TrialBook:
     and how the next one is set up; the runner's link, recording and journal are set when it opens."""
 
     def __init__(self, config, operator: str, data_dir: Path, timeouts, levels: list[Level], rules, *, tap,
-                 emit: Callable[[SessionEvent], SessionEvent], submit: Callable[[Command], Future],
+                 emit: Callable[[SessionEvent], SessionEvent], end_aborted: Callable[[str], Future],
                  send_stop: Callable[[str], Future], stop_unconfirmed: Callable[[], bool]) -> None:
         self.config, self.operator, self.data_dir, self.timeouts = config, operator, data_dir, timeouts
         self.levels = levels
         self.tap = tap
-        self.emit, self.submit, self.send_stop, self.stop_unconfirmed = emit, submit, send_stop, stop_unconfirmed
+        self.emit, self.send_stop, self.stop_unconfirmed = emit, send_stop, stop_unconfirmed
+        self.end_aborted = end_aborted  # asks the actor thread to end the recording trial aborted, recorded
         self.link = None
         self.recording = None  # the session's RecorderProcess or LinkRecording
         self.journal: Journal | None = None
@@ -413,7 +413,7 @@ class TrialSteps(TrialBook):
                                     f"{failure.recorded_s:.1f} s; records are intact", info.trial_id,
                         stop_sent=True))
         self.send_stop(f"recording failed ({failure.cause})")
-        self.submit(EndTrial(Outcome.ABORTED, f"recording failed: {failure.cause} ({failure.error})", record=True))
+        self.end_aborted(f"recording failed: {failure.cause} ({failure.error})")
 
 
 def recorded_s(running: RunningTrial) -> float:
