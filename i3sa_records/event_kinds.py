@@ -18,6 +18,7 @@ class EventKind(Word):
     RECORDING_STARTED = "recording_started"  # the bag's first annotation: its custom data, for a recovery
     RECORDING_SUMMARY = "recording_summary"  # the bag's last annotation: its per-topic message account
     RECORDING_CLOSED = "recording_closed"
+    RECORDING_FAILED = "recording_failed"  # the recorder stopped on a write error or a lost bag directory
     TRIAL_ENDED = "trial_ended"
     OUTCOME = "outcome"
     NOTE = "note"
@@ -28,7 +29,9 @@ class EventKind(Word):
     STOP_CONFIRMED = "stop_confirmed"
     STOP_UNCONFIRMED = "stop_unconfirmed"
     STOP_ACKNOWLEDGED = "stop_acknowledged"
+    STOP_FAILED = "stop_failed"  # a stop that started a walk (conductor.run.stop_check)
     CONDUCTOR_LAG = "conductor_lag"  # a gap of this machine's intake (conductor.run.liveness)
+    CONDUCTOR_STALL = "conductor_stall"  # the conductor process itself was held up (conductor.run.liveness)
     ROBOT_GAP = "robot_gap"  # a gap the robot's own stamps show
     LINK_LOSS_CAUSE = "link_loss_cause"
     COMPLETED_DETECTED = "completed_detected"

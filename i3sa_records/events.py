@@ -20,10 +20,17 @@ from i3sa_records.event_kinds import EventKind
 class EventRow(Protocol):
     """What a stored event row offers (`db.models.Event`; this package imports no database)."""
 
-    kind: str
-    payload: str | None
-    trial_id: int | None
-    at: datetime | None
+    @property
+    def kind(self) -> str: ...
+
+    @property
+    def payload(self) -> str | None: ...
+
+    @property
+    def trial_id(self) -> int | None: ...
+
+    @property
+    def at(self) -> datetime | None: ...
 
 
 @dataclass(frozen=True)

@@ -36,6 +36,7 @@ from db.errors import DatabaseUnavailable
 from db.store import Store
 from i3sa_errors import I3saError
 from robot_config import ConfigError
+from tests.cli_run import i3sa as in_process
 from tests.fake_link import FakeLink
 from tests.test_session import short_config
 
@@ -107,7 +108,7 @@ def test_a_wait_that_is_not_positive_is_refused(capsys, data_dir):
 
 
 def test_db_current_creates_nothing_and_speaks_json(tmp_path: Path, monkeypatch):
-    data = tmp_path / "never-made"
+    data = tmp_path / "never-made"  # real processes: each one's database closed when it exits, as a user's
     env = {k: v for k, v in os.environ.items() if k != "I3SA_DATABASE_URL"}
     env["I3SA_DATA_DIR"] = str(data)
     result = i3sa("db", "current", "--json", env=env)
@@ -126,7 +127,7 @@ def test_db_current_creates_nothing_and_speaks_json(tmp_path: Path, monkeypatch)
 
 def test_db_current_of_an_unreachable_database_is_one_message(tmp_path: Path):
     env = {**os.environ, "I3SA_DATABASE_URL": "postgresql+psycopg://nobody@127.0.0.1:1/none"}
-    result = i3sa("db", "current", env=env)
+    result = in_process("db", "current", env=env)
     assert result.returncode == 2
     assert result.stderr.startswith("i3sa db current: cannot reach the database server at 127.0.0.1:1")
     assert "I3SA_DATABASE_URL" in result.stderr and result.stderr.count("\n") == 1

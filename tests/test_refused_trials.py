@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import os
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
@@ -22,6 +21,7 @@ from conductor.results.session_analysis import stored_levels, stored_trials
 from db.store import Store
 from robot_config import load_robot_config
 from tests import synthetic_trial as st
+from tests.cli_run import i3sa as in_process
 from tests.test_cli import PYTHON_NAMES
 
 HALF_WRENCH = "/left_ankle_ft covers 0.00..6.00 s but /joint_states 0.00..12.00 s"
@@ -57,8 +57,7 @@ def recorded(tmp_path_factory):
 
 def i3sa(url: str, folder: Path, *argv: str) -> subprocess.CompletedProcess:
     env = dict(os.environ, I3SA_DATABASE_URL=url, I3SA_DATA_DIR=str(folder / "data"))
-    return subprocess.run([sys.executable, "-m", "conductor.cli", *argv], capture_output=True, text=True, env=env,
-                          timeout=600)
+    return in_process(*argv, env=env)
 
 
 @pytest.fixture(scope="module")
@@ -67,6 +66,7 @@ def analysed(recorded):
     return recorded, i3sa(url, folder, "analyze", "--session", session_id)
 
 
+@pytest.mark.slow
 def test_analyze_session_leaves_the_refused_trial_out_and_names_it(analysed):
     (folder, url, session_id, ids), done = analysed
     assert done.returncode == 1, done.stderr
@@ -83,6 +83,7 @@ def test_analyze_session_leaves_the_refused_trial_out_and_names_it(analysed):
     assert level.cycles == 6  # the two good 12 s walks, 3 cycles each
 
 
+@pytest.mark.slow
 def test_report_leaves_the_refused_trial_out_and_names_it(analysed, tmp_path):
     (folder, url, session_id, ids), _ = analysed
     done = i3sa(url, folder, "report", session_id, "--out", str(tmp_path / "report"))
@@ -94,6 +95,7 @@ def test_report_leaves_the_refused_trial_out_and_names_it(analysed, tmp_path):
     assert (tmp_path / "report" / "d_bc.png").is_file()
 
 
+@pytest.mark.slow
 def test_export_leaves_the_refused_trial_out_and_names_it(analysed, tmp_path):
     (folder, url, session_id, ids), _ = analysed
     out = tmp_path / "dataset"
@@ -159,6 +161,7 @@ def _umask() -> int:
     return mask
 
 
+@pytest.mark.slow
 def test_the_operator_apps_analysis_job_is_done_and_names_the_refused_trial(recorded, data_dir):
     """What the summary and the reset dialog show: analysis done, which trial was refused and why; no figures for it."""
     from conductor.results.analysis_service import analysis_log_path, start_background_analysis

@@ -79,6 +79,7 @@ def every_figure(levels):
 
 @pytest.mark.parametrize("levels", [pytest.param(levels_with_fall(*f), id=name) for name, f in FALLS.items()]
                          + [pytest.param(early_near_zero_fall(), id="early, ends at -1e-6")])
+@pytest.mark.slow
 def test_every_text_inside_the_figure_and_the_tipping_label_inside_its_axes(levels):
     for ind, fig in every_figure(levels):
         renderer, drawn = drawn_texts(fig)
@@ -139,7 +140,7 @@ def test_axis_limits_follow_the_bands_and_an_off_scale_fall_is_marked():
     ind = next(i for i in INDICATORS if i.stem == "foot_omega")
     fig = indicator_figure(ind, levels)
     renderer, drawn = drawn_texts(fig)
-    for ax, name in zip(fig.axes, ind.curves):
+    for ax, name in zip(fig.axes, ind.curves, strict=True):
         lo, hi = band_range(levels, name, ind.scale)
         y0, y1 = ax.get_ylim()
         assert y0 <= lo and y1 >= hi, "a band is cut"

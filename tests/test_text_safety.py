@@ -23,7 +23,6 @@ from hypothesis import given
 from hypothesis import strategies as st
 from session_rows import make_robot, make_session
 from test_session import short_config
-from test_tui_screens import store  # noqa: F401 - the fixture
 from tui_helpers import screen_text, stored_session, wait_for
 
 from conductor import log_setup
@@ -80,6 +79,14 @@ def cli(*argv: str, env: dict[str, str]) -> subprocess.CompletedProcess:
 
 
 @pytest.fixture
+def store(data_dir):
+    """The database of the test's own data directory."""
+    s = Store.open()
+    yield s
+    s.close()
+
+
+@pytest.fixture
 def hostile_store(data_dir: Path) -> tuple[dict[str, str], dict[str, str]]:
     """A store whose robot, operator, notes, reason and bag path carry terminal instructions and markup."""
     words = {key: hostile(seed, key) for seed, key in enumerate(["robot", "operator", "notes", "reason", "bag"])}
@@ -122,6 +129,7 @@ def test_robots_lists_a_config_description_escaped(tmp_path, data_dir):
     assert terminal_safe(description) in result.stdout.decode()
 
 
+@pytest.mark.slow
 def test_an_error_message_and_a_log_line_carrying_outside_text_are_escaped(tmp_path):
     path = tmp_path / ("bag" + ansi(random.Random(3)) + "\x1b[2J")
     result = cli("analyze", str(path), "--robot", "sim-reemc", env=dict(os.environ))

@@ -43,6 +43,7 @@ async def to_trial(pilot, app: I3saApp) -> None:
     await pilot.press("1", "2", "3", "enter")
 
 
+@pytest.mark.slow
 async def test_a_link_loss_with_an_unconfirmed_stop_and_the_reset_after_it(store, tmp_path):
     app, links = app_with(store, tmp_path, ["silent", "success"])
     async with app.run_test(size=(80, 24)) as pilot:
@@ -94,7 +95,7 @@ async def test_the_e_key_records_that_the_robot_was_stopped_by_its_emergency_sto
         while isinstance(app.screen, FaultModal):
             modal = app.screen
             await pilot.press("enter")
-            await wait_for(pilot, lambda: app.screen is not modal, 10, "the dialog read")
+            await wait_for(pilot, lambda modal=modal: app.screen is not modal, 10, "the dialog read")
         await wait_for(pilot, lambda: isinstance(app.screen, ResetModal), 20, "the reset dialog")
         assert app.screen.moving is None, "after the e-stop the robot's stale `walking` no longer holds the reset"
         session_id = app.session.session_id

@@ -55,9 +55,9 @@ def _frames_and_momentum_rate(robot: RobotModel, data: pin.Data, torso: int, q: 
     torso_rot = np.empty((n, 3, 3))
     feet = np.empty((2, n, 3))
     feet_rot = np.empty((2, n, 3, 3))
-    rate = np.empty((n, 6)) if a is not None else None
+    rate = np.empty((n, 6)) if v is not None and a is not None else None
     for i in range(n):
-        if rate is not None:
+        if rate is not None and v is not None and a is not None:
             dh = pin.computeCentroidalMomentumTimeVariation(model, data, q[i], v[i], a[i])
             rate[i, :3], rate[i, 3:] = dh.linear, dh.angular
         else:
@@ -83,7 +83,8 @@ def model_samples(robot: RobotModel, torso_frame: str, q: np.ndarray, v: np.ndar
         raise ModelError(f"torso link '{torso_frame}' is not a body of the model {robot.source}")
     rates = v if v is not None else np.zeros((q.shape[0], robot.model.nv))
     data = robot.create_data()
-    kin = kinematic_samples(robot, q, rates, WrenchConvention(), data)
+    soles = WrenchConvention(*(robot.model.frames[f].name for f in robot.sole_frames))
+    kin = kinematic_samples(robot, q, rates, soles, data)
     torso_rot, feet, feet_rot, rate = _frames_and_momentum_rate(robot, data, robot.model.getFrameId(torso_frame), q,
                                                                 v, a if v is not None else None)
     support = support_centre(phase, kin.sole_position)

@@ -12,7 +12,7 @@ import logging
 from collections.abc import Collection, Iterable, Sequence
 from dataclasses import dataclass, field, fields, is_dataclass
 from datetime import datetime, timezone
-from typing import Any
+from typing import Any, cast
 
 from analysis.message_loss import LossReport
 from analysis.outcomes import ABORTED, FALL, INTERRUPTED, STATED, SUCCESS
@@ -107,7 +107,7 @@ def trial_records(events: Iterable[Event]) -> dict[int, TrialRecord]:
         elif event.is_(EventKind.BAG_RECOVERED):
             rec["recovered"] = True
         elif event.is_(EventKind.RECORDING_CLOSED):
-            rec["messages"] = message_account(event.payload.get("topics") or {})
+            rec["messages"] = message_account(cast(dict[str, Any], event.payload.get("topics") or {}))
     return {tid: TrialRecord(rec.get("end_reason", ""), rec.get("outcome_reason", ""), tuple(rec["notes"]),
                              rec.get("recovered", False), rec.get("messages", {})) for tid, rec in found.items()}
 
@@ -273,7 +273,7 @@ def show_session(store: Store, text: str) -> SessionDetail:
 def find_trials(store: Store, *, robot: str | None = None, ratio: float | None = None,
                 outcome: str | None = None) -> list[TrialRow]:
     """Trials across all sessions (oldest session first, then in creation order), filtered."""
-    rows = []
+    rows: list[TrialRow] = []
     for session in reversed(store.list_sessions(robot=robot)):
         records = trial_records(store.events(session.id)) if session.trials else {}
         rows.extend(trial_row(t, session.robot.name, records.get(t.id, TrialRecord())) for t in session.trials)

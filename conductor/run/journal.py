@@ -72,6 +72,14 @@ class Journal:
         """A trial row moves to `state` (with the fields that change with it), committed at once."""
         self.store.update_trial(trial_id, state=state.value, **fields)
 
+    def amend_trial(self, trial_id: int, **fields) -> None:
+        """A trial row's fields change without a change of state (its notes, where its bag is), committed at once."""
+        self.store.update_trial(trial_id, **fields)
+
+    def trial_row(self, trial_id: int) -> Trial | None:
+        """A trial's row as stored now (None if there is none)."""
+        return self.store.get_trial(trial_id)
+
     def session(self, state: SessionState, **fields) -> None:
         """The session row moves to `state`, committed at once."""
         self.store.update_session(self.session_id, state=state.value, **fields)

@@ -15,7 +15,7 @@ from collections.abc import Callable
 from concurrent.futures import Future
 
 from conductor.run.live_tap import LiveTap
-from conductor.run.liveness import GapSummary, link_loss_cause, summarize_gaps
+from conductor.run.liveness import CONDUCTOR_KINDS, GapSummary, link_loss_cause, summarize_gaps
 from conductor.run.monitor import MonitorEvent, link_lost_message
 from conductor.run.protocol import Outcome
 from conductor.run.runner_commands import Annotate, Command, FindingEnds, Record
@@ -82,7 +82,7 @@ class LinkWatch:
 
     def _on_gaps(self, running, summary: GapSummary) -> None:
         """Receive gaps of a recording trial: the conductor's lag is a warning, the robot's pause is noted."""
-        self.lag_events += summary.kind == EventKind.CONDUCTOR_LAG
+        self.lag_events += summary.kind in CONDUCTOR_KINDS
         self.submit(Annotate(EventKind(summary.kind), summary.payload()))
         now = time.monotonic()
         if now - self._lag_warned.get(summary.kind, -math.inf) >= LAG_WARNING_PERIOD_S:

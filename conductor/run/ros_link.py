@@ -12,8 +12,9 @@ Commands (service calls, footsteps) go through a second node on their own execut
 answers never wait behind the sensor streams: a conductor behind on a busy machine still hears the robot's
 reply to stop within milliseconds of its arrival. How late the streams are taken is published on
 `INTAKE_LAG_TOPIC` (seconds, ten times a second): a simulator started with `--pace-to-listener` slows down
-while the conductor falls behind. The trial's bags are written by the recorder process
-(`conductor.run.recorder_process`), which subscribes on its own; this link feeds the monitor.
+while the conductor falls behind. A heartbeat thread notes when this process itself was held up, so that a
+receive gap during such a stall is named the conductor's (`liveness.StallLog`). The trial's bags are written by
+the recorder process (`conductor.run.recorder_process`), which subscribes on its own; this link feeds the monitor.
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ import time
 from collections import deque
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import rclpy
 from rclpy.context import Context
@@ -35,10 +37,13 @@ from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 
-from conductor.run.liveness import GAP_S, Gap, SilenceClock, classify_gap, header_stamp_ns
+from conductor.run.liveness import GAP_S, HEARTBEAT_S, Gap, SilenceClock, StallLog, classify_gap, header_stamp_ns
 from conductor.run.topic_health import TopicHealth
 from conductor.run.walking import CallResult
 from robot_config.schema import RobotConfig, TopicSpec
+
+if TYPE_CHECKING:
+    from rcl_interfaces.msg import SetParametersResult
 
 Sink = Callable[[str, int, bytes], None]
 """Receives (topic, receive time ns, raw CDR bytes) on the executor thread; must only enqueue."""
@@ -136,6 +141,8 @@ class RosLink:
         self._events_pub = None
         self._silence = SilenceClock(self._topics)
         self._gaps: deque[Gap] = deque(maxlen=1000)
+        self._stalls = StallLog()  # when this process itself was held up (a heartbeat thread of its own)
+        self._heartbeat: threading.Thread | None = None
         self._rtf: tuple[float, float, float] | None = None
         self._intake_pub = None
         self._intake_lag_ns = -1
@@ -177,13 +184,15 @@ class RosLink:
         self._thread.start()
         self._commands_thread = threading.Thread(target=self._spin_commands, name="ros-commands", daemon=True)
         self._commands_thread.start()
+        self._heartbeat = threading.Thread(target=self._beat, name="ros-heartbeat", daemon=True)
+        self._heartbeat.start()
 
     def close(self) -> None:
         """Stop the executor thread and shut the context down (idempotent)."""
         if self._node is None:
             return
         self._running.clear()
-        for thread in (self._thread, self._commands_thread):
+        for thread in (self._thread, self._commands_thread, self._heartbeat):
             if thread:
                 thread.join(timeout=2.0)
         try:
@@ -214,6 +223,12 @@ class RosLink:
             except Exception:  # noqa: BLE001 - a failing callback must not kill the link thread
                 if not self._running.is_set():
                     break
+
+    def _beat(self) -> None:
+        """Tick `HEARTBEAT_S` apart: a gap between ticks is a time this process itself was held up."""
+        while self._running.is_set():
+            self._stalls.tick(time.time_ns())
+            time.sleep(HEARTBEAT_S)
 
     def _spin_commands(self) -> None:
         while self._running.is_set() and self._context.ok():
@@ -302,7 +317,8 @@ class RosLink:
         source_gap = (source - state.last_source_ns) / 1e9 if source and state.last_source_ns else None
         stamp, before = header_stamp_ns(raw), header_stamp_ns(state.last_raw) if state.last_raw else None
         stamp_gap = (stamp - before) / 1e9 if stamp is not None and before is not None else None
-        self._gaps.append(classify_gap(state.spec.name, (now - state.last_ns) / 1e9, source_gap, stamp_gap))
+        held = self._stalls.held_up_s(state.last_ns, now)
+        self._gaps.append(classify_gap(state.spec.name, (now - state.last_ns) / 1e9, source_gap, stamp_gap, held))
 
     def _on_rtf(self, msg) -> None:
         values = list(msg.data)
@@ -399,6 +415,12 @@ class RosLink:
             return False
         return any(n == name for n, _types in self._node.get_service_names_and_types())
 
+    def service_types(self, name: str) -> list[str]:
+        """The types service `name` is offered with on the graph now (empty when nobody offers it)."""
+        if self._node is None:
+            return []
+        return sorted({t for n, types in self._node.get_service_names_and_types() if n == name for t in types})
+
     def service_servers(self, name: str) -> list[str]:
         """The nodes that offer service `name` (more than one: two robots answer)."""
         if self._node is None:
@@ -441,11 +463,8 @@ class RosLink:
         request = SetParameters.Request(
             parameters=[Parameter(k, value=v).to_parameter_msg() for k, v in values.items()])
 
-        def summary(response) -> CallResult:
-            failed = [f"{k}: {r.reason}" for k, r in zip(values, response.results) if not r.successful]
-            return CallResult(not failed, "; ".join(failed) or "parameters set")
-
-        return self._call(SetParameters, f"{node.rstrip('/')}/set_parameters", request, timeout, summary)
+        return self._call(SetParameters, f"{node.rstrip('/')}/set_parameters", request, timeout,
+                          lambda r: parameters_result(list(values), r.results))
 
     def publish_path(self, topic: str, frame_id: str, poses: Sequence[tuple[float, float, float, str]],
                      timeout: float) -> CallResult:
@@ -509,6 +528,15 @@ class RosLink:
         if future.exception() is not None:
             return CallResult(False, f"service {name} failed: {future.exception()}")
         return convert(future.result())
+
+
+def parameters_result(names: Sequence[str], results: Sequence[SetParametersResult]) -> CallResult:
+    """A `SetParameters` reply (one `SetParametersResult` per parameter, in request order) as a `CallResult`: the
+    refused ones named; a reply without one result per parameter fails, so no unanswered parameter reads as set."""
+    if len(results) != len(names):
+        return CallResult(False, f"{len(results)} results for {len(names)} parameters")
+    failed = [f"{k}: {r.reason}" for k, r in zip(names, results, strict=True) if not r.successful]
+    return CallResult(not failed, "; ".join(failed) or "parameters set")
 
 
 def _wait_for(condition: Callable[[], bool], deadline: float, poll: float = 0.02) -> bool:

@@ -66,6 +66,7 @@ from conductor.run.runner_commands import (
     EndTrial,
     EnterOutcome,
     OverridePreflight,
+    Record,
     StartTrial,
 )
 from conductor.run.session_events import (
@@ -77,10 +78,10 @@ from conductor.run.session_events import (
     StopSent,
     TrialReady,
 )
+from conductor.run.stop_check import StopCheck
 from conductor.run.stop_line import StopAttempt, StopLine, unconfirmed_message
 from conductor.run.trial_machine import Phase, RunnerError
 from conductor.run.trial_steps import MOVING, TrialSteps
-from conductor.run.walking import send_stop
 from db.errors import DatabaseUnavailable
 from db.store import Store
 from i3sa_records.event_kinds import EventKind
@@ -168,15 +169,19 @@ class SessionRunner(EventSource):
         self._recording: RecorderProcess | LinkRecording | None = None
         self.journal: Journal | None = None
         self._tap = LiveTap(self.config)
+        self._stop_check = StopCheck(self.config, timeouts, link=lambda: self.link, at_rest=self._at_rest,
+                                     distrust=lambda why: self._stop_line.distrust(why), failed=self._stop_failed)
         self.steps = TrialSteps(self.config, operator, self.data_dir, timeouts, self.levels, self.rules,
                                 tap=self._tap, emit=self._emit, end_aborted=self._end_aborted,
-                                send_stop=self._send_stop, stop_unconfirmed=lambda: self.stop_unconfirmed)
+                                send_stop=self._send_stop, stop_unconfirmed=lambda: self.stop_unconfirmed,
+                                stop_distrusted=lambda: self._stop_line.distrusted,
+                                walk_commanded=self._stop_check.forget,
+                                record_later=lambda kind, trial, payload: self._submit(Record(kind, trial, payload)))
         self._actor = Actor(self.steps, self._refusal, self.steps.database_failed)
         self._watch: LinkWatch | None = None
         self._closing = threading.Event()
         self._threads: list[threading.Thread] = []
-        self._stop_line = StopLine(lambda: send_stop(self.link, self.config.controller, self.timeouts.stop),
-                                   self._on_stop_attempt, retry_period=self.timeouts.stop_retry)
+        self._stop_line = StopLine(self._stop_check.call, self._on_stop_attempt, retry_period=self.timeouts.stop_retry)
         self._lock = threading.RLock()
 
     # where the session stands (held by its trial steps)
@@ -371,10 +376,26 @@ class SessionRunner(EventSource):
         """Send stop now and retry until confirmed (`conductor.run.stop_line`); Future of the first answer."""
         return self._stop_line.request(reason)
 
+    def _at_rest(self) -> bool:
+        """Whether no walk of this conductor is in flight (no trial recording, or the recording one ended)."""
+        running = self.steps.running
+        return running is None or running.ended
+
+    def _stop_failed(self, message: str, payload: dict) -> None:
+        """A stop that started a walk (`conductor.run.stop_check`): a `stop_failed` fault, and on the record."""
+        trial_id = self.current.trial_id if self.current else None
+        self._emit(Fault("stop_failed", message, trial_id))
+        self._submit(Annotate(EventKind.STOP_FAILED, {"message": message, **payload}))
+
     def _on_stop_attempt(self, attempt: StopAttempt) -> None:
-        """A stop call's answer (stop thread): an event each time, a fault on a request's first failure."""
+        """A stop call's answer (stop thread): an event each time, a fault on a request's first failure and on
+        every stop that started a walk (or was not sent since one did)."""
         self._emit(StopSent(attempt.reason, attempt.success, attempt.message, attempt.attempt, attempt.final))
         trial_id = self.current.trial_id if self.current else None
+        if attempt.starts_walks:
+            self._stop_failed(attempt.message, {"reason": attempt.reason, "attempt": attempt.attempt,
+                                                "called": attempt.called})
+            return
         if not attempt.success and attempt.attempt == 1 and attempt.called:
             self._emit(Fault("stop_failed", unconfirmed_message(attempt.message, self.timeouts.stop_retry),
                              trial_id))
@@ -387,5 +408,6 @@ class SessionRunner(EventSource):
     # link callbacks and the watch thread
 
     def _on_status(self, status: str) -> None:
+        self._stop_check.watch(status)
         self._tap.put_status(status)
         self._emit(ControllerStatus(status))

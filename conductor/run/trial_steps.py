@@ -83,12 +83,17 @@ class TrialBook:
 
     def __init__(self, config, operator: str, data_dir: Path, timeouts, levels: list[Level], rules, *, tap,
                  emit: Callable[[SessionEvent], SessionEvent], end_aborted: Callable[[str], Future],
-                 send_stop: Callable[[str], Future], stop_unconfirmed: Callable[[], bool]) -> None:
+                 send_stop: Callable[[str], Future], stop_unconfirmed: Callable[[], bool],
+                 stop_distrusted: Callable[[], str | None], walk_commanded: Callable[[], None],
+                 record_later: Callable[[EventKind, int | None, dict], Future]) -> None:
         self.config, self.operator, self.data_dir, self.timeouts = config, operator, data_dir, timeouts
         self.levels = levels
         self.tap = tap
         self.emit, self.send_stop, self.stop_unconfirmed = emit, send_stop, stop_unconfirmed
+        self.stop_distrusted = stop_distrusted  # why the stop service is called no more (it started a walk)
+        self.walk_commanded = walk_commanded  # a walk from now on is the walk command's, not a stop's
         self.end_aborted = end_aborted  # asks the actor thread to end the recording trial aborted, recorded
+        self.record_later = record_later  # asks the actor thread to record an event (from another thread)
         self.link = None
         self.recording = None  # the session's RecorderProcess or LinkRecording
         self.journal: Journal | None = None
@@ -107,7 +112,8 @@ class TrialBook:
         not_ready = None if phase is Phase.READY else f"the runner is {phase.value}, not ready for a trial"
         level = self.current.level if self.current is not None else None
         number = self.current.trial_number if self.current is not None else None
-        return self.emit(preflight.check(self.link, self.config.controller, self.data_dir, level, not_ready, number))
+        return self.emit(preflight.check(self.link, self.config.controller, self.data_dir, level, not_ready, number,
+                                         self.stop_distrusted()))
 
     @property
     def robot_moving(self) -> str | None:
@@ -191,6 +197,9 @@ class TrialSteps(TrialBook):
     def start_trial(self, override: bool = False) -> TrialStarted:
         self.machine.require(Step.START_TRIAL)
         report = self.preflight()
+        distrusted = self.stop_distrusted()
+        if distrusted:  # no override: a walk nothing here can stop must not begin
+            raise RunnerError(f"cannot start a trial: the robot cannot be stopped from here ({distrusted})")
         if not report.ok and not (override or self.overridden):
             raise RunnerError("preflight failed: " + "; ".join(report.problems))
         info = self.current
@@ -209,6 +218,7 @@ class TrialSteps(TrialBook):
                       trial_number=info.trial_number, bag=str(info.bag_path),
                       preflight_overridden=list(report.problems) if not report.ok else [])
         command = WalkCommand(level.step_count, level.step_length, level.step_time)
+        self.walk_commanded()
         sent_ns = time.time_ns()
         result = self._began_anyway(send_walk(self.link, self.config.controller, command, self.timeouts.command),
                                     sent_ns)
@@ -317,9 +327,22 @@ class TrialSteps(TrialBook):
             self.emit(Fault("recorder", summary.error, running.info.trial_id))
         if summary.loss is not None and not self.halted:
             self.journal.keep(EventKind.RECORDING_CLOSED, {"path": str(summary.path),
-                                                           "topics": dict(summary.loss.topics)},
+                                                           "topics": dict(summary.loss.topics),
+                                                           **({"kept": summary.kept} if summary.kept else {})},
                               trial_id=running.info.trial_id)
+        if summary.kept and not self.halted:
+            self.note_kept(running.info, summary)
         return summary
+
+    def note_kept(self, info: TrialInfo, summary: RecordingSummary) -> None:
+        """A bag whose place was lost while it recorded: the trial's row says where what it recorded is (its notes,
+        and its bag path when the bag was kept elsewhere), or that nothing of it could be kept."""
+        trial = self.journal.trial_row(info.trial_id)
+        note = f"bag: {summary.kept}"
+        changes: dict[str, str] = {"notes": f"{trial.notes}; {note}" if trial and trial.notes else note}
+        if Path(summary.path) != Path(info.bag_path) and Path(summary.path).is_dir():
+            changes["bag_path"] = str(summary.path)
+        self.journal.amend_trial(info.trial_id, **changes)
 
     def enter_outcome(self, outcome: Outcome, reason: str, note: str) -> OutcomeRecorded:
         self.machine.require(Step.ENTER_OUTCOME)
@@ -335,7 +358,8 @@ class TrialSteps(TrialBook):
         self.state = protocol.record(self.state, outcome)
         event = self.emit(OutcomeRecorded(info, outcome, reason, note, self.state.level_index,
                                           self.state.attempt, self.state.concluded, reset_needed,
-                                          summary.loss if summary is not None else None))
+                                          summary.loss if summary is not None else None,
+                                          (summary.kept or "") if summary is not None else ""))
         if self.state.concluded:
             score = protocol.score(self.state)
             self.journal.session(SessionState.CONCLUDED, ended_at=utcnow(), highest_ratio=score.highest_ratio,
@@ -406,14 +430,23 @@ class TrialSteps(TrialBook):
     def on_recording_failed(self, failure: WriteFailure) -> None:
         """The recorder stopped on a write error (its thread): stop the robot, end the trial aborted, say why."""
         running = self.running
-        if running is None or running.ended:
+        if running is None:
             return
         info = running.info
+        payload = {"path": str(info.bag_path), "cause": failure.cause, "error": failure.error,
+                   "recorded_s": failure.recorded_s}
+        self.record_later(EventKind.RECORDING_FAILED, info.trial_id, payload)
+        if running.ended:  # the bag records on until the outcome is entered: the trial itself was over
+            self.emit(Fault("recorder", f"{failure.cause}: the bag of trial {info.trial_number} stopped at "
+                                        f"{failure.recorded_s:.1f} s, after the trial ended; records are intact",
+                            info.trial_id))
+            return
         self.emit(Fault("recorder", f"{failure.cause}: trial {info.trial_number} recorded up to "
                                     f"{failure.recorded_s:.1f} s; records are intact", info.trial_id,
                         stop_sent=True))
         self.send_stop(f"recording failed ({failure.cause})")
-        self.end_aborted(f"recording failed: {failure.cause} ({failure.error})")
+        why = failure.error if failure.cause in failure.error else f"{failure.cause} ({failure.error})"
+        self.end_aborted(f"recording failed: {why}")
 
 
 def recorded_s(running: RunningTrial) -> float:
