@@ -211,7 +211,7 @@ class SlippingLink(FakeLink):
                 t = time.time_ns()
                 self.last[name] = t
                 for sink in list(self.sinks):
-                    if self.first_stamp is None and getattr(sink, "__name__", "") == "_on_message":
+                    if self.first_stamp is None and getattr(sink, "__name__", "").endswith("on_message"):
                         self.first_stamp = stamp
                     sink(name, t - int(self.LAG_S * S), stamped(data, stamp))
             time.sleep(1.0 / self.rate)
