@@ -6,10 +6,8 @@ run in a worker thread; this module adds what only the operator's screens need (
 
 from __future__ import annotations
 
-import json
 from collections.abc import Sequence
 from dataclasses import dataclass
-from datetime import datetime
 from pathlib import Path
 
 import yaml
@@ -75,15 +73,6 @@ class Progress:
     successes_needed: int = 3
 
 
-@dataclass(frozen=True)
-class EventRow:
-    """One stored annotation."""
-
-    at: datetime
-    kind: str
-    payload: str
-
-
 def robot_choice(path: Path) -> RobotChoice:
     """The start screen's entry for one config file (with its error if it is broken)."""
     try:
@@ -146,18 +135,6 @@ def progress_rows(levels: Sequence[Level], trials: Sequence[TrialRow], *, upto: 
     shown = max(last, upto if upto is not None else last)
     return [LevelRow(lv.index, lv.ratio, lv.step_length, lv.step_count, lv.step_time,
                      tuple(t for t in trials if t.level_index == lv.index)) for lv in levels[: shown + 1]]
-
-
-def trial_events(store: Store, session_id: str, trial_id: int) -> list[EventRow]:
-    """A trial's stored annotations, oldest first, payloads as compact JSON."""
-    out = []
-    for e in store.events(session_id, trial_id):
-        try:
-            payload = json.dumps(json.loads(e.payload or "{}"), separators=(", ", ": "))
-        except ValueError:
-            payload = e.payload
-        out.append(EventRow(e.at, e.kind, payload))
-    return out
 
 
 def next_heading(level: Level, state: State) -> str:
