@@ -12,6 +12,7 @@ ROOT = Path(__file__).resolve().parents[1]
 FORBIDDEN: dict[str, tuple[str, ...]] = {
     "conductor/run": ("conductor.results", "conductor.tui", "conductor.commands"),
     "conductor/results": ("conductor.run", "conductor.tui", "conductor.commands"),
+    "conductor/tui/services": ("conductor.tui.widgets", "conductor.tui.screens", "conductor.tui.app"),
     "sim": ("conductor", "analysis", "db"),
     "analysis": ("conductor", "sim", "db", "rclpy", "rosidl_runtime_py"),
     "db": ("conductor", "sim", "analysis"),

@@ -36,8 +36,7 @@ from conductor.tui.screens.trial import TrialScreen
 from conductor.tui.services.analysis_job import RankingView, RankLine
 from conductor.tui.services.display_lag import lag_text
 from conductor.tui.services.records import progress_rows, robot_choices
-from conductor.tui.services.views import PreflightView
-from conductor.tui.widgets.live_panel import LiveReading
+from conductor.tui.services.views import LiveReading, PreflightView
 from db.store import Store
 from robot_config import load_robot_config
 

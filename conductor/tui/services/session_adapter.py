@@ -26,8 +26,7 @@ from conductor.tui.services import messages
 from conductor.tui.services.display_lag import status_late
 from conductor.tui.services.records import Progress, session_progress
 from conductor.tui.services.session_request import SessionRequest
-from conductor.tui.services.views import PreflightView
-from conductor.tui.widgets.live_panel import LiveReading
+from conductor.tui.services.views import LiveReading, PreflightView
 from db.store import Store
 from i3sa_errors import I3saError
 from robot_config import load_robot_config

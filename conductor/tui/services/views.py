@@ -1,14 +1,69 @@
-"""Plain view types the screens show, independent of the runner's own classes (the adapter converts)."""
+"""Plain view types the screens and widgets show, independent of the runner's own classes (the adapter converts)."""
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 from conductor.run.preflight_problem import ProblemKind
 from conductor.run.session_events import PreflightReport
-from conductor.tui.widgets.topic_health import required_healthy
+from conductor.run.topic_health import TopicHealth
 
 NOT_CHECKED = PreflightReport(False, ("not checked yet",))
+
+
+@dataclass(frozen=True)
+class HealthState:
+    """A topic's state word and colour."""
+
+    word: str
+    style: str
+
+
+def health_state(h: TopicHealth) -> HealthState:
+    """ok, silent or wrong type (wrong type wins: it never fixes itself)."""
+    if h.type_mismatch:
+        return HealthState("wrong type", "bold red")
+    if h.duplicated:
+        return HealthState("2+ publishers", "bold red")
+    if h.silent:
+        return HealthState("silent", "bold red" if h.required else "yellow")
+    return HealthState("ok", "green")
+
+
+def required_healthy(health: Sequence[TopicHealth]) -> bool:
+    """Whether every required topic is ok (the pre-flight start condition)."""
+    return bool(health) and all(health_state(h).word == "ok" for h in health if h.required)
+
+
+@dataclass(frozen=True)
+class LiveReading:
+    """One live sample as the panel shows it (the runner's live events are converted to this)."""
+
+    elapsed: float
+    """Seconds since the trial started (the conductor's clock)."""
+    touchdowns: int
+    tilt_deg: float
+    cop_margin: float | None
+    """CoP distance to the base-of-support edge, m, positive inside; None while no foot is loaded."""
+    robot_status: str | None = None
+    """What the walking controller reports (`walking`, `done`, `fallen`), None without a status topic."""
+    real_time_factor: tuple[float, float] | None = None
+    """A simulator's (achieved, requested) speed, None from a real robot."""
+    trial_s: float | None = None
+    """Seconds from the trial's first robot stamp to the newest (the robot's clock), None without stamps."""
+    intake_lag_s: float = 0.0
+    """How late the runner took the newest sample after its receipt."""
+    taken_ns: int | None = None
+    """When the runner made this reading (system clock)."""
+    status_late_s: float | None = None
+    """Set when `robot_status` says the robot does not walk although a touch-down came after it: the status's age
+    then (s)."""
+
+    @property
+    def time_s(self) -> float:
+        """The time shown: on the robot's clock when its stamps are known, else the conductor's."""
+        return self.elapsed if self.trial_s is None else self.trial_s
 
 
 @dataclass(frozen=True)

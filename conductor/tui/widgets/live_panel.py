@@ -10,7 +10,6 @@ from __future__ import annotations
 
 from collections import deque
 from collections.abc import Iterable
-from dataclasses import dataclass
 
 from rich.text import Text
 from textual.app import ComposeResult
@@ -18,40 +17,11 @@ from textual.containers import Vertical
 from textual.widgets import Sparkline, Static
 
 from conductor.text_safety import terminal_safe
+from conductor.tui.services.views import LiveReading
 
 SPARK_SAMPLES = 120
 RECORDING_PHASES = ("recording", "stopping")
 """Phases in which the robot's status comes with the live readings."""
-
-
-@dataclass(frozen=True)
-class LiveReading:
-    """One live sample as the panel shows it (the runner's live events are converted to this)."""
-
-    elapsed: float
-    """Seconds since the trial started (the conductor's clock)."""
-    touchdowns: int
-    tilt_deg: float
-    cop_margin: float | None
-    """CoP distance to the base-of-support edge, m, positive inside; None while no foot is loaded."""
-    robot_status: str | None = None
-    """What the walking controller reports (`walking`, `done`, `fallen`), None without a status topic."""
-    real_time_factor: tuple[float, float] | None = None
-    """A simulator's (achieved, requested) speed, None from a real robot."""
-    trial_s: float | None = None
-    """Seconds from the trial's first robot stamp to the newest (the robot's clock), None without stamps."""
-    intake_lag_s: float = 0.0
-    """How late the runner took the newest sample after its receipt."""
-    taken_ns: int | None = None
-    """When the runner made this reading (system clock)."""
-    status_late_s: float | None = None
-    """Set when `robot_status` says the robot does not walk although a touch-down came after it: the status's age
-    then (s)."""
-
-    @property
-    def time_s(self) -> float:
-        """The time shown: on the robot's clock when its stamps are known, else the conductor's."""
-        return self.elapsed if self.trial_s is None else self.trial_s
 
 
 def clock_text(rtf: tuple[float, float] | None) -> str:

@@ -3,37 +3,13 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
 
 from rich.text import Text
 from textual.widgets import DataTable
 
 from conductor.run.topic_health import TopicHealth
 from conductor.tui.services.literal import cell as text_cell
-
-
-@dataclass(frozen=True)
-class HealthState:
-    """A topic's state word and colour."""
-
-    word: str
-    style: str
-
-
-def health_state(h: TopicHealth) -> HealthState:
-    """ok, silent or wrong type (wrong type wins: it never fixes itself)."""
-    if h.type_mismatch:
-        return HealthState("wrong type", "bold red")
-    if h.duplicated:
-        return HealthState("2+ publishers", "bold red")
-    if h.silent:
-        return HealthState("silent", "bold red" if h.required else "yellow")
-    return HealthState("ok", "green")
-
-
-def required_healthy(health: Sequence[TopicHealth]) -> bool:
-    """Whether every required topic is ok (the pre-flight start condition)."""
-    return bool(health) and all(health_state(h).word == "ok" for h in health if h.required)
+from conductor.tui.services.views import health_state
 
 
 def compact_rate(rate_hz: float) -> str:
