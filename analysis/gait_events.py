@@ -3,7 +3,8 @@
 The file holds `l_heel_strike`, `l_toe_off`, `r_heel_strike`, `r_toe_off` as lists of seconds on the
 trial's time base. Conversion to per-sample contact follows eb_hum_bench `gaitevents_to_framelist`:
 an event time maps to frame `np.searchsorted(t, time)` (the first sample at or after it), and a foot is
-in contact from a heel strike up to, but excluding, the next toe-off.
+in contact from a heel strike up to, but excluding, the next toe-off. The file is read as a source, by
+`analysis.sources.gait_events_file`; this module imports no reader.
 """
 
 from __future__ import annotations
@@ -15,7 +16,6 @@ import numpy as np
 import yaml
 
 from analysis.number_format import tidy
-from analysis.sources.errors import SourceError
 
 KEYS = ("l_heel_strike", "l_toe_off", "r_heel_strike", "r_toe_off")
 
@@ -32,26 +32,6 @@ class GaitEvents:
     def as_dict(self) -> dict[str, list[float]]:
         """The EUROBENCH key -> list-of-seconds mapping."""
         return {key: [float(x) for x in getattr(self, key)] for key in KEYS}
-
-
-def read_gait_events(path: str | Path) -> GaitEvents:
-    """Read a `gaitEvents.yaml`; every one of the four keys must be a list of numbers."""
-    path = Path(path)
-    try:
-        doc = yaml.safe_load(path.read_text())
-    except (OSError, yaml.YAMLError) as exc:
-        raise SourceError(path, f"cannot read gait events: {exc}") from exc
-    if not isinstance(doc, dict):
-        raise SourceError(path, "expected a mapping with keys " + ", ".join(KEYS))
-    values = {}
-    for key in KEYS:
-        if key not in doc:
-            raise SourceError(path, f"missing key '{key}'")
-        items = doc[key] if doc[key] is not None else []
-        if not isinstance(items, list) or not all(isinstance(x, (int, float)) for x in items):
-            raise SourceError(path, f"key '{key}' must be a list of seconds, got {items!r}")
-        values[key] = tuple(sorted(float(x) for x in items))
-    return GaitEvents(**values)
 
 
 def write_gait_events(events: GaitEvents, path: str | Path) -> None:

@@ -8,10 +8,10 @@ from analysis.gait_events import (
     contact_mask,
     contacts_to_events,
     events_to_contacts,
-    read_gait_events,
     write_gait_events,
 )
 from analysis.sources.errors import SourceError
+from analysis.sources.gait_events_file import read_gait_events
 
 
 def test_contact_from_heel_strike_up_to_excluding_toe_off():

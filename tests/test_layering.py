@@ -8,13 +8,16 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 
-# package (as a path under the repository) -> module prefixes it must never import
+# package or module (as a path under the repository) -> module prefixes it must never import
 FORBIDDEN: dict[str, tuple[str, ...]] = {
     "conductor/run": ("conductor.results", "conductor.tui", "conductor.commands"),
     "conductor/results": ("conductor.run", "conductor.tui", "conductor.commands"),
     "conductor/tui/services": ("conductor.tui.widgets", "conductor.tui.screens", "conductor.tui.app"),
     "sim": ("conductor", "analysis", "db"),
     "analysis": ("conductor", "sim", "db", "rclpy", "rosidl_runtime_py"),
+    # the readers (analysis/sources) build TrialData and GaitEvents; those never import a reader
+    "analysis/trial_data.py": ("analysis.sources",),
+    "analysis/gait_events.py": ("analysis.sources",),
     "db": ("conductor", "sim", "analysis"),
     "robot_config": ("conductor", "sim", "analysis", "db"),
     "i3sa_errors": ("conductor", "sim", "analysis", "db", "robot_config", "i3sa_records"),
@@ -35,9 +38,10 @@ def imported_modules(source: str) -> list[tuple[int, str]]:
 
 
 def violations(package: str, forbidden: tuple[str, ...]) -> list[str]:
-    """`file:line imports module` for every import of a forbidden prefix from `package`."""
+    """`file:line imports module` for every import of a forbidden prefix from `package` (a directory or a file)."""
     out = []
-    for path in sorted((ROOT / package).rglob("*.py")):
+    base = ROOT / package
+    for path in [base] if base.suffix == ".py" else sorted(base.rglob("*.py")):
         for line, module in imported_modules(path.read_text()):
             if any(module == f or module.startswith(f + ".") for f in forbidden):
                 out.append(f"{path.relative_to(ROOT)}:{line} imports {module}")
@@ -56,5 +60,5 @@ def test_the_check_sees_imports_inside_functions_and_from_lists() -> None:
 
 
 def test_every_room_named_in_the_rules_exists() -> None:
-    missing = [p for p in FORBIDDEN if not (ROOT / p / "__init__.py").is_file()]
+    missing = [p for p in FORBIDDEN if not (ROOT / p / "__init__.py").is_file() and not (ROOT / p).is_file()]
     assert missing == []

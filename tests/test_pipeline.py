@@ -133,7 +133,7 @@ def test_reemc_csv_through_the_pipeline(run):
     touchdowns = len(result.gait_events.l_heel_strike) + len(result.gait_events.r_heel_strike)
     assert touchdowns >= {"14/1": 14, "24/1": 24}[run]  # at least the commanded steps
     if run == "14/1":  # the reference's own events: the right foot's (which define the cycles) agree within 4 samples
-        from analysis.gait_events import read_gait_events
+        from analysis.sources.gait_events_file import read_gait_events
 
         ref = read_gait_events(folder / "gaitEvents.yaml")
         for key in ("r_heel_strike", "r_toe_off"):

@@ -25,10 +25,10 @@ from typing import Literal, overload
 import numpy as np
 
 from analysis import base_coordinates as bc
-from analysis.gait_events import read_gait_events
 from analysis.recording_checks import StreamTimes, find_gaps, gap_warnings, span_problems
 from analysis.sources.errors import SourceError
 from analysis.sources.export_index import export_run_meta
+from analysis.sources.gait_events_file import read_gait_events
 from analysis.trial_data import TrialData, Wrench
 
 WRENCH_COLUMNS = ("force_x", "force_y", "force_z", "torque_x", "torque_y", "torque_z")
