@@ -2,7 +2,7 @@
 
 Targets (issue 6): < 2 s per 25 s trial on one core, < 20 s for a 20-trial session on both cores. Bags: a
 `sim-reemc` walk recorded offline as `sim.node` publishes it (`benchmarks.sim_recording`, 22 joints), and the
-synthetic 12-joint biped (`tests.synthetic_trial`); both at joint states 500 Hz, wrenches 1 kHz, IMU 500 Hz,
+synthetic 12-joint biped (`testkit.synthetic_trial`); both at joint states 500 Hz, wrenches 1 kHz, IMU 500 Hz,
 without a base pose (reconstructed from IMU + stance kinematics). The session is 20 copies of the sim trial.
 """
 
@@ -23,8 +23,8 @@ from analysis.pipeline import AnalysisSettings, analyze_paths, analyze_trial, lo
 from analysis.sources.csv_folder import read_csv_folder
 from analysis.sources.mcap_records import read_messages
 from robot_config import load_robot_config
-from tests import synthetic_trial as st
-from tests.shared_data import SHARED_DATA
+from testkit import synthetic_trial as st
+from testkit.shared_data import SHARED_DATA
 
 REEMC = SHARED_DATA / "tests"
 TOPICS = ("/joint_states", "/left_ankle_ft", "/right_ankle_ft", "/base_imu")

@@ -18,7 +18,7 @@ from pathlib import Path
 
 from db.store import Store
 from robot_config import load_robot_config
-from tests import synthetic_trial as st
+from testkit import synthetic_trial as st
 
 TRIALS = 20
 

@@ -4,7 +4,7 @@ Headless sessions (`i3sa run --with-sim --headless --auto`, speed 2) of sim-smal
 a capability of 10 %: every trial falls, in one of its first three steps, and a session of N + 2 attempts
 concludes after its N-th fall. Each bag is analysed alone (`analysis.pipeline`), and each fall run of the
 session's export as a CSV folder; the tipping time is compared with the simulator's ground truth
-(`tests.ground_truth.fall_start`: where its true base starts to rotate). Target (issue 11): within 0.2 s.
+(`testkit.ground_truth.fall_start`: where its true base starts to rotate). Target (issue 11): within 0.2 s.
 
 A bag whose sensor streams end more than `DAMAGE_S` apart (messages lost between the simulator and the recorder
 on a starved machine, issue 10) is a damaged recording, not a detector case: it is counted and replaced by a
@@ -58,7 +58,7 @@ def session_falls(tmp: Path, k: int, wanted: int, env: dict):
     """One session of `wanted` falls: (config, its falls whose bags are whole, their export folders, the others)."""
     from conductor.results.eurobench.dataset import export_session
     from db.store import Store
-    from tests.sim_sessions import run_headless, small_sim_config
+    from testkit.sim_sessions import run_headless, small_sim_config
 
     folder = tmp / f"session{k}"
     folder.mkdir(parents=True, exist_ok=True)
@@ -91,7 +91,7 @@ def main() -> int:
     import numpy as np
 
     from analysis.pipeline import analyze_paths
-    from tests.sim_sessions import truth_of_fall
+    from testkit.sim_sessions import truth_of_fall
 
     env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST", ROS_STATIC_PEERS="127.0.0.1",
                ROS_DOMAIN_ID=str(170 + os.getpid() % 60), PYTHONUNBUFFERED="1")

@@ -19,7 +19,7 @@ from analysis.model import eb_hum_bench_soles, load_robot_model
 from analysis.pipeline import AnalysisSettings, analyze_trial, load_model
 from analysis.sources.csv_folder import folder_files
 from robot_config import load_robot_config
-from tests.shared_data import SHARED_DATA
+from testkit.shared_data import SHARED_DATA
 
 DATA = SHARED_DATA / "tests"
 RUN = DATA / "input" / "2021_02_19" / "14" / "1"

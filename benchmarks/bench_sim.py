@@ -77,7 +77,7 @@ def _walking_sim(speed: float, sensors: bool, nsteps: int | None = None, pinned:
     """A started sim walking at `speed` and a listener on its domain (caller closes both)."""
     sys.path.insert(0, str(ROOT))
     from benchmarks.sim_client import RawListener
-    from tests.sim_process import ready, start_sim
+    from testkit.sim_process import ready, start_sim
 
     proc = start_sim(ROOT / "configs" / "robots" / "sim-reemc.yaml", _env(), speed=speed)
     listener = None
@@ -101,7 +101,7 @@ def _walking_sim(speed: float, sensors: bool, nsteps: int | None = None, pinned:
 
 def streaming(speed: float, sensors: bool, pinned: bool = False) -> Streaming:
     """CPU share, achieved RTF and messages heard per second while the sim walks at `speed` (on one CPU)."""
-    from tests.sim_process import cpu_seconds
+    from testkit.sim_process import cpu_seconds
 
     proc, listener = _walking_sim(speed, sensors, pinned=pinned)
     try:

@@ -120,7 +120,7 @@ class RawListener:
         """Set the walking parameters on the controller (SetParameters)."""
         from rcl_interfaces.srv import SetParameters
 
-        from tests.sim_process import walk_parameters
+        from testkit.sim_process import walk_parameters
 
         client = self.node.create_client(SetParameters, NODE + "/set_parameters")
         try:

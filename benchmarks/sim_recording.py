@@ -19,7 +19,7 @@ from sim.model import load_sim_model
 from sim.params import params_from_config
 from sim.stream import take
 from sim.trajectory import generate_walk
-from tests.ground_truth import COM_TOPIC, COP_TOPIC
+from testkit.ground_truth import COM_TOPIC, COP_TOPIC
 
 STORE = get_typestore(Stores.ROS2_JAZZY)
 T = STORE.types

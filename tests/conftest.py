@@ -8,9 +8,12 @@ import tempfile
 from pathlib import Path
 
 import pytest
+
+# tests/ is on sys.path for its conftest, also under a bare `pytest`
 from parallel import group_module_fixtures, heavy_modules_first, machine_hold
-from ros_domains import run_domain, worker_count
-from shared_data import SHARED_DATA  # tests/ is on sys.path for its conftest, also under a bare `pytest`
+
+from testkit.ros_domains import run_domain, worker_count
+from testkit.shared_data import SHARED_DATA
 
 # One DDS domain per test process (each xdist worker its own), localhost only, so parallel runs, the workers of
 # one run and other machines never cross-talk.

@@ -7,7 +7,7 @@ import pytest
 
 from analysis.sources.bag import BagTopics, read_bag
 from analysis.sources.errors import SourceError
-from tests import synthetic_trial as st
+from testkit import synthetic_trial as st
 
 
 def check_signals(trial, truth):

@@ -26,8 +26,8 @@ from conductor.run.session import Phase, SessionRunner
 from conductor.run.session_events import Fault, OutcomeRecorded
 from conductor.run.sim_process import SimProcess
 from db.store import Store
+from testkit.sim_process import private_domain
 from tests.fake_link import sample_bytes
-from tests.sim_process import private_domain
 from tests.waiting import wait_until
 
 WRENCH = "geometry_msgs/msg/WrenchStamped"

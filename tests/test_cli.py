@@ -10,7 +10,7 @@ import yaml
 from analysis.cli import main
 from analysis.names import TABLE2_KEYS
 from analysis.progress import Progress
-from tests import synthetic_trial as st
+from testkit import synthetic_trial as st
 from tests.cli_run import i3sa
 
 

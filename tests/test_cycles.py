@@ -15,7 +15,7 @@ from analysis.cycles import (
     phase_times,
 )
 from analysis.events import detect_contacts
-from tests import synthetic_trial as st
+from testkit import synthetic_trial as st
 
 
 def schedule_events(duration=14.0, rate=200.0):

@@ -1,7 +1,7 @@
 """Damaged recordings are refused naming the file, or flagged; they are never averaged silently.
 
 CSV cases start from the real REEM-C run (shared data, copied into tmp_path and edited there); bag cases from the
-synthetic walking bag of `tests.synthetic_trial`, whose stamps and values are damaged before writing (a
+synthetic walking bag of `testkit.synthetic_trial`, whose stamps and values are damaged before writing (a
 shifted clock, a stream cut short, gaps, zero forces), as a broken driver or recorder would leave them. Every
 case runs `i3sa analyze` in-process through the CLI entry point. The undamaged controls must give no warning.
 """
@@ -18,7 +18,7 @@ from rosbags.rosbag2 import Reader, StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
 from conductor.cli import main
-from tests.synthetic_trial import write_bag, write_config
+from testkit.synthetic_trial import write_bag, write_config
 
 RUN = Path("tests/input/2021_02_19/14/1")
 T0 = 1_700_000_000 * 10**9

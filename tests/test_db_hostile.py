@@ -20,7 +20,7 @@ from test_db_faults import one_line, run_cli
 from conductor.cli import main
 from db.store import Store
 from robot_config import load_robot_config
-from tests import synthetic_trial as st
+from testkit import synthetic_trial as st
 
 QUERIES = (["sessions"], ["trials"], ["show", "latest"], ["rank"], ["db", "current"], ["sessions", "--json"],
            ["report", "latest", "--out", "{tmp}/report"], ["export", "latest", "--out", "{tmp}/export"])

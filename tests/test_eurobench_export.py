@@ -24,9 +24,9 @@ from conductor.results.ranking import latest_run
 from conductor.results.session_analysis import stored_levels
 from db.store import Store
 from robot_config import load_robot_config
-from tests import synthetic_trial as st
+from testkit import synthetic_trial as st
+from testkit.shared_data import SHARED_DATA
 from tests.cli_run import i3sa
-from tests.shared_data import SHARED_DATA
 
 EUROBENCH_CSV = re.compile(r"^cond_(\d+)_run_(\d+)_(jointStates|wrench_left|wrench_right|com|angularMomentum)\.csv$")
 PLAN = [(0.25, "success"), (0.25, "success"), (0.30, "success"), (0.30, "fall")]

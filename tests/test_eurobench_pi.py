@@ -21,7 +21,7 @@ from analysis.eurobench_pi.robot_yaml import read_robot_yaml
 from analysis.gait_events import GaitEvents
 from analysis.phases import Phase
 from analysis.sources.errors import SourceError
-from tests.shared_data import SHARED_DATA
+from testkit.shared_data import SHARED_DATA
 
 DATA = SHARED_DATA / "tests"
 RUN = DATA / "input/2021_02_19/14/1"

@@ -4,7 +4,7 @@ import numpy as np
 
 from analysis.events import contacts_from_masks, debounce, detect_contacts
 from analysis.gait_events import events_to_contacts
-from tests import synthetic_trial as st
+from testkit import synthetic_trial as st
 
 
 def test_debounce_removes_short_blips_and_dropouts_but_keeps_edges():

@@ -22,6 +22,9 @@ FORBIDDEN: dict[str, tuple[str, ...]] = {
     "robot_config": ("conductor", "sim", "analysis", "db"),
     "i3sa_errors": ("conductor", "sim", "analysis", "db", "robot_config", "i3sa_records"),
     "i3sa_records": ("conductor", "sim", "analysis", "db", "robot_config", "i3sa_errors"),
+    # the helpers shared by tests and benchmarks are below both
+    "benchmarks": ("tests",),
+    "testkit": ("tests", "benchmarks"),
 }
 
 

@@ -26,8 +26,8 @@ from analysis.sources.bag import BagTopics, read_bag
 from conductor.run.sim_process import SimProcess
 from db.store import Store
 from robot_config import load_robot_config
+from testkit.ground_truth import COM_TOPIC, COP_TOPIC, horizontal_error, truth_on
 from tests.cli_run import i3sa
-from tests.ground_truth import COM_TOPIC, COP_TOPIC, horizontal_error, truth_on
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 REPO = Path(__file__).resolve().parent.parent
@@ -79,7 +79,7 @@ def test_a_frozen_conductor_is_lag_not_link_loss(tmp_path: Path, data_dir: Path,
 
 def test_a_conductor_frozen_across_the_end_of_a_walk_ends_it_as_the_success_it_was(tmp_path: Path, data_dir: Path,
                                                                                   ros_env: dict) -> None:
-    from tests.sim_process import SimListener
+    from testkit.sim_process import SimListener
 
     loaded = sim_config(tmp_path, distance=1.5, max_ratio=0.20)
     env = env_for(ros_env, data_dir)

@@ -6,7 +6,7 @@ from rosbags.typesys import Stores, get_typestore
 
 from analysis.sources.bag import read_bag
 from analysis.sources.mcap_records import McapError, read_messages
-from tests import synthetic_trial as st
+from testkit import synthetic_trial as st
 
 TOPICS = ("/joint_states", "/left_ankle_ft", "/base_imu", "/odom")
 

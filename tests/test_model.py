@@ -107,7 +107,7 @@ def test_a_given_sole_beside_the_models_own_frame_of_that_name_is_kept_apart(tmp
     import pinocchio as pin
 
     from analysis.model import SoleSpec, load_robot_model
-    from tests import synthetic_trial as st
+    from testkit import synthetic_trial as st
 
     urdf = st.write_biped(tmp_path)
     plain = pin.buildModelFromUrdf(str(urdf), pin.JointModelFreeFlyer())
@@ -148,7 +148,7 @@ def test_sole_axes_read_from_the_corners_of_a_reference_robot_yaml():
 def test_a_urdf_number_urdfdom_would_read_as_zero_is_refused(tmp_path, old, new):
     """urdfdom warns about `nan` inertia or an `inf` origin and loads a zero instead: refused, naming the link."""
     from analysis.model import ModelError, load_pinocchio_model
-    from tests import synthetic_trial as st
+    from testkit import synthetic_trial as st
 
     urdf = st.write_biped(tmp_path)
     text = urdf.read_text()

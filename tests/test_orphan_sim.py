@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 
 from db.store import Store
-from tests.sim_sessions import REPO, small_sim_config
+from testkit.sim_sessions import REPO, small_sim_config
 from tests.waiting import wait_until
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]

@@ -28,7 +28,7 @@ from analysis.outcomes import (
 from analysis.pipeline import AnalysisSettings, TrialFacts, analyze_paths, analyze_trial, load_model
 from analysis.sources.bag import recording_meta
 from robot_config import load_robot_config
-from tests import synthetic_trial as st
+from testkit import synthetic_trial as st
 
 
 def outcome_event(outcome: str, **more) -> tuple[float, dict]:

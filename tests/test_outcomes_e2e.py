@@ -14,8 +14,8 @@ from pathlib import Path
 import pytest
 import yaml
 
+from testkit.sim_sessions import REPO, run_headless, small_sim_config, truth_of_fall
 from tests.cli_run import i3sa
-from tests.sim_sessions import REPO, run_headless, small_sim_config, truth_of_fall
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 TOLERANCE = 0.2  # s, issue 11

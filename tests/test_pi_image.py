@@ -19,7 +19,7 @@ from pathlib import Path
 import pytest
 
 from analysis.eurobench_pi.cli import main
-from tests.shared_data import REPO, SHARED_DATA
+from testkit.shared_data import REPO, SHARED_DATA
 
 DATA = SHARED_DATA / "tests"
 TEST_PLAN_CALL = (

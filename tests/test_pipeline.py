@@ -23,7 +23,7 @@ from analysis.preprocess import preprocess
 from analysis.refusals import RecordingRefused
 from analysis.sources.bag import BagTopics, read_bag
 from robot_config import load_robot_config
-from tests import synthetic_trial as st
+from testkit import synthetic_trial as st
 from tests.conftest import SHARED_DATA
 
 DATA = SHARED_DATA / "tests"
@@ -146,7 +146,7 @@ def test_reemc_csv_through_the_pipeline(run):
 
 def test_cop_against_ground_truth_topic(tmp_path, setup):
     """The acceptance check of the simulated robot, on the synthetic bag's analytic ground-truth CoP topic."""
-    from tests.ground_truth import COP_TOPIC, horizontal_error, truth_on
+    from testkit.ground_truth import COP_TOPIC, horizontal_error, truth_on
 
     folder, loaded, model, truth = setup
     truth = st.write_bag(tmp_path / "gt", duration=8.0, extras=True)

@@ -9,7 +9,7 @@ from scipy.spatial.transform import Rotation
 
 from analysis.preprocess import PreprocessError, default_lambda, inverse_dynamics, preprocess, rates
 from analysis.trial_data import Imu, TrialData, Wrench
-from tests import synthetic_trial as st
+from testkit import synthetic_trial as st
 
 
 @pytest.fixture(scope="module")

@@ -20,7 +20,7 @@ from conductor.results.ranking import latest_run
 from conductor.results.session_analysis import stored_levels, stored_trials
 from db.store import Store
 from robot_config import load_robot_config
-from tests import synthetic_trial as st
+from testkit import synthetic_trial as st
 from tests.cli_run import i3sa as in_process
 from tests.test_cli import PYTHON_NAMES
 

@@ -7,8 +7,8 @@ import socket
 
 import pytest
 
-from tests import ros_domains
-from tests.ros_domains import PRIVATE_DOMAINS, domains_in_use, private_domain, run_domain
+from testkit import ros_domains
+from testkit.ros_domains import PRIVATE_DOMAINS, domains_in_use, private_domain, run_domain
 
 
 def test_this_process_is_on_its_workers_run_domain():

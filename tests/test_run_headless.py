@@ -29,7 +29,7 @@ from conductor.run.recorder import EVENTS_TOPIC
 from conductor.run.sim_process import SimProcess
 from db.store import Store
 from robot_config.loader import parse_robot_config
-from tests.sim_process import private_domain
+from testkit.sim_process import private_domain
 from tests.small_disk import mounted_tmpfs
 from tests.waiting import wait_until
 

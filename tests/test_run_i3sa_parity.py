@@ -15,7 +15,7 @@ import pytest
 import yaml
 
 from analysis.eurobench_pi.cli import main
-from tests.shared_data import REPO, SHARED_DATA
+from testkit.shared_data import REPO, SHARED_DATA
 
 DATA = SHARED_DATA / "tests"
 RUN = DATA / "input/2021_02_19/14/1"

@@ -15,7 +15,7 @@ from analysis.preprocess import preprocess
 from analysis.sources.bag import BagTopics, read_bag
 from benchmarks.sim_recording import write_sim_bag
 from robot_config import load_robot_config
-from tests.ground_truth import COM_TOPIC, COP_TOPIC, horizontal_error, truth_on
+from testkit.ground_truth import COM_TOPIC, COP_TOPIC, horizontal_error, truth_on
 
 NSTEPS = 6
 

@@ -11,7 +11,7 @@ from sim.footsteps import standing_stance
 from sim.model import load_sim_model
 from sim.params import SimParams
 from sim.trajectory import standing
-from tests.sim_process import CONFIGS
+from testkit.sim_process import CONFIGS
 
 
 def _rz(yaw: float) -> np.ndarray:

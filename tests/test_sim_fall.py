@@ -13,7 +13,7 @@ from sim.footsteps import plan_walk_steps, standing_stance
 from sim.model import load_sim_model
 from sim.params import SimParams
 from sim.trajectory import generate_walk, held
-from tests.sim_process import CONFIGS
+from testkit.sim_process import CONFIGS
 
 CAPABILITY = 0.38
 STEEPNESS = SimParams().fall_steepness

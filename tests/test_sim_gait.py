@@ -14,7 +14,7 @@ from sim.params import SimParams
 from sim.schedule import schedule_walk
 from sim.swing import foot_trajectories
 from sim.trajectory import generate_walk, stop_walk
-from tests.sim_process import CONFIGS
+from testkit.sim_process import CONFIGS
 
 
 @pytest.fixture(scope="module")

@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from tests.sim_process import (
+from testkit.sim_process import (
     REPO,
     STOP_GRACE_S,
     SimListener,

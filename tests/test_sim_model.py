@@ -11,7 +11,7 @@ from sim.main import load
 from sim.model import SENSOR_FRAMES, SOLE_FRAMES, SimModelError, load_sim_model
 from sim.params import SimConfigError, params_from_config
 from sim.urdf_writer import REEMC_SIZED, SMALL, urdf_text
-from tests.sim_process import CONFIGS, sim_config
+from testkit.sim_process import CONFIGS, sim_config
 
 MODELS = CONFIGS / "models"
 

@@ -13,7 +13,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from tests.sim_process import CONFIGS, STOP_GRACE_S, SimListener, ready, sim_config, start_sim
+from testkit.sim_process import CONFIGS, STOP_GRACE_S, SimListener, ready, sim_config, start_sim
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 

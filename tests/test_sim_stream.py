@@ -12,7 +12,7 @@ from sim.model import load_sim_model
 from sim.params import NoiseStd, SimParams
 from sim.stream import SimClock, due, quat_to_matrix, take
 from sim.trajectory import standing
-from tests.sim_process import CONFIGS
+from testkit.sim_process import CONFIGS
 
 
 def test_clock_runs_speed_times_faster_and_stamps_stay_on_the_grid():

@@ -25,7 +25,7 @@ from conductor.run.session_events import Fault, StopSent
 from conductor.run.sim_process import SimProcess
 from db.store import Store
 from robot_config.loader import LoadedConfig, parse_robot_config
-from tests.sim_process import SimListener, private_domain
+from testkit.sim_process import SimListener, private_domain
 from tests.waiting import wait_until
 
 REPO = Path(__file__).resolve().parent.parent

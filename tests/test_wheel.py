@@ -109,7 +109,7 @@ def test_analyze_a_csv_trial_folder(installed, tmp_path):
     from conductor.results.eurobench.csv_files import reference_tables
     from conductor.results.eurobench.trial_series import trial_series
     from robot_config import load_robot_config
-    from tests import synthetic_trial as st
+    from testkit import synthetic_trial as st
 
     config = st.write_config(tmp_path)
     st.write_bag(tmp_path / "bag", duration=12.0, custom={"ratio": "0.25", "outcome": "success"})

@@ -2,7 +2,7 @@
 
 `small_sim_config` writes a variant of `sim-small` (short walk, reduced sensor rates, a seed, protocol
 overrides); `run_headless` runs a whole session as a child process and returns the stored trials;
-`truth_of_fall` reads the simulator's ground-truth fall start from a bag (`tests.ground_truth.fall_start`).
+`truth_of_fall` reads the simulator's ground-truth fall start from a bag (`testkit.ground_truth.fall_start`).
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ import yaml
 
 from analysis.sources.bag import BagTopics, read_bag
 from db.store import Store
-from tests.ground_truth import BASE_TOPIC, fall_start
+from testkit.ground_truth import BASE_TOPIC, fall_start
 
 REPO = Path(__file__).resolve().parent.parent
 RATES = {"joint_states": 100.0, "wrench": 200.0, "imu": 100.0}  # light on a shared machine; GT at 100 Hz

@@ -18,7 +18,7 @@ import numpy as np
 import yaml
 
 from conductor.run.sim_process import SimProcess
-from tests.ros_domains import private_domain
+from testkit.ros_domains import private_domain
 
 REPO = Path(__file__).resolve().parent.parent
 CONFIGS = REPO / "configs" / "robots"
