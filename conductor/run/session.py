@@ -31,100 +31,64 @@ recorded at once; watched from the moment the walk command is acknowledged). A t
 recovered and marked `interrupted` at the next `open()`, and the resumed session continues at the same level
 and attempt.
 
-Phases: READY -> RECORDING -> ENDED -> AWAITING_RESET -> READY ..., and CONCLUDED at the end.
+Phases: READY -> RECORDING -> ENDED -> AWAITING_RESET -> READY ..., and CONCLUDED at the end
+(`conductor.run.trial_machine`). The runner holds the threads, the link, the recording and the stop line; each
+command above becomes a named command (`conductor.run.runner_commands`) that the actor thread (`actor.py`) runs
+against the trial steps (`trial_steps.py`); every record goes through the session's `Journal` (`journal.py`);
+the link is watched by `link_watch.py`.
 """
 
 from __future__ import annotations
 
-import dataclasses
 import gc
-import json
-import math
 import queue
 import threading
 import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import Future
 from dataclasses import dataclass
-from enum import Enum
 from pathlib import Path
 
-from analysis.outcomes import outcome_record
-from conductor.run import preflight, protocol
-from conductor.run.config_change import check_resume_config
+from conductor.run import protocol
+from conductor.run.actor import Actor
+from conductor.run.journal import Journal
+from conductor.run.link_watch import LinkWatch
 from conductor.run.live_tap import LiveTap
-from conductor.run.liveness import CONDUCTOR_KINDS, GapSummary, link_loss_cause, summarize_gaps
-from conductor.run.monitor import MonitorEvent, TrialMonitor, link_lost_message
 from conductor.run.protocol import Level, Outcome
-from conductor.run.recorder import (
-    RecordedTopic,
-    RecordingSummary,
-    TrialRecorder,
-    WriteFailure,
-    qos_from_plain,
-    stamp_closed_bag,
-    trial_bag_path,
-)
 from conductor.run.recorder_process import LinkRecording, RecorderGone, RecorderProcess
 from conductor.run.recovery import RecoveryError, recover_all
+from conductor.run.runner_commands import (
+    AddNote,
+    Annotate,
+    CloseRecorder,
+    ConfirmReset,
+    EndStopped,
+    EndTrial,
+    EnterOutcome,
+    OverridePreflight,
+    Record,
+    StartTrial,
+)
 from conductor.run.session_events import (
     ControllerStatus,
     Fault,
-    HealthReport,
-    LinkWarning,
-    Live,
-    NoteAdded,
-    OutcomeRecorded,
     PreflightReport,
-    ProtocolConcluded,
-    ResetConfirmed,
     SessionEvent,
     SessionOpened,
     StopSent,
-    TrialEnded,
-    TrialInfo,
     TrialReady,
-    TrialStarted,
 )
+from conductor.run.stop_check import StopCheck
 from conductor.run.stop_line import StopAttempt, StopLine, unconfirmed_message
-from conductor.run.stop_reply import AT_REST, WALK_BEGUN, judge_stop, started_walk_message
-from conductor.run.walking import CallResult, WalkCommand, send_reset, send_stop, send_walk
+from conductor.run.trial_machine import Phase, RunnerError
+from conductor.run.trial_steps import MOVING, TrialSteps
 from db.errors import DatabaseUnavailable
-from db.models import utcnow
 from db.store import Store
-from i3sa_errors import I3saError
+from i3sa_records.event_kinds import EventKind
 from robot_config.loader import LoadedConfig
 from robot_config.paths import data_dir as default_data_dir
 
-
-class Phase(str, Enum):
-    """Where the runner is in the trial lifecycle."""
-
-    READY = "ready"
-    RECORDING = "recording"
-    ENDED = "ended"
-    AWAITING_RESET = "awaiting_reset"
-    CONCLUDED = "concluded"
-    HALTED = "halted"  # a database write failed: nothing more can be recorded until the session is resumed
-    CLOSED = "closed"
-
-
-class RunnerError(RuntimeError, I3saError):
-    """A runner call that does not fit the current phase, or a trial that cannot start."""
-
-
-MOVING = ("planning", "walking", "stopping")
-"""Controller statuses of a robot that has not come to rest."""
-
-LAG_WARNING_PERIOD_S = 5.0
-"""At most one warning of each gap kind this often (every gap is still recorded as an event)."""
-LOSS_CAUSE_WINDOW_S = 30.0
-"""How long after a link loss the first burst that arrives is taken to say what the loss was."""
-STOP_SETTLE_S = 0.3
-"""After a stop answered at rest, how long its call waits for a newer status (a robot announces a walk it begins
-before it replies, but the status may reach the conductor a moment after the reply)."""
-STOP_WATCH_S = 5.0
-"""After that, how long a walk status from a robot stopped at rest still makes the stop a failed one."""
+__all__ = ["MOVING", "Phase", "RunnerError", "SessionRunner", "Timeouts"]
 
 
 @dataclass(frozen=True)
@@ -140,60 +104,23 @@ class Timeouts:
     health_period: float = 1.0
 
 
-@dataclass
-class _Running:
-    """The bookkeeping of the trial being recorded."""
+def recording_for(link, config, data_dir: Path) -> RecorderProcess | LinkRecording:
+    """A recorder process of its own for a link over DDS; in this process for the tests' stand-in links."""
+    from conductor.run.ros_link import RosLink
 
-    info: TrialInfo
-    recorder: TrialRecorder
-    monitor: TrialMonitor
-    started: float
-    since_ns: int | None = None
-    ended: bool = False
-    fall_at: float | None = None  # receive time (s) of the monitor's fall finding
+    if not isinstance(link, RosLink):
+        return LinkRecording(link)
+    logs = data_dir / "logs"
+    logs.mkdir(parents=True, exist_ok=True)
+    return RecorderProcess([(s.name, s.type) for s in config.topics.all()], link.domain_id,
+                           log_path=logs / "recorder.log")
 
 
-class SessionRunner:
-    """Runs one I3SA session (see the module docstring for the API)."""
+class EventSource:
+    """Who hears the runner's events (`conductor.run.session_events`): subscribers called from its threads."""
 
-    def __init__(self, loaded: LoadedConfig, operator: str, *, session_id: str | None = None,
-                 store: Store | None = None, link=None, data_dir: Path | None = None,
-                 timeouts: Timeouts = Timeouts(), accept_config_change: bool = False) -> None:
-        self.loaded = loaded
-        self.accept_config_change = accept_config_change
-        self.config = loaded.config
-        self.operator = operator
-        self.session_id = session_id
-        self.data_dir = (Path(data_dir) if data_dir else default_data_dir()).expanduser().resolve()
-        self.timeouts = timeouts
-        self.rules = protocol.rules_from_config(self.config)
-        self.levels: list[Level] = protocol.schedule_for(self.config)
-        self._own_store = store is None
-        self.store = store
-        self._own_link = link is None
-        self.link = link
-        self._recording: RecorderProcess | LinkRecording | None = None
-        self.state = protocol.start(self.rules, len(self.levels))
-        self.phase = Phase.READY
-        self.current: TrialInfo | None = None
-        self.detected: Outcome | None = None
-        self._running: _Running | None = None
+    def __init__(self) -> None:
         self._subscribers: list[Callable[[SessionEvent], None]] = []
-        self._actions: queue.SimpleQueue = queue.SimpleQueue()
-        self._tap = LiveTap(self.config)
-        self._closing = threading.Event()
-        self._threads: list[threading.Thread] = []
-        self._stop_line = StopLine(self._call_stop, self._on_stop_attempt, retry_period=self.timeouts.stop_retry)
-        self._stop_watch: tuple[float, str] | None = None  # (until, status before) of a stop confirmed at rest
-        self._lag_warned: dict[str, float] = {}
-        self._lost: tuple[int | None, float] | None = None  # (trial, monotonic time) of the last link loss
-        self._estopped_ns = 0
-        self._halted: str | None = None  # why the runner takes no more commands (a failed database write)
-        self._overridden = False  # the operator overrode a failed pre-flight: trials start despite it
-        self.lag_events = 0
-        self._lock = threading.RLock()
-
-    # events
 
     def subscribe(self, callback: Callable[[SessionEvent], None]) -> None:
         """Call `callback(event)` for every event from now on (from the runner's threads)."""
@@ -217,6 +144,57 @@ class SessionRunner:
                 pass
         return event
 
+
+class SessionRunner(EventSource):
+    """Runs one I3SA session (see the module docstring for the API): the threads, the link, the recording and
+    the stop line; the trial steps are `conductor.run.trial_steps`, asked for as commands on the actor thread."""
+
+    def __init__(self, loaded: LoadedConfig, operator: str, *, session_id: str | None = None,
+                 store: Store | None = None, link=None, data_dir: Path | None = None,
+                 timeouts: Timeouts = Timeouts(), accept_config_change: bool = False) -> None:
+        super().__init__()
+        self.loaded = loaded
+        self.accept_config_change = accept_config_change
+        self.config = loaded.config
+        self.operator = operator
+        self.session_id = session_id
+        self.data_dir = (Path(data_dir) if data_dir else default_data_dir()).expanduser().resolve()
+        self.timeouts = timeouts
+        self.rules = protocol.rules_from_config(self.config)
+        self.levels: list[Level] = protocol.schedule_for(self.config)
+        self._own_store = store is None
+        self.store = store
+        self._own_link = link is None
+        self.link = link
+        self._recording: RecorderProcess | LinkRecording | None = None
+        self.journal: Journal | None = None
+        self._tap = LiveTap(self.config)
+        self._stop_check = StopCheck(self.config, timeouts, link=lambda: self.link, at_rest=self._at_rest,
+                                     distrust=lambda why: self._stop_line.distrust(why), failed=self._stop_failed)
+        self.steps = TrialSteps(self.config, operator, self.data_dir, timeouts, self.levels, self.rules,
+                                tap=self._tap, emit=self._emit, end_aborted=self._end_aborted,
+                                send_stop=self._send_stop, stop_unconfirmed=lambda: self.stop_unconfirmed,
+                                stop_distrusted=lambda: self._stop_line.distrusted,
+                                walk_commanded=self._stop_check.forget,
+                                record_later=lambda kind, trial, payload: self._submit(Record(kind, trial, payload)))
+        self._actor = Actor(self.steps, self._refusal, self.steps.database_failed)
+        self._watch: LinkWatch | None = None
+        self._closing = threading.Event()
+        self._threads: list[threading.Thread] = []
+        self._stop_line = StopLine(self._stop_check.call, self._on_stop_attempt, retry_period=self.timeouts.stop_retry)
+        self._lock = threading.RLock()
+
+    # where the session stands (held by its trial steps)
+
+    phase = property(lambda self: self.steps.machine.phase, doc="Where the runner is in the trial lifecycle.")
+    current = property(lambda self: self.steps.current, doc="The trial set up, recording, or awaiting its outcome.")
+    detected = property(lambda self: self.steps.detected, doc="The outcome the runner detected for the ended trial.")
+    state = property(lambda self: self.steps.state, doc="The protocol's state (level, attempt, tallies).")
+    _running = property(lambda self: self.steps.running, doc="The bookkeeping of the recording trial.")
+
+    lag_events = property(lambda self: self._watch.lag_events if self._watch is not None else 0,
+                          doc="How many gaps of this machine's own intake the link watch has seen in trials.")
+
     # lifecycle
 
     def open(self) -> SessionOpened:
@@ -227,16 +205,16 @@ class SessionRunner:
             recovered = recover_all(self.data_dir, self.store)
         except RecoveryError as exc:
             raise RunnerError(str(exc)) from exc
+        self.journal = Journal(self.store, self.session_id)
         resumed = self.session_id is not None
-        if resumed:
-            self._resume()
-        else:
-            self._create()
+        self.session_id = self.steps.begin(self.journal, self.store, self.loaded, self.session_id, self.rules,
+                                           accept_config_change=self.accept_config_change)
         if self.link is None:
             from conductor.run.ros_link import RosLink
 
             self.link = RosLink(self.config)
-        self._recording = self._recording_for(self.link)
+        self.journal.link = self.steps.link = self.link
+        self._recording = self.steps.recording = recording_for(self.link, self.config, self.data_dir)
         self._recording.launch()
         self.link.start()
         try:
@@ -248,7 +226,9 @@ class SessionRunner:
         # What exists now (the app, the model, the database engine, rclpy) lasts the session: out of the garbage
         # collector's sight, a full collection no longer walks it under the GIL while the robot's streams arrive.
         gc.freeze()
-        for target, name in ((self._act, "runner-actor"), (self._watch, "runner-watch")):
+        self._watch = LinkWatch(self.link, self._tap, self.timeouts, self._closing, running=lambda: self.steps.running,
+                                emit=self._emit, submit=self._submit, send_stop=self._send_stop)
+        for target, name in ((self._actor.run, "runner-actor"), (self._watch.run, "runner-watch")):
             thread = threading.Thread(target=target, name=name, daemon=True)
             thread.start()
             self._threads.append(thread)
@@ -257,79 +237,6 @@ class SessionRunner:
         if self.phase is Phase.READY and self.current is not None:
             self._emit(TrialReady(self.current))
         return event
-
-    def _recording_for(self, link) -> RecorderProcess | LinkRecording:
-        """A recorder process of its own for a link over DDS; in this process for the tests' stand-in links."""
-        from conductor.run.ros_link import RosLink
-
-        if not isinstance(link, RosLink):
-            return LinkRecording(link)
-        logs = self.data_dir / "logs"
-        logs.mkdir(parents=True, exist_ok=True)
-        return RecorderProcess([(s.name, s.type) for s in self.config.topics.all()], link.domain_id,
-                               log_path=logs / "recorder.log")
-
-    def _create(self) -> None:
-        robot = self.store.robot_for_config(self.config.name, self.loaded.text, str(self.loaded.path),
-                                            self.config.leg_length, self.config.mass)
-        session = self.store.create_session(robot.id, self.operator, controller_name=self.config.controller.kind,
-                                            protocol=self.rules.model_dump())
-        self.session_id = session.id
-        self.store.add_event(self.session_id, "session_opened", {"operator": self.operator})
-        self._prepare_trial()
-
-    def _resume(self) -> None:
-        session = self.store.get_session(self.session_id)
-        if session is None:
-            raise RunnerError(f"no session {self.session_id} in the database")
-        if session.robot.name != self.config.name:
-            raise RunnerError(f"session {self.session_id} ran robot {session.robot.name!r}, "
-                              f"not {self.config.name!r}")
-        check_resume_config(self.store, self.session_id, self.loaded, accept=self.accept_config_change)
-        trials = self.store.trials(self.session_id)
-        for trial in trials:
-            if trial.state == "recording" and trial.outcome is None:
-                self.store.update_trial(trial.id, state="outcome", outcome=Outcome.INTERRUPTED.value,
-                                        detected_outcome=Outcome.INTERRUPTED.value, ended_at=utcnow())
-        trials = self.store.trials(self.session_id)
-        self.state = protocol.replay(self.rules, len(self.levels),
-                                     [Outcome(t.outcome) for t in trials if t.outcome])
-        self.store.add_event(self.session_id, "session_resumed", {"operator": self.operator,
-                                                                  "trials": len(trials)})
-        last = trials[-1] if trials else None
-        if self.state.concluded:
-            self.phase = Phase.CONCLUDED
-            self.current = self._info(last) if last else None
-        elif last is None or last.state == "reset":
-            self._prepare_trial()
-        else:
-            self.current = self._info(last)
-            if last.state == "ready":
-                self.phase = Phase.READY
-            elif last.state == "ended":
-                self.phase = Phase.ENDED
-                self.detected = Outcome(last.detected_outcome) if last.detected_outcome else None
-            else:
-                self.phase = Phase.AWAITING_RESET
-
-    def _info(self, trial) -> TrialInfo:
-        return TrialInfo(trial.id, self.levels[trial.level_index], trial.attempt, trial.trial_number,
-                         Path(trial.bag_path))
-
-    def _prepare_trial(self) -> None:
-        """Create the next trial row (state `ready`) from the protocol state."""
-        level = self.levels[self.state.level_index]
-        bag = trial_bag_path(self.data_dir, self.session_id, level.ratio, self.state.trial_number)
-        suffix = 1
-        while bag.exists() or bag.with_name(bag.name + ".broken").exists():
-            suffix += 1
-            bag = bag.with_name(f"{self.state.trial_number}-{suffix}")
-        trial = self.store.create_trial(
-            self.session_id, level_index=level.index, ratio=level.ratio, step_length=level.step_length,
-            step_count=level.step_count, step_time=level.step_time, attempt=self.state.attempt,
-            trial_number=self.state.trial_number, bag_path=str(bag))
-        self.current = self._info(trial)
-        self.phase = Phase.READY
 
     def close(self, timeout: float = 10.0) -> None:
         """Send stop (a running trial ends aborted), close the bag, stop the threads, the link and the store."""
@@ -340,8 +247,7 @@ class SessionRunner:
             return
         if self.phase is Phase.RECORDING:
             self._send_stop("conductor closed")
-            done = self._submit(lambda: self._end_trial(Outcome.ABORTED, "conductor closed during the trial",
-                                                        record=True))
+            done = self._end_aborted("conductor closed during the trial")
             try:
                 done.result(timeout=timeout)
             except Exception:  # noqa: BLE001 - closing goes on regardless
@@ -349,7 +255,7 @@ class SessionRunner:
         else:
             self._send_stop("conductor closed")
         try:
-            self._submit(self._close_recorder).result(timeout=timeout)
+            self._submit(CloseRecorder()).result(timeout=timeout)
         except (RunnerError, DatabaseUnavailable):
             pass  # halted: the bag was closed when the write failed; or its last write failed, said by a fault
         except TimeoutError:
@@ -358,7 +264,7 @@ class SessionRunner:
                              " it is left as it is and rebuilt from its flushed chunks at the next start", trial))
         self._stop_line.close(timeout=self.timeouts.stop + 1.0)  # the last stop must reach the robot first
         self._closing.set()
-        self._actions.put(None)
+        self._actor.finish()
         for thread in self._threads:
             thread.join(timeout=timeout)
         self._close_resources()
@@ -366,7 +272,7 @@ class SessionRunner:
     def _close_resources(self) -> None:
         """The runner's threads are gone (or never ran): close the stop line, the link and the store."""
         self._stop_line.close(timeout=0.0)
-        self.phase = Phase.CLOSED
+        self.steps.machine.move(Phase.CLOSED)
         if self._recording is not None:
             self._recording.close()
         if self._own_link and self.link is not None:
@@ -379,11 +285,7 @@ class SessionRunner:
     def preflight(self) -> PreflightReport:
         """Whether a trial can start, decided here alone (`conductor.run.preflight`): the phase, the topics, the
         controller's services, disk space, and no second robot or conductor on the domain."""
-        not_ready = None if self.phase is Phase.READY else f"the runner is {self.phase.value}, not ready for a trial"
-        level = self.current.level if self.current is not None else None
-        number = self.current.trial_number if self.current is not None else None
-        return self._emit(preflight.check(self.link, self.config.controller, self.data_dir, level, not_ready,
-                                          number, self._stop_line.distrusted))
+        return self.steps.preflight()
 
     def wait_until_ready(self, timeout: float, poll: float = 0.2) -> PreflightReport:
         """Poll `preflight()` until it passes or `timeout` seconds pass (for scripts)."""
@@ -394,62 +296,48 @@ class SessionRunner:
             report = self.preflight()
         return report
 
+    # commands
+
     def start_trial(self, *, override: bool = False) -> Future:
         """Open the bag, send the walk command and arm the monitor; Future of `TrialStarted`.
 
         A failed pre-flight refuses the start unless `override` or `override_preflight` was called (the
         operator's decision; each trial started despite it is annotated with what was wrong).
         """
-        return self._submit(lambda: self._start_trial(override))
+        return self._submit(StartTrial(override))
 
     def override_preflight(self, problems: Sequence[str]) -> Future:
         """The operator overrides a failed pre-flight for the rest of the session; logged once, here."""
-        return self._submit(lambda: self._override_preflight(list(problems)))
+        return self._submit(OverridePreflight(tuple(problems)))
 
     def stop(self, reason: str = "operator") -> Future:
         """Send stop now from another thread; a recording trial then ends (detected `aborted`)."""
-        done = self._reported_done()  # judged before the stop goes out: the robot's answer may change its status
+        done = self.steps.reported_done()  # judged before the stop goes out: the robot's answer may change its status
         future = self._send_stop(reason)
         if self.phase is Phase.RECORDING:
-            self._submit(lambda: self._end_stopped(reason, done))
+            self._submit(EndStopped(reason, done))
         return future
-
-    def _reported_done(self) -> bool:
-        """Whether the robot has reported the recording trial's walk done (its status since the walk command)."""
-        running = self._running
-        if running is None or self.link is None:
-            return False
-        if running.monitor.status == "done":
-            return True
-        return (self.link.controller_status == "done" and running.since_ns is not None
-                and self.link.controller_status_ns >= running.since_ns)
-
-    def _end_stopped(self, reason: str, done: bool) -> TrialEnded | None:
-        """A trial the operator stopped ends aborted, unless the robot had reported its walk done: a success."""
-        if done:
-            return self._end_trial(Outcome.SUCCESS, f"stopped ({reason}) after the robot reported its walk done")
-        return self._end_trial(Outcome.ABORTED, f"stopped ({reason})")
 
     def enter_outcome(self, outcome: Outcome | str, reason: str = "", note: str = "") -> Future:
         """Store the operator's outcome of the ended trial; Future of `OutcomeRecorded`."""
-        return self._submit(lambda: self._enter_outcome(Outcome(outcome), reason, note))
+        return self._submit(EnterOutcome(Outcome(outcome), reason, note))
 
     def confirm_reset(self) -> Future:
         """The robot is back at the start: call the reset service, then set up the next trial.
 
         Future of `ResetConfirmed`; it raises `RunnerError` (and the phase stays) when the reset service fails.
         """
-        return self._submit(self._confirm_reset)
+        return self._submit(ConfirmReset())
 
     def note(self, text: str) -> Future:
         """Store an operator note (in the bag too while recording); Future of `NoteAdded`."""
-        return self._submit(lambda: self._note(text))
+        return self._submit(AddNote(text))
 
     def acknowledge_stop(self) -> None:
         """The operator stopped the robot by other means (its emergency stop): stop retrying the stop command."""
         self._stop_line.acknowledge()
-        self._estopped_ns = time.time_ns()
-        self._submit(lambda: self._annotate("stop_acknowledged"))
+        self.steps.estopped_ns = time.time_ns()
+        self._submit(Annotate(EventKind.STOP_ACKNOWLEDGED))
 
     @property
     def stop_unconfirmed(self) -> bool:
@@ -458,17 +346,9 @@ class SessionRunner:
 
     @property
     def robot_moving(self) -> str | None:
-        """The controller's status while the robot has not come to rest (None at rest or without a status).
-
-        A status older than the operator's acknowledgement of an emergency stop no longer counts: the robot
-        was stopped by hand after it last spoke.
-        """
-        if not self.config.controller.status_topic or self.link is None:
-            return None
-        status = self.link.controller_status
-        if status not in MOVING or self.link.controller_status_ns < self._estopped_ns:
-            return None
-        return status
+        """The controller's status while the robot has not come to rest (None at rest or without a status); a
+        status older than the operator's acknowledgement of an emergency stop no longer counts."""
+        return self.steps.robot_moving
 
     def score(self) -> protocol.Score:
         """The I3SA score of the session so far."""
@@ -476,290 +356,19 @@ class SessionRunner:
 
     # actor
 
-    def _submit(self, fn: Callable[[], object]) -> Future:
-        future: Future = Future()
+    def _submit(self, command) -> Future:
+        """Queue a command for the actor thread (`conductor.run.runner_commands`); Future of its result."""
+        return self._actor.submit(command)
+
+    def _end_aborted(self, reason: str) -> Future:
+        """Ask the actor thread to end the recording trial aborted, its outcome recorded at once."""
+        return self._submit(EndTrial(Outcome.ABORTED, reason, record=True))
+
+    def _refusal(self) -> str | None:
+        """Why the runner takes no more commands (closed, or halted by a failed database write), else None."""
         if self._closing.is_set():
-            future.set_exception(RunnerError("the runner is closed"))
-        elif self._halted:
-            future.set_exception(RunnerError(self._halted))
-        else:
-            self._actions.put((fn, future))
-        return future
-
-    def _act(self) -> None:
-        while True:
-            item = self._actions.get()
-            if item is None:
-                return
-            fn, future = item
-            if not future.set_running_or_notify_cancel():
-                continue
-            try:
-                future.set_result(fn())
-            except DatabaseUnavailable as exc:
-                future.set_exception(exc)
-                self._database_failed(exc)
-            except BaseException as exc:  # noqa: BLE001 - handed to the caller through the future
-                future.set_exception(exc)
-
-    def _database_failed(self, exc: DatabaseUnavailable) -> None:
-        """A database write failed (actor thread): stop the robot, close the bag as aborted, take no more commands.
-
-        What was committed before stays; the trial row says what it said last (a resume marks a trial left
-        `recording` as interrupted).
-        """
-        if self._halted:
-            return
-        running = self._running
-        walking = running is not None and not running.ended
-        if walking:
-            self._send_stop("database write failed")
-        where = f"trial {running.info.trial_number} recorded up to {self._recorded_s(running):.1f} s, its bag kept; " \
-            if running is not None else ""
-        self._halted = (f"database write failed ({exc}); {where}records committed before are intact: quit, fix the "
-                        f"database, then resume the session")
-        self.phase = Phase.HALTED
-        self._emit(Fault("database", self._halted, running.info.trial_id if running else None, stop_sent=walking))
-        if running is not None:
-            running.ended = True
-            self._close_recorder(outcome_record(Outcome.ABORTED.value, Outcome.ABORTED.value,
-                                                f"database write failed: {exc}", "", None))
-
-    @staticmethod
-    def _recorded_s(running: _Running) -> float:
-        failure = running.recorder.failure
-        if failure is not None:
-            return failure.recorded_s
-        return max(0.0, time.monotonic() - running.started)
-
-    def _on_recording_failed(self, failure: WriteFailure) -> None:
-        """The recorder stopped on a write error (its thread): stop the robot, end the trial aborted, say why."""
-        running = self._running
-        if running is None:
-            return
-        info = running.info
-        payload = {"path": str(info.bag_path), "cause": failure.cause, "error": failure.error,
-                   "recorded_s": failure.recorded_s}
-        self._submit(lambda: self._record("recording_failed", info.trial_id, payload))
-        if running.ended:  # the bag records on until the outcome is entered: the trial itself was over
-            self._emit(Fault("recorder", f"{failure.cause}: the bag of trial {info.trial_number} stopped at "
-                                         f"{failure.recorded_s:.1f} s, after the trial ended; records are intact",
-                             info.trial_id))
-            return
-        self._emit(Fault("recorder", f"{failure.cause}: trial {info.trial_number} recorded up to "
-                                     f"{failure.recorded_s:.1f} s; records are intact", info.trial_id,
-                         stop_sent=True))
-        self._send_stop(f"recording failed ({failure.cause})")
-        why = failure.error if failure.cause in failure.error else f"{failure.cause} ({failure.error})"
-        self._submit(lambda: self._end_trial(Outcome.ABORTED, f"recording failed: {why}", record=True))
-
-    def _require(self, phase: Phase, action: str) -> None:
-        if self.phase is not phase:
-            raise RunnerError(f"cannot {action}: the runner is {self.phase.value}, expected {phase.value}")
-
-    def _annotate(self, kind: str, **payload) -> None:
-        """One annotation of the current trial (or of the session between trials)."""
-        self._record(kind, self.current.trial_id if self.current else None, payload)
-
-    def _record(self, kind: str, trial_id: int | None, payload: dict) -> None:
-        """An event of trial `trial_id`: into the database, into its bag while it records, onto /i3sa/events."""
-        body = {"kind": kind, "session": self.session_id, "trial_id": trial_id,
-                "wall_time": time.time(), **payload}
-        self.store.add_event(self.session_id, kind, payload, trial_id=trial_id)
-        running = self._running
-        recording = running is not None and running.info.trial_id == trial_id
-        text = running.recorder.annotate(body) if recording else None
-        try:
-            self.link.publish_event(text or _json(body))
-        except Exception:  # noqa: BLE001 - a publishing hiccup must not break the trial
-            pass
-
-    def _override_preflight(self, problems: list[str]) -> None:
-        self._overridden = True
-        self.store.add_event(self.session_id, "preflight_override", {"problems": problems})
-        self.link.publish_event(json.dumps({"kind": "preflight_override", "session": self.session_id,
-                                            "problems": problems}))
-
-    def _start_trial(self, override: bool = False) -> TrialStarted:
-        self._require(Phase.READY, "start a trial")
-        report = self.preflight()
-        if self._stop_line.distrusted:  # no override: a walk nothing here can stop must not begin
-            raise RunnerError(f"cannot start a trial: the robot cannot be stopped from here"
-                              f" ({self._stop_line.distrusted})")
-        if not report.ok and not (override or self._overridden):
-            raise RunnerError("preflight failed: " + "; ".join(report.problems))
-        info = self.current
-        level = info.level
-        self.store.update_trial(info.trial_id, state="recording", started_at=utcnow())
-        topics = [RecordedTopic(s.name, s.type, qos_from_plain(self.link.publisher_qos(s.name)))
-                  for s in self.config.topics.all()]
-        custom = {"session": self.session_id, "robot": self.config.name, "operator": self.operator,
-                  "level": level.index, "ratio": f"{level.ratio:.2f}", "attempt": info.attempt,
-                  "trial_number": info.trial_number, "trial_id": info.trial_id,
-                  "step_length": f"{level.step_length:.6f}", "step_count": level.step_count,
-                  "step_time": f"{level.step_time:.3f}", "controller": self.config.controller.kind}
-        recorder = self._recording.new_trial(info.bag_path, topics, custom, on_error=self._on_recording_failed)
-        try:
-            recorder.open()
-        except RuntimeError as exc:
-            self._recording.detach(recorder)
-            self.store.update_trial(info.trial_id, state="ready", started_at=None)
-            self._emit(Fault("recorder", str(exc), info.trial_id))
-            raise RunnerError(f"cannot start the trial: {exc}") from exc
-        required = {s.name: s.max_silence for s in self.config.topics.all() if s.required}
-        monitor = TrialMonitor(level.step_count, self.config.fall_detection, required,
-                               use_status=bool(self.config.controller.status_topic))
-        self.detected = None
-        self._running = _Running(info, recorder, monitor, time.monotonic())
-        self.link.add_sink(self._on_message)
-        self.phase = Phase.RECORDING
-        self._annotate("trial_started", level=level.index, ratio=level.ratio, attempt=info.attempt,
-                       trial_number=info.trial_number, bag=str(info.bag_path),
-                       preflight_overridden=list(report.problems) if not report.ok else [])
-        command = WalkCommand(level.step_count, level.step_length, level.step_time)
-        self._stop_watch = None  # a walk from here on is this command's
-        sent_ns = time.time_ns()
-        result = self._began_anyway(send_walk(self.link, self.config.controller, command, self.timeouts.command),
-                                    sent_ns)
-        self._annotate("command_sent", controller=self.config.controller.kind, nsteps=command.nsteps,
-                       step_length=command.step_length, step_time=command.step_time,
-                       success=result.success, message=result.described(), elapsed_s=round(result.elapsed_s, 3),
-                       attempts=result.attempts)
-        self._running.since_ns = time.time_ns()
-        event = self._emit(TrialStarted(info, result.described()))
-        if not result.success:
-            self._emit(Fault("command_failed", result.described(), info.trial_id, stop_sent=True))
-            self._send_stop("command failed")
-            self._end_trial(Outcome.ABORTED, f"walk command failed: {result.described()}", record=True)
-        return event
-
-    def _began_anyway(self, result: CallResult, sent_ns: int) -> CallResult:
-        """An unanswered start whose walk the robot's status shows begun (its reply was lost or late) is a start."""
-        if result.success or result.answered or not self.config.controller.status_topic:
-            return result
-        status = self.link.controller_status
-        if status in ("planning", "walking") and self.link.controller_status_ns >= sent_ns:
-            return dataclasses.replace(result, success=True, message=f"no reply, but the robot reports {status}"
-                                                                       f" ({result.message})")
-        return result
-
-    def _never_moved(self, running: _Running | None) -> bool:
-        """Whether the trial's robot never left its start: no touch-down, no walking status seen, not moving now."""
-        if running is None:
-            return False
-        monitor = running.monitor
-        moved = monitor.touchdowns > 0 or monitor.seen_walking or monitor.status in MOVING + ("done", "fallen")
-        return not moved and self.robot_moving is None
-
-    def _end_trial(self, detected: Outcome, reason: str, *, record: bool = False) -> TrialEnded | None:
-        """RECORDING -> ENDED: committed, annotated; the bag stays open until the outcome is entered."""
-        running = self._running
-        if self.phase is not Phase.RECORDING or running is None or running.ended:
-            return None
-        running.ended = True
-        duration = time.monotonic() - running.started
-        self.store.update_trial(running.info.trial_id, state="ended", detected_outcome=detected.value,
-                                ended_at=utcnow())
-        self.detected = detected
-        self.phase = Phase.ENDED
-        self._annotate("trial_ended", detected=detected.value, reason=reason, duration_s=round(duration, 3),
-                       touchdowns=running.monitor.touchdowns)
-        event = self._emit(TrialEnded(running.info, detected, reason, duration, running.recorder.counts, record,
-                                       running.recorder.loss()))
-        if record:
-            self._enter_outcome(detected, reason, "")
-        return event
-
-    def _close_recorder(self, final: dict | None = None) -> RecordingSummary | None:
-        running, self._running = self._running, None
-        if running is None:
-            if final is not None and self.current is not None:
-                stamp_closed_bag(self.current.bag_path, final)  # closed before its outcome (resume, quit)
-            return None
-        self.link.remove_sink(self._on_message)
-        self._recording.detach(running.recorder)
-        summary = running.recorder.close(final=final)
-        if summary.error and running.recorder.failure is None:  # a failure was reported when it happened
-            self._emit(Fault("recorder", summary.error, running.info.trial_id))
-        if summary.loss is not None and not self._halted:
-            self.store.add_event(self.session_id, "recording_closed",
-                                 {"path": str(summary.path), "topics": dict(summary.loss.topics),
-                                  **({"kept": summary.kept} if summary.kept else {})},
-                                 trial_id=running.info.trial_id)
-        if summary.kept and not self._halted:
-            self._note_kept(running.info, summary)
-        return summary
-
-    def _note_kept(self, info: TrialInfo, summary: RecordingSummary) -> None:
-        """A bag whose place was lost while it recorded: the trial's row says where what it recorded is (its notes,
-        and its bag path when the bag was kept elsewhere), or that nothing of it could be kept."""
-        trial = self.store.get_trial(info.trial_id)
-        note = f"bag: {summary.kept}"
-        changes: dict[str, str] = {"notes": f"{trial.notes}; {note}" if trial and trial.notes else note}
-        if Path(summary.path) != Path(info.bag_path) and Path(summary.path).is_dir():
-            changes["bag_path"] = str(summary.path)
-        self.store.update_trial(info.trial_id, **changes)
-
-    def _enter_outcome(self, outcome: Outcome, reason: str, note: str) -> OutcomeRecorded:
-        self._require(Phase.ENDED, "enter an outcome")
-        info = self.current
-        reset_needed = not (outcome is Outcome.ABORTED and self._never_moved(self._running))
-        self.store.update_trial(info.trial_id, state="outcome", outcome=outcome.value,
-                                invalid_reason=reason if outcome is Outcome.INVALID else "", notes=note)
-        running = self._running
-        tipping = running.recorder.elapsed_s(running.fall_at) if running and running.fall_at else None
-        record = outcome_record(outcome.value, self.detected.value if self.detected else None, reason, note, tipping)
-        self._annotate("outcome", **record)
-        summary = self._close_recorder(record)
-        self.state = protocol.record(self.state, outcome)
-        event = self._emit(OutcomeRecorded(info, outcome, reason, note, self.state.level_index,
-                                           self.state.attempt, self.state.concluded, reset_needed,
-                                           summary.loss if summary is not None else None,
-                                           (summary.kept or "") if summary is not None else ""))
-        if self.state.concluded:
-            score = protocol.score(self.state)
-            self.store.update_session(self.session_id, state="concluded", ended_at=utcnow(),
-                                      highest_ratio=score.highest_ratio, ended_ratio=score.ended_ratio,
-                                      ended_attempt=score.ended_attempt)
-            self.store.add_event(self.session_id, "protocol_concluded", dataclasses.asdict(score))
-            self.phase = Phase.CONCLUDED
-            self._emit(ProtocolConcluded(score, self.state.reason))
-        elif reset_needed:
-            self.phase = Phase.AWAITING_RESET
-        else:  # the robot never left its start: no lift, no reset service, the next trial is set up at once
-            self.store.update_trial(info.trial_id, state="reset", reset_at=utcnow())
-            self._annotate("reset_not_needed", reason="the robot never moved")
-            self._prepare_trial()
-            self._emit(TrialReady(self.current))
-        return event
-
-    def _confirm_reset(self) -> ResetConfirmed:
-        self._require(Phase.AWAITING_RESET, "confirm the reset")
-        info = self.current
-        moving = self.robot_moving
-        if moving:
-            raise RunnerError(f"the robot has not stopped yet (status {moving}): wait for it to stop, then confirm"
-                              " the reset")
-        if self.stop_unconfirmed:  # a retried stop would otherwise reach the robot during the next trial
-            raise RunnerError("the robot has not confirmed the stop yet (it is being retried): wait for its answer,"
-                              " or say that it was stopped by its emergency stop, then confirm the reset")
-        result = send_reset(self.link, self.config.controller, self.timeouts.reset)
-        if not result.success:
-            self.store.add_event(self.session_id, "reset_failed", {"message": result.message},
-                                 trial_id=info.trial_id)
-            self._emit(Fault("reset_failed", result.message, info.trial_id))
-            raise RunnerError(f"the robot's reset failed ({result.message}); confirm the reset again")
-        self.store.update_trial(info.trial_id, state="reset", reset_at=utcnow())
-        self.store.add_event(self.session_id, "reset_confirmed", {"message": result.message},
-                             trial_id=info.trial_id)
-        event = self._emit(ResetConfirmed(info.trial_id, result.success, result.message))
-        self._prepare_trial()
-        self._emit(TrialReady(self.current))
-        return event
-
-    def _note(self, text: str) -> NoteAdded:
-        self._annotate("note", text=text)
-        return self._emit(NoteAdded(text, self.current.trial_id if self.current else None))
+            return "the runner is closed"
+        return self.steps.halted
 
     # stop
 
@@ -767,53 +376,16 @@ class SessionRunner:
         """Send stop now and retry until confirmed (`conductor.run.stop_line`); Future of the first answer."""
         return self._stop_line.request(reason)
 
-    def _call_stop(self) -> CallResult:
-        """One stop call (stop thread), judged by its reply and, for a robot that should be at rest (no walk of
-        this conductor in flight), by its status after the call (`conductor.run.stop_reply`)."""
-        controller = self.config.controller
-        running = self._running
-        at_rest = running is None or running.ended
-        before = self.link.controller_status if controller.status_topic and at_rest else None
-        sent_ns = time.time_ns()
-        result = send_stop(self.link, controller, self.timeouts.stop)
-        if not result.success or before not in AT_REST:
-            return judge_stop(result, controller.stop_service)
-        judged = judge_stop(result, controller.stop_service, before, self._walk_status_since(sent_ns, STOP_SETTLE_S))
-        if judged.success:
-            self._stop_watch = (time.monotonic() + STOP_WATCH_S, before)
-        return judged
-
-    def _walk_status_since(self, since_ns: int, timeout: float) -> str | None:
-        """A walk status (`planning`, `walking`) the controller reported after `since_ns` (system clock), waited
-        for up to `timeout` s; None if none came."""
-        deadline = time.monotonic() + timeout
-        while True:
-            status = self.link.controller_status
-            if status in WALK_BEGUN and self.link.controller_status_ns >= since_ns:
-                return status
-            if time.monotonic() >= deadline:
-                return None
-            time.sleep(0.01)
-
-    def _watch_stop(self, status: str) -> None:
-        """A status after a stop confirmed at rest (link thread): a walk begun then makes that stop a failed one."""
-        watch = self._stop_watch
-        if watch is None or status not in WALK_BEGUN:
-            return
-        self._stop_watch = None
-        until, before = watch
-        if time.monotonic() > until:
-            return
-        message = started_walk_message(self.config.controller.stop_service,
-                                       f"the robot was {before} and reported {status} after the stop confirmed it")
-        self._stop_line.distrust(message)
-        self._stop_failed(message, {"reason": "walk after the stop", "status": status, "before": before})
+    def _at_rest(self) -> bool:
+        """Whether no walk of this conductor is in flight (no trial recording, or the recording one ended)."""
+        running = self.steps.running
+        return running is None or running.ended
 
     def _stop_failed(self, message: str, payload: dict) -> None:
-        """A stop that started a walk: a `stop_failed` fault, and on the record."""
+        """A stop that started a walk (`conductor.run.stop_check`): a `stop_failed` fault, and on the record."""
         trial_id = self.current.trial_id if self.current else None
         self._emit(Fault("stop_failed", message, trial_id))
-        self._submit(lambda: self._annotate("stop_failed", message=message, **payload))
+        self._submit(Annotate(EventKind.STOP_FAILED, {"message": message, **payload}))
 
     def _on_stop_attempt(self, attempt: StopAttempt) -> None:
         """A stop call's answer (stop thread): an event each time, a fault on a request's first failure and on
@@ -830,108 +402,12 @@ class SessionRunner:
         if attempt.attempt > 1 or not attempt.success:
             payload = {"reason": attempt.reason, "attempt": attempt.attempt, "confirmed": attempt.success,
                        "message": attempt.message}
-            self._submit(lambda: self._annotate("stop_confirmed" if attempt.success else "stop_unconfirmed",
-                                                **payload))
+            kind = EventKind.STOP_CONFIRMED if attempt.success else EventKind.STOP_UNCONFIRMED
+            self._submit(Annotate(kind, payload))
 
     # link callbacks and the watch thread
 
-    def _on_message(self, topic: str, t_ns: int, raw: bytes) -> None:
-        if self._running is not None:
-            self._tap.put(topic, t_ns, raw)
-
     def _on_status(self, status: str) -> None:
-        self._watch_stop(status)
+        self._stop_check.watch(status)
         self._tap.put_status(status)
         self._emit(ControllerStatus(status))
-
-    def _watch(self) -> None:
-        """Decode the monitored samples, check the link, emit live and health events."""
-        last_live = last_health = 0.0
-        while not self._closing.is_set():
-            samples = self._tap.drain(self.timeouts.watch_period)
-            running = self._running
-            findings: list[MonitorEvent] = []
-            for sample in samples:
-                if running is not None and not running.ended:
-                    findings += self._tap.feed(running.monitor, sample)
-            now = time.monotonic()
-            gaps = self.link.take_gaps()
-            if self._lost is not None and now - self._lost[1] > LOSS_CAUSE_WINDOW_S:
-                self._lost = None
-            if self._lost is not None and gaps:
-                trial_id, self._lost = self._lost[0], None
-                self._explain_loss(trial_id, summarize_gaps(gaps))
-            elif running is not None and not running.ended:
-                for summary in summarize_gaps(gaps):
-                    self._on_gaps(running, summary)
-            if running is not None and not running.ended:
-                if running.since_ns is not None:
-                    watched = (time.time_ns() - running.since_ns) / 1e9
-                    findings += running.monitor.check_link(time.time_ns() / 1e9, self.link.silence(), watched)
-                for finding in findings:
-                    if finding.terminal:
-                        self._on_finding(running, finding)
-                if now - last_live >= self.timeouts.live_period:
-                    last_live = now
-                    self._emit_live(running)
-            if now - last_health >= self.timeouts.health_period:
-                last_health = now
-                self._emit(HealthReport(tuple(self.link.health())))
-
-    def _on_gaps(self, running: _Running, summary: GapSummary) -> None:
-        """Receive gaps of a recording trial: the conductor's lag is a warning, the robot's pause is noted."""
-        self.lag_events += summary.kind in CONDUCTOR_KINDS
-        payload = summary.payload()
-        self._submit(lambda: self._annotate(summary.kind, **payload))
-        now = time.monotonic()
-        if now - self._lag_warned.get(summary.kind, -math.inf) >= LAG_WARNING_PERIOD_S:
-            self._lag_warned[summary.kind] = now
-            self._emit(LinkWarning(summary.kind, summary.describe(), running.info.trial_id))
-
-    def _explain_loss(self, trial_id: int | None, summaries: list[GapSummary]) -> None:
-        """The first burst after a link loss: recorded with the aborted trial, and the operator told its cause."""
-        cause, message = link_loss_cause(summaries)
-        payload = {"cause": cause, "topics": {t: g for s in summaries for t, g in s.payload()["topics"].items()}}
-        self._submit(lambda: self._record("link_loss_cause", trial_id, payload))
-        self._emit(LinkWarning("link_loss_cause", message, trial_id))
-
-    def _emit_live(self, running: _Running) -> None:
-        margin = self._tap.support_margin()
-        monitor = running.monitor
-        rtf = self.link.real_time_factor
-        self._emit(Live(running.info.trial_id, time.monotonic() - running.started, monitor.touchdowns,
-                        monitor.expected, monitor.tilt, margin, monitor.status,
-                        None if rtf is None else (rtf.achieved, rtf.requested), self._tap.intake_times(monitor)))
-
-    def _on_finding(self, running: _Running, finding: MonitorEvent) -> None:
-        """A terminal finding of the monitor (watch thread): stop at once on a fall or link loss, then end."""
-        trial_id = running.info.trial_id
-        if finding.kind == "completed":
-            self._submit(lambda: self._finding_ends(running, Outcome.SUCCESS, finding))
-        elif finding.kind == "fall":
-            self._emit(Fault("fall", f"fall detected ({finding.detail.get('by')})", trial_id, stop_sent=True))
-            self._send_stop("fall detected")
-            self._submit(lambda: self._finding_ends(running, Outcome.FALL, finding))
-        elif finding.kind == "link_lost":
-            self._lost = (trial_id, time.monotonic())
-            self._emit(Fault("link_lost", link_lost_message(finding.detail), trial_id, stop_sent=True))
-            self._send_stop("link lost")
-            self._submit(lambda: self._finding_ends(running, Outcome.ABORTED, finding, record=True))
-        elif finding.kind == "plan_failed":
-            self._emit(Fault("plan_failed", "the controller could not plan the walk (status planning, then idle; "
-                                            "its log says why): the robot did not walk", trial_id, stop_sent=False))
-            self._submit(lambda: self._finding_ends(running, Outcome.ABORTED, finding, record=True))
-
-    def _finding_ends(self, running: _Running, detected: Outcome, finding: MonitorEvent,
-                      record: bool = False) -> TrialEnded | None:
-        if self._running is not running:
-            return None
-        if finding.kind == "fall":
-            running.fall_at = finding.t
-        self._annotate(f"{finding.kind}_detected", **{k: v for k, v in finding.detail.items()})
-        return self._end_trial(detected, f"{finding.kind} ({', '.join(f'{k}={v}' for k, v in finding.detail.items())})",
-                               record=record)
-
-
-def _json(body: dict) -> str:
-    return json.dumps(body, sort_keys=True, default=str)
