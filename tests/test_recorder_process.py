@@ -45,6 +45,7 @@ PUBLISHER = textwrap.dedent("""
 """).format(topic=TOPIC)
 
 
+@pytest.mark.alone  # 4 kHz through DDS: a neighbour test's sims starve DDS's receive threads, not the intake it tests
 def test_every_message_is_kept_through_an_intake_stall_longer_than_fast_dds_keeps_by_default(tmp_path: Path) -> None:
     count = 12_000  # 3 s at 4 kHz with the recorder's intake held: more than Fast DDS keeps per reader (5000) + the
     # publisher its history (1000, as the sim); the recorder's readers keep 20,000
@@ -61,7 +62,10 @@ def test_every_message_is_kept_through_an_intake_stall_longer_than_fast_dds_keep
         publisher.stdin.flush()
         assert publisher.stdout.readline().strip() == "sent"
         process.request(lambda i: Stall(i, 0.0))
-        wait_until(lambda: recorder.counts.get(TOPIC, 0) >= count, 60.0, "the backlog recorded", poll=0.2)
+        try:
+            wait_until(lambda: recorder.counts.get(TOPIC, 0) >= count, 60.0, "the backlog recorded", poll=0.2)
+        except AssertionError as exc:
+            raise AssertionError(f"{exc}: {recorder.counts.get(TOPIC, 0)} of {count} messages") from None
         summary = recorder.close()
         publisher.stdin.write("bye\n")
         publisher.stdin.flush()
