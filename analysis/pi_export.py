@@ -28,6 +28,7 @@ from analysis.cycles import SAMPLES
 from analysis.gait_events import write_gait_events
 from analysis.names import CURVE_NAMES, TABLE2_KEYS
 from analysis.number_format import cell, tidy
+from analysis.ratios import ratio_text
 
 if TYPE_CHECKING:
     from analysis.results import LevelResult, TrialResult
@@ -93,8 +94,9 @@ def trial_name(index: int, source: str) -> str:
 
 
 def level_name(ratio: float | None) -> str:
-    """`ratio_0.35`, or `ratio_unknown` for sources without one."""
-    return "ratio_unknown" if ratio is None else f"ratio_{ratio:.2f}"
+    """`ratio_0.35` (`ratio_0.205`: as many decimals as keep levels apart), or `ratio_unknown` for sources without
+    one."""
+    return "ratio_unknown" if ratio is None else f"ratio_{ratio_text(ratio)}"
 
 
 def _curve_columns(curves: dict[str, np.ndarray]) -> tuple[list[str], list[np.ndarray]]:

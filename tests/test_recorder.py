@@ -33,8 +33,9 @@ def wrench_bytes(fz: float, stamp_ns: int) -> bytes:
 
 
 def test_bag_path_layout(tmp_path: Path) -> None:
-    assert trial_bag_path(tmp_path, "s1", 0.2, 3) == tmp_path / "sessions" / "s1" / "0.20" / "3"
-    assert trial_bag_path(tmp_path, "s1", 0.35000000001, 1).parent.name == "0.35"
+    assert trial_bag_path(tmp_path, "s1", 0.2, 3) == tmp_path / "sessions" / "s1" / "0.200" / "3"
+    assert trial_bag_path(tmp_path, "s1", 0.35000000001, 1).parent.name == "0.350"
+    assert trial_bag_path(tmp_path, "s1", 0.205, 1).parent.name == "0.205"
 
 
 def test_records_every_message_with_custom_data_and_annotations(tmp_path: Path) -> None:

@@ -50,6 +50,7 @@ def run(args: argparse.Namespace) -> int:
 def run_session(args: argparse.Namespace) -> int:
     """Analyse the stored session `args.session` into the database: exit status 0 all analysed, 1 some trials
     refused (named on stderr), 2 when it cannot be analysed at all."""
+    from analysis.ratios import percent_text
     from conductor.results.analysis_service import AnalysisError, analyze_session
     from conductor.results.queries import find_session_id
     from conductor.results.session_analysis import stored_trials
@@ -80,7 +81,7 @@ def run_session(args: argparse.Namespace) -> int:
             print(f"i3sa analyze: note: trial {t.trial_id}: {note}", file=sys.stderr)
     refused = [t for t in trials if t.refused]
     for t in refused:
-        print(f"i3sa analyze: refused: trial {t.trial_id} ({t.outcome} at {t.ratio * 100:.0f} %): {t.refused}",
+        print(f"i3sa analyze: refused: trial {t.trial_id} ({t.outcome} at {percent_text(t.ratio)} %): {t.refused}",
               file=sys.stderr)
     print(f"session {session_id}: analysis run #{run_.id} (version {run_.version}) {run_.status}: {run_.message}")
     return 1 if refused else 0

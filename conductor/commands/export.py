@@ -96,6 +96,7 @@ def run(args: argparse.Namespace) -> int:
     """Write the dataset; a session that cannot be exported raises `ExportError` (exit status 2), trials left out
     give exit status 1."""
     from analysis.pipeline import AnalysisSettings
+    from analysis.ratios import percent_text
     from conductor.results.eurobench.dataset import ExportError, export_session  # loads Pinocchio
     from conductor.results.queries import load_session
     from db.store import Store
@@ -113,7 +114,7 @@ def run(args: argparse.Namespace) -> int:
     print(f"session {result.session_id}: {len(result.runs)} runs, {result.files} files in {result.out}; "
           f"analysis {version}")
     for r in result.runs:
-        print(f"  cond_{r.condition}_run_{r.run}: trial {r.trial_id}, {r.ratio * 100:.0f} %, {r.outcome}")
+        print(f"  cond_{r.condition}_run_{r.run}: trial {r.trial_id}, {percent_text(r.ratio)} %, {r.outcome}")
     for line in result.left_out:
         print(f"i3sa export: left out: {line}", file=sys.stderr)
     return 1 if result.left_out else 0

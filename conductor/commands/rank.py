@@ -25,7 +25,8 @@ def _fmt(value: float | None) -> str:
 
 
 def _pct(ratio: float | None) -> str:
-    return "-" if ratio is None else f"{ratio * 100:.0f} %"
+    from analysis.ratios import percent_text
+    return "-" if ratio is None else f"{percent_text(ratio)} %"
 
 
 MARGINS = ("d_bc", "d_bf", "d_bp")
@@ -33,9 +34,10 @@ MARGINS = ("d_bc", "d_bf", "d_bp")
 
 def margins_line(common_ratio: float | None) -> str:
     """What the margin columns are: min d_BC, d_BF, d_BP over leg length at the level every robot has analysed."""
+    from analysis.ratios import percent_text
     if common_ratio is None:
         return "margins / leg length (/l): no level that every robot has analysed"
-    return f"margins / leg length (/l) at {common_ratio * 100:.0f} %, the highest level all robots have analysed"
+    return f"margins / leg length (/l) at {percent_text(common_ratio)} %, the highest level all robots have analysed"
 
 
 def table_lines(ranking) -> list[str]:

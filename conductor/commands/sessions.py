@@ -57,7 +57,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def _pct(ratio: float | None) -> str:
-    return "-" if ratio is None else f"{ratio * 100:.0f} %"
+    from analysis.ratios import percent_text
+    return "-" if ratio is None else f"{percent_text(ratio)} %"
 
 
 def run_sessions(args: argparse.Namespace) -> int:

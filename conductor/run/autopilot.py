@@ -16,6 +16,7 @@ import time
 from collections import Counter
 from collections.abc import Callable
 
+from analysis.ratios import ratio_text
 from conductor.run.preflight_wait import WAIT_S, PreflightWait, Verdict
 from conductor.run.protocol import Outcome
 from conductor.run.session import Phase, RunnerError, SessionRunner
@@ -136,14 +137,14 @@ class Autopilot:
 def summary_lines(runner: SessionRunner) -> list[str]:
     """The final summary: score and the outcomes per level."""
     score = runner.score()
-    highest = f"{score.highest_ratio:.2f}" if score.highest_ratio is not None else "none"
+    highest = ratio_text(score.highest_ratio) if score.highest_ratio is not None else "none"
     lines = [f"session {runner.session_id}: {'concluded' if score.concluded else 'not concluded'}"
              f"{' (' + score.reason + ')' if score.reason else ''}",
-             f"score: highest ratio completed {highest}; ended at ratio {score.ended_ratio:.2f} "
+             f"score: highest ratio completed {highest}; ended at ratio {ratio_text(score.ended_ratio)} "
              f"attempt {score.ended_attempt} with {score.successes_at_end} successes"]
     per_level: dict[float, Counter] = {}
     for trial in runner.store.trials(runner.session_id):
         per_level.setdefault(trial.ratio, Counter())[trial.outcome or trial.state] += 1
     for ratio, counts in sorted(per_level.items()):
-        lines.append(f"  ratio {ratio:.2f}: " + ", ".join(f"{k} {v}" for k, v in sorted(counts.items())))
+        lines.append(f"  ratio {ratio_text(ratio)}: " + ", ".join(f"{k} {v}" for k, v in sorted(counts.items())))
     return lines

@@ -12,6 +12,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Protocol
 
+from analysis.ratios import ratio_text
 from conductor.run.disk_space import expected_bag_bytes, free_bytes, required_free, space_problem
 from conductor.run.preflight_problem import Problem, ProblemKind
 from conductor.run.protocol import Level
@@ -85,8 +86,9 @@ def check(link: LinkFacts, controller: ControllerSpec, data_dir: Path, level: Le
 
 
 def trial_label(level: Level, trial_number: int | None) -> str:
-    """`trial 3 at 0.20` (the bag's directory: ratio, then the trial's number at it)."""
-    return f"trial {trial_number} at {level.ratio:.2f}" if trial_number else f"the next trial at {level.ratio:.2f}"
+    """`trial 3 at 0.20` (the level's ratio, `0.205` when it needs three decimals; the trial's number at it)."""
+    at = ratio_text(level.ratio)
+    return f"trial {trial_number} at {at}" if trial_number else f"the next trial at {at}"
 
 
 def topic_problems(health: Sequence[TopicHealth]) -> list[Problem]:

@@ -14,6 +14,7 @@ from dataclasses import dataclass, replace
 from typing import TypeAlias
 
 from analysis.outcomes import Outcome
+from analysis.ratios import percent
 from robot_config.schema import ProtocolSpec, RobotConfig
 
 Rules: TypeAlias = ProtocolSpec
@@ -31,8 +32,9 @@ class Level:
     step_time: float
 
     @property
-    def percent(self) -> int:
-        return round(self.ratio * 100)
+    def percent(self) -> int | float:
+        """The ratio in percent, whole unless the level needs decimals (`analysis.ratios.percent`)."""
+        return percent(self.ratio)
 
     @property
     def step_length_cm(self) -> float:

@@ -40,6 +40,7 @@ import yaml
 
 from analysis.message_loss import LossReport, StreamTally, report_of
 from analysis.outcomes import EVENTS_TOPIC, custom_data_of
+from analysis.ratios import ratio_text
 from conductor.run.bag_place import (
     UNWRITABLE,
     BagPlace,
@@ -102,8 +103,10 @@ class RecordingSummary:
 
 
 def trial_bag_path(data_dir: Path, session_id: str, ratio: float, trial_number: int) -> Path:
-    """`<data dir>/sessions/<session>/<ratio, 2 decimals>/<trial number>`: the rosbag2 directory of one trial."""
-    return Path(data_dir) / "sessions" / session_id / f"{ratio:.2f}" / str(trial_number)
+    """`<data dir>/sessions/<session>/<ratio>/<trial number>`: the rosbag2 directory of one trial, the ratio with
+    three decimals (the schema's finest increment) or more when it needs them (`analysis.ratios.ratio_text`), so that
+    two levels never share one. (Earlier versions wrote two decimals, `0.20`; those bags keep their stored paths.)"""
+    return Path(data_dir) / "sessions" / session_id / ratio_text(ratio, 3) / str(trial_number)
 
 
 def qos_from_plain(profiles: Iterable) -> tuple:

@@ -68,10 +68,11 @@ class RunningTrial:
 
 
 def bag_custom_data(session_id: str | None, config, operator: str, info: TrialInfo) -> dict[str, object]:
-    """What a trial's bag says about itself in its custom data (its session, robot, level and step)."""
+    """What a trial's bag says about itself in its custom data (its session, robot, level and step); the ratio
+    as the number itself, written as its exact text (`str(float)`), so that levels 0.200 and 0.205 stay apart."""
     level = info.level
     return {"session": session_id, "robot": config.name, "operator": operator,
-            "level": level.index, "ratio": f"{level.ratio:.2f}", "attempt": info.attempt,
+            "level": level.index, "ratio": float(level.ratio), "attempt": info.attempt,
             "trial_number": info.trial_number, "trial_id": info.trial_id,
             "step_length": f"{level.step_length:.6f}", "step_count": level.step_count,
             "step_time": f"{level.step_time:.3f}", "controller": config.controller.kind}

@@ -42,7 +42,7 @@ from analysis.names import TABLE2_KEYS
 from analysis.number_format import tidy
 from analysis.pi_export import level_pi, trial_pi_values, write_pi
 from analysis.pipeline import AnalysisSettings, died_on, load_model, map_recordings
-from analysis.ratios import ratio_key
+from analysis.ratios import percent_text, ratio_key
 from analysis.refusals import Refusal, attempt
 from conductor.results.analysis_service import robot_config_ref, trial_inputs
 from conductor.results.eurobench.csv_files import eurobench_tables, reference_tables
@@ -197,7 +197,7 @@ def _place_run(staged: Path, out: Path, prefix: str) -> None:
 
 
 def _left_out(trial: TrialInput, why: str) -> str:
-    return f"trial {trial.trial_id} ({trial.outcome} at {trial.ratio * 100:.0f} %): {why}"
+    return f"trial {trial.trial_id} ({trial.outcome} at {percent_text(trial.ratio)} %): {why}"
 
 
 def export_session(store: Store, session_text: str, out: Path, *, settings: AnalysisSettings = AnalysisSettings(),

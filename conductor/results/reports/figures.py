@@ -30,6 +30,7 @@ from matplotlib.patches import Patch
 from matplotlib.text import Text
 
 from analysis.names import LABELS, PAPER_UNITS
+from analysis.ratios import percent_text
 from conductor.results.reports import conventions
 from conductor.results.reports.numbers import on_scale, step_cm
 from conductor.results.session_analysis import FallCurve, LevelAnalysis
@@ -221,7 +222,7 @@ def _panel(ax: Axes, indicator: Indicator, name: str, levels: Sequence[LevelAnal
         for edge in (lo, hi):  # thin edges keep a narrow band visible
             ax.plot(S, edge, color=colour, linewidth=0.5, alpha=0.7)
         (line,) = ax.plot(S, mean, color=colour, linewidth=1.6)
-        legend.setdefault(f"{step_cm(lv.step_length)} cm ({lv.ratio * 100:.0f} %), n = {lv.cycles}", (patch, line))
+        legend.setdefault(f"{step_cm(lv.step_length)} cm ({percent_text(lv.ratio)} %), n = {lv.cycles}", (patch, line))
     falls = [(lv, fall, colour) for lv, colour in zip(levels, colours, strict=True)
              if (fall := lv.fall) is not None and name in fall.indicators]
     limits = view_limits(bands, [fall_values(fall, name, indicator.scale)[1] for _, fall, _ in falls])

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from analysis.ratios import percent_text
 from conductor.results.queries import load_session, session_detail
 from conductor.results.reports.figures import write_figures
 from conductor.results.reports.tables import table1_csv, table1_markdown, table2_csv, table2_markdown
@@ -36,7 +37,7 @@ class Report:
 
 def left_out(trial: TrialAnalysis) -> str:
     """One refused trial as a report names it: `trial N (outcome at X %): why`."""
-    return f"trial {trial.trial_id} ({trial.outcome} at {trial.ratio * 100:.0f} %): {trial.refused}"
+    return f"trial {trial.trial_id} ({trial.outcome} at {percent_text(trial.ratio)} %): {trial.refused}"
 
 
 ANALYSABLE = ("success", "fall")
@@ -44,7 +45,7 @@ ANALYSABLE = ("success", "fall")
 
 def not_analysed(session: Session, analysed_ids: set[int]) -> tuple[str, ...]:
     """The session's successful and fall trials the analysis does not cover (recorded after it was made)."""
-    return tuple(f"trial {t.id} ({t.outcome} at {t.ratio * 100:.0f} %)" for t in session.trials
+    return tuple(f"trial {t.id} ({t.outcome} at {percent_text(t.ratio)} %)" for t in session.trials
                  if t.outcome in ANALYSABLE and t.id not in analysed_ids)
 
 

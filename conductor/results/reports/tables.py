@@ -14,6 +14,7 @@ import math
 from collections.abc import Mapping, Sequence
 
 from analysis.names import TABLE2_KEYS, TABLE2_LABELS, in_paper_units, paper_unit
+from analysis.ratios import percent_text
 from conductor.results.reports.conventions import DISTANCE_NOTE, dd_bf_note
 from conductor.results.reports.numbers import fixed, mean_sd, step_cm
 from conductor.results.rows import LevelRow
@@ -40,7 +41,7 @@ def table1_markdown(levels: Sequence[LevelRow], leg_length: float) -> str:
         "|---|---|---|---|---|---|---|---|",
     ]
     for lv in levels:
-        lines.append(f"| {lv.ratio * 100:.0f} | {step_cm(lv.step_length)} | {lv.step_count} | {lv.step_time:.2f} | "
+        lines.append(f"| {percent_text(lv.ratio)} | {step_cm(lv.step_length)} | {lv.step_count} | {lv.step_time:.2f} | "
                      f"{lv.step_count * lv.step_length:.2f} | {lv.successes} | {lv.falls} | {lv.uncounted} |")
     return "\n".join(lines) + "\n"
 

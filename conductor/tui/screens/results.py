@@ -13,6 +13,7 @@ from textual.containers import Horizontal, Vertical, VerticalScroll
 from textual.screen import Screen
 from textual.widgets import DataTable, Header, Static
 
+from analysis.ratios import percent_text
 from conductor.results import queries
 from conductor.tui.services.analysis_job import ranking_place
 from conductor.tui.services.literal import cell, literal
@@ -42,8 +43,8 @@ def detail_renderable(detail: TrialDetail) -> Group:
 
 def score_cell(s: queries.SessionSummary) -> str:
     """`35 % end 40/3` (highest ratio completed; ratio and attempt where it ended) from the stored score."""
-    best = f"{round(s.highest_ratio * 100)} %" if s.highest_ratio is not None else "–"
-    end = f" end {round(s.ended_ratio * 100)}/{s.ended_attempt}" if s.ended_ratio is not None else ""
+    best = f"{percent_text(s.highest_ratio)} %" if s.highest_ratio is not None else "–"
+    end = f" end {percent_text(s.ended_ratio)}/{s.ended_attempt}" if s.ended_ratio is not None else ""
     return best + end
 
 
@@ -118,9 +119,9 @@ class ResultsScreen(Screen):
         table = self.query_one("#trials", DataTable)
         table.clear()
         for t in detail.trials:
-            table.add_row(f"{round(t.ratio * 100)}", str(t.trial_number), str(t.attempt),
+            table.add_row(f"{percent_text(t.ratio)}", str(t.trial_number), str(t.attempt),
                           cell(f"{OUTCOME_MARKS.get(t.outcome, '?')} {t.outcome or t.state}"), key=str(t.id))
-        levels = " ".join(f"{round(lv.ratio * 100)}%:{lv.successes}✓{lv.falls}✗" for lv in detail.levels)
+        levels = " ".join(f"{percent_text(lv.ratio)}%:{lv.successes}✓{lv.falls}✗" for lv in detail.levels)
         self.query_one("#trials-box").border_subtitle = levels or "no trials"
         self.query_one("#trial-detail", Static).update(literal(
             f"session {detail.summary.id}  controller {detail.controller or '–'}\n"

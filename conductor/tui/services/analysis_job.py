@@ -26,8 +26,8 @@ class RankLine:
 
     rank: int
     robot: str
-    highest_percent: int | None
-    ended_percent: int | None
+    highest_percent: int | float | None
+    ended_percent: int | float | None
     successes_at_end: int
     d_bc_per_leg: float | None
 
@@ -36,7 +36,7 @@ class RankLine:
 class RankingView:
     """The whole ranking as the summary shows it: the common level of the margins, the robots in order."""
 
-    common_percent: int | None
+    common_percent: int | float | None
     lines: tuple[RankLine, ...] = ()
 
 

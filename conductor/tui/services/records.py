@@ -13,6 +13,7 @@ from pathlib import Path
 import yaml
 
 from analysis.outcomes import ABORTED, FALL, INTERRUPTED, INVALID, SUCCESS
+from analysis.ratios import percent_text
 from conductor.results.queries import session_summary, trial_row
 from conductor.results.rows import LevelRow, SessionSummary, TrialRow
 from conductor.run.protocol import Level, Outcome, State, replay, rules_from_config, schedule_for, score
@@ -56,7 +57,7 @@ class Resumable:
     """An unfinished session on the start screen and where its protocol would continue (None: unreadable config)."""
 
     session: SessionSummary
-    level_percent: int | None
+    level_percent: int | float | None
     attempt: int
 
 
@@ -105,12 +106,12 @@ def protocol_state(config: RobotConfig, outcomes: Sequence[str | None]) -> State
 def score_text(state: State, levels: Sequence[Level]) -> str:
     """The I3SA score in words: highest ratio completed, and where the protocol ended."""
     s = score(state)
-    best = f"{round(s.highest_ratio * 100)} %" if s.highest_ratio is not None else "none"
+    best = f"{percent_text(s.highest_ratio)} %" if s.highest_ratio is not None else "none"
     if not s.concluded:
-        return f"best {best}; running at {round(s.ended_ratio * 100)} %"
+        return f"best {best}; running at {percent_text(s.ended_ratio)} %"
     if s.reason == "all levels completed":
         return f"best {best}; all levels completed"
-    return f"best {best}; ended {round(s.ended_ratio * 100)} % attempt {s.ended_attempt}"
+    return f"best {best}; ended {percent_text(s.ended_ratio)} % attempt {s.ended_attempt}"
 
 
 def resumable(session) -> Resumable:

@@ -26,7 +26,7 @@ def table2_cell(key: str, row: Table2Row) -> str:
     return figure_cell(key, in_paper_units(key, row.mean.get(key)), in_paper_units(key, row.sd.get(key)))
 
 
-def level_header(percent: int, cycles: int | None) -> str:
+def level_header(percent: int | float | None, cycles: int | None) -> str:
     """`20 % (12 cycles)`, the cycles left out when unknown."""
     return f"{percent} %" if cycles is None else f"{percent} % ({cycles} cyc.)"
 

@@ -17,10 +17,10 @@ class TrialFigures:
     """Display-unit Table II values (TABLE2_KEYS order, None where missing) of one trial and its levels."""
 
     trial_id: int
-    percent: int
+    percent: int | float | None
     trial: tuple[float | None, ...]
     level: tuple[float | None, ...]
-    previous_percent: int | None = None
+    previous_percent: int | float | None = None
     previous: tuple[float | None, ...] = ()
 
 

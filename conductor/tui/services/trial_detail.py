@@ -14,6 +14,7 @@ from pathlib import Path
 
 import yaml
 
+from analysis.ratios import percent_text
 from conductor.results.rows import TrialRow
 from conductor.tui.services.robot_text import first_stamp, readable
 from db.store import Store
@@ -119,5 +120,5 @@ def trial_detail(store: Store, session_id: str, trial: TrialRow) -> TrialDetail:
         ("touch-downs", "–" if touchdowns is None else f"{touchdowns} of {trial.step_count}"),
         ("messages", "–" if messages is None else f"{messages} recorded"),
     )
-    title = f"trial {trial.trial_number} at {round(trial.ratio * 100)} %, attempt {trial.attempt}"
+    title = f"trial {trial.trial_number} at {percent_text(trial.ratio)} %, attempt {trial.attempt}"
     return TrialDetail(title, facts, lines)

@@ -8,7 +8,7 @@ from rich.text import Text
 from textual.widgets import DataTable
 
 from analysis.names import TABLE2_KEYS
-from analysis.ratios import percent
+from analysis.ratios import percent, ratio_key
 from conductor.results.rows import Table2Row
 from conductor.tui.services.table2_view import figure_label, level_header, table2_cell
 
@@ -25,7 +25,7 @@ class Table2Grid(DataTable):
         self.add_column("figure (unit)", key="figure")
         for row in rows:
             self.add_column(Text(level_header(percent(row.ratio), row.cycles), justify="right"),
-                            key=str(percent(row.ratio)))
+                            key=str(ratio_key(row.ratio)))
         for key in TABLE2_KEYS:
             cells = [Text(table2_cell(key, r), justify="right") for r in rows]
             self.add_row(figure_label(key), *cells, key=key)
