@@ -66,7 +66,7 @@ def analyze_level(results: Sequence[TrialResult], fallback: PhaseLayout | None =
         bands={n: agg.band(pooled[n]) for n in CURVE_NAMES},
         double_support=layout.double_support if layout else (), fall=fall, fall_cycle=cycle, layout=layout,
         excluded=tuple(f"{r.source}: {r.outcome}" for r in results if r.outcome != SUCCESS),
-        warnings=tuple(warnings),
+        warnings=tuple(warnings), trial_ids=tuple(r.trial_id for r in results),
     )
 
 

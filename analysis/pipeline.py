@@ -76,9 +76,9 @@ if TYPE_CHECKING:
     from robot_config.schema import RobotConfig
 
 __all__ = ["FALL", "SUCCESS", "Analysed", "AnalysisSettings", "FallCycle", "LevelResult", "Refusal", "TrialFacts",
-           "TrialResult", "WorkerDiedError", "analyze_level", "analyze_levels", "analyze_paths",
-           "analyze_recordings", "analyze_trial", "cached_model", "died_on", "level_key", "load_model",
-           "map_recordings", "prepare_trial", "same_recording", "stated_for", "wrench_convention"]
+           "TrialJob", "TrialResult", "WorkerDiedError", "analyze_job", "analyze_level", "analyze_levels",
+           "analyze_paths", "analyze_recordings", "analyze_trial", "cached_model", "died_on", "level_key",
+           "load_model", "map_recordings", "prepare_trial", "same_recording", "stated_for", "wrench_convention"]
 
 J = TypeVar("J")
 R = TypeVar("R")
@@ -107,6 +107,19 @@ class AnalysisSettings:
     tilt_threshold_deg: float = LEAN_DEG
     derive_velocities: bool = False
     ratio: float | None = None  # level ratio for sources that do not carry one (CSV folders)
+
+
+@dataclass(frozen=True)
+class TrialJob:
+    """One recording to analyse (a `map_recordings` job, pickled to its worker): its path, the facts stated about
+    it from outside (`analysis.trial_facts`), the settings, and `trial_id`, the database's id of the trial it is
+    (None for a recording analysed on its own, `i3sa analyze BAG`), which its `TrialResult` or `Refusal` carries
+    back: results are matched to trials by it, never by their path or their place in a list."""
+
+    source: str
+    facts: TrialFacts = TrialFacts()
+    settings: AnalysisSettings = AnalysisSettings()
+    trial_id: int | None = None
 
 
 def load_model(loaded: LoadedConfig, model_path: str | Path | None = None) -> RobotModel:
@@ -263,10 +276,12 @@ def prepare_trial(source: str | Path | TrialData, robot_config: LoadedConfig, mo
 
 
 def analyze_trial(source: str | Path | TrialData, robot_config: LoadedConfig, model: RobotModel,
-                  settings: AnalysisSettings = AnalysisSettings(), given: TrialFacts = TrialFacts()) -> TrialResult:
+                  settings: AnalysisSettings = AnalysisSettings(), given: TrialFacts = TrialFacts(),
+                  trial_id: int | None = None) -> TrialResult:
     """Analyse one recording (path or `TrialData`) with a `robot_config.LoadedConfig` and its `RobotModel`.
 
     `given` are facts stated from outside (the user, the database); they win over the recording's own.
+    `trial_id` (the database's trial, if it is one) is carried into the result.
     """
     config = robot_config.config
     prepared = prepare_trial(source, robot_config, model, settings)
@@ -309,7 +324,7 @@ def analyze_trial(source: str | Path | TrialData, robot_config: LoadedConfig, mo
         table2=tuple(agg.table2_row(series, c) for c in cycles), curves=curves,
         double_support=own.double_support if own else (), tipping_time=tipping,
         outcome_source=verdict.source, detected_outcome=detected.outcome, fall_detail=finding.detail,
-        warnings=tuple(warnings), phase_times=times, fall_segment=segment, notes=trial.notes,
+        warnings=tuple(warnings), phase_times=times, fall_segment=segment, notes=trial.notes, trial_id=trial_id,
     )
 
 
@@ -347,6 +362,8 @@ def _run_task(task: Callable[..., R], config_ref: str, model_path: str | None, j
 
 
 def _job_name(job: object) -> str:
+    if isinstance(job, TrialJob):
+        return job.source
     return str(job[0]) if isinstance(job, tuple) and job else str(job)
 
 
@@ -404,14 +421,17 @@ def _run_alone(task: Callable[..., R], config_ref: str, model_path: str | None, 
 
 
 def died_on(job: object) -> Refusal:
-    """The refusal of a recording whose analysis process died (an `on_crash` of `map_recordings`)."""
-    return Refusal(_job_name(job), f"{_job_name(job)}: the analysis process died on it (killed, or out of memory?)")
+    """The refusal of a recording whose analysis process died (an `on_crash` of `map_recordings`); a `TrialJob`'s
+    with its trial id."""
+    return Refusal(_job_name(job), f"{_job_name(job)}: the analysis process died on it (killed, or out of memory?)",
+                   job.trial_id if isinstance(job, TrialJob) else None)
 
 
-def _analyze_path(loaded: LoadedConfig, model: RobotModel,
-                  job: tuple[str, AnalysisSettings, TrialFacts]) -> TrialResult | Refusal:
-    path, settings, given = job
-    return attempt(path, lambda: analyze_trial(path, loaded, model, settings, given))
+def analyze_job(loaded: LoadedConfig, model: RobotModel, job: TrialJob) -> TrialResult | Refusal:
+    """One `TrialJob` analysed (a `map_recordings` task): its `TrialResult`, or the `Refusal` of a recording that
+    cannot be analysed; either carries the job's trial id."""
+    return attempt(job.source, lambda: analyze_trial(job.source, loaded, model, job.settings, job.facts,
+                                                     job.trial_id), job.trial_id)
 
 
 def same_recording(a: str | Path, b: str | Path) -> bool:
@@ -450,8 +470,8 @@ def analyze_recordings(paths: Sequence[str | Path], config_ref: str, model_path:
     given = list(facts) if facts is not None else [TrialFacts()] * len(paths)
     if len(given) != len(paths):
         raise ValueError(f"{len(given)} sets of trial facts for {len(paths)} recordings")
-    jobs = [(str(p), settings, f) for p, f in zip(paths, given, strict=True)]
-    results = map_recordings(_analyze_path, jobs, str(config_ref), None if model_path is None else str(model_path),
+    jobs = [TrialJob(str(p), f, settings) for p, f in zip(paths, given, strict=True)]
+    results = map_recordings(analyze_job, jobs, str(config_ref), None if model_path is None else str(model_path),
                              workers, progress, on_crash=died_on)
     trials = [r for r in results if isinstance(r, TrialResult)]
     return Analysed(trials, analyze_levels(trials), [r for r in results if isinstance(r, Refusal)])

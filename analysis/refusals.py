@@ -22,10 +22,12 @@ log = logging.getLogger("i3sa.analysis")
 
 @dataclass(frozen=True)
 class Refusal:
-    """A recording left out: `source` (its path) and `reason`, one line naming it."""
+    """A recording left out: `source` (its path) and `reason`, one line naming it; `trial_id` the database's id of
+    the trial its job named (None for a recording analysed on its own)."""
 
     source: str
     reason: str
+    trial_id: int | None = None
 
 
 class RecordingRefused(ValueError, I3saError):
@@ -33,17 +35,18 @@ class RecordingRefused(ValueError, I3saError):
     raises for the first refusal. The message names the recording."""
 
 
-def refusal(source: str, exc: BaseException) -> Refusal:
+def refusal(source: str, exc: BaseException, trial_id: int | None = None) -> Refusal:
     """The `Refusal` of `source` for the error `exc` (its message, prefixed with the source unless it names it)."""
     text = user_message(exc)
-    return Refusal(source, text if source in text else f"{source}: {text}")
+    return Refusal(source, text if source in text else f"{source}: {text}", trial_id)
 
 
-def attempt(source: str, work: Callable[[], R]) -> R | Refusal:
-    """`work()`, or the `Refusal` of `source` when it raises (an unexpected error's traceback is logged at debug)."""
+def attempt(source: str, work: Callable[[], R], trial_id: int | None = None) -> R | Refusal:
+    """`work()`, or the `Refusal` of `source` (of trial `trial_id`) when it raises (an unexpected error's traceback
+    is logged at debug)."""
     try:
         return work()
     except Exception as exc:  # noqa: BLE001 - whatever one recording makes fail must not fail the others
         if not isinstance(exc, (I3saError, ValueError, OSError)):
             log.debug("analysis of %s failed", source, exc_info=True)
-        return refusal(source, exc)
+        return refusal(source, exc, trial_id)

@@ -38,7 +38,8 @@ class TrialResult:
     `outcome_source` is `user`, `database`, `events`, `custom_data`, `index` or `detected`
     (`analysis.outcomes`); `detected_outcome` is the detector's view whatever the source; `warnings` name
     disagreements and why a trial is left out of its level; `notes` what the reader noticed that does not touch
-    the data (the conductor's lag).
+    the data (the conductor's lag). `trial_id` is the database's id of the trial its job named (`TrialJob`), None
+    for a recording analysed on its own (`i3sa analyze BAG`).
     """
 
     source: str
@@ -58,6 +59,7 @@ class TrialResult:
     phase_times: tuple[tuple[float, float, float, float, float], ...] = ()  # per cycle: TO_R, TD_R, TO_L, TD_L, TO_R
     fall_segment: FallSegment | None = None
     notes: tuple[str, ...] = ()
+    trial_id: int | None = None
 
     @property
     def ratio(self) -> float | None:
@@ -98,7 +100,8 @@ class FallCycle:
 
 @dataclass(frozen=True, eq=False)
 class LevelResult:
-    """One level: the pooled cycles of its successful trials, its fall trial (if any) and what was left out."""
+    """One level: the pooled cycles of its successful trials, its fall trial (if any) and what was left out.
+    `trials` are the sources of all its trials and `trial_ids` their `TrialResult.trial_id`s, in the same order."""
 
     ratio: float | None
     step_length: float | None
@@ -112,6 +115,7 @@ class LevelResult:
     layout: PhaseLayout | None = None
     excluded: tuple[str, ...] = ()  # "<source>: <outcome>" of every trial not pooled
     warnings: tuple[str, ...] = field(default_factory=tuple)
+    trial_ids: tuple[int | None, ...] = ()
 
 
 def level_key(result: TrialResult) -> float | None:

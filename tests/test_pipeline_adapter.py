@@ -90,7 +90,7 @@ def test_each_trial_is_analysed_once_and_again_only_when_its_recording_changes(b
     real = pipeline_adapter.analyze_one
 
     def counting(loaded, model, job):
-        analysed.append(job[0])
+        analysed.append(job.source)
         return real(loaded, model, job)
 
     monkeypatch.setattr(pipeline_adapter, "analyze_one", counting)
@@ -104,3 +104,44 @@ def test_each_trial_is_analysed_once_and_again_only_when_its_recording_changes(b
     changed = TrialInput(1, 0.25, 0.2, 10, 1.0, "fall", paths[0])  # a corrected outcome is a new analysis
     pipeline_adapter.run_trials(str(config), [changed], settings, workers=1, cache=cache)
     assert analysed[-1] == str(paths[0]) and len(analysed) == 3
+
+
+def test_every_job_and_result_carries_its_trial_id_through_the_pool_and_the_cache(bags, tmp_path, data_dir,
+                                                                                monkeypatch):
+    import dataclasses
+    import pickle
+
+    from analysis.levels import analyze_levels
+    from analysis.pipeline import TrialJob, TrialResult
+    from analysis.refusals import Refusal
+    from conductor.results import pipeline_adapter
+    from conductor.results.analysis_service import TrialInput
+    from conductor.results.trial_cache import TrialCache
+
+    config, paths = bags
+    leg = load_robot_config(config).config.leg_length
+    # trial 9 is recorded in the bag of trial 7 (a copied path) at another level: a path names no trial
+    inputs = [TrialInput(7, 0.25, 0.25 * leg, 10, 1.0, "success", paths[0]),
+              TrialInput(3, 0.25, 0.25 * leg, 10, 1.0, "fall", paths[1]),
+              TrialInput(5, 0.25, 0.25 * leg, 10, 1.0, "success", tmp_path / "missing"),
+              TrialInput(9, 0.30, 0.30 * leg, 10, 1.0, "success", paths[0])]
+    settings = pipeline_adapter.AnalysisSettings()
+    job = pipeline_adapter.trial_job(inputs[0], settings)
+    assert pickle.loads(pickle.dumps(job)) == job == TrialJob(str(paths[0]), job.facts, settings, 7)
+
+    results = pipeline_adapter.run_trials(str(config), inputs, settings, workers=2)  # through the process pool
+    assert [r.trial_id for r in results] == [7, 3, 5, 9]
+    assert [type(r) for r in results] == [TrialResult, TrialResult, Refusal, TrialResult]
+    levels = analyze_levels([r for r in results if isinstance(r, TrialResult)])
+    assert [lv.trial_ids for lv in levels] == [(7, 3), (9,)]
+    assert levels[0].fall is not None and levels[0].fall.trial_id == 3
+
+    analysed = pipeline_adapter.analyze_trials(str(config), inputs, settings, workers=1)  # all read back cached
+    assert [(t.trial_id, t.ratio, bool(t.refused)) for t in analysed.trials] == [
+        (7, 0.25, False), (3, 0.25, False), (5, 0.25, True), (9, 0.30, False)]
+    assert [lv.ratio for lv in analysed.levels] == [0.25, 0.30]  # by path, level 0.30 took trial 7's ratio
+
+    monkeypatch.setattr(pipeline_adapter, "analyze_one", lambda *_: pytest.fail("analysed again"))
+    (again,) = pipeline_adapter.run_trials(str(config), [dataclasses.replace(inputs[0], trial_id=11)],
+                                           settings, workers=1, cache=TrialCache())
+    assert again.trial_id == 11  # read back from the cache for another trial: that trial's id

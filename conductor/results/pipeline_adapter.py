@@ -7,11 +7,13 @@ in the pipeline's processes (`analysis.pipeline.map_recordings`, one model load 
 successful trials with `analysis.levels.analyze_levels` (a fall aligned to the level's phases). A trial whose
 recording cannot be analysed never fails the others: a successful or fall trial is kept as refused, with the
 reason (`analysis.refusals`), and left out of its level; a partial trial (aborted, interrupted), analysed for its
-per-cycle values only, keeps the reason as a warning.
+per-cycle values only, keeps the reason as a warning. Each job names its trial (`analysis.pipeline.TrialJob`), and
+its result or refusal comes back with that trial id, which is how results, levels and falls are matched to trials.
 """
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
@@ -23,8 +25,8 @@ from analysis.levels import analyze_levels
 from analysis.model import RobotModel
 from analysis.names import TABLE2_KEYS
 from analysis.outcomes import ABORTED, INTERRUPTED, SOURCE_DATABASE, StatedOutcome
-from analysis.pipeline import AnalysisSettings, LevelResult, TrialResult, analyze_trial, died_on, map_recordings
-from analysis.refusals import Refusal, attempt
+from analysis.pipeline import AnalysisSettings, LevelResult, TrialJob, TrialResult, analyze_job, died_on, map_recordings
+from analysis.refusals import Refusal
 from analysis.trial_facts import TrialFacts
 from conductor.results.session_analysis import FallCurve, LevelAnalysis, SessionAnalysis, TrialAnalysis
 from conductor.results.trial_cache import TrialCache, trial_key
@@ -41,12 +43,15 @@ def stored_facts(trial: TrialInput) -> TrialFacts:
     return TrialFacts(trial.ratio, trial.step_length, outcome=StatedOutcome(trial.outcome, SOURCE_DATABASE))
 
 
-def analyze_one(loaded: LoadedConfig, model: RobotModel,
-                job: tuple[str, TrialFacts, AnalysisSettings]) -> TrialResult | Refusal:
-    """Analyse one bag (`(path, facts, settings)`) with the stored level and outcome (a `map_recordings` task);
-    a recording that cannot be analysed gives its `Refusal` instead of raising."""
-    path, facts, settings = job
-    return attempt(path, lambda: analyze_trial(path, loaded, model, settings, facts))
+def trial_job(trial: TrialInput, settings: AnalysisSettings) -> TrialJob:
+    """The job of one stored trial: its bag, the stored level and outcome as facts, and its trial id."""
+    return TrialJob(str(trial.bag_path), stored_facts(trial), settings, trial.trial_id)
+
+
+def analyze_one(loaded: LoadedConfig, model: RobotModel, job: TrialJob) -> TrialResult | Refusal:
+    """Analyse one stored trial's bag (a `map_recordings` task); a recording that cannot be analysed gives its
+    `Refusal` instead of raising. Either carries the job's trial id."""
+    return analyze_job(loaded, model, job)
 
 
 def run_trials(config_ref: str, trials: Sequence[TrialInput], settings: AnalysisSettings, workers: int | None = None,
@@ -54,14 +59,15 @@ def run_trials(config_ref: str, trials: Sequence[TrialInput], settings: Analysis
     """Every trial's `TrialResult` (or why its recording was refused), in order, in the pipeline's processes.
 
     A trial analysed before with the same recording, config, facts, settings and version is read back from
-    `cache` (default: the data directory's `TrialCache`) instead: each trial is analysed once."""
+    `cache` (default: the data directory's `TrialCache`) instead: each trial is analysed once. Every result (and
+    refusal) carries its trial's id; a cached one is given the id of the trial it is read back for."""
     cache = cache if cache is not None else TrialCache()
-    jobs = [(str(t.bag_path), stored_facts(t), settings) for t in trials]
-    keys = [trial_key(path, config_ref, facts, settings) for path, facts, settings in jobs]
+    jobs = [trial_job(t, settings) for t in trials]
+    keys = [trial_key(job.source, config_ref, job.facts, job.settings) for job in jobs]
     results: dict[int, TrialResult | Refusal] = {}  # by trial index: the cached ones first
     for i, key in enumerate(keys):
         if (cached := cache.get(key)) is not None:
-            results[i] = cached
+            results[i] = dataclasses.replace(cached, trial_id=jobs[i].trial_id)
     todo = [i for i in range(len(jobs)) if i not in results]
     for i, result in zip(todo, map_recordings(analyze_one, [jobs[i] for i in todo], config_ref, workers=workers,
                                               on_crash=died_on), strict=True):
@@ -113,14 +119,16 @@ def analyze_trials(config_ref: str, trials: Sequence[TrialInput], settings: Anal
                    workers: int | None = None) -> SessionAnalysis:
     """Analyse the session's trials (`analysis_service.TrialInput`s) and pool them per level."""
     results = run_trials(config_ref, trials, settings, workers)
+    by_id = {t.trial_id: t for t in trials}
+    of = {r.trial_id: r for r in results}
+    if len(by_id) != len(trials) or of.keys() != by_id.keys():  # a trial id shared or lost: nothing to match by
+        raise ValueError(f"trials {[t.trial_id for t in trials]} came back as {[r.trial_id for r in results]}")
     stored = tuple(trial_analysis(t.trial_id, t.ratio, r) if isinstance(r, TrialResult) else refused_analysis(t, r)
-                   for t, r in zip(trials, results, strict=True))
-    analysed = [(t, r) for t, r in zip(trials, results, strict=True) if isinstance(r, TrialResult)]
-    by_result = {id(r): t for t, r in analysed}
+                   for t in trials for r in (of[t.trial_id],))
     levels = []
-    for level in analyze_levels([r for _, r in analysed]):
-        members = [by_result[id(r)] for _, r in analysed if r.source in level.trials]
+    for level in analyze_levels([r for r in results if isinstance(r, TrialResult)]):
+        members = [by_id[i] for i in level.trial_ids if i is not None]
         first = min(members, key=lambda t: t.trial_id)
-        fall_id = by_result[id(level.fall)].trial_id if level.fall is not None else None
+        fall_id = level.fall.trial_id if level.fall is not None else None
         levels.append(level_analysis(first.ratio, first.step_length, level, fall_id))
     return SessionAnalysis(stored, tuple(levels))
