@@ -11,6 +11,7 @@ from pathlib import Path
 
 import pytest
 
+from conductor.run.bag_writer import rosbags_qos
 from conductor.run.recorder import RecordedTopic
 from conductor.run.recorder_messages import Stall
 from conductor.run.recorder_process import RecorderProcess
@@ -165,3 +166,33 @@ def test_a_stream_cut_at_close_while_still_behind_is_counted_missing_never_all_r
     assert account["missing"] >= account["cut_at_end"] and account["expected"] == account["recorded"] + account["missing"]
     assert cut.loss.describe().startswith(f"messages lost: {TOPIC} "), cut.loss.describe()
     assert "/never_ft" not in cut.loss.topics or not cut.loss.topics["/never_ft"].get("cut_at_end")
+
+
+OFFERED = rosbags_qos("KEEP_LAST", 1000, "RELIABLE", "VOLATILE", 0, 0, "AUTOMATIC", 0, False)
+"""The QoS the conductor saw offered: a topic given with it is one the conductor sees published."""
+
+
+def test_a_bag_opens_once_the_recorder_receives_what_the_conductor_sees_published(tmp_path: Path) -> None:
+    """The recorder's own discovery can lag the conductor's: the bag waits (bounded) until its reader has matched
+    the publisher the conductor saw, and says which it never matched, instead of silently starting without it."""
+    from conductor.run.recorder_service import MATCH_WAIT_S
+
+    streamer = subprocess.Popen([sys.executable, "-c", STREAMER, "200"], stdout=subprocess.PIPE, text=True)
+    process = RecorderProcess([(TOPIC, WRENCH), ("/nobody_ft", WRENCH)], None, log_path=tmp_path / "recorder.log")
+    try:
+        process.start()
+        recorder = process.new_trial(tmp_path / "bag", [RecordedTopic(TOPIC, WRENCH, (OFFERED,)),
+                                                        RecordedTopic("/nobody_ft", WRENCH, (OFFERED,))], {})
+        began = time.monotonic()
+        recorder.open()
+        waited = time.monotonic() - began
+        assert streamer.stdout.readline().strip() == "matched", "the streamer sees the recorder's reader"
+        summary = recorder.close()
+    finally:
+        streamer.kill()
+        process.close()
+    assert waited >= MATCH_WAIT_S, f"the bag opened after {waited:.2f} s without /nobody_ft's publisher"
+    log = (tmp_path / "recorder.log").read_text()
+    assert "not yet receiving /nobody_ft, which the conductor sees published" in log, log
+    assert TOPIC not in log.split("not yet receiving", 1)[1].splitlines()[0], log
+    assert summary.counts.get(TOPIC, 0) > 0, summary.counts

@@ -38,6 +38,9 @@ from conductor.run.recorder_messages import (
 )
 
 CATCH_UP_S = 2.0
+MATCH_WAIT_S = 5.0
+"""A bag opens once the recorder's own readers have matched every publisher the conductor already sees (its
+own discovery can lag the conductor's on a busy machine), or after this long, saying which are not matched."""
 """Longest wait at close for messages the robot sent before the close was asked."""
 IDLE_S = 0.002
 """The intake rests this long when no subscription had anything."""
@@ -175,11 +178,24 @@ class RecorderService:
         """Start a bag; the recording's start time (ns)."""
         if self._bag is not None:
             raise RuntimeError(f"a bag is open already: {self._bag.path}")
+        self._await_publishers({t.name for t in request.topics if t.qos})
         bag = TrialRecorder(request.path, request.topics, request.custom_data, compression=request.compression,
                             on_error=self._failed)
         bag.open()
         self._bag = bag
         return bag.started_ns
+
+    def _await_publishers(self, seen: set[str], timeout: float = MATCH_WAIT_S) -> None:
+        """Wait (bounded) until the readers of the topics in `seen` have matched a publisher; say which did not."""
+        deadline = time.monotonic() + timeout
+        while True:
+            unmatched = sorted(t.name for t in self._topics if t.name in seen and not _matched(t))
+            if not unmatched or time.monotonic() >= deadline:
+                break
+            time.sleep(0.02)
+        if unmatched:
+            print(f"i3sa recorder: after {timeout:g} s not yet receiving {', '.join(unmatched)}, which the conductor"
+                  " sees published: the bag starts without them", file=sys.stderr, flush=True)
 
     def _failed(self, failure: WriteFailure) -> None:
         self._send(Failed(failure))
@@ -230,6 +246,16 @@ class RecorderService:
             self._node.destroy_node()
         finally:
             self._context.try_shutdown()
+
+
+def _matched(topic: _Topic) -> bool:
+    """Whether the topic's reader has matched a publisher (False while the intake swaps that reader)."""
+    from rclpy.exceptions import InvalidHandle
+
+    try:
+        return topic.subscription.get_publisher_count() > 0
+    except InvalidHandle:
+        return False
 
 
 def serve(conn: Connection) -> None:
