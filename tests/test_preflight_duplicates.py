@@ -46,7 +46,8 @@ def test_two_robots_on_the_domain_are_refused_by_name(tmp_path: Path, data_dir: 
         alone = wait_report(runner, lambda r: not r.duplicates and not any("silent" in p for p in r.problems))
         assert alone.duplicates == ()
         second = FakeRobotProcess(ros_env, tmp_path, "--rate", "100")
-        report = wait_report(runner, lambda r: len(r.duplicates) >= 5)
+        report = wait_report(runner, lambda r: len(r.duplicates) >= 5  # and every node's name discovered
+                             and not any("not yet named" in d for d in r.duplicates))
         assert not report.ok
         text = "\n".join(report.duplicates)
         for topic in ("/joint_states", "/left_ankle_ft", "/right_ankle_ft", "/base_imu"):
@@ -77,3 +78,13 @@ def test_a_second_conductor_on_the_domain_is_refused(tmp_path: Path, data_dir: P
         other.close()
         runner.close()
         robot.kill()
+
+
+def test_an_endpoint_whose_node_is_not_yet_discovered_is_said_so_not_by_rmws_placeholder() -> None:
+    from types import SimpleNamespace
+
+    from conductor.run.ros_link import UNKNOWN_NODE, _node_name
+
+    assert _node_name(SimpleNamespace(node_namespace="/", node_name="walking_controller")) == "/walking_controller"
+    assert _node_name(SimpleNamespace(node_namespace="_NODE_NAMESPACE_UNKNOWN_", node_name=UNKNOWN_NODE)) \
+        == "a node not yet named"

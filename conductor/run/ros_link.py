@@ -574,8 +574,16 @@ def _join(namespace: str, node: str) -> str:
     return f"{namespace.rstrip('/')}/{node}"
 
 
+UNKNOWN_NODE = "_NODE_NAME_UNKNOWN_"
+"""The name rmw gives an endpoint whose node it has not yet learnt (discovery of the two arrives apart)."""
+
+
 def _node_name(info) -> str:
-    return _join(getattr(info, "node_namespace", "/") or "/", getattr(info, "node_name", "?") or "?")
+    """The endpoint's node, `/ns/name`; `a node not yet named` while discovery has not told its name."""
+    name = getattr(info, "node_name", "?") or "?"
+    if name == UNKNOWN_NODE:
+        return "a node not yet named"
+    return _join(getattr(info, "node_namespace", "/") or "/", name)
 
 
 def reliable_qos(depth: int) -> QoSProfile:
