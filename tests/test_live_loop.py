@@ -77,6 +77,7 @@ def test_a_frozen_conductor_is_lag_not_link_loss(tmp_path: Path, data_dir: Path,
         assert all(t.get("missing", 0) == 0 for t in topics.values()), (bag, topics)
 
 
+@pytest.mark.alone  # a frozen conductor beside another test's sims: once in five runs it never heard the sim again
 def test_a_conductor_frozen_across_the_end_of_a_walk_ends_it_as_the_success_it_was(tmp_path: Path, data_dir: Path,
                                                                                   ros_env: dict) -> None:
     from testkit.sim_process import SimListener
