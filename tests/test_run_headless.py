@@ -142,6 +142,7 @@ def event_kinds(data_dir: Path, trial) -> list[str]:
         store.close()
 
 
+@pytest.mark.alone  # every topic whole at speed 5: beside another worker's sims the recorder's intake fell 3 s behind
 def test_full_protocol_ends_at_the_first_failing_level(tmp_path: Path, data_dir: Path, ros_env: dict) -> None:
     loaded = sim_config(tmp_path, distance=1.0)
     env = env_for(ros_env, data_dir)
